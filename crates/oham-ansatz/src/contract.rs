@@ -1,0 +1,74 @@
+//! The contract between an ansatz and the optimiser.
+//!
+//! An ansatz is a family of closed-form functions `x̄(s; p)` of *local* time `s = t − t_k` on a
+//! segment that starts at `t_k` in the state `(x_k, v_k)` (a [`Start`]). For every parameter
+//! vector `p` it satisfies the initial conditions `x̄(0) = x_k`, `x̄'(0) = v_k` exactly.
+//!
+//! Evaluation returns an [`oham_model::Jet`] whose `memory` field is the **in-segment** memory
+//! `∫0^s μ e^{−μ(s−σ)} x̄'(σ) dσ` only; the history from earlier segments, `y_k e^{−μ s}`, is
+//! added by the caller.
+
+use crate::AnsatzError;
+use oham_model::Jet;
+
+/// The state a segment starts from: `x̄(0) = x0`, `x̄'(0) = v0` in local time.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Start {
+    /// Displacement at the segment start.
+    pub x0: f64,
+    /// Velocity at the segment start.
+    pub v0: f64,
+}
+
+/// What kind of quantity a parameter is: it tells the optimiser which parameters must stay
+/// positive (and so may be optimised in logarithmic form).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ParamKind {
+    /// A linear coefficient `C_j`: any real value.
+    Coefficient,
+    /// A decay rate `λ > 0`.
+    Rate,
+    /// A frequency `ω > 0`.
+    Frequency,
+}
+
+/// A family of approximations parametrised by a vector `p` of free parameters.
+///
+/// Implementations must be allocation-free in [`Ansatz::eval`] and [`Ansatz::eval_grad`]: the
+/// optimiser calls them at every quadrature node of every iteration.
+pub trait Ansatz: Send + Sync {
+    /// Number of free parameters.
+    fn n_params(&self) -> usize;
+
+    /// Name of parameter `i` (`"C1"`, …, `"lambda"`, `"omega"`).
+    fn param_name(&self, i: usize) -> String;
+
+    /// Kind of parameter `i`.
+    fn param_kind(&self, i: usize) -> ParamKind;
+
+    /// Check that `p` has the right length and lies in the domain.
+    ///
+    /// # Errors
+    /// [`AnsatzError::WrongLength`], [`AnsatzError::OutOfDomain`], [`AnsatzError::NotFinite`].
+    fn validate(&self, p: &[f64]) -> Result<(), AnsatzError>;
+
+    /// `x̄, x̄', x̄''` and the in-segment memory at local time `s` for parameters `p`, starting
+    /// from `start`.
+    ///
+    /// # Errors
+    /// As [`Ansatz::validate`].
+    fn eval(&self, start: &Start, p: &[f64], s: f64) -> Result<Jet, AnsatzError>;
+
+    /// As [`Ansatz::eval`], and also writes `∂Jet/∂p_i` into `grad[i]` for every parameter
+    /// (`grad.len()` must equal [`Ansatz::n_params`]).
+    ///
+    /// # Errors
+    /// As [`Ansatz::validate`], or [`AnsatzError::WrongLength`] for a `grad` of the wrong length.
+    fn eval_grad(
+        &self,
+        start: &Start,
+        p: &[f64],
+        s: f64,
+        grad: &mut [Jet],
+    ) -> Result<Jet, AnsatzError>;
+}

@@ -1,0 +1,132 @@
+//! The equivalent local (memory-free) system of eq. (29), its friction law and its energy.
+//!
+//! Put `y(t) = ∫0^t μ e^{−μ(t−τ)} x'(τ) dτ`. Differentiating under the integral gives
+//! `y' = μ (x' − y)`, `y(0) = 0`, so (29) is the three-dimensional autonomous system
+//!
+//! ```text
+//! x' = v
+//! v' = −2c y − x − α x³ − β sgn(v) − f0
+//! y' = μ (v − y)
+//! ```
+//!
+//! At `v = 0` the friction element can *hold* (stick): the mass stays at rest while the force the
+//! spring, the offset and the memory put on it, `F = x + α x³ + f0 + 2c y`, stays within the
+//! friction level, `|F| ≤ β` (Filippov's sliding mode on the surface `v = 0`). While stuck,
+//! `x' = v' = 0` and `y' = −μ y`, so `y` relaxes and `F` changes; the mass slips again when `|F|`
+//! reaches `β`, in the direction `−sgn F` of the net force.
+
+use crate::params::Params;
+
+/// State of the local system: displacement, velocity and memory variable.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct State {
+    /// Displacement `x`.
+    pub x: f64,
+    /// Velocity `v = x'`.
+    pub v: f64,
+    /// Memory `y = ∫0^t μ e^{−μ(t−τ)} x'(τ) dτ`.
+    pub y: f64,
+}
+
+impl State {
+    /// A state from its three components.
+    pub const fn new(x: f64, v: f64, y: f64) -> Self {
+        Self { x, v, y }
+    }
+    /// The components as an array `[x, v, y]`.
+    pub const fn to_array(self) -> [f64; 3] {
+        [self.x, self.v, self.y]
+    }
+    /// A state from an array `[x, v, y]`.
+    pub const fn from_array(a: [f64; 3]) -> Self {
+        Self {
+            x: a[0],
+            v: a[1],
+            y: a[2],
+        }
+    }
+}
+
+/// Which smooth vector field governs the motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Mode {
+    /// Slipping with `v > 0`: `sgn(v) = +1`.
+    SlipPositive,
+    /// Slipping with `v < 0`: `sgn(v) = −1`.
+    SlipNegative,
+    /// Held by friction at `v = 0`.
+    Stick,
+}
+
+impl Mode {
+    /// The value `sgn(v)` takes in this mode (`0` in stick, where friction balances the load).
+    pub const fn sign(self) -> f64 {
+        match self {
+            Mode::SlipPositive => 1.0,
+            Mode::SlipNegative => -1.0,
+            Mode::Stick => 0.0,
+        }
+    }
+    /// The slip mode for a velocity sign (`v > 0` gives [`Mode::SlipPositive`]).
+    pub fn slip_for(direction: f64) -> Self {
+        if direction > 0.0 {
+            Mode::SlipPositive
+        } else {
+            Mode::SlipNegative
+        }
+    }
+}
+
+/// The force `F = x + α x³ + f0 + 2c y` that friction must balance to hold the mass at `v = 0`.
+pub fn holding_force(p: &Params, x: f64, y: f64) -> f64 {
+    x + p.alpha() * x * x * x + p.f0() + 2.0 * p.c() * y
+}
+
+/// The stick test `|x + α x³ + f0 + 2c y| ≤ β`: can friction hold the mass at rest?
+pub fn can_hold(p: &Params, x: f64, y: f64) -> bool {
+    holding_force(p, x, y).abs() <= p.beta()
+}
+
+/// The mode a state at rest (`v = 0`) enters: [`Mode::Stick`] if friction can hold it, else slip
+/// in the direction `−sgn F` of the net force.
+pub fn mode_at_rest(p: &Params, x: f64, y: f64) -> Mode {
+    let f = holding_force(p, x, y);
+    if f.abs() <= p.beta() {
+        Mode::Stick
+    } else {
+        Mode::slip_for(-f)
+    }
+}
+
+/// Right-hand side of the local system in a given mode.
+///
+/// Slip: `(v, −2c y − x − α x³ − β·s − f0, μ (v − y))` with `s = ±1`.
+/// Stick: `(0, 0, −μ y)`.
+pub fn rhs(p: &Params, mode: Mode, s: &State) -> State {
+    match mode {
+        Mode::Stick => State::new(0.0, 0.0, -p.mu() * s.y),
+        Mode::SlipPositive | Mode::SlipNegative => State::new(
+            s.v,
+            -holding_force(p, s.x, s.y) - p.beta() * mode.sign(),
+            p.mu() * (s.v - s.y),
+        ),
+    }
+}
+
+/// Energy `E = v²/2 + x²/2 + α x⁴/4 + f0 x + (c/μ) y²`.
+///
+/// Along solutions `dE/dt = −β|v| − 2c y² ≤ 0` ([`dissipation_rate`]); the `(c/μ) y²` term is the
+/// energy stored in the memory (Maxwell) element.
+pub fn energy(p: &Params, s: &State) -> f64 {
+    let x2 = s.x * s.x;
+    0.5 * s.v * s.v
+        + 0.5 * x2
+        + 0.25 * p.alpha() * x2 * x2
+        + p.f0() * s.x
+        + p.c() / p.mu() * s.y * s.y
+}
+
+/// Dissipation rate `−dE/dt = β|v| + 2c y²`.
+pub fn dissipation_rate(p: &Params, s: &State) -> f64 {
+    p.beta() * s.v.abs() + 2.0 * p.c() * s.y * s.y
+}

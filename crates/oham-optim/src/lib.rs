@@ -1,0 +1,2 @@
+//! # oham-optim — convergence-control parameters (work in progress)
+#![warn(missing_docs)]

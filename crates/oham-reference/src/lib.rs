@@ -1,0 +1,2 @@
+//! # oham-reference — numerical reference solutions (work in progress)
+#![warn(missing_docs)]
