@@ -1,0 +1,290 @@
+//! The paper's printed approximations (41), (42), (43), evaluated exactly as printed.
+//!
+//! `data/published.json` holds, per step, the coefficients of the form
+//!
+//! ```text
+//! x̄(t) = [(p2 t² + p0) cos ωt + (q2 t² + q1 t + q0) sin ωt] e^{−λt}
+//!      + [(r2 t² + r1 t) cos 3ωt + (s2 t² + s1 t) sin 3ωt + k] e^{−l3 t} + m cos ωt
+//! ```
+//!
+//! with `t` the **absolute** time on every step (that is how (42) and (43) are printed: their
+//! constant terms equal the previous formula's value at the step start only if read that way).
+//! Nothing is corrected: the exponent `l3` is used as printed, not recomputed as 3λ.
+
+use oham_model::{Candidate, Jet};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The §4 parameters as listed in the JSON file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ParamsJson {
+    /// Memory damping `c`.
+    pub c: f64,
+    /// Kernel rate `μ`.
+    pub mu: f64,
+    /// Cubic stiffness `α`.
+    pub alpha: f64,
+    /// Friction level `β`.
+    pub beta: f64,
+    /// Offset `f0`.
+    pub f0: f64,
+    /// Initial displacement.
+    #[serde(rename = "A")]
+    pub a: f64,
+    /// Initial velocity.
+    pub v0: f64,
+}
+
+/// One printed step: its interval, equation number and the coefficients of the form above.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct PrintedStep {
+    /// `[t_k, t_{k+1}]`.
+    pub interval: [f64; 2],
+    /// The paper's equation number.
+    pub equation: u32,
+    /// `ω`.
+    pub omega: f64,
+    /// `λ`.
+    pub lambda: f64,
+    /// The printed exponent of the second bracket (≈ 3λ).
+    pub l3: f64,
+    #[allow(missing_docs)]
+    pub p2: f64,
+    #[allow(missing_docs)]
+    pub p0: f64,
+    #[allow(missing_docs)]
+    pub q2: f64,
+    #[allow(missing_docs)]
+    pub q1: f64,
+    #[allow(missing_docs)]
+    pub q0: f64,
+    #[allow(missing_docs)]
+    pub r2: f64,
+    #[allow(missing_docs)]
+    pub r1: f64,
+    #[allow(missing_docs)]
+    pub s2: f64,
+    #[allow(missing_docs)]
+    pub s1: f64,
+    #[allow(missing_docs)]
+    pub k: f64,
+    #[allow(missing_docs)]
+    pub m: f64,
+    /// The printed C1..C7 (step 1 only).
+    #[serde(rename = "C", default)]
+    pub c_list: Option<BTreeMap<String, f64>>,
+}
+
+/// The whole file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct Published {
+    /// Where the numbers come from.
+    pub source: String,
+    /// The §4 parameters.
+    pub parameters: ParamsJson,
+    /// The printed form, in words.
+    pub form: String,
+    /// The printed steps, in order.
+    pub steps: Vec<PrintedStep>,
+}
+
+impl Published {
+    /// Read and validate `data/published.json`.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let p: Published = serde_json::from_str(&text)
+            .map_err(|e| format!("cannot parse {}: {e}", path.display()))?;
+        if p.steps.is_empty() {
+            return Err(format!("{}: `steps` is empty", path.display()));
+        }
+        for (i, w) in p.steps.windows(2).enumerate() {
+            if w[0].interval[1] != w[1].interval[0] {
+                return Err(format!(
+                    "{}: steps[{}].interval does not start where steps[{i}] ends",
+                    path.display(),
+                    i + 1
+                ));
+            }
+        }
+        if p.steps.iter().any(|s| s.interval[1] <= s.interval[0]) {
+            return Err(format!("{}: a step has an empty interval", path.display()));
+        }
+        Ok(p)
+    }
+}
+
+/// `[(pc0 + pc1 t + pc2 t²) cos bt + (ps0 + ps1 t + ps2 t²) sin bt] e^{−at}` and its first two
+/// derivatives.
+pub fn damped_trig(pc: [f64; 3], ps: [f64; 3], a: f64, b: f64, t: f64) -> [f64; 3] {
+    let poly = |c: [f64; 3]| {
+        [
+            c[0] + t * (c[1] + t * c[2]),
+            c[1] + 2.0 * c[2] * t,
+            2.0 * c[2],
+        ]
+    };
+    let (pc, ps) = (poly(pc), poly(ps));
+    let (s, c) = (b * t).sin_cos();
+    let u = pc[0] * c + ps[0] * s;
+    let du = (pc[1] + b * ps[0]) * c + (ps[1] - b * pc[0]) * s;
+    let ddu = (pc[2] + 2.0 * b * ps[1] - b * b * pc[0]) * c
+        + (ps[2] - 2.0 * b * pc[1] - b * b * ps[0]) * s;
+    let e = (-a * t).exp();
+    [
+        u * e,
+        (du - a * u) * e,
+        (ddu - 2.0 * a * du + a * a * u) * e,
+    ]
+}
+
+impl PrintedStep {
+    /// `x̄, x̄', x̄''` of the printed formula at absolute time `t` (any `t`, not only inside the
+    /// step: the jumps at the breakpoints compare neighbouring formulas there).
+    pub fn eval(&self, t: f64) -> [f64; 3] {
+        let w = self.omega;
+        let g1 = damped_trig(
+            [self.p0, 0.0, self.p2],
+            [self.q0, self.q1, self.q2],
+            self.lambda,
+            w,
+            t,
+        );
+        let g2 = damped_trig(
+            [0.0, self.r1, self.r2],
+            [0.0, self.s1, self.s2],
+            self.l3,
+            3.0 * w,
+            t,
+        );
+        let g3 = damped_trig([self.k, 0.0, 0.0], [0.0; 3], self.l3, 0.0, t);
+        let g4 = damped_trig([self.m, 0.0, 0.0], [0.0; 3], 0.0, w, t);
+        [0, 1, 2].map(|i| g1[i] + g2[i] + g3[i] + g4[i])
+    }
+}
+
+/// The printed piecewise approximation with its memory
+/// `y(t) = ∫_0^t μ e^{−μ(t−τ)} x̄'(τ) dτ`, `x̄'` being each step's printed derivative on its
+/// step (a jump of x̄ at a breakpoint is *not* counted as an impulse of x̄').
+pub struct PrintedPiecewise {
+    steps: Vec<PrintedStep>,
+    mu: f64,
+    /// `y(t_k)` at each step start.
+    y_start: Vec<f64>,
+}
+
+impl PrintedPiecewise {
+    /// Build from the printed steps and the kernel rate `μ`.
+    pub fn new(steps: &[PrintedStep], mu: f64) -> Self {
+        let mut pw = Self {
+            steps: steps.to_vec(),
+            mu,
+            y_start: vec![0.0; steps.len()],
+        };
+        for k in 1..steps.len() {
+            let [a, b] = steps[k - 1].interval;
+            pw.y_start[k] = pw.memory_in_step(k - 1, b) + (-mu * (b - a)).exp() * pw.y_start[k - 1];
+        }
+        pw
+    }
+
+    /// The steps.
+    pub fn steps(&self) -> &[PrintedStep] {
+        &self.steps
+    }
+
+    /// `∫_{t_k}^t μ e^{−μ(t−τ)} x̄_k'(τ) dτ` (in-step memory of step `k`).
+    ///
+    /// Computed by composite Gauss–Legendre over the last `40/μ` time units (beyond that the
+    /// kernel is below e^{−40}), 8 panels × 20 nodes: the integrand is smooth on a step.
+    fn memory_in_step(&self, k: usize, t: f64) -> f64 {
+        let a = self.steps[k].interval[0];
+        let lo = a.max(t - 40.0 / self.mu);
+        if t <= lo {
+            return 0.0;
+        }
+        thread_local! {
+            static RULE: (Vec<f64>, Vec<f64>) = crate::quad::gauss_legendre(20);
+        }
+        let mu = self.mu;
+        RULE.with(|rule| {
+            crate::quad::composite(lo, t, 8, rule, |tau| {
+                mu * (-mu * (t - tau)).exp() * self.steps[k].eval(tau)[1]
+            })
+        })
+    }
+
+    /// The jet of step `k`'s formula at `t`, memory with history.
+    pub fn jet_in_step(&self, k: usize, t: f64) -> Jet {
+        let [x, dx, ddx] = self.steps[k].eval(t);
+        let a = self.steps[k].interval[0];
+        let memory = (-self.mu * (t - a)).exp() * self.y_start[k] + self.memory_in_step(k, t);
+        Jet { x, dx, ddx, memory }
+    }
+
+    /// The index of the step that owns `t`: `[t_k, t_{k+1})`, the last step closed.
+    pub fn step_of(&self, t: f64) -> usize {
+        self.steps
+            .iter()
+            .position(|s| t < s.interval[1])
+            .unwrap_or(self.steps.len() - 1)
+    }
+
+    /// `x̄(t)` of the owning step.
+    pub fn x(&self, t: f64) -> f64 {
+        self.steps[self.step_of(t)].eval(t)[0]
+    }
+}
+
+/// Step `k` of the printed formula as a [`Candidate`] (for the optimiser's functional).
+pub struct StepCandidate<'a> {
+    /// The piecewise formula.
+    pub pw: &'a PrintedPiecewise,
+    /// The step.
+    pub k: usize,
+}
+
+impl Candidate for StepCandidate<'_> {
+    fn jet(&self, t: f64) -> Jet {
+        self.pw.jet_in_step(self.k, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn damped_trig_derivatives_match_differences() {
+        let (pc, ps, a, b) = ([0.3, -1.2, 0.7], [2.0, 0.5, -0.4], 0.37, 2.9);
+        for &t in &[0.0, 0.4, 1.7, 5.2] {
+            let h = 1e-5;
+            let f = |t| damped_trig(pc, ps, a, b, t);
+            let d1 = (f(t + h)[0] - f(t - h)[0]) / (2.0 * h);
+            let d2 = (f(t + h)[1] - f(t - h)[1]) / (2.0 * h);
+            let g = f(t);
+            assert!((g[1] - d1).abs() < 1e-7 * (1.0 + d1.abs()), "t = {t}");
+            assert!((g[2] - d2).abs() < 1e-7 * (1.0 + d2.abs()), "t = {t}");
+        }
+    }
+
+    #[test]
+    fn memory_satisfies_its_ode() {
+        // y' = μ (x̄' − y) inside a step, checked by central differences.
+        let path = crate::cli::workspace_root().join("data/published.json");
+        let p = Published::load(&path).expect("data/published.json");
+        let pw = PrintedPiecewise::new(&p.steps, p.parameters.mu);
+        for (k, t) in [(0, 1.3), (1, 4.1), (2, 9.0)] {
+            let h = 1e-4;
+            let dy =
+                (pw.jet_in_step(k, t + h).memory - pw.jet_in_step(k, t - h).memory) / (2.0 * h);
+            let j = pw.jet_in_step(k, t);
+            let rhs = p.parameters.mu * (j.dx - j.memory);
+            assert!(
+                (dy - rhs).abs() < 1e-5 * (1.0 + rhs.abs()),
+                "t = {t}: {dy} vs {rhs}"
+            );
+        }
+    }
+}

@@ -1,0 +1,341 @@
+//! `cargo xtask reproduce`: the paper's §4 and Fig. 5, recomputed.
+//!
+//! Stages, each timed:
+//! 1. reference — DOP853 (rtol = atol = 1e-12, events) and RK4 (h = 1e-3) on [0, 10];
+//! 2. published — (41)–(43) as printed: errors, J by the optimiser's functional, x̄'(0), jumps;
+//! 3. fits — our OHAM fits by `oham-optim`;
+//! 4. output — tables to stdout, `fig5.{svg,csv,json}` and `report.md` into the output directory;
+//! 5. check (with `--check`) — compare with the committed `docs/reproduction/fig5.json`.
+
+use crate::cli::{ReproduceOpts, workspace_root};
+use crate::fits::{self, FitRun};
+use crate::output::*;
+use crate::published::{PrintedPiecewise, Published, StepCandidate};
+use crate::{check, plot, reference, report};
+use oham_model::{Case, Params};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+/// Points of the fine error grid over [t0, t1].
+pub const N_FINE: usize = 2001;
+/// Spacing of the Fig. 5 table grid.
+pub const GRID_STEP: f64 = 0.25;
+
+/// Error statistics of `x` against `r` over the index range `idx`.
+fn errors(x: &[f64], r: &[f64], idx: impl Iterator<Item = usize>) -> (f64, f64) {
+    let (mut max, mut sq, mut n) = (0.0f64, 0.0, 0usize);
+    for i in idx {
+        let e = x[i] - r[i];
+        // A NaN must show, not vanish in `max`.
+        max = if e.is_nan() {
+            f64::NAN
+        } else {
+            max.max(e.abs())
+        };
+        sq += e * e;
+        n += 1;
+    }
+    (
+        max,
+        if n == 0 {
+            f64::NAN
+        } else {
+            (sq / n as f64).sqrt()
+        },
+    )
+}
+
+/// Indices of fine-grid points in `[a, b)` (`[a, b]` when `last`).
+fn in_interval(t: &[f64], a: f64, b: f64, last: bool) -> impl Iterator<Item = usize> + '_ {
+    (0..t.len()).filter(move |&i| t[i] >= a && (t[i] < b || (last && t[i] <= b)))
+}
+
+/// Run the task.
+pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
+    let t_total = Instant::now();
+    let mut timing = BTreeMap::new();
+    std::fs::create_dir_all(&opts.out)
+        .map_err(|e| format!("cannot create output directory {}: {e}", opts.out.display()))?;
+    probe_writable(&opts.out)?;
+
+    let root = workspace_root();
+    let published = Published::load(&root.join("data").join("published.json"))?;
+    let pj = published.parameters;
+    let params = Params::new(pj.c, pj.mu, pj.alpha, pj.beta, pj.f0)
+        .map_err(|e| format!("data/published.json parameters: {e}"))?;
+    let case = Case::new(params, pj.a, pj.v0).map_err(|e| format!("data/published.json: {e}"))?;
+    let t0 = published.steps[0].interval[0];
+    let t1 = published.steps[published.steps.len() - 1].interval[1];
+    let fine: Vec<f64> = (0..N_FINE)
+        .map(|i| t0 + (t1 - t0) * i as f64 / (N_FINE - 1) as f64)
+        .collect();
+    let n_grid = ((t1 - t0) / GRID_STEP).round() as usize + 1;
+    let grid: Vec<f64> = (0..n_grid).map(|i| t0 + GRID_STEP * i as f64).collect();
+
+    // ---- 1. reference
+    let t = Instant::now();
+    let refs = reference::solve(case, t0, t1)?;
+    let (ref_x_fine, _) = reference::sample(&refs.dop853, &fine)?;
+    let (ref_x, ref_v) = reference::sample(&refs.dop853, &grid)?;
+    let (rk4_x_fine, _) = reference::sample(&refs.rk4, &fine)?;
+    let (rk4_x, _) = reference::sample(&refs.rk4, &grid)?;
+    let rk4_diff = errors(&rk4_x_fine, &ref_x_fine, 0..N_FINE).0;
+    let st = refs.dop853.stats();
+    let mut stats = BTreeMap::new();
+    stats.insert("accepted".to_string(), st.accepted as u64);
+    stats.insert("rejected".to_string(), st.rejected as u64);
+    stats.insert("rhs_evals".to_string(), st.rhs_evals as u64);
+    let reference_out = ReferenceOut {
+        method: "DOP853 (Dormand-Prince 8(5,3)), event location, exact stick-slip".to_string(),
+        rtol: reference::TOL,
+        atol: reference::TOL,
+        x: ref_x.clone(),
+        v: ref_v,
+        events: refs
+            .dop853
+            .events()
+            .iter()
+            .map(|e| EventOut {
+                t: e.t,
+                kind: e.kind.to_string(),
+                x: e.state.x,
+            })
+            .collect(),
+        stats,
+    };
+    let rk4_out = Rk4Out {
+        h: reference::RK4_H,
+        x: rk4_x,
+        max_abs_diff_vs_reference: rk4_diff,
+    };
+    timing.insert("reference".to_string(), t.elapsed().as_secs_f64());
+
+    // ---- 2. published
+    let t = Instant::now();
+    let pw = PrintedPiecewise::new(&published.steps, pj.mu);
+    let pub_fine: Vec<f64> = fine.iter().map(|&t| pw.x(t)).collect();
+    let nsteps = pw.steps().len();
+    let mut steps_out = Vec::new();
+    for (k, s) in pw.steps().iter().enumerate() {
+        let [a, b] = s.interval;
+        let (max, rms) = errors(
+            &pub_fine,
+            &ref_x_fine,
+            in_interval(&fine, a, b, k + 1 == nsteps),
+        );
+        let j = crate::functional::cost(&params, &StepCandidate { pw: &pw, k }, a, b);
+        steps_out.push(PublishedStepOut {
+            equation: s.equation,
+            interval: s.interval,
+            max_abs_error: max,
+            rms_error: rms,
+            j,
+        });
+    }
+    let mut jumps = Vec::new();
+    for k in 1..nsteps {
+        let tb = pw.steps()[k].interval[0];
+        let l = pw.steps()[k - 1].eval(tb);
+        let r = pw.steps()[k].eval(tb);
+        let sref = refs
+            .dop853
+            .state_at(tb)
+            .map_err(|e| format!("reference at t = {tb}: {e}"))?;
+        jumps.push(JumpOut {
+            t: tb,
+            x_left: l[0],
+            x_right: r[0],
+            dx_left: l[1],
+            dx_right: r[1],
+            x_reference: sref.x,
+            dx_reference: sref.v,
+        });
+    }
+    let first = pw.steps()[0].eval(t0);
+    let published_out = PublishedOut {
+        source: format!("data/published.json ({})", published.source),
+        x: grid.iter().map(|&t| pw.x(t)).collect(),
+        x_dot_at_0: first[1],
+        x_at_0: first[0],
+        jumps,
+        steps: steps_out,
+        max_abs_error: errors(&pub_fine, &ref_x_fine, 0..N_FINE).0,
+        functional: crate::functional::DESCRIPTION.to_string(),
+    };
+    timing.insert("published".to_string(), t.elapsed().as_secs_f64());
+
+    // ---- 3. fits
+    let t = Instant::now();
+    let runs = fits::run(&case, t0, t1)?;
+    timing.insert("fits".to_string(), t.elapsed().as_secs_f64());
+    let fit_fine: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| fine.iter().map(|&t| (r.eval)(t)).collect())
+        .collect();
+    let fits_out: Vec<FitOut> = runs
+        .iter()
+        .zip(&fit_fine)
+        .map(|(r, xf)| fit_out(r, xf, &fine, &grid, &ref_x_fine))
+        .collect();
+    let step1 = step1_table(&published, &fits_out, published_out.steps[0].j);
+
+    // ---- 4. output
+    let t = Instant::now();
+    let mut fig = Fig5 {
+        parameters: pj,
+        grid,
+        fine_grid: FineGrid { t0, t1, n: N_FINE },
+        reference: reference_out,
+        rk4: rk4_out,
+        published: published_out,
+        fits: fits_out,
+        step1_comparison: step1,
+        timing_s: BTreeMap::new(),
+    };
+    let out = &opts.out;
+    write(
+        &out.join("fig5.csv"),
+        &report::csv(&fig, &fine, &ref_x_fine, &pub_fine, &fit_fine),
+    )?;
+    write(&out.join("report.md"), &report::markdown(&fig))?;
+    let refined = fig
+        .fits
+        .iter()
+        .position(|f| f.name == "refined")
+        .map(|i| plot::Curve {
+            label: "our OHAM, refined mode".to_string(),
+            x: &fit_fine[i],
+        });
+    let others = fig
+        .fits
+        .iter()
+        .zip(&fit_fine)
+        .filter(|(f, _)| f.name == "paper-segments")
+        .map(|(f, x)| plot::Curve {
+            label: format!("our OHAM, {}", f.name),
+            x,
+        })
+        .collect();
+    let breakpoints: Vec<f64> = pw.steps().iter().skip(1).map(|s| s.interval[0]).collect();
+    plot::draw(
+        &out.join("fig5.svg"),
+        &plot::PlotData {
+            t: &fine,
+            reference: &ref_x_fine,
+            published: &pub_fine,
+            refined,
+            others,
+            breakpoints: &breakpoints,
+        },
+    )?;
+    timing.insert("output".to_string(), t.elapsed().as_secs_f64());
+    timing.insert("total".to_string(), t_total.elapsed().as_secs_f64());
+    fig.timing_s = timing;
+    let json =
+        serde_json::to_string_pretty(&fig).map_err(|e| format!("serialising fig5.json: {e}"))?;
+    write(&out.join("fig5.json"), &(json.clone() + "\n"))?;
+
+    print!("{}", report::stdout_text(&fig));
+    println!(
+        "files: {}/{{fig5.svg, fig5.csv, fig5.json, report.md}}",
+        out.display()
+    );
+
+    if opts.check {
+        let committed = root.join("docs").join("reproduction").join("fig5.json");
+        check::compare_files(&committed, &json)?;
+        println!(
+            "check: {} matches this run within tolerances",
+            committed.display()
+        );
+    }
+    Ok(())
+}
+
+fn fit_out(r: &FitRun, x_fine: &[f64], fine: &[f64], grid: &[f64], ref_fine: &[f64]) -> FitOut {
+    let (max, rms) = errors(x_fine, ref_fine, 0..fine.len());
+    let n = r.segments.len();
+    FitOut {
+        name: r.name.to_string(),
+        description: r.description.clone(),
+        x: grid.iter().map(|&t| (r.eval)(t)).collect(),
+        max_abs_error: max,
+        rms_error: rms,
+        j_total: r.segments.iter().map(|s| s.j).sum(),
+        segments: r
+            .segments
+            .iter()
+            .enumerate()
+            .map(|(k, s)| SegmentOut {
+                interval: s.interval,
+                j: s.j,
+                max_abs_error: errors(
+                    x_fine,
+                    ref_fine,
+                    in_interval(fine, s.interval[0], s.interval[1], k + 1 == n),
+                )
+                .0,
+                params: s.params.iter().cloned().collect(),
+            })
+            .collect(),
+    }
+}
+
+fn step1_table(p: &Published, fits: &[FitOut], paper_j: f64) -> Vec<Step1Row> {
+    let s = &p.steps[0];
+    let paper_c = s.c_list.clone().unwrap_or_default();
+    let mut names: Vec<String> = (1..=7).map(|i| format!("C{i}")).collect();
+    names.extend(["lambda".to_string(), "omega".to_string()]);
+    let mut rows: Vec<Step1Row> = names
+        .iter()
+        .map(|n| Step1Row {
+            name: n.clone(),
+            paper: match n.as_str() {
+                "lambda" => Some(s.lambda),
+                "omega" => Some(s.omega),
+                c => paper_c.get(c).copied(),
+            },
+            ours: fits
+                .iter()
+                .filter(|f| {
+                    f.name.starts_with("paper-segments")
+                        || f.name == "collocation"
+                        || f.name == "galerkin"
+                })
+                .filter_map(|f| {
+                    f.segments
+                        .first()
+                        .and_then(|g| g.params.get(n))
+                        .map(|v| (f.name.clone(), *v))
+                })
+                .collect(),
+        })
+        .collect();
+    rows.push(Step1Row {
+        name: "J".to_string(),
+        paper: Some(paper_j),
+        ours: fits
+            .iter()
+            .filter(|f| {
+                f.name.starts_with("paper-segments")
+                    || f.name == "collocation"
+                    || f.name == "galerkin"
+            })
+            .filter_map(|f| f.segments.first().map(|g| (f.name.clone(), g.j)))
+            .collect(),
+    });
+    rows
+}
+
+/// Fail early, with one line, if the output directory cannot be written.
+fn probe_writable(dir: &Path) -> Result<(), String> {
+    let probe = dir.join(".xtask-write-probe");
+    std::fs::write(&probe, b"")
+        .map_err(|e| format!("output directory {} is not writable: {e}", dir.display()))?;
+    std::fs::remove_file(&probe).map_err(|e| format!("output directory {}: {e}", dir.display()))
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
