@@ -1,0 +1,321 @@
+//! DOP853: Dormand–Prince 8(5,3) with Hairer's step-size control and 7th-order dense output.
+
+use oham_model::{Mode, Params};
+
+use crate::dop853_coefficients::{A, BHH, D, E5};
+use crate::error::{ReferenceError, finite};
+use crate::events::{Control, StepOut, Stepper, f_of, integrate};
+use crate::problem::Problem;
+use crate::solution::{Dense, Solution, Stats};
+
+/// The adaptive reference method: Dormand–Prince 8(5,3) (Hairer's `DOP853`) with event
+/// location and exact stick–slip handling.
+///
+/// # Error control
+/// With `sk_i = atol + rtol · max(|y_i|, |ŷ_i|)` (`y` the state at the start of the step, `ŷ`
+/// the 8th-order result) and the 5th- and 3rd-order estimators `err5`, `err3`, the step's
+/// error is Hairer's scaled RMS norm with his "stretched" combination
+///
+/// ```text
+/// e5 = Σ_i (err5_i / sk_i)²,   e3 = Σ_i (err3_i / sk_i)²,
+/// err = |h| e5 / √(n (e5 + 0.01 e3)),     n = 3
+/// ```
+///
+/// and the step is accepted when `err ≤ 1`.
+///
+/// # Step-size control (Hairer's defaults)
+/// `h_new = h / fac`, `fac = clamp(err^{1/8} / safe, 1/fac_max, 1/fac_min)`, with
+/// `safe = 0.9`, `fac_min = 0.333`, `fac_max = 6` (Hairer's `FAC1`, `FAC2`; `β = 0`: no PI
+/// stabilisation). After a rejection the step may not grow. `h_max = t_end − t0`. The initial
+/// step is Hairer's `HINIT` estimate unless set with [`Dop853::h0`].
+/// At most [`Dop853::DEFAULT_MAX_STEPS`] steps (accepted + rejected, plus one per stick phase).
+///
+/// # Events
+/// See the [crate documentation](crate) and [`crate::EventKind`]: zeros of `v` are located on
+/// the dense output to machine precision and the step is retaken to end there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dop853 {
+    rtol: f64,
+    atol: f64,
+    max_steps: usize,
+    h0: Option<f64>,
+}
+
+impl Dop853 {
+    /// Default step budget (Hairer's `NMAX`): 100 000.
+    pub const DEFAULT_MAX_STEPS: usize = 100_000;
+    /// Hairer's safety factor `SAFE`.
+    pub const SAFE: f64 = 0.9;
+    /// Hairer's `FAC1`: the step never shrinks below `FAC1 · h`.
+    pub const FAC_MIN: f64 = 0.333;
+    /// Hairer's `FAC2`: the step never grows beyond `FAC2 · h`.
+    pub const FAC_MAX: f64 = 6.0;
+
+    /// A solver with scalar relative and absolute tolerances.
+    ///
+    /// # Errors
+    /// [`ReferenceError::NotFinite`] or [`ReferenceError::NonPositiveTolerance`] if a
+    /// tolerance is not finite and `> 0`.
+    pub fn new(rtol: f64, atol: f64) -> Result<Self, ReferenceError> {
+        for (field, value) in [("rtol", rtol), ("atol", atol)] {
+            finite(field, value)?;
+            if !(value > 0.0) {
+                return Err(ReferenceError::NonPositiveTolerance { field, value });
+            }
+        }
+        Ok(Self {
+            rtol,
+            atol,
+            max_steps: Self::DEFAULT_MAX_STEPS,
+            h0: None,
+        })
+    }
+
+    /// Set the step budget (default [`Dop853::DEFAULT_MAX_STEPS`]).
+    pub const fn max_steps(mut self, n: usize) -> Self {
+        self.max_steps = n;
+        self
+    }
+
+    /// Set the initial step size (default: Hairer's automatic `HINIT` estimate).
+    ///
+    /// # Errors
+    /// [`ReferenceError::NonPositiveStep`] if `h` is not finite and `> 0`.
+    pub fn h0(mut self, h: f64) -> Result<Self, ReferenceError> {
+        finite("h0", h)?;
+        if !(h > 0.0) {
+            return Err(ReferenceError::NonPositiveStep {
+                field: "h0",
+                value: h,
+            });
+        }
+        self.h0 = Some(h);
+        Ok(self)
+    }
+
+    /// Relative tolerance.
+    pub const fn rtol(&self) -> f64 {
+        self.rtol
+    }
+    /// Absolute tolerance.
+    pub const fn atol(&self) -> f64 {
+        self.atol
+    }
+
+    /// Solve `problem` on `[t0, t_end]`.
+    ///
+    /// # Errors
+    /// [`ReferenceError::MaxStepsExceeded`] when the step budget runs out,
+    /// [`ReferenceError::StepSizeTooSmall`] when the step collapses,
+    /// [`ReferenceError::Diverged`] if the solution becomes non-finite.
+    pub fn solve(&self, problem: &Problem) -> Result<Solution, ReferenceError> {
+        let control = Control::Adaptive {
+            h0: self.h0,
+            h_max: problem.t_end() - problem.t0(),
+            safe: Self::SAFE,
+            fac_min: Self::FAC_MIN,
+            fac_max: Self::FAC_MAX,
+            rtol: self.rtol,
+            atol: self.atol,
+        };
+        integrate(problem, &RawDop853::new(self.rtol, self.atol), control, self.max_steps)
+    }
+}
+
+/// The bare DOP853 step (no events), also used by the order tests.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RawDop853 {
+    rtol: f64,
+    atol: f64,
+}
+
+impl RawDop853 {
+    pub(crate) const fn new(rtol: f64, atol: f64) -> Self {
+        Self { rtol, atol }
+    }
+}
+
+/// One DOP853 step for a generic autonomous right-hand side; returns `(y_new, f_new, k)` with
+/// the 13 stage derivatives `k` (`k[12] = f(y_new)`).
+pub(crate) fn dop853_step<const N: usize>(
+    rhs: &mut impl FnMut(&[f64; N]) -> [f64; N],
+    y: &[f64; N],
+    f: &[f64; N],
+    h: f64,
+) -> ([f64; N], [[f64; N]; 13]) {
+    let mut k = [[0.0; N]; 13];
+    k[0] = *f;
+    for s in 1..13 {
+        let mut ys = *y;
+        for (i, yi) in ys.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for (j, kj) in k.iter().enumerate().take(s) {
+                acc += A[s][j] * kj[i];
+            }
+            *yi += h * acc;
+        }
+        k[s] = rhs(&ys);
+    }
+    // Row 12 of A is b, so the 13th stage argument *is* y_new.
+    let mut y_new = *y;
+    for (i, yi) in y_new.iter_mut().enumerate() {
+        let mut acc = 0.0;
+        for (j, kj) in k.iter().enumerate().take(12) {
+            acc += A[12][j] * kj[i];
+        }
+        *yi += h * acc;
+    }
+    (y_new, k)
+}
+
+/// The 7th-order dense output of a step: Hairer's `CONTD8` coefficients in the nested form
+/// used by [`Dense::Dop853`]. Costs three extra right-hand-side evaluations.
+pub(crate) fn dop853_dense<const N: usize>(
+    rhs: &mut impl FnMut(&[f64; N]) -> [f64; N],
+    y: &[f64; N],
+    y_new: &[f64; N],
+    k13: &[[f64; N]; 13],
+    h: f64,
+) -> [[f64; N]; 7] {
+    let mut k = [[0.0; N]; 16];
+    k[..13].copy_from_slice(k13);
+    for s in 13..16 {
+        let mut ys = *y;
+        for (i, yi) in ys.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for (j, kj) in k.iter().enumerate().take(s) {
+                acc += A[s][j] * kj[i];
+            }
+            *yi += h * acc;
+        }
+        k[s] = rhs(&ys);
+    }
+    let mut fo = [[0.0; N]; 7];
+    for i in 0..N {
+        let dy = y_new[i] - y[i];
+        fo[0][i] = dy;
+        fo[1][i] = h * k[0][i] - dy;
+        fo[2][i] = 2.0 * dy - h * (k[12][i] + k[0][i]);
+        for r in 0..4 {
+            let mut acc = 0.0;
+            for (j, kj) in k.iter().enumerate() {
+                acc += D[r][j] * kj[i];
+            }
+            fo[3 + r][i] = h * acc;
+        }
+    }
+    fo
+}
+
+/// Hairer's error norm of a step (see [`Dop853`]).
+pub(crate) fn dop853_error<const N: usize>(
+    y: &[f64; N],
+    y_new: &[f64; N],
+    k: &[[f64; N]; 13],
+    h: f64,
+    rtol: f64,
+    atol: f64,
+) -> f64 {
+    let mut e5 = 0.0;
+    let mut e3 = 0.0;
+    for i in 0..N {
+        let sk = atol + rtol * y[i].abs().max(y_new[i].abs());
+        let mut err5 = 0.0;
+        let mut err3 = 0.0;
+        for j in 0..13 {
+            err5 += E5[j] * k[j][i];
+            err3 += A[12][j] * k[j][i];
+        }
+        for &(j, bhh) in &BHH {
+            err3 -= bhh * k[j][i];
+        }
+        e5 += (err5 / sk).powi(2);
+        e3 += (err3 / sk).powi(2);
+    }
+    if e5 == 0.0 && e3 == 0.0 {
+        return 0.0;
+    }
+    h.abs() * e5 / (N as f64 * (e5 + 0.01 * e3)).sqrt()
+}
+
+impl Stepper for RawDop853 {
+    fn step(
+        &self,
+        p: &Params,
+        mode: Mode,
+        y: &[f64; 3],
+        f: &[f64; 3],
+        h: f64,
+        stats: &mut Stats,
+    ) -> StepOut {
+        let mut rhs = |s: &[f64; 3]| f_of(p, mode, s);
+        let (y_new, k) = dop853_step(&mut rhs, y, f, h);
+        stats.rhs_evals += 12;
+        let err = dop853_error(y, &y_new, &k, h, self.rtol, self.atol);
+        StepOut {
+            y: y_new,
+            f: k[12],
+            dense: None,
+            k,
+            err,
+        }
+    }
+
+    fn dense(
+        &self,
+        p: &Params,
+        mode: Mode,
+        y: &[f64; 3],
+        out: &StepOut,
+        h: f64,
+        stats: &mut Stats,
+    ) -> Dense {
+        let mut rhs = |s: &[f64; 3]| f_of(p, mode, s);
+        stats.rhs_evals += 3;
+        Dense::Dop853 {
+            y0: *y,
+            f: dop853_dense(&mut rhs, y, &out.y, &out.k, h),
+        }
+    }
+}
+
+/// Hairer's `HINIT`: initial step from an explicit Euler step and the order 8.
+pub(crate) fn initial_step(
+    p: &Params,
+    mode: Mode,
+    y: &[f64; 3],
+    f: &[f64; 3],
+    h_max: f64,
+    rtol: f64,
+    atol: f64,
+    stats: &mut Stats,
+) -> f64 {
+    let mut dnf = 0.0;
+    let mut dny = 0.0;
+    let sk: [f64; 3] = std::array::from_fn(|i| atol + rtol * y[i].abs());
+    for i in 0..3 {
+        dnf += (f[i] / sk[i]).powi(2);
+        dny += (y[i] / sk[i]).powi(2);
+    }
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+        1e-6
+    } else {
+        (dny / dnf).sqrt() * 0.01
+    };
+    h = h.min(h_max);
+    let y1: [f64; 3] = std::array::from_fn(|i| y[i] + h * f[i]);
+    let f1 = f_of(p, mode, &y1);
+    stats.rhs_evals += 1;
+    let mut der2 = 0.0;
+    for i in 0..3 {
+        der2 += ((f1[i] - f[i]) / sk[i]).powi(2);
+    }
+    let der2 = der2.sqrt() / h;
+    let der12 = der2.abs().max(dnf.sqrt());
+    let h1 = if der12 <= 1e-15 {
+        (h * 1e-3).max(1e-6)
+    } else {
+        (0.01 / der12).powf(1.0 / 8.0)
+    };
+    (100.0 * h).min(h1).min(h_max)
+}

@@ -1,0 +1,469 @@
+//! Event location and the Filippov stick–slip logic, shared by the switch-aware methods.
+//!
+//! The driver advances the smooth vector field of the current slip mode with a one-step
+//! method ([`Stepper`]). After every accepted step it looks for a zero of `s·v` (`s = ±1` the
+//! slip direction) on the step's dense output, locates it with Brent's method, and *retakes*
+//! the step so that it ends exactly at the zero (Newton-polishing the step length on the
+//! retaken step's own end value). At the event `v` is set to `0` and the new mode is chosen by
+//! [`oham_model::system::mode_at_rest`]: stick if `|x + αx³ + f0 + 2cy| ≤ β`, otherwise slip
+//! in the direction `−sgn F` of the net force.
+//!
+//! In stick the motion is known in closed form, `x = x_s`, `v = 0`, `y = y_s e^{−μ(t−t_s)}`,
+//! so the holding force `F(t) = G + 2c y_s e^{−μ(t−t_s)}` (`G = x_s + αx_s³ + f0`) moves
+//! monotonically from `F(t_s)` to `G`. If `|G| ≤ β` the mass never slips again; otherwise
+//! `|F|` reaches `β` at
+//!
+//! ```text
+//! t_slip = t_s + (1/μ) ln( 2c y_s / (β sgn G − G) )
+//! ```
+//!
+//! and the mass slips in the direction `−sgn G`. No steps are taken in stick, so there is no
+//! chattering and the step count does not depend on how long the mass is stuck.
+
+use oham_model::system::{holding_force, mode_at_rest, rhs};
+use oham_model::{Mode, Params, State};
+
+use crate::error::ReferenceError;
+use crate::problem::Problem;
+use crate::solution::{Dense, Event, EventKind, Segment, Solution, Stats};
+
+/// The result of one raw step of a one-step method.
+pub(crate) struct StepOut {
+    /// State at the end of the step.
+    pub(crate) y: [f64; 3],
+    /// Right-hand side at the end of the step (same mode).
+    pub(crate) f: [f64; 3],
+    /// Interpolant on the step (`None` until [`Stepper::dense`] fills it in).
+    pub(crate) dense: Option<Dense>,
+    /// The stage derivatives (DOP853: `k0..k12`; unused by RK4).
+    pub(crate) k: [[f64; 3]; 13],
+    /// Scaled error estimate (`≤ 1` accepts); `0` for fixed-step methods.
+    pub(crate) err: f64,
+}
+
+/// A one-step method for the smooth field of one slip mode.
+pub(crate) trait Stepper {
+    /// One step of size `h` from `y` (with `f = rhs(y)`), in `mode`.
+    fn step(
+        &self,
+        p: &Params,
+        mode: Mode,
+        y: &[f64; 3],
+        f: &[f64; 3],
+        h: f64,
+        stats: &mut Stats,
+    ) -> StepOut;
+
+    /// The interpolant of an accepted step (may cost extra right-hand-side evaluations).
+    fn dense(
+        &self,
+        p: &Params,
+        mode: Mode,
+        y: &[f64; 3],
+        out: &StepOut,
+        h: f64,
+        stats: &mut Stats,
+    ) -> Dense;
+}
+
+/// Step-size policy of the driver.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Control {
+    /// Fixed step `h`: steps end on the grid `t0 + k h` and at events.
+    Fixed { h: f64 },
+    /// Hairer's error-per-step controller (see [`crate::Dop853`]).
+    Adaptive {
+        h0: Option<f64>,
+        h_max: f64,
+        safe: f64,
+        fac_min: f64,
+        fac_max: f64,
+        rtol: f64,
+        atol: f64,
+    },
+}
+
+pub(crate) fn f_of(p: &Params, mode: Mode, y: &[f64; 3]) -> [f64; 3] {
+    rhs(p, mode, &State::from_array(*y)).to_array()
+}
+
+/// The driver: integrate `problem` with `stepper` under `control`.
+pub(crate) fn integrate(
+    problem: &Problem,
+    stepper: &impl Stepper,
+    control: Control,
+    max_steps: usize,
+) -> Result<Solution, ReferenceError> {
+    let p = *problem.params();
+    let (t0, t_end) = (problem.t0(), problem.t_end());
+    let mut stats = Stats::default();
+    let mut segments: Vec<Segment> = Vec::new();
+    let mut events: Vec<Event> = Vec::new();
+
+    let mut t = t0;
+    let mut y = problem.initial().to_array();
+    let mut mode = if y[1] > 0.0 {
+        Mode::SlipPositive
+    } else if y[1] < 0.0 {
+        Mode::SlipNegative
+    } else {
+        mode_at_rest(&p, y[0], y[2])
+    };
+    if mode == Mode::Stick {
+        events.push(Event {
+            t,
+            kind: EventKind::Stick,
+            state: State::from_array(y),
+        });
+    }
+    let mut f = f_of(&p, mode, &y);
+    stats.rhs_evals += 1;
+
+    // Fixed-step grid index of the next grid point; adaptive step proposal.
+    let mut grid_next: u64 = 1;
+    let mut h = match control {
+        Control::Fixed { h } => h,
+        Control::Adaptive {
+            h0, h_max, rtol, atol, ..
+        } => match h0 {
+            Some(h0) => h0.min(h_max),
+            None if mode == Mode::Stick => (t_end - t0).min(h_max) * 1e-3,
+            None => crate::dop853::initial_step(&p, mode, &y, &f, h_max, rtol, atol, &mut stats),
+        },
+    };
+    let mut last_rejected = false;
+    let mut iterations = 0usize;
+
+    while t < t_end {
+        iterations += 1;
+        if iterations > max_steps {
+            return Err(ReferenceError::MaxStepsExceeded {
+                steps: stats.accepted + stats.rejected,
+                t_reached: t,
+            });
+        }
+
+        if mode == Mode::Stick {
+            let slip = slip_time(&p, t, y[0], y[2]);
+            let tb = slip.map_or(t_end, |(ts, _)| ts.min(t_end));
+            segments.push(Segment {
+                ta: t,
+                tb,
+                mode,
+                dense: Dense::Stick {
+                    x: y[0],
+                    y: y[2],
+                    mu: p.mu(),
+                },
+            });
+            match slip {
+                Some((ts, new_mode)) if ts < t_end => {
+                    y = [y[0], 0.0, y[2] * (-p.mu() * (ts - t)).exp()];
+                    t = ts;
+                    mode = new_mode;
+                    events.push(Event {
+                        t,
+                        kind: EventKind::Slip,
+                        state: State::from_array(y),
+                    });
+                    f = f_of(&p, mode, &y);
+                    stats.rhs_evals += 1;
+                    if let Control::Fixed { h } = control {
+                        grid_next = next_grid_index(t0, h, t);
+                    }
+                    continue;
+                }
+                _ => {
+                    t = t_end;
+                    break;
+                }
+            }
+        }
+
+        // Step length for this attempt.
+        let h_try = match control {
+            Control::Fixed { h } => (t0 + grid_next as f64 * h).min(t_end) - t,
+            Control::Adaptive { .. } => {
+                if t + 1.01 * h >= t_end {
+                    t_end - t
+                } else {
+                    h
+                }
+            }
+        };
+        if !(h_try > 0.0) || 0.1 * h_try <= t.abs() * f64::EPSILON {
+            return Err(ReferenceError::StepSizeTooSmall { t, h: h_try });
+        }
+
+        let mut out = stepper.step(&p, mode, &y, &f, h_try, &mut stats);
+        let mut h_next = h;
+        if let Control::Adaptive {
+            h_max,
+            safe,
+            fac_min,
+            fac_max,
+            ..
+        } = control
+        {
+            let err = out.err;
+            if !err.is_finite() {
+                stats.rejected += 1;
+                h = h_try * fac_min;
+                last_rejected = true;
+                continue;
+            }
+            // Hairer's dop853 controller with β = 0: fac = err^{1/8} / safe, clamped.
+            let fac11 = err.powf(1.0 / 8.0);
+            if err > 1.0 {
+                stats.rejected += 1;
+                h = h_try / (1.0 / fac_min).min(fac11 / safe);
+                last_rejected = true;
+                continue;
+            }
+            let fac = (1.0 / fac_max).max((1.0 / fac_min).min(fac11 / safe));
+            h_next = (h_try / fac).min(h_max);
+            if last_rejected {
+                h_next = h_next.min(h_try);
+            }
+            last_rejected = false;
+        }
+        if !out.y.iter().all(|c| c.is_finite()) {
+            return Err(ReferenceError::Diverged { t: t + h_try });
+        }
+        stats.accepted += 1;
+        let dense = out
+            .dense
+            .take()
+            .unwrap_or_else(|| stepper.dense(&p, mode, &y, &out, h_try, &mut stats));
+
+        let s = mode.sign();
+        let seg = Segment {
+            ta: t,
+            tb: t + h_try,
+            mode,
+            dense,
+        };
+        match find_zero(&seg, s, y[1], out.y[1]) {
+            None => {
+                segments.push(seg);
+                t += h_try;
+                y = out.y;
+                f = out.f;
+                if matches!(control, Control::Fixed { .. }) {
+                    grid_next += 1;
+                }
+            }
+            Some(theta) => {
+                // Retake the step so that it ends exactly at the zero of v.
+                let (h_ev, out_ev, dense_ev) = if theta >= 1.0 {
+                    (h_try, out, dense)
+                } else {
+                    let mut h_ev = theta * h_try;
+                    let mut o = stepper.step(&p, mode, &y, &f, h_ev, &mut stats);
+                    stats.event_restarts += 1;
+                    for _ in 0..4 {
+                        let dh = -o.y[1] / o.f[1];
+                        if !dh.is_finite() || dh.abs() <= 2.0 * f64::EPSILON * (t.abs() + h_ev) {
+                            break;
+                        }
+                        let h_new = h_ev + dh;
+                        if !(h_new > 0.0) || h_new > h_try {
+                            break;
+                        }
+                        h_ev = h_new;
+                        o = stepper.step(&p, mode, &y, &f, h_ev, &mut stats);
+                        stats.event_restarts += 1;
+                    }
+                    let d = o
+                        .dense
+                        .take()
+                        .unwrap_or_else(|| stepper.dense(&p, mode, &y, &o, h_ev, &mut stats));
+                    (h_ev, o, d)
+                };
+                let t_ev = if theta >= 1.0 { t + h_try } else { t + h_ev };
+                segments.push(Segment {
+                    ta: t,
+                    tb: t_ev,
+                    mode,
+                    dense: dense_ev,
+                });
+                if let Control::Fixed { h } = control {
+                    if t_ev >= t0 + grid_next as f64 * h {
+                        grid_next += 1;
+                    }
+                }
+                t = t_ev;
+                y = [out_ev.y[0], 0.0, out_ev.y[2]];
+                // Stick, reversal, or (new_mode == mode) a tangential touch of v = 0.
+                let new_mode = mode_at_rest(&p, y[0], y[2]);
+                let kind = match new_mode {
+                    Mode::Stick => Some(EventKind::Stick),
+                    m if m != mode => Some(EventKind::Reversal),
+                    _ => None,
+                };
+                if let Some(kind) = kind {
+                    events.push(Event {
+                        t,
+                        kind,
+                        state: State::from_array(y),
+                    });
+                }
+                mode = new_mode;
+                if mode != Mode::Stick {
+                    f = f_of(&p, mode, &y);
+                    stats.rhs_evals += 1;
+                }
+            }
+        }
+        h = h_next;
+    }
+
+    let _ = t;
+    Ok(Solution::new(t0, t_end, segments, events, stats))
+}
+
+/// Index of the first grid point `t0 + k h` strictly after `t`.
+fn next_grid_index(t0: f64, h: f64, t: f64) -> u64 {
+    let k = ((t - t0) / h).floor().max(0.0) as u64;
+    if t0 + k as f64 * h > t { k } else { k + 1 }
+}
+
+/// The first zero of `g = s·v` on the step, as a fraction `θ ∈ (0, 1]` of the step.
+///
+/// `g` is sampled at 16 equally spaced points of the dense output (the end point from the
+/// step itself); the first sample with `g ≤ 0` closes a bracket whose left end has `g > 0`.
+/// If the step starts at `g = 0` (just after an event) and the first sample is already
+/// `≤ 0`, the bracket's left end is searched by halving towards the start.
+fn find_zero(seg: &Segment, s: f64, v_start: f64, v_end: f64) -> Option<f64> {
+    const N: usize = 16;
+    let h = seg.tb - seg.ta;
+    let g = |th: f64| s * seg.eval(seg.ta + th * h)[1];
+    let mut left = 0.0;
+    let mut g_left = s * v_start;
+    for k in 1..=N {
+        let th = k as f64 / N as f64;
+        let gk = if k == N { s * v_end } else { g(th) };
+        if gk <= 0.0 {
+            if gk == 0.0 && k == N {
+                return Some(1.0);
+            }
+            if g_left <= 0.0 {
+                // Just after an event: find a point with g > 0 between the start and `th`.
+                let mut right = th;
+                let mut found = false;
+                for _ in 0..60 {
+                    let mid = 0.5 * right;
+                    let gm = g(mid);
+                    if gm > 0.0 {
+                        left = mid;
+                        g_left = gm;
+                        found = true;
+                        break;
+                    }
+                    right = mid;
+                }
+                if !found {
+                    // Both fields point into v = 0 here: a zero at the start of the step.
+                    return Some(f64::MIN_POSITIVE);
+                }
+                let gr = g(right);
+                return Some(brent(g, left, right, g_left, gr));
+            }
+            return Some(brent(g, left, th, g_left, gk));
+        }
+        left = th;
+        g_left = gk;
+    }
+    None
+}
+
+/// Brent's method (`zeroin`) for a zero of `g` in `[a, b]`, `g(a) > 0 ≥ g(b)`, to machine
+/// precision.
+pub(crate) fn brent(g: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) -> f64 {
+    let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
+    let (mut c, mut fc) = (a, fa);
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if (fb > 0.0 && fc > 0.0) || (fb < 0.0 && fc < 0.0) {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * f64::MIN_POSITIVE;
+        let xm = 0.5 * (c - b);
+        if xm.abs() <= tol1 || fb == 0.0 {
+            return b;
+        }
+        if e.abs() >= tol1 && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * xm * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * xm * q - (tol1 * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = xm;
+                e = d;
+            }
+        } else {
+            d = xm;
+            e = d;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol1 {
+            d
+        } else {
+            tol1.copysign(xm)
+        };
+        fb = g(b);
+    }
+    b
+}
+
+/// Closed-form end of a stick phase that starts at `t_s` in `(x_s, 0, y_s)`: `Some((t_slip,
+/// slip mode))`, or `None` if the mass stays stuck for ever.
+pub(crate) fn slip_time(p: &Params, t_s: f64, x_s: f64, y_s: f64) -> Option<(f64, Mode)> {
+    let beta = p.beta();
+    let g = holding_force(p, x_s, 0.0); // G = x + αx³ + f0 (the part that does not relax)
+    if g.abs() <= beta {
+        return None;
+    }
+    let new_mode = Mode::slip_for(-g);
+    let f_s = holding_force(p, x_s, y_s);
+    if f_s.abs() >= beta {
+        return Some((t_s, new_mode));
+    }
+    // 2c y_s e^{−μτ} = β sgn G − G  ⇒  τ = ln(2c y_s / (β sgn G − G)) / μ.
+    let d = beta.copysign(g) - g;
+    let ratio = 2.0 * p.c() * y_s / d;
+    let tau = if ratio > 1.0 {
+        ratio.ln() / p.mu()
+    } else {
+        0.0
+    };
+    Some((t_s + tau, new_mode))
+}
