@@ -118,7 +118,12 @@ impl Dop853 {
             rtol: self.rtol,
             atol: self.atol,
         };
-        integrate(problem, &RawDop853::new(self.rtol, self.atol), control, self.max_steps)
+        integrate(
+            problem,
+            &RawDop853::new(self.rtol, self.atol),
+            control,
+            self.max_steps,
+        )
     }
 }
 

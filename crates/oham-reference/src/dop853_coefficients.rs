@@ -18,7 +18,10 @@
 
 /// Nodes `c_i` (16: 12 step stages, the FSAL node `c12 = 1`, 3 dense-output stages).
 /// The damper system is autonomous, so the nodes only enter the order-condition tests.
-#[cfg_attr(not(test), expect(dead_code, reason = "autonomous system: nodes only used by tests"))]
+#[cfg_attr(
+    not(test),
+    expect(dead_code, reason = "autonomous system: nodes only used by tests")
+)]
 pub(crate) const C: [f64; 16] = [
     0.0,
     0.526001519587677318785587544488e-01,
@@ -223,3 +226,52 @@ pub(crate) const D: [[f64; 16]; 4] = {
     d[3][15] = -0.14972683625798562581422125276e3;
     d
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64, what: &str) {
+        assert!(
+            (a - b).abs() <= 1e-14 * b.abs().max(1.0),
+            "{what}: {a} vs {b}"
+        );
+    }
+
+    #[test]
+    fn row_sums_equal_nodes() {
+        for i in 0..16 {
+            close(A[i].iter().sum(), C[i], &format!("row {i}"));
+        }
+    }
+
+    #[test]
+    fn quadrature_order_conditions_up_to_eight() {
+        // Σ b_i c_i^q = 1/(q+1), q = 0..7 (the "bushy tree" conditions of order 8).
+        for q in 0..8 {
+            let s: f64 = (0..12).map(|i| A[12][i] * C[i].powi(q)).sum();
+            close(s, 1.0 / f64::from(q + 1), &format!("q = {q}"));
+        }
+        // And Σ b_i a_ij c_j^q = 1/((q+1)(q+2)), q = 0..6.
+        for q in 0..7 {
+            let s: f64 = (0..12)
+                .map(|i| A[12][i] * (0..i).map(|j| A[i][j] * C[j].powi(q)).sum::<f64>())
+                .sum();
+            close(s, 1.0 / f64::from((q + 1) * (q + 2)), &format!("q = {q}"));
+        }
+    }
+
+    #[test]
+    fn error_estimators_annihilate_low_orders() {
+        // The 5th-order estimator is a difference of two weight vectors of order ≥ 5 on the
+        // quadrature conditions; the 3rd-order one of order ≥ 3.
+        for q in 0..5 {
+            let s: f64 = (0..13).map(|i| E5[i] * C[i].powi(q)).sum();
+            assert!(s.abs() < 1e-13, "E5, q = {q}: {s}");
+        }
+        for q in 0..3 {
+            let bhh: f64 = BHH.iter().map(|&(i, w)| w * C[i].powi(q)).sum();
+            close(bhh, 1.0 / f64::from(q + 1), &format!("bhh, q = {q}"));
+        }
+    }
+}

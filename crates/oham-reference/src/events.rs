@@ -124,7 +124,11 @@ pub(crate) fn integrate(
     let mut h = match control {
         Control::Fixed { h } => h,
         Control::Adaptive {
-            h0, h_max, rtol, atol, ..
+            h0,
+            h_max,
+            rtol,
+            atol,
+            ..
         } => match h0 {
             Some(h0) => h0.min(h_max),
             None if mode == Mode::Stick => (t_end - t0).min(h_max) * 1e-3,
@@ -434,11 +438,7 @@ pub(crate) fn brent(g: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) ->
         }
         a = b;
         fa = fb;
-        b += if d.abs() > tol1 {
-            d
-        } else {
-            tol1.copysign(xm)
-        };
+        b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
         fb = g(b);
     }
     b

@@ -79,7 +79,12 @@ impl Rk4 {
     /// [`ReferenceError::Diverged`] if the solution becomes non-finite.
     pub fn solve(&self, problem: &Problem) -> Result<Solution, ReferenceError> {
         if self.switch_aware {
-            integrate(problem, &RawRk4, Control::Fixed { h: self.h }, self.max_steps)
+            integrate(
+                problem,
+                &RawRk4,
+                Control::Fixed { h: self.h },
+                self.max_steps,
+            )
         } else {
             self.solve_plain(problem)
         }
