@@ -59,7 +59,7 @@ impl Dop853 {
     pub fn new(rtol: f64, atol: f64) -> Result<Self, ReferenceError> {
         for (field, value) in [("rtol", rtol), ("atol", atol)] {
             finite(field, value)?;
-            if !(value > 0.0) {
+            if value <= 0.0 {
                 return Err(ReferenceError::NonPositiveTolerance { field, value });
             }
         }
@@ -83,7 +83,7 @@ impl Dop853 {
     /// [`ReferenceError::NonPositiveStep`] if `h` is not finite and `> 0`.
     pub fn h0(mut self, h: f64) -> Result<Self, ReferenceError> {
         finite("h0", h)?;
-        if !(h > 0.0) {
+        if h <= 0.0 {
             return Err(ReferenceError::NonPositiveStep {
                 field: "h0",
                 value: h,
@@ -323,4 +323,96 @@ pub(crate) fn initial_step(
         (0.01 / der12).powf(1.0 / 8.0)
     };
     (100.0 * h).min(h1).min(h_max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Logistic equation y' = y(1 − y) paired with the harmonic oscillator u'' = −u:
+    /// a smooth, nonlinear test problem with a known solution.
+    fn rhs(z: &[f64; 3]) -> [f64; 3] {
+        [z[0] * (1.0 - z[0]), z[2], -z[1]]
+    }
+    fn exact(t: f64) -> [f64; 3] {
+        let y0: f64 = 0.2;
+        [
+            1.0 / (1.0 + (-t).exp() * (1.0 / y0 - 1.0)),
+            t.cos(),
+            -t.sin(),
+        ]
+    }
+
+    fn global_error(n: usize, t_end: f64) -> f64 {
+        let h = t_end / n as f64;
+        let mut z = exact(0.0);
+        let mut f = rhs(&z);
+        for _ in 0..n {
+            let (z_new, k) = dop853_step(&mut |s: &[f64; 3]| rhs(s), &z, &f, h);
+            z = z_new;
+            f = k[12];
+        }
+        let e = exact(t_end);
+        (0..3).map(|i| (z[i] - e[i]).abs()).fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn raw_method_has_order_eight() {
+        let e: Vec<f64> = [5, 10, 20].iter().map(|&n| global_error(n, 5.0)).collect();
+        for w in e.windows(2) {
+            let q = (w[0] / w[1]).log2();
+            assert!((7.5..=8.7).contains(&q), "observed order {q}, errors {e:?}");
+        }
+    }
+
+    /// Local error of the continuous extension at θ = 0.3 and 0.7 from an exact start:
+    /// O(h^8) for a 7th-order dense output.
+    #[test]
+    fn dense_output_has_order_seven() {
+        let local = |h: f64| {
+            let z = exact(1.0);
+            let f = rhs(&z);
+            let mut r = |s: &[f64; 3]| rhs(s);
+            let (z_new, k) = dop853_step(&mut r, &z, &f, h);
+            let fo = dop853_dense(&mut r, &z, &z_new, &k, h);
+            let seg = crate::solution::Segment {
+                ta: 1.0,
+                tb: 1.0 + h,
+                mode: Mode::SlipPositive,
+                dense: Dense::Dop853 { y0: z, f: fo },
+            };
+            [0.3, 0.7]
+                .iter()
+                .map(|th| {
+                    let got = seg.eval(1.0 + th * h);
+                    let e = exact(1.0 + th * h);
+                    (0..3).map(|i| (got[i] - e[i]).abs()).fold(0.0, f64::max)
+                })
+                .fold(0.0, f64::max)
+        };
+        let e = [local(0.8), local(0.4), local(0.2)];
+        for w in e.windows(2) {
+            let q = (w[0] / w[1]).log2();
+            assert!(
+                (7.5..=8.7).contains(&q),
+                "observed local order {q}, errors {e:?}"
+            );
+        }
+        // The end point of the interpolant is the step's own result.
+        let z = exact(0.0);
+        let f = rhs(&z);
+        let mut r = |s: &[f64; 3]| rhs(s);
+        let (z_new, k) = dop853_step(&mut r, &z, &f, 0.5);
+        let fo = dop853_dense(&mut r, &z, &z_new, &k, 0.5);
+        let seg = crate::solution::Segment {
+            ta: 0.0,
+            tb: 0.5,
+            mode: Mode::SlipPositive,
+            dense: Dense::Dop853 { y0: z, f: fo },
+        };
+        let end = seg.eval(0.5);
+        for i in 0..3 {
+            assert!((end[i] - z_new[i]).abs() <= 1e-15);
+        }
+    }
 }

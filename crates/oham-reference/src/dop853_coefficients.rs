@@ -16,6 +16,10 @@
 //! (`q ≤ 7`), the row sums `Σ_j a_ij = c_i` and the dense output's end-point identities, so a
 //! mistyped digit cannot pass unnoticed.
 
+// The constants keep the 30 digits of the published tables (rounded to f64 by the compiler)
+// so that they can be compared with the source digit by digit.
+#![allow(clippy::excessive_precision)]
+
 /// Nodes `c_i` (16: 12 step stages, the FSAL node `c12 = 1`, 3 dense-output stages).
 /// The damper system is autonomous, so the nodes only enter the order-condition tests.
 #[cfg_attr(

@@ -195,7 +195,7 @@ pub(crate) fn integrate(
                 }
             }
         };
-        if !(h_try > 0.0) || 0.1 * h_try <= t.abs() * f64::EPSILON {
+        if h_try.is_nan() || h_try <= 0.0 || 0.1 * h_try <= t.abs() * f64::EPSILON {
             return Err(ReferenceError::StepSizeTooSmall { t, h: h_try });
         }
 
@@ -257,6 +257,21 @@ pub(crate) fn integrate(
                     grid_next += 1;
                 }
             }
+            Some(theta) if theta <= 0.0 => {
+                // Just after an event, v turned against the new slip direction within 2^-60
+                // of a step: neither slip field leaves v = 0, which is Filippov's sliding
+                // (stick) case, up to rounding in the stick test. Hold the mass; the stick
+                // logic decides (exactly) when it breaks loose. Counted as a step, so a
+                // degenerate loop ends in `MaxStepsExceeded`, not a hang.
+                stats.accepted -= 1;
+                y[1] = 0.0;
+                mode = Mode::Stick;
+                events.push(Event {
+                    t,
+                    kind: EventKind::Stick,
+                    state: State::from_array(y),
+                });
+            }
             Some(theta) => {
                 // Retake the step so that it ends exactly at the zero of v.
                 let (h_ev, out_ev, dense_ev) = if theta >= 1.0 {
@@ -271,7 +286,7 @@ pub(crate) fn integrate(
                             break;
                         }
                         let h_new = h_ev + dh;
-                        if !(h_new > 0.0) || h_new > h_try {
+                        if h_new <= 0.0 || h_new > h_try {
                             break;
                         }
                         h_ev = h_new;
@@ -332,7 +347,8 @@ fn next_grid_index(t0: f64, h: f64, t: f64) -> u64 {
     if t0 + k as f64 * h > t { k } else { k + 1 }
 }
 
-/// The first zero of `g = s·v` on the step, as a fraction `θ ∈ (0, 1]` of the step.
+/// The first zero of `g = s·v` on the step, as a fraction `θ ∈ (0, 1]` of the step
+/// (`θ = 0`: `g` turns negative immediately after a zero at the start).
 ///
 /// `g` is sampled at 16 equally spaced points of the dense output (the end point from the
 /// step itself); the first sample with `g ≤ 0` closes a bracket whose left end has `g > 0`.
@@ -367,8 +383,9 @@ fn find_zero(seg: &Segment, s: f64, v_start: f64, v_end: f64) -> Option<f64> {
                     right = mid;
                 }
                 if !found {
-                    // Both fields point into v = 0 here: a zero at the start of the step.
-                    return Some(f64::MIN_POSITIVE);
+                    // v leaves zero against the slip direction at once: a zero at the very
+                    // start of the step (see the caller).
+                    return Some(0.0);
                 }
                 let gr = g(right);
                 return Some(brent(g, left, right, g_left, gr));

@@ -1,5 +1,72 @@
 //! # oham-reference — numerical reference solutions of the Bingham damper
-//! (crate docs: see below)
+//!
+//! Every OHAM approximation of the damper is judged against the solutions of this crate, so
+//! they are computed with a method whose accuracy is *shown* (see `tests/`), not assumed.
+//!
+//! ## The equation as a local system
+//! The dimensionless damper (29)–(30),
+//!
+//! ```text
+//! x'' + 2c ∫0^t μ e^{−μ(t−τ)} x'(τ) dτ + x + α x³ + β sgn(x') + f0 = 0,   x(0) = A, x'(0) = v0,
+//! ```
+//!
+//! becomes memory-free with `y(t) = ∫0^t μ e^{−μ(t−τ)} x'(τ) dτ` (so `y' = μ(x' − y)`, `y(0) = 0`):
+//!
+//! ```text
+//! x' = v,   v' = −2c y − x − α x³ − β sgn(v) − f0,   y' = μ (v − y)          (oham_model::system)
+//! ```
+//!
+//! A [`Problem`] is this system with its initial state on `[t0, t_end]`; a method
+//! ([`Dop853`], [`Rk4`]) turns it into a [`Solution`]. Problem, method and solution are kept
+//! apart. The dimensional equation (10)–(11) maps to this form through
+//! `oham_model::Dimensional`.
+//!
+//! ## Friction: reversal, stick and slip (Filippov)
+//! The right-hand side jumps by `2β` across `v = 0`. Away from it each slip direction
+//! `s = sgn v = ±1` has a smooth (polynomial) field, which the methods integrate; the switching
+//! surface is handled exactly:
+//!
+//! - **Event location.** After every step the solver looks for a zero of `s·v` on the step's
+//!   dense output (16 samples, then Brent's method to machine precision), *retakes* the step
+//!   with the length that ends there and polishes that length by Newton's method on the
+//!   retaken step's own end velocity. The event state has `v = 0` exactly.
+//! - **Stick or reverse.** With the holding force `F = x + αx³ + f0 + 2c y`: if `|F| ≤ β`
+//!   (`oham_model::system::can_hold`) friction holds the mass — Filippov's sliding mode on
+//!   `v = 0` — and the solver enters **stick**: `x' = 0, v = 0, y' = −μ y`. Otherwise the mass
+//!   **reverses** and slips in the direction `−sgn F`. A start at `v0 = 0` is decided the same
+//!   way (`oham_model::system::mode_at_rest`).
+//! - **Stick is solved in closed form.** `x = x_s`, `y = y_s e^{−μ(t−t_s)}`, so
+//!   `F(t) = G + 2c y_s e^{−μ(t−t_s)}` with `G = x_s + αx_s³ + f0`. If `|G| ≤ β` the mass
+//!   stays for good; otherwise it **slips** at
+//!   `t_slip = t_s + ln(2c y_s / (β sgn G − G)) / μ`, in the direction `−sgn G`.
+//!   No steps are taken in stick: no chattering, and the step count does not grow with the
+//!   length of a stick phase.
+//!
+//! Every event is reported ([`Event`]) with its time, [`EventKind`] (`reversal`, `stick`,
+//! `slip`) and state.
+//!
+//! ## Methods
+//! - [`Dop853`]: Hairer's Dormand–Prince 8(5,3) with his step-size control and 7th-order
+//!   dense output. Error norm (Hairer's scaled RMS with the 5th/3rd-order estimators
+//!   `err5`, `err3`), `sk_i = atol + rtol·max(|y_i|, |ŷ_i|)`:
+//!   `err = |h| Σ(err5_i/sk_i)² / √(3 (Σ(err5_i/sk_i)² + 0.01 Σ(err3_i/sk_i)²))`, accept if
+//!   `err ≤ 1`. Defaults: `safe = 0.9`, step ratio in `[0.333, 6]`, `h_max = t_end − t0`,
+//!   initial step by Hairer's `HINIT`, at most 100 000 steps.
+//! - [`Rk4`]: classical RK4 with a fixed step `h`, as in the paper's §4 (Fig. 5): *plain*
+//!   (sgn evaluated in the stages; order ≤ 2 at reversals, chatters at rest) or
+//!   *switch-aware* (the event logic above; order 4).
+//!
+//! ## What the tests show
+//! On the paper's case (`Case::PAPER`, `[0, 10]`, rtol = atol = 1e-12) `x(t)` is accurate to
+//! better than 1e-9 everywhere (`tests/convergence.rs`: tolerance proportionality against
+//! 1e-14, and an independent Richardson-extrapolated switch-aware RK4). Exact solutions: the
+//! Coulomb oscillator (event times and rest position to 1e-10), the linear viscoelastic
+//! system (matrix exponential). The energy balance `E(t) + ∫0^t (β|v| + 2c y²) = E(0)` holds
+//! to 1e-9 for random parameters; stick followed by slip is checked against an independent
+//! integrator.
+//!
+//! This crate depends on `oham-model` only; it never prints and never touches files. Every
+//! failure is a [`ReferenceError`].
 #![warn(missing_docs)]
 
 mod dop853;

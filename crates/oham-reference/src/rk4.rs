@@ -42,7 +42,7 @@ impl Rk4 {
     /// finite and `> 0`.
     pub fn new(h: f64) -> Result<Self, ReferenceError> {
         finite("h", h)?;
-        if !(h > 0.0) {
+        if h <= 0.0 {
             return Err(ReferenceError::NonPositiveStep {
                 field: "h",
                 value: h,

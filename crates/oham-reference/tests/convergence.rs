@@ -50,6 +50,7 @@ fn self_convergence_rtol_1e8_vs_1e12() {
 ///    RK4's h⁴ term; x_R agreeing with DOP853 to 1e-10 leaves no room for a shared error
 ///    above that level. The model's right-hand side itself is checked against exact solutions
 ///    in `coulomb.rs` and `linear.rs`.
+///
 /// The comparison uses the RK4 grid points t = k·1e-3 (step ends of both RK4 runs).
 #[test]
 fn paper_case_is_accurate_to_1e9_everywhere() {
