@@ -337,7 +337,6 @@ pub(crate) fn integrate(
         h = h_next;
     }
 
-    let _ = t;
     Ok(Solution::new(t0, t_end, segments, events, stats))
 }
 

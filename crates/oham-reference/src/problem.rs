@@ -15,6 +15,10 @@ use crate::error::{ReferenceError, finite};
 /// autonomous, so a problem on `[t0, t_end]` is the paper's problem shifted by `t0`.
 /// [`Problem::from_state`] starts from any state instead (e.g. to continue a solution with
 /// its memory).
+///
+/// A start at rest (`v0 = 0`) is decided by `oham_model::system::mode_at_rest`: if friction
+/// can hold the mass the solution begins in stick (a [`crate::EventKind::Stick`] event at `t0`),
+/// otherwise it slips in the direction of the net force (no event).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Problem {
     params: Params,

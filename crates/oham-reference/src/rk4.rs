@@ -15,7 +15,9 @@ use crate::solution::{Dense, Segment, Solution, Stats};
 ///   right-hand side with `sgn(v)` (`sgn 0 = 0`), exactly what a textbook RK4 applied to (29)
 ///   does. Steps straddle the zeros of `v`, so the order drops to one near a reversal, and
 ///   where the mass should stick the stages keep flipping `sgn v`: the numerical velocity
-///   *chatters* around `0` with amplitude `O(βh)` instead of resting. No events are reported.
+///   *chatters* (jitters from step to step at the level `βh`) and the mass creeps instead of
+///   resting (`tests/coulomb.rs` shows both). No events are reported; [`Solution::mode_at`]
+///   gives the sign of `v` at the start of each step.
 /// - **Switch-aware** (`switch_aware(true)`): the smooth field of the current slip direction is
 ///   integrated; each zero of `v` is located on the Hermite interpolant and the step is
 ///   retaken to end exactly there (the step length Newton-polished on the retaken RK4 step);

@@ -45,7 +45,8 @@ pub struct Stats {
     pub accepted: usize,
     /// Rejected steps (always 0 for RK4).
     pub rejected: usize,
-    /// Right-hand-side evaluations.
+    /// Right-hand-side evaluations, all included: stages, the 3 extra stages of DOP853's dense
+    /// output per accepted step, Hairer's initial-step estimate, the retaken event steps.
     pub rhs_evals: usize,
     /// Steps retaken so that they end exactly at a located event (counted in `accepted`).
     pub event_restarts: usize,
@@ -155,6 +156,12 @@ impl Solution {
     }
 
     /// The state `(x, v, y)` at any `t` in `[t0, t_end]`, from the dense output.
+    ///
+    /// DOP853: Hairer's 7th-order continuous extension of each step; RK4: cubic Hermite
+    /// interpolation (4th order); stick: the exact motion. The interpolant is not
+    /// error-controlled: between step ends its error is typically a few times the step error
+    /// (`tests/linear.rs` measures it: on the paper's parameters without friction, at 1e-12,
+    /// 8e-12 in `x` and, for the fast memory variable `y` where `h μ ≈ 3`, 2e-10).
     ///
     /// # Errors
     /// [`ReferenceError::OutOfRange`] if `t` is outside `[t0, t_end]` (or NaN).

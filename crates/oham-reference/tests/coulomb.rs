@@ -145,3 +145,51 @@ fn coulomb_large_amplitude_many_half_periods() {
 fn coulomb_starts_stuck() {
     check(0.3, 0.1, 0.0, 5.0);
 }
+
+/// Plain RK4 (sgn v in every stage) chatters where the mass should rest: the velocity jitters
+/// from step to step at the level `βh` and the mass creeps; the switch-aware variant rests
+/// exactly.
+#[test]
+fn plain_rk4_chatters_switch_aware_rests() {
+    let (beta, a) = (0.25, -3.1);
+    let params = Params::new(0.0, 1.0, 0.0, beta, 0.0).unwrap();
+    let problem = Problem::new(Case::new(params, a, 0.0).unwrap(), 0.0, 30.0).unwrap();
+    let exact = Exact::new(beta, a, 0.0);
+    let t_stick = exact.events.last().unwrap().0;
+    let h = 0.01;
+    let plain = oham_reference::Rk4::new(h)
+        .unwrap()
+        .solve(&problem)
+        .unwrap();
+    let aware = oham_reference::Rk4::new(h)
+        .unwrap()
+        .switch_aware(true)
+        .solve(&problem)
+        .unwrap();
+    // Step ends from one time unit after the exact stick time to t = 29.
+    let k0 = ((t_stick + 1.0) / h).ceil() as i32;
+    let ts: Vec<f64> = (k0..=2900).map(|k| f64::from(k) * h).collect();
+    let vp: Vec<f64> = ts.iter().map(|&t| plain.state_at(t).unwrap().v).collect();
+    let v_plain = vp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let jitter = vp
+        .windows(3)
+        .filter(|w| (w[1] - w[0]) * (w[2] - w[1]) < 0.0)
+        .count();
+    let x_plain = |t: f64| plain.state_at(t).unwrap().x;
+    let creep = (x_plain(ts[ts.len() - 1]) - x_plain(ts[0])).abs();
+    assert!(
+        v_plain > 1e-4 && jitter > 100 && creep > 1e-3,
+        "plain RK4 should chatter: max |v| = {v_plain:e}, {jitter} jitters, creep {creep:e}"
+    );
+    let rest = aware.final_state();
+    for &t in &ts {
+        let s = aware.state_at(t).unwrap();
+        assert_eq!(
+            (s.x, s.v),
+            (rest.x, 0.0),
+            "switch-aware RK4 must rest at t = {t}"
+        );
+    }
+    assert!((rest.x - exact.rest).abs() <= 1e-9 && rest.v == 0.0);
+    assert_eq!(aware.events().last().unwrap().kind, EventKind::Stick);
+}
