@@ -177,10 +177,8 @@ pub(crate) fn integrate(
                     }
                     continue;
                 }
-                _ => {
-                    t = t_end;
-                    break;
-                }
+                // Stuck until t_end.
+                _ => break,
             }
         }
 
