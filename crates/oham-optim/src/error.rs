@@ -1,0 +1,104 @@
+//! The crate's one error type.
+
+use oham_ansatz::AnsatzError;
+use thiserror::Error;
+
+/// Everything that can go wrong when setting up or running a fit.
+///
+/// Every variant names the offending field and carries the offending value.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum OptimError {
+    /// A count that must be at least one was zero (quadrature `panels`/`nodes`, multistart
+    /// `count`, …).
+    #[error("optim: `{field}` must be >= 1, got 0")]
+    ZeroCount {
+        /// The field's name.
+        field: &'static str,
+    },
+    /// A count above the supported maximum.
+    #[error("optim: `{field}` = {value} exceeds the maximum {max}")]
+    TooLarge {
+        /// The field's name.
+        field: &'static str,
+        /// The value given.
+        value: usize,
+        /// The largest value supported.
+        max: usize,
+    },
+    /// A real setting outside its allowed range (tolerances, damping factors, …).
+    #[error("optim: `{field}` = {value} is invalid: {reason}")]
+    InvalidSetting {
+        /// The field's name.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// What was expected.
+        reason: &'static str,
+    },
+    /// No breakpoints were given, or fewer than two.
+    #[error("optim: `breakpoints` needs at least two points, got {len}")]
+    TooFewBreakpoints {
+        /// Number of breakpoints given.
+        len: usize,
+    },
+    /// Breakpoints not strictly increasing, or not finite.
+    #[error("optim: `breakpoints[{index}]` = {value} does not exceed the previous point {previous}")]
+    UnorderedBreakpoints {
+        /// Index of the offending breakpoint.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// The preceding breakpoint.
+        previous: f64,
+    },
+    /// A segment of zero (or negative, or non-finite) length.
+    #[error("optim: segment `length` must be finite and > 0, got {value}")]
+    ZeroLengthSegment {
+        /// The length given.
+        value: f64,
+    },
+    /// A non-finite value where a finite one is needed (a segment's starting state, …).
+    #[error("optim: `{field}` must be finite, got {value}")]
+    NotFinite {
+        /// The field's name.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A starting point the ansatz rejects (wrong length, `λ ≤ 0`, `ω ≤ 0`, non-finite).
+    #[error("optim: start #{start} is invalid: {source}")]
+    InvalidStart {
+        /// Index of the start in the multistart list.
+        start: usize,
+        /// What the ansatz said.
+        source: AnsatzError,
+    },
+    /// An ansatz evaluation failed outside a fit (e.g. when evaluating a finished solution).
+    #[error("optim: ansatz evaluation failed: {0}")]
+    Ansatz(#[from] AnsatzError),
+    /// `SgnRule::Fourier` needs a frequency for the phase `ω s`: the ansatz has no `Frequency`
+    /// parameter and no fixed frequency was supplied.
+    #[error("optim: SgnRule::Fourier needs a frequency: the ansatz has no Frequency parameter and `fourier_omega` is unset")]
+    FourierWithoutFrequency,
+    /// The time asked for lies outside the solution's interval.
+    #[error("optim: `t` = {t} lies outside [{t0}, {t1}]")]
+    OutOfRange {
+        /// The time asked for.
+        t: f64,
+        /// Start of the interval.
+        t0: f64,
+        /// End of the interval.
+        t1: f64,
+    },
+    /// Every start of a multistart failed to produce a finite cost.
+    #[error("optim: no start of segment [{t0}, {t1}] produced a finite cost")]
+    NoFiniteStart {
+        /// Segment start.
+        t0: f64,
+        /// Segment end.
+        t1: f64,
+    },
+    /// The argmin executor reported an error (should not happen; kept for completeness).
+    #[error("optim: argmin executor failed: {0}")]
+    Executor(String),
+}

@@ -1,0 +1,441 @@
+//! The functional of eqs. (25)–(27) on one segment, its residual vector and Jacobian, and the
+//! collocation and Galerkin criteria.
+//!
+//! On a segment `[t_k, t_k + L]`, in local time `s = t − t_k`, the ansatz supplies `x̄(s; p)`
+//! with `x̄(0) = x_k`, `x̄'(0) = v_k` and the in-segment memory `m(s) = ∫0^s μ e^{−μ(s−σ)} x̄'`.
+//! The memory of the whole piecewise approximation is `y(s) = y_k e^{−μ s} + m(s)`, and the
+//! residual of the original equation (29) is
+//!
+//! ```text
+//! R(s) = x̄'' + 2c·y + x̄ + α x̄³ + β·σ(s) + f0                                   (26), (29)
+//! ```
+//!
+//! with `σ = sgn(x̄')` ([`SgnRule::Exact`]) or its Fourier replacement ([`SgnRule::Fourier`]).
+
+use crate::error::OptimError;
+use crate::quadrature::Quadrature;
+use oham_ansatz::{Ansatz, ParamKind, Start};
+use oham_model::{Candidate, Jet, Params, SgnSeries};
+
+/// How `sgn(x̄')` enters the residual.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SgnRule {
+    /// The exact `sgn(x̄')` (with `sgn(0) = 0`). Its derivative with respect to the parameters
+    /// is zero away from the (measure-zero) switching times, so it contributes nothing to the
+    /// Jacobian. **Default.**
+    #[default]
+    Exact,
+    /// The paper's route (eq. (38)): `sgn(x̄')` is replaced by the phase of the zeroth-order
+    /// solution and the `n`-term series of `sgn(cos θ)`:
+    ///
+    /// ```text
+    /// sgn(x̄'(s)) ≈ −sgn(x_k) · (4/π) Σ_{j<n} (−1)^j cos((2j+1) ω s)/(2j+1)
+    /// ```
+    ///
+    /// Rationale: the zeroth-order solution of (37), `x0 = x_k e^{−λs}(cos ωs − (ω/λ) sin ωs)`,
+    /// has `x0' = −x_k ((ω²+λ²)/λ) e^{−λs} cos ωs`, so `sgn(x0') = −sgn(x_k) sgn(cos ωs)` for
+    /// `λ > 0` (on the first segment `x_k = A > 0` and this is the paper's `−sgn(cos ωt)`).
+    /// `ω` is the ansatz's `Frequency` parameter (its derivative enters the Jacobian) or, for an
+    /// ansatz with `ω` fixed, the `fourier_omega` of [`SegmentSetup`]. `s` is local time.
+    Fourier(usize),
+}
+
+/// Which equations choose the parameters (§2 of the paper names all three).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Criterion {
+    /// Least squares, eq. (25): minimise `J = ∫ R²` (residual vector `r_i = √w_i R(s_i)` on the
+    /// quadrature nodes, so `‖r‖² = J`). **Default.**
+    #[default]
+    LeastSquares,
+    /// Collocation: `R(s_i) = 0` at as many Chebyshev points (first kind, on the segment) as
+    /// there are free parameters: `s_i = (L/2)(1 − cos((2i−1)π/(2n)))`, `i = 1..n`.
+    Collocation,
+    /// Galerkin: `∫ R · ∂x̄/∂u_j = 0` for every free parameter `u_j` (internal coordinates, see
+    /// [`to_internal`]; for a log-parameter this is `p_j ∂x̄/∂p_j`, which has the same zeros).
+    Galerkin,
+}
+
+/// The internal (optimisation) coordinates of a parameter vector: `u_j = ln p_j` for a
+/// [`ParamKind::Rate`] (`λ`) or [`ParamKind::Frequency`] (`ω`), `u_j = p_j` for a coefficient.
+/// This keeps `λ > 0`, `ω > 0` by construction — any real `u` maps into the domain.
+pub fn to_internal(kinds: &[ParamKind], p: &[f64]) -> Vec<f64> {
+    kinds
+        .iter()
+        .zip(p)
+        .map(|(k, &v)| if is_log(*k) { v.ln() } else { v })
+        .collect()
+}
+
+/// Inverse of [`to_internal`].
+pub fn to_params(kinds: &[ParamKind], u: &[f64]) -> Vec<f64> {
+    kinds
+        .iter()
+        .zip(u)
+        .map(|(k, &v)| if is_log(*k) { v.exp() } else { v })
+        .collect()
+}
+
+fn is_log(k: ParamKind) -> bool {
+    matches!(k, ParamKind::Rate | ParamKind::Frequency)
+}
+
+/// Everything that defines one segment's fitting problem except the ansatz and the parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegmentSetup {
+    /// The damper parameters of eq. (29).
+    pub params: Params,
+    /// `(x_k, v_k)` at the segment start.
+    pub start: Start,
+    /// Memory `y_k` carried in from earlier segments (0 on the first).
+    pub y0: f64,
+    /// Segment length `L > 0`.
+    pub length: f64,
+    /// Quadrature for `J` (and for Galerkin's integrals).
+    pub quadrature: Quadrature,
+    /// How `sgn(x̄')` enters `R`.
+    pub sgn: SgnRule,
+    /// Which equations choose the parameters.
+    pub criterion: Criterion,
+    /// Phase frequency for [`SgnRule::Fourier`] when the ansatz has no `Frequency` parameter
+    /// (e.g. `ω` fixed at 1.17). Ignored otherwise. Default `None`.
+    pub fourier_omega: Option<f64>,
+}
+
+/// One segment's problem: residual vector and Jacobian as functions of the internal coordinates
+/// `u` (see [`to_internal`]). Implements argmin's `Operator` and `Jacobian` (in [`crate::lm`]).
+pub struct SegmentProblem<'a> {
+    pub(crate) setup: SegmentSetup,
+    pub(crate) ansatz: &'a dyn Ansatz,
+    pub(crate) kinds: Vec<ParamKind>,
+    freq_index: Option<usize>,
+    /// `(s_i, w_i)` for ∫ (least squares, Galerkin) — always the quadrature.
+    quad: Vec<(f64, f64)>,
+    /// Collocation points (criterion `Collocation` only).
+    colloc: Vec<f64>,
+    sgn_series: Option<SgnSeries>,
+    sigma_k: f64,
+}
+
+impl std::fmt::Debug for SegmentProblem<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SegmentProblem")
+            .field("setup", &self.setup)
+            .field("kinds", &self.kinds)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> SegmentProblem<'a> {
+    /// Validate the setup and precompute nodes.
+    ///
+    /// # Errors
+    /// [`OptimError::ZeroLengthSegment`] for `length` not finite and positive;
+    /// [`OptimError::NotFinite`] for a non-finite start or `y0`;
+    /// [`OptimError::ZeroCount`] for `Fourier(0)`;
+    /// [`OptimError::FourierWithoutFrequency`] if the Fourier rule has no frequency to use.
+    pub fn new(setup: SegmentSetup, ansatz: &'a dyn Ansatz) -> Result<Self, OptimError> {
+        let l = setup.length;
+        if !(l.is_finite() && l > 0.0) {
+            return Err(OptimError::ZeroLengthSegment { value: l });
+        }
+        for (field, value) in [
+            ("start.x0", setup.start.x0),
+            ("start.v0", setup.start.v0),
+            ("y0", setup.y0),
+        ] {
+            if !value.is_finite() {
+                return Err(OptimError::NotFinite { field, value });
+            }
+        }
+        let n = ansatz.n_params();
+        let kinds: Vec<ParamKind> = (0..n).map(|i| ansatz.param_kind(i)).collect();
+        let freq_index = kinds.iter().position(|k| *k == ParamKind::Frequency);
+        let sgn_series = match setup.sgn {
+            SgnRule::Exact => None,
+            SgnRule::Fourier(terms) => {
+                let series = SgnSeries::new(terms)
+                    .map_err(|_| OptimError::ZeroCount { field: "sgn.Fourier" })?;
+                if freq_index.is_none() {
+                    match setup.fourier_omega {
+                        Some(w) if w.is_finite() && w > 0.0 => {}
+                        Some(w) => {
+                            return Err(OptimError::InvalidSetting {
+                                field: "fourier_omega",
+                                value: w,
+                                reason: "must be finite and > 0",
+                            });
+                        }
+                        None => return Err(OptimError::FourierWithoutFrequency),
+                    }
+                }
+                Some(series)
+            }
+        };
+        let quad = setup.quadrature.nodes_on(0.0, l);
+        let colloc = (1..=n)
+            .map(|i| {
+                let th = (2 * i - 1) as f64 * std::f64::consts::PI / (2 * n) as f64;
+                0.5 * l * (1.0 - th.cos())
+            })
+            .collect();
+        let sigma_k = oham_model::sgn(setup.start.x0);
+        Ok(Self {
+            setup,
+            ansatz,
+            kinds,
+            freq_index,
+            quad,
+            colloc,
+            sgn_series,
+            sigma_k,
+        })
+    }
+
+    /// Number of free parameters.
+    pub fn n_params(&self) -> usize {
+        self.kinds.len()
+    }
+
+    /// Length of the criterion's residual vector: quadrature nodes (least squares), free
+    /// parameters (collocation, Galerkin).
+    pub fn n_residuals(&self) -> usize {
+        match self.setup.criterion {
+            Criterion::LeastSquares => self.quad.len(),
+            Criterion::Collocation | Criterion::Galerkin => self.n_params(),
+        }
+    }
+
+    /// The setup.
+    pub fn setup(&self) -> &SegmentSetup {
+        &self.setup
+    }
+
+    /// Parameter kinds.
+    pub fn kinds(&self) -> &[ParamKind] {
+        &self.kinds
+    }
+
+    /// `σ(s)` and, for the Fourier rule with a free frequency, `∂σ/∂ω`.
+    fn sign_term(&self, p: &[f64], s: f64, dx: f64) -> (f64, f64) {
+        match &self.sgn_series {
+            None => (oham_model::sgn(dx), 0.0),
+            Some(series) => {
+                let w = match self.freq_index {
+                    Some(i) => p[i],
+                    None => self.setup.fourier_omega.unwrap_or(1.0),
+                };
+                let mut val = 0.0;
+                let mut dval = 0.0;
+                for (h, b) in series.terms() {
+                    let h = h as f64;
+                    val += b * (h * w * s).cos();
+                    dval -= b * h * s * (h * w * s).sin();
+                }
+                (-self.sigma_k * val, -self.sigma_k * dval)
+            }
+        }
+    }
+
+    /// Residual `R(s)` of (29) for a jet with in-segment memory.
+    fn r_of(&self, p: &[f64], s: f64, j: &Jet) -> (f64, f64) {
+        let pm = &self.setup.params;
+        let y = self.setup.y0 * (-pm.mu() * s).exp() + j.memory;
+        let (sig, dsig) = self.sign_term(p, s, j.dx);
+        let r = j.ddx
+            + 2.0 * pm.c() * y
+            + j.x
+            + pm.alpha() * j.x * j.x * j.x
+            + pm.beta() * sig
+            + pm.f0();
+        (r, dsig)
+    }
+
+    /// The full jet at local time `s` (history memory added) for ansatz parameters `p`.
+    ///
+    /// # Errors
+    /// Whatever the ansatz reports.
+    pub fn jet(&self, p: &[f64], s: f64) -> Result<Jet, OptimError> {
+        let mut j = self.ansatz.eval(&self.setup.start, p, s)?;
+        j.memory += self.setup.y0 * (-self.setup.params.mu() * s).exp();
+        Ok(j)
+    }
+
+    /// `J = ∫0^L R² ds` at ansatz parameters `p` (the least-squares functional (25), whatever
+    /// the criterion). `NaN` if the ansatz refuses `p`.
+    pub fn cost_at_params(&self, p: &[f64]) -> f64 {
+        let mut sum = 0.0;
+        for &(s, w) in &self.quad {
+            match self.ansatz.eval(&self.setup.start, p, s) {
+                Ok(j) => {
+                    let (r, _) = self.r_of(p, s, &j);
+                    sum += w * r * r;
+                }
+                Err(_) => return f64::NAN,
+            }
+        }
+        sum
+    }
+
+    /// The criterion's residual vector at internal coordinates `u`, written into `out`
+    /// (`out.len() == n_residuals()`). Returns `false` (and fills `NaN`) if the ansatz refuses
+    /// the parameters — the solver treats that as a non-finite residual.
+    pub fn residuals(&self, u: &[f64], out: &mut [f64]) -> bool {
+        let p = to_params(&self.kinds, u);
+        let ok = match self.setup.criterion {
+            Criterion::LeastSquares => self.fill(&p, &self.quad, true, out, None),
+            Criterion::Collocation => {
+                let pts: Vec<(f64, f64)> = self.colloc.iter().map(|&s| (s, 1.0)).collect();
+                self.fill(&p, &pts, false, out, None)
+            }
+            Criterion::Galerkin => self.galerkin(&p, out),
+        };
+        if !ok {
+            out.iter_mut().for_each(|v| *v = f64::NAN);
+        }
+        ok
+    }
+
+    /// Residuals `√w R` (or `R`) at points, and optionally the Jacobian rows (column-major
+    /// `jac`, leading dimension `out.len()`).
+    fn fill(
+        &self,
+        p: &[f64],
+        pts: &[(f64, f64)],
+        sqrt_w: bool,
+        out: &mut [f64],
+        mut jac: Option<&mut [f64]>,
+    ) -> bool {
+        let n = self.n_params();
+        let m = pts.len();
+        let mut grad = vec![Jet::default(); n];
+        let pm = self.setup.params;
+        for (i, &(s, w)) in pts.iter().enumerate() {
+            let sw = if sqrt_w { w.sqrt() } else { 1.0 };
+            let j = match &mut jac {
+                None => self.ansatz.eval(&self.setup.start, p, s),
+                Some(_) => self.ansatz.eval_grad(&self.setup.start, p, s, &mut grad),
+            };
+            let Ok(j) = j else { return false };
+            let (r, dsig) = self.r_of(p, s, &j);
+            out[i] = sw * r;
+            if let Some(jac) = jac.as_deref_mut() {
+                let dx_coef = 1.0 + 3.0 * pm.alpha() * j.x * j.x;
+                for (k, g) in grad.iter().enumerate() {
+                    let mut d = g.ddx + 2.0 * pm.c() * g.memory + dx_coef * g.x;
+                    if Some(k) == self.freq_index {
+                        d += pm.beta() * dsig;
+                    }
+                    let chain = if is_log(self.kinds[k]) { p[k] } else { 1.0 };
+                    jac[k * m + i] = sw * d * chain;
+                }
+            }
+        }
+        true
+    }
+
+    /// Galerkin residuals `g_j = ∫ R ∂x̄/∂u_j`.
+    fn galerkin(&self, p: &[f64], out: &mut [f64]) -> bool {
+        let n = self.n_params();
+        let mut grad = vec![Jet::default(); n];
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for &(s, w) in &self.quad {
+            let Ok(j) = self.ansatz.eval_grad(&self.setup.start, p, s, &mut grad) else {
+                return false;
+            };
+            let (r, _) = self.r_of(p, s, &j);
+            for (k, g) in grad.iter().enumerate() {
+                let chain = if is_log(self.kinds[k]) { p[k] } else { 1.0 };
+                out[k] += w * r * g.x * chain;
+            }
+        }
+        true
+    }
+
+    /// The criterion's Jacobian `∂r/∂u` at `u`, column-major into `jac` (`n_residuals × n`).
+    ///
+    /// Least squares and collocation: analytic, from the ansatz's `∂Jet/∂p` —
+    /// `∂R/∂p = ∂x̄'' + 2c ∂m + (1 + 3αx̄²) ∂x̄ (+ β ∂σ/∂ω for the Fourier rule)`, times `p_j`
+    /// for a log-parameter. Galerkin: central differences (step `1e-6·max(1, |u_j|)`) of the
+    /// analytic Galerkin residual, since the trait supplies no second derivatives of `x̄`.
+    /// Returns `false` if the ansatz refuses the parameters.
+    pub fn jacobian(&self, u: &[f64], jac: &mut [f64]) -> bool {
+        let p = to_params(&self.kinds, u);
+        let m = self.n_residuals();
+        let mut out = vec![0.0; m];
+        match self.setup.criterion {
+            Criterion::LeastSquares => self.fill(&p, &self.quad, true, &mut out, Some(jac)),
+            Criterion::Collocation => {
+                let pts: Vec<(f64, f64)> = self.colloc.iter().map(|&s| (s, 1.0)).collect();
+                self.fill(&p, &pts, false, &mut out, Some(jac))
+            }
+            Criterion::Galerkin => {
+                let n = self.n_params();
+                let mut up = u.to_vec();
+                let mut gp = vec![0.0; m];
+                let mut gm = vec![0.0; m];
+                for k in 0..n {
+                    let h = 1e-6 * u[k].abs().max(1.0);
+                    up[k] = u[k] + h;
+                    let ok1 = self.galerkin(&to_params(&self.kinds, &up), &mut gp);
+                    up[k] = u[k] - h;
+                    let ok2 = self.galerkin(&to_params(&self.kinds, &up), &mut gm);
+                    up[k] = u[k];
+                    if !(ok1 && ok2) {
+                        return false;
+                    }
+                    for i in 0..m {
+                        jac[k * m + i] = (gp[i] - gm[i]) / (2.0 * h);
+                    }
+                }
+                true
+            }
+        }
+    }
+}
+
+/// `J = ∫_a^b R² dt` (eq. (25)) of any candidate whose [`Jet`] carries its full memory (history
+/// included), by the composite rule `quad`, with `sgn(x')` per `sgn`.
+///
+/// Used to score the paper's printed formulas (41)–(43) with the same functional as our fits.
+/// With [`SgnRule::Fourier`] the phase `ω (t − a)` and sign `sgn(x(a))` of the rule need a
+/// frequency a bare candidate cannot supply: this function then returns `NaN`; use
+/// [`cost_of_candidate_fourier`]. For `b < a` the integral is oriented (negative weights).
+pub fn cost_of_candidate(
+    params: &Params,
+    cand: &impl Candidate,
+    a: f64,
+    b: f64,
+    quad: &Quadrature,
+    sgn: SgnRule,
+) -> f64 {
+    match sgn {
+        SgnRule::Exact => quad.integrate(a, b, |t| {
+            let r = oham_model::residual(params, &cand.jet(t));
+            r * r
+        }),
+        SgnRule::Fourier(_) => f64::NAN,
+    }
+}
+
+/// As [`cost_of_candidate`] with the Fourier rule: `sgn(x')` replaced by
+/// `−sgn(x(a)) · S_n(ω (t − a))`, `S_n` the `n`-term series of `sgn(cos θ)` (see
+/// [`SgnRule::Fourier`]). `NaN` for `n = 0`.
+pub fn cost_of_candidate_fourier(
+    params: &Params,
+    cand: &impl Candidate,
+    a: f64,
+    b: f64,
+    quad: &Quadrature,
+    n: usize,
+    omega: f64,
+) -> f64 {
+    let Ok(series) = SgnSeries::new(n) else {
+        return f64::NAN;
+    };
+    let sigma = oham_model::sgn(cand.jet(a).x);
+    quad.integrate(a, b, |t| {
+        let s = -sigma * series.eval(omega * (t - a));
+        let r = oham_model::residual_with_sign(params, &cand.jet(t), s);
+        r * r
+    })
+}

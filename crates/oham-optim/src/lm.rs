@@ -1,0 +1,550 @@
+//! A Levenberg–Marquardt (damped Gauss–Newton) solver for argmin.
+//!
+//! ## The step
+//! At the current point `u` with residual `r` and Jacobian `J` (`m × n`), the step `δ` is the
+//! least-squares solution of the damped system
+//!
+//! ```text
+//! [   J   ] δ ≈ [ −r ]
+//! [ √μ·D  ]     [  0 ]
+//! ```
+//!
+//! computed by faer's column-pivoted Householder QR (sequential, `Par::Seq`) — the normal
+//! matrix `JᵀJ` is never formed, so the conditioning is that of `J`, not its square. `D` is
+//! Moré's column scaling: `D_j = max(D_j, ‖J_{:,j}‖)` over all Jacobians seen so far (a column
+//! that is zero everywhere gets `D_j = 1`), which makes the method invariant to rescaling of
+//! the parameters.
+//!
+//! ## Acceptance and damping
+//! The trial point is accepted **only if its cost `‖r‖²` is finite and strictly lower** than
+//! the last accepted cost (kept by the solver itself: argmin's `IterState` shifts `cost` into
+//! `prev_cost` on every iteration, including rejected ones). With the gain ratio
+//! `ρ = (actual decrease)/(decrease predicted by the linear model)`, an accepted step updates
+//! `μ ← μ·max(1/3, 1 − (2ρ − 1)³)`, `ν ← 2` (Nielsen's rule); a rejected one `μ ← μ·ν`,
+//! `ν ← 2ν`. One argmin iteration is one trial step (accepted or not).
+//!
+//! ## Termination ([`Termination`])
+//! After an accepted step: cost converged if the relative decrease is `≤ ftol`; step converged
+//! if `‖D δ‖ ≤ xtol (‖D u‖ + xtol)`; gradient converged if the scaled gradient
+//! `max_j |J_{:,j}·r| / (‖J_{:,j}‖ ‖r‖) ≤ gtol` (MINPACK's measure; also when `r = 0`).
+//! Stalled: `max_rejections` rejections in a row or `μ > 1e20`. Non-finite: the start has a
+//! non-finite residual. Max iterations: argmin's iteration limit.
+//!
+//! ## Requirements on the problem
+//! A residual map `u ↦ r(u) ∈ ℝ^m` and its Jacobian ([`crate::SegmentProblem`] supplies both);
+//! any `m ≥ 1` (square systems — collocation, Galerkin — are solved the same way).
+//!
+//! ## References
+//! J. J. Moré, *The Levenberg–Marquardt algorithm: implementation and theory*, LNM 630 (1978);
+//! H. B. Nielsen, *Damping parameter in Marquardt's method*, IMM-REP-1999-05.
+
+use crate::error::OptimError;
+use crate::functional::SegmentProblem;
+use argmin::core::{
+    Error as ArgminError, Executor, IterState, Jacobian, KV, Operator, Problem, Solver, State,
+    TerminationReason, TerminationStatus,
+};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::qr::col_pivoting;
+use faer::{Conj, Mat, MatRef, Par};
+use nalgebra::{DMatrix, DVector};
+
+/// Why a fit stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Termination {
+    /// The relative decrease of the cost fell below `ftol`.
+    CostConverged,
+    /// The scaled step fell below `xtol`.
+    StepConverged,
+    /// The scaled gradient fell below `gtol` (a stationary point of `‖r‖²`).
+    GradientConverged,
+    /// The iteration limit was reached.
+    MaxIterations,
+    /// No decrease could be found (too many rejections in a row, or the damping blew up).
+    Stalled,
+    /// The start itself has a non-finite residual.
+    NonFinite,
+}
+
+impl Termination {
+    /// Whether this counts as convergence (cost, step or gradient).
+    pub fn converged(self) -> bool {
+        matches!(
+            self,
+            Termination::CostConverged | Termination::StepConverged | Termination::GradientConverged
+        )
+    }
+}
+
+/// Work counters of one fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct FitStats {
+    /// argmin iterations (trial steps, accepted or rejected).
+    pub iterations: u64,
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Residual-vector evaluations.
+    pub residual_evals: u64,
+    /// Jacobian evaluations.
+    pub jacobian_evals: u64,
+}
+
+impl std::ops::AddAssign for FitStats {
+    fn add_assign(&mut self, o: Self) {
+        self.iterations += o.iterations;
+        self.accepted += o.accepted;
+        self.residual_evals += o.residual_evals;
+        self.jacobian_evals += o.jacobian_evals;
+    }
+}
+
+/// Settings of the Levenberg–Marquardt solver. Defaults in brackets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LmSettings {
+    /// Iteration (trial-step) limit [300].
+    pub max_iters: u64,
+    /// Relative cost-decrease tolerance [1e-13].
+    pub ftol: f64,
+    /// Relative step tolerance [1e-12].
+    pub xtol: f64,
+    /// Scaled-gradient tolerance [1e-12].
+    pub gtol: f64,
+    /// Initial damping `μ0` relative to `D²` [1e-3].
+    pub mu0: f64,
+    /// Rejections in a row before giving up [40].
+    pub max_rejections: u32,
+}
+
+impl Default for LmSettings {
+    fn default() -> Self {
+        Self {
+            max_iters: 300,
+            ftol: 1e-13,
+            xtol: 1e-12,
+            gtol: 1e-12,
+            mu0: 1e-3,
+            max_rejections: 40,
+        }
+    }
+}
+
+impl LmSettings {
+    /// Check every field.
+    ///
+    /// # Errors
+    /// [`OptimError::ZeroCount`] for `max_iters` or `max_rejections` zero;
+    /// [`OptimError::InvalidSetting`] for a tolerance or `mu0` not finite and `≥ 0` (`mu0 > 0`).
+    pub fn validate(&self) -> Result<(), OptimError> {
+        if self.max_iters == 0 {
+            return Err(OptimError::ZeroCount { field: "max_iters" });
+        }
+        if self.max_rejections == 0 {
+            return Err(OptimError::ZeroCount {
+                field: "max_rejections",
+            });
+        }
+        for (field, v) in [("ftol", self.ftol), ("xtol", self.xtol), ("gtol", self.gtol)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(OptimError::InvalidSetting {
+                    field,
+                    value: v,
+                    reason: "must be finite and >= 0",
+                });
+            }
+        }
+        if !(self.mu0.is_finite() && self.mu0 > 0.0) {
+            return Err(OptimError::InvalidSetting {
+                field: "mu0",
+                value: self.mu0,
+                reason: "must be finite and > 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The argmin problem wrapper around a [`SegmentProblem`].
+pub struct LmProblem<'p, 'a> {
+    inner: &'p SegmentProblem<'a>,
+}
+
+impl Operator for LmProblem<'_, '_> {
+    type Param = DVector<f64>;
+    type Output = DVector<f64>;
+    fn apply(&self, u: &DVector<f64>) -> Result<DVector<f64>, ArgminError> {
+        let mut r = DVector::zeros(self.inner.n_residuals());
+        // A refused evaluation fills NaN: the solver rejects it like any non-finite residual.
+        self.inner.residuals(u.as_slice(), r.as_mut_slice());
+        Ok(r)
+    }
+}
+
+impl Jacobian for LmProblem<'_, '_> {
+    type Param = DVector<f64>;
+    type Jacobian = DMatrix<f64>;
+    fn jacobian(&self, u: &DVector<f64>) -> Result<DMatrix<f64>, ArgminError> {
+        let (m, n) = (self.inner.n_residuals(), self.inner.n_params());
+        let mut j = DMatrix::zeros(m, n);
+        if !self.inner.jacobian(u.as_slice(), j.as_mut_slice()) {
+            j.fill(f64::NAN);
+        }
+        Ok(j)
+    }
+}
+
+/// The Levenberg–Marquardt solver (see the module docs).
+#[derive(Debug, Clone)]
+pub struct LevenbergMarquardt {
+    settings: LmSettings,
+    mu: f64,
+    nu: f64,
+    d: Vec<f64>,
+    r: DVector<f64>,
+    jac: DMatrix<f64>,
+    /// Cost of the last accepted point (our own record; see module docs).
+    accepted_cost: f64,
+    start_cost: f64,
+    rejections: u32,
+    reason: Option<Termination>,
+    stats: FitStats,
+}
+
+impl LevenbergMarquardt {
+    /// A solver with the given settings.
+    ///
+    /// # Errors
+    /// As [`LmSettings::validate`].
+    pub fn new(settings: LmSettings) -> Result<Self, OptimError> {
+        settings.validate()?;
+        Ok(Self {
+            settings,
+            mu: settings.mu0,
+            nu: 2.0,
+            d: Vec::new(),
+            r: DVector::zeros(0),
+            jac: DMatrix::zeros(0, 0),
+            accepted_cost: f64::INFINITY,
+            start_cost: f64::INFINITY,
+            rejections: 0,
+            reason: None,
+            stats: FitStats::default(),
+        })
+    }
+
+    fn update_scaling(&mut self) {
+        let n = self.jac.ncols();
+        if self.d.len() != n {
+            self.d = vec![0.0; n];
+        }
+        for (j, d) in self.d.iter_mut().enumerate() {
+            let c = self.jac.column(j).norm();
+            if c.is_finite() && c > *d {
+                *d = c;
+            }
+        }
+    }
+
+    fn scale(&self, j: usize) -> f64 {
+        if self.d[j] > 0.0 { self.d[j] } else { 1.0 }
+    }
+
+    fn gradient_converged(&self) -> bool {
+        let rn = self.r.norm();
+        if rn == 0.0 {
+            return true;
+        }
+        let mut g: f64 = 0.0;
+        for j in 0..self.jac.ncols() {
+            let col = self.jac.column(j);
+            let cn = col.norm();
+            if cn > 0.0 {
+                g = g.max((col.dot(&self.r) / (cn * rn)).abs());
+            }
+        }
+        g <= self.settings.gtol
+    }
+}
+
+/// Least-squares solution of `A x ≈ b` by faer's column-pivoted QR, sequential.
+pub(crate) fn lstsq_col_piv(a: MatRef<'_, f64>, b: &[f64]) -> Vec<f64> {
+    let (m, n) = (a.nrows(), a.ncols());
+    let mut qr = a.to_owned();
+    let size = m.min(n);
+    let bs = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(m, n);
+    let mut q_coeff = Mat::<f64>::zeros(bs, size);
+    let mut perm_fwd = vec![0usize; n];
+    let mut perm_bwd = vec![0usize; n];
+    let par = Par::Seq;
+    let mut buf = MemBuffer::new(
+        col_pivoting::factor::qr_in_place_scratch::<usize, f64>(m, n, bs, par, Default::default())
+            .or(col_pivoting::solve::solve_lstsq_in_place_scratch::<usize, f64>(
+                m, n, bs, 1, par,
+            )),
+    );
+    let stack = MemStack::new(&mut buf);
+    let (_, perm) = col_pivoting::factor::qr_in_place(
+        qr.as_mut(),
+        q_coeff.as_mut(),
+        &mut perm_fwd,
+        &mut perm_bwd,
+        par,
+        stack,
+        Default::default(),
+    );
+    // Split the packed factor into the Householder basis (unit diagonal) and R.
+    let mut basis = qr.clone();
+    let mut rr = Mat::<f64>::zeros(size, n);
+    for j in 0..n {
+        for i in 0..m {
+            if i < j {
+                basis[(i, j)] = 0.0;
+            }
+            if i <= j && i < size {
+                rr[(i, j)] = qr[(i, j)];
+            }
+        }
+        if j < m {
+            basis[(j, j)] = 1.0;
+        }
+    }
+    let mut rhs = Mat::<f64>::from_fn(m, 1, |i, _| b[i]);
+    let stack = MemStack::new(&mut buf);
+    col_pivoting::solve::solve_lstsq_in_place_with_conj(
+        basis.as_ref(),
+        q_coeff.as_ref(),
+        rr.as_ref(),
+        perm,
+        Conj::No,
+        rhs.as_mut(),
+        par,
+        stack,
+    );
+    (0..n).map(|i| rhs[(i, 0)]).collect()
+}
+
+type LmState = IterState<DVector<f64>, (), (), (), (), f64>;
+
+impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
+    fn name(&self) -> &str {
+        "Levenberg-Marquardt (faer column-pivoted QR)"
+    }
+
+    fn init(
+        &mut self,
+        problem: &mut Problem<LmProblem<'p, 'a>>,
+        state: LmState,
+    ) -> Result<(LmState, Option<KV>), ArgminError> {
+        let u = state
+            .get_param()
+            .cloned()
+            .ok_or_else(|| ArgminError::msg("Levenberg-Marquardt: no initial parameter vector"))?;
+        self.r = problem.apply(&u)?;
+        self.stats.residual_evals += 1;
+        let cost = self.r.norm_squared();
+        self.start_cost = cost;
+        if !cost.is_finite() {
+            self.reason = Some(Termination::NonFinite);
+            return Ok((state.cost(f64::INFINITY), None));
+        }
+        self.jac = problem.jacobian(&u)?;
+        self.stats.jacobian_evals += 1;
+        if !self.jac.iter().all(|v| v.is_finite()) {
+            self.reason = Some(Termination::NonFinite);
+            return Ok((state.cost(cost), None));
+        }
+        self.accepted_cost = cost;
+        self.update_scaling();
+        if self.gradient_converged() {
+            self.reason = Some(Termination::GradientConverged);
+        }
+        Ok((state.cost(cost), None))
+    }
+
+    fn next_iter(
+        &mut self,
+        problem: &mut Problem<LmProblem<'p, 'a>>,
+        state: LmState,
+    ) -> Result<(LmState, Option<KV>), ArgminError> {
+        self.stats.iterations += 1;
+        let u = state
+            .get_param()
+            .cloned()
+            .ok_or_else(|| ArgminError::msg("Levenberg-Marquardt: parameter not set"))?;
+        let (m, n) = (self.jac.nrows(), self.jac.ncols());
+        // Augmented system [J; √μ D] δ = [−r; 0].
+        let sq = self.mu.sqrt();
+        let a = Mat::<f64>::from_fn(m + n, n, |i, j| {
+            if i < m {
+                self.jac[(i, j)]
+            } else if i - m == j {
+                sq * self.scale(j)
+            } else {
+                0.0
+            }
+        });
+        let mut b = vec![0.0; m + n];
+        for i in 0..m {
+            b[i] = -self.r[i];
+        }
+        let delta = DVector::from_vec(lstsq_col_piv(a.as_ref(), &b));
+        let u_new = &u + &delta;
+        let r_new = problem.apply(&u_new)?;
+        self.stats.residual_evals += 1;
+        let cost_new = r_new.norm_squared();
+        let lin = &self.r + &self.jac * &delta;
+        let predicted = self.accepted_cost - lin.norm_squared();
+        let actual = self.accepted_cost - cost_new;
+        if cost_new.is_finite() && cost_new < self.accepted_cost && delta.iter().all(|v| v.is_finite())
+        {
+            let rho = if predicted > 0.0 { actual / predicted } else { 0.0 };
+            self.mu *= (1.0 / 3.0f64).max(1.0 - (2.0 * rho - 1.0).powi(3));
+            self.nu = 2.0;
+            self.rejections = 0;
+            self.stats.accepted += 1;
+            let dnorm: f64 = (0..n)
+                .map(|j| (self.scale(j) * delta[j]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let unorm: f64 = (0..n)
+                .map(|j| (self.scale(j) * u_new[j]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let old = self.accepted_cost;
+            self.accepted_cost = cost_new;
+            self.r = r_new;
+            let jac = problem.jacobian(&u_new)?;
+            self.stats.jacobian_evals += 1;
+            if jac.iter().all(|v| v.is_finite()) {
+                self.jac = jac;
+                self.update_scaling();
+            } else {
+                // Keep the old Jacobian: the point is accepted, the model is stale.
+                self.reason = Some(Termination::Stalled);
+            }
+            if self.reason.is_none() {
+                if cost_new == 0.0 || actual <= self.settings.ftol * old {
+                    self.reason = Some(Termination::CostConverged);
+                } else if dnorm <= self.settings.xtol * (unorm + self.settings.xtol) {
+                    self.reason = Some(Termination::StepConverged);
+                } else if self.gradient_converged() {
+                    self.reason = Some(Termination::GradientConverged);
+                }
+            }
+            Ok((state.param(u_new).cost(cost_new), None))
+        } else {
+            self.mu *= self.nu;
+            self.nu *= 2.0;
+            self.rejections += 1;
+            if self.rejections >= self.settings.max_rejections || self.mu > 1e20 {
+                self.reason = Some(Termination::Stalled);
+            }
+            let c = self.accepted_cost;
+            Ok((state.cost(c), None))
+        }
+    }
+
+    fn terminate(&mut self, _state: &LmState) -> TerminationStatus {
+        match self.reason {
+            None => TerminationStatus::NotTerminated,
+            Some(t) if t.converged() => {
+                TerminationStatus::Terminated(TerminationReason::SolverConverged)
+            }
+            Some(_) => TerminationStatus::Terminated(TerminationReason::SolverExit(
+                "stopped without convergence".into(),
+            )),
+        }
+    }
+}
+
+/// The outcome of one local fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocalFit {
+    /// Best ansatz parameters found (the start if no step was accepted).
+    pub params: Vec<f64>,
+    /// Criterion cost `‖r‖²` at `params` (for least squares this is `J`).
+    pub criterion_cost: f64,
+    /// Criterion cost at the start.
+    pub start_cost: f64,
+    /// Why it stopped.
+    pub termination: Termination,
+    /// Work counters.
+    pub stats: FitStats,
+}
+
+/// Run the Levenberg–Marquardt solver through argmin's [`Executor`] from ansatz parameters
+/// `p0` (validated by the ansatz first).
+///
+/// The result never has a larger criterion cost than the start: only decreasing steps are
+/// accepted. A non-finite start returns [`Termination::NonFinite`] with the start unchanged.
+///
+/// # Errors
+/// [`OptimError::InvalidStart`] (with `start = 0`) if the ansatz rejects `p0`; settings errors
+/// as [`LmSettings::validate`].
+pub fn fit_local(
+    problem: &SegmentProblem<'_>,
+    p0: &[f64],
+    settings: &LmSettings,
+) -> Result<LocalFit, OptimError> {
+    problem
+        .ansatz
+        .validate(p0)
+        .map_err(|source| OptimError::InvalidStart { start: 0, source })?;
+    let solver = LevenbergMarquardt::new(*settings)?;
+    let u0 = DVector::from_vec(crate::functional::to_internal(problem.kinds(), p0));
+    let max_iters = settings.max_iters;
+    let res = Executor::new(LmProblem { inner: problem }, solver)
+        .configure(|s| s.param(u0.clone()).max_iters(max_iters))
+        .run()
+        .map_err(|e| OptimError::Executor(e.to_string()))?;
+    let solver = res.solver;
+    let termination = match (solver.reason, &res.state.termination_status) {
+        (Some(t), _) => t,
+        (None, _) => Termination::MaxIterations,
+    };
+    let (params, cost) = if solver.accepted_cost.is_finite() {
+        let u = res.state.param.clone().unwrap_or(u0);
+        (
+            crate::functional::to_params(problem.kinds(), u.as_slice()),
+            solver.accepted_cost,
+        )
+    } else {
+        (p0.to_vec(), solver.start_cost)
+    };
+    Ok(LocalFit {
+        params,
+        criterion_cost: cost,
+        start_cost: solver.start_cost,
+        termination,
+        stats: solver.stats,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lstsq_matches_normal_equations_on_a_well_conditioned_system() {
+        let (m, n) = (7, 3);
+        let a = Mat::<f64>::from_fn(m, n, |i, j| ((i * 3 + j * 5) % 7) as f64 + if i == j { 4.0 } else { 0.5 });
+        let b: Vec<f64> = (0..m).map(|i| (i as f64).sin()).collect();
+        let x = lstsq_col_piv(a.as_ref(), &b);
+        // Normal equations residual: Aᵀ(Ax − b) = 0.
+        for j in 0..n {
+            let mut g = 0.0;
+            for i in 0..m {
+                let ax: f64 = (0..n).map(|k| a[(i, k)] * x[k]).sum();
+                g += a[(i, j)] * (ax - b[i]);
+            }
+            assert!(g.abs() < 1e-12, "gradient component {j}: {g}");
+        }
+    }
+
+    #[test]
+    fn invalid_settings_are_named() {
+        let s = LmSettings { max_iters: 0, ..LmSettings::default() };
+        assert_eq!(s.validate(), Err(OptimError::ZeroCount { field: "max_iters" }));
+        let s = LmSettings { ftol: -1.0, ..LmSettings::default() };
+        assert!(matches!(s.validate(), Err(OptimError::InvalidSetting { field: "ftol", .. })));
+    }
+}

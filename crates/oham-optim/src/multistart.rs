@@ -1,0 +1,194 @@
+//! Deterministic multistart, run in parallel with rayon.
+//!
+//! ## The set of starts
+//! The list is `extra starts` (caller-supplied: the paper's printed values, a warm start from
+//! the neighbouring segment, …) followed by `count` generated starts. Generated start `i`
+//! (`i = 0..count`) is built from a *base* point `b` (coefficients 0, rate and frequency
+//! guesses — see [`crate::piecewise`]) and a SplitMix64 stream seeded by `seed` and `i` only:
+//!
+//! - `i = 0`: the base itself;
+//! - a rate or frequency `p_j = b_j · exp(log_spread · (2U − 1))` (log-uniform in
+//!   `[b_j e^{−log_spread}, b_j e^{log_spread}]`);
+//! - a coefficient: `b_j` for odd `i`; `b_j + coef_scale · (2U − 1)` for even `i ≥ 2`;
+//!
+//! with `U ∈ [0, 1)` the next number of the stream. No global RNG: the starts depend on the
+//! settings and the index only.
+//!
+//! ## Selection and determinism
+//! Every start is an independent sequential fit (faer at `Par::Seq`); rayon's ordered `collect`
+//! keeps results in start order, and the best is the lowest criterion cost, ties to the
+//! **lowest index**. The result is therefore bit-identical for any number of threads.
+
+use crate::error::OptimError;
+use crate::functional::SegmentProblem;
+use crate::lm::{FitStats, LmSettings, LocalFit, fit_local};
+use oham_ansatz::ParamKind;
+use rayon::prelude::*;
+
+/// Multistart settings. Defaults in brackets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Multistart {
+    /// Number of generated starts (`≥ 1`) [16].
+    pub count: usize,
+    /// Seed of the start generator [0x0A4A_2014].
+    pub seed: u64,
+    /// Half-width of the log-uniform spread of rates and frequencies [ln 4].
+    pub log_spread: f64,
+    /// Half-width of the spread of coefficients, in units of the segment's scale
+    /// `max(|x_k|, |v_k|, 1e-3)` [0.5].
+    pub coef_spread: f64,
+}
+
+impl Default for Multistart {
+    fn default() -> Self {
+        Self {
+            count: 16,
+            seed: 0x0A4A_2014,
+            log_spread: 4f64.ln(),
+            coef_spread: 0.5,
+        }
+    }
+}
+
+impl Multistart {
+    /// Check the settings.
+    ///
+    /// # Errors
+    /// [`OptimError::ZeroCount`] for `count = 0`; [`OptimError::InvalidSetting`] for a spread
+    /// not finite and `≥ 0`.
+    pub fn validate(&self) -> Result<(), OptimError> {
+        if self.count == 0 {
+            return Err(OptimError::ZeroCount {
+                field: "multistart.count",
+            });
+        }
+        for (field, v) in [
+            ("multistart.log_spread", self.log_spread),
+            ("multistart.coef_spread", self.coef_spread),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(OptimError::InvalidSetting {
+                    field,
+                    value: v,
+                    reason: "must be finite and >= 0",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The generated starts for a base point (see the module docs).
+    pub fn starts(&self, kinds: &[ParamKind], base: &[f64], coef_scale: f64) -> Vec<Vec<f64>> {
+        (0..self.count)
+            .map(|i| {
+                let mut rng = SplitMix64::new(self.seed ^ (i as u64).wrapping_mul(0xA076_1D64_78BD_642F));
+                kinds
+                    .iter()
+                    .zip(base)
+                    .map(|(k, &b)| {
+                        let u = 2.0 * rng.next_f64() - 1.0;
+                        if i == 0 {
+                            return b;
+                        }
+                        match k {
+                            ParamKind::Rate | ParamKind::Frequency => b * (self.log_spread * u).exp(),
+                            ParamKind::Coefficient if i % 2 == 0 => b + coef_scale * self.coef_spread * u,
+                            ParamKind::Coefficient => b,
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// SplitMix64 (Steele, Lea & Flood 2014): a tiny, well-mixed 64-bit generator.
+#[derive(Debug, Clone, Copy)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator with the given state.
+    pub const fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+    /// Next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in `[0, 1)` (53 random bits).
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// The outcome of a multistart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiFit {
+    /// The best local fit.
+    pub best: LocalFit,
+    /// Its index in the full start list (extras first).
+    pub best_index: usize,
+    /// Final criterion cost of every start, in start order (`NaN` for a start that failed).
+    pub costs: Vec<f64>,
+    /// Work counters summed over all starts.
+    pub stats: FitStats,
+}
+
+/// Fit from every start in parallel and keep the best (lowest criterion cost, ties to the
+/// lowest index). Starts the ansatz rejects are errors (named by index) before any fitting.
+///
+/// # Errors
+/// [`OptimError::ZeroCount`] if `starts` is empty; [`OptimError::InvalidStart`] naming the
+/// first invalid start; [`OptimError::NoFiniteStart`] if no start has a finite cost.
+pub fn multistart(
+    problem: &SegmentProblem<'_>,
+    starts: &[Vec<f64>],
+    settings: &LmSettings,
+) -> Result<MultiFit, OptimError> {
+    if starts.is_empty() {
+        return Err(OptimError::ZeroCount { field: "starts" });
+    }
+    settings.validate()?;
+    for (i, s) in starts.iter().enumerate() {
+        problem
+            .ansatz
+            .validate(s)
+            .map_err(|source| OptimError::InvalidStart { start: i, source })?;
+    }
+    let fits: Vec<Result<LocalFit, OptimError>> = starts
+        .par_iter()
+        .map(|s| fit_local(problem, s, settings))
+        .collect();
+    let mut best: Option<(usize, LocalFit)> = None;
+    let mut costs = Vec::with_capacity(fits.len());
+    let mut stats = FitStats::default();
+    for (i, f) in fits.into_iter().enumerate() {
+        let f = f?;
+        stats += f.stats;
+        costs.push(f.criterion_cost);
+        if !f.criterion_cost.is_finite() {
+            continue;
+        }
+        let better = match &best {
+            None => true,
+            Some((_, b)) => f.criterion_cost < b.criterion_cost,
+        };
+        if better {
+            best = Some((i, f));
+        }
+    }
+    let (best_index, best) = best.ok_or(OptimError::NoFiniteStart {
+        t0: 0.0,
+        t1: problem.setup.length,
+    })?;
+    Ok(MultiFit {
+        best,
+        best_index,
+        costs,
+        stats,
+    })
+}
