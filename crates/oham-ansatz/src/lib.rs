@@ -3,8 +3,16 @@
 //! See [`Ansatz`] for the contract the optimiser relies on.
 #![warn(missing_docs)]
 
+mod complex;
 mod contract;
+mod eq40;
 mod error;
+mod mono;
+pub mod phi;
+mod terms;
 
+pub use complex::C64;
 pub use contract::{Ansatz, ParamKind, Start};
+pub use eq40::Eq40;
 pub use error::AnsatzError;
+pub use terms::{Term, TermSum};

@@ -1,0 +1,80 @@
+//! Jets of the monomial-exponentials `s^m e^{σs}`: the building blocks every ansatz here is a
+//! real linear combination of.
+
+use crate::complex::C64;
+use crate::phi::{MAX_PHI, conv_monomials};
+use oham_model::Jet;
+
+/// A complex jet: value, first and second derivative, and in-segment memory
+/// `μ ∫0^s e^{−μ(s−σ)} f'(σ) dσ` of a complex-valued function.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct CJet {
+    pub x: C64,
+    pub dx: C64,
+    pub ddx: C64,
+    pub mem: C64,
+}
+
+impl CJet {
+    /// `Re(b · self)` as a real [`Jet`].
+    #[inline]
+    pub fn re_times(&self, b: C64) -> Jet {
+        Jet {
+            x: re_mul(b, self.x),
+            dx: re_mul(b, self.dx),
+            ddx: re_mul(b, self.ddx),
+            memory: re_mul(b, self.mem),
+        }
+    }
+}
+
+/// `Re(a·b)`.
+#[inline]
+pub(crate) fn re_mul(a: C64, b: C64) -> f64 {
+    a.re * b.re - a.im * b.im
+}
+
+/// `acc += Re(b · y)`, component-wise.
+#[inline]
+pub(crate) fn add_re(acc: &mut Jet, b: C64, y: &CJet) {
+    acc.x += re_mul(b, y.x);
+    acc.dx += re_mul(b, y.dx);
+    acc.ddx += re_mul(b, y.ddx);
+    acc.memory += re_mul(b, y.mem);
+}
+
+/// Fills `out[m]` (for `m = 0..out.len()`, at most `MAX_PHI − 1` entries) with the jet of
+/// `Y_m(s) = s^m e^{σs}`:
+///
+/// ```text
+/// Y_m   = s^m E,                    Y_m'  = (m s^{m−1} + σ s^m) E,
+/// Y_m'' = (m(m−1) s^{m−2} + 2mσ s^{m−1} + σ² s^m) E,      E = e^{σs},
+/// mem_m = μ ∫0^s e^{−μ(s−τ)} Y_m'(τ) dτ = μ (m J_{m−1} + σ J_m),
+/// ```
+///
+/// with `J_k` the exact, stably evaluated convolution of [`conv_monomials`].
+pub(crate) fn mono_jets(sigma: C64, mu: f64, s: f64, out: &mut [CJet]) {
+    let n = out.len();
+    debug_assert!(n < MAX_PHI);
+    let e = (sigma.scale(s)).exp();
+    let mut j = [C64::ZERO; MAX_PHI];
+    conv_monomials(sigma, -mu, s, e, &mut j[..n]);
+    // powers s^k E for k = 0..n−1
+    let mut p = [C64::ZERO; MAX_PHI];
+    p[0] = e;
+    for k in 1..n {
+        p[k] = p[k - 1].scale(s);
+    }
+    let s2 = sigma * sigma;
+    for (m, o) in out.iter_mut().enumerate() {
+        let mf = m as f64;
+        let pm = p[m];
+        let pm1 = if m >= 1 { p[m - 1] } else { C64::ZERO };
+        let pm2 = if m >= 2 { p[m - 2] } else { C64::ZERO };
+        let jm1 = if m >= 1 { j[m - 1] } else { C64::ZERO };
+        o.x = pm;
+        o.dx = pm1.scale(mf) + sigma * pm;
+        o.ddx = pm2.scale(mf * (mf - 1.0)) + (sigma * pm1).scale(2.0 * mf) + s2 * pm;
+        o.mem = (jm1.scale(mf) + sigma * j[m]).scale(mu);
+    }
+}
