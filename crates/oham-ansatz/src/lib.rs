@@ -8,6 +8,7 @@ mod contract;
 mod eq40;
 mod error;
 mod mono;
+pub mod nz0;
 pub mod phi;
 mod terms;
 

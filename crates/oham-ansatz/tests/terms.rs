@@ -1,0 +1,166 @@
+//! The term algebra: exact operations and the stable memory convolution.
+
+mod common;
+
+use oham_ansatz::phi::{chi, phi};
+use oham_ansatz::{C64, Term, TermSum};
+use proptest::prelude::*;
+
+fn term() -> impl Strategy<Value = Term> {
+    (
+        -3.0..3.0f64,
+        -3.0..3.0f64,
+        0u32..=4,
+        -60.0..2.0f64,
+        0.0..30.0f64,
+    )
+        .prop_map(|(cr, ci, n, a, b)| Term::new(C64::new(cr, ci), n, C64::new(a, b)))
+}
+
+fn sum() -> impl Strategy<Value = TermSum> {
+    prop::collection::vec(term(), 1..4).prop_map(TermSum::from_terms)
+}
+
+/// |value − reference| ≤ rel · ∫|integrand| (the condition-aware measure: the integral itself
+/// may cancel to nearly zero).
+#[track_caller]
+fn check_memory(f: &TermSum, mu: f64, ta: f64, t: f64, rel: f64) {
+    let got = f.memory(mu, ta, t);
+    let df = f.derivative();
+    let (q, l1) = common::integrate_rel(
+        |tau| mu * (-mu * (t - tau)).exp() * df.eval(tau).0,
+        ta,
+        t,
+        1e-13,
+    );
+    assert!(
+        (got - q).abs() <= rel * l1 + 1e-300,
+        "memory {got} vs quadrature {q}, L1 {l1}, f = {f:?}, mu = {mu}, [{ta}, {t}]"
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// The memory of random terms equals adaptive quadrature to 1e-11 (relative to ∫|integrand|),
+    /// for t up to 10 and decay rates up to 60.
+    #[test]
+    fn memory_matches_quadrature(f in sum(), mu in 0.1..60.0f64, t in 0.0..10.0f64) {
+        check_memory(&f, mu, 0.0, t, 1e-11);
+    }
+
+    /// Near-resonant exponents s = −μ + δ, |δ| from 1e-14 to 1e-2: no cancellation.
+    #[test]
+    fn memory_stable_when_s_plus_mu_near_zero(
+        c in -3.0..3.0f64, n in 0u32..=4, mu in 0.5..60.0f64, e in -14.0..-2.0f64,
+        dir in 0.0..std::f64::consts::TAU, t in 0.0..10.0f64,
+    ) {
+        let d = 10f64.powf(e);
+        let f = TermSum::from_terms(vec![Term::new(C64::new(c, 0.5), n, C64::new(-mu + d * dir.cos(), d * dir.sin().abs()))]);
+        check_memory(&f, mu, 0.0, t, 1e-11);
+    }
+
+    /// On a sub-interval [t_a, t].
+    #[test]
+    fn memory_on_subinterval(f in sum(), mu in 0.1..60.0f64, ta in 0.0..5.0f64, h in 0.0..5.0f64) {
+        check_memory(&f, mu, ta, ta + h, 1e-11);
+    }
+
+    /// φ_n and χ_n satisfy their defining integrals at random complex arguments.
+    #[test]
+    fn phi_chi_match_quadrature(re in 0.0..200.0f64, im in -200.0..200.0f64, scale in -4.0..0.5f64) {
+        // |z| from ~1e-4 to ~900
+        let k = 10f64.powf(scale);
+        let z = C64::new(re * k, im * k);
+        let mut p = [C64::ZERO; 8];
+        let mut c = [C64::ZERO; 8];
+        phi(z, &mut p);
+        chi(z, &mut c);
+        for n in 0..8 {
+            let nf = n as i32;
+            let fr = |u: f64| u.powi(nf) * (C64::real(-(1.0 - u)) * z).exp().re;
+            let fi = |u: f64| u.powi(nf) * (C64::real(-(1.0 - u)) * z).exp().im;
+            let (qr, lr) = common::integrate_rel(fr, 0.0, 1.0, 1e-14);
+            let (qi, li) = common::integrate_rel(fi, 0.0, 1.0, 1e-14);
+            prop_assert!((p[n].re - qr).abs() <= 1e-13 * (lr + li) && (p[n].im - qi).abs() <= 1e-13 * (lr + li),
+                "phi_{n}({z:?}) = {:?} vs {qr} + {qi}i", p[n]);
+            let gr = |u: f64| u.powi(nf) * (C64::real(-u) * z).exp().re;
+            let gi = |u: f64| u.powi(nf) * (C64::real(-u) * z).exp().im;
+            let (qr, lr) = common::integrate_rel(gr, 0.0, 1.0, 1e-14);
+            let (qi, li) = common::integrate_rel(gi, 0.0, 1.0, 1e-14);
+            prop_assert!((c[n].re - qr).abs() <= 1e-13 * (lr + li) && (c[n].im - qi).abs() <= 1e-13 * (lr + li),
+                "chi_{n}({z:?}) = {:?} vs {qr} + {qi}i", c[n]);
+        }
+    }
+
+    /// derivative() is the derivative reported by eval().
+    #[test]
+    fn derivative_is_exact(f in sum(), t in 0.0..3.0f64) {
+        let (_, d, dd) = f.eval(t);
+        let g = f.derivative();
+        let (gd, gdd, _) = g.eval(t);
+        prop_assert!((gd - d).abs() <= 1e-12 * (1.0 + d.abs()));
+        prop_assert!((gdd - dd).abs() <= 1e-12 * (1.0 + dd.abs()));
+    }
+
+    /// Product, canonical form, e^{kt} scaling and shifting are exact.
+    #[test]
+    fn algebra_is_exact(f in sum(), g in sum(), k in -2.0..2.0f64, t0 in 0.0..2.0f64, s in 0.0..2.0f64) {
+        let (fv, gv) = (f.eval(s).0, g.eval(s).0);
+        let p = f.mul(&g);
+        let tol = |x: f64| 1e-11 * (1.0 + x.abs());
+        prop_assert!((p.eval(s).0 - fv * gv).abs() <= tol(fv * gv) * 1e3);
+        prop_assert!((f.canonical().eval(s).0 - fv).abs() <= tol(fv));
+        prop_assert!((f.mul_exp(k).eval(s).0 - fv * (k * s).exp()).abs() <= tol(fv) * 10.0);
+        let sh = f.shifted(t0);
+        let fs = f.eval(t0 + s).0;
+        prop_assert!((sh.eval(s).0 - fs).abs() <= tol(fs) * 100.0);
+        let cube = f.mul(&f).mul(&f);
+        prop_assert!((cube.eval(s).0 - fv.powi(3)).abs() <= tol(fv.powi(3)) * 1e4);
+    }
+
+    /// The exact convolution term sum agrees with the stable value away from resonance.
+    #[test]
+    fn convolve_terms_agree_with_value(f in sum(), a in -5.0..5.0f64, t in 0.0..3.0f64) {
+        let exact = f.convolve(a).eval(t).0;
+        let v = f.convolve_value(a, 0.0, t);
+        let (_, l1) = common::integrate_rel(|x| (a * (t - x)).exp() * f.eval(x).0, 0.0, t, 1e-8);
+        prop_assert!((exact - v).abs() <= 1e-9 * (l1 + 1.0));
+    }
+
+    /// ∂/∂s of a term sum (d_exponent) matches a finite difference in the rate and the frequency.
+    #[test]
+    fn exponent_derivative(f in sum(), t in 0.0..3.0f64) {
+        let h = 1e-6;
+        let bump = |d: C64| TermSum::from_terms(f.terms().iter().map(|x| Term::new(x.coef, x.power, x.exponent + d)).collect());
+        let dre = (bump(C64::real(h)).eval(t).0 - bump(C64::real(-h)).eval(t).0) / (2.0 * h);
+        let dim = (bump(C64::new(0.0, h)).eval(t).0 - bump(C64::new(0.0, -h)).eval(t).0) / (2.0 * h);
+        let are = f.d_exponent(|_| C64::ONE).eval(t).0;
+        let aim = f.d_exponent(|_| C64::I).eval(t).0;
+        let scale: f64 = 1.0 + f.terms().iter().map(|x| x.coef.abs() * t.powi(x.power as i32 + 1) * (x.exponent.re * t).exp()).sum::<f64>();
+        prop_assert!((dre - are).abs() <= 1e-7 * scale);
+        prop_assert!((dim - aim).abs() <= 1e-7 * scale);
+    }
+}
+
+/// Fixed values: φ_0(z) = (1 − e^{−z})/z and the exact memory of e^{−μt} (resonant case):
+/// f = e^{−μt}, f' = −μ e^{−μt}, memory = −μ² t e^{−μt}.
+#[test]
+fn fixed_values() {
+    let mut p = [C64::ZERO; 3];
+    phi(C64::real(2.0), &mut p);
+    assert!((p[0].re - (1.0 - (-2.0f64).exp()) / 2.0).abs() < 1e-16);
+    assert!((p[1].re - (1.0 - p[0].re) / 2.0).abs() < 1e-16);
+    phi(C64::ZERO, &mut p);
+    assert_eq!(p.map(|x| x.re), [1.0, 0.5, 1.0 / 3.0]);
+    let mu = 20.0;
+    let f = TermSum::from_terms(vec![Term::cos(1.0, 0, -mu, 0.0)]);
+    for t in [0.0, 0.01, 0.5, 3.0, 10.0] {
+        let expect = -mu * mu * t * (-mu * t).exp();
+        let got = f.memory(mu, 0.0, t);
+        assert!(
+            (got - expect).abs() <= 1e-15 * expect.abs().max(1e-300),
+            "{got} vs {expect}"
+        );
+    }
+}
