@@ -1,2 +1,100 @@
 //! Shared set-up for the criterion benchmarks in `benches/benches/`.
+//!
+//! - [`paper_step1`]: the least-squares problem of the paper's first step `[0, 3.5]` (eq. (40),
+//!   ω free, the optimiser's default quadrature) and a start: the paper's printed C1..C7, λ, ω.
+//! - [`ArgminBaseline`]: the same residual vector wrapped as an argmin `Operator` + `Jacobian`
+//!   on nalgebra `DVector`/`DMatrix`, so argmin's built-in `GaussNewton` can be run on exactly
+//!   the problem the project's Levenberg–Marquardt solver solves (same internal coordinates
+//!   `u = (C1..C7, ln λ, ln ω)`, same analytic Jacobian).
+//!
+//! Quick profile: every group uses `sample_size(10)` and a short measurement time.
 #![warn(missing_docs)]
+
+use argmin::core::{Error, Jacobian, Operator};
+use nalgebra::{DMatrix, DVector};
+use oham_ansatz::{Ansatz, Eq40, Start};
+use oham_model::Case;
+use oham_optim::functional::to_internal;
+use oham_optim::{Criterion, FitSettings, SegmentProblem, SegmentSetup, SgnRule};
+
+pub use oham_ansatz as ansatz;
+
+/// The paper's printed step-1 parameters `[C1..C7, λ, ω]` (§4, above eq. (41)).
+pub const PAPER_STEP1: [f64; 9] = [
+    -8.3835528344,
+    0.4059363155,
+    9.8101433224,
+    12.7300955924,
+    -8.3640772984,
+    -14.6926248464,
+    -15.2775231617,
+    0.4221369200,
+    1.17,
+];
+
+/// The ansatz of the first step and its segment setup on `[0, 3.5]`.
+pub fn paper_step1() -> (Eq40, SegmentSetup) {
+    let case = Case::PAPER;
+    let ansatz = match Eq40::new(case.params().mu()) {
+        Ok(a) => a,
+        Err(e) => unreachable!("μ of the paper's case is valid: {e}"),
+    };
+    let setup = SegmentSetup {
+        params: *case.params(),
+        start: Start {
+            x0: case.a(),
+            v0: case.v0(),
+        },
+        y0: 0.0,
+        length: 3.5,
+        quadrature: FitSettings::default().quadrature,
+        sgn: SgnRule::Exact,
+        criterion: Criterion::LeastSquares,
+        fourier_omega: None,
+    };
+    (ansatz, setup)
+}
+
+/// The internal coordinates of [`PAPER_STEP1`] for `ansatz`.
+pub fn internal_start(ansatz: &dyn Ansatz) -> Vec<f64> {
+    let kinds: Vec<_> = (0..ansatz.n_params())
+        .map(|i| ansatz.param_kind(i))
+        .collect();
+    to_internal(&kinds, &PAPER_STEP1)
+}
+
+/// A [`SegmentProblem`]'s residual vector as an argmin problem on nalgebra types.
+pub struct ArgminBaseline<'p, 'a> {
+    /// The wrapped problem.
+    pub inner: &'p SegmentProblem<'a>,
+}
+
+impl Operator for ArgminBaseline<'_, '_> {
+    type Param = DVector<f64>;
+    type Output = DVector<f64>;
+
+    fn apply(&self, u: &Self::Param) -> Result<Self::Output, Error> {
+        let mut r = DVector::zeros(self.inner.n_residuals());
+        if self.inner.residuals(u.as_slice(), r.as_mut_slice()) {
+            Ok(r)
+        } else {
+            Err(Error::msg("the ansatz refused the parameters"))
+        }
+    }
+}
+
+impl Jacobian for ArgminBaseline<'_, '_> {
+    type Param = DVector<f64>;
+    type Jacobian = DMatrix<f64>;
+
+    fn jacobian(&self, u: &Self::Param) -> Result<Self::Jacobian, Error> {
+        let (m, n) = (self.inner.n_residuals(), self.inner.n_params());
+        let mut jac = vec![0.0; m * n];
+        if self.inner.jacobian(u.as_slice(), &mut jac) {
+            // Column-major m × n, as the optimiser writes it.
+            Ok(DMatrix::from_column_slice(m, n, &jac))
+        } else {
+            Err(Error::msg("the ansatz refused the parameters"))
+        }
+    }
+}

@@ -1,7 +1,22 @@
-//! Stage 3: our own OHAM fits by the optimiser crate (paper mode with ω free and with ω fixed on
-//! step 1, refined mode, collocation, Galerkin).
+//! Stage 3: our own OHAM fits by the optimiser crate, all on the same case and functional:
+//!
+//! - `paper-segments`: the paper's breakpoints 0, 3.5, 7, 10, eq. (40) with ω free;
+//! - `paper-segments-omega-fixed`: the same with ω fixed at the paper's 1.17 on the first step;
+//! - `refined`: `oham_optim::refine` with its default settings (automatic segmentation);
+//! - `collocation`, `galerkin`: the paper's breakpoints, the other two criteria of §2.
+//!
+//! The paper's printed step-1 parameters are given to the step-1 multistart as one extra
+//! *start* (the optimiser still has to minimise J from there and from its generated starts).
+//! The paper modes are assembled here from `fit_plan` (the optimiser crate offers the driver,
+//! not a named "paper mode").
 
+use crate::published::PrintedStep;
+use oham_ansatz::{Ansatz, Eq40};
 use oham_model::Case;
+use oham_optim::{
+    Criterion, FitSettings, PiecewiseSolution, RefineSettings, SegmentPlan, fit_plan, refine,
+};
+use std::sync::Arc;
 
 /// A fitted segment, as the reproduction reports it.
 pub struct FitSegment {
@@ -11,6 +26,8 @@ pub struct FitSegment {
     pub j: f64,
     /// Parameters by name, in the ansatz's order.
     pub params: Vec<(String, f64)>,
+    /// Local-solver work on this segment (iterations, residual evaluations) and termination.
+    pub work: String,
 }
 
 /// One fit: its name, how to evaluate it and its segments.
@@ -19,14 +36,165 @@ pub struct FitRun {
     pub name: &'static str,
     /// In words.
     pub description: String,
-    /// x̄(t).
-    pub eval: Box<dyn Fn(f64) -> f64 + Sync>,
+    /// The piecewise solution.
+    pub solution: PiecewiseSolution,
     /// Segments in order.
     pub segments: Vec<FitSegment>,
+    /// Wall-clock seconds of this fit.
+    pub seconds: f64,
 }
 
-/// Run every fit on `case` over `[t0, t1]`.
-pub fn run(_case: &Case, _t0: f64, _t1: f64) -> Result<Vec<FitRun>, String> {
-    // oham-optim has not landed yet.
-    Ok(Vec::new())
+impl FitRun {
+    /// x̄(t) (NaN outside the fitted interval).
+    pub fn x(&self, t: f64) -> f64 {
+        self.solution.eval(t).map(|j| j.x).unwrap_or(f64::NAN)
+    }
+}
+
+fn err(name: &str) -> impl Fn(oham_optim::OptimError) -> String + '_ {
+    move |e| format!("fit `{name}`: {e}")
+}
+
+fn describe(
+    name: &'static str,
+    description: String,
+    sol: PiecewiseSolution,
+    seconds: f64,
+) -> FitRun {
+    let segments = sol
+        .segments()
+        .iter()
+        .map(|s| {
+            let (a, b) = s.interval();
+            let st = s.stats();
+            FitSegment {
+                interval: [a, b],
+                j: s.cost(),
+                params: s.named_params(),
+                work: format!(
+                    "{:?} after {} iterations, {} residual evaluations",
+                    s.termination(),
+                    st.iterations,
+                    st.residual_evals
+                ),
+            }
+        })
+        .collect();
+    FitRun {
+        name,
+        description,
+        solution: sol,
+        segments,
+        seconds,
+    }
+}
+
+/// The printed step-1 parameters `[C1..C7, λ, ω]` (or without ω), if the file lists them.
+fn paper_start(step1: &PrintedStep, with_omega: bool) -> Option<Vec<f64>> {
+    let c = step1.c_list.as_ref()?;
+    let mut p: Vec<f64> = (1..=7)
+        .map(|i| c.get(&format!("C{i}")).copied())
+        .collect::<Option<Vec<f64>>>()?;
+    p.push(step1.lambda);
+    if with_omega {
+        p.push(step1.omega);
+    }
+    Some(p)
+}
+
+/// Run every fit on `case`, with the paper's `steps` giving the breakpoints.
+pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
+    let mu = case.params().mu();
+    let mut bps = vec![steps[0].interval[0]];
+    bps.extend(steps.iter().map(|s| s.interval[1]));
+    let t0 = bps[0];
+    let t1 = bps[bps.len() - 1];
+    let bp_text = bps
+        .iter()
+        .map(|b| b.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    let free: Arc<dyn Ansatz> = Arc::new(Eq40::new(mu).map_err(|e| format!("Eq40: {e}"))?);
+    let omega1 = steps[0].omega;
+    let fixed: Arc<dyn Ansatz> =
+        Arc::new(Eq40::with_fixed_omega(mu, omega1).map_err(|e| format!("Eq40: {e}"))?);
+    let plan = |first: &Arc<dyn Ansatz>, with_omega: bool| -> Vec<SegmentPlan> {
+        bps[1..]
+            .iter()
+            .enumerate()
+            .map(|(k, &t_end)| SegmentPlan {
+                t_end,
+                ansatz: if k == 0 {
+                    Arc::clone(first)
+                } else {
+                    Arc::clone(&free)
+                },
+                extra_starts: if k == 0 {
+                    paper_start(&steps[0], with_omega).into_iter().collect()
+                } else {
+                    Vec::new()
+                },
+                fourier_omega: None,
+            })
+            .collect()
+    };
+    let mut out = Vec::new();
+    let settings = FitSettings::default();
+
+    let t = std::time::Instant::now();
+    let sol = fit_plan(case, t0, &plan(&free, true), &settings).map_err(err("paper-segments"))?;
+    out.push(describe(
+        "paper-segments",
+        format!("eq. (40), least squares, breakpoints {bp_text}, ω free"),
+        sol,
+        t.elapsed().as_secs_f64(),
+    ));
+
+    let t = std::time::Instant::now();
+    let sol = fit_plan(case, t0, &plan(&fixed, false), &settings)
+        .map_err(err("paper-segments-omega-fixed"))?;
+    out.push(describe(
+        "paper-segments-omega-fixed",
+        format!(
+            "eq. (40), least squares, breakpoints {bp_text}, ω = {omega1} fixed on the first step"
+        ),
+        sol,
+        t.elapsed().as_secs_f64(),
+    ));
+
+    let t = std::time::Instant::now();
+    let rs = RefineSettings::default();
+    let sol = refine(case, t0, t1, Arc::clone(&free), &rs).map_err(err("refined"))?;
+    out.push(describe(
+        "refined",
+        format!(
+            "eq. (40), least squares, automatic segmentation (J/L ≤ {:e}, L ≤ {}, breakpoints at reversals)",
+            rs.tol_per_length, rs.max_length
+        ),
+        sol,
+        t.elapsed().as_secs_f64(),
+    ));
+
+    for (name, criterion, words) in [
+        (
+            "collocation",
+            Criterion::Collocation,
+            "collocation at Chebyshev points",
+        ),
+        ("galerkin", Criterion::Galerkin, "Galerkin ∫R·∂x̄/∂p = 0"),
+    ] {
+        let t = std::time::Instant::now();
+        let s = FitSettings {
+            criterion,
+            ..FitSettings::default()
+        };
+        let sol = fit_plan(case, t0, &plan(&free, true), &s).map_err(err(name))?;
+        out.push(describe(
+            name,
+            format!("eq. (40), {words}, breakpoints {bp_text}, ω free"),
+            sol,
+            t.elapsed().as_secs_f64(),
+        ));
+    }
+    Ok(out)
 }

@@ -11,6 +11,7 @@
 
 mod check;
 mod cli;
+mod errata;
 mod fits;
 mod functional;
 mod output;

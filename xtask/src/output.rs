@@ -24,6 +24,8 @@ pub struct Fig5 {
     pub fits: Vec<FitOut>,
     /// Step 1: our C1..C7, λ, ω beside the paper's.
     pub step1_comparison: Vec<Step1Row>,
+    /// Evidence for the errata.
+    pub errata_evidence: crate::errata::Evidence,
     /// Wall-clock seconds per stage (excluded from `--check`).
     pub timing_s: BTreeMap<String, f64>,
 }
@@ -78,6 +80,10 @@ pub struct Rk4Out {
     pub x: Vec<f64>,
     /// max |x_RK4 − x_ref| on the fine grid.
     pub max_abs_diff_vs_reference: f64,
+    /// Which RK4: "plain" (sgn v in every stage, as the paper).
+    pub variant: String,
+    /// The same for the switch-aware RK4 (steps end at the zeros of v).
+    pub switch_aware_max_abs_diff_vs_reference: f64,
 }
 
 /// A breakpoint jump of the printed piecewise formula.
@@ -113,6 +119,9 @@ pub struct PublishedStepOut {
     /// J = ∫ R² over the step by the optimiser's functional (memory from the printed formulas).
     #[serde(rename = "J")]
     pub j: f64,
+    /// The same J with a fine quadrature (400 panels × 10 nodes): the quadrature's share of J.
+    #[serde(rename = "J_fine_quadrature")]
+    pub j_fine_quadrature: f64,
 }
 
 /// The printed formulas.
@@ -148,6 +157,8 @@ pub struct SegmentOut {
     pub max_abs_error: f64,
     /// The fitted parameters by name.
     pub params: BTreeMap<String, f64>,
+    /// How the local solver stopped on the winning start, and its work on the segment.
+    pub solver: String,
 }
 
 /// One of our fits.

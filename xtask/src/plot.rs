@@ -29,8 +29,11 @@ pub struct PlotData<'a> {
     pub others: Vec<Curve<'a>>,
     /// Step boundaries to mark.
     pub breakpoints: &'a [f64],
+    /// A label per step (between the boundaries), e.g. "(41)".
+    pub step_labels: Vec<String>,
 }
 
+/// Errors below this are drawn at it (log scale; the errors vanish at t = 0 by construction).
 const ERR_FLOOR: f64 = 1e-12;
 
 fn err_series(x: &[f64], r: &[f64], t: &[f64]) -> Vec<(f64, f64)> {
@@ -75,7 +78,7 @@ pub fn draw(path: &Path, d: &PlotData<'_>) -> Result<(), String> {
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(55)
-        .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+        .build_cartesian_2d(t0..t1, (lo - 5.0 * pad)..(hi + pad))
         .map_err(|x| e(&x))?;
     chart
         .configure_mesh()
@@ -88,9 +91,21 @@ pub fn draw(path: &Path, d: &PlotData<'_>) -> Result<(), String> {
     for &b in d.breakpoints {
         chart
             .draw_series(LineSeries::new(
-                [(b, lo - pad), (b, hi + pad)],
+                [(b, lo - 5.0 * pad), (b, hi + pad)],
                 grey.stroke_width(1),
             ))
+            .map_err(|x| e(&x))?;
+    }
+    let mut edges = vec![t0];
+    edges.extend_from_slice(d.breakpoints);
+    edges.push(t1);
+    for (w, label) in edges.windows(2).zip(&d.step_labels) {
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (0.5 * (w[0] + w[1]) - 0.02 * (t1 - t0), hi + 0.6 * pad),
+                ("sans-serif", 15).into_font().color(&grey),
+            )))
             .map_err(|x| e(&x))?;
     }
     let pts =
@@ -102,18 +117,18 @@ pub fn draw(path: &Path, d: &PlotData<'_>) -> Result<(), String> {
         .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], BLACK.stroke_width(2)));
     let blue = RGBColor(20, 70, 200);
     chart
-        .draw_series(DottedLineSeries::new(pts(d.published), 0, 5, move |c| {
-            Circle::new(c, 1, blue.filled())
+        .draw_series(DottedLineSeries::new(pts(d.published), 0, 6, move |c| {
+            Circle::new(c, 2, blue.filled())
         }))
         .map_err(|x| e(&x))?
         .label("published (41)–(43), as printed")
         .legend(move |(x, y)| {
             EmptyElement::at((x, y))
-                + Circle::new((0, 0), 1, blue.filled())
-                + Circle::new((6, 0), 1, blue.filled())
-                + Circle::new((12, 0), 1, blue.filled())
-                + Circle::new((18, 0), 1, blue.filled())
-                + Circle::new((24, 0), 1, blue.filled())
+                + Circle::new((0, 0), 2, blue.filled())
+                + Circle::new((6, 0), 2, blue.filled())
+                + Circle::new((12, 0), 2, blue.filled())
+                + Circle::new((18, 0), 2, blue.filled())
+                + Circle::new((24, 0), 2, blue.filled())
         });
     let red = RGBColor(200, 30, 30);
     if let Some(r) = &d.refined {
@@ -125,7 +140,7 @@ pub fn draw(path: &Path, d: &PlotData<'_>) -> Result<(), String> {
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(SeriesLabelPosition::LowerMiddle)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .label_font(("sans-serif", 14))
@@ -156,9 +171,10 @@ pub fn draw(path: &Path, d: &PlotData<'_>) -> Result<(), String> {
         .flat_map(|(_, s)| s.iter().map(|p| p.1))
         .filter(|v| v.is_finite())
         .fold(emax, f64::min)
-        .max(ERR_FLOOR);
+        .max(ERR_FLOOR)
+        .max(emax * 1e-9);
     let lo_exp = emin.log10().floor();
-    let hi_exp = emax.log10().ceil();
+    let hi_exp = emax.log10().ceil() + 2.0;
     let mut chart = ChartBuilder::on(&bottom)
         .caption("|x̄(t) − x_ref(t)|", ("sans-serif", 18))
         .margin(12)
@@ -204,7 +220,7 @@ pub fn draw(path: &Path, d: &PlotData<'_>) -> Result<(), String> {
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
+        .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))

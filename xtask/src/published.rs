@@ -11,6 +11,7 @@
 //! constant terms equal the previous formula's value at the step start only if read that way).
 //! Nothing is corrected: the exponent `l3` is used as printed, not recomputed as 3λ.
 
+use oham_ansatz::{Term, TermSum};
 use oham_model::{Candidate, Jet};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -164,11 +165,36 @@ impl PrintedStep {
     }
 }
 
+impl PrintedStep {
+    /// The printed formula as an exact [`TermSum`] in absolute time (the ansatz crate's term
+    /// algebra: it gives the memory integral in closed form).
+    pub fn term_sum(&self) -> TermSum {
+        let (w, l, l3) = (self.omega, self.lambda, self.l3);
+        TermSum::from_terms(vec![
+            Term::cos(self.p2, 2, -l, w),
+            Term::cos(self.p0, 0, -l, w),
+            Term::sin(self.q2, 2, -l, w),
+            Term::sin(self.q1, 1, -l, w),
+            Term::sin(self.q0, 0, -l, w),
+            Term::cos(self.r2, 2, -l3, 3.0 * w),
+            Term::cos(self.r1, 1, -l3, 3.0 * w),
+            Term::sin(self.s2, 2, -l3, 3.0 * w),
+            Term::sin(self.s1, 1, -l3, 3.0 * w),
+            Term::cos(self.k, 0, -l3, 0.0),
+            Term::cos(self.m, 0, 0.0, w),
+        ])
+    }
+}
+
 /// The printed piecewise approximation with its memory
 /// `y(t) = ∫_0^t μ e^{−μ(t−τ)} x̄'(τ) dτ`, `x̄'` being each step's printed derivative on its
 /// step (a jump of x̄ at a breakpoint is *not* counted as an impulse of x̄').
+///
+/// The memory is exact: [`TermSum::memory`] of the ansatz crate on each step, the history
+/// carried as `y(t_k) e^{−μ(t − t_k)}`.
 pub struct PrintedPiecewise {
     steps: Vec<PrintedStep>,
+    sums: Vec<TermSum>,
     mu: f64,
     /// `y(t_k)` at each step start.
     y_start: Vec<f64>,
@@ -179,6 +205,7 @@ impl PrintedPiecewise {
     pub fn new(steps: &[PrintedStep], mu: f64) -> Self {
         let mut pw = Self {
             steps: steps.to_vec(),
+            sums: steps.iter().map(PrintedStep::term_sum).collect(),
             mu,
             y_start: vec![0.0; steps.len()],
         };
@@ -194,30 +221,14 @@ impl PrintedPiecewise {
         &self.steps
     }
 
-    /// `∫_{t_k}^t μ e^{−μ(t−τ)} x̄_k'(τ) dτ` (in-step memory of step `k`).
-    ///
-    /// Computed by composite Gauss–Legendre over the last `40/μ` time units (beyond that the
-    /// kernel is below e^{−40}), 8 panels × 20 nodes: the integrand is smooth on a step.
+    /// `∫_{t_k}^t μ e^{−μ(t−τ)} x̄_k'(τ) dτ` (in-step memory of step `k`), exact.
     fn memory_in_step(&self, k: usize, t: f64) -> f64 {
-        let a = self.steps[k].interval[0];
-        let lo = a.max(t - 40.0 / self.mu);
-        if t <= lo {
-            return 0.0;
-        }
-        thread_local! {
-            static RULE: (Vec<f64>, Vec<f64>) = crate::quad::gauss_legendre(20);
-        }
-        let mu = self.mu;
-        RULE.with(|rule| {
-            crate::quad::composite(lo, t, 8, rule, |tau| {
-                mu * (-mu * (t - tau)).exp() * self.steps[k].eval(tau)[1]
-            })
-        })
+        self.sums[k].memory(self.mu, self.steps[k].interval[0], t)
     }
 
     /// The jet of step `k`'s formula at `t`, memory with history.
     pub fn jet_in_step(&self, k: usize, t: f64) -> Jet {
-        let [x, dx, ddx] = self.steps[k].eval(t);
+        let (x, dx, ddx) = self.sums[k].eval(t);
         let a = self.steps[k].interval[0];
         let memory = (-self.mu * (t - a)).exp() * self.y_start[k] + self.memory_in_step(k, t);
         Jet { x, dx, ddx, memory }
@@ -269,11 +280,57 @@ mod tests {
         }
     }
 
+    fn load() -> Published {
+        Published::load(&crate::cli::workspace_root().join("data/published.json"))
+            .expect("data/published.json")
+    }
+
+    #[test]
+    fn term_sum_agrees_with_direct_evaluation() {
+        for s in &load().steps {
+            let ts = s.term_sum();
+            for i in 0..=20 {
+                let t = s.interval[0] + (s.interval[1] - s.interval[0]) * f64::from(i) / 20.0;
+                let (a, b, c) = ts.eval(t);
+                let d = s.eval(t);
+                for (u, v) in [a, b, c].iter().zip(d) {
+                    assert!(
+                        (u - v).abs() < 1e-10 * (1.0 + v.abs()),
+                        "eq. {} t = {t}: {u} vs {v}",
+                        s.equation
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn memory_agrees_with_quadrature() {
+        let p = load();
+        let mu = p.parameters.mu;
+        let pw = PrintedPiecewise::new(&p.steps, mu);
+        let rule = crate::quad::gauss_legendre(20);
+        for (k, t) in [(0, 1.3), (1, 4.1), (1, 6.9), (2, 9.0)] {
+            // ∫_0^t μ e^{−μ(t−τ)} x̄'(τ) dτ, each step's formula on its own step.
+            let mut y = 0.0;
+            for (j, s) in p.steps.iter().enumerate().take(k + 1) {
+                let (a, b) = (s.interval[0], if j == k { t } else { s.interval[1] });
+                y += crate::quad::composite(a, b, 400, &rule, |tau| {
+                    mu * (-mu * (t - tau)).exp() * s.eval(tau)[1]
+                });
+            }
+            let got = pw.jet_in_step(k, t).memory;
+            assert!(
+                (got - y).abs() < 1e-10 * (1.0 + y.abs()),
+                "t = {t}: {got} vs {y}"
+            );
+        }
+    }
+
     #[test]
     fn memory_satisfies_its_ode() {
         // y' = μ (x̄' − y) inside a step, checked by central differences.
-        let path = crate::cli::workspace_root().join("data/published.json");
-        let p = Published::load(&path).expect("data/published.json");
+        let p = load();
         let pw = PrintedPiecewise::new(&p.steps, p.parameters.mu);
         for (k, t) in [(0, 1.3), (1, 4.1), (2, 9.0)] {
             let h = 1e-4;

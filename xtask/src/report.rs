@@ -96,9 +96,10 @@ fn reference_lines(d: &Fig5) -> String {
         .collect();
     s += &format!("  events ({}): {}\n", r.events.len(), ev.join(", "));
     s += &format!(
-        "  RK4 h = {:e} beside it: max |x_RK4 − x_ref| = {} on {} points\n",
+        "  RK4 h = {:e} beside it: max |x_RK4 − x_ref| = {} (plain, as the paper), {} (switch-aware) on {} points\n",
         d.rk4.h,
         e(d.rk4.max_abs_diff_vs_reference),
+        e(d.rk4.switch_aware_max_abs_diff_vs_reference),
         d.fine_grid.n
     );
     s
@@ -139,6 +140,37 @@ fn published_lines(d: &Fig5) -> String {
             e(j.dx_right - j.dx_left),
             f(j.x_reference),
             f(j.dx_reference)
+        );
+    }
+    s
+}
+
+fn evidence_lines(d: &Fig5) -> String {
+    let ev = &d.errata_evidence;
+    let sc = &ev.scaling_28;
+    let mut s = format!(
+        "  (28): reference mapped to dimensional time (m = {}, k = {}) and put into (10): max |residual|/k = {} with t = t̄√(k/m), {} with the printed t = t̄√(m/k)\n",
+        sc.m,
+        sc.k,
+        e(sc.residual_corrected),
+        e(sc.residual_printed)
+    );
+    if let Some(q) = &ev.eq41_vs_eq40 {
+        s += &format!(
+            "  (41) vs (40) with the paper's C1..C7, λ, ω: max |diff| = {} with v0 dropped, {} with v0 = {}; (40) with v0 restored: J = {}, max |err| = {}\n",
+            e(q.max_diff_vs_eq40_without_v0),
+            e(q.max_diff_vs_eq40_with_v0),
+            d.parameters.v0,
+            e(q.j_with_v0),
+            e(q.max_abs_error_with_v0)
+        );
+    }
+    for l in &ev.local_time_reading {
+        s += &format!(
+            "  ({}) read in local time t − t_k instead: max |err| = {}, jump in x̄ at its start = {}\n",
+            l.equation,
+            e(l.max_abs_error),
+            e(l.jump_x)
         );
     }
     s
@@ -270,6 +302,7 @@ pub fn stdout_text(d: &Fig5) -> String {
     );
     s += &published_table(d).aligned("  ");
     s += &published_lines(d);
+    s += &evidence_lines(d);
     if d.fits.is_empty() {
         s += "fits: none (oham-optim not available in this build)\n";
     } else {
@@ -313,7 +346,7 @@ pub fn markdown(d: &Fig5) -> String {
     );
     s += &published_table(d).markdown();
     s += "\n";
-    for l in published_lines(d).lines() {
+    for l in published_lines(d).lines().chain(evidence_lines(d).lines()) {
         let _ = writeln!(s, "- {}", l.trim());
     }
     s += "\n## Our fits\n\n";

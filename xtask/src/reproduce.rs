@@ -81,6 +81,8 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
     let (rk4_x_fine, _) = reference::sample(&refs.rk4, &fine)?;
     let (rk4_x, _) = reference::sample(&refs.rk4, &grid)?;
     let rk4_diff = errors(&rk4_x_fine, &ref_x_fine, 0..N_FINE).0;
+    let (rk4s_x_fine, _) = reference::sample(&refs.rk4_switch_aware, &fine)?;
+    let rk4s_diff = errors(&rk4s_x_fine, &ref_x_fine, 0..N_FINE).0;
     let st = refs.dop853.stats();
     let mut stats = BTreeMap::new();
     stats.insert("accepted".to_string(), st.accepted as u64);
@@ -108,6 +110,8 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
         h: reference::RK4_H,
         x: rk4_x,
         max_abs_diff_vs_reference: rk4_diff,
+        variant: "plain (sgn v evaluated in every stage, as the paper)".to_string(),
+        switch_aware_max_abs_diff_vs_reference: rk4s_diff,
     };
     timing.insert("reference".to_string(), t.elapsed().as_secs_f64());
 
@@ -124,13 +128,16 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
             &ref_x_fine,
             in_interval(&fine, a, b, k + 1 == nsteps),
         );
-        let j = crate::functional::cost(&params, &StepCandidate { pw: &pw, k }, a, b);
+        let cand = StepCandidate { pw: &pw, k };
+        let j = crate::functional::cost(&params, &cand, a, b);
+        let j_fine = crate::functional::cost_fine(&params, &cand, a, b).unwrap_or(f64::NAN);
         steps_out.push(PublishedStepOut {
             equation: s.equation,
             interval: s.interval,
             max_abs_error: max,
             rms_error: rms,
             j,
+            j_fine_quadrature: j_fine,
         });
     }
     let mut jumps = Vec::new();
@@ -161,17 +168,21 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
         jumps,
         steps: steps_out,
         max_abs_error: errors(&pub_fine, &ref_x_fine, 0..N_FINE).0,
-        functional: crate::functional::DESCRIPTION.to_string(),
+        functional: crate::functional::description(),
     };
+    let evidence = crate::errata::compute(&case, &refs.dop853, &pw, &fine, &ref_x_fine)?;
     timing.insert("published".to_string(), t.elapsed().as_secs_f64());
 
     // ---- 3. fits
     let t = Instant::now();
-    let runs = fits::run(&case, t0, t1)?;
+    let runs = fits::run(&case, &published.steps)?;
     timing.insert("fits".to_string(), t.elapsed().as_secs_f64());
+    for r in &runs {
+        timing.insert(format!("fit:{}", r.name), r.seconds);
+    }
     let fit_fine: Vec<Vec<f64>> = runs
         .iter()
-        .map(|r| fine.iter().map(|&t| (r.eval)(t)).collect())
+        .map(|r| fine.iter().map(|&t| r.x(t)).collect())
         .collect();
     let fits_out: Vec<FitOut> = runs
         .iter()
@@ -191,6 +202,7 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
         published: published_out,
         fits: fits_out,
         step1_comparison: step1,
+        errata_evidence: evidence,
         timing_s: BTreeMap::new(),
     };
     let out = &opts.out;
@@ -227,6 +239,11 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
             refined,
             others,
             breakpoints: &breakpoints,
+            step_labels: pw
+                .steps()
+                .iter()
+                .map(|s| format!("({})", s.equation))
+                .collect(),
         },
     )?;
     timing.insert("output".to_string(), t.elapsed().as_secs_f64());
@@ -259,7 +276,7 @@ fn fit_out(r: &FitRun, x_fine: &[f64], fine: &[f64], grid: &[f64], ref_fine: &[f
     FitOut {
         name: r.name.to_string(),
         description: r.description.clone(),
-        x: grid.iter().map(|&t| (r.eval)(t)).collect(),
+        x: grid.iter().map(|&t| r.x(t)).collect(),
         max_abs_error: max,
         rms_error: rms,
         j_total: r.segments.iter().map(|s| s.j).sum(),
@@ -277,6 +294,7 @@ fn fit_out(r: &FitRun, x_fine: &[f64], fine: &[f64], grid: &[f64], ref_fine: &[f
                 )
                 .0,
                 params: s.params.iter().cloned().collect(),
+                solver: s.work.clone(),
             })
             .collect(),
     }
