@@ -42,7 +42,7 @@ pub enum ReferenceError {
     /// The step budget was used up before `t_end` was reached.
     #[error("reference: maximum number of steps ({steps}) exceeded at t = {t_reached}")]
     MaxStepsExceeded {
-        /// The number of steps attempted (accepted + rejected).
+        /// The number of steps attempted (accepted + rejected, plus one per stick phase).
         steps: usize,
         /// The time the solution had reached.
         t_reached: f64,

@@ -28,6 +28,7 @@ use crate::problem::Problem;
 use crate::solution::{Dense, Event, EventKind, Segment, Solution, Stats};
 
 /// The result of one raw step of a one-step method.
+#[derive(Clone, Copy)]
 pub(crate) struct StepOut {
     /// State at the end of the step.
     pub(crate) y: [f64; 3],
@@ -137,18 +138,21 @@ pub(crate) fn integrate(
     };
     let mut last_rejected = false;
     let mut iterations = 0usize;
+    // Extra force beyond β needed to end the next stick phase (see the degenerate case below).
+    let mut stick_margin = 0.0;
 
     while t < t_end {
         iterations += 1;
         if iterations > max_steps {
             return Err(ReferenceError::MaxStepsExceeded {
-                steps: stats.accepted + stats.rejected,
+                steps: iterations - 1,
                 t_reached: t,
             });
         }
 
         if mode == Mode::Stick {
-            let slip = slip_time(&p, t, y[0], y[2]);
+            let slip = slip_time(&p, t, y[0], y[2], stick_margin);
+            stick_margin = 0.0;
             let tb = slip.map_or(t_end, |(ts, _)| ts.min(t_end));
             segments.push(Segment {
                 ta: t,
@@ -245,8 +249,47 @@ pub(crate) fn integrate(
             mode,
             dense,
         };
-        match find_zero(&seg, s, y[1], out.y[1]) {
-            None => {
+        // What the step found: nothing, a zero of v (possibly at its very start), or a zero of
+        // the interpolant that the step solution itself does not reach.
+        let zero = match find_zero(&seg, s, y[1], out.y[1]) {
+            None => Zero::None,
+            Some((theta, _, _)) if theta <= 0.0 || t + theta * h_try <= t => Zero::AtStart,
+            Some((theta, _, _)) if theta >= 1.0 => Zero::At(h_try, out.y, dense),
+            Some((theta, th_lo, th_hi)) => {
+                let (lo, hi) = (th_lo * h_try, th_hi * h_try);
+                let mut r = retake(
+                    stepper,
+                    &p,
+                    mode,
+                    &y,
+                    &f,
+                    t,
+                    lo,
+                    hi,
+                    theta * h_try,
+                    &mut stats,
+                );
+                if r.is_none() && s * out.y[1] <= 0.0 {
+                    // The step's zero lies beyond the interpolant's bracket.
+                    r = retake(stepper, &p, mode, &y, &f, t, hi, h_try, hi, &mut stats);
+                }
+                match r {
+                    Some((h_ev, mut o)) => {
+                        let d = o
+                            .dense
+                            .take()
+                            .unwrap_or_else(|| stepper.dense(&p, mode, &y, &o, h_ev, &mut stats));
+                        Zero::At(h_ev, o.y, d)
+                    }
+                    // The interpolant dips through v = 0 but the (more accurate) step values
+                    // never do: |v| is below the error level there. No event.
+                    None => Zero::None,
+                }
+            }
+        };
+
+        match zero {
+            Zero::None => {
                 segments.push(seg);
                 t += h_try;
                 y = out.y;
@@ -255,49 +298,38 @@ pub(crate) fn integrate(
                     grid_next += 1;
                 }
             }
-            Some(theta) if theta <= 0.0 => {
-                // Just after an event, v turned against the new slip direction within 2^-60
-                // of a step: neither slip field leaves v = 0, which is Filippov's sliding
-                // (stick) case, up to rounding in the stick test. Hold the mass; the stick
-                // logic decides (exactly) when it breaks loose. Counted as a step, so a
-                // degenerate loop ends in `MaxStepsExceeded`, not a hang.
+            Zero::AtStart => {
+                // Just after an event, v turned against the slip direction within 2^-60 of
+                // a step: neither slip field leaves v = 0. That is Filippov's sliding (stick)
+                // case blurred by rounding — typically the mass creeping towards the edge
+                // |F| = β of the stick band, where a slip starts with v' = 0 and the sign of
+                // v' is rounding noise. Hold the mass, and let it break loose only once |F|
+                // exceeds β by a margin above the rounding level of F, so that the next slip
+                // starts with a resolvable v'. (A zero-length slip just before is undone.)
                 stats.accepted -= 1;
                 y[1] = 0.0;
                 mode = Mode::Stick;
-                events.push(Event {
-                    t,
-                    kind: EventKind::Stick,
-                    state: State::from_array(y),
-                });
-            }
-            Some(theta) => {
-                // Retake the step so that it ends exactly at the zero of v.
-                let (h_ev, out_ev, dense_ev) = if theta >= 1.0 {
-                    (h_try, out, dense)
-                } else {
-                    let mut h_ev = theta * h_try;
-                    let mut o = stepper.step(&p, mode, &y, &f, h_ev, &mut stats);
-                    stats.event_restarts += 1;
-                    for _ in 0..4 {
-                        let dh = -o.y[1] / o.f[1];
-                        if !dh.is_finite() || dh.abs() <= 2.0 * f64::EPSILON * (t.abs() + h_ev) {
-                            break;
-                        }
-                        let h_new = h_ev + dh;
-                        if h_new <= 0.0 || h_new > h_try {
-                            break;
-                        }
-                        h_ev = h_new;
-                        o = stepper.step(&p, mode, &y, &f, h_ev, &mut stats);
-                        stats.event_restarts += 1;
-                    }
-                    let d = o
-                        .dense
-                        .take()
-                        .unwrap_or_else(|| stepper.dense(&p, mode, &y, &o, h_ev, &mut stats));
-                    (h_ev, o, d)
+                stick_margin = 64.0
+                    * f64::EPSILON
+                    * (y[0].abs()
+                        + (p.alpha() * y[0] * y[0] * y[0]).abs()
+                        + p.f0().abs()
+                        + (2.0 * p.c() * y[2]).abs()
+                        + p.beta());
+                let popped = match events.last() {
+                    Some(e) if e.t == t => events.pop().map(|e| e.kind),
+                    _ => None,
                 };
-                let t_ev = if theta >= 1.0 { t + h_try } else { t + h_ev };
+                if popped != Some(EventKind::Slip) {
+                    events.push(Event {
+                        t,
+                        kind: EventKind::Stick,
+                        state: State::from_array(y),
+                    });
+                }
+            }
+            Zero::At(h_ev, y_ev, dense_ev) => {
+                let t_ev = t + h_ev;
                 segments.push(Segment {
                     ta: t,
                     tb: t_ev,
@@ -310,7 +342,7 @@ pub(crate) fn integrate(
                     }
                 }
                 t = t_ev;
-                y = [out_ev.y[0], 0.0, out_ev.y[2]];
+                y = [y_ev[0], 0.0, y_ev[2]];
                 // Stick, reversal, or (new_mode == mode) a tangential touch of v = 0.
                 let new_mode = mode_at_rest(&p, y[0], y[2]);
                 let kind = match new_mode {
@@ -338,20 +370,83 @@ pub(crate) fn integrate(
     Ok(Solution::new(t0, t_end, segments, events, stats))
 }
 
+/// Outcome of the zero search on an accepted step.
+#[allow(
+    clippy::large_enum_variant,
+    reason = "one short-lived value per step, on the stack"
+)]
+enum Zero {
+    /// No zero of `v`: accept the step as it is.
+    None,
+    /// `v` leaves zero the wrong way at once (degenerate; see the driver).
+    AtStart,
+    /// A zero at `t + h`, with the end state of the (retaken) step that ends there and its
+    /// interpolant.
+    At(f64, [f64; 3], Dense),
+}
+
+/// Retake the step from `(t, y)` so that it ends at a zero of its own end velocity
+/// `φ(h) = s·v(t + h)`: Newton's method on `φ`, safeguarded by bisection inside `[lo, hi]`
+/// (kept up to date with the sign of `φ`), starting from `h_start`, to machine precision.
+///
+/// Returns `None` if the iteration ends on a collapsed bracket without ever seeing `φ ≤ 0`:
+/// the step solution does not reach `v = 0` in `[lo, hi]`.
+fn retake(
+    stepper: &impl Stepper,
+    p: &Params,
+    mode: Mode,
+    y: &[f64; 3],
+    f: &[f64; 3],
+    t: f64,
+    mut lo: f64,
+    mut hi: f64,
+    h_start: f64,
+    stats: &mut Stats,
+) -> Option<(f64, StepOut)> {
+    let s = mode.sign();
+    let mut h = h_start;
+    let mut o = stepper.step(p, mode, y, f, h, stats);
+    stats.event_restarts += 1;
+    let mut crossed = false;
+    for _ in 0..80 {
+        if s * o.y[1] > 0.0 {
+            lo = h;
+        } else {
+            hi = h;
+            crossed = true;
+        }
+        let newton = h - o.y[1] / o.f[1];
+        let use_newton = newton > lo && newton < hi;
+        let h_new = if use_newton { newton } else { 0.5 * (lo + hi) };
+        if o.y[1] == 0.0 || (h_new - h).abs() <= 2.0 * f64::EPSILON * (t.abs() + h) {
+            // Converged: a Newton step that no longer moves is a zero of φ (Newton may
+            // approach it from one side only); a collapsed bisection bracket is one only if
+            // φ ≤ 0 was seen.
+            crossed |= o.y[1] == 0.0 || use_newton;
+            break;
+        }
+        h = h_new;
+        o = stepper.step(p, mode, y, f, h, stats);
+        stats.event_restarts += 1;
+    }
+    crossed.then_some((h, o))
+}
+
 /// Index of the first grid point `t0 + k h` strictly after `t`.
 fn next_grid_index(t0: f64, h: f64, t: f64) -> u64 {
     let k = ((t - t0) / h).floor().max(0.0) as u64;
     if t0 + k as f64 * h > t { k } else { k + 1 }
 }
 
-/// The first zero of `g = s·v` on the step, as a fraction `θ ∈ (0, 1]` of the step
-/// (`θ = 0`: `g` turns negative immediately after a zero at the start).
+/// The first zero of `g = s·v` on the step, as a fraction `θ ∈ (0, 1]` of the step, with the
+/// bracket `[θ_lo, θ_hi]` it was found in (`θ = 0`: `g` turns negative immediately after a
+/// zero at the start).
 ///
 /// `g` is sampled at 16 equally spaced points of the dense output (the end point from the
 /// step itself); the first sample with `g ≤ 0` closes a bracket whose left end has `g > 0`.
 /// If the step starts at `g = 0` (just after an event) and the first sample is already
 /// `≤ 0`, the bracket's left end is searched by halving towards the start.
-fn find_zero(seg: &Segment, s: f64, v_start: f64, v_end: f64) -> Option<f64> {
+fn find_zero(seg: &Segment, s: f64, v_start: f64, v_end: f64) -> Option<(f64, f64, f64)> {
     const N: usize = 16;
     let h = seg.tb - seg.ta;
     let g = |th: f64| s * seg.eval(seg.ta + th * h)[1];
@@ -362,7 +457,7 @@ fn find_zero(seg: &Segment, s: f64, v_start: f64, v_end: f64) -> Option<f64> {
         let gk = if k == N { s * v_end } else { g(th) };
         if gk <= 0.0 {
             if gk == 0.0 && k == N {
-                return Some(1.0);
+                return Some((1.0, left, 1.0));
             }
             if g_left <= 0.0 {
                 // Just after an event: find a point with g > 0 between the start and `th`.
@@ -382,12 +477,12 @@ fn find_zero(seg: &Segment, s: f64, v_start: f64, v_end: f64) -> Option<f64> {
                 if !found {
                     // v leaves zero against the slip direction at once: a zero at the very
                     // start of the step (see the caller).
-                    return Some(0.0);
+                    return Some((0.0, 0.0, 0.0));
                 }
                 let gr = g(right);
-                return Some(brent(g, left, right, g_left, gr));
+                return Some((brent(g, left, right, g_left, gr), left, right));
             }
-            return Some(brent(g, left, th, g_left, gk));
+            return Some((brent(g, left, th, g_left, gk), left, th));
         }
         left = th;
         g_left = gk;
@@ -459,20 +554,27 @@ pub(crate) fn brent(g: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) ->
 }
 
 /// Closed-form end of a stick phase that starts at `t_s` in `(x_s, 0, y_s)`: `Some((t_slip,
-/// slip mode))`, or `None` if the mass stays stuck for ever.
-pub(crate) fn slip_time(p: &Params, t_s: f64, x_s: f64, y_s: f64) -> Option<(f64, Mode)> {
-    let beta = p.beta();
+/// slip mode))`, or `None` if the mass stays stuck for ever. The mass breaks loose when `|F|`
+/// reaches `β + margin` (`margin = 0` except after a degenerate zero, see [`integrate`]).
+pub(crate) fn slip_time(
+    p: &Params,
+    t_s: f64,
+    x_s: f64,
+    y_s: f64,
+    margin: f64,
+) -> Option<(f64, Mode)> {
+    let level = p.beta() + margin;
     let g = holding_force(p, x_s, 0.0); // G = x + αx³ + f0 (the part that does not relax)
-    if g.abs() <= beta {
+    if g.abs() <= level {
         return None;
     }
     let new_mode = Mode::slip_for(-g);
     let f_s = holding_force(p, x_s, y_s);
-    if f_s.abs() >= beta {
+    if f_s.abs() >= level {
         return Some((t_s, new_mode));
     }
-    // 2c y_s e^{−μτ} = β sgn G − G  ⇒  τ = ln(2c y_s / (β sgn G − G)) / μ.
-    let d = beta.copysign(g) - g;
+    // 2c y_s e^{−μτ} = level·sgn G − G  ⇒  τ = ln(2c y_s / (level·sgn G − G)) / μ.
+    let d = level.copysign(g) - g;
     let ratio = 2.0 * p.c() * y_s / d;
     let tau = if ratio > 1.0 {
         ratio.ln() / p.mu()

@@ -65,6 +65,20 @@
 //! to 1e-9 for random parameters; stick followed by slip is checked against an independent
 //! integrator.
 //!
+//! ## Example
+//! ```
+//! use oham_model::Case;
+//! use oham_reference::{Dop853, EventKind, Problem};
+//!
+//! let problem = Problem::new(Case::PAPER, 0.0, 10.0)?;
+//! let solution = Dop853::new(1e-12, 1e-12)?.solve(&problem)?;
+//! let x = solution.state_at(3.5)?.x;
+//! assert!(x.is_finite());
+//! // On [0, 10] the paper's case only reverses; it never sticks.
+//! assert!(solution.events().iter().all(|e| e.kind == EventKind::Reversal));
+//! # Ok::<(), oham_reference::ReferenceError>(())
+//! ```
+//!
 //! This crate depends on `oham-model` only; it never prints and never touches files. Every
 //! failure is a [`ReferenceError`].
 #![warn(missing_docs)]
