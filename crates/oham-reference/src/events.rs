@@ -186,17 +186,18 @@ pub(crate) fn integrate(
             }
         }
 
-        // Step length for this attempt.
-        let h_try = match control {
-            Control::Fixed { h } => (t0 + grid_next as f64 * h).min(t_end) - t,
+        // Where this attempt ends (grid points and t_end are hit exactly, not by summation).
+        let t_target = match control {
+            Control::Fixed { h } => (t0 + grid_next as f64 * h).min(t_end),
             Control::Adaptive { .. } => {
                 if t + 1.01 * h >= t_end {
-                    t_end - t
+                    t_end
                 } else {
-                    h
+                    t + h
                 }
             }
         };
+        let h_try = t_target - t;
         if h_try.is_nan() || h_try <= 0.0 || 0.1 * h_try <= t.abs() * f64::EPSILON {
             return Err(ReferenceError::StepSizeTooSmall { t, h: h_try });
         }
@@ -245,7 +246,7 @@ pub(crate) fn integrate(
         let s = mode.sign();
         let seg = Segment {
             ta: t,
-            tb: t + h_try,
+            tb: t_target,
             mode,
             dense,
         };
@@ -291,7 +292,7 @@ pub(crate) fn integrate(
         match zero {
             Zero::None => {
                 segments.push(seg);
-                t += h_try;
+                t = t_target;
                 y = out.y;
                 f = out.f;
                 if matches!(control, Control::Fixed { .. }) {
@@ -329,7 +330,11 @@ pub(crate) fn integrate(
                 }
             }
             Zero::At(h_ev, y_ev, dense_ev) => {
-                let t_ev = t + h_ev;
+                let t_ev = if h_ev >= h_try {
+                    t_target
+                } else {
+                    (t + h_ev).min(t_target)
+                };
                 segments.push(Segment {
                     ta: t,
                     tb: t_ev,

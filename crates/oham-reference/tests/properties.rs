@@ -74,3 +74,36 @@ proptest! {
         }
     }
 }
+
+/// The system is autonomous: the problem on [t0, t0 + 10] is the one on [0, 10] shifted.
+/// Awkward end points (t0 = 0.1, h not dividing the interval) must still end exactly at t_end.
+#[test]
+fn shifted_intervals_and_ragged_last_steps() {
+    let base = Problem::new(Case::PAPER, 0.0, 10.0).unwrap();
+    let shifted = Problem::new(Case::PAPER, 0.1, 10.1).unwrap();
+    let dop = Dop853::new(1e-12, 1e-12).unwrap();
+    let (a, b) = (dop.solve(&base).unwrap(), dop.solve(&shifted).unwrap());
+    assert_eq!(b.t0(), 0.1);
+    assert_eq!(b.t_end(), 10.1);
+    for k in 0..=100 {
+        let s = 0.1 * f64::from(k);
+        let (xa, xb) = (a.state_at(s).unwrap().x, b.state_at(0.1 + s).unwrap().x);
+        assert!((xa - xb).abs() <= 1e-10, "s = {s}: {xa} vs {xb}");
+    }
+    assert!(b.state_at(10.1).is_ok());
+    for (ea, eb) in a.events().iter().zip(b.events()) {
+        assert!((ea.t + 0.1 - eb.t).abs() <= 1e-11);
+    }
+    // RK4 with a step that does not divide the interval: the last step is shorter.
+    let ragged = Problem::new(Case::PAPER, 0.1, 0.7).unwrap();
+    for aware in [false, true] {
+        let sol = Rk4::new(0.007)
+            .unwrap()
+            .switch_aware(aware)
+            .solve(&ragged)
+            .unwrap();
+        let bp = sol.breakpoints();
+        assert_eq!(*bp.last().unwrap(), 0.7);
+        assert!(bp.windows(2).all(|w| w[1] > w[0]));
+    }
+}
