@@ -2,9 +2,13 @@
 //!
 //! The driver advances the smooth vector field of the current slip mode with a one-step
 //! method ([`Stepper`]). After every accepted step it looks for a zero of `s·v` (`s = ±1` the
-//! slip direction) on the step's dense output, locates it with Brent's method, and *retakes*
-//! the step so that it ends exactly at the zero (Newton-polishing the step length on the
-//! retaken step's own end value). At the event `v` is set to `0` and the new mode is chosen by
+//! slip direction) on the step's dense output (16 samples, then Brent's method), and *retakes*
+//! the step so that it ends exactly at the zero: the step length `h` is found as the zero of
+//! the retaken step's own end velocity `φ(h) = s·v(t + h)` by Newton's method safeguarded by
+//! bisection, to machine precision. If the step values never reach `φ ≤ 0` (the interpolant
+//! dipped through zero where `|v|` is below the error level) there is no event. Zeros closer
+//! together than a sixteenth of a step may be missed; the step-size control keeps steps short
+//! where `v` varies fast. At the event `v` is set to `0` and the new mode is chosen by
 //! [`oham_model::system::mode_at_rest`]: stick if `|x + αx³ + f0 + 2cy| ≤ β`, otherwise slip
 //! in the direction `−sgn F` of the net force.
 //!
@@ -84,6 +88,7 @@ pub(crate) enum Control {
     },
 }
 
+/// The local system of eq. (29) in one mode, on arrays `[x, v, y]`.
 pub(crate) fn f_of(p: &Params, mode: Mode, y: &[f64; 3]) -> [f64; 3] {
     rhs(p, mode, &State::from_array(*y)).to_array()
 }

@@ -27,9 +27,11 @@
 //! surface is handled exactly:
 //!
 //! - **Event location.** After every step the solver looks for a zero of `s·v` on the step's
-//!   dense output (16 samples, then Brent's method to machine precision), *retakes* the step
-//!   with the length that ends there and polishes that length by Newton's method on the
-//!   retaken step's own end velocity. The event state has `v = 0` exactly.
+//!   dense output (16 samples, then Brent's method to machine precision) and *retakes* the
+//!   step so that it ends there: the length is the zero of the retaken step's own end
+//!   velocity, found by Newton's method safeguarded by bisection. The event state has `v = 0`
+//!   exactly; the event time is located to machine precision on the discrete solution, so its
+//!   accuracy is that of the solution (≈1e-13–1e-12 at rtol = 1e-12).
 //! - **Stick or reverse.** With the holding force `F = x + αx³ + f0 + 2c y`: if `|F| ≤ β`
 //!   (`oham_model::system::can_hold`) friction holds the mass — Filippov's sliding mode on
 //!   `v = 0` — and the solver enters **stick**: `x' = 0, v = 0, y' = −μ y`. Otherwise the mass
@@ -41,6 +43,12 @@
 //!   `t_slip = t_s + ln(2c y_s / (β sgn G − G)) / μ`, in the direction `−sgn G`.
 //!   No steps are taken in stick: no chattering, and the step count does not grow with the
 //!   length of a stick phase.
+//! - **Creeping at the edge of the stick band.** When the mass creeps towards a rest point
+//!   with `|G| → β`, a slip starts with `v' = 0` and the sign of `v'` is rounding noise. If `v`
+//!   turns against the slip direction at once (neither field leaves `v = 0`, Filippov's
+//!   sliding case up to rounding), the mass is held and released only once `|F|` exceeds `β`
+//!   by a margin of 64 ulps of `F`'s terms, so that the next slip is resolvable. Event times in
+//!   such creeping phases are ill-conditioned (the trajectory is not).
 //!
 //! Every event is reported ([`Event`]) with its time, [`EventKind`] (`reversal`, `stick`,
 //! `slip`) and state.
