@@ -30,6 +30,9 @@ use crate::solution::{Dense, Solution, Stats};
 /// step is Hairer's `HINIT` estimate unless set with [`Dop853::h0`].
 /// At most [`Dop853::DEFAULT_MAX_STEPS`] steps (accepted + rejected, plus one per stick phase).
 ///
+/// Not implemented from Hairer's code: the stiffness detection (`NSTIFF`) and dense output
+/// restricted to selected components; per-component tolerances.
+///
 /// # Events
 /// See the [crate documentation](crate) and [`crate::EventKind`]: zeros of `v` are located on
 /// the dense output to machine precision and the step is retaken to end there.

@@ -1,9 +1,10 @@
 //! Coefficients of Dormand–Prince 8(5,3) (DOP853) and of its 7th-order dense output.
 //!
 //! Source: E. Hairer, S. P. Nørsett, G. Wanner, *Solving Ordinary Differential Equations I*,
-//! 2nd ed., Springer 1993, §II.10, and Hairer's code `dop853.f` (the `PARAMETER` block),
-//! checked digit by digit against SciPy's `scipy/integrate/_ivp/dop853_coefficients.py`,
-//! which arranges them the same way as here:
+//! 2nd ed., Springer 1993, §II.10, and Hairer's code `dop853.f` (its `PARAMETER` block).
+//! The digits were transcribed from SciPy's `scipy/integrate/_ivp/dop853_coefficients.py`
+//! (which copies `dop853.f` and arranges the tables as here) and compared with a copy of
+//! `dop853.f`:
 //!
 //! - stages `0..12` form the 8th-order step; row 12 of [`A`] is the weight vector `b`, so the
 //!   13th "stage" `k12 = f(t + h, y_new)` is the first-same-as-last evaluation;
