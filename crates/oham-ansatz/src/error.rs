@@ -31,4 +31,17 @@ pub enum AnsatzError {
         /// The value given.
         value: f64,
     },
+    /// A builder configuration that cannot define an ansatz.
+    #[error("ansatz builder: {reason}")]
+    InvalidConfig {
+        /// What is wrong, naming the shape or setting.
+        reason: String,
+    },
+    /// The 2×2 initial-condition system of the eliminated coefficients is singular at these
+    /// `λ`, `ω` (possible only for an explicitly chosen pair such as two `s⁰ cos` shapes).
+    #[error("ansatz: the initial-condition constraint is singular (det = {det})")]
+    SingularConstraint {
+        /// The determinant found.
+        det: f64,
+    },
 }

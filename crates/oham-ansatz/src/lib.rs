@@ -3,6 +3,7 @@
 //! See [`Ansatz`] for the contract the optimiser relies on.
 #![warn(missing_docs)]
 
+mod builder;
 mod complex;
 mod contract;
 mod eq40;
@@ -12,6 +13,7 @@ pub mod nz0;
 pub mod phi;
 mod terms;
 
+pub use builder::{AnsatzBuilder, BuiltAnsatz, MAX_GROUPS, MAX_POWER, MAX_SHAPES, Shape, Trig};
 pub use complex::C64;
 pub use contract::{Ansatz, ParamKind, Start};
 pub use eq40::Eq40;

@@ -1,0 +1,201 @@
+//! The builder: eq. (40) as a configuration, exact initial conditions, gradients, errors.
+
+use oham_ansatz::{Ansatz, AnsatzBuilder, AnsatzError, Eq40, ParamKind, Shape, Start, Trig};
+use oham_model::Jet;
+use proptest::prelude::*;
+
+fn params(n: usize) -> impl Strategy<Value = Vec<f64>> {
+    (
+        prop::collection::vec(-20.0..20.0f64, n),
+        0.05..3.0f64,
+        0.2..4.0f64,
+    )
+        .prop_map(|(mut c, l, w)| {
+            c.push(l);
+            c.push(w);
+            c
+        })
+}
+
+fn start() -> impl Strategy<Value = Start> {
+    (-10.0..10.0f64, -5.0..5.0f64).prop_map(|(x0, v0)| Start { x0, v0 })
+}
+
+fn close(a: &Jet, b: &Jet, tol: f64) -> bool {
+    let d = |x: f64, y: f64| (x - y).abs() <= tol * (1.0 + x.abs().max(y.abs()));
+    d(a.x, b.x) && d(a.dx, b.dx) && d(a.ddx, b.ddx) && d(a.memory, b.memory)
+}
+
+/// A random configuration: a grid plus optional extras, λ/ω free or fixed.
+fn config() -> impl Strategy<Value = (AnsatzBuilder, bool, bool)> {
+    (
+        0u32..=3,
+        prop::sample::subsequence(vec![0.0, 1.0, 2.0, 3.0], 1..3),
+        prop::sample::subsequence(vec![0u32, 1, 3, 5], 1..3),
+        any::<bool>(),
+        any::<bool>(),
+        any::<bool>(),
+    )
+        .prop_map(|(deg, rates, harms, x0, fl, fw)| {
+            let mut b = AnsatzBuilder::new(20.0)
+                .grid(deg, &rates, &harms)
+                .shape(Shape::new(0, 0.0, 1, Trig::Cos))
+                .include_x0(x0);
+            if !(rates.contains(&0.0) && harms.contains(&1)) {
+                // grid did not contain it: no duplicate; else remove the duplicate we added
+            } else {
+                b = b
+                    .without(Shape::new(0, 0.0, 1, Trig::Cos))
+                    .shape(Shape::new(0, 0.0, 1, Trig::Cos));
+            }
+            b = b.shape(Shape::new(1, 7.0, 2, Trig::Cos).with_fixed_rate(0.5));
+            if fl {
+                b = b.fix_lambda(0.7);
+            }
+            if fw {
+                b = b.fix_omega(1.3);
+            }
+            (b, fl, fw)
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    /// The builder's eq. (40) is Eq40: same values and derivatives (all parameters) to 1e-12.
+    #[test]
+    fn eq40_configuration_equals_eq40(p in params(7), st in start(), s in 0.0..8.0f64, mu in 0.5..40.0f64, fixed in any::<bool>()) {
+        let (a, b) = if fixed {
+            (Box::new(Eq40::with_fixed_omega(mu, p[8]).unwrap()) as Box<dyn Ansatz>,
+             Box::new(AnsatzBuilder::eq40(mu).fix_omega(p[8]).build().unwrap()) as Box<dyn Ansatz>)
+        } else {
+            (Box::new(Eq40::new(mu).unwrap()) as Box<dyn Ansatz>,
+             Box::new(AnsatzBuilder::eq40(mu).build().unwrap()) as Box<dyn Ansatz>)
+        };
+        let n = a.n_params();
+        prop_assert_eq!(n, b.n_params());
+        let p = &p[..n];
+        for i in 0..n {
+            prop_assert_eq!(a.param_name(i), b.param_name(i));
+            prop_assert_eq!(a.param_kind(i), b.param_kind(i));
+        }
+        let (mut ga, mut gb) = (vec![Jet::default(); n], vec![Jet::default(); n]);
+        let ja = a.eval_grad(&st, p, s, &mut ga).unwrap();
+        let jb = b.eval_grad(&st, p, s, &mut gb).unwrap();
+        prop_assert!(close(&ja, &jb, 1e-12), "{ja:?} vs {jb:?}");
+        for i in 0..n {
+            let scale = 1.0 + ga[i].x.abs() + ga[i].dx.abs() + ga[i].ddx.abs() + ga[i].memory.abs();
+            let d = [ga[i].x - gb[i].x, ga[i].dx - gb[i].dx, ga[i].ddx - gb[i].ddx, ga[i].memory - gb[i].memory];
+            prop_assert!(d.iter().all(|x| x.abs() <= 1e-12 * scale), "param {i}: {:?} vs {:?}", ga[i], gb[i]);
+        }
+    }
+
+    /// ICs hold exactly for every configuration and parameter vector; gradient = central differences.
+    #[test]
+    fn random_configurations((cfg, _fl, _fw) in config(), st in start(), seed in prop::collection::vec(-5.0..5.0f64, 64), s in 0.05..4.0f64, l in 0.1..2.0f64, w in 0.3..3.0f64) {
+        let a = match cfg.build() { Ok(a) => a, Err(e) => { let ok = matches!(e, AnsatzError::InvalidConfig { .. }); prop_assert!(ok); return Ok(()); } };
+        let n = a.n_params();
+        let mut p: Vec<f64> = seed[..n].to_vec();
+        for i in 0..n {
+            match a.param_kind(i) { ParamKind::Rate => p[i] = l, ParamKind::Frequency => p[i] = w, ParamKind::Coefficient => {} }
+        }
+        let j0 = match a.eval(&st, &p, 0.0) { Ok(j) => j, Err(e) => { let ok = matches!(e, AnsatzError::SingularConstraint { .. }); prop_assert!(ok); return Ok(()); } };
+        let scale = 1.0 + p.iter().map(|x| x.abs()).sum::<f64>() * 10.0 + st.x0.abs() * (1.0 + w * w / l);
+        prop_assert!((j0.x - st.x0).abs() <= 1e-13 * scale, "x(0) {} vs {}", j0.x, st.x0);
+        prop_assert!((j0.dx - st.v0).abs() <= 1e-13 * scale * 10.0, "x'(0) {} vs {}", j0.dx, st.v0);
+        let mut g = vec![Jet::default(); n];
+        let j = a.eval_grad(&st, &p, s, &mut g).unwrap();
+        prop_assert_eq!(j, a.eval(&st, &p, s).unwrap());
+        for i in 0..n {
+            let h = 1e-5 * (1.0 + p[i].abs());
+            let (mut pp, mut pm) = (p.clone(), p.clone());
+            pp[i] += h; pm[i] -= h;
+            let (jp, jm) = (a.eval(&st, &pp, s).unwrap(), a.eval(&st, &pm, s).unwrap());
+            let fd = [jp.x - jm.x, jp.dx - jm.dx, jp.ddx - jm.ddx, jp.memory - jm.memory].map(|d| d / (2.0 * h));
+            let an = [g[i].x, g[i].dx, g[i].ddx, g[i].memory];
+            for k in 0..4 {
+                let tol = 1e-6 * (1.0 + an[k].abs() + fd[k].abs()) * (1.0 + s * s) * (1.0 + 1.0 / (l * l));
+                prop_assert!((an[k] - fd[k]).abs() <= tol, "param {} comp {k}: {} vs {}", a.param_name(i), an[k], fd[k]);
+            }
+        }
+        // closed form agrees
+        let (f, d, _) = a.closed_form(&st, &p).unwrap().eval(s);
+        prop_assert!((f - j.x).abs() <= 1e-12 * (1.0 + f.abs()) * scale);
+        prop_assert!((d - j.dx).abs() <= 1e-11 * (1.0 + d.abs()) * scale);
+    }
+}
+
+#[test]
+fn configuration_errors() {
+    let c = Shape::new(0, 1.0, 1, Trig::Cos);
+    let bad = |r: Result<_, AnsatzError>| matches!(r, Err(AnsatzError::InvalidConfig { .. }));
+    assert!(bad(AnsatzBuilder::new(20.0).shape(c).build()));
+    assert!(bad(AnsatzBuilder::new(20.0).shape(c).shape(c).build()));
+    assert!(bad(AnsatzBuilder::new(20.0)
+        .shape(Shape::new(0, 1.0, 0, Trig::Sin))
+        .shape(c)
+        .build()));
+    assert!(bad(AnsatzBuilder::new(20.0)
+        .shape(Shape::new(9, 1.0, 1, Trig::Cos))
+        .shape(c)
+        .build()));
+    // no shape able to carry x'(0)
+    assert!(bad(AnsatzBuilder::new(20.0)
+        .shape(c)
+        .shape(Shape::new(2, 1.0, 1, Trig::Cos))
+        .build()));
+    // eliminated shape fixed
+    assert!(bad(AnsatzBuilder::eq40(20.0)
+        .fix_coefficient(Shape::new(0, 0.0, 1, Trig::Cos), 1.0)
+        .build()));
+    assert!(matches!(
+        AnsatzBuilder::eq40(0.0).build(),
+        Err(AnsatzError::OutOfDomain { .. })
+    ));
+    assert!(matches!(
+        AnsatzBuilder::eq40(20.0).fix_omega(-1.0).build(),
+        Err(AnsatzError::OutOfDomain { .. })
+    ));
+    assert!(matches!(
+        AnsatzBuilder::eq40(20.0).fix_lambda(f64::NAN).build(),
+        Err(AnsatzError::NotFinite { .. })
+    ));
+    // two s^0 cos shapes eliminated: singular when their rates coincide (λ = 1/2 here)
+    let a = AnsatzBuilder::new(20.0)
+        .shape(Shape::new(0, 1.0, 0, Trig::Cos))
+        .shape(Shape::new(0, 0.0, 0, Trig::Cos).with_fixed_rate(0.5))
+        .eliminate(
+            Shape::new(0, 1.0, 0, Trig::Cos),
+            Shape::new(0, 0.0, 0, Trig::Cos).with_fixed_rate(0.5),
+        )
+        .build()
+        .unwrap();
+    assert_eq!(a.n_params(), 2);
+    let st = Start { x0: 1.0, v0: 0.0 };
+    assert!(a.eval(&st, &[0.7, 1.0], 1.0).is_ok());
+    assert!(matches!(
+        a.eval(&st, &[0.5, 1.0], 1.0),
+        Err(AnsatzError::SingularConstraint { .. })
+    ));
+}
+
+/// Fixed coefficients and fixed λ drop out of the parameter list; names follow shape order.
+#[test]
+fn parameter_list() {
+    let a = AnsatzBuilder::eq40(20.0)
+        .fix_coefficient(Shape::new(2, 1.0, 1, Trig::Cos), 0.5)
+        .fix_lambda(0.4)
+        .build()
+        .unwrap();
+    let names: Vec<String> = (0..a.n_params()).map(|i| a.param_name(i)).collect();
+    assert_eq!(names, ["C2", "C3", "C4", "C5", "C6", "C7", "omega"]);
+    let b = AnsatzBuilder::new(20.0)
+        .grid(1, &[1.0], &[1])
+        .build()
+        .unwrap();
+    // shapes: cos, sin, s cos, s sin; cos and s cos eliminated → C1 (sin), C2 (s sin), λ, ω
+    assert_eq!(b.n_params(), 4);
+    assert_eq!(b.eliminated(), [0, 2]);
+    let c = AnsatzBuilder::new(20.0).n_z0_shapes(3, 1).build().unwrap();
+    assert!(c.n_params() > 20);
+}
