@@ -27,7 +27,7 @@ fn close(a: &Jet, b: &Jet, tol: f64) -> bool {
 }
 
 /// A random configuration: a grid plus optional extras, λ/ω free or fixed.
-fn config() -> impl Strategy<Value = (AnsatzBuilder, bool, bool)> {
+fn config() -> impl Strategy<Value = AnsatzBuilder> {
     (
         0u32..=3,
         prop::sample::subsequence(vec![0.0, 1.0, 2.0, 3.0], 1..3),
@@ -55,7 +55,7 @@ fn config() -> impl Strategy<Value = (AnsatzBuilder, bool, bool)> {
             if fw {
                 b = b.fix_omega(1.3);
             }
-            (b, fl, fw)
+            b
         })
 }
 
@@ -92,14 +92,32 @@ proptest! {
 
     /// ICs hold exactly for every configuration and parameter vector; gradient = central differences.
     #[test]
-    fn random_configurations((cfg, _fl, _fw) in config(), st in start(), seed in prop::collection::vec(-5.0..5.0f64, 64), s in 0.05..4.0f64, l in 0.1..2.0f64, w in 0.3..3.0f64) {
-        let a = match cfg.build() { Ok(a) => a, Err(e) => { let ok = matches!(e, AnsatzError::InvalidConfig { .. }); prop_assert!(ok); return Ok(()); } };
+    fn random_configurations(cfg in config(), st in start(), seed in prop::collection::vec(-5.0..5.0f64, 64), s in 0.05..4.0f64, l in 0.1..2.0f64, w in 0.3..3.0f64) {
+        let a = match cfg.build() {
+            Ok(a) => a,
+            Err(e) => {
+                let ok = matches!(e, AnsatzError::InvalidConfig { .. });
+                prop_assert!(ok);
+                return Ok(());
+            }
+        };
         let n = a.n_params();
         let mut p: Vec<f64> = seed[..n].to_vec();
-        for i in 0..n {
-            match a.param_kind(i) { ParamKind::Rate => p[i] = l, ParamKind::Frequency => p[i] = w, ParamKind::Coefficient => {} }
+        for (i, pi) in p.iter_mut().enumerate() {
+            match a.param_kind(i) {
+                ParamKind::Rate => *pi = l,
+                ParamKind::Frequency => *pi = w,
+                ParamKind::Coefficient => {}
+            }
         }
-        let j0 = match a.eval(&st, &p, 0.0) { Ok(j) => j, Err(e) => { let ok = matches!(e, AnsatzError::SingularConstraint { .. }); prop_assert!(ok); return Ok(()); } };
+        let j0 = match a.eval(&st, &p, 0.0) {
+            Ok(j) => j,
+            Err(e) => {
+                let ok = matches!(e, AnsatzError::SingularConstraint { .. });
+                prop_assert!(ok);
+                return Ok(());
+            }
+        };
         let scale = 1.0 + p.iter().map(|x| x.abs()).sum::<f64>() * 10.0 + st.x0.abs() * (1.0 + w * w / l);
         prop_assert!((j0.x - st.x0).abs() <= 1e-13 * scale, "x(0) {} vs {}", j0.x, st.x0);
         prop_assert!((j0.dx - st.v0).abs() <= 1e-13 * scale * 10.0, "x'(0) {} vs {}", j0.dx, st.v0);
