@@ -153,3 +153,13 @@ fn errors_display_the_values() {
     let msg = Dop853::new(-2.0, 1.0).unwrap_err().to_string();
     assert!(msg.contains("rtol") && msg.contains("-2"), "{msg}");
 }
+
+#[test]
+fn event_kinds_display_as_documented() {
+    use oham_reference::EventKind;
+    let shown: Vec<String> = [EventKind::Reversal, EventKind::Stick, EventKind::Slip]
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    assert_eq!(shown, ["reversal", "stick", "slip"]);
+}
