@@ -30,7 +30,7 @@ use crate::terms::{Term, TermSum};
 use oham_model::Jet;
 
 /// Largest number of shapes a builder accepts.
-pub const MAX_SHAPES: usize = 32;
+pub const MAX_SHAPES: usize = 64;
 /// Largest number of distinct exponents `(r, f, h)` (x0's included).
 pub const MAX_GROUPS: usize = 16;
 /// Largest polynomial degree of a shape.

@@ -11,6 +11,7 @@ mod error;
 mod mono;
 pub mod nz0;
 pub mod phi;
+pub mod print;
 mod terms;
 
 pub use builder::{AnsatzBuilder, BuiltAnsatz, MAX_GROUPS, MAX_POWER, MAX_SHAPES, Shape, Trig};
