@@ -73,6 +73,19 @@ pub enum OptimError {
         /// What the ansatz said.
         source: AnsatzError,
     },
+    /// A start whose rate or frequency is at or above the quadrature's resolution bound
+    /// (see `SegmentProblem::upper`).
+    #[error("optim: start #{start}: `{field}` = {value} is not below the resolution bound {max}")]
+    StartAboveResolution {
+        /// Index of the start.
+        start: usize,
+        /// Parameter name.
+        field: String,
+        /// The value given.
+        value: f64,
+        /// The bound `κ N / L`.
+        max: f64,
+    },
     /// An ansatz evaluation failed outside a fit (e.g. when evaluating a finished solution).
     #[error("optim: ansatz evaluation failed: {0}")]
     Ansatz(#[from] AnsatzError),

@@ -51,9 +51,13 @@ pub enum Criterion {
     /// there are free parameters: `s_i = (L/2)(1 − cos((2i−1)π/(2n)))`, `i = 1..n`.
     Collocation,
     /// Galerkin: `∫ R · ∂x̄/∂u_j = 0` for every free parameter `u_j` (internal coordinates, see
-    /// [`to_internal`]; for a log-parameter this is `p_j ∂x̄/∂p_j`, which has the same zeros).
+    /// [`to_internal`]; for a rate or frequency this is `p_j ∂x̄/∂p_j`, which has the same zeros).
     Galerkin,
 }
+
+/// Resolution factor `κ` of the upper bound on rates and frequencies (see
+/// [`SegmentProblem::upper`]).
+pub const RESOLUTION_FACTOR: f64 = 0.25;
 
 /// The internal (optimisation) coordinates of a parameter vector: `u_j = ln p_j` for a
 /// [`ParamKind::Rate`] (`λ`) or [`ParamKind::Frequency`] (`ω`), `u_j = p_j` for a coefficient.
@@ -107,6 +111,7 @@ pub struct SegmentProblem<'a> {
     pub(crate) setup: SegmentSetup,
     pub(crate) ansatz: &'a dyn Ansatz,
     pub(crate) kinds: Vec<ParamKind>,
+    upper: Vec<f64>,
     freq_index: Option<usize>,
     /// `(s_i, w_i)` for ∫ (least squares, Galerkin) — always the quadrature.
     quad: Vec<(f64, f64)>,
@@ -179,9 +184,15 @@ impl<'a> SegmentProblem<'a> {
             })
             .collect();
         let sigma_k = oham_model::sgn(setup.start.x0);
+        let pmax = RESOLUTION_FACTOR * setup.quadrature.len() as f64 / l;
+        let upper = kinds
+            .iter()
+            .map(|k| if is_log(*k) { pmax } else { f64::INFINITY })
+            .collect();
         Ok(Self {
             setup,
             ansatz,
+            upper,
             kinds,
             freq_index,
             quad,
@@ -213,6 +224,35 @@ impl<'a> SegmentProblem<'a> {
     /// Parameter kinds.
     pub fn kinds(&self) -> &[ParamKind] {
         &self.kinds
+    }
+
+    /// Upper bound of every parameter: `∞` for a coefficient, `p_max = κ N / L` for a rate or
+    /// frequency (`κ =` [`RESOLUTION_FACTOR`] `= 0.25`, `N` quadrature nodes on the segment of
+    /// length `L`, so `p_max` times the mean node spacing is `κ`). A parameter vector at or
+    /// above the bound is refused like a non-finite residual (the solver rejects the step).
+    ///
+    /// Why: without it the least-squares fit exploits what the rule cannot see. A decay
+    /// `e^{−λs}` with `λ ≫ N/L` is a boundary layer that falls between the nodes; in trials on
+    /// the paper's case the multistart found `λ ≈ 5e36`, `ω → 0` — a constant after an
+    /// invisible jump — with a quadrature `J ≈ 1e-21` and an error of 3 against the true
+    /// solution.
+    pub fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+
+    /// Whether `p` is below the resolution bounds.
+    fn in_bounds(&self, p: &[f64]) -> bool {
+        p.iter().zip(&self.upper).all(|(v, hi)| v < hi)
+    }
+
+    /// Internal coordinates of ansatz parameters (see [`to_internal`]).
+    pub fn to_internal(&self, p: &[f64]) -> Vec<f64> {
+        to_internal(&self.kinds, p)
+    }
+
+    /// Ansatz parameters of internal coordinates (see [`to_params`]).
+    pub fn to_params(&self, u: &[f64]) -> Vec<f64> {
+        to_params(&self.kinds, u)
     }
 
     /// `σ(s)` and, for the Fourier rule with a free frequency, `∂σ/∂ω`.
@@ -281,6 +321,10 @@ impl<'a> SegmentProblem<'a> {
     /// the parameters — the solver treats that as a non-finite residual.
     pub fn residuals(&self, u: &[f64], out: &mut [f64]) -> bool {
         let p = to_params(&self.kinds, u);
+        if !self.in_bounds(&p) {
+            out.iter_mut().for_each(|v| *v = f64::NAN);
+            return false;
+        }
         let ok = match self.setup.criterion {
             Criterion::LeastSquares => self.fill(&p, &self.quad, true, out, None),
             Criterion::Collocation => {
@@ -360,6 +404,10 @@ impl<'a> SegmentProblem<'a> {
     /// Returns `false` if the ansatz refuses the parameters.
     pub fn jacobian(&self, u: &[f64], jac: &mut [f64]) -> bool {
         let p = to_params(&self.kinds, u);
+        if !self.in_bounds(&p) {
+            jac.iter_mut().for_each(|v| *v = f64::NAN);
+            return false;
+        }
         let m = self.n_residuals();
         let mut out = vec![0.0; m];
         match self.setup.criterion {

@@ -456,6 +456,25 @@ impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
     }
 }
 
+/// Check a start against the resolution bounds of [`SegmentProblem::upper`].
+pub(crate) fn check_bounds(
+    problem: &SegmentProblem<'_>,
+    p: &[f64],
+    start: usize,
+) -> Result<(), OptimError> {
+    for (j, (&v, &hi)) in p.iter().zip(problem.upper()).enumerate() {
+        if v >= hi {
+            return Err(OptimError::StartAboveResolution {
+                start,
+                field: problem.ansatz.param_name(j),
+                value: v,
+                max: hi,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// The outcome of one local fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LocalFit {
@@ -489,8 +508,9 @@ pub fn fit_local(
         .ansatz
         .validate(p0)
         .map_err(|source| OptimError::InvalidStart { start: 0, source })?;
+    check_bounds(problem, p0, 0)?;
     let solver = LevenbergMarquardt::new(*settings)?;
-    let u0 = DVector::from_vec(crate::functional::to_internal(problem.kinds(), p0));
+    let u0 = DVector::from_vec(problem.to_internal(p0));
     let max_iters = settings.max_iters;
     let res = Executor::new(LmProblem { inner: problem }, solver)
         .configure(|s| s.param(u0.clone()).max_iters(max_iters))
@@ -504,7 +524,7 @@ pub fn fit_local(
     let (params, cost) = if solver.accepted_cost.is_finite() {
         let u = res.state.param.clone().unwrap_or(u0);
         (
-            crate::functional::to_params(problem.kinds(), u.as_slice()),
+            problem.to_params(u.as_slice()),
             solver.accepted_cost,
         )
     } else {

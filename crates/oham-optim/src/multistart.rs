@@ -79,19 +79,36 @@ impl Multistart {
 
     /// The generated starts for a base point (see the module docs).
     pub fn starts(&self, kinds: &[ParamKind], base: &[f64], coef_scale: f64) -> Vec<Vec<f64>> {
+        let upper = vec![f64::INFINITY; kinds.len()];
+        self.starts_bounded(kinds, base, &upper, coef_scale)
+    }
+
+    /// As [`Multistart::starts`], with rates and frequencies clamped to at most `0.9 × upper`
+    /// (the resolution bounds of [`SegmentProblem::upper`]).
+    pub fn starts_bounded(
+        &self,
+        kinds: &[ParamKind],
+        base: &[f64],
+        upper: &[f64],
+        coef_scale: f64,
+    ) -> Vec<Vec<f64>> {
         (0..self.count)
             .map(|i| {
                 let mut rng = SplitMix64::new(self.seed ^ (i as u64).wrapping_mul(0xA076_1D64_78BD_642F));
                 kinds
                     .iter()
                     .zip(base)
-                    .map(|(k, &b)| {
+                    .zip(upper)
+                    .map(|((k, &b), &hi)| {
                         let u = 2.0 * rng.next_f64() - 1.0;
+                        let b = if b < 0.9 * hi { b } else { 0.9 * hi };
                         if i == 0 {
                             return b;
                         }
                         match k {
-                            ParamKind::Rate | ParamKind::Frequency => b * (self.log_spread * u).exp(),
+                            ParamKind::Rate | ParamKind::Frequency => {
+                                (b * (self.log_spread * u).exp()).min(0.9 * hi)
+                            }
                             ParamKind::Coefficient if i % 2 == 0 => b + coef_scale * self.coef_spread * u,
                             ParamKind::Coefficient => b,
                         }
@@ -158,6 +175,7 @@ pub fn multistart(
             .ansatz
             .validate(s)
             .map_err(|source| OptimError::InvalidStart { start: i, source })?;
+        crate::lm::check_bounds(problem, s, i)?;
     }
     let fits: Vec<Result<LocalFit, OptimError>> = starts
         .par_iter()

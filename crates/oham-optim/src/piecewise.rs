@@ -281,7 +281,9 @@ pub(crate) fn base_point(kinds: &[ParamKind], p: &Params, start: &Start, rate: f
         .collect()
 }
 
-/// Fit one segment by multistart. `extra` are tried first.
+/// Fit one segment by multistart. `extra` (caller's starts, validated strictly) are tried
+/// first, then `warm` (the driver's own warm starts, rates and frequencies clamped to
+/// `0.9 ×` the resolution bound), then the generated starts.
 pub(crate) fn fit_segment(
     params: &Params,
     t0: f64,
@@ -290,6 +292,7 @@ pub(crate) fn fit_segment(
     y0: f64,
     ansatz: &Arc<dyn Ansatz>,
     extra: &[Vec<f64>],
+    warm: &[Vec<f64>],
     fourier_omega: Option<f64>,
     settings: &FitSettings,
 ) -> Result<FittedSegment, OptimError> {
@@ -308,7 +311,16 @@ pub(crate) fn fit_segment(
     let base = base_point(&kinds, params, &start, settings.rate_guess);
     let scale = start.x0.abs().max(start.v0.abs()).max(1e-3);
     let mut starts: Vec<Vec<f64>> = extra.to_vec();
-    starts.extend(settings.multistart.starts(&kinds, &base, scale));
+    for w in warm {
+        let mut w = w.clone();
+        for (v, &hi) in w.iter_mut().zip(problem.upper()) {
+            if *v >= 0.9 * hi {
+                *v = 0.9 * hi;
+            }
+        }
+        starts.push(w);
+    }
+    starts.extend(settings.multistart.starts_bounded(&kinds, &base, problem.upper(), scale));
     let mf = multistart(&problem, &starts, &settings.lm).map_err(|e| match e {
         OptimError::NoFiniteStart { .. } => OptimError::NoFiniteStart { t0, t1 },
         other => other,
@@ -399,10 +411,10 @@ pub fn fit_plan(
     let mut y0 = 0.0;
     let mut segments: Vec<FittedSegment> = Vec::with_capacity(plan.len());
     for (k, item) in plan.iter().enumerate() {
-        let mut extra = item.extra_starts.clone();
+        let mut warm = Vec::new();
         if let Some(prev) = segments.last() {
             if same_kinds(prev.ansatz.as_ref(), item.ansatz.as_ref()) {
-                extra.push(prev.params.clone());
+                warm.push(prev.params.clone());
             }
         }
         let seg = fit_segment(
@@ -412,7 +424,8 @@ pub fn fit_plan(
             start,
             y0,
             &item.ansatz,
-            &extra,
+            &item.extra_starts,
+            &warm,
             item.fourier_omega,
             settings,
         )?;
@@ -449,12 +462,15 @@ pub fn fit_breakpoints(
 /// Settings of the refined driver. Defaults in brackets.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefineSettings {
-    /// Settings of every segment fit [`FitSettings::default`, with 8 generated starts].
+    /// Settings of every segment fit [`FitSettings::default`, except: 4 generated starts,
+    /// 60 iterations per local fit, quadrature 8 panels × 8 nodes].
     pub fit: FitSettings,
-    /// Accept a segment when `J / L ≤ tol_per_length` [1e-9].
+    /// Accept a segment when `J / L ≤ tol_per_length` [1e-5].
     pub tol_per_length: f64,
     /// Longest segment tried [2.0].
     pub max_length: f64,
+    /// A trial segment is at most `growth ×` the previous accepted segment's length [1.5].
+    pub growth: f64,
     /// Segments are not split below this length [1e-4].
     pub min_length: f64,
     /// Give up after this many segments [400].
@@ -468,11 +484,14 @@ pub struct RefineSettings {
 impl Default for RefineSettings {
     fn default() -> Self {
         let mut fit = FitSettings::default();
-        fit.multistart.count = 8;
+        fit.multistart.count = 4;
+        fit.lm.max_iters = 60;
+        fit.quadrature = Quadrature::new(8, 8).unwrap_or_else(|_| unreachable!("8 x 8 is valid"));
         Self {
             fit,
-            tol_per_length: 1e-9,
+            tol_per_length: 1e-5,
             max_length: 2.0,
+            growth: 1.5,
             min_length: 1e-4,
             max_segments: 400,
             snap_to_reversals: true,
@@ -485,10 +504,16 @@ impl Default for RefineSettings {
 /// is rounding noise of a segment that starts at a reversal.
 pub const SNAP_MIN: f64 = 1e-6;
 
-/// First zero of `x̄'` of a fitted segment in `(SNAP_MIN, L)`, by a scan of 400 steps and
-/// bisection; `None` if `x̄'` keeps its sign.
-fn first_reversal(seg: &FittedSegment) -> Option<f64> {
-    let l = seg.t1 - seg.t0;
+/// How far past its end a fitted segment is extrapolated to look for the reversal it is about
+/// to reach (fraction of its length).
+pub const SNAP_EXTRAPOLATION: f64 = 0.1;
+
+/// First zero of `x̄'` of a fitted segment in `(SNAP_MIN, horizon)` (`horizon` may exceed the
+/// segment's length: the closed form is extrapolated), by a scan of 400 steps and bisection;
+/// `None` if `x̄'` keeps its sign or the zero is the segment's end itself.
+fn first_reversal(seg: &FittedSegment, horizon: f64) -> Option<f64> {
+    let len = seg.t1 - seg.t0;
+    let l = horizon;
     let dx = |s: f64| seg.ansatz.eval(&seg.start, &seg.params, s).map(|j| j.dx).unwrap_or(f64::NAN);
     let n = 400;
     let mut a = SNAP_MIN;
@@ -514,7 +539,7 @@ fn first_reversal(seg: &FittedSegment) -> Option<f64> {
                 }
             }
             let s = 0.5 * (lo + hi);
-            return (s < l * (1.0 - 1e-9)).then_some(s);
+            return ((s - len).abs() > 1e-9 * len).then_some(s);
         }
         a = b;
         fa = fb;
@@ -525,10 +550,12 @@ fn first_reversal(seg: &FittedSegment) -> Option<f64> {
 /// Refined mode: automatic segmentation of `[t0, t1]` for one ansatz.
 ///
 /// Segments are built left to right. A trial segment of length
-/// `L = min(max_length, t1 − t)` is fitted (multistart, warm start from the previous segment);
-/// with `snap_to_reversals`, if the approximation's velocity changes sign inside, the segment
-/// is cut there and refitted (up to `snap_passes` times) so that breakpoints sit at velocity
-/// reversals, where the true `x''` jumps by `2β` and a smooth ansatz cannot follow. Then, while
+/// `L = min(max_length, growth × previous length, t1 − t)` is fitted (multistart, warm start from the previous segment);
+/// with `snap_to_reversals`, if the approximation's velocity changes sign inside — or within
+/// [`SNAP_EXTRAPOLATION`] of the length past the end, the closed form extrapolated — the
+/// segment's end is moved to that reversal and the segment refitted (up to `snap_passes`
+/// times), so that breakpoints sit at velocity reversals, where the true `x''` jumps by `2β`
+/// and a smooth ansatz cannot follow. Then, while
 /// `J/L > tol_per_length` and `L/2 ≥ min_length`, the segment is halved and refitted. The
 /// accepted segment's end state starts the next one.
 ///
@@ -548,6 +575,7 @@ pub fn refine(
     for (field, v) in [
         ("tol_per_length", settings.tol_per_length),
         ("max_length", settings.max_length),
+        ("growth", settings.growth),
         ("min_length", settings.min_length),
     ] {
         if !(v.is_finite() && v > 0.0) {
@@ -586,6 +614,9 @@ pub fn refine(
             warm.push(prev.params.clone());
         }
         let mut l = settings.max_length.min(t1 - t);
+        if let Some(prev) = segments.last() {
+            l = l.min(settings.growth * (prev.t1 - prev.t0));
+        }
         // Do not leave a sliver shorter than min_length at the end.
         if t1 - (t + l) < settings.min_length {
             l = t1 - t;
@@ -594,14 +625,15 @@ pub fn refine(
         let fit = |l: f64, extra: &[Vec<f64>], fits: &mut usize| {
             *fits += 1;
             let te = if (t + l - t1).abs() <= end_tol { t1 } else { t + l };
-            fit_segment(p, t, te, start, y0, &ansatz, extra, None, &settings.fit)
+            fit_segment(p, t, te, start, y0, &ansatz, &[], extra, None, &settings.fit)
         };
         let mut seg = fit(l, &warm, &mut fits)?;
         stats += seg.stats;
         loop {
             if settings.snap_to_reversals {
                 for _ in 0..settings.snap_passes {
-                    match first_reversal(&seg) {
+                    let horizon = ((1.0 + SNAP_EXTRAPOLATION) * l).min(t1 - t);
+                    match first_reversal(&seg, horizon) {
                         Some(s) => {
                             l = s;
                             let mut extra = vec![seg.params.clone()];
