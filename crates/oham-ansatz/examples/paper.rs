@@ -2,7 +2,7 @@
 //! derived N(z0) compared with (38) as printed, at the paper's parameters.
 //!
 //! Run: `cargo run -p oham-ansatz --example paper`
-#![allow(clippy::print_stdout)]
+#![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use oham_ansatz::nz0::{compare_with_eq38, n_of_z0, shapes};
 use oham_ansatz::print::{Format, closed_form};

@@ -26,13 +26,14 @@ use crate::contract::{Ansatz, ParamKind, Start};
 use crate::eq40::{check_mu, check_positive, check_start};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
+use crate::phi::{GroupExp, MAX_JETS};
 use crate::terms::{Term, TermSum};
 use oham_model::Jet;
 
 /// Largest number of shapes a builder accepts.
 pub const MAX_SHAPES: usize = 64;
 /// Largest number of distinct exponents `(r, f, h)` (x0's included).
-pub const MAX_GROUPS: usize = 16;
+pub const MAX_GROUPS: usize = 64;
 /// Largest polynomial degree of a shape.
 pub const MAX_POWER: u32 = 8;
 
@@ -392,7 +393,7 @@ impl AnsatzBuilder {
             params.push(Param::Omega);
             names.push("omega".into());
         }
-        Ok(BuiltAnsatz {
+        let mut built = BuiltAnsatz {
             mu,
             shapes: self
                 .entries
@@ -418,6 +419,7 @@ impl AnsatzBuilder {
                     f: g.rate_fixed,
                     h: f64::from(g.harmonic),
                     top: g.power as usize + 2,
+                    members: Vec::new(),
                 })
                 .collect(),
             x0_group,
@@ -426,7 +428,15 @@ impl AnsatzBuilder {
             names,
             lambda,
             omega,
-        })
+            param_of: Vec::new(),
+        };
+        for (j, &g) in slots.iter().enumerate() {
+            built.groups[g].members.push(j);
+        }
+        built.param_of = (0..built.shapes.len())
+            .map(|j| built.params.iter().position(|q| *q == Param::Coef(j)))
+            .collect();
+        Ok(built)
     }
 }
 
@@ -445,13 +455,15 @@ struct Basis {
     fixed: Option<f64>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 struct Group {
     r: f64,
     f: f64,
     h: f64,
     /// Number of monomial jets needed: max power + 2 (one more for ∂/∂σ).
     top: usize,
+    /// Indices of the shapes in this group.
+    members: Vec<usize>,
 }
 
 /// An ansatz configured by [`AnsatzBuilder`]; implements [`Ansatz`] (allocation-free
@@ -467,6 +479,8 @@ pub struct BuiltAnsatz {
     names: Vec<String>,
     lambda: Slot,
     omega: Slot,
+    /// Parameter index of each shape's coefficient (None: eliminated or fixed).
+    param_of: Vec<Option<usize>>,
 }
 
 /// Everything that depends on `p` but not on `s`.
@@ -579,38 +593,77 @@ impl BuiltAnsatz {
         Ok(TermSum::from_terms(t))
     }
 
-    fn compute(&self, start: &Start, r: &Resolved, s: f64, grad: Option<&mut [Jet]>) -> Jet {
-        const W: usize = MAX_POWER as usize + 2;
+    fn compute(&self, start: &Start, r: &Resolved, s: f64, mut grad: Option<&mut [Jet]>) -> Jet {
         let (l, w) = (r.l, r.w);
-        let mut y = [[CJet::default(); W]; MAX_GROUPS];
-        let mut a = [[C64::ZERO; W]; MAX_GROUPS];
-        for (g, gr) in self.groups.iter().enumerate() {
-            let sigma = C64::new(-(gr.r * l + gr.f), gr.h * w);
-            mono_jets(sigma, self.mu, s, &mut y[g][..gr.top]);
-        }
         let x0c = C64::new(start.x0, start.x0 * w / l);
-        if let Some(g) = self.x0_group {
-            a[g][0] += x0c;
+        let [e1, e2] = self.elim;
+        let ip_l = self.params.iter().position(|q| *q == Param::Lambda);
+        let ip_w = self.params.iter().position(|q| *q == Param::Omega);
+        if let Some(g) = grad.as_deref_mut() {
+            g.fill(Jet::default());
         }
-        for (j, b) in self.shapes.iter().enumerate() {
-            a[b.group][b.shape.power as usize] += b.b.scale(r.c[j]);
-        }
+        let mut jet_e = [Jet::default(); 2];
         let mut out = Jet::default();
-        for (g, gr) in self.groups.iter().enumerate() {
+        // one sin_cos: e^{ihωs} as the h-th power of e^{iωs}
+        let (sn, cs) = (w * s).sin_cos();
+        let u1 = C64::new(cs, sn);
+        // group by group: the jets Y_m = s^m e^{σs} live only while their group is processed
+        for (gi, gr) in self.groups.iter().enumerate() {
+            let unit = u1.powi(gr.h as u32);
+            let ge = GroupExp::new(gr.r * l + gr.f, gr.h * w, unit, -self.mu, s);
+            let mut y = [CJet::default(); MAX_JETS];
+            mono_jets(&ge, self.mu, s, &mut y[..gr.top]);
+            let mut a = [C64::ZERO; MAX_JETS];
+            if self.x0_group == Some(gi) {
+                a[0] += x0c;
+            }
+            for &j in &gr.members {
+                let b = self.shapes[j];
+                a[b.shape.power as usize] += b.b.scale(r.c[j]);
+            }
             for m in 0..gr.top - 1 {
-                add_re(&mut out, a[g][m], &y[g][m]);
+                add_re(&mut out, a[m], &y[m]);
+            }
+            let Some(g) = grad.as_deref_mut() else {
+                continue;
+            };
+            for &j in &gr.members {
+                let b = self.shapes[j];
+                let yj = &y[b.shape.power as usize];
+                if let Some(k) = self.param_of[j] {
+                    add_re(&mut g[k], b.b, yj);
+                }
+                if j == e1 {
+                    jet_e[0] = yj.re_times(b.b);
+                }
+                if j == e2 {
+                    jet_e[1] = yj.re_times(b.b);
+                }
+            }
+            // ∂σ/∂λ = −r, ∂σ/∂ω = ih; and x0's coefficient A(1 + iω/λ)
+            for (ip, ds, dx0) in [
+                (
+                    ip_l,
+                    C64::real(-gr.r),
+                    C64::new(0.0, -start.x0 * w / (l * l)),
+                ),
+                (ip_w, C64::new(0.0, gr.h), C64::new(0.0, start.x0 / l)),
+            ] {
+                let Some(k) = ip else { continue };
+                if ds != C64::ZERO {
+                    for m in 0..gr.top - 1 {
+                        add_re(&mut g[k], a[m] * ds, &y[m + 1]);
+                    }
+                }
+                if self.x0_group == Some(gi) {
+                    add_re(&mut g[k], dx0, &y[0]);
+                }
             }
         }
-        let Some(grad) = grad else {
+        let Some(g) = grad else {
             return out;
         };
-        let [e1, e2] = self.elim;
-        let be = [self.shapes[e1], self.shapes[e2]];
-        let jet_e = [
-            y[be[0].group][be[0].shape.power as usize].re_times(be[0].b),
-            y[be[1].group][be[1].shape.power as usize].re_times(be[1].b),
-        ];
-        // dc_e = M⁻¹ d(rhs − Σ c_j u_j − M c_e)
+        // eliminated coefficients: dc_e = M⁻¹ d(rhs − Σ_{j∉e} c_j u_j − M c_e)
         let apply = |d0: f64, d1: f64| {
             [
                 r.minv[0][0] * d0 + r.minv[0][1] * d1,
@@ -626,39 +679,13 @@ impl BuiltAnsatz {
             }
         };
         for (k, q) in self.params.iter().enumerate() {
-            let mut gk = Jet::default();
             match *q {
                 Param::Coef(j) => {
-                    let bj = self.shapes[j];
-                    add_re(&mut gk, bj.b, &y[bj.group][bj.shape.power as usize]);
-                    let u = bj.shape.ic(l, w);
-                    add_elim(&mut gk, apply(-u.0, -u.1));
+                    let u = self.shapes[j].shape.ic(l, w);
+                    add_elim(&mut g[k], apply(-u.0, -u.1));
                 }
                 Param::Lambda | Param::Omega => {
                     let is_l = *q == Param::Lambda;
-                    for (g, gr) in self.groups.iter().enumerate() {
-                        let ds = if is_l {
-                            C64::real(-gr.r)
-                        } else {
-                            C64::new(0.0, gr.h)
-                        };
-                        if ds == C64::ZERO {
-                            continue;
-                        }
-                        for m in 0..gr.top - 1 {
-                            add_re(&mut gk, a[g][m] * ds, &y[g][m + 1]);
-                        }
-                    }
-                    // derivative of x0's coefficient A(1 + iω/λ)
-                    if let Some(g) = self.x0_group {
-                        let dc = if is_l {
-                            C64::new(0.0, -start.x0 * w / (l * l))
-                        } else {
-                            C64::new(0.0, start.x0 / l)
-                        };
-                        add_re(&mut gk, dc, &y[g][0]);
-                    }
-                    // eliminated coefficients
                     let mut d1 = if self.x0_group.is_some() {
                         if is_l {
                             (1.0 - w * w / (l * l)) * start.x0
@@ -670,13 +697,11 @@ impl BuiltAnsatz {
                     };
                     for (j, b) in self.shapes.iter().enumerate() {
                         let du = b.shape.dic();
-                        let du = if is_l { du.0 } else { du.1 };
-                        d1 -= r.c[j] * du; // includes −(∂M/∂θ) c_e for j ∈ e
+                        d1 -= r.c[j] * if is_l { du.0 } else { du.1 }; // includes −(∂M/∂θ) c_e
                     }
-                    add_elim(&mut gk, apply(0.0, d1));
+                    add_elim(&mut g[k], apply(0.0, d1));
                 }
             }
-            grad[k] = gk;
         }
         out
     }

@@ -4,6 +4,7 @@ use crate::complex::C64;
 use crate::contract::{Ansatz, ParamKind, Start};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
+use crate::phi::GroupExp;
 use crate::terms::{Term, TermSum};
 use oham_model::Jet;
 
@@ -172,12 +173,18 @@ impl Eq40 {
         let mut y3 = [CJet::default(); 4];
         let mut yr = [CJet::default(); 2];
         let mut y0 = [CJet::default(); 2];
-        let s1 = C64::new(-l, w);
-        let s3 = C64::new(-3.0 * l, 3.0 * w);
-        mono_jets(s1, mu, s, &mut y1[..top]);
-        mono_jets(s3, mu, s, &mut y3[..top]);
-        mono_jets(C64::real(-3.0 * l), mu, s, &mut yr[..top - 2]);
-        mono_jets(C64::new(0.0, w), mu, s, &mut y0[..top - 2]);
+        // one sin_cos for all four exponents: e^{iωs}, and e^{3iωs} as its cube
+        let (sn, cs) = (w * s).sin_cos();
+        let u1 = C64::new(cs, sn);
+        let u3 = u1 * u1 * u1;
+        let g1 = GroupExp::new(l, w, u1, -mu, s);
+        let g3 = GroupExp::new(3.0 * l, 3.0 * w, u3, -mu, s);
+        let gr = GroupExp::new(3.0 * l, 0.0, C64::ONE, -mu, s);
+        let g0 = GroupExp::new(0.0, w, u1, -mu, s);
+        mono_jets(&g1, mu, s, &mut y1[..top]);
+        mono_jets(&g3, mu, s, &mut y3[..top]);
+        mono_jets(&gr, mu, s, &mut yr[..top - 2]);
+        mono_jets(&g0, mu, s, &mut y0[..top - 2]);
         // complex polynomial coefficients per exponent group
         let a1 = [
             C64::new(a, a * w / l),

@@ -2,7 +2,7 @@
 //! real linear combination of.
 
 use crate::complex::C64;
-use crate::phi::{MAX_PHI, conv_monomials};
+use crate::phi::{GroupExp, MAX_JETS, conv_monomials_pre};
 use oham_model::Jet;
 
 /// A complex jet: value, first and second derivative, and in-segment memory
@@ -43,7 +43,7 @@ pub(crate) fn add_re(acc: &mut Jet, b: C64, y: &CJet) {
     acc.memory += re_mul(b, y.mem);
 }
 
-/// Fills `out[m]` (for `m = 0..out.len()`, at most `MAX_PHI − 1` entries) with the jet of
+/// Fills `out[m]` (for `m = 0..out.len()`, at most `MAX_JETS` entries) with the jet of
 /// `Y_m(s) = s^m e^{σs}`:
 ///
 /// ```text
@@ -52,16 +52,17 @@ pub(crate) fn add_re(acc: &mut Jet, b: C64, y: &CJet) {
 /// mem_m = μ ∫0^s e^{−μ(s−τ)} Y_m'(τ) dτ = μ (m J_{m−1} + σ J_m),
 /// ```
 ///
-/// with `J_k` the exact, stably evaluated convolution of [`conv_monomials`].
-pub(crate) fn mono_jets(sigma: C64, mu: f64, s: f64, out: &mut [CJet]) {
+/// with `J_k` the exact, stably evaluated convolution of [`crate::phi::conv_monomials`];
+/// `g` holds `σ`, `e^{σs}` and the kernel's exponentials for rate `a = −μ`.
+pub(crate) fn mono_jets(g: &GroupExp, mu: f64, s: f64, out: &mut [CJet]) {
     let n = out.len();
-    debug_assert!(n < MAX_PHI);
-    let e = (sigma.scale(s)).exp();
-    let mut j = [C64::ZERO; MAX_PHI];
-    conv_monomials(sigma, -mu, s, e, &mut j[..n]);
+    debug_assert!(n <= MAX_JETS);
+    let sigma = g.sigma;
+    let mut j = [C64::ZERO; MAX_JETS];
+    conv_monomials_pre(g, s, &mut j[..n]);
     // powers s^k E for k = 0..n−1
-    let mut p = [C64::ZERO; MAX_PHI];
-    p[0] = e;
+    let mut p = [C64::ZERO; MAX_JETS];
+    p[0] = g.e;
     for k in 1..n {
         p[k] = p[k - 1].scale(s);
     }

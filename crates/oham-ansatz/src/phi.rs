@@ -19,9 +19,9 @@
 //! ```
 //!
 //! which amplifies errors by `k/|z|` going up and by `|z|/k` going down. So indices `k ≤ |z|`
-//! are computed **upwards** from `φ_0 = −expm1(−z)/z` (no cancellation when `z → 0` or when
-//! `σ + μ ≈ 0`), and indices `k > |z|` **downwards** from the top index, which is summed by its
-//! power series
+//! are computed **upwards** from `φ_0 = (1 − e^{−z})/z` (used only for `|z| ≥ 1`, so no
+//! cancellation when `z → 0`, i.e. when `σ + μ ≈ 0` or `h → 0`), and indices `k > |z|`
+//! **downwards** from the top index, which is summed by its power series
 //!
 //! ```text
 //! φ_n(z) = Σ_j (−z)^j n!/(n+j+1)!,      χ_n(w) = e^{−w} Σ_j w^j n!/(n+j+1)!,
@@ -35,6 +35,9 @@ use crate::complex::C64;
 /// Largest number of entries the kernel routines fill (indices `0..MAX_PHI`).
 pub const MAX_PHI: usize = 24;
 
+/// Largest number of monomial jets (`s^0 … s^{MAX_JETS−1}`) one exponent group evaluates.
+pub(crate) const MAX_JETS: usize = 12;
+
 /// Power series `Σ_j (sign·z)^j n!/(n+j+1)!` (sign = −1 gives `φ_n(z)`, +1 the bracket of
 /// `χ_n`). Only called with `|z| < n + 1`, where the terms decrease geometrically.
 fn series(z: C64, n: usize, sign: f64) -> C64 {
@@ -42,9 +45,9 @@ fn series(z: C64, n: usize, sign: f64) -> C64 {
     let mut term = C64::real(1.0 / (n as f64 + 1.0));
     let mut sum = term;
     for j in 1..400 {
-        term = term * x / (n + j + 1) as f64;
+        term = (term * x).scale(1.0 / (n + j + 1) as f64);
         sum += term;
-        if term.abs() <= 1e-17 * sum.abs() {
+        if term.norm_sqr() <= 1e-34 * sum.norm_sqr() {
             break;
         }
     }
@@ -53,15 +56,24 @@ fn series(z: C64, n: usize, sign: f64) -> C64 {
 
 /// `out[k] = φ_k(z) = ∫0^1 u^k e^{−z(1−u)} du` for `k = 0..out.len()`; intended for `Re z ≥ 0`.
 pub fn phi(z: C64, out: &mut [C64]) {
+    phi_with(z, (-z).exp(), out);
+}
+
+/// As [`phi`], with `e^{−z}` supplied by the caller (so shared exponentials are computed once).
+/// For `|z| ≥ 1`, `φ_0 = (1 − e^{−z})/z` has no cancellation except near the zeros
+/// `z = 2πik` of `1 − e^{−z}`, where its absolute error stays at rounding level; for `|z| < 1`
+/// `φ_0` comes from the series and the downward sweep, never from `1 − e^{−z}`.
+pub(crate) fn phi_with(z: C64, ez: C64, out: &mut [C64]) {
     let Some(n) = out.len().checked_sub(1) else {
         return;
     };
-    let r = z.abs();
+    // |z| without hypot (the cost matters here; an overflow to ∞ only selects the upward sweep)
+    let r = z.norm_sqr().sqrt();
     let mut start = 0;
     if r >= 1.0 {
         let kf = (r.floor() as usize).min(n);
-        out[0] = -(-z).exp_m1() / z;
         let zi = z.recip();
+        out[0] = (C64::ONE - ez) * zi;
         for k in 1..=kf {
             out[k] = (C64::ONE - out[k - 1].scale(k as f64)) * zi;
         }
@@ -70,23 +82,27 @@ pub fn phi(z: C64, out: &mut [C64]) {
     if start <= n {
         out[n] = series(z, n, -1.0);
         for k in (start..n).rev() {
-            out[k] = (C64::ONE - z * out[k + 1]) / (k + 1) as f64;
+            out[k] = (C64::ONE - z * out[k + 1]).scale(1.0 / (k + 1) as f64);
         }
     }
 }
 
 /// `out[k] = χ_k(w) = ∫0^1 u^k e^{−wu} du` for `k = 0..out.len()`; intended for `Re w ≥ 0`.
 pub fn chi(w: C64, out: &mut [C64]) {
+    chi_with(w, (-w).exp(), out);
+}
+
+/// As [`chi`], with `e^{−w}` supplied by the caller.
+pub(crate) fn chi_with(w: C64, ew: C64, out: &mut [C64]) {
     let Some(n) = out.len().checked_sub(1) else {
         return;
     };
-    let r = w.abs();
-    let ew = (-w).exp();
+    let r = w.norm_sqr().sqrt();
     let mut start = 0;
     if r >= 1.0 {
         let kf = (r.floor() as usize).min(n);
-        out[0] = -(-w).exp_m1() / w;
         let wi = w.recip();
+        out[0] = (C64::ONE - ew) * wi;
         for k in 1..=kf {
             out[k] = (out[k - 1].scale(k as f64) - ew) * wi;
         }
@@ -95,14 +111,68 @@ pub fn chi(w: C64, out: &mut [C64]) {
     if start <= n {
         out[n] = ew * series(w, n, 1.0);
         for k in (start..n).rev() {
-            out[k] = (w * out[k + 1] + ew) / (k + 1) as f64;
+            out[k] = (w * out[k + 1] + ew).scale(1.0 / (k + 1) as f64);
         }
     }
 }
 
-/// `out[k] = J_k(h) = ∫0^h e^{a(h−τ)} τ^k e^{στ} dτ` for `k = 0..out.len()` (at most
-/// [`MAX_PHI`]), given `e_sigma_h = e^{σh}`. Exact closed form, stable for every `σ`, `a`, `h`
-/// (see the module docs).
+/// The exponentials one exponent group needs at one `s`: `e^{σs}`, and the branch data of
+/// [`conv_monomials_pre`]. Built from `e^{−ρs}` and the unit phasor `e^{ibs}` of `σ = −ρ + ib`,
+/// so groups sharing a frequency share one `sin_cos`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GroupExp {
+    pub sigma: C64,
+    /// `e^{σs}`.
+    pub e: C64,
+    z: C64,
+    /// `e^{−z}` if `Re z ≥ 0`, else `e^{z}`.
+    ez: C64,
+    /// `e^{σs}` if `Re z ≥ 0`, else `e^{as}`.
+    factor: C64,
+}
+
+impl GroupExp {
+    /// For `σ = −ρ + ib` (with `unit = e^{ibs}`), kernel rate `a` (the memory: `a = −μ`), at `s`.
+    pub fn new(rho: f64, b: f64, unit: C64, a: f64, s: f64) -> Self {
+        let sigma = C64::new(-rho, b);
+        let e = unit.scale((-rho * s).exp());
+        let z = (sigma - C64::real(a)).scale(s);
+        if z.re >= 0.0 {
+            Self {
+                sigma,
+                e,
+                z,
+                ez: unit.conj().scale((-z.re).exp()),
+                factor: e,
+            }
+        } else {
+            Self {
+                sigma,
+                e,
+                z,
+                ez: unit.scale(z.re.exp()),
+                factor: C64::real((a * s).exp()),
+            }
+        }
+    }
+}
+
+/// `out[k] = J_k(s)` as [`conv_monomials`], from precomputed exponentials.
+pub(crate) fn conv_monomials_pre(g: &GroupExp, s: f64, out: &mut [C64]) {
+    if g.z.re >= 0.0 {
+        phi_with(g.z, g.ez, out);
+    } else {
+        chi_with(-g.z, g.ez, out);
+    }
+    let mut hp = g.factor.scale(s);
+    for o in out.iter_mut() {
+        *o *= hp;
+        hp = hp.scale(s);
+    }
+}
+
+/// `out[k] = J_k(h) = ∫0^h e^{a(h−τ)} τ^k e^{στ} dτ` for `k = 0..out.len()`, given
+/// `e_sigma_h = e^{σh}`. Exact closed form, stable for every `σ`, `a`, `h` (see the module docs).
 pub fn conv_monomials(sigma: C64, a: f64, h: f64, e_sigma_h: C64, out: &mut [C64]) {
     let z = (sigma - C64::real(a)).scale(h);
     let factor = if z.re >= 0.0 {
