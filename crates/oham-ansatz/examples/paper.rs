@@ -6,7 +6,7 @@
 
 use oham_ansatz::nz0::{compare_with_eq38, n_of_z0, shapes};
 use oham_ansatz::print::{Format, closed_form};
-use oham_ansatz::{Eq40, Start};
+use oham_ansatz::{Eq40, Start, Term, TermSum};
 use oham_model::{Case, SgnSeries};
 
 fn main() {
@@ -46,6 +46,23 @@ fn main() {
         "--- K as the printed bracket of (40) reads, (v0 + (w^2+l^2)/l) A + 3 l C7: {:.10}",
         (0.1 + (1.17f64.powi(2) + p[7] * p[7]) / p[7]) * 5.0 + 3.0 * p[7] * p[6]
     );
+    // (41) exactly as printed (its own numbers, not recomputed): initial value and slope
+    let (l1, w1, l3) = (0.4221369200, 1.17, 1.2664107600);
+    let printed41 = TermSum::from_terms(vec![
+        Term::cos(-8.3835528344, 2, -l1, w1),
+        Term::cos(5.0, 0, -l1, w1),
+        Term::sin(0.4059363155, 2, -l1, w1),
+        Term::sin(9.8101433224, 1, -l1, w1),
+        Term::sin(-13.8580629241, 0, -l1, w1),
+        Term::cos(12.7300955924, 2, -l3, 3.0 * w1),
+        Term::cos(-1.0230014969, 1, -l3, 3.0 * w1),
+        Term::sin(-8.3640772984, 2, -l3, 3.0 * w1),
+        Term::sin(-14.692624846, 1, -l3, 3.0 * w1),
+        Term::cos(-15.2775231617, 0, -l3, 0.0),
+        Term::cos(15.2775231617, 0, 0.0, w1),
+    ]);
+    let (x0, dx0, _) = printed41.eval(0.0);
+    println!("--- (41) as printed: x(0) = {x0:.10}, x'(0) = {dx0:+.3e} (the problem has v0 = 0.1)");
     let st = Start { x0: 5.0, v0: 0.0 };
     if let Ok(ts) = a.closed_form(&st, &p) {
         println!("--- LaTeX:");

@@ -1,6 +1,60 @@
-//! # oham-ansatz — OHAM auxiliary functions (work in progress)
+//! # oham-ansatz — the functions OHAM approximations are made of
 //!
-//! See [`Ansatz`] for the contract the optimiser relies on.
+//! The paper (Marinca, Ene & Bereteu, §2–§3) writes `x = A e^{−λt} z` (31), splits the z-form of
+//! the damper equation into `L(z) = z'' + ω²z` (34) and a nonlinear part `N(z)` (35), takes the
+//! zeroth-order solution `z0 = cos ωt − (ω/λ) sin ωt` (37), and builds the first-order
+//! approximation (40) from functions "of the same shape" as the terms of `N(z0)` (38), (39), with
+//! free constants `C1..C7, λ, ω` fixed by least squares. Everything here is exact algebra plus
+//! careful evaluation.
+//!
+//! ## A short tour
+//!
+//! - **Terms** ([`Term`], [`TermSum`]): finite sums `Re Σ c_j t^{n_j} e^{s_j t}` with complex
+//!   `c`, `s` — every function in the paper is one. Exact derivative, product (for `x³`),
+//!   multiplication by `e^{kt}`, re-expansion `f(t0 + s)` ([`TermSum::shifted`]; with `t0 = −t_k`
+//!   it turns a local-time form into absolute time), exact convolution, and the **memory**
+//!
+//!   ```text
+//!   y(t) = ∫_{t_a}^t μ e^{−μ(t−τ)} f'(τ) dτ,      ∫0^h e^{−μ(h−τ)} τ^n e^{sτ} dτ = h^{n+1} e^{sh} φ_n((s+μ)h),
+//!   φ_n(z) = ∫0^1 u^n e^{−z(1−u)} du,
+//!   ```
+//!
+//!   evaluated in the [`phi`] module by a recurrence run in its stable direction (upwards for
+//!   `n ≤ |z|`, downwards from a power series above), so it stays accurate when `s + μ ≈ 0`, for
+//!   long times and fast decay (tested against adaptive quadrature to 1e-11 relative to
+//!   `∫|integrand|`). [`TermSum::d_exponent`] gives `∂/∂λ`, `∂/∂ω` of a sum whose exponents
+//!   depend on them.
+//! - **`N(z0)`, derived** ([`nz0`]): (35) applied to (37) by the term algebra, with
+//!   `sgn(z0' − λz0) = −sgn(cos ωt)` (λ > 0) expanded by [`oham_model::SgnSeries`], checked
+//!   against direct evaluation of [`oham_model::ZForm`] (quadrature kernel) and compared term by
+//!   term with (38) as printed ([`nz0::compare_with_eq38`]; the disagreements are listed in
+//!   `docs/errata.md`). Its shapes are all of polynomial degree 0: `e^{0}{cos, sin} ωt`,
+//!   `e^{(λ−μ)t}`, `e^{λt}` times `1` and `cos (2k+1)ωt`, `e^{−2λt}{cos, sin}{ω, 3ω}t`.
+//! - **Eq. (40)** ([`Eq40`]): in the local time `s` of a segment starting in `(x_k, v_k)`
+//!   ([`Start`]),
+//!
+//!   ```text
+//!   x̄(s) = [(C1 s² + A) cos ωs + (C2 s² + C3 s − (ω/λ)A) sin ωs] e^{−λs}
+//!         + {[C4 s² + K s] cos 3ωs + (C5 s² + C6 s) sin 3ωs + C7} e^{−3λs} − C7 cos ωs,
+//!   A = x_k,   K = v_k + ((ω² + λ²)/λ) A + 3λ C7,                                   (40)
+//!   ```
+//!
+//!   so `x̄(0) = x_k`, `x̄'(0) = v_k` for every parameter value. It implements the optimiser's
+//!   contract [`Ansatz`]: value, `x̄'`, `x̄''`, in-segment memory and their analytic derivatives
+//!   with respect to all parameters, allocation-free (≈ 0.3 µs per `eval_grad` on the
+//!   development machine). `λ ≤ 0`, `ω ≤ 0` or non-finite input give a typed [`AnsatzError`].
+//! - **The builder** ([`AnsatzBuilder`] → [`BuiltAnsatz`]): any set of shapes
+//!   `s^n e^{−(rλ+f)s} {cos, sin}(hωs)` — harmonics, polynomial degree, decay multiples, the
+//!   shapes of `N(z0)`, fixed coefficients, fixed `λ` or `ω` — plus `x0 = A e^{−λs} z0(s)`; the two
+//!   initial conditions are imposed exactly by eliminating two coefficients (a 2×2 linear
+//!   system). [`AnsatzBuilder::eq40`] reproduces [`Eq40`] to 1e-12.
+//! - **Closed forms out** ([`print`](mod@print)): a term sum printed in the layout of (41) as plain text,
+//!   LaTeX or a NumPy function, coefficients to 10 decimals.
+//!
+//! ## Invariants
+//! This crate depends on `oham-model` only; it knows nothing of optimisers or solvers, never
+//! prints and never touches files (the examples do, as binaries). Evaluation is deterministic:
+//! the same input gives bit-identical output, and `eval` and `eval_grad` return the same value.
 #![warn(missing_docs)]
 
 mod builder;

@@ -264,3 +264,28 @@ fn latex_and_numpy_layouts() {
     let txt = closed_form(&ts, Some(1.2), Format::Text, 10);
     assert_eq!(txt.matches("t^2").count(), py.matches("t**2").count());
 }
+
+/// (41) exactly as printed (its own numbers) starts with x(0) = 5 and x'(0) = 0 — not the
+/// problem's x'(0) = v0 = 0.1.
+#[test]
+fn printed_eq41_has_zero_initial_slope() {
+    use oham_ansatz::Term;
+    let (l, w, l3) = (0.4221369200, 1.17, 1.2664107600);
+    let f = TermSum::from_terms(vec![
+        Term::cos(-8.3835528344, 2, -l, w),
+        Term::cos(5.0, 0, -l, w),
+        Term::sin(0.4059363155, 2, -l, w),
+        Term::sin(9.8101433224, 1, -l, w),
+        Term::sin(-13.8580629241, 0, -l, w),
+        Term::cos(12.7300955924, 2, -l3, 3.0 * w),
+        Term::cos(-1.0230014969, 1, -l3, 3.0 * w),
+        Term::sin(-8.3640772984, 2, -l3, 3.0 * w),
+        Term::sin(-14.692624846, 1, -l3, 3.0 * w),
+        Term::cos(-15.2775231617, 0, -l3, 0.0),
+        Term::cos(15.2775231617, 0, 0.0, w),
+    ]);
+    let (x0, dx0, _) = f.eval(0.0);
+    assert!((x0 - 5.0).abs() < 1e-12, "{x0}");
+    assert!(dx0.abs() < 1e-9, "x'(0) = {dx0}");
+    assert!((dx0 - 0.1).abs() > 0.09);
+}
