@@ -14,9 +14,13 @@ use crate::published::PrintedStep;
 use oham_ansatz::{Ansatz, Eq40};
 use oham_model::Case;
 use oham_optim::{
-    Criterion, FitSettings, PiecewiseSolution, RefineSettings, SegmentPlan, fit_plan, refine,
+    Criterion, FitSettings, PiecewiseSolution, RefineSettings, SegmentPlan, SgnRule, fit_plan,
+    refine,
 };
 use std::sync::Arc;
+
+/// Terms of the sgn series in the `paper-segments-fourier` fit (the paper prints "…").
+pub const FOURIER_TERMS: usize = 5;
 
 /// A fitted segment, as the reproduction reports it.
 pub struct FitSegment {
@@ -61,6 +65,10 @@ fn describe(
     sol: PiecewiseSolution,
     seconds: f64,
 ) -> FitRun {
+    eprintln!(
+        "reproduce: fit `{name}` done in {seconds:.3} s ({} segments)",
+        sol.segments().len()
+    );
     let segments = sol
         .segments()
         .iter()
@@ -170,6 +178,25 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
         format!(
             "eq. (40), least squares, automatic segmentation (J/L ≤ {:e}, L ≤ {}, breakpoints at reversals)",
             rs.tol_per_length, rs.max_length
+        ),
+        sol,
+        t.elapsed().as_secs_f64(),
+    ));
+
+    // The paper's route for sgn (eq. (38)): sgn(x̄') replaced by the n-term Fourier series of
+    // the zeroth-order phase, ω fixed on step 1 as printed.
+    let t = std::time::Instant::now();
+    let s = FitSettings {
+        sgn: SgnRule::Fourier(FOURIER_TERMS),
+        ..FitSettings::default()
+    };
+    let mut fplan = plan(&fixed, false);
+    fplan[0].fourier_omega = Some(omega1);
+    let sol = fit_plan(case, t0, &fplan, &s).map_err(err("paper-segments-fourier"))?;
+    out.push(describe(
+        "paper-segments-fourier",
+        format!(
+            "eq. (40), least squares with sgn(x̄') replaced by its {FOURIER_TERMS}-term Fourier series (the paper's route, (38)), breakpoints {bp_text}, ω = {omega1} fixed on the first step"
         ),
         sol,
         t.elapsed().as_secs_f64(),

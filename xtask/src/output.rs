@@ -153,6 +153,10 @@ pub struct SegmentOut {
     /// J = ∫_a^b R².
     #[serde(rename = "J")]
     pub j: f64,
+    /// J of the fitted piecewise solution on this segment with the exact sgn (the functional
+    /// the printed formulas are scored by; equals `J` except for the Fourier-sgn fit).
+    #[serde(rename = "J_exact_sgn")]
+    pub j_exact_sgn: f64,
     /// max |x̄ − x_ref| on the fine-grid points of the segment.
     pub max_abs_error: f64,
     /// The fitted parameters by name.

@@ -177,12 +177,23 @@ fn evidence_lines(d: &Fig5) -> String {
 }
 
 fn fits_table(d: &Fig5) -> Table {
-    let mut t = Table::new(&["fit", "segments", "J total", "max |err|", "RMS err"]);
+    let mut t = Table::new(&[
+        "fit",
+        "segments",
+        "J total",
+        "J step 1",
+        "max |err|",
+        "RMS err",
+    ]);
     for g in &d.fits {
         t.row(vec![
             g.name.clone(),
             g.segments.len().to_string(),
-            e(g.j_total),
+            e(g.segments.iter().map(|s| s.j_exact_sgn).sum()),
+            g.segments
+                .first()
+                .map(|s| e(s.j_exact_sgn))
+                .unwrap_or_default(),
             e(g.max_abs_error),
             e(g.rms_error),
         ]);
@@ -306,7 +317,7 @@ pub fn stdout_text(d: &Fig5) -> String {
     if d.fits.is_empty() {
         s += "fits: none (oham-optim not available in this build)\n";
     } else {
-        s += "our OHAM fits (J = ∫R² of eq. (29), errors on the fine grid):\n";
+        s += "our OHAM fits (J = ∫R² of eq. (29) with the exact sgn, errors on the fine grid):\n";
         s += &fits_table(d).aligned("  ");
         s += "step 1 [0, 3.5] parameters, ours beside the paper's:\n";
         s += &step1_table(d).aligned("  ");

@@ -114,6 +114,7 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
         switch_aware_max_abs_diff_vs_reference: rk4s_diff,
     };
     timing.insert("reference".to_string(), t.elapsed().as_secs_f64());
+    progress("reference", t);
 
     // ---- 2. published
     let t = Instant::now();
@@ -172,6 +173,7 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
     };
     let evidence = crate::errata::compute(&case, &refs.dop853, &pw, &fine, &ref_x_fine)?;
     timing.insert("published".to_string(), t.elapsed().as_secs_f64());
+    progress("published", t);
 
     // ---- 3. fits
     let t = Instant::now();
@@ -180,6 +182,7 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
     for r in &runs {
         timing.insert(format!("fit:{}", r.name), r.seconds);
     }
+    progress("fits", t);
     let fit_fine: Vec<Vec<f64>> = runs
         .iter()
         .map(|r| fine.iter().map(|&t| r.x(t)).collect())
@@ -187,7 +190,7 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
     let fits_out: Vec<FitOut> = runs
         .iter()
         .zip(&fit_fine)
-        .map(|(r, xf)| fit_out(r, xf, &fine, &grid, &ref_x_fine))
+        .map(|(r, xf)| fit_out(r, xf, &fine, &grid, &ref_x_fine, &params))
         .collect();
     let step1 = step1_table(&published, &fits_out, published_out.steps[0].j);
 
@@ -225,7 +228,7 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
         .zip(&fit_fine)
         .filter(|(f, _)| f.name == "paper-segments")
         .map(|(f, x)| plot::Curve {
-            label: format!("our OHAM, {}", f.name),
+            label: "our OHAM on the paper's steps (min J, ω free)".to_string(),
             x,
         })
         .collect();
@@ -247,6 +250,7 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
         },
     )?;
     timing.insert("output".to_string(), t.elapsed().as_secs_f64());
+    progress("output", t);
     timing.insert("total".to_string(), t_total.elapsed().as_secs_f64());
     fig.timing_s = timing;
     let json =
@@ -270,7 +274,14 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
     Ok(())
 }
 
-fn fit_out(r: &FitRun, x_fine: &[f64], fine: &[f64], grid: &[f64], ref_fine: &[f64]) -> FitOut {
+fn fit_out(
+    r: &FitRun,
+    x_fine: &[f64],
+    fine: &[f64],
+    grid: &[f64],
+    ref_fine: &[f64],
+    params: &Params,
+) -> FitOut {
     let (max, rms) = errors(x_fine, ref_fine, 0..fine.len());
     let n = r.segments.len();
     FitOut {
@@ -287,6 +298,12 @@ fn fit_out(r: &FitRun, x_fine: &[f64], fine: &[f64], grid: &[f64], ref_fine: &[f
             .map(|(k, s)| SegmentOut {
                 interval: s.interval,
                 j: s.j,
+                j_exact_sgn: crate::functional::cost(
+                    params,
+                    &r.solution,
+                    s.interval[0],
+                    s.interval[1],
+                ),
                 max_abs_error: errors(
                     x_fine,
                     ref_fine,
@@ -340,7 +357,7 @@ fn step1_table(p: &Published, fits: &[FitOut], paper_j: f64) -> Vec<Step1Row> {
                     || f.name == "collocation"
                     || f.name == "galerkin"
             })
-            .filter_map(|f| f.segments.first().map(|g| (f.name.clone(), g.j)))
+            .filter_map(|f| f.segments.first().map(|g| (f.name.clone(), g.j_exact_sgn)))
             .collect(),
     });
     rows
@@ -352,6 +369,14 @@ fn probe_writable(dir: &Path) -> Result<(), String> {
     std::fs::write(&probe, b"")
         .map_err(|e| format!("output directory {} is not writable: {e}", dir.display()))?;
     std::fs::remove_file(&probe).map_err(|e| format!("output directory {}: {e}", dir.display()))
+}
+
+/// One progress line per finished stage, on stderr (stdout carries the tables).
+fn progress(stage: &str, since: Instant) {
+    eprintln!(
+        "reproduce: stage `{stage}` done in {:.3} s",
+        since.elapsed().as_secs_f64()
+    );
 }
 
 fn write(path: &Path, text: &str) -> Result<(), String> {
