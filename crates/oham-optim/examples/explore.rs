@@ -7,7 +7,13 @@ use oham_optim::*;
 use std::sync::Arc;
 use std::time::Instant;
 
-fn max_err(sol: &PiecewiseSolution, refsol: &oham_reference::Solution, a: f64, b: f64, n: usize) -> f64 {
+fn max_err(
+    sol: &PiecewiseSolution,
+    refsol: &oham_reference::Solution,
+    a: f64,
+    b: f64,
+    n: usize,
+) -> f64 {
     (0..n)
         .map(|i| {
             let t = a + (b - a) * i as f64 / (n - 1) as f64;
@@ -22,23 +28,43 @@ fn main() {
     let mode = args.get(1).map(String::as_str).unwrap_or("refine");
     let count: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(16);
     let prob = oham_reference::Problem::new(case, 0.0, 10.0).unwrap();
-    let refsol = oham_reference::Dop853::new(1e-12, 1e-14).unwrap().solve(&prob).unwrap();
+    let refsol = oham_reference::Dop853::new(1e-12, 1e-14)
+        .unwrap()
+        .solve(&prob)
+        .unwrap();
     let mu = case.params().mu();
     if mode == "printed" {
-        struct Printed { a: Eq40, st: oham_ansatz::Start }
+        struct Printed {
+            a: Eq40,
+            st: oham_ansatz::Start,
+        }
         impl Candidate for Printed {
-            fn jet(&self, t: f64) -> oham_model::Jet { self.a.eval(&self.st, &PRINTED_STEP1, t).unwrap() }
+            fn jet(&self, t: f64) -> oham_model::Jet {
+                self.a.eval(&self.st, &PRINTED_STEP1, t).unwrap()
+            }
         }
         let a = Eq40::new(mu).unwrap();
         for v in [0.0, 0.1] {
-            let c = Printed { a, st: oham_ansatz::Start { x0: 5.0, v0: v } };
+            let c = Printed {
+                a,
+                st: oham_ansatz::Start { x0: 5.0, v0: v },
+            };
             for (pn, nn) in [(16, 8), (64, 16), (256, 16)] {
                 let q = Quadrature::new(pn, nn).unwrap();
-                println!("v0={v} quad {pn}x{nn}: J = {:.6e}", cost_of_candidate(case.params(), &c, 0.0, 3.5, &q, SgnRule::Exact));
+                println!(
+                    "v0={v} quad {pn}x{nn}: J = {:.6e}",
+                    cost_of_candidate(case.params(), &c, 0.0, 3.5, &q, SgnRule::Exact)
+                );
             }
             let mut e: f64 = 0.0;
-            for i in 0..2001 { let t = 3.5 * i as f64 / 2000.0; e = e.max((c.jet(t).x - refsol.state_at(t).unwrap().x).abs()); }
-            println!("v0={v}: max err on [0,3.5] = {e:.4e}, x(3.5) = {:.10}", c.jet(3.5).x);
+            for i in 0..2001 {
+                let t = 3.5 * i as f64 / 2000.0;
+                e = e.max((c.jet(t).x - refsol.state_at(t).unwrap().x).abs());
+            }
+            println!(
+                "v0={v}: max err on [0,3.5] = {e:.4e}, x(3.5) = {:.10}",
+                c.jet(3.5).x
+            );
         }
         return;
     }
@@ -47,22 +73,43 @@ fn main() {
         "paper" | "paperfixed" => {
             let mut s = FitSettings::default();
             s.multistart.count = count;
-            let v = if mode == "paper" { PaperVariant::OmegaFree } else { PaperVariant::OmegaFixedFirst(1.17) };
+            let v = if mode == "paper" {
+                PaperVariant::OmegaFree
+            } else {
+                PaperVariant::OmegaFixedFirst(1.17)
+            };
             paper_mode(&case, v, &s).unwrap()
         }
         "exp" => {
             let mut s = RefineSettings::default();
             s.fit.multistart.count = count;
-            refine(&case, 0.0, 10.0, Arc::new(ExpBasis::new(3, mu).unwrap()), &s).unwrap()
+            refine(
+                &case,
+                0.0,
+                10.0,
+                Arc::new(ExpBasis::new(3, mu).unwrap()),
+                &s,
+            )
+            .unwrap()
         }
         crit => {
             let mut s = RefineSettings::default();
             s.fit.multistart.count = count;
-            if let Ok(v) = std::env::var("TOL") { s.tol_per_length = v.parse().unwrap(); }
-            if let Ok(v) = std::env::var("ITERS") { s.fit.lm.max_iters = v.parse().unwrap(); }
-            if let Ok(v) = std::env::var("MAXLEN") { s.max_length = v.parse().unwrap(); }
-            if let Ok(v) = std::env::var("GROWTH") { s.growth = v.parse().unwrap(); }
-            if let Ok(v) = std::env::var("PASSES") { s.snap_passes = v.parse().unwrap(); }
+            if let Ok(v) = std::env::var("TOL") {
+                s.tol_per_length = v.parse().unwrap();
+            }
+            if let Ok(v) = std::env::var("ITERS") {
+                s.fit.lm.max_iters = v.parse().unwrap();
+            }
+            if let Ok(v) = std::env::var("MAXLEN") {
+                s.max_length = v.parse().unwrap();
+            }
+            if let Ok(v) = std::env::var("GROWTH") {
+                s.growth = v.parse().unwrap();
+            }
+            if let Ok(v) = std::env::var("PASSES") {
+                s.snap_passes = v.parse().unwrap();
+            }
             if let Ok(v) = std::env::var("QUAD") {
                 let (a, b) = v.split_once('x').unwrap();
                 s.fit.quadrature = Quadrature::new(a.parse().unwrap(), b.parse().unwrap()).unwrap();
@@ -87,12 +134,24 @@ fn main() {
             seg.best_start(),
             seg.stats().iterations,
             max_err(&sol, &refsol, a, b, 201),
-            seg.params().iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>()
+            seg.params()
+                .iter()
+                .map(|v| format!("{v:.6}"))
+                .collect::<Vec<_>>()
         );
     }
-    let per: Vec<String> = (0..10).map(|k| format!("{:.1e}", max_err(&sol, &refsol, k as f64, k as f64 + 1.0, 201))).collect();
+    let per: Vec<String> = (0..10)
+        .map(|k| {
+            format!(
+                "{:.1e}",
+                max_err(&sol, &refsol, k as f64, k as f64 + 1.0, 201)
+            )
+        })
+        .collect();
     println!("max err per unit interval: {}", per.join(" "));
-    if let Ok(v) = std::env::var("GROWTHINFO") { println!("{v}"); }
+    if let Ok(v) = std::env::var("GROWTHINFO") {
+        println!("{v}");
+    }
     println!(
         "segments={} fits={} total J={:.3e} max err={:.3e} time={el:.2}s",
         sol.segments().len(),

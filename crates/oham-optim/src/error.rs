@@ -42,7 +42,9 @@ pub enum OptimError {
         len: usize,
     },
     /// Breakpoints not strictly increasing, or not finite.
-    #[error("optim: `breakpoints[{index}]` = {value} does not exceed the previous point {previous}")]
+    #[error(
+        "optim: `breakpoints[{index}]` = {value} does not exceed the previous point {previous}"
+    )]
     UnorderedBreakpoints {
         /// Index of the offending breakpoint.
         index: usize,
@@ -91,7 +93,9 @@ pub enum OptimError {
     Ansatz(#[from] AnsatzError),
     /// `SgnRule::Fourier` needs a frequency for the phase `ω s`: the ansatz has no `Frequency`
     /// parameter and no fixed frequency was supplied.
-    #[error("optim: SgnRule::Fourier needs a frequency: the ansatz has no Frequency parameter and `fourier_omega` is unset")]
+    #[error(
+        "optim: SgnRule::Fourier needs a frequency: the ansatz has no Frequency parameter and `fourier_omega` is unset"
+    )]
     FourierWithoutFrequency,
     /// The time asked for lies outside the solution's interval.
     #[error("optim: `t` = {t} lies outside [{t0}, {t1}]")]

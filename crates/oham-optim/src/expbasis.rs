@@ -25,7 +25,10 @@ impl Cx {
         Self { re, im }
     }
     fn mul(self, o: Self) -> Self {
-        Self::new(self.re * o.re - self.im * o.im, self.re * o.im + self.im * o.re)
+        Self::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
     }
     fn add(self, o: Self) -> Self {
         Self::new(self.re + o.re, self.im + o.im)
@@ -208,8 +211,18 @@ impl ExpBasis {
             j.ddx += comb(v[2]);
             j.memory += comb(v[3]);
             if let Some(g) = grad.as_deref_mut() {
-                g[m] = Jet { x: v[0].re, dx: v[1].re, ddx: v[2].re, memory: v[3].re };
-                g[k + m] = Jet { x: v[0].im, dx: v[1].im, ddx: v[2].im, memory: v[3].im };
+                g[m] = Jet {
+                    x: v[0].re,
+                    dx: v[1].re,
+                    ddx: v[2].re,
+                    memory: v[3].re,
+                };
+                g[k + m] = Jet {
+                    x: v[0].im,
+                    dx: v[1].im,
+                    ddx: v[2].im,
+                    memory: v[3].im,
+                };
                 // da/dλ = −j, da/dω = i j
                 let dl = |z: Cx| comb(z.scale(-jm));
                 let dw = |z: Cx| comb(z.mul(Cx::new(0.0, jm)));
@@ -239,16 +252,21 @@ mod tests {
         let st = Start { x0: 1.3, v0: -0.7 };
         let p = [0.3, -0.2, 0.5, 0.1, 0.4, 2.0];
         let j0 = a.eval(&st, &p, 0.0).unwrap();
-        assert!((j0.x - 1.3).abs() < 1e-15 && (j0.dx + 0.7).abs() < 1e-14 && j0.memory.abs() < 1e-15);
+        assert!(
+            (j0.x - 1.3).abs() < 1e-15 && (j0.dx + 0.7).abs() < 1e-14 && j0.memory.abs() < 1e-15
+        );
         // memory by brute-force quadrature of μ e^{−μ(s−σ)} x̄'(σ)
         let s = 1.7;
         let q = crate::Quadrature::new(400, 8).unwrap();
-        let m = q.integrate(0.0, s, |t| 20.0 * (-20.0 * (s - t)).exp() * a.eval(&st, &p, t).unwrap().dx);
+        let m = q.integrate(0.0, s, |t| {
+            20.0 * (-20.0 * (s - t)).exp() * a.eval(&st, &p, t).unwrap().dx
+        });
         let got = a.eval(&st, &p, s).unwrap().memory;
         assert!((m - got).abs() < 1e-12, "{m} vs {got}");
         // x'' consistent with x' by central difference
         let h = 1e-5;
-        let fd = (a.eval(&st, &p, s + h).unwrap().dx - a.eval(&st, &p, s - h).unwrap().dx) / (2.0 * h);
+        let fd =
+            (a.eval(&st, &p, s + h).unwrap().dx - a.eval(&st, &p, s - h).unwrap().dx) / (2.0 * h);
         assert!((fd - a.eval(&st, &p, s).unwrap().ddx).abs() < 1e-7);
     }
 
@@ -272,7 +290,10 @@ mod tests {
                 ((jp.ddx - jm.ddx) / (2.0 * h), g[i].ddx),
                 ((jp.memory - jm.memory) / (2.0 * h), g[i].memory),
             ] {
-                assert!((f - an).abs() < 1e-6 * (1.0 + an.abs()), "param {i}: fd {f} vs {an}");
+                assert!(
+                    (f - an).abs() < 1e-6 * (1.0 + an.abs()),
+                    "param {i}: fd {f} vs {an}"
+                );
             }
         }
     }

@@ -158,8 +158,9 @@ impl<'a> SegmentProblem<'a> {
         let sgn_series = match setup.sgn {
             SgnRule::Exact => None,
             SgnRule::Fourier(terms) => {
-                let series = SgnSeries::new(terms)
-                    .map_err(|_| OptimError::ZeroCount { field: "sgn.Fourier" })?;
+                let series = SgnSeries::new(terms).map_err(|_| OptimError::ZeroCount {
+                    field: "sgn.Fourier",
+                })?;
                 if freq_index.is_none() {
                     match setup.fourier_omega {
                         Some(w) if w.is_finite() && w > 0.0 => {}

@@ -17,9 +17,9 @@ pub use functional::{
 };
 pub use lm::{FitStats, LevenbergMarquardt, LmSettings, LocalFit, Termination, fit_local};
 pub use multistart::{MultiFit, Multistart, SplitMix64, multistart};
+pub use paper::{PAPER_BREAKPOINTS, PRINTED_STEP1, PaperVariant, paper_mode};
 pub use piecewise::{
     FitSettings, FittedSegment, PiecewiseSolution, RefineSettings, SegmentPlan, fit_breakpoints,
     fit_plan, refine, validate_breakpoints,
 };
-pub use paper::{PAPER_BREAKPOINTS, PRINTED_STEP1, PaperVariant, paper_mode};
 pub use quadrature::Quadrature;

@@ -71,7 +71,9 @@ impl Termination {
     pub fn converged(self) -> bool {
         matches!(
             self,
-            Termination::CostConverged | Termination::StepConverged | Termination::GradientConverged
+            Termination::CostConverged
+                | Termination::StepConverged
+                | Termination::GradientConverged
         )
     }
 }
@@ -101,17 +103,17 @@ impl std::ops::AddAssign for FitStats {
 /// Settings of the Levenberg–Marquardt solver. Defaults in brackets.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LmSettings {
-    /// Iteration (trial-step) limit [300].
+    /// Iteration (trial-step) limit (default: 300).
     pub max_iters: u64,
-    /// Relative cost-decrease tolerance [1e-13].
+    /// Relative cost-decrease tolerance (default: 1e-13).
     pub ftol: f64,
-    /// Relative step tolerance [1e-12].
+    /// Relative step tolerance (default: 1e-12).
     pub xtol: f64,
-    /// Scaled-gradient tolerance [1e-12].
+    /// Scaled-gradient tolerance (default: 1e-12).
     pub gtol: f64,
-    /// Initial damping `μ0` relative to `D²` [1e-3].
+    /// Initial damping `μ0` relative to `D²` (default: 1e-3).
     pub mu0: f64,
-    /// Rejections in a row before giving up [40].
+    /// Rejections in a row before giving up (default: 40).
     pub max_rejections: u32,
 }
 
@@ -143,7 +145,11 @@ impl LmSettings {
                 field: "max_rejections",
             });
         }
-        for (field, v) in [("ftol", self.ftol), ("xtol", self.xtol), ("gtol", self.gtol)] {
+        for (field, v) in [
+            ("ftol", self.ftol),
+            ("xtol", self.xtol),
+            ("gtol", self.gtol),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(OptimError::InvalidSetting {
                     field,
@@ -277,9 +283,10 @@ pub(crate) fn lstsq_col_piv(a: MatRef<'_, f64>, b: &[f64]) -> Vec<f64> {
     let par = Par::Seq;
     let mut buf = MemBuffer::new(
         col_pivoting::factor::qr_in_place_scratch::<usize, f64>(m, n, bs, par, Default::default())
-            .or(col_pivoting::solve::solve_lstsq_in_place_scratch::<usize, f64>(
-                m, n, bs, 1, par,
-            )),
+            .or(col_pivoting::solve::solve_lstsq_in_place_scratch::<
+                usize,
+                f64,
+            >(m, n, bs, 1, par)),
     );
     let stack = MemStack::new(&mut buf);
     let (_, perm) = col_pivoting::factor::qr_in_place(
@@ -383,8 +390,8 @@ impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
             }
         });
         let mut b = vec![0.0; m + n];
-        for i in 0..m {
-            b[i] = -self.r[i];
+        for (bi, ri) in b.iter_mut().zip(self.r.iter()) {
+            *bi = -ri;
         }
         let delta = DVector::from_vec(lstsq_col_piv(a.as_ref(), &b));
         let u_new = &u + &delta;
@@ -394,9 +401,15 @@ impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
         let lin = &self.r + &self.jac * &delta;
         let predicted = self.accepted_cost - lin.norm_squared();
         let actual = self.accepted_cost - cost_new;
-        if cost_new.is_finite() && cost_new < self.accepted_cost && delta.iter().all(|v| v.is_finite())
+        if cost_new.is_finite()
+            && cost_new < self.accepted_cost
+            && delta.iter().all(|v| v.is_finite())
         {
-            let rho = if predicted > 0.0 { actual / predicted } else { 0.0 };
+            let rho = if predicted > 0.0 {
+                actual / predicted
+            } else {
+                0.0
+            };
             self.mu *= (1.0 / 3.0f64).max(1.0 - (2.0 * rho - 1.0).powi(3));
             self.nu = 2.0;
             self.rejections = 0;
@@ -523,10 +536,7 @@ pub fn fit_local(
     };
     let (params, cost) = if solver.accepted_cost.is_finite() {
         let u = res.state.param.clone().unwrap_or(u0);
-        (
-            problem.to_params(u.as_slice()),
-            solver.accepted_cost,
-        )
+        (problem.to_params(u.as_slice()), solver.accepted_cost)
     } else {
         (p0.to_vec(), solver.start_cost)
     };
@@ -546,7 +556,9 @@ mod tests {
     #[test]
     fn lstsq_matches_normal_equations_on_a_well_conditioned_system() {
         let (m, n) = (7, 3);
-        let a = Mat::<f64>::from_fn(m, n, |i, j| ((i * 3 + j * 5) % 7) as f64 + if i == j { 4.0 } else { 0.5 });
+        let a = Mat::<f64>::from_fn(m, n, |i, j| {
+            ((i * 3 + j * 5) % 7) as f64 + if i == j { 4.0 } else { 0.5 }
+        });
         let b: Vec<f64> = (0..m).map(|i| (i as f64).sin()).collect();
         let x = lstsq_col_piv(a.as_ref(), &b);
         // Normal equations residual: Aᵀ(Ax − b) = 0.
@@ -562,9 +574,21 @@ mod tests {
 
     #[test]
     fn invalid_settings_are_named() {
-        let s = LmSettings { max_iters: 0, ..LmSettings::default() };
-        assert_eq!(s.validate(), Err(OptimError::ZeroCount { field: "max_iters" }));
-        let s = LmSettings { ftol: -1.0, ..LmSettings::default() };
-        assert!(matches!(s.validate(), Err(OptimError::InvalidSetting { field: "ftol", .. })));
+        let s = LmSettings {
+            max_iters: 0,
+            ..LmSettings::default()
+        };
+        assert_eq!(
+            s.validate(),
+            Err(OptimError::ZeroCount { field: "max_iters" })
+        );
+        let s = LmSettings {
+            ftol: -1.0,
+            ..LmSettings::default()
+        };
+        assert!(matches!(
+            s.validate(),
+            Err(OptimError::InvalidSetting { field: "ftol", .. })
+        ));
     }
 }

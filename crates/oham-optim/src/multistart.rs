@@ -28,14 +28,14 @@ use rayon::prelude::*;
 /// Multistart settings. Defaults in brackets.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Multistart {
-    /// Number of generated starts (`≥ 1`) [16].
+    /// Number of generated starts (`≥ 1`) (default: 16).
     pub count: usize,
-    /// Seed of the start generator [0x0A4A_2014].
+    /// Seed of the start generator (default: 0x0A4A_2014).
     pub seed: u64,
-    /// Half-width of the log-uniform spread of rates and frequencies [ln 4].
+    /// Half-width of the log-uniform spread of rates and frequencies (default: ln 4).
     pub log_spread: f64,
     /// Half-width of the spread of coefficients, in units of the segment's scale
-    /// `max(|x_k|, |v_k|, 1e-3)` [0.5].
+    /// `max(|x_k|, |v_k|, 1e-3)` (default: 0.5).
     pub coef_spread: f64,
 }
 
@@ -94,7 +94,8 @@ impl Multistart {
     ) -> Vec<Vec<f64>> {
         (0..self.count)
             .map(|i| {
-                let mut rng = SplitMix64::new(self.seed ^ (i as u64).wrapping_mul(0xA076_1D64_78BD_642F));
+                let mut rng =
+                    SplitMix64::new(self.seed ^ (i as u64).wrapping_mul(0xA076_1D64_78BD_642F));
                 kinds
                     .iter()
                     .zip(base)
@@ -109,7 +110,9 @@ impl Multistart {
                             ParamKind::Rate | ParamKind::Frequency => {
                                 (b * (self.log_spread * u).exp()).min(0.9 * hi)
                             }
-                            ParamKind::Coefficient if i % 2 == 0 => b + coef_scale * self.coef_spread * u,
+                            ParamKind::Coefficient if i % 2 == 0 => {
+                                b + coef_scale * self.coef_spread * u
+                            }
                             ParamKind::Coefficient => b,
                         }
                     })

@@ -49,9 +49,10 @@ pub fn paper_mode(
     let free: Arc<dyn Ansatz> = Arc::new(Eq40::new(mu)?);
     let (first, printed): (Arc<dyn Ansatz>, Vec<f64>) = match variant {
         PaperVariant::OmegaFree => (Arc::clone(&free), PRINTED_STEP1.to_vec()),
-        PaperVariant::OmegaFixedFirst(w) => {
-            (Arc::new(Eq40::with_fixed_omega(mu, w)?), PRINTED_STEP1[..8].to_vec())
-        }
+        PaperVariant::OmegaFixedFirst(w) => (
+            Arc::new(Eq40::with_fixed_omega(mu, w)?),
+            PRINTED_STEP1[..8].to_vec(),
+        ),
     };
     let fourier_omega = match variant {
         PaperVariant::OmegaFree => None,

@@ -8,7 +8,7 @@
 //! `y(s) = y_k e^{−μ s} + m(s)`.
 //!
 //! ## Default starting point
-//! The base of the generated starts ([`crate::multistart`]) is: coefficients 0; rate
+//! The base of the generated starts ([`mod@crate::multistart`]) is: coefficients 0; rate
 //! `λ = FitSettings::rate_guess` (default 0.3); frequency from first-order harmonic balance of
 //! the undamped Duffing oscillator at the segment's energy amplitude `a`:
 //! `ω = √(1 + ¾ α a²)`, `a` solving `a²/2 + α a⁴/4 = v_k²/2 + x_k²/2 + α x_k⁴/4` (for `α ≤ 0`
@@ -27,17 +27,17 @@ use std::sync::Arc;
 /// Settings of one segment fit. Defaults in brackets.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitSettings {
-    /// Quadrature for `J` [16 panels × 8 nodes].
+    /// Quadrature for `J` (default: 16 panels × 8 nodes).
     pub quadrature: Quadrature,
-    /// `sgn` rule [`SgnRule::Exact`].
+    /// `sgn` rule (default: [`SgnRule::Exact`]).
     pub sgn: SgnRule,
-    /// Criterion [`Criterion::LeastSquares`].
+    /// Criterion (default: [`Criterion::LeastSquares`]).
     pub criterion: Criterion,
-    /// Local solver settings [`LmSettings::default`].
+    /// Local solver settings (default: [`LmSettings::default`]).
     pub lm: LmSettings,
-    /// Multistart settings [`Multistart::default`].
+    /// Multistart settings (default: [`Multistart::default`]).
     pub multistart: Multistart,
-    /// Base rate guess `λ` for the generated starts [0.3].
+    /// Base rate guess `λ` for the generated starts (default: 0.3).
     pub rate_guess: f64,
 }
 
@@ -150,7 +150,11 @@ impl FittedSegment {
     }
     /// `(name, value)` pairs.
     pub fn named_params(&self) -> Vec<(String, f64)> {
-        self.names.iter().cloned().zip(self.params.iter().copied()).collect()
+        self.names
+            .iter()
+            .cloned()
+            .zip(self.params.iter().copied())
+            .collect()
     }
     /// `J = ∫ R²` over the segment (the least-squares functional, whatever the criterion).
     pub fn cost(&self) -> f64 {
@@ -242,7 +246,10 @@ impl PiecewiseSolution {
             return Err(OptimError::OutOfRange { t0: a, t1: b, t });
         }
         let t = t.clamp(a, b);
-        let k = self.segments.partition_point(|s| s.t0 <= t).saturating_sub(1);
+        let k = self
+            .segments
+            .partition_point(|s| s.t0 <= t)
+            .saturating_sub(1);
         self.segments[k].jet_abs(t)
     }
 }
@@ -270,7 +277,11 @@ pub(crate) fn base_point(kinds: &[ParamKind], p: &Params, start: &Start, rate: f
         2.0 * e
     };
     let w2 = 1.0 + 0.75 * al * a2;
-    let omega = if w2.is_finite() && w2 > 0.0 { w2.sqrt() } else { 1.0 };
+    let omega = if w2.is_finite() && w2 > 0.0 {
+        w2.sqrt()
+    } else {
+        1.0
+    };
     kinds
         .iter()
         .map(|k| match k {
@@ -320,7 +331,11 @@ pub(crate) fn fit_segment(
         }
         starts.push(w);
     }
-    starts.extend(settings.multistart.starts_bounded(&kinds, &base, problem.upper(), scale));
+    starts.extend(
+        settings
+            .multistart
+            .starts_bounded(&kinds, &base, problem.upper(), scale),
+    );
     let mf = multistart(&problem, &starts, &settings.lm).map_err(|e| match e {
         OptimError::NoFiniteStart { .. } => OptimError::NoFiniteStart { t0, t1 },
         other => other,
@@ -347,7 +362,11 @@ pub(crate) fn fit_segment(
 /// The state `(Start, y)` of a fitted segment at its end.
 fn end_state(seg: &FittedSegment) -> Result<(Start, f64), OptimError> {
     let j = seg.jet_abs(seg.t1)?;
-    for (field, value) in [("x at segment end", j.x), ("x' at segment end", j.dx), ("y at segment end", j.memory)] {
+    for (field, value) in [
+        ("x at segment end", j.x),
+        ("x' at segment end", j.dx),
+        ("y at segment end", j.memory),
+    ] {
         if !value.is_finite() {
             return Err(OptimError::NotFinite { field, value });
         }
@@ -462,22 +481,22 @@ pub fn fit_breakpoints(
 /// Settings of the refined driver. Defaults in brackets.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefineSettings {
-    /// Settings of every segment fit [`FitSettings::default`, except: 4 generated starts,
-    /// 60 iterations per local fit, quadrature 8 panels × 8 nodes].
+    /// Settings of every segment fit (default: [`FitSettings::default`] except 4 generated
+    /// starts, 60 iterations per local fit, quadrature 8 panels × 8 nodes).
     pub fit: FitSettings,
-    /// Accept a segment when `J / L ≤ tol_per_length` [1e-5].
+    /// Accept a segment when `J / L ≤ tol_per_length` (default: 1e-5).
     pub tol_per_length: f64,
-    /// Longest segment tried [2.0].
+    /// Longest segment tried (default: 2.0).
     pub max_length: f64,
-    /// A trial segment is at most `growth ×` the previous accepted segment's length [1.5].
+    /// A trial segment is at most `growth ×` the previous accepted segment's length (default: 1.5).
     pub growth: f64,
-    /// Segments are not split below this length [1e-4].
+    /// Segments are not split below this length (default: 1e-4).
     pub min_length: f64,
-    /// Give up after this many segments [400].
+    /// Give up after this many segments (default: 400).
     pub max_segments: usize,
-    /// End segments at velocity reversals of the approximation [true].
+    /// End segments at velocity reversals of the approximation (default: true).
     pub snap_to_reversals: bool,
-    /// Refits per segment while snapping to a reversal [3].
+    /// Refits per segment while snapping to a reversal (default: 3).
     pub snap_passes: usize,
 }
 
@@ -514,7 +533,12 @@ pub const SNAP_EXTRAPOLATION: f64 = 0.1;
 fn first_reversal(seg: &FittedSegment, horizon: f64) -> Option<f64> {
     let len = seg.t1 - seg.t0;
     let l = horizon;
-    let dx = |s: f64| seg.ansatz.eval(&seg.start, &seg.params, s).map(|j| j.dx).unwrap_or(f64::NAN);
+    let dx = |s: f64| {
+        seg.ansatz
+            .eval(&seg.start, &seg.params, s)
+            .map(|j| j.dx)
+            .unwrap_or(f64::NAN)
+    };
     let n = 400;
     let mut a = SNAP_MIN;
     let mut fa = dx(a);
@@ -624,8 +648,23 @@ pub fn refine(
         let mut stats = FitStats::default();
         let fit = |l: f64, extra: &[Vec<f64>], fits: &mut usize| {
             *fits += 1;
-            let te = if (t + l - t1).abs() <= end_tol { t1 } else { t + l };
-            fit_segment(p, t, te, start, y0, &ansatz, &[], extra, None, &settings.fit)
+            let te = if (t + l - t1).abs() <= end_tol {
+                t1
+            } else {
+                t + l
+            };
+            fit_segment(
+                p,
+                t,
+                te,
+                start,
+                y0,
+                &ansatz,
+                &[],
+                extra,
+                None,
+                &settings.fit,
+            )
         };
         let mut seg = fit(l, &warm, &mut fits)?;
         stats += seg.stats;

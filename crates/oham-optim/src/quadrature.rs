@@ -165,8 +165,15 @@ mod tests {
             let q = Quadrature::new(1, n).unwrap();
             for deg in 0..(2 * n) {
                 let got = q.integrate(-1.0, 1.0, |t| t.powi(deg as i32));
-                let want = if deg % 2 == 1 { 0.0 } else { 2.0 / (deg as f64 + 1.0) };
-                assert!((got - want).abs() < 1e-13, "n={n} deg={deg}: {got} vs {want}");
+                let want = if deg % 2 == 1 {
+                    0.0
+                } else {
+                    2.0 / (deg as f64 + 1.0)
+                };
+                assert!(
+                    (got - want).abs() < 1e-13,
+                    "n={n} deg={deg}: {got} vs {want}"
+                );
             }
         }
     }

@@ -1,0 +1,716 @@
+//! Integration tests of the optimiser: Jacobian, solver, multistart determinism, drivers on
+//! the paper's case (measured against the DOP853 reference), and bad input.
+
+use oham_ansatz::{Ansatz, AnsatzError, Eq40, Start};
+use oham_model::{Candidate, Case, Jet, Params};
+use oham_optim::*;
+use proptest::prelude::*;
+use std::sync::Arc;
+
+fn setup(
+    params: Params,
+    start: Start,
+    y0: f64,
+    length: f64,
+    sgn: SgnRule,
+    crit: Criterion,
+) -> SegmentSetup {
+    SegmentSetup {
+        params,
+        start,
+        y0,
+        length,
+        quadrature: Quadrature::new(4, 6).unwrap(),
+        sgn,
+        criterion: crit,
+        fourier_omega: None,
+    }
+}
+
+/// Central-difference check of the analytic Jacobian, skipping rows whose `sgn(x̄')` differs
+/// between `u ± h` (a switch between the perturbed points).
+#[track_caller]
+fn check_jacobian(problem: &SegmentProblem<'_>, ansatz: &dyn Ansatz, p: &[f64]) {
+    let u = problem.to_internal(p);
+    let (m, n) = (problem.n_residuals(), problem.n_params());
+    let mut jac = vec![0.0; m * n];
+    assert!(problem.jacobian(&u, &mut jac));
+    let nodes: Vec<f64> = match problem.setup().criterion {
+        Criterion::LeastSquares => problem
+            .setup()
+            .quadrature
+            .nodes_on(0.0, problem.setup().length)
+            .into_iter()
+            .map(|(s, _)| s)
+            .collect(),
+        _ => Vec::new(),
+    };
+    for k in 0..n {
+        let h = 1e-6 * u[k].abs().max(1.0);
+        let (mut up, mut um) = (u.clone(), u.clone());
+        up[k] += h;
+        um[k] -= h;
+        let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
+        assert!(problem.residuals(&up, &mut rp) && problem.residuals(&um, &mut rm));
+        let col = &jac[k * m..(k + 1) * m];
+        let scale = col.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        for i in 0..m {
+            if let Some(&s) = nodes.get(i) {
+                let st = problem.setup().start;
+                let dp = ansatz.eval(&st, &problem.to_params(&up), s).unwrap().dx;
+                let dm = ansatz.eval(&st, &problem.to_params(&um), s).unwrap().dx;
+                if dp.signum() != dm.signum() {
+                    continue;
+                }
+            }
+            let fd = (rp[i] - rm[i]) / (2.0 * h);
+            assert!(
+                (fd - col[i]).abs() <= 1e-6 * scale,
+                "param {k}, row {i}: analytic {} vs central difference {fd}",
+                col[i]
+            );
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn eq40_jacobian_matches_central_differences(
+        c in prop::collection::vec(-3.0f64..3.0, 7),
+        lambda in 0.2f64..1.5,
+        omega in 0.5f64..4.0,
+        x0 in -5.0f64..5.0,
+        v0 in -3.0f64..3.0,
+        y0 in -2.0f64..2.0,
+        length in 0.2f64..1.5,
+        fourier in 0usize..2,
+        colloc in any::<bool>(),
+    ) {
+        let case = Case::PAPER;
+        let a = Eq40::new(case.params().mu()).unwrap();
+        let sgn = if fourier == 0 { SgnRule::Exact } else { SgnRule::Fourier(5) };
+        let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
+        let problem = SegmentProblem::new(setup(*case.params(), Start { x0, v0 }, y0, length, sgn, crit), &a).unwrap();
+        let mut p = c.clone();
+        p.push(lambda);
+        p.push(omega);
+        check_jacobian(&problem, &a, &p);
+    }
+
+    #[test]
+    fn expbasis_jacobian_matches_central_differences(
+        c in prop::collection::vec(-2.0f64..2.0, 4),
+        lambda in 0.1f64..2.0,
+        omega in 0.5f64..4.0,
+        x0 in -3.0f64..3.0,
+        v0 in -3.0f64..3.0,
+    ) {
+        let case = Case::PAPER;
+        let a = ExpBasis::new(2, case.params().mu()).unwrap();
+        let problem = SegmentProblem::new(
+            setup(*case.params(), Start { x0, v0 }, 0.3, 1.0, SgnRule::Fourier(3), Criterion::LeastSquares), &a).unwrap();
+        let mut p = c.clone();
+        p.push(lambda);
+        p.push(omega);
+        check_jacobian(&problem, &a, &p);
+    }
+}
+
+#[test]
+fn residual_vector_norm_is_j_and_matches_cost_of_candidate() {
+    let case = Case::PAPER;
+    let a = Eq40::new(case.params().mu()).unwrap();
+    let st = Start {
+        x0: case.a(),
+        v0: case.v0(),
+    };
+    let q = Quadrature::new(16, 8).unwrap();
+    let su = SegmentSetup {
+        quadrature: q.clone(),
+        ..setup(
+            *case.params(),
+            st,
+            0.0,
+            3.5,
+            SgnRule::Exact,
+            Criterion::LeastSquares,
+        )
+    };
+    let problem = SegmentProblem::new(su, &a).unwrap();
+    let p = PRINTED_STEP1.to_vec();
+    let u = problem.to_internal(&p);
+    let mut r = vec![0.0; problem.n_residuals()];
+    assert!(problem.residuals(&u, &mut r));
+    let j: f64 = r.iter().map(|v| v * v).sum();
+    struct C(Eq40, Start);
+    impl Candidate for C {
+        fn jet(&self, t: f64) -> Jet {
+            self.0.eval(&self.1, &PRINTED_STEP1, t).unwrap()
+        }
+    }
+    let jc = cost_of_candidate(case.params(), &C(a, st), 0.0, 3.5, &q, SgnRule::Exact);
+    assert!((j - jc).abs() <= 1e-10 * jc, "{j} vs {jc}");
+    assert!((j - problem.cost_at_params(&p)).abs() <= 1e-10 * j);
+    // A bare candidate has no phase for the Fourier rule.
+    assert!(
+        cost_of_candidate(case.params(), &C(a, st), 0.0, 3.5, &q, SgnRule::Fourier(3)).is_nan()
+    );
+    assert!(cost_of_candidate_fourier(case.params(), &C(a, st), 0.0, 3.5, &q, 7, 1.17).is_finite());
+}
+
+/// x'' + x = 0 (c = α = β = f0 = 0): x = x0 cos s + v0 sin s lies in the closure of the
+/// one-mode exponential basis (λ → 0, ω = 1, C = x0, D = v0), so LM must drive J towards 0.
+#[test]
+fn lm_drives_j_to_zero_on_a_representable_solution_and_never_increases_it() {
+    let params = Params::new(0.0, 20.0, 0.0, 0.0, 0.0).unwrap();
+    let a = ExpBasis::new(1, 20.0).unwrap();
+    let st = Start { x0: 1.0, v0: 0.5 };
+    let problem = SegmentProblem::new(
+        setup(
+            params,
+            st,
+            0.0,
+            2.0,
+            SgnRule::Exact,
+            Criterion::LeastSquares,
+        ),
+        &a,
+    )
+    .unwrap();
+    let p0 = [0.3, 0.1, 0.5, 0.8];
+    let fit = fit_local(&problem, &p0, &LmSettings::default()).unwrap();
+    assert!(fit.criterion_cost <= fit.start_cost);
+    assert!(
+        fit.criterion_cost < 1e-10,
+        "J = {:e}, {:?}",
+        fit.criterion_cost,
+        fit.termination
+    );
+    assert!(
+        (fit.params[3] - 1.0).abs() < 1e-3,
+        "omega = {}",
+        fit.params[3]
+    );
+    assert!(
+        (fit.params[0] - 1.0).abs() < 1e-3 && (fit.params[1] - 0.5).abs() < 1e-3,
+        "{:?}",
+        fit.params
+    );
+    assert!(fit.stats.residual_evals >= fit.stats.jacobian_evals && fit.stats.jacobian_evals >= 1);
+    // Collocation on the same problem: a square system whose root is the solution.
+    let pr = SegmentProblem::new(
+        setup(params, st, 0.0, 2.0, SgnRule::Exact, Criterion::Collocation),
+        &a,
+    )
+    .unwrap();
+    let f = fit_local(&pr, &p0, &LmSettings::default()).unwrap();
+    assert!(f.criterion_cost <= f.start_cost);
+    assert!(
+        pr.cost_at_params(&f.params) < 1e-6,
+        "collocation: J = {:e}",
+        pr.cost_at_params(&f.params)
+    );
+    // Galerkin: the solver must solve ∫ R ∂x̄/∂u_j = 0; check the root independently.
+    // (Here the root it finds is spurious: every test function ∂x̄/∂u_j vanishes as λ, ω → 0,
+    // since φ(s; a) = O(a²), while the true solution needs λ = 0 exactly — a known weakness of
+    // Galerkin with the parameter derivatives as test functions.)
+    let pr = SegmentProblem::new(
+        setup(params, st, 0.0, 2.0, SgnRule::Exact, Criterion::Galerkin),
+        &a,
+    )
+    .unwrap();
+    let f = fit_local(&pr, &p0, &LmSettings::default()).unwrap();
+    assert!(f.criterion_cost <= f.start_cost && f.criterion_cost < 1e-20);
+    let q = Quadrature::new(4, 6).unwrap();
+    let mut g = vec![Jet::default(); 4];
+    let mut gal = [0.0f64; 4];
+    for (s, w) in q.nodes_on(0.0, 2.0) {
+        let j = a.eval_grad(&st, &f.params, s, &mut g).unwrap();
+        let r = oham_model::residual(&params, &j);
+        for k in 0..4 {
+            let chain = if k >= 2 { f.params[k] } else { 1.0 };
+            gal[k] += w * r * g[k].x * chain;
+        }
+    }
+    assert!(gal.iter().all(|v| v.abs() < 1e-10), "{gal:?}");
+}
+
+#[test]
+fn non_finite_start_is_reported_not_hidden() {
+    // A huge coefficient makes x̄³ overflow: the start has a non-finite residual.
+    let case = Case::PAPER;
+    let a = ExpBasis::new(1, case.params().mu()).unwrap();
+    let problem = SegmentProblem::new(
+        setup(
+            *case.params(),
+            Start { x0: 1.0, v0: 0.0 },
+            0.0,
+            1.0,
+            SgnRule::Exact,
+            Criterion::LeastSquares,
+        ),
+        &a,
+    )
+    .unwrap();
+    let fit = fit_local(&problem, &[1e300, 0.0, 0.5, 1.0], &LmSettings::default()).unwrap();
+    assert_eq!(fit.termination, Termination::NonFinite);
+    assert!(!fit.termination.converged());
+    assert_eq!(fit.params, vec![1e300, 0.0, 0.5, 1.0]);
+}
+
+#[test]
+fn multistart_is_bit_identical_on_one_and_two_threads() {
+    let case = Case::PAPER;
+    let a = Eq40::new(case.params().mu()).unwrap();
+    let st = Start {
+        x0: case.a(),
+        v0: case.v0(),
+    };
+    let problem = SegmentProblem::new(
+        setup(
+            *case.params(),
+            st,
+            0.0,
+            1.0,
+            SgnRule::Exact,
+            Criterion::LeastSquares,
+        ),
+        &a,
+    )
+    .unwrap();
+    let kinds: Vec<_> = (0..9).map(|i| a.param_kind(i)).collect();
+    let ms = Multistart {
+        count: 6,
+        ..Multistart::default()
+    };
+    let starts = ms.starts_bounded(
+        &kinds,
+        &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 4.0],
+        problem.upper(),
+        5.0,
+    );
+    let lm = LmSettings {
+        max_iters: 40,
+        ..LmSettings::default()
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| multistart(&problem, &starts, &lm).unwrap())
+    };
+    let (r1, r2) = (run(1), run(2));
+    assert_eq!(r1.best_index, r2.best_index);
+    assert_eq!(r1.stats, r2.stats);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&r1.best.params), bits(&r2.best.params));
+    assert_eq!(bits(&r1.costs), bits(&r2.costs));
+    // The winner is the lowest cost, ties to the lowest index.
+    let min = r1.costs.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert_eq!(r1.best.criterion_cost, min);
+    assert_eq!(
+        r1.best_index,
+        r1.costs.iter().position(|&c| c == min).unwrap()
+    );
+}
+
+fn reference() -> oham_reference::Solution {
+    let prob = oham_reference::Problem::new(Case::PAPER, 0.0, 10.0).unwrap();
+    oham_reference::Dop853::new(1e-12, 1e-14)
+        .unwrap()
+        .solve(&prob)
+        .unwrap()
+}
+
+fn max_error(sol: &PiecewiseSolution, r: &oham_reference::Solution, a: f64, b: f64) -> f64 {
+    (0..=2000)
+        .map(|i| {
+            let t = a + (b - a) * i as f64 / 2000.0;
+            (sol.eval(t).unwrap().x - r.state_at(t).unwrap().x).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[track_caller]
+fn check_continuity(sol: &PiecewiseSolution) {
+    for w in sol.segments().windows(2) {
+        let (_, t) = w[0].interval();
+        let left = w[0]
+            .ansatz()
+            .eval(&w[0].start(), w[0].params(), t - w[0].interval().0)
+            .unwrap();
+        let right = sol.eval(t).unwrap();
+        assert!(
+            (left.x - right.x).abs() <= 1e-12 * left.x.abs().max(1.0),
+            "x jumps at {t}"
+        );
+        assert!(
+            (left.dx - right.dx).abs() <= 1e-11 * left.dx.abs().max(1.0),
+            "x' jumps at {t}"
+        );
+    }
+}
+
+#[test]
+fn paper_mode_both_variants_finite_and_no_worse_than_the_printed_start() {
+    let case = Case::PAPER;
+    let mut s = FitSettings::default();
+    s.multistart.count = 3;
+    s.lm.max_iters = 60;
+    let free = paper_mode(&case, PaperVariant::OmegaFree, &s).unwrap();
+    let fixed = paper_mode(&case, PaperVariant::OmegaFixedFirst(1.17), &s).unwrap();
+    for sol in [&free, &fixed] {
+        assert_eq!(sol.breakpoints(), PAPER_BREAKPOINTS.to_vec());
+        for seg in sol.segments() {
+            assert!(seg.cost().is_finite() && seg.cost() >= 0.0);
+        }
+        check_continuity(sol);
+        // J of the sum equals cost_of_candidate over the whole piecewise solution.
+        let q = s.quadrature.clone();
+        let total: f64 = sol
+            .segments()
+            .iter()
+            .map(|g| {
+                let (a, b) = g.interval();
+                cost_of_candidate(case.params(), sol, a, b, &q, SgnRule::Exact)
+            })
+            .sum();
+        assert!((total - sol.total_cost()).abs() <= 1e-9 * total.max(1.0));
+    }
+    assert_eq!(fixed.segments()[0].params().len(), 8);
+    assert_eq!(fixed.segments()[1].params().len(), 9);
+    // The printed step-1 parameters are start #0 of the first segment: never worse than them.
+    let a = Eq40::new(case.params().mu()).unwrap();
+    let su = SegmentSetup {
+        quadrature: s.quadrature.clone(),
+        ..setup(
+            *case.params(),
+            Start { x0: 5.0, v0: 0.1 },
+            0.0,
+            3.5,
+            SgnRule::Exact,
+            Criterion::LeastSquares,
+        )
+    };
+    let j_printed = SegmentProblem::new(su, &a)
+        .unwrap()
+        .cost_at_params(&PRINTED_STEP1);
+    assert!(
+        free.segments()[0].cost() <= j_printed,
+        "{} > {j_printed}",
+        free.segments()[0].cost()
+    );
+    // Names come from the ansatz.
+    assert_eq!(free.segments()[0].param_names()[7], "lambda");
+    // Determinism of the whole driver: 1 vs 2 threads.
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| paper_mode(&case, PaperVariant::OmegaFree, &s).unwrap())
+    };
+    let (a1, a2) = (run(1), run(2));
+    for (x, y) in a1.segments().iter().zip(a2.segments()) {
+        assert_eq!(x.cost().to_bits(), y.cost().to_bits());
+        assert_eq!(
+            x.params().iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            y.params().iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+    }
+}
+
+#[test]
+fn refined_mode_meets_1e_minus_3_against_the_reference_with_default_settings() {
+    let case = Case::PAPER;
+    let r = reference();
+    let a: Arc<dyn Ansatz> = Arc::new(Eq40::new(case.params().mu()).unwrap());
+    let sol = refine(&case, 0.0, 10.0, a, &RefineSettings::default()).unwrap();
+    let err = max_error(&sol, &r, 0.0, 10.0);
+    assert!(
+        err <= 1e-3,
+        "max |x̄ − x_ref| = {err:e} over {} segments",
+        sol.segments().len()
+    );
+    for seg in sol.segments() {
+        assert!(seg.cost().is_finite());
+    }
+    check_continuity(&sol);
+    assert_eq!(sol.interval(), (0.0, 10.0));
+    // Candidate view agrees with eval and is NaN outside.
+    assert_eq!(sol.jet(2.0).x, sol.eval(2.0).unwrap().x);
+    assert!(sol.jet(10.5).x.is_nan());
+    assert!(matches!(sol.eval(-1.0), Err(OptimError::OutOfRange { .. })));
+}
+
+#[test]
+fn refined_mode_is_bit_identical_on_one_and_two_threads() {
+    let case = Case::PAPER;
+    let mut s = RefineSettings::default();
+    s.fit.multistart.count = 2;
+    s.fit.lm.max_iters = 25;
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let a: Arc<dyn Ansatz> = Arc::new(Eq40::new(case.params().mu()).unwrap());
+        pool.install(|| refine(&case, 0.0, 2.0, a, &s).unwrap())
+    };
+    let (a1, a2) = (run(1), run(2));
+    assert_eq!(
+        a1.breakpoints()
+            .iter()
+            .map(|v| v.to_bits())
+            .collect::<Vec<_>>(),
+        a2.breakpoints()
+            .iter()
+            .map(|v| v.to_bits())
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(a1.total_cost().to_bits(), a2.total_cost().to_bits());
+}
+
+#[test]
+fn collocation_and_galerkin_drivers_run_on_the_paper_breakpoints() {
+    let case = Case::PAPER;
+    let a: Arc<dyn Ansatz> = Arc::new(Eq40::new(case.params().mu()).unwrap());
+    for crit in [Criterion::Collocation, Criterion::Galerkin] {
+        let mut s = FitSettings::default();
+        s.multistart.count = 2;
+        s.lm.max_iters = 40;
+        s.criterion = crit;
+        let sol = fit_breakpoints(&case, &[0.0, 0.5, 1.0], Arc::clone(&a), &s).unwrap();
+        for seg in sol.segments() {
+            assert!(
+                seg.cost().is_finite() && seg.criterion_cost().is_finite(),
+                "{crit:?}"
+            );
+        }
+        check_continuity(&sol);
+    }
+}
+
+// ---------------------------------------------------------------- bad input
+
+#[test]
+fn bad_breakpoints_are_named_errors() {
+    let case = Case::PAPER;
+    let a: Arc<dyn Ansatz> = Arc::new(Eq40::new(20.0).unwrap());
+    let s = FitSettings::default();
+    assert_eq!(
+        fit_breakpoints(&case, &[], Arc::clone(&a), &s).unwrap_err(),
+        OptimError::TooFewBreakpoints { len: 0 }
+    );
+    assert_eq!(
+        fit_breakpoints(&case, &[1.0], Arc::clone(&a), &s).unwrap_err(),
+        OptimError::TooFewBreakpoints { len: 1 }
+    );
+    assert_eq!(
+        fit_breakpoints(&case, &[0.0, 2.0, 1.0], Arc::clone(&a), &s).unwrap_err(),
+        OptimError::UnorderedBreakpoints {
+            index: 2,
+            value: 1.0,
+            previous: 2.0
+        }
+    );
+    assert_eq!(
+        fit_breakpoints(&case, &[0.0, 1.0, 1.0], Arc::clone(&a), &s).unwrap_err(),
+        OptimError::ZeroLengthSegment { value: 0.0 }
+    );
+    assert!(matches!(
+        fit_breakpoints(&case, &[0.0, f64::NAN], Arc::clone(&a), &s).unwrap_err(),
+        OptimError::NotFinite {
+            field: "breakpoints",
+            ..
+        }
+    ));
+    assert_eq!(
+        refine(&case, 1.0, 1.0, a, &RefineSettings::default()).unwrap_err(),
+        OptimError::ZeroLengthSegment { value: 0.0 }
+    );
+}
+
+#[test]
+fn zero_length_segment_and_non_finite_state_are_named_errors() {
+    let a = Eq40::new(20.0).unwrap();
+    let p = *Case::PAPER.params();
+    let st = Start { x0: 1.0, v0: 0.0 };
+    let e = SegmentProblem::new(
+        setup(p, st, 0.0, 0.0, SgnRule::Exact, Criterion::LeastSquares),
+        &a,
+    )
+    .unwrap_err();
+    assert_eq!(e, OptimError::ZeroLengthSegment { value: 0.0 });
+    let e = SegmentProblem::new(
+        setup(
+            p,
+            Start {
+                x0: f64::NAN,
+                v0: 0.0,
+            },
+            0.0,
+            1.0,
+            SgnRule::Exact,
+            Criterion::LeastSquares,
+        ),
+        &a,
+    )
+    .unwrap_err();
+    assert!(matches!(
+        e,
+        OptimError::NotFinite {
+            field: "start.x0",
+            ..
+        }
+    ));
+    let e = SegmentProblem::new(
+        setup(
+            p,
+            st,
+            0.0,
+            1.0,
+            SgnRule::Fourier(0),
+            Criterion::LeastSquares,
+        ),
+        &a,
+    )
+    .unwrap_err();
+    assert_eq!(
+        e,
+        OptimError::ZeroCount {
+            field: "sgn.Fourier"
+        }
+    );
+    let fixed = Eq40::with_fixed_omega(20.0, 1.17).unwrap();
+    let e = SegmentProblem::new(
+        setup(
+            p,
+            st,
+            0.0,
+            1.0,
+            SgnRule::Fourier(3),
+            Criterion::LeastSquares,
+        ),
+        &fixed,
+    )
+    .unwrap_err();
+    assert_eq!(e, OptimError::FourierWithoutFrequency);
+}
+
+#[test]
+fn starts_outside_the_domain_are_named_errors() {
+    let a = Eq40::new(20.0).unwrap();
+    let p = *Case::PAPER.params();
+    let problem = SegmentProblem::new(
+        setup(
+            p,
+            Start { x0: 1.0, v0: 0.0 },
+            0.0,
+            1.0,
+            SgnRule::Exact,
+            Criterion::LeastSquares,
+        ),
+        &a,
+    )
+    .unwrap();
+    let mut bad = PRINTED_STEP1.to_vec();
+    bad[7] = -0.4; // λ < 0
+    match fit_local(&problem, &bad, &LmSettings::default()).unwrap_err() {
+        OptimError::InvalidStart {
+            start: 0,
+            source: AnsatzError::OutOfDomain { field, .. },
+        } => assert_eq!(field, "lambda"),
+        other => panic!("unexpected {other:?}"),
+    }
+    let good = PRINTED_STEP1.to_vec();
+    let e = multistart(
+        &problem,
+        &[good.clone(), good[..8].to_vec()],
+        &LmSettings::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(
+        e,
+        OptimError::InvalidStart {
+            start: 1,
+            source: AnsatzError::WrongLength {
+                expected: 9,
+                got: 8
+            }
+        }
+    ));
+    let mut fast = good.clone();
+    fast[8] = 1e4; // ω above the quadrature's resolution bound
+    let e = multistart(&problem, &[fast], &LmSettings::default()).unwrap_err();
+    assert!(
+        matches!(e, OptimError::StartAboveResolution { start: 0, ref field, .. } if field == "omega")
+    );
+    // A plan's extra start is checked too.
+    let plan = vec![SegmentPlan {
+        t_end: 1.0,
+        ansatz: Arc::new(a),
+        extra_starts: vec![bad],
+        fourier_omega: None,
+    }];
+    assert!(matches!(
+        fit_plan(&Case::PAPER, 0.0, &plan, &FitSettings::default()).unwrap_err(),
+        OptimError::InvalidStart { start: 0, .. }
+    ));
+    assert_eq!(
+        multistart(&problem, &[], &LmSettings::default()).unwrap_err(),
+        OptimError::ZeroCount { field: "starts" }
+    );
+}
+
+#[test]
+fn bad_settings_are_named_errors() {
+    assert_eq!(
+        Quadrature::new(0, 8).unwrap_err(),
+        OptimError::ZeroCount { field: "panels" }
+    );
+    assert_eq!(
+        Quadrature::new(8, 0).unwrap_err(),
+        OptimError::ZeroCount { field: "nodes" }
+    );
+    let case = Case::PAPER;
+    let a: Arc<dyn Ansatz> = Arc::new(Eq40::new(20.0).unwrap());
+    let mut s = FitSettings::default();
+    s.multistart.count = 0;
+    assert_eq!(
+        fit_breakpoints(&case, &[0.0, 1.0], Arc::clone(&a), &s).unwrap_err(),
+        OptimError::ZeroCount {
+            field: "multistart.count"
+        }
+    );
+    let mut s = FitSettings::default();
+    s.lm.gtol = f64::NAN;
+    assert!(matches!(
+        fit_breakpoints(&case, &[0.0, 1.0], Arc::clone(&a), &s).unwrap_err(),
+        OptimError::InvalidSetting { field: "gtol", .. }
+    ));
+    let r = RefineSettings {
+        tol_per_length: 0.0,
+        ..RefineSettings::default()
+    };
+    assert!(matches!(
+        refine(&case, 0.0, 1.0, Arc::clone(&a), &r).unwrap_err(),
+        OptimError::InvalidSetting {
+            field: "tol_per_length",
+            ..
+        }
+    ));
+    let r = RefineSettings {
+        max_segments: 0,
+        ..RefineSettings::default()
+    };
+    assert_eq!(
+        refine(&case, 0.0, 1.0, a, &r).unwrap_err(),
+        OptimError::ZeroCount {
+            field: "max_segments"
+        }
+    );
+}
