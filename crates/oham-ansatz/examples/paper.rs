@@ -84,7 +84,11 @@ fn main() {
             if let Some(t) = t {
                 println!(
                     "  t^{} e^({:+.6} t) freq {:.6}: cos {:+.10}  sin {:+.10}",
-                    s.power, s.rate, s.frequency, t.coef.re, 0.0 - t.coef.im
+                    s.power,
+                    s.rate,
+                    s.frequency,
+                    t.coef.re,
+                    0.0 - t.coef.im
                 );
             }
         }

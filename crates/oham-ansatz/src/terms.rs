@@ -45,6 +45,16 @@ impl Term {
         Self::new(C64::new(0.0, -k), power, C64::new(a, b))
     }
 
+    /// `∂/∂a` of `c t^n e^{(a+ib)t}` (its rate): `c t^{n+1} e^{st}`.
+    pub fn d_rate(&self) -> Term {
+        Term::new(self.coef, self.power + 1, self.exponent)
+    }
+
+    /// `∂/∂b` of `c t^n e^{(a+ib)t}` (its frequency): `i c t^{n+1} e^{st}`.
+    pub fn d_frequency(&self) -> Term {
+        Term::new(self.coef.mul_i(), self.power + 1, self.exponent)
+    }
+
     /// `(f, f', f'')` of the real part at `t`.
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
         let e = self.exponent.scale(t).exp() * self.coef;

@@ -37,17 +37,13 @@ fn config() -> impl Strategy<Value = AnsatzBuilder> {
         any::<bool>(),
     )
         .prop_map(|(deg, rates, harms, x0, fl, fw)| {
+            // the grid, plus an undamped cos ωs (once) and a term with a fixed extra rate
+            let undamped = Shape::new(0, 0.0, 1, Trig::Cos);
             let mut b = AnsatzBuilder::new(20.0)
                 .grid(deg, &rates, &harms)
-                .shape(Shape::new(0, 0.0, 1, Trig::Cos))
+                .without(undamped)
+                .shape(undamped)
                 .include_x0(x0);
-            if !(rates.contains(&0.0) && harms.contains(&1)) {
-                // grid did not contain it: no duplicate; else remove the duplicate we added
-            } else {
-                b = b
-                    .without(Shape::new(0, 0.0, 1, Trig::Cos))
-                    .shape(Shape::new(0, 0.0, 1, Trig::Cos));
-            }
             b = b.shape(Shape::new(1, 7.0, 2, Trig::Cos).with_fixed_rate(0.5));
             if fl {
                 b = b.fix_lambda(0.7);

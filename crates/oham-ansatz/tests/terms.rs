@@ -137,6 +137,10 @@ proptest! {
         let dim = (bump(C64::new(0.0, h)).eval(t).0 - bump(C64::new(0.0, -h)).eval(t).0) / (2.0 * h);
         let are = f.d_exponent(|_| C64::ONE).eval(t).0;
         let aim = f.d_exponent(|_| C64::I).eval(t).0;
+        let per_term: f64 = f.terms().iter().map(|x| x.d_rate().eval(t).0).sum();
+        let per_term_im: f64 = f.terms().iter().map(|x| x.d_frequency().eval(t).0).sum();
+        prop_assert!((per_term - are).abs() <= 1e-12 * (1.0 + are.abs()));
+        prop_assert!((per_term_im - aim).abs() <= 1e-12 * (1.0 + aim.abs()));
         let scale: f64 = 1.0 + f.terms().iter().map(|x| x.coef.abs() * t.powi(x.power as i32 + 1) * (x.exponent.re * t).exp()).sum::<f64>();
         prop_assert!((dre - are).abs() <= 1e-7 * scale);
         prop_assert!((dim - aim).abs() <= 1e-7 * scale);
