@@ -1,6 +1,11 @@
 //! One segment fit (the paper's step 1, from the paper's printed parameters): the project's
 //! Levenberg–Marquardt solver against argmin's built-in `GaussNewton`; and the step-1
 //! multistart (16 generated starts) on 1 and on 2 rayon threads.
+//!
+//! Before timing, the outcome of both local solvers from the same start is printed once to
+//! stderr (final J, iterations, why it stopped): a faster solver that stops at a worse J is not
+//! faster.
+#![allow(clippy::print_stderr)] // A bench binary reports the solvers' outcomes once.
 use argmin::core::Executor;
 use argmin::solver::gaussnewton::GaussNewton;
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -17,6 +22,31 @@ fn bench(c: &mut Criterion) {
         Err(e) => unreachable!("the paper's step-1 problem is valid: {e}"),
     };
     let lm = LmSettings::default();
+    let u0 = DVector::from_vec(internal_start(&ansatz));
+    let max_iters = lm.max_iters;
+    match fit_local(&problem, &PAPER_STEP1, &lm) {
+        Ok(f) => eprintln!(
+            "project LM: J {:.6e} -> {:.6e}, {} iterations, {:?}",
+            f.start_cost, f.criterion_cost, f.stats.iterations, f.termination
+        ),
+        Err(e) => eprintln!("project LM failed: {e}"),
+    }
+    let gn = Executor::new(
+        ArgminBaseline { inner: &problem },
+        GaussNewton::<f64>::new(),
+    )
+    .configure(|s| s.param(u0.clone()).max_iters(max_iters))
+    .run();
+    match gn {
+        // argmin's GaussNewton reports the residual norm ‖r‖ as its cost; J = ‖r‖².
+        Ok(r) => eprintln!(
+            "argmin GaussNewton: J -> {:.6e} (best), {} iterations, {}",
+            r.state.best_cost * r.state.best_cost,
+            r.state.iter,
+            r.state.termination_status
+        ),
+        Err(e) => eprintln!("argmin GaussNewton failed: {e}"),
+    }
     let mut g = c.benchmark_group("segment_fit");
     g.sample_size(10)
         .measurement_time(Duration::from_secs(4))
@@ -24,8 +54,6 @@ fn bench(c: &mut Criterion) {
     g.bench_function("project_lm", |b| {
         b.iter(|| fit_local(black_box(&problem), black_box(&PAPER_STEP1), &lm))
     });
-    let u0 = DVector::from_vec(internal_start(&ansatz));
-    let max_iters = lm.max_iters;
     g.bench_function("argmin_gauss_newton", |b| {
         b.iter(|| {
             let solver = GaussNewton::<f64>::new();

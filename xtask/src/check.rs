@@ -102,7 +102,9 @@ fn walk(path: &str, old: &Value, new: &Value, tol: Option<f64>, out: &mut Vec<St
                 b.as_f64().unwrap_or(f64::NAN),
             );
             let tol = tol.unwrap_or(TOL_EXACT);
-            if !((x - y).abs() <= tol) {
+            // NaN differences fail too.
+            let within = (x - y).abs() <= tol;
+            if !within {
                 out.push(format!(
                     "{path}: committed {x:e}, now {y:e} (|diff| {:.3e} > {tol:e})",
                     (x - y).abs()

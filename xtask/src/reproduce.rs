@@ -227,7 +227,7 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
         .iter()
         .zip(&fit_fine)
         .filter(|(f, _)| f.name == "paper-segments")
-        .map(|(f, x)| plot::Curve {
+        .map(|(_, x)| plot::Curve {
             label: "our OHAM on the paper's steps (min J, ω free)".to_string(),
             x,
         })
