@@ -68,8 +68,68 @@ fn main() {
         }
         return;
     }
+    if mode == "local" {
+        // LM from the printed step-1 parameters only (no multistart), exact and Fourier sgn.
+        let a = Eq40::new(mu).unwrap();
+        for sgn in [SgnRule::Exact, SgnRule::Fourier(5), SgnRule::Fourier(20)] {
+            let su = SegmentSetup {
+                params: *case.params(),
+                start: oham_ansatz::Start { x0: 5.0, v0: 0.1 },
+                y0: 0.0,
+                length: 3.5,
+                quadrature: Quadrature::default(),
+                sgn,
+                criterion: Criterion::LeastSquares,
+                fourier_omega: None,
+            };
+            let pr = SegmentProblem::new(su, &a).unwrap();
+            let f = fit_local(
+                &pr,
+                &PRINTED_STEP1,
+                &LmSettings {
+                    max_iters: 2000,
+                    ..LmSettings::default()
+                },
+            )
+            .unwrap();
+            let st = oham_ansatz::Start { x0: 5.0, v0: 0.1 };
+            let mut e: f64 = 0.0;
+            for i in 0..2001 {
+                let t = 3.5 * i as f64 / 2000.0;
+                e = e.max(
+                    (a.eval(&st, &f.params, t).unwrap().x - refsol.state_at(t).unwrap().x).abs(),
+                );
+            }
+            println!(
+                "{sgn:?}: start crit J {:.4e} -> {:.4e} (exact-sgn J {:.4e}) {:?} it={} err={e:.3e} params={:?}",
+                f.start_cost,
+                f.criterion_cost,
+                pr.cost_at_params(&f.params),
+                f.termination,
+                f.stats.iterations,
+                f.params
+            );
+        }
+        return;
+    }
     let t = Instant::now();
     let sol = match mode {
+        "lsb" | "collocb" | "galerkinb" => {
+            let mut s = FitSettings::default();
+            s.multistart.count = count;
+            s.criterion = match mode {
+                "collocb" => Criterion::Collocation,
+                "galerkinb" => Criterion::Galerkin,
+                _ => Criterion::LeastSquares,
+            };
+            paper_mode(&case, PaperVariant::OmegaFree, &s).unwrap()
+        }
+        "fourier" => {
+            let mut s = FitSettings::default();
+            s.multistart.count = count;
+            s.sgn = SgnRule::Fourier(5);
+            paper_mode(&case, PaperVariant::OmegaFree, &s).unwrap()
+        }
         "paper" | "paperfixed" => {
             let mut s = FitSettings::default();
             s.multistart.count = count;

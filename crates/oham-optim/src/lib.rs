@@ -1,4 +1,77 @@
-//! # oham-optim (in progress)
+//! # oham-optim — convergence-control parameters by minimising the residual
+//!
+//! OHAM writes the approximation `x̄(t; p)` in closed form with free parameters `p`
+//! (`C1..C7, λ, ω` for eq. (40)) and chooses them by minimising the squared residual of the
+//! **original** equation (29) — eqs. (25)–(27). This crate does exactly that, segment by
+//! segment, and never looks at a numerical solution while fitting.
+//!
+//! ## A short tour
+//! - [`functional`]: on a segment `[t_k, t_k + L]` (local time `s`),
+//!   `R(s) = x̄'' + 2c·y + x̄ + αx̄³ + β·sgn(x̄') + f0`, `y(s) = y_k e^{−μs} + m(s)` with `m` the
+//!   ansatz's exact in-segment memory (26). `J = ∫0^L R² ds` (25) by composite Gauss–Legendre
+//!   ([`Quadrature`], default 16 panels × 8 nodes); residual vector `r_i = √w_i R(s_i)`, so
+//!   `‖r‖² = J`. [`SgnRule::Exact`] (default) or the paper's Fourier route [`SgnRule::Fourier`]
+//!   (phase `−sgn(x_k)·S_n(ωs)`, documented there). Analytic Jacobian
+//!   `∂R/∂p = ∂x̄'' + 2c ∂m + (1 + 3αx̄²) ∂x̄` (the exact sgn contributes nothing away from
+//!   switches). The collocation and Galerkin criteria of §2 ([`Criterion`]) are square
+//!   systems built from the same pieces. [`cost_of_candidate`] scores any
+//!   [`oham_model::Candidate`] — e.g. the paper's printed (41)–(43) — with the same `J`.
+//! - [`lm`]: a Levenberg–Marquardt [`argmin::core::Solver`] run by argmin's `Executor`. Step
+//!   = least-squares solution of `[J; √μ D] δ = [−r; 0]` by faer's column-pivoted QR (`JᵀJ` is
+//!   never formed), Moré scaling `D`, Nielsen damping, only decreasing steps accepted, typed
+//!   [`Termination`], [`FitStats`]. `λ, ω > 0` by optimising `ln λ`, `ln ω`
+//!   ([`functional::to_internal`]); both are also kept below the quadrature's resolution
+//!   bound `κ N/L` ([`SegmentProblem::upper`]) — without it the fit hides boundary layers
+//!   between the nodes.
+//! - [`mod@multistart`]: deterministic starts (SplitMix64 seeded by the start index), run with
+//!   rayon, best by cost with ties to the lowest index: bit-identical on any thread count.
+//! - [`piecewise`]: the segment driver. Segment `k` starts from the previous approximation's
+//!   `(x, x', y)` at its end, so `x`, `x'` are continuous by construction;
+//!   [`PiecewiseSolution`] evaluates anywhere and implements `Candidate`. [`fit_plan`] /
+//!   [`fit_breakpoints`] for given breakpoints, [`paper_mode`] for the paper's three steps,
+//!   [`refine`] for automatic segmentation (breakpoints at the approximation's velocity
+//!   reversals, halving while `J/L` is above tolerance, warm starts).
+//! - [`ExpBasis`]: a small exponential-basis ansatz with exact memory, for tests.
+//!
+//! ## What the fits show on the paper's case (measured, release build; see the tests)
+//! - On `[0, 3.5]` the eq. (40) family has many local minima of `J`. The paper's printed
+//!   step-1 parameters are **not** a stationary point of `J`: `J((41) as printed,
+//!   x̄'(0) = 0) = 896.1`, `J(printed parameters in (40) with x̄'(0) = v0) = 910.3`, and LM
+//!   started there descends to `J = 156.4` (exact sgn; 157.5 with the 5- or 20-term Fourier
+//!   rule). The lowest `J` a 512-start multistart finds is `129.7` (`ω` free; `156.6` with
+//!   `ω = 1.17` fixed), yet that fit is far from the true solution (max error 6.2) while the
+//!   printed (41), with the larger `J`, stays within 0.31. One segment of length 3.5 holds
+//!   about 4.5 half-swings; nine parameters cannot make `R` small there, and a least-squares
+//!   residual that is not small does not bound the error.
+//! - Refined mode with default settings puts breakpoints at velocity reversals — where the
+//!   true `x''` jumps by `2β` and no smooth ansatz can follow — and reaches
+//!   `max |x̄ − x_ref| = 2.0e-5` on `[0, 10]` (32 segments, ≈ 2 s), well inside `1e-3`.
+//!
+//! ## How the error grows along `[0, 10]`, and why
+//! Measured maximum error on each unit interval `[k, k+1]`, refined mode (Eq40, LS):
+//!
+//! ```text
+//! tol_per_length   [0,1]   [1,2]   [2,3]   [3,4]   [4,5]   [5,6]   [6,7]   [7,8]   [8,9]   [9,10]
+//! 1e-4            2.9e-5  1.2e-4  1.6e-4  1.9e-4  2.1e-4  2.2e-4  2.5e-4  2.9e-4  3.0e-4  3.1e-4
+//! 1e-5 (default)  3.2e-6  7.3e-6  7.2e-6  2.0e-5  2.0e-5  1.6e-5  1.1e-5  5.3e-6  1.3e-5  1.5e-5
+//! 1e-7            6.5e-7  1.0e-6  1.7e-6  2.4e-6  3.3e-6  2.5e-6  3.0e-6  8.5e-6  1.3e-5  1.5e-5
+//! ```
+//!
+//! The error **accumulates**: each segment starts from the previous approximation's end
+//! state, so the state error it inherits is never corrected — the driver integrates the
+//! equation piecewise, like a one-step method, and the global error is the sum of the local
+//! defects, each transported by the dynamics to later times. The damper is weakly
+//! dissipative (`c = 0.1`, Coulomb friction `β = 0.1`), so transported errors are not damped
+//! away, and the cubic spring makes the frequency depend on the amplitude, so an amplitude
+//! error turns into a phase error that grows in proportion to the elapsed time. Hence the
+//! roughly linear growth after the first swings (clearest at `tol = 1e-4`), not exponential
+//! growth. The defects of different segments have different signs, so at tight tolerances
+//! they partly cancel and the growth is not monotone. In paper mode the same mechanism acts,
+//! but the first segment's error is already of order one.
+//!
+//! ## Invariants
+//! This crate never prints, never touches files, never uses a global RNG, and knows nothing of
+//! the reference solver (a dev-dependency used only to *measure* in tests).
 #![warn(missing_docs)]
 
 mod error;

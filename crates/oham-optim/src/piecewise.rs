@@ -488,7 +488,8 @@ pub struct RefineSettings {
     pub tol_per_length: f64,
     /// Longest segment tried (default: 2.0).
     pub max_length: f64,
-    /// A trial segment is at most `growth ×` the previous accepted segment's length (default: 1.5).
+    /// A trial segment is at most `growth ×` the previous accepted segment's length, but never
+    /// shorter than `max_length / 4` (default: 1.5).
     pub growth: f64,
     /// Segments are not split below this length (default: 1e-4).
     pub min_length: f64,
@@ -574,7 +575,7 @@ fn first_reversal(seg: &FittedSegment, horizon: f64) -> Option<f64> {
 /// Refined mode: automatic segmentation of `[t0, t1]` for one ansatz.
 ///
 /// Segments are built left to right. A trial segment of length
-/// `L = min(max_length, growth × previous length, t1 − t)` is fitted (multistart, warm start from the previous segment);
+/// `L = min(max_length, max(growth × previous length, max_length/4), t1 − t)` is fitted (multistart, warm start from the previous segment);
 /// with `snap_to_reversals`, if the approximation's velocity changes sign inside — or within
 /// [`SNAP_EXTRAPOLATION`] of the length past the end, the closed form extrapolated — the
 /// segment's end is moved to that reversal and the segment refitted (up to `snap_passes`
@@ -639,7 +640,7 @@ pub fn refine(
         }
         let mut l = settings.max_length.min(t1 - t);
         if let Some(prev) = segments.last() {
-            l = l.min(settings.growth * (prev.t1 - prev.t0));
+            l = l.min((settings.growth * (prev.t1 - prev.t0)).max(0.25 * settings.max_length));
         }
         // Do not leave a sliver shorter than min_length at the end.
         if t1 - (t + l) < settings.min_length {
