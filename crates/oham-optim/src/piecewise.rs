@@ -575,14 +575,17 @@ fn first_reversal(seg: &FittedSegment, horizon: f64) -> Option<f64> {
 /// Refined mode: automatic segmentation of `[t0, t1]` for one ansatz.
 ///
 /// Segments are built left to right. A trial segment of length
-/// `L = min(max_length, max(growth × previous length, max_length/4), t1 − t)` is fitted (multistart, warm start from the previous segment);
-/// with `snap_to_reversals`, if the approximation's velocity changes sign inside — or within
-/// [`SNAP_EXTRAPOLATION`] of the length past the end, the closed form extrapolated — the
-/// segment's end is moved to that reversal and the segment refitted (up to `snap_passes`
-/// times), so that breakpoints sit at velocity reversals, where the true `x''` jumps by `2β`
-/// and a smooth ansatz cannot follow. Then, while
-/// `J/L > tol_per_length` and `L/2 ≥ min_length`, the segment is halved and refitted. The
-/// accepted segment's end state starts the next one.
+/// `L = min(max_length, max(growth × previous length, max_length/4), t1 − t)` is fitted
+/// (multistart, warm start from the previous segment). With `snap_to_reversals`, if the
+/// approximation's velocity changes sign inside — or within [`SNAP_EXTRAPOLATION`] of the
+/// length past the end, the closed form extrapolated — the segment's end is moved to that
+/// reversal and the segment refitted (up to `snap_passes` times), so that breakpoints sit at
+/// velocity reversals, where the true `x''` jumps by `2β` and a smooth ansatz cannot follow.
+/// Then, while `J/L > tol_per_length` (or the fit could not produce a finite `J`) and
+/// `L/2 ≥ min_length`, the segment is halved and refitted. `J` is always the least-squares
+/// functional, whatever the criterion: with [`Criterion::Collocation`] or
+/// [`Criterion::Galerkin`] the tolerance judges their solutions by `∫R²` too. The accepted
+/// segment's end state starts the next one.
 ///
 /// # Errors
 /// [`OptimError::UnorderedBreakpoints`] / [`OptimError::ZeroLengthSegment`] for `t1 ≤ t0`;
@@ -685,7 +688,10 @@ pub fn refine(
                     }
                 }
             }
-            let ok = seg.cost / l <= settings.tol_per_length;
+            // Split while J/L is above tolerance, or while the fit could not reduce J at all
+            // (every start non-finite or stalled at its starting cost).
+            let reduced = seg.termination != Termination::NonFinite && seg.cost.is_finite();
+            let ok = reduced && seg.cost / l <= settings.tol_per_length;
             if ok || 0.5 * l < settings.min_length {
                 break;
             }
