@@ -124,6 +124,62 @@ fn main() {
             };
             paper_mode(&case, PaperVariant::OmegaFree, &s).unwrap()
         }
+        "galfromls" => {
+            let a = Eq40::new(mu).unwrap();
+            let mut s = FitSettings::default();
+            s.multistart.count = count;
+            let aa: Arc<dyn Ansatz> = Arc::new(a);
+            let sol = fit_breakpoints(&case, &[0.0, 0.00077, 0.2], aa, &s).unwrap();
+            let seg = &sol.segments()[1];
+            for crit in [Criterion::Galerkin, Criterion::Collocation] {
+                let su = SegmentSetup {
+                    params: *case.params(),
+                    start: seg.start(),
+                    y0: seg.y0(),
+                    length: 0.2 - 0.00077,
+                    quadrature: Quadrature::default(),
+                    sgn: SgnRule::Exact,
+                    criterion: crit,
+                    fourier_omega: None,
+                };
+                let pr = SegmentProblem::new(su, &a).unwrap();
+                let f = fit_local(&pr, seg.params(), &LmSettings::default()).unwrap();
+                println!(
+                    "{crit:?} from LS (J {:.3e}): crit {:.3e} -> {:.3e}, J -> {:.3e}, {:?}",
+                    seg.cost(),
+                    f.start_cost,
+                    f.criterion_cost,
+                    pr.cost_at_params(&f.params),
+                    f.termination
+                );
+            }
+            return;
+        }
+        "crit1" => {
+            for crit in [
+                Criterion::LeastSquares,
+                Criterion::Collocation,
+                Criterion::Galerkin,
+            ] {
+                let mut s = FitSettings::default();
+                s.multistart.count = count;
+                s.criterion = crit;
+                s.seed_from_least_squares = std::env::var("SEED").is_ok();
+                let a: Arc<dyn Ansatz> = Arc::new(Eq40::new(mu).unwrap());
+                let sol = fit_breakpoints(&case, &[0.0, 0.00077, 0.2, 0.4, 0.7353], a, &s).unwrap();
+                for seg in sol.segments() {
+                    println!(
+                        "{crit:?} {:?} J={:.3e} crit={:.3e} {:?} err={:.2e}",
+                        seg.interval(),
+                        seg.cost(),
+                        seg.criterion_cost(),
+                        seg.termination(),
+                        max_err(&sol, &refsol, seg.interval().0, seg.interval().1, 201)
+                    );
+                }
+            }
+            return;
+        }
         "fourier" => {
             let mut s = FitSettings::default();
             s.multistart.count = count;
@@ -174,6 +230,7 @@ fn main() {
                 let (a, b) = v.split_once('x').unwrap();
                 s.fit.quadrature = Quadrature::new(a.parse().unwrap(), b.parse().unwrap()).unwrap();
             }
+            s.fit.seed_from_least_squares = std::env::var("SEED").is_ok();
             s.fit.criterion = match crit {
                 "colloc" => Criterion::Collocation,
                 "galerkin" => Criterion::Galerkin,

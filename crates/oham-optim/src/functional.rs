@@ -48,7 +48,9 @@ pub enum Criterion {
     #[default]
     LeastSquares,
     /// Collocation: `R(s_i) = 0` at as many Chebyshev points (first kind, on the segment) as
-    /// there are free parameters: `s_i = (L/2)(1 − cos((2i−1)π/(2n)))`, `i = 1..n`.
+    /// there are free parameters: `s_i = (L/2)(1 − cos((2i−1)π/(2n)))`, `i = 1..n`. Solved as a
+    /// square nonlinear system by the same LM solver; the multistart ranks its roots by `∫R²`
+    /// (see [`mod@crate::multistart`]).
     Collocation,
     /// Galerkin: `∫ R · ∂x̄/∂u_j = 0` for every free parameter `u_j` (internal coordinates, see
     /// [`to_internal`]; for a rate or frequency this is `p_j ∂x̄/∂p_j`, which has the same zeros).

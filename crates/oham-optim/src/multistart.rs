@@ -14,13 +14,24 @@
 //! with `U ∈ [0, 1)` the next number of the stream. No global RNG: the starts depend on the
 //! settings and the index only.
 //!
-//! ## Selection and determinism
+//! ## Selection
+//! - Least squares: the lowest `J`, ties to the **lowest index**.
+//! - Collocation and Galerkin (square systems): every root has criterion cost ≈ 0, so the
+//!   criterion cost cannot rank them — and their roots differ wildly in quality (measured on
+//!   the paper's case: collocation roots with `∫R² ≈ 1e10`, Galerkin roots with `∫R² ≈ 30`
+//!   where least squares reaches `1e-6`). A start counts as **solved** if its criterion cost
+//!   fell to at most [`ROOT_TOL`] `= 1e-12` of its starting value, or below [`ROOT_ABS`]
+//!   `= 1e-16` (an absolute level, meaningful because the equation is dimensionless); among
+//!   solved starts the lowest `J = ∫R²` wins, ties to the lowest index. If no start is
+//!   solved, the lowest criterion cost wins.
+//!
+//! ## Determinism
 //! Every start is an independent sequential fit (faer at `Par::Seq`); rayon's ordered `collect`
-//! keeps results in start order, and the best is the lowest criterion cost, ties to the
-//! **lowest index**. The result is therefore bit-identical for any number of threads.
+//! keeps results in start order and the selection is a sequential scan in start order. The
+//! result is therefore bit-identical for any number of threads.
 
 use crate::error::OptimError;
-use crate::functional::SegmentProblem;
+use crate::functional::{Criterion, SegmentProblem};
 use crate::lm::{FitStats, LmSettings, LocalFit, fit_local};
 use oham_ansatz::ParamKind;
 use rayon::prelude::*;
@@ -145,6 +156,13 @@ impl SplitMix64 {
     }
 }
 
+/// Relative reduction of the criterion cost for a collocation or Galerkin start to count as
+/// solved (see the module docs).
+pub const ROOT_TOL: f64 = 1e-12;
+
+/// Absolute criterion cost below which a collocation or Galerkin start counts as solved.
+pub const ROOT_ABS: f64 = 1e-16;
+
 /// The outcome of a multistart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MultiFit {
@@ -152,14 +170,15 @@ pub struct MultiFit {
     pub best: LocalFit,
     /// Its index in the full start list (extras first).
     pub best_index: usize,
-    /// Final criterion cost of every start, in start order (`NaN` for a start that failed).
+    /// Final criterion cost of every start, in start order.
     pub costs: Vec<f64>,
+    /// Final `J = ∫R²` of every start, in start order (equal to `costs` for least squares).
+    pub ls_costs: Vec<f64>,
     /// Work counters summed over all starts.
     pub stats: FitStats,
 }
 
-/// Fit from every start in parallel and keep the best (lowest criterion cost, ties to the
-/// lowest index). Starts the ansatz rejects are errors (named by index) before any fitting.
+/// Fit from every start in parallel and keep the best (see the module docs for the ranking). Starts the ansatz rejects are errors (named by index) before any fitting.
 ///
 /// # Errors
 /// [`OptimError::ZeroCount`] if `starts` is empty; [`OptimError::InvalidStart`] naming the
@@ -184,24 +203,48 @@ pub fn multistart(
         .par_iter()
         .map(|s| fit_local(problem, s, settings))
         .collect();
-    let mut best: Option<(usize, LocalFit)> = None;
+    let square = problem.setup.criterion != Criterion::LeastSquares;
     let mut costs = Vec::with_capacity(fits.len());
+    let mut ls_costs = Vec::with_capacity(fits.len());
+    let mut solved = Vec::with_capacity(fits.len());
     let mut stats = FitStats::default();
-    for (i, f) in fits.into_iter().enumerate() {
+    let mut done = Vec::with_capacity(fits.len());
+    for f in fits {
         let f = f?;
         stats += f.stats;
         costs.push(f.criterion_cost);
-        if !f.criterion_cost.is_finite() {
+        ls_costs.push(if square {
+            problem.cost_at_params(&f.params)
+        } else {
+            f.criterion_cost
+        });
+        solved.push(
+            f.criterion_cost.is_finite()
+                && (f.criterion_cost <= ROOT_ABS || f.criterion_cost <= ROOT_TOL * f.start_cost),
+        );
+        done.push(f);
+    }
+    // Ranking key: J among solved roots for square systems (if any is solved), else the
+    // criterion cost.
+    let by_j = square && solved.iter().any(|&s| s);
+    let mut best: Option<(usize, f64)> = None;
+    for i in 0..done.len() {
+        let key = if by_j {
+            if !solved[i] {
+                continue;
+            }
+            ls_costs[i]
+        } else {
+            costs[i]
+        };
+        if !key.is_finite() {
             continue;
         }
-        let better = match &best {
-            None => true,
-            Some((_, b)) => f.criterion_cost < b.criterion_cost,
-        };
-        if better {
-            best = Some((i, f));
+        if best.is_none_or(|(_, k)| key < k) {
+            best = Some((i, key));
         }
     }
+    let best = best.map(|(i, _)| (i, done.swap_remove(i)));
     let (best_index, best) = best.ok_or(OptimError::NoFiniteStart {
         t0: 0.0,
         t1: problem.setup.length,
@@ -210,6 +253,7 @@ pub fn multistart(
         best,
         best_index,
         costs,
+        ls_costs,
         stats,
     })
 }

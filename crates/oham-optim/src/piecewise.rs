@@ -39,6 +39,12 @@ pub struct FitSettings {
     pub multistart: Multistart,
     /// Base rate guess `λ` for the generated starts (default: 0.3).
     pub rate_guess: f64,
+    /// For collocation and Galerkin only: first fit the segment by least squares (same starts)
+    /// and add that solution as an extra start of the square system (default: false). From
+    /// generic starts most roots of the square systems are spurious (see
+    /// [`mod@crate::multistart`]); this option asks for the root next to the least-squares
+    /// fit instead. The segment's stats then include the least-squares work.
+    pub seed_from_least_squares: bool,
 }
 
 impl Default for FitSettings {
@@ -50,6 +56,7 @@ impl Default for FitSettings {
             lm: LmSettings::default(),
             multistart: Multistart::default(),
             rate_guess: 0.3,
+            seed_from_least_squares: false,
         }
     }
 }
@@ -307,6 +314,30 @@ pub(crate) fn fit_segment(
     fourier_omega: Option<f64>,
     settings: &FitSettings,
 ) -> Result<FittedSegment, OptimError> {
+    let mut seeded: Vec<Vec<f64>> = warm.to_vec();
+    let mut ls_stats = FitStats::default();
+    if settings.seed_from_least_squares && settings.criterion != Criterion::LeastSquares {
+        let ls_settings = FitSettings {
+            criterion: Criterion::LeastSquares,
+            seed_from_least_squares: false,
+            ..settings.clone()
+        };
+        let ls = fit_segment(
+            params,
+            t0,
+            t1,
+            start,
+            y0,
+            ansatz,
+            extra,
+            warm,
+            fourier_omega,
+            &ls_settings,
+        )?;
+        ls_stats = ls.stats;
+        seeded.insert(0, ls.params);
+    }
+    let warm = &seeded[..];
     let setup = SegmentSetup {
         params: *params,
         start,
@@ -353,7 +384,11 @@ pub(crate) fn fit_segment(
         criterion_cost: mf.best.criterion_cost,
         termination: mf.best.termination,
         best_start: mf.best_index,
-        stats: mf.stats,
+        stats: {
+            let mut st = mf.stats;
+            st += ls_stats;
+            st
+        },
         ansatz: Arc::clone(ansatz),
         mu: params.mu(),
     })

@@ -494,6 +494,35 @@ fn collocation_and_galerkin_drivers_run_on_the_paper_breakpoints() {
     }
 }
 
+#[test]
+fn square_criteria_seeded_from_least_squares_find_the_good_root() {
+    let case = Case::PAPER;
+    let a: Arc<dyn Ansatz> = Arc::new(Eq40::new(case.params().mu()).unwrap());
+    let mut s = FitSettings::default();
+    s.multistart.count = 3;
+    s.lm.max_iters = 60;
+    let bps = [0.0, 0.00077, 0.2];
+    let ls = fit_breakpoints(&case, &bps, Arc::clone(&a), &s).unwrap();
+    for crit in [Criterion::Collocation, Criterion::Galerkin] {
+        let sq = FitSettings {
+            criterion: crit,
+            seed_from_least_squares: true,
+            ..s.clone()
+        };
+        let sol = fit_breakpoints(&case, &bps, Arc::clone(&a), &sq).unwrap();
+        for (x, y) in sol.segments().iter().zip(ls.segments()) {
+            // The root next to the least-squares fit has a J of the same order.
+            assert!(
+                x.cost() <= 10.0 * y.cost() + 1e-12,
+                "{crit:?}: J {} vs LS {}",
+                x.cost(),
+                y.cost()
+            );
+            assert!(x.stats().iterations > y.stats().iterations);
+        }
+    }
+}
+
 // ---------------------------------------------------------------- bad input
 
 #[test]
