@@ -53,7 +53,11 @@ impl Table {
         s
     }
     fn markdown(&self) -> String {
-        let mut s = format!("| {} |\n", self.head.join(" | "));
+        let esc = |c: &String| c.replace('|', "\\|");
+        let mut s = format!(
+            "| {} |\n",
+            self.head.iter().map(esc).collect::<Vec<_>>().join(" | ")
+        );
         s += &format!(
             "|{}\n",
             self.head
@@ -63,7 +67,10 @@ impl Table {
                 .collect::<String>()
         );
         for r in &self.rows {
-            s += &format!("| {} |\n", r.join(" | "));
+            s += &format!(
+                "| {} |\n",
+                r.iter().map(&esc).collect::<Vec<_>>().join(" | ")
+            );
         }
         s
     }
@@ -409,7 +416,7 @@ fn findings(d: &Fig5) -> String {
         d.fits
             .iter()
             .filter(|f| f.name.starts_with("paper-segments"))
-            .filter_map(|f| f.segments.first().map(|g| (f.name.as_str(), g.j)))
+            .filter_map(|f| f.segments.first().map(|g| (f.name.as_str(), g.j_exact_sgn)))
             .min_by(|a, b| a.1.total_cmp(&b.1)),
     ) {
         let _ = writeln!(
