@@ -461,3 +461,32 @@ pub fn csv(
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_align_and_escape() {
+        let mut t = Table::new(&["name", "max |err|"]);
+        t.row(vec!["a".into(), "1.00e-1".into()]);
+        t.row(vec!["longer".into(), "2".into()]);
+        let a = t.aligned("");
+        let lines: Vec<&str> = a.lines().collect();
+        assert_eq!(lines.len(), 3);
+        // Right-aligned numbers end in the same column.
+        assert_eq!(lines[1].chars().count(), lines[2].chars().count());
+        let m = t.markdown();
+        assert!(
+            m.starts_with("| name | max \\|err\\| |\n|:--|--:|\n"),
+            "{m}"
+        );
+    }
+
+    #[test]
+    fn number_formats() {
+        assert_eq!(e(0.000123), "1.23e-4");
+        assert_eq!(f(-1.5), "-1.500000");
+        assert_eq!(iv([3.5, 7.0]), "[3.5, 7]");
+    }
+}

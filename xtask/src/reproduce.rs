@@ -382,3 +382,31 @@ fn progress(stage: &str, since: Instant) {
 fn write(path: &Path, text: &str) -> Result<(), String> {
     std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn error_statistics() {
+        let (max, rms) = errors(&[1.0, 2.0, 5.0], &[1.0, 1.0, 1.0], 0..3);
+        assert_eq!(max, 4.0);
+        assert!((rms - (17.0f64 / 3.0).sqrt()).abs() < 1e-15);
+        let (max, _) = errors(&[f64::NAN, 0.0], &[0.0, 0.0], 0..2);
+        assert!(max.is_nan(), "a NaN must not vanish in the max");
+        assert!(errors(&[], &[], 0..0).1.is_nan());
+    }
+
+    #[test]
+    fn interval_membership() {
+        let t = [0.0, 1.0, 2.0, 3.0];
+        assert_eq!(
+            in_interval(&t, 1.0, 3.0, false).collect::<Vec<_>>(),
+            vec![1, 2]
+        );
+        assert_eq!(
+            in_interval(&t, 1.0, 3.0, true).collect::<Vec<_>>(),
+            vec![1, 2, 3]
+        );
+    }
+}
