@@ -28,7 +28,7 @@ fn errors(x: &[f64], r: &[f64], idx: impl Iterator<Item = usize>) -> (f64, f64) 
     for i in idx {
         let e = x[i] - r[i];
         // A NaN must show, not vanish in `max`.
-        max = if e.is_nan() {
+        max = if e.is_nan() || max.is_nan() {
             f64::NAN
         } else {
             max.max(e.abs())
