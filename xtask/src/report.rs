@@ -4,6 +4,9 @@
 use crate::output::Fig5;
 use std::fmt::Write as _;
 
+/// The aim for the whole reproduction after the build, in seconds.
+const TIME_AIM_S: f64 = 0.5;
+
 /// A table rendered either aligned (stdout) or as Markdown.
 struct Table {
     head: Vec<String>,
@@ -337,6 +340,19 @@ pub fn stdout_text(d: &Fig5) -> String {
         .map(|(k, v)| format!("{k} {v:.3} s"))
         .collect();
     s += &format!("timing: {}\n", tm.join(", "));
+    if let Some(total) = d.timing_s.get("total").filter(|&&t| t > TIME_AIM_S) {
+        let slowest = d
+            .timing_s
+            .iter()
+            .filter(|(k, _)| k.starts_with("fit:"))
+            .max_by(|a, b| a.1.total_cmp(b.1));
+        if let (Some(fits), Some((name, secs))) = (d.timing_s.get("fits"), slowest) {
+            s += &format!(
+                "  over the {TIME_AIM_S} s aim ({total:.2} s): the fits take {fits:.2} s, most of it `{}` ({secs:.2} s)\n",
+                name.trim_start_matches("fit:")
+            );
+        }
+    }
     s
 }
 
