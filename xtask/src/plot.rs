@@ -174,7 +174,7 @@ pub fn draw(path: &Path, d: &PlotData<'_>) -> Result<(), String> {
         .max(ERR_FLOOR)
         .max(emax * 1e-9);
     let lo_exp = emin.log10().floor();
-    let hi_exp = emax.log10().ceil() + 2.0;
+    let hi_exp = emax.log10().ceil() + 3.0; // headroom for the legend
     let mut chart = ChartBuilder::on(&bottom)
         .caption("|x̄(t) − x_ref(t)|", ("sans-serif", 18))
         .margin(12)
