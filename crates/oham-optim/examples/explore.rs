@@ -1,4 +1,13 @@
-//! Exploration: paper mode and refined mode on the paper's case, errors vs DOP853.
+//! Measurements on the paper's case, errors against DOP853 (rtol 1e-12) on 2001 points.
+//!
+//! `cargo run --release -p oham-optim --example explore -- MODE [COUNT]`, MODE one of:
+//! `paper`, `paperfixed` (paper mode, ω free / ω = 1.17 on step 1, COUNT generated starts),
+//! `fourier` (paper mode, 5-term Fourier sgn), `lsb`, `collocb`, `galerkinb` (paper
+//! breakpoints per criterion), `refine`, `colloc`, `galerkin` (refined mode per criterion),
+//! `exp` (refined mode with `ExpBasis`), `printed` (J of the printed (41)), `local` (LM from the
+//! printed parameters), `crit1`, `galfromls` (criteria on short segments). Environment: `TOL`,
+//! `ITERS`, `MAXLEN`, `GROWTH`, `PASSES`, `QUAD=PxN` override refined settings; `SEED` turns on
+//! `seed_from_least_squares`.
 #![allow(clippy::print_stdout)]
 #![allow(missing_docs)]
 use oham_ansatz::{Ansatz, Eq40};

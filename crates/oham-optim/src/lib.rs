@@ -43,10 +43,13 @@
 //!   printed (41), with the larger `J`, stays within 0.31. One segment of length 3.5 holds
 //!   about 4.5 half-swings; nine parameters cannot make `R` small there, and a least-squares
 //!   residual that is not small does not bound the error.
-//! - Collocation and Galerkin from generic starts mostly find spurious roots (their criterion
-//!   vanishes while `∫R²` stays large: Galerkin `J ≈ 2–40` on short segments where least
-//!   squares reaches `1e-8`); [`FitSettings::seed_from_least_squares`] starts them from the
-//!   least-squares fit, after which both reach least-squares accuracy.
+//! - Collocation and Galerkin from generic starts find many spurious roots (criterion ≈ 0,
+//!   `∫R²` large); the multistart therefore ranks roots by `∫R²`. Refined mode, max error on
+//!   `[0, 10]`: least squares 2.0e-5 (32 segments); collocation 7.8e-5 (46 segments);
+//!   Galerkin fails (`J/L` never meets the tolerance, > 400 segments) unless started from the
+//!   least-squares fit ([`FitSettings::seed_from_least_squares`]): then 5.1e-5 (264 segments;
+//!   seeded collocation 9.8e-5, 45 segments). On the paper's three long segments all three
+//!   criteria are poor (max errors 6.2, 5.4, 6.3).
 //! - Refined mode with default settings puts breakpoints at velocity reversals — where the
 //!   true `x''` jumps by `2β` and no smooth ansatz can follow — and reaches
 //!   `max |x̄ − x_ref| = 2.0e-5` on `[0, 10]` (32 segments, ≈ 2 s), well inside `1e-3`.

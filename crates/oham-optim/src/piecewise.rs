@@ -723,8 +723,7 @@ pub fn refine(
                     }
                 }
             }
-            // Split while J/L is above tolerance, or while the fit could not reduce J at all
-            // (every start non-finite or stalled at its starting cost).
+            // Split while J/L is above tolerance, or while the fit produced no finite J.
             let reduced = seg.termination != Termination::NonFinite && seg.cost.is_finite();
             let ok = reduced && seg.cost / l <= settings.tol_per_length;
             if ok || 0.5 * l < settings.min_length {
