@@ -118,6 +118,51 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    /// Whatever the start, a fit never ends above its starting cost, and a converged fit has a
+    /// finite cost.
+    #[test]
+    fn a_fit_never_ends_above_its_start(
+        c in prop::collection::vec(-5.0f64..5.0, 7),
+        lambda in 0.1f64..2.0,
+        omega in 0.5f64..6.0,
+        fourier in any::<bool>(),
+    ) {
+        let case = Case::PAPER;
+        let a = Eq40::new(case.params().mu()).unwrap();
+        let sgn = if fourier { SgnRule::Fourier(4) } else { SgnRule::Exact };
+        let problem = SegmentProblem::new(
+            setup(*case.params(), Start { x0: 3.0, v0: -1.0 }, 0.5, 0.8, sgn, Criterion::LeastSquares), &a).unwrap();
+        let mut p = c.clone();
+        p.push(lambda);
+        p.push(omega);
+        let f = fit_local(&problem, &p, &LmSettings { max_iters: 20, ..LmSettings::default() }).unwrap();
+        prop_assert!(f.criterion_cost <= f.start_cost);
+        if f.termination.converged() {
+            prop_assert!(f.criterion_cost.is_finite());
+        }
+        if f.criterion_cost.is_finite() {
+            let j = problem.cost_at_params(&f.params);
+            prop_assert!((j - f.criterion_cost).abs() <= 1e-9 * f.criterion_cost.max(1e-300));
+        }
+    }
+}
+
+#[test]
+fn paper_mode_with_the_fourier_rule_runs_for_both_variants() {
+    let case = Case::PAPER;
+    let mut s = FitSettings::default();
+    s.multistart.count = 2;
+    s.lm.max_iters = 30;
+    s.sgn = SgnRule::Fourier(5);
+    for v in [PaperVariant::OmegaFree, PaperVariant::OmegaFixedFirst(1.17)] {
+        let sol = paper_mode(&case, v, &s).unwrap();
+        assert!(sol.segments().iter().all(|g| g.cost().is_finite()), "{v:?}");
+    }
+}
+
 #[test]
 fn residual_vector_norm_is_j_and_matches_cost_of_candidate() {
     let case = Case::PAPER;
