@@ -1,6 +1,6 @@
-//! One segment fit (the paper's step 1, from the paper's printed parameters): the project's
-//! Levenberg–Marquardt solver against argmin's built-in `GaussNewton`; and the step-1
-//! multistart (16 generated starts) on 1 and on 2 rayon threads.
+//! One segment fit (the paper's step 1, from the paper's printed parameters and from a generic
+//! start): the project's Levenberg–Marquardt solver against argmin's built-in `GaussNewton`;
+//! and the step-1 multistart (16 generated starts) on 1 and on 2 rayon threads.
 //!
 //! Before timing, the outcome of both local solvers from the same start is printed once to
 //! stderr (final J, iterations, why it stopped): a faster solver that stops at a worse J is not
@@ -10,7 +10,8 @@ use argmin::core::Executor;
 use argmin::solver::gaussnewton::GaussNewton;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
-use oham_benches::{ArgminBaseline, PAPER_STEP1, internal_start, paper_step1};
+use oham_benches::{ArgminBaseline, PAPER_STEP1, paper_step1};
+use oham_optim::functional::to_internal;
 use oham_optim::{LmSettings, Multistart, SegmentProblem, fit_local, multistart};
 use std::hint::black_box;
 use std::time::Duration;
@@ -22,53 +23,58 @@ fn bench(c: &mut Criterion) {
         Err(e) => unreachable!("the paper's step-1 problem is valid: {e}"),
     };
     let lm = LmSettings::default();
-    let u0 = DVector::from_vec(internal_start(&ansatz));
     let max_iters = lm.max_iters;
-    match fit_local(&problem, &PAPER_STEP1, &lm) {
-        Ok(f) => eprintln!(
-            "project LM: J {:.6e} -> {:.6e}, {} iterations, {:?}",
-            f.start_cost, f.criterion_cost, f.stats.iterations, f.termination
-        ),
-        Err(e) => eprintln!("project LM failed: {e}"),
-    }
-    let gn = Executor::new(
-        ArgminBaseline { inner: &problem },
-        GaussNewton::<f64>::new(),
-    )
-    .configure(|s| s.param(u0.clone()).max_iters(max_iters))
-    .run();
-    match gn {
-        // argmin's GaussNewton reports the residual norm ‖r‖ as its cost; J = ‖r‖².
-        Ok(r) => eprintln!(
-            "argmin GaussNewton: J -> {:.6e} (best), {} iterations, {}",
-            r.state.best_cost * r.state.best_cost,
-            r.state.iter,
-            r.state.termination_status
-        ),
-        Err(e) => eprintln!("argmin GaussNewton failed: {e}"),
-    }
+    let kinds: Vec<_> = (0..9)
+        .map(|i| oham_ansatz::Ansatz::param_kind(&ansatz, i))
+        .collect();
+    // Two starts: the paper's printed parameters (close to a minimum), and a generic one —
+    // all C's zero, λ = 0.3, ω = 2 (the kind of base point a multistart begins from).
+    let generic = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 2.0];
     let mut g = c.benchmark_group("segment_fit");
     g.sample_size(10)
         .measurement_time(Duration::from_secs(4))
         .warm_up_time(Duration::from_millis(500));
-    g.bench_function("project_lm", |b| {
-        b.iter(|| fit_local(black_box(&problem), black_box(&PAPER_STEP1), &lm))
-    });
-    g.bench_function("argmin_gauss_newton", |b| {
-        b.iter(|| {
-            let solver = GaussNewton::<f64>::new();
-            // Plain Gauss–Newton may fail (singular JᵀJ) or diverge: the run is timed either way.
-            let res = Executor::new(ArgminBaseline { inner: &problem }, solver)
-                .configure(|s| s.param(u0.clone()).max_iters(max_iters))
-                .run();
-            black_box(res.map(|r| r.state.best_cost).ok())
-        })
-    });
+    for (label, p0) in [("paper_start", PAPER_STEP1), ("generic_start", generic)] {
+        let u0 = DVector::from_vec(to_internal(&kinds, &p0));
+        match fit_local(&problem, &p0, &lm) {
+            Ok(f) => eprintln!(
+                "{label}: project LM: J {:.6e} -> {:.6e}, {} iterations, {:?}",
+                f.start_cost, f.criterion_cost, f.stats.iterations, f.termination
+            ),
+            Err(e) => eprintln!("{label}: project LM failed: {e}"),
+        }
+        let gn = Executor::new(
+            ArgminBaseline { inner: &problem },
+            GaussNewton::<f64>::new(),
+        )
+        .configure(|s| s.param(u0.clone()).max_iters(max_iters))
+        .run();
+        match gn {
+            // argmin's GaussNewton reports the residual norm ‖r‖ as its cost; J = ‖r‖².
+            Ok(r) => eprintln!(
+                "{label}: argmin GaussNewton: J -> {:.6e} (best), {} iterations, {}",
+                r.state.best_cost * r.state.best_cost,
+                r.state.iter,
+                r.state.termination_status
+            ),
+            Err(e) => eprintln!("{label}: argmin GaussNewton failed: {e}"),
+        }
+        g.bench_function(format!("project_lm/{label}"), |b| {
+            b.iter(|| fit_local(black_box(&problem), black_box(&p0), &lm))
+        });
+        g.bench_function(format!("argmin_gauss_newton/{label}"), |b| {
+            b.iter(|| {
+                let solver = GaussNewton::<f64>::new();
+                // Plain Gauss–Newton may fail (singular JᵀJ) or diverge: timed either way.
+                let res = Executor::new(ArgminBaseline { inner: &problem }, solver)
+                    .configure(|s| s.param(u0.clone()).max_iters(max_iters))
+                    .run();
+                black_box(res.map(|r| r.state.best_cost).ok())
+            })
+        });
+    }
     g.finish();
 
-    let kinds: Vec<_> = (0..9)
-        .map(|i| oham_ansatz::Ansatz::param_kind(&ansatz, i))
-        .collect();
     let starts = Multistart::default().starts(&kinds, &PAPER_STEP1, 5.0);
     let mut g = c.benchmark_group("multistart_16");
     g.sample_size(10)
