@@ -204,16 +204,21 @@ impl Stepper for RawRk4 {
 
     fn dense(
         &self,
-        _p: &Params,
-        _mode: Mode,
+        p: &Params,
+        mode: Mode,
         y: &[f64; 3],
         out: &StepOut,
         _h: f64,
-        _stats: &mut Stats,
+        stats: &mut Stats,
     ) -> Dense {
+        if let Some(d) = &out.dense {
+            return *d;
+        }
+        // Cubic Hermite needs the slope at the *start* of the step; `out.f` is the end slope.
+        stats.rhs_evals += 1;
         Dense::Hermite {
             y0: *y,
-            f0: out.f,
+            f0: f_of(p, mode, y),
             y1: out.y,
             f1: out.f,
         }
