@@ -322,7 +322,14 @@ impl<'a> SegmentProblem<'a> {
     /// The criterion's residual vector at internal coordinates `u`, written into `out`
     /// (`out.len() == n_residuals()`). Returns `false` (and fills `NaN`) if the ansatz refuses
     /// the parameters — the solver treats that as a non-finite residual.
+    ///
+    /// Slices of the wrong length (`u.len() != n_params()` or `out.len() != n_residuals()`) are
+    /// refused the same way, never indexed out of bounds.
     pub fn residuals(&self, u: &[f64], out: &mut [f64]) -> bool {
+        if u.len() != self.n_params() || out.len() != self.n_residuals() {
+            out.iter_mut().for_each(|v| *v = f64::NAN);
+            return false;
+        }
         let p = to_params(&self.kinds, u);
         if !self.in_bounds(&p) {
             out.iter_mut().for_each(|v| *v = f64::NAN);
@@ -405,7 +412,14 @@ impl<'a> SegmentProblem<'a> {
     /// for a log-parameter. Galerkin: central differences (step `1e-6·max(1, |u_j|)`) of the
     /// analytic Galerkin residual, since the trait supplies no second derivatives of `x̄`.
     /// Returns `false` if the ansatz refuses the parameters.
+    ///
+    /// Slices of the wrong length (`u.len() != n_params()` or
+    /// `jac.len() != n_residuals() × n_params()`) are refused, never indexed out of bounds.
     pub fn jacobian(&self, u: &[f64], jac: &mut [f64]) -> bool {
+        if u.len() != self.n_params() || jac.len() != self.n_residuals() * self.n_params() {
+            jac.iter_mut().for_each(|v| *v = f64::NAN);
+            return false;
+        }
         let p = to_params(&self.kinds, u);
         if !self.in_bounds(&p) {
             jac.iter_mut().for_each(|v| *v = f64::NAN);

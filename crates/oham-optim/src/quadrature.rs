@@ -6,6 +6,9 @@ use std::f64::consts::PI;
 /// Largest number of Gauss–Legendre nodes per panel supported.
 pub const MAX_NODES: usize = 128;
 
+/// Largest number of panels supported (bounds the node count, and so the memory, of a rule).
+pub const MAX_PANELS: usize = 1 << 16;
+
 /// Composite Gauss–Legendre rule: `[a, b]` is cut into `panels` equal panels, each integrated
 /// by the `nodes`-point Gauss–Legendre rule (exact for polynomials of degree `2·nodes − 1` on
 /// each panel).
@@ -38,13 +41,20 @@ impl Quadrature {
     ///
     /// # Errors
     /// [`OptimError::ZeroCount`] naming `panels` or `nodes` if either is zero;
-    /// [`OptimError::TooLarge`] for more than [`MAX_NODES`] nodes.
+    /// [`OptimError::TooLarge`] for more than [`MAX_NODES`] nodes or [`MAX_PANELS`] panels.
     pub fn new(panels: usize, nodes: usize) -> Result<Self, OptimError> {
         if panels == 0 {
             return Err(OptimError::ZeroCount { field: "panels" });
         }
         if nodes == 0 {
             return Err(OptimError::ZeroCount { field: "nodes" });
+        }
+        if panels > MAX_PANELS {
+            return Err(OptimError::TooLarge {
+                field: "panels",
+                value: panels,
+                max: MAX_PANELS,
+            });
         }
         if nodes > MAX_NODES {
             return Err(OptimError::TooLarge {
@@ -205,5 +215,13 @@ mod tests {
             Quadrature::new(1, MAX_NODES + 1),
             Err(OptimError::TooLarge { field: "nodes", .. })
         ));
+        assert_eq!(
+            Quadrature::new(MAX_PANELS + 1, 4),
+            Err(OptimError::TooLarge {
+                field: "panels",
+                value: MAX_PANELS + 1,
+                max: MAX_PANELS
+            })
+        );
     }
 }

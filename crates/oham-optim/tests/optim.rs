@@ -788,3 +788,31 @@ fn bad_settings_are_named_errors() {
         }
     );
 }
+
+/// Slices of the wrong length are refused (`false`, filled with NaN), never indexed out of bounds.
+#[test]
+fn wrong_slice_lengths_are_refused() {
+    let case = Case::PAPER;
+    let a = Eq40::new(case.params().mu()).unwrap();
+    let s = setup(
+        *case.params(),
+        Start { x0: 1.0, v0: 0.0 },
+        0.0,
+        1.0,
+        SgnRule::Exact,
+        Criterion::LeastSquares,
+    );
+    let problem = SegmentProblem::new(s, &a).unwrap();
+    let (n, m) = (problem.n_params(), problem.n_residuals());
+    let u = vec![0.1; n];
+    let mut short = vec![0.0; m - 1];
+    assert!(!problem.residuals(&u, &mut short));
+    assert!(short.iter().all(|v| v.is_nan()));
+    let mut out = vec![0.0; m];
+    assert!(!problem.residuals(&u[..n - 1], &mut out));
+    let mut jac = vec![0.0; m * n - 1];
+    assert!(!problem.jacobian(&u, &mut jac));
+    let mut jac = vec![0.0; m * n];
+    assert!(problem.jacobian(&u, &mut jac));
+    assert!(problem.residuals(&u, &mut out));
+}
