@@ -203,6 +203,28 @@ fn published_step1_reprints_eq41() {
         0.4221369200,
         1.17,
     ];
+    // The numbers above are the project's copy of the published step-1 data, word for word.
+    let published = include_str!("../../../data/published.json");
+    for (i, name) in ["C1", "C2", "C3", "C4", "C5", "C6", "C7"]
+        .iter()
+        .enumerate()
+    {
+        let entry = format!("\"{name}\": {:.10}", p[i]);
+        assert!(
+            published.contains(&entry),
+            "{entry} not in data/published.json"
+        );
+    }
+    for entry in [
+        "\"lambda\": 0.4221369200",
+        "\"omega\": 1.17,",
+        "\"p0\": 5.0,",
+    ] {
+        assert!(
+            published.contains(entry),
+            "{entry} not in data/published.json"
+        );
+    }
     let (l, w, c7, a) = (p[7], p[8], p[6], 5.0);
     let eq = Eq40::new(20.0).unwrap();
     let print = |v0: f64| {
