@@ -6,7 +6,7 @@
 //! breakpoints per criterion), `refine`, `colloc`, `galerkin` (refined mode per criterion),
 //! `exp` (refined mode with `ExpBasis`), `printed` (J of the printed (41)), `local` (LM from the
 //! printed parameters), `crit1`, `galfromls` (criteria on short segments). Environment: `TOL`,
-//! `ITERS`, `MAXLEN`, `GROWTH`, `PASSES`, `QUAD=PxN` override refined settings; `SEED` turns on
+//! `ITERS`, `MU0`, `GEO` (0/1), `MAXLEN`, `GROWTH`, `PASSES`, `QUAD=PxN` override refined settings; `SEED` turns on
 //! `seed_from_least_squares`.
 #![allow(clippy::print_stdout)]
 #![allow(missing_docs)]
@@ -198,6 +198,12 @@ fn main() {
         "paper" | "paperfixed" => {
             let mut s = FitSettings::default();
             s.multistart.count = count;
+            if let Ok(v) = std::env::var("MU0") {
+                s.lm.mu0 = v.parse().unwrap();
+            }
+            if let Ok(v) = std::env::var("GEO") {
+                s.lm.geodesic = v == "1";
+            }
             let v = if mode == "paper" {
                 PaperVariant::OmegaFree
             } else {
@@ -222,6 +228,12 @@ fn main() {
             s.fit.multistart.count = count;
             if let Ok(v) = std::env::var("TOL") {
                 s.tol_per_length = v.parse().unwrap();
+            }
+            if let Ok(v) = std::env::var("MU0") {
+                s.fit.lm.mu0 = v.parse().unwrap();
+            }
+            if let Ok(v) = std::env::var("GEO") {
+                s.fit.lm.geodesic = v == "1";
             }
             if let Ok(v) = std::env::var("ITERS") {
                 s.fit.lm.max_iters = v.parse().unwrap();

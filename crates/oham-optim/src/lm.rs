@@ -15,20 +15,39 @@
 //! that is zero everywhere gets `D_j = 1`), which makes the method invariant to rescaling of
 //! the parameters.
 //!
+//! ## Geodesic acceleration (default on)
+//! The solution `v` above is the *velocity*; with [`LmSettings::geodesic`] the trial step is
+//! `δ = v + a/2`, where the *acceleration* `a` solves the same damped system with right-hand
+//! side `[−r_vv; 0]` and `r_vv ≈ (2/h)((r(u + h v) − r(u))/h − J v)` is the second
+//! directional derivative of the residual along `v` (one extra residual evaluation, same
+//! matrix). The trial is refused like a cost increase when `2‖D a‖ > α‖D v‖` (the path is too
+//! curved for its quadratic model). This is Transtrum & Sethna's correction for narrow curved
+//! valleys, where plain LM steps are short and the damping never falls: on the paper's step 1
+//! from a generic start (all C's 0, λ = 0.3, ω = 2), plain LM with `μ0 = 1e-3` was still
+//! creeping at `J = 225.3` after 300 trial steps; with the correction it reaches `J = 129.7` in
+//! about 100.
+//!
 //! ## Acceptance and damping
 //! The trial point is accepted **only if its cost `‖r‖²` is finite and strictly lower** than
 //! the last accepted cost (kept by the solver itself: argmin's `IterState` shifts `cost` into
 //! `prev_cost` on every iteration, including rejected ones). With the gain ratio
-//! `ρ = (actual decrease)/(decrease predicted by the linear model)`, an accepted step updates
-//! `μ ← μ·max(1/3, 1 − (2ρ − 1)³)`, `ν ← 2` (Nielsen's rule); a rejected one `μ ← μ·ν`,
-//! `ν ← 2ν`. One argmin iteration is one trial step (accepted or not).
+//! `ρ = (actual decrease)/(decrease predicted by the linear model for v)`, an accepted step
+//! updates `μ ← μ·max(1/3, 1 − (2ρ − 1)³)`, `ν ← 2` (Nielsen's rule); a rejected one
+//! `μ ← μ·ν`, `ν ← 2ν`. One argmin iteration is one trial step (accepted or not).
+//!
+//! A descent method stays in the basin of its start: from the paper's printed parameters it
+//! ends at a stationary point with `J = 156.4` (scaled gradient ~1e-8), while undamped
+//! Gauss–Newton, which accepts cost increases (up to `J ≈ 8e10` on the way), happens to land
+//! at `J = 135.3`. The multistart, not the local solver, is the globalisation.
 //!
 //! ## Termination ([`Termination`])
 //! After an accepted step: cost converged if the relative decrease is `≤ ftol`; step converged
-//! if `‖D δ‖ ≤ xtol (‖D u‖ + xtol)`; gradient converged if the scaled gradient
-//! `max_j |J_{:,j}·r| / (‖J_{:,j}‖ ‖r‖) ≤ gtol` (MINPACK's measure; also when `r = 0`).
-//! Stalled: `max_rejections` rejections in a row or `μ > 1e20`. Non-finite: the start has a
-//! non-finite residual. Max iterations: argmin's iteration limit.
+//! if `‖D δ‖ ≤ xtol (‖D u‖ + xtol)` and the damping of that step was `μ ≤ 1` (a tiny step
+//! forced by heavy damping is reported as stalled instead: the cost is then typically
+//! discontinuous there, e.g. where `sgn(x̄')` flips at a quadrature node); gradient converged
+//! if the scaled gradient `max_j |J_{:,j}·r| / (‖J_{:,j}‖ ‖r‖) ≤ gtol` (MINPACK's measure; also
+//! when `r = 0`). Stalled: `max_rejections` rejections in a row or `μ > 1e20`. Non-finite: the
+//! start has a non-finite residual. Max iterations: argmin's iteration limit.
 //!
 //! ## Requirements on the problem
 //! A residual map `u ↦ r(u) ∈ ℝ^m` and its Jacobian ([`crate::SegmentProblem`] supplies both);
@@ -36,7 +55,9 @@
 //!
 //! ## References
 //! J. J. Moré, *The Levenberg–Marquardt algorithm: implementation and theory*, LNM 630 (1978);
-//! H. B. Nielsen, *Damping parameter in Marquardt's method*, IMM-REP-1999-05.
+//! H. B. Nielsen, *Damping parameter in Marquardt's method*, IMM-REP-1999-05;
+//! M. K. Transtrum, J. P. Sethna, *Improvements to the Levenberg–Marquardt algorithm for
+//! nonlinear least-squares minimization*, arXiv:1201.5885 (2012).
 
 use crate::error::OptimError;
 use crate::functional::SegmentProblem;
@@ -54,13 +75,14 @@ use nalgebra::{DMatrix, DVector};
 pub enum Termination {
     /// The relative decrease of the cost fell below `ftol`.
     CostConverged,
-    /// The scaled step fell below `xtol`.
+    /// The scaled step fell below `xtol` with light damping (`μ ≤ 1`).
     StepConverged,
     /// The scaled gradient fell below `gtol` (a stationary point of `‖r‖²`).
     GradientConverged,
     /// The iteration limit was reached.
     MaxIterations,
-    /// No decrease could be found (too many rejections in a row, or the damping blew up).
+    /// No decrease could be found (too many rejections in a row, the damping blew up, or the
+    /// step became negligible only because of heavy damping `μ > 1`).
     Stalled,
     /// The start itself has a non-finite residual.
     NonFinite,
@@ -115,6 +137,15 @@ pub struct LmSettings {
     pub mu0: f64,
     /// Rejections in a row before giving up (default: 40).
     pub max_rejections: u32,
+    /// Add Transtrum–Sethna geodesic acceleration to every trial step (default: `true`).
+    /// Costs one extra residual evaluation per trial step.
+    pub geodesic: bool,
+    /// Largest accepted ratio `2‖D a‖ / ‖D v‖` of the acceleration correction to the velocity
+    /// (default: 0.75).
+    pub geodesic_alpha: f64,
+    /// Finite-difference step `h` (in units of the velocity `v`) of the directional second
+    /// derivative `r_vv ≈ (2/h)((r(u + h v) − r(u))/h − J v)` (default: 0.1).
+    pub geodesic_h: f64,
 }
 
 impl Default for LmSettings {
@@ -126,6 +157,9 @@ impl Default for LmSettings {
             gtol: 1e-12,
             mu0: 1e-3,
             max_rejections: 40,
+            geodesic: true,
+            geodesic_alpha: 0.75,
+            geodesic_h: 0.1,
         }
     }
 }
@@ -135,7 +169,9 @@ impl LmSettings {
     ///
     /// # Errors
     /// [`OptimError::ZeroCount`] for `max_iters` or `max_rejections` zero;
-    /// [`OptimError::InvalidSetting`] for a tolerance or `mu0` not finite and `≥ 0` (`mu0 > 0`).
+    /// [`OptimError::InvalidSetting`] for a tolerance or `mu0` not finite and `≥ 0` (`mu0 > 0`),
+    /// or `geodesic_alpha`, `geodesic_h` not finite and `> 0` (checked also when `geodesic`
+    /// is off).
     pub fn validate(&self) -> Result<(), OptimError> {
         if self.max_iters == 0 {
             return Err(OptimError::ZeroCount { field: "max_iters" });
@@ -158,12 +194,18 @@ impl LmSettings {
                 });
             }
         }
-        if !(self.mu0.is_finite() && self.mu0 > 0.0) {
-            return Err(OptimError::InvalidSetting {
-                field: "mu0",
-                value: self.mu0,
-                reason: "must be finite and > 0",
-            });
+        for (field, v) in [
+            ("mu0", self.mu0),
+            ("geodesic_alpha", self.geodesic_alpha),
+            ("geodesic_h", self.geodesic_h),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(OptimError::InvalidSetting {
+                    field,
+                    value: v,
+                    reason: "must be finite and > 0",
+                });
+            }
         }
         Ok(())
     }
@@ -252,6 +294,14 @@ impl LevenbergMarquardt {
 
     fn scale(&self, j: usize) -> f64 {
         if self.d[j] > 0.0 { self.d[j] } else { 1.0 }
+    }
+
+    /// `‖D x‖`.
+    fn scaled_norm(&self, x: &DVector<f64>) -> f64 {
+        (0..x.len())
+            .map(|j| (self.scale(j) * x[j]).powi(2))
+            .sum::<f64>()
+            .sqrt()
     }
 
     fn gradient_converged(&self) -> bool {
@@ -393,15 +443,50 @@ impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
         for (bi, ri) in b.iter_mut().zip(self.r.iter()) {
             *bi = -ri;
         }
-        let delta = DVector::from_vec(lstsq_col_piv(a.as_ref(), &b));
+        // The Gauss–Newton-like velocity v of the damped linear model.
+        let v = DVector::from_vec(lstsq_col_piv(a.as_ref(), &b));
+        // Geodesic acceleration (Transtrum–Sethna): the second-order correction a/2 of the
+        // step, from the directional second derivative r_vv along v. The trial is refused
+        // (counted as a rejection) when the correction is large against v: the quadratic
+        // model of the path is then not trusted.
+        let mut delta = v.clone();
+        let mut trusted = v.iter().all(|x| x.is_finite());
+        if self.settings.geodesic && trusted {
+            let h = self.settings.geodesic_h;
+            let rh = problem.apply(&(&u + &v * h))?;
+            self.stats.residual_evals += 1;
+            if rh.iter().all(|x| x.is_finite()) {
+                let rvv = ((&rh - &self.r) / h - &self.jac * &v) * (2.0 / h);
+                let mut b2 = vec![0.0; m + n];
+                for (bi, ri) in b2.iter_mut().zip(rvv.iter()) {
+                    *bi = -ri;
+                }
+                let acc = DVector::from_vec(lstsq_col_piv(a.as_ref(), &b2));
+                if acc.iter().all(|x| x.is_finite())
+                    && 2.0 * self.scaled_norm(&acc)
+                        <= self.settings.geodesic_alpha * self.scaled_norm(&v)
+                {
+                    delta += &acc * 0.5;
+                } else {
+                    trusted = false;
+                }
+            }
+            // A non-finite probe: fall back to the plain step v.
+        }
         let u_new = &u + &delta;
-        let r_new = problem.apply(&u_new)?;
-        self.stats.residual_evals += 1;
+        let r_new = if trusted {
+            self.stats.residual_evals += 1;
+            problem.apply(&u_new)?
+        } else {
+            DVector::from_element(m, f64::NAN)
+        };
         let cost_new = r_new.norm_squared();
-        let lin = &self.r + &self.jac * &delta;
+        // The linear model's decrease for the velocity (the part the gain ratio judges).
+        let lin = &self.r + &self.jac * &v;
         let predicted = self.accepted_cost - lin.norm_squared();
         let actual = self.accepted_cost - cost_new;
-        if cost_new.is_finite()
+        if trusted
+            && cost_new.is_finite()
             && cost_new < self.accepted_cost
             && delta.iter().all(|v| v.is_finite())
         {
@@ -414,14 +499,9 @@ impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
             self.nu = 2.0;
             self.rejections = 0;
             self.stats.accepted += 1;
-            let dnorm: f64 = (0..n)
-                .map(|j| (self.scale(j) * delta[j]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            let unorm: f64 = (0..n)
-                .map(|j| (self.scale(j) * u_new[j]).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let dnorm = self.scaled_norm(&delta);
+            let unorm = self.scaled_norm(&u_new);
+            let mu_used = self.mu;
             let old = self.accepted_cost;
             self.accepted_cost = cost_new;
             self.r = r_new;
@@ -438,7 +518,13 @@ impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
                 if cost_new == 0.0 || actual <= self.settings.ftol * old {
                     self.reason = Some(Termination::CostConverged);
                 } else if dnorm <= self.settings.xtol * (unorm + self.settings.xtol) {
-                    self.reason = Some(Termination::StepConverged);
+                    // A tiny step under heavy damping is not convergence: the model has no
+                    // usable descent left (e.g. the cost jumps where a node's sgn(x') flips).
+                    self.reason = Some(if mu_used <= 1.0 {
+                        Termination::StepConverged
+                    } else {
+                        Termination::Stalled
+                    });
                 } else if self.gradient_converged() {
                     self.reason = Some(Termination::GradientConverged);
                 }
@@ -590,5 +676,92 @@ mod tests {
             s.validate(),
             Err(OptimError::InvalidSetting { field: "ftol", .. })
         ));
+        for (alpha, h) in [
+            (0.0, 0.1),
+            (f64::NAN, 0.1),
+            (0.75, -1.0),
+            (0.75, f64::INFINITY),
+        ] {
+            let s = LmSettings {
+                geodesic_alpha: alpha,
+                geodesic_h: h,
+                ..LmSettings::default()
+            };
+            let field = if alpha.is_finite() && alpha > 0.0 {
+                "geodesic_h"
+            } else {
+                "geodesic_alpha"
+            };
+            assert!(
+                matches!(s.validate(), Err(OptimError::InvalidSetting { field: f, .. }) if f == field),
+                "alpha {alpha}, h {h}: {:?}",
+                s.validate()
+            );
+        }
+        assert_eq!(LmSettings::default().validate(), Ok(()));
+    }
+
+    /// The paper's step-1 least-squares problem (`[0, 3.5]`, eq. (40), ω free, 16 × 8 nodes).
+    fn step1() -> (oham_ansatz::Eq40, crate::SegmentSetup) {
+        let case = oham_model::Case::PAPER;
+        let ansatz = oham_ansatz::Eq40::new(case.params().mu()).expect("valid μ");
+        let setup = crate::SegmentSetup {
+            params: *case.params(),
+            start: oham_ansatz::Start {
+                x0: case.a(),
+                v0: case.v0(),
+            },
+            y0: 0.0,
+            length: 3.5,
+            quadrature: crate::Quadrature::default(),
+            sgn: crate::SgnRule::Exact,
+            criterion: crate::Criterion::LeastSquares,
+            fourier_omega: None,
+        };
+        (ansatz, setup)
+    }
+
+    #[test]
+    fn geodesic_lm_leaves_the_curved_valley_of_a_generic_start() {
+        // Plain LM (μ0 = 1e-3) creeps along a curved valley towards λ, ω → 0 and is still at
+        // J ≈ 225 after 300 trial steps; undamped Gauss–Newton reaches J = 135.29. The
+        // accelerated solver must do at least as well, well within the iteration limit.
+        let (ansatz, setup) = step1();
+        let problem = SegmentProblem::new(setup, &ansatz).expect("valid setup");
+        let generic = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 2.0];
+        let f = fit_local(&problem, &generic, &LmSettings::default()).expect("valid start");
+        assert!(f.termination.converged(), "{:?}", f.termination);
+        assert!(f.stats.iterations < 200, "{:?}", f.stats);
+        assert!(f.criterion_cost < 135.29, "J = {}", f.criterion_cost);
+        // The reported cost is the cost at the reported parameters.
+        let j = problem.cost_at_params(&f.params);
+        assert!(
+            (j - f.criterion_cost).abs() <= 1e-9 * j,
+            "{j} vs {}",
+            f.criterion_cost
+        );
+    }
+
+    #[test]
+    fn from_the_printed_start_lm_ends_at_a_stationary_point() {
+        // A descent method cannot follow Gauss–Newton's excursion (J up to ~8e10) into the
+        // J = 135.3 basin; it must end at a genuine stationary point of its own basin.
+        let (ansatz, setup) = step1();
+        let problem = SegmentProblem::new(setup, &ansatz).expect("valid setup");
+        let f = fit_local(&problem, &crate::PRINTED_STEP1, &LmSettings::default())
+            .expect("valid start");
+        assert!(f.termination.converged(), "{:?}", f.termination);
+        assert!(f.criterion_cost < f.start_cost);
+        let u = problem.to_internal(&f.params);
+        let (m, n) = (problem.n_residuals(), problem.n_params());
+        let (mut r, mut jac) = (vec![0.0; m], vec![0.0; m * n]);
+        assert!(problem.residuals(&u, &mut r) && problem.jacobian(&u, &mut jac));
+        let rn = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+        for k in 0..n {
+            let col = &jac[k * m..(k + 1) * m];
+            let cn = col.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let g = col.iter().zip(&r).map(|(a, b)| a * b).sum::<f64>() / (cn * rn);
+            assert!(g.abs() < 1e-6, "scaled gradient {k}: {g}");
+        }
     }
 }
