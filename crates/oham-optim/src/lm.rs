@@ -322,61 +322,100 @@ impl LevenbergMarquardt {
 }
 
 /// Least-squares solution of `A x ≈ b` by faer's column-pivoted QR, sequential.
+#[cfg(test)]
 pub(crate) fn lstsq_col_piv(a: MatRef<'_, f64>, b: &[f64]) -> Vec<f64> {
-    let (m, n) = (a.nrows(), a.ncols());
-    let mut qr = a.to_owned();
-    let size = m.min(n);
-    let bs = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(m, n);
-    let mut q_coeff = Mat::<f64>::zeros(bs, size);
-    let mut perm_fwd = vec![0usize; n];
-    let mut perm_bwd = vec![0usize; n];
-    let par = Par::Seq;
-    let mut buf = MemBuffer::new(
-        col_pivoting::factor::qr_in_place_scratch::<usize, f64>(m, n, bs, par, Default::default())
+    ColPivLstsq::new(a).solve(b)
+}
+
+/// A column-pivoted Householder QR of `A` (`m × n`, sequential), kept for several
+/// least-squares solves with the same matrix (the LM velocity and acceleration).
+struct ColPivLstsq {
+    basis: Mat<f64>,
+    q_coeff: Mat<f64>,
+    rr: Mat<f64>,
+    perm_fwd: Vec<usize>,
+    perm_bwd: Vec<usize>,
+    buf: MemBuffer,
+}
+
+impl ColPivLstsq {
+    fn new(a: MatRef<'_, f64>) -> Self {
+        let (m, n) = (a.nrows(), a.ncols());
+        let mut qr = a.to_owned();
+        let size = m.min(n);
+        let bs = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(m, n);
+        let mut q_coeff = Mat::<f64>::zeros(bs, size);
+        let mut perm_fwd = vec![0usize; n];
+        let mut perm_bwd = vec![0usize; n];
+        let par = Par::Seq;
+        let mut buf = MemBuffer::new(
+            col_pivoting::factor::qr_in_place_scratch::<usize, f64>(
+                m,
+                n,
+                bs,
+                par,
+                Default::default(),
+            )
             .or(col_pivoting::solve::solve_lstsq_in_place_scratch::<
                 usize,
                 f64,
             >(m, n, bs, 1, par)),
-    );
-    let stack = MemStack::new(&mut buf);
-    let (_, perm) = col_pivoting::factor::qr_in_place(
-        qr.as_mut(),
-        q_coeff.as_mut(),
-        &mut perm_fwd,
-        &mut perm_bwd,
-        par,
-        stack,
-        Default::default(),
-    );
-    // Split the packed factor into the Householder basis (unit diagonal) and R.
-    let mut basis = qr.clone();
-    let mut rr = Mat::<f64>::zeros(size, n);
-    for j in 0..n {
-        for i in 0..m {
-            if i < j {
-                basis[(i, j)] = 0.0;
+        );
+        let stack = MemStack::new(&mut buf);
+        col_pivoting::factor::qr_in_place(
+            qr.as_mut(),
+            q_coeff.as_mut(),
+            &mut perm_fwd,
+            &mut perm_bwd,
+            par,
+            stack,
+            Default::default(),
+        );
+        // Split the packed factor into the Householder basis (unit diagonal) and R.
+        let mut basis = qr.clone();
+        let mut rr = Mat::<f64>::zeros(size, n);
+        for j in 0..n {
+            for i in 0..m {
+                if i < j {
+                    basis[(i, j)] = 0.0;
+                }
+                if i <= j && i < size {
+                    rr[(i, j)] = qr[(i, j)];
+                }
             }
-            if i <= j && i < size {
-                rr[(i, j)] = qr[(i, j)];
+            if j < m {
+                basis[(j, j)] = 1.0;
             }
         }
-        if j < m {
-            basis[(j, j)] = 1.0;
+        Self {
+            basis,
+            q_coeff,
+            rr,
+            perm_fwd,
+            perm_bwd,
+            buf,
         }
     }
-    let mut rhs = Mat::<f64>::from_fn(m, 1, |i, _| b[i]);
-    let stack = MemStack::new(&mut buf);
-    col_pivoting::solve::solve_lstsq_in_place_with_conj(
-        basis.as_ref(),
-        q_coeff.as_ref(),
-        rr.as_ref(),
-        perm,
-        Conj::No,
-        rhs.as_mut(),
-        par,
-        stack,
-    );
-    (0..n).map(|i| rhs[(i, 0)]).collect()
+
+    /// The least-squares solution `x` (length `n`) for the right-hand side `b` (length `m`).
+    fn solve(&mut self, b: &[f64]) -> Vec<f64> {
+        let (m, n) = (self.basis.nrows(), self.basis.ncols());
+        let mut rhs = Mat::<f64>::from_fn(m, 1, |i, _| b[i]);
+        // The permutation comes from the factorisation: valid and mutually inverse.
+        let perm = faer::perm::PermRef::new_checked(&self.perm_fwd, &self.perm_bwd, n);
+        let stack = MemStack::new(&mut self.buf);
+        col_pivoting::solve::solve_lstsq_in_place_with_conj(
+            self.basis.as_ref(),
+            self.q_coeff.as_ref(),
+            self.rr.as_ref(),
+            perm,
+            Conj::No,
+            rhs.as_mut(),
+            Par::Seq,
+            stack,
+        );
+        (0..n).map(|i| rhs[(i, 0)]).collect()
+    }
 }
 
 type LmState = IterState<DVector<f64>, (), (), (), (), f64>;
@@ -444,7 +483,8 @@ impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
             *bi = -ri;
         }
         // The Gauss–Newton-like velocity v of the damped linear model.
-        let v = DVector::from_vec(lstsq_col_piv(a.as_ref(), &b));
+        let mut qr = ColPivLstsq::new(a.as_ref());
+        let v = DVector::from_vec(qr.solve(&b));
         // Geodesic acceleration (Transtrum–Sethna): the second-order correction a/2 of the
         // step, from the directional second derivative r_vv along v. The trial is refused
         // (counted as a rejection) when the correction is large against v: the quadratic
@@ -461,7 +501,7 @@ impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
                 for (bi, ri) in b2.iter_mut().zip(rvv.iter()) {
                     *bi = -ri;
                 }
-                let acc = DVector::from_vec(lstsq_col_piv(a.as_ref(), &b2));
+                let acc = DVector::from_vec(qr.solve(&b2));
                 if acc.iter().all(|x| x.is_finite())
                     && 2.0 * self.scaled_norm(&acc)
                         <= self.settings.geodesic_alpha * self.scaled_norm(&v)
