@@ -45,23 +45,31 @@
 //!   residual that is not small does not bound the error.
 //! - Collocation and Galerkin from generic starts find many spurious roots (criterion ≈ 0,
 //!   `∫R²` large); the multistart therefore ranks roots by `∫R²`. Refined mode, max error on
-//!   `[0, 10]`: least squares 2.0e-5 (32 segments); collocation 7.8e-5 (46 segments);
+//!   `[0, 10]`: least squares 1.1e-4 (29 segments; 2.0e-5 before the solver gained geodesic
+//!   acceleration — the refined error depends on which local minimum each short fit lands
+//!   in, see below); collocation 7.8e-5 (46 segments, measured before that change);
 //!   Galerkin fails (`J/L` never meets the tolerance, > 400 segments) unless started from the
 //!   least-squares fit ([`FitSettings::seed_from_least_squares`]): then 5.1e-5 (264 segments;
 //!   seeded collocation 9.8e-5, 45 segments). On the paper's three long segments all three
 //!   criteria are poor (max errors 6.2, 5.4, 6.3).
 //! - Refined mode with default settings puts breakpoints at velocity reversals — where the
 //!   true `x''` jumps by `2β` and no smooth ansatz can follow — and reaches
-//!   `max |x̄ − x_ref| = 2.0e-5` on `[0, 10]` (32 segments, ≈ 2 s), well inside `1e-3`.
+//!   `max |x̄ − x_ref| = 1.1e-4` on `[0, 10]` (29 segments, ≈ 1 s), well inside `1e-3`.
+//!   Across tolerances, multistart counts and initial dampings the refined error varies
+//!   between about 2e-5 and 6e-4: most short fits end on the iteration cap in a flat valley
+//!   with `J/L` far below tolerance, and which point of the valley they stop at moves the
+//!   transported error (next section).
 //!
 //! ## How the error grows along `[0, 10]`, and why
-//! Measured maximum error on each unit interval `[k, k+1]`, refined mode (Eq40, LS):
+//! Measured maximum error on each unit interval `[k, k+1]`, refined mode (Eq40, LS, default
+//! settings but the tolerance; `TOL=… cargo run --release -p oham-optim --example explore --
+//! refine 4`):
 //!
 //! ```text
-//! tol_per_length   [0,1]   [1,2]   [2,3]   [3,4]   [4,5]   [5,6]   [6,7]   [7,8]   [8,9]   [9,10]
-//! 1e-4            2.9e-5  1.2e-4  1.6e-4  1.9e-4  2.1e-4  2.2e-4  2.5e-4  2.9e-4  3.0e-4  3.1e-4
-//! 1e-5 (default)  3.2e-6  7.3e-6  7.2e-6  2.0e-5  2.0e-5  1.6e-5  1.1e-5  5.3e-6  1.3e-5  1.5e-5
-//! 1e-7            6.5e-7  1.0e-6  1.7e-6  2.4e-6  3.3e-6  2.5e-6  3.0e-6  8.5e-6  1.3e-5  1.5e-5
+//! tol_per_length   [0,1]   [1,2]   [2,3]   [3,4]   [4,5]   [5,6]   [6,7]   [7,8]   [8,9]   [9,10]  segments
+//! 1e-4            1.1e-5  1.8e-5  9.6e-5  1.4e-4  1.8e-4  2.1e-4  2.5e-4  2.7e-4  3.2e-4  3.2e-4   26
+//! 1e-5 (default)  1.1e-5  2.0e-5  2.5e-5  5.4e-5  4.9e-5  2.6e-5  2.1e-5  5.7e-5  9.5e-5  1.1e-4   29
+//! 1e-7            3.8e-6  1.0e-5  1.5e-5  2.0e-5  2.3e-5  2.5e-5  2.6e-5  3.0e-5  3.3e-5  3.4e-5   39
 //! ```
 //!
 //! The error **accumulates**: each segment starts from the previous approximation's end
