@@ -103,7 +103,9 @@ pub use expbasis::ExpBasis;
 pub use functional::{
     Criterion, SegmentProblem, SegmentSetup, SgnRule, cost_of_candidate, cost_of_candidate_fourier,
 };
-pub use lm::{FitStats, LevenbergMarquardt, LmSettings, LocalFit, Termination, fit_local};
+pub use lm::{
+    FitStats, LevenbergMarquardt, LmProblem, LmSettings, LmState, LocalFit, Termination, fit_local,
+};
 pub use multistart::{MultiFit, Multistart, SplitMix64, multistart};
 pub use paper::{PAPER_BREAKPOINTS, PRINTED_STEP1, PaperVariant, paper_mode};
 pub use piecewise::{

@@ -211,9 +211,20 @@ impl LmSettings {
     }
 }
 
-/// The argmin problem wrapper around a [`SegmentProblem`].
+/// The argmin problem wrapper around a [`SegmentProblem`]: residuals and Jacobian in the
+/// internal coordinates (`ln λ`, `ln ω` for rates and frequencies).
+///
+/// [`fit_local`] drives it for you; build one yourself to run [`LevenbergMarquardt`] through
+/// your own argmin `Executor`, with your own observers and limits.
 pub struct LmProblem<'p, 'a> {
     inner: &'p SegmentProblem<'a>,
+}
+
+impl<'p, 'a> LmProblem<'p, 'a> {
+    /// Wrap a segment problem for argmin.
+    pub fn new(inner: &'p SegmentProblem<'a>) -> Self {
+        Self { inner }
+    }
 }
 
 impl Operator for LmProblem<'_, '_> {
@@ -418,7 +429,8 @@ impl ColPivLstsq {
     }
 }
 
-type LmState = IterState<DVector<f64>, (), (), (), (), f64>;
+/// The argmin state the solver runs on (parameters and residual as nalgebra vectors).
+pub type LmState = IterState<DVector<f64>, (), (), (), (), f64>;
 
 impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
     fn name(&self) -> &str {

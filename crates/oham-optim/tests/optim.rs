@@ -816,3 +816,56 @@ fn wrong_slice_lengths_are_refused() {
     assert!(problem.jacobian(&u, &mut jac));
     assert!(problem.residuals(&u, &mut out));
 }
+
+/// The solver runs through a user's own argmin `Executor`, with the user's observer: the observer
+/// sees every iteration, and the best cost it sees never increases.
+#[test]
+fn solver_runs_in_a_user_executor_with_an_observer() {
+    use argmin::core::observers::{Observe, ObserverMode};
+    use argmin::core::{Error, Executor, KV, State};
+    use std::sync::Mutex;
+
+    struct Recorder(Arc<Mutex<Vec<(u64, f64)>>>);
+    impl Observe<LmState> for Recorder {
+        fn observe_iter(&mut self, state: &LmState, _kv: &KV) -> Result<(), Error> {
+            if let Ok(mut v) = self.0.lock() {
+                v.push((state.get_iter(), state.get_best_cost()));
+            }
+            Ok(())
+        }
+    }
+
+    let case = Case::PAPER;
+    let a = Eq40::new(case.params().mu()).unwrap();
+    let s = setup(
+        *case.params(),
+        Start { x0: 5.0, v0: 0.1 },
+        0.0,
+        0.5,
+        SgnRule::Exact,
+        Criterion::LeastSquares,
+    );
+    let problem = SegmentProblem::new(s, &a).unwrap();
+    let p0 = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5, 3.0];
+    let u0 = nalgebra::DVector::from_vec(problem.to_internal(&p0));
+    let log = Arc::new(Mutex::new(Vec::new()));
+    let res = Executor::new(
+        LmProblem::new(&problem),
+        LevenbergMarquardt::new(LmSettings::default()).unwrap(),
+    )
+    .configure(|st| st.param(u0).max_iters(25))
+    .add_observer(Recorder(Arc::clone(&log)), ObserverMode::Always)
+    .run()
+    .unwrap();
+    let log = log.lock().unwrap();
+    assert!(!log.is_empty());
+    // One observation per iteration (argmin counts the iteration after observing it).
+    assert_eq!(log.len() as u64, res.state.get_iter());
+    assert!(log.windows(2).all(|w| w[1].1 <= w[0].1), "{log:?}");
+    let start = problem.cost_at_params(&p0);
+    assert!(
+        res.state.get_best_cost() < start,
+        "{} vs {start}",
+        res.state.get_best_cost()
+    );
+}
