@@ -622,6 +622,10 @@ fn first_reversal(seg: &FittedSegment, horizon: f64) -> Option<f64> {
 /// [`Criterion::Galerkin`] the tolerance judges their solutions by `∫R²` too. The accepted
 /// segment's end state starts the next one.
 ///
+/// A segment that cannot be halved further (`L/2 < min_length`) is kept with the best fit
+/// found even if its `J/L` is still above the tolerance: no error is raised, so a caller that
+/// needs the tolerance met everywhere checks `J/L` of each [`FittedSegment`] itself.
+///
 /// # Errors
 /// [`OptimError::UnorderedBreakpoints`] / [`OptimError::ZeroLengthSegment`] for `t1 ≤ t0`;
 /// [`OptimError::InvalidSetting`] for non-positive lengths or tolerance;
