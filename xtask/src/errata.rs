@@ -97,7 +97,6 @@ pub fn compute(
     let dim = case
         .to_dimensional(m, k)
         .map_err(|e| format!("(28) check: {e}"))?;
-    let rule = crate::quad::gauss_legendre(10);
     let t_end = sol.t_end();
     let residual_for = |s: f64| -> Result<f64, String> {
         // x̄(t̄) = x(s t̄): ẋ = s v, ẍ = s² x'', memory ∫ μ̄ e^{−μ̄(t̄−τ̄)} ẋ(τ̄) dτ̄ by quadrature.
@@ -123,13 +122,12 @@ pub fn compute(
             let mut memory = 0.0;
             for w in cuts.windows(2) {
                 let panels = ((w[1] - w[0]) / 0.01).ceil().max(1.0) as usize;
-                memory += crate::quad::composite(w[0], w[1], panels, &rule, |tau| {
-                    match sol.state_at(s * tau) {
-                        Ok(z) => mu_bar * (-mu_bar * (tb - tau)).exp() * s * z.v,
-                        Err(_) => {
-                            bad = true;
-                            f64::NAN
-                        }
+                let rule = oham_optim::Quadrature::new(panels, 10).map_err(|e| e.to_string())?;
+                memory += rule.integrate(w[0], w[1], |tau| match sol.state_at(s * tau) {
+                    Ok(z) => mu_bar * (-mu_bar * (tb - tau)).exp() * s * z.v,
+                    Err(_) => {
+                        bad = true;
+                        f64::NAN
                     }
                 });
             }

@@ -17,7 +17,6 @@ mod functional;
 mod output;
 mod plot;
 mod published;
-mod quad;
 mod reference;
 mod report;
 mod reproduce;

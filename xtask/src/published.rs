@@ -309,15 +309,13 @@ mod tests {
         let p = load();
         let mu = p.parameters.mu;
         let pw = PrintedPiecewise::new(&p.steps, mu);
-        let rule = crate::quad::gauss_legendre(20);
+        let rule = oham_optim::Quadrature::new(400, 20).unwrap();
         for (k, t) in [(0, 1.3), (1, 4.1), (1, 6.9), (2, 9.0)] {
             // ∫_0^t μ e^{−μ(t−τ)} x̄'(τ) dτ, each step's formula on its own step.
             let mut y = 0.0;
             for (j, s) in p.steps.iter().enumerate().take(k + 1) {
                 let (a, b) = (s.interval[0], if j == k { t } else { s.interval[1] });
-                y += crate::quad::composite(a, b, 400, &rule, |tau| {
-                    mu * (-mu * (t - tau)).exp() * s.eval(tau)[1]
-                });
+                y += rule.integrate(a, b, |tau| mu * (-mu * (t - tau)).exp() * s.eval(tau)[1]);
             }
             let got = pw.jet_in_step(k, t).memory;
             assert!(
