@@ -20,17 +20,7 @@ use oham_optim::{Criterion, FitSettings, SegmentProblem, SegmentSetup, SgnRule};
 pub use oham_ansatz as ansatz;
 
 /// The paper's printed step-1 parameters `[C1..C7, λ, ω]` (§4, above eq. (41)).
-pub const PAPER_STEP1: [f64; 9] = [
-    -8.3835528344,
-    0.4059363155,
-    9.8101433224,
-    12.7300955924,
-    -8.3640772984,
-    -14.6926248464,
-    -15.2775231617,
-    0.4221369200,
-    1.17,
-];
+pub const PAPER_STEP1: [f64; 9] = oham_optim::PRINTED_STEP1;
 
 /// The ansatz of the first step and its segment setup on `[0, 3.5]`.
 pub fn paper_step1() -> (Eq40, SegmentSetup) {
