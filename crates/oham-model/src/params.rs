@@ -111,8 +111,6 @@ impl Case {
     /// # Errors
     /// [`ModelError`] if `m` or `k` is not finite and positive.
     pub fn to_dimensional(&self, m: f64, k: f64) -> Result<Dimensional, ModelError> {
-        let m = positive("m", m)?;
-        let k = positive("k", k)?;
         let scaling = Scaling::new(m, k)?;
         let p = &self.params;
         Dimensional::new(

@@ -58,6 +58,17 @@ fn validation_names_field_and_value() {
         })
     );
     assert_eq!(SgnSeries::new(0), Err(ModelError::EmptySeries { n: 0 }));
+    assert_eq!(
+        Case::PAPER.to_dimensional(0.0, 1.0),
+        Err(ModelError::NotPositive {
+            field: "m",
+            value: 0.0
+        })
+    );
+    assert!(matches!(
+        Case::PAPER.to_dimensional(1.0, f64::NAN),
+        Err(ModelError::NotFinite { field: "k", .. })
+    ));
     let msg = Params::new(0.1, -3.0, 1.0, 0.1, 0.1)
         .unwrap_err()
         .to_string();
