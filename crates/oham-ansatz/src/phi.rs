@@ -29,11 +29,50 @@
 //!
 //! whose term ratio `|z|/(n+j+2)` is below one there. Every step of either sweep is then
 //! non-amplifying. For `|z| < 1` everything comes from the series and the downward sweep.
+//!
+//! ## Accuracy
+//! The natural measure is the L1 norm of the integrand, `L_k = ∫0^1 u^k |e^{−z(1−u)}| du =
+//! ∫0^1 u^k e^{−x(1−u)} du` (`x = Re z ≥ 0`; for `χ_k`, `∫0^1 u^k e^{−xu} du`): the integral
+//! itself may cancel to far below it, and no method that sees the integrand only through
+//! rounded values can do better than a few `ε·L_k`. To first order in `ε = 2^{−53}`,
+//!
+//! ```text
+//! |φ̂_k − φ_k| ≤ (40 k + 40)·ε·L_k,      |χ̂_k − χ_k| ≤ (40 k + 40)·ε·L_k,    k < MAX_PHI,
+//! ```
+//!
+//! ([`kernel_error_bound`]), for every `z` with `Re z ≥ 0`, at any `|z|`. The argument:
+//!
+//! * **One step adds at most `14 ε L_k`.** A step rounds a real scaling, a complex
+//!   subtraction, Smith's reciprocal (`≤ 3ε`, computed once) and a complex product (`≤ √5 ε`).
+//!   The quantities it rounds are bounded by the L1 recurrences `k L_{k−1} = 1 − x L_k` (φ)
+//!   and `k L_{k−1} = x L_k + e^{−x}` (χ), and the small-`|z|` end by the lower bounds
+//!   `L_k ≥ 1/(x + k + 2)` (Jensen's inequality for the density `(k+1)u^k`) and
+//!   `L_k ≥ e^{−x}/(k+1)`; with `k ≤ |z|` upwards these give the constant.
+//! * **Carried errors are not amplified.** Upwards (`k ≤ |z|`) the recurrence multiplies the
+//!   carried error by `k/|z| ≤ 1`; downwards (`k + 1 > |z|`) by `|z|/(k + 1) < 1`. Measured
+//!   against `L_k` instead of absolutely, the factor is at most `1 + 1/|z|` per step, at most
+//!   `e` over the `≤ |z|` upward steps. So the errors add: `e · 14 · (k + 1) < 40 (k + 1)`.
+//! * **The starts.** `φ_0 = (1 − e^{−z})/z` and `χ_0` round like one step (`e^{−z}` is
+//!   correctly reduced by the caller's `exp`/`sin_cos`, whatever `|Im z|`). The series start at
+//!   the top index has terms of ratio `|z|/(n + j + 2) < 1`; its sum of moduli
+//!   `∫ u^n e^{|z|(1−u)} du` exceeds `L_n` by at most a factor of about `√n` (at
+//!   `|z| ≈ n + 1`), well inside the bound for `n < MAX_PHI`.
+//!
+//! The bound is a worst case: typical errors are a few `ε·L_k`. The property test
+//! `phi_chi_match_quadrature` (oham-ansatz `tests/terms.rs`) checks it against an independent
+//! compensated Gauss–Legendre reference at random `z` with `|z|` up to about 900, on every
+//! index `k < MAX_PHI`.
 
 use crate::complex::C64;
 
 /// Largest number of entries the kernel routines fill (indices `0..MAX_PHI`).
 pub const MAX_PHI: usize = 24;
+
+/// The documented first-order error bound of [`phi`] and [`chi`] at index `k`, relative to
+/// `ε·L_k` with `L_k` the L1 norm of the integrand (see the module docs): `40 (k + 1)`.
+pub fn kernel_error_bound(k: usize) -> f64 {
+    40.0 * (k as f64 + 1.0)
+}
 
 /// Largest number of monomial jets (`s^0 … s^{MAX_JETS−1}`) one exponent group evaluates.
 pub(crate) const MAX_JETS: usize = 12;

@@ -56,7 +56,7 @@ fn config() -> impl Strategy<Value = AnsatzBuilder> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(100))]
+    #![proptest_config(oham_testkit::config(100, 100_000))]
 
     /// The builder's eq. (40) is Eq40: same values and derivatives (all parameters) to 1e-12.
     #[test]

@@ -25,7 +25,7 @@ fn start() -> impl Strategy<Value = Start> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
+    #![proptest_config(oham_testkit::config(200, 100_000))]
 
     /// x̄(0) = x_k and x̄'(0) = v_k for every parameter vector, and the memory starts at 0.
     #[test]
@@ -86,19 +86,29 @@ proptest! {
         prop_assert!((m - q).abs() <= 1e-11 * l1.max(1e-300) + 1e-300, "memory {m} vs quadrature {q} (L1 {l1})");
     }
 
-    /// closed_form is the same function.
+    /// closed_form is the same function. Both evaluate the same exp-poly-trig terms, in
+    /// different order, so they agree to a few ε relative to the sum of the terms' moduli
+    /// at s (the condition of the sum: with a small λ the terms carry x0·ω/λ and cancel).
     #[test]
     fn closed_form_agrees(p in params(), st in start(), s in 0.0..8.0f64) {
         let a = Eq40::new(MU).unwrap();
         let j = a.eval(&st, &p, s).unwrap();
         let ts = a.closed_form(&st, &p).unwrap();
         let (f, d, dd) = ts.eval(s);
-        let scale = 1.0 + ts.terms().iter().map(|t| t.coef.abs() * s.powi(t.power as i32 + 2)).sum::<f64>();
-        prop_assert!((f - j.x).abs() <= 1e-14 * scale);
-        prop_assert!((d - j.dx).abs() <= 1e-13 * scale * 10.0);
-        prop_assert!((dd - j.ddx).abs() <= 1e-13 * scale * 100.0);
+        let d1 = ts.derivative();
+        let d2 = d1.derivative();
+        // Σ |c| s^n e^{Re σ s}, and for the memory the largest such sum of x̄' on [0, s]
+        // (every term of eq. (40) decays: Re σ ≤ 0).
+        let moduli = |t: &oham_ansatz::TermSum, at: f64| -> f64 {
+            t.terms().iter().map(|t| t.coef.abs() * at.powi(t.power as i32) * (t.exponent.re * at).exp()).sum()
+        };
+        let mem_scale: f64 = d1.terms().iter().map(|t| t.coef.abs() * s.powi(t.power as i32)).sum();
+        let eps = f64::EPSILON;
+        prop_assert!((f - j.x).abs() <= 64.0 * eps * (1.0 + moduli(&ts, s)), "x: {f} vs {}", j.x);
+        prop_assert!((d - j.dx).abs() <= 64.0 * eps * (1.0 + moduli(&d1, s)), "x': {d} vs {}", j.dx);
+        prop_assert!((dd - j.ddx).abs() <= 64.0 * eps * (1.0 + moduli(&d2, s)), "x'': {dd} vs {}", j.ddx);
         let m = ts.memory(MU, 0.0, s);
-        prop_assert!((m - j.memory).abs() <= 1e-12 * scale * 100.0);
+        prop_assert!((m - j.memory).abs() <= 1024.0 * eps * (1.0 + mem_scale), "memory: {m} vs {}", j.memory);
     }
 }
 

@@ -28,7 +28,7 @@ fn case() -> impl Strategy<Value = Case> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
+    #![proptest_config(oham_testkit::config(200, 100_000))]
 
     /// The derived sum equals (35) evaluated directly at z0 (sgn by the same n-term series,
     /// kernel by adaptive quadrature) to 1e-10.

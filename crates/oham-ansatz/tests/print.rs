@@ -137,7 +137,7 @@ fn scale(ts: &TermSum, t: f64) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(100))]
+    #![proptest_config(oham_testkit::config(100, 100_000))]
 
     /// Eq. (40) closed forms print and read back to the same values.
     #[test]

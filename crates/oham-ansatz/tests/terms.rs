@@ -2,7 +2,7 @@
 
 mod common;
 
-use oham_ansatz::phi::{chi, phi};
+use oham_ansatz::phi::{MAX_PHI, chi, kernel_error_bound, phi};
 use oham_ansatz::{C64, Term, TermSum};
 use proptest::prelude::*;
 
@@ -39,8 +39,64 @@ fn check_memory(f: &TermSum, mu: f64, ta: f64, t: f64, rel: f64) {
     );
 }
 
+/// `phi`, `chi` against [`common::kernel_reference`] on every index (see `phi_chi_match_quadrature`).
+fn check_kernels(z: C64) -> Result<(), TestCaseError> {
+    let mut p = [C64::ZERO; MAX_PHI];
+    let mut c = [C64::ZERO; MAX_PHI];
+    phi(z, &mut p);
+    chi(z, &mut c);
+    let eps = f64::EPSILON / 2.0;
+    for (name, got, tail) in [("phi", &p, true), ("chi", &c, false)] {
+        let reference = common::kernel_reference((z.re, z.im), MAX_PHI, tail);
+        for (n, (&g, &((qr, qi), l1))) in got.iter().zip(&reference).enumerate() {
+            let tol = (kernel_error_bound(n) + n as f64 + 10.0) * eps * l1;
+            let err = (g.re - qr).hypot(g.im - qi);
+            prop_assert!(
+                err <= tol,
+                "{name}_{n}({z:?}) = {g:?} vs reference {qr} + {qi}i: error {err:e} > {tol:e} (L1 {l1:e})"
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The case that once failed against an adaptive Gauss–Kronrod reference (whose error
+/// estimate the oscillation fooled, 60× over its own tolerance): z = 85.396 + 191.943i.
+/// Our χ_6 there, −8.363045525856588e-15 − 3.8979256830268514e-14i, agrees with a 50-digit
+/// evaluation to every printed digit.
+#[test]
+fn kernels_at_the_former_failure() {
+    let z = C64::new(85.39586963334138, 191.94302051935173);
+    check_kernels(z).unwrap();
+    let mut c = [C64::ZERO; 7];
+    chi(z, &mut c);
+    let (re, im) = (-8.363_045_525_856_587e-15, -3.897_925_683_026_853e-14);
+    assert!((c[6].re - re).hypot(c[6].im - im) <= 4.0 * f64::EPSILON * re.hypot(im));
+}
+
+/// The reference quadrature itself on closed forms: ∫u^k = 1/(k+1) (z = 0) and
+/// χ_0(w) = (1 − e^{−w})/w at a large w.
+#[test]
+fn kernel_reference_is_exact_on_closed_forms() {
+    for (k, ((re, im), l1)) in common::kernel_reference((0.0, 0.0), MAX_PHI, true)
+        .into_iter()
+        .enumerate()
+    {
+        let exact = 1.0 / (k as f64 + 1.0);
+        let tol = (k as f64 + 10.0) * f64::EPSILON / 2.0 * exact;
+        assert!(
+            (re - exact).abs() <= tol && im == 0.0 && (l1 - exact).abs() <= tol,
+            "k = {k}: {re}, {l1} vs {exact}"
+        );
+    }
+    let w = C64::new(3.0, 700.0);
+    let exact = (C64::ONE - (-w).exp()) * w.recip();
+    let ((re, im), _) = common::kernel_reference((w.re, w.im), 1, false)[0];
+    assert!((re - exact.re).hypot(im - exact.im) <= 1e-15 * exact.norm_sqr().sqrt());
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(oham_testkit::config(300, 100_000))]
 
     /// The memory of random terms equals adaptive quadrature to 1e-11 (relative to ∫|integrand|),
     /// for t up to 10 and decay rates up to 60.
@@ -66,31 +122,13 @@ proptest! {
         check_memory(&f, mu, ta, ta + h, 1e-11);
     }
 
-    /// φ_n and χ_n satisfy their defining integrals at random complex arguments.
+    /// φ_k and χ_k, every index k < MAX_PHI, at random complex arguments with Re z ≥ 0 and
+    /// |z| from ~1e-4 to ~900, agree with an independent compensated quadrature within the
+    /// documented bound (phi.rs) plus the reference's own bound, both relative to ε·L1_k.
     #[test]
     fn phi_chi_match_quadrature(re in 0.0..200.0f64, im in -200.0..200.0f64, scale in -4.0..0.5f64) {
-        // |z| from ~1e-4 to ~900
         let k = 10f64.powf(scale);
-        let z = C64::new(re * k, im * k);
-        let mut p = [C64::ZERO; 8];
-        let mut c = [C64::ZERO; 8];
-        phi(z, &mut p);
-        chi(z, &mut c);
-        for n in 0..8 {
-            let nf = n as i32;
-            let fr = |u: f64| u.powi(nf) * (C64::real(-(1.0 - u)) * z).exp().re;
-            let fi = |u: f64| u.powi(nf) * (C64::real(-(1.0 - u)) * z).exp().im;
-            let (qr, lr) = common::integrate_rel(fr, 0.0, 1.0, 1e-14);
-            let (qi, li) = common::integrate_rel(fi, 0.0, 1.0, 1e-14);
-            prop_assert!((p[n].re - qr).abs() <= 1e-13 * (lr + li) && (p[n].im - qi).abs() <= 1e-13 * (lr + li),
-                "phi_{n}({z:?}) = {:?} vs {qr} + {qi}i", p[n]);
-            let gr = |u: f64| u.powi(nf) * (C64::real(-u) * z).exp().re;
-            let gi = |u: f64| u.powi(nf) * (C64::real(-u) * z).exp().im;
-            let (qr, lr) = common::integrate_rel(gr, 0.0, 1.0, 1e-14);
-            let (qi, li) = common::integrate_rel(gi, 0.0, 1.0, 1e-14);
-            prop_assert!((c[n].re - qr).abs() <= 1e-13 * (lr + li) && (c[n].im - qi).abs() <= 1e-13 * (lr + li),
-                "chi_{n}({z:?}) = {:?} vs {qr} + {qi}i", c[n]);
-        }
+        check_kernels(C64::new(re * k, im * k))?;
     }
 
     /// derivative() is the derivative reported by eval().

@@ -36,4 +36,4 @@ pub use operators::{
 };
 pub use params::{Case, Dimensional, Params, Scaling};
 pub use sgn::SgnSeries;
-pub use system::{Mode, State};
+pub use system::{Event, EventKind, Mode, State};

@@ -77,6 +77,39 @@ impl Mode {
     }
 }
 
+/// What happened at a switching event of a motion (a numerical solution's or an
+/// approximation's).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EventKind {
+    /// `v` crossed zero and friction could not hold the mass: the slip direction flipped.
+    Reversal,
+    /// `v` reached zero (or started at zero) and friction holds the mass: stick begins.
+    Stick,
+    /// The holding force `|x + αx³ + f0 + 2cy|` reached `β`: stick ends, slip begins.
+    Slip,
+}
+
+impl std::fmt::Display for EventKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            EventKind::Reversal => "reversal",
+            EventKind::Stick => "stick",
+            EventKind::Slip => "slip",
+        })
+    }
+}
+
+/// A located switching event: its time, kind and the state there (`v = 0` exactly).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// Event time.
+    pub t: f64,
+    /// What happened.
+    pub kind: EventKind,
+    /// The state at the event.
+    pub state: State,
+}
+
 /// The force `F = x + α x³ + f0 + 2c y` that friction must balance to hold the mass at `v = 0`.
 pub fn holding_force(p: &Params, x: f64, y: f64) -> f64 {
     x + p.alpha() * x * x * x + p.f0() + 2.0 * p.c() * y
@@ -96,6 +129,43 @@ pub fn mode_at_rest(p: &Params, x: f64, y: f64) -> Mode {
     } else {
         Mode::slip_for(-f)
     }
+}
+
+/// Closed-form end of a stick phase that starts at `t_s` in `(x_s, 0, y_s)`.
+///
+/// While stuck, `x = x_s`, `v = 0` and `y = y_s e^{−μ(t−t_s)}`, so the holding force
+/// `F(t) = G + 2c y_s e^{−μ(t−t_s)}` (`G = x_s + α x_s³ + f0`, the part that does not relax)
+/// moves monotonically from `F(t_s)` to `G`. If `|G| ≤ β + margin` the mass never slips again
+/// (`None`); otherwise `|F|` reaches `β + margin` at
+///
+/// ```text
+/// t_slip = t_s + (1/μ) ln( 2c y_s / ((β + margin) sgn G − G) )
+/// ```
+///
+/// (`t_s` itself if `|F(t_s)|` is already at or beyond the level) and the mass slips in the
+/// direction `−sgn G`: `Some((t_slip, mode))`. `margin` is `0` except where a caller needs the
+/// next slip to start with a resolvable acceleration (the reference solver's degenerate zeros).
+/// Both the reference solver and the OHAM segment driver use this one formula.
+pub fn slip_time(p: &Params, t_s: f64, x_s: f64, y_s: f64, margin: f64) -> Option<(f64, Mode)> {
+    let level = p.beta() + margin;
+    let g = holding_force(p, x_s, 0.0);
+    if g.abs() <= level {
+        return None;
+    }
+    let new_mode = Mode::slip_for(-g);
+    let f_s = holding_force(p, x_s, y_s);
+    if f_s.abs() >= level {
+        return Some((t_s, new_mode));
+    }
+    // 2c y_s e^{−μτ} = level·sgn G − G  ⇒  τ = ln(2c y_s / (level·sgn G − G)) / μ.
+    let d = level.copysign(g) - g;
+    let ratio = 2.0 * p.c() * y_s / d;
+    let tau = if ratio > 1.0 {
+        ratio.ln() / p.mu()
+    } else {
+        0.0
+    };
+    Some((t_s + tau, new_mode))
 }
 
 /// Right-hand side of the local system in a given mode.

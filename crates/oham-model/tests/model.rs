@@ -232,6 +232,7 @@ fn params_strategy() -> impl Strategy<Value = Params> {
 }
 
 proptest! {
+    #![proptest_config(oham_testkit::config(256, 100_000))]
     /// dE/dt along the slip vector field equals −(β|v| + 2c y²), checked by the chain rule.
     #[test]
     fn energy_rate_is_minus_dissipation(p in params_strategy(),

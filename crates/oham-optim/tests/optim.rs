@@ -28,7 +28,8 @@ fn setup(
 }
 
 /// Central-difference check of the analytic Jacobian, skipping rows whose `sgn(x̄')` differs
-/// between `u ± h` (a switch between the perturbed points).
+/// between `u ± h` (a switch between the perturbed points). The tolerance is the difference
+/// quotient's own error: truncation, estimated by comparing steps h and 2h, and rounding.
 #[track_caller]
 fn check_jacobian(problem: &SegmentProblem<'_>, ansatz: &dyn Ansatz, p: &[f64]) {
     let u = problem.to_internal(p);
@@ -64,17 +65,33 @@ fn check_jacobian(problem: &SegmentProblem<'_>, ansatz: &dyn Ansatz, p: &[f64]) 
                 }
             }
             let fd = (rp[i] - rm[i]) / (2.0 * h);
+            let (mut up2, mut um2) = (u.clone(), u.clone());
+            up2[k] += 2.0 * h;
+            um2[k] -= 2.0 * h;
+            let (mut rp2, mut rm2) = (vec![0.0; m], vec![0.0; m]);
+            assert!(problem.residuals(&up2, &mut rp2) && problem.residuals(&um2, &mut rm2));
+            let fd2 = (rp2[i] - rm2[i]) / (4.0 * h);
+            let node = nodes.get(i).copied().unwrap_or(f64::NAN);
+            // Error of the central difference: truncation O(h²) and the rounding of r at the
+            // four points divided by h. The rounding part is at least ε|r|/h (a residual of
+            // size |r| is known to a few ulps at best); the difference of the h and 2h
+            // quotients estimates both parts a posteriori.
+            let r_max = [rp[i], rm[i], rp2[i], rm2[i]]
+                .iter()
+                .fold(0.0f64, |a, v| a.max(v.abs()));
+            let tol = 1e-6 * scale + (fd - fd2).abs() + 8.0 * f64::EPSILON * r_max / h;
             assert!(
-                (fd - col[i]).abs() <= 1e-6 * scale,
-                "param {k}, row {i}: analytic {} vs central difference {fd}",
-                col[i]
+                (fd - col[i]).abs() <= tol,
+                "param {k}, row {i} (s = {node}): analytic {} vs central difference {fd} (2h: {fd2}), r = {}",
+                col[i],
+                rp[i]
             );
         }
     }
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(oham_testkit::config(24, 20_000))]
 
     #[test]
     fn eq40_jacobian_matches_central_differences(
@@ -119,7 +136,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(oham_testkit::config(12, 1_000))]
 
     /// Whatever the start, a fit never ends above its starting cost, and a converged fit has a
     /// finite cost.

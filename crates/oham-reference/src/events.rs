@@ -24,7 +24,7 @@
 //! and the mass slips in the direction `−sgn G`. No steps are taken in stick, so there is no
 //! chattering and the step count does not depend on how long the mass is stuck.
 
-use oham_model::system::{holding_force, mode_at_rest, rhs};
+use oham_model::system::{mode_at_rest, rhs, slip_time};
 use oham_model::{Mode, Params, State};
 
 use crate::error::ReferenceError;
@@ -561,35 +561,4 @@ pub(crate) fn brent(g: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) ->
         fb = g(b);
     }
     b
-}
-
-/// Closed-form end of a stick phase that starts at `t_s` in `(x_s, 0, y_s)`: `Some((t_slip,
-/// slip mode))`, or `None` if the mass stays stuck for ever. The mass breaks loose when `|F|`
-/// reaches `β + margin` (`margin = 0` except after a degenerate zero, see [`integrate`]).
-pub(crate) fn slip_time(
-    p: &Params,
-    t_s: f64,
-    x_s: f64,
-    y_s: f64,
-    margin: f64,
-) -> Option<(f64, Mode)> {
-    let level = p.beta() + margin;
-    let g = holding_force(p, x_s, 0.0); // G = x + αx³ + f0 (the part that does not relax)
-    if g.abs() <= level {
-        return None;
-    }
-    let new_mode = Mode::slip_for(-g);
-    let f_s = holding_force(p, x_s, y_s);
-    if f_s.abs() >= level {
-        return Some((t_s, new_mode));
-    }
-    // 2c y_s e^{−μτ} = level·sgn G − G  ⇒  τ = ln(2c y_s / (level·sgn G − G)) / μ.
-    let d = level.copysign(g) - g;
-    let ratio = 2.0 * p.c() * y_s / d;
-    let tau = if ratio > 1.0 {
-        ratio.ln() / p.mu()
-    } else {
-        0.0
-    };
-    Some((t_s + tau, new_mode))
 }

@@ -1,42 +1,10 @@
 //! The result of a solve: dense output, events and statistics.
 
-use std::fmt;
-
 use oham_model::{Mode, State};
 
 use crate::error::ReferenceError;
 
-/// What happened at an event.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum EventKind {
-    /// `v` crossed zero and friction could not hold the mass: the slip direction flipped.
-    Reversal,
-    /// `v` reached zero (or started at zero) and friction holds the mass: stick begins.
-    Stick,
-    /// The holding force `|x + αx³ + f0 + 2cy|` reached `β`: stick ends, slip begins.
-    Slip,
-}
-
-impl fmt::Display for EventKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            EventKind::Reversal => "reversal",
-            EventKind::Stick => "stick",
-            EventKind::Slip => "slip",
-        })
-    }
-}
-
-/// A located switching event: its time, kind and the state there (`v = 0` exactly).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Event {
-    /// Event time.
-    pub t: f64,
-    /// What happened.
-    pub kind: EventKind,
-    /// The state at the event.
-    pub state: State,
-}
+pub use oham_model::system::{Event, EventKind};
 
 /// Work counters of a solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -71,8 +71,11 @@ fn params() -> impl Strategy<Value = Params> {
         .prop_map(|(c, mu, alpha, beta, f0)| Params::new(c, mu, alpha, beta, f0).unwrap())
 }
 
+/// Cases per property in the soak run (each solves an ODE to tight tolerance).
+const SOAK_CASES: u32 = 20_000;
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+    #![proptest_config(oham_testkit::config(16, SOAK_CASES))]
 
     #[test]
     fn energy_balance_holds(params in params(), a in -3.0..3.0f64, v0 in -2.0..2.0f64) {

@@ -23,8 +23,11 @@ fn case() -> impl Strategy<Value = Case> {
         })
 }
 
+/// Cases per property in the soak run (each solves an ODE to tight tolerance).
+const SOAK_CASES: u32 = 20_000;
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(oham_testkit::config(24, SOAK_CASES))]
 
     #[test]
     fn events_and_energy_are_consistent(case in case()) {

@@ -1,0 +1,81 @@
+//! # oham-testkit — reproducible property tests, and a soak run that explores
+//!
+//! Every `proptest!` block in the workspace takes its configuration from [`config`]:
+//!
+//! ```ignore
+//! proptest! {
+//!     #![proptest_config(oham_testkit::config(300, 100_000))]
+//!     #[test]
+//!     fn my_property(x in 0.0..1.0f64) { /* … */ }
+//! }
+//! ```
+//!
+//! * **Gate mode** (the default: `cargo test`, CI): the first count of cases, drawn from the
+//!   fixed seed [`GATE_SEED`]. The same commit draws the same cases on every run and every
+//!   machine, so the suite passes or fails as a function of the code, never by chance.
+//!   Failures found earlier are replayed first from the committed `proptest-regressions/`
+//!   files beside the tests.
+//! * **Soak mode** (`OHAM_SOAK=1`, see the README's development section): the second count of
+//!   cases (per property), from a fresh random seed unless `OHAM_PROPTEST_SEED` names one. The
+//!   seed is printed to stderr, which `cargo test` shows for a failing test, beside proptest's
+//!   minimal failing input: `OHAM_SOAK=1 OHAM_PROPTEST_SEED=<seed> cargo test …` reproduces it.
+//!
+//! Environment (all optional):
+//!
+//! | variable | effect |
+//! |---|---|
+//! | `OHAM_SOAK` | `1` selects soak mode |
+//! | `OHAM_PROPTEST_SEED` | an integer seed (either mode), or `random` |
+//! | `OHAM_PROPTEST_CASES` | overrides the case count of every property |
+//!
+//! A malformed value is a test-setup error and panics with a message naming the variable (this
+//! crate is test support, not library code).
+#![warn(missing_docs)]
+
+use proptest::test_runner::{Config, RngSeed};
+use std::hash::{BuildHasher, RandomState};
+
+/// The seed every property runs with in gate mode.
+pub const GATE_SEED: u64 = 0x0ba4_2024_d1ff_5eed;
+
+/// True when `OHAM_SOAK` asks for the soak run.
+pub fn soak() -> bool {
+    matches!(
+        std::env::var("OHAM_SOAK").as_deref(),
+        Ok("1" | "true" | "yes")
+    )
+}
+
+fn seed() -> u64 {
+    match std::env::var("OHAM_PROPTEST_SEED").as_deref() {
+        Err(_) if !soak() => GATE_SEED,
+        Err(_) | Ok("random") => RandomState::new().hash_one(std::process::id()),
+        Ok(v) => v.trim().parse().unwrap_or_else(|_| {
+            panic!("OHAM_PROPTEST_SEED must be unset, \"random\" or an unsigned integer, not {v:?}")
+        }),
+    }
+}
+
+/// The configuration of one property: `gate_cases` cases from [`GATE_SEED`] in gate mode,
+/// `soak_cases` from a random (printed) seed in soak mode. See the crate docs.
+#[allow(clippy::print_stderr)]
+pub fn config(gate_cases: u32, soak_cases: u32) -> Config {
+    let seed = seed();
+    let cases = match std::env::var("OHAM_PROPTEST_CASES") {
+        Ok(v) => v.trim().parse().unwrap_or_else(|_| {
+            panic!("OHAM_PROPTEST_CASES must be an unsigned integer, not {v:?}")
+        }),
+        Err(_) if soak() => soak_cases,
+        Err(_) => gate_cases,
+    };
+    if soak() || std::env::var_os("OHAM_PROPTEST_SEED").is_some() {
+        eprintln!("proptest: OHAM_PROPTEST_SEED={seed} cases={cases}");
+    }
+    Config {
+        cases,
+        rng_seed: RngSeed::Fixed(seed),
+        // Shrinking a soak failure must end: bounded, not proptest's unbounded default.
+        max_shrink_iters: 10_000,
+        ..Config::default()
+    }
+}
