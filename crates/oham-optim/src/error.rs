@@ -115,6 +115,39 @@ pub enum OptimError {
         /// Segment end.
         t1: f64,
     },
+    /// Refined mode could not meet its tolerance: a segment at the minimum length still has
+    /// `J/L` above it. The solution up to `t_a` is kept (see `RefineOutcome`).
+    #[error(
+        "optim: tolerance not met on [{t_a}, {t_b}]: J/L = {cost_per_length:e} > tol_per_length = {tol:e} at the minimum segment length"
+    )]
+    ToleranceNotMet {
+        /// Start of the failing segment.
+        t_a: f64,
+        /// End of the failing segment.
+        t_b: f64,
+        /// `J/L` reached there.
+        cost_per_length: f64,
+        /// The tolerance asked for.
+        tol: f64,
+    },
+    /// A work budget of refined mode ran out before the end of the interval.
+    #[error("optim: `{field}` = {limit} used up at t = {t_reached} before t1 = {t1}")]
+    BudgetExhausted {
+        /// The budget's field (`max_segments`, `max_fits`).
+        field: &'static str,
+        /// Its value.
+        limit: usize,
+        /// How far the solution got.
+        t_reached: f64,
+        /// The end asked for.
+        t1: f64,
+    },
+    /// The caller's observer asked to stop.
+    #[error("optim: cancelled by the observer at t = {t_reached}")]
+    Cancelled {
+        /// How far the solution got.
+        t_reached: f64,
+    },
     /// The argmin executor reported an error (should not happen; kept for completeness).
     #[error("optim: argmin executor failed: {0}")]
     Executor(String),

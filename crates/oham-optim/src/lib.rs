@@ -109,7 +109,8 @@ pub use lm::{
 pub use multistart::{MultiFit, Multistart, SplitMix64, multistart};
 pub use paper::{PAPER_BREAKPOINTS, PRINTED_STEP1, PaperVariant, paper_mode};
 pub use piecewise::{
-    FitSettings, FittedSegment, PiecewiseSolution, RefineSettings, SegmentPlan, fit_breakpoints,
-    fit_plan, refine, validate_breakpoints,
+    FitSettings, FittedSegment, Piece, PiecewiseSolution, RefineOutcome, RefineProgress,
+    RefineSettings, SegmentPlan, StuckPiece, fit_breakpoints, fit_plan, fit_plan_from, refine,
+    refine_from, refine_observed, validate_breakpoints,
 };
 pub use quadrature::Quadrature;

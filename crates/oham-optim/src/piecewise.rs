@@ -7,6 +7,20 @@
 //! `x'` are continuous at every breakpoint by construction, and the memory is carried as
 //! `y(s) = y_k e^{−μ s} + m(s)`.
 //!
+//! ## Stick and slip
+//! A Bingham damper stops and holds: once the approximation's own velocity reaches zero at a
+//! state `(x_s, y_s)` where friction can hold it — the Filippov test
+//! `|x_s + αx_s³ + f0 + 2c·y_s| ≤ β` of [`oham_model::system::can_hold`], applied to the
+//! approximation, never to a numerical solution — the next piece is the exact stuck motion
+//! ([`StuckPiece`]): `x = x_s`, `x' = 0`, `y = y_s e^{−μ(t−t_s)}`, up to the closed-form slip
+//! time of [`oham_model::system::slip_time`] (the formula the reference solver uses) or the end
+//! of the interval. On a stuck piece the residual of (29) is zero in Filippov's sense: at
+//! `x' = 0` the sign is set-valued, `sgn(0) ∈ [−1, 1]`, and the value `−F/β` makes `R = 0`; so
+//! `J` counts the piece as 0. After a slip, and at every reversal, the next segment starts
+//! from rest; a start at rest slips in the direction `−sgn F` of the net force (the
+//! reference's rule, [`oham_model::system::mode_at_rest`]), and only starts whose motion leaves
+//! rest in that direction are tried (all of them if none does).
+//!
 //! ## Default starting point
 //! The base of the generated starts ([`mod@crate::multistart`]) is: coefficients 0; rate
 //! `λ = FitSettings::rate_guess` (default 0.3); frequency from first-order harmonic balance of
@@ -21,7 +35,9 @@ use crate::lm::{FitStats, LmSettings, Termination};
 use crate::multistart::{Multistart, multistart};
 use crate::quadrature::Quadrature;
 use oham_ansatz::{Ansatz, ParamKind, Start};
-use oham_model::{Candidate, Case, Jet, Params};
+use oham_model::system::{can_hold, mode_at_rest, slip_time};
+use oham_model::{Candidate, Case, Event, EventKind, Jet, Mode, Params, State};
+use std::ops::ControlFlow;
 use std::sync::Arc;
 
 /// Settings of one segment fit. Defaults in brackets.
@@ -196,32 +212,134 @@ impl FittedSegment {
     }
 }
 
-/// A piecewise closed-form approximation on `[t_0, t_n]`.
+/// A piece of exact stuck motion: `x = x_s`, `x' = 0`, `y = y_s e^{−μ(t−t_s)}` on
+/// `[t_s, t_e]` (see the module docs). Its residual is zero in Filippov's sense, its `J` is 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StuckPiece {
+    t0: f64,
+    t1: f64,
+    x: f64,
+    y0: f64,
+    mu: f64,
+}
+
+impl StuckPiece {
+    /// `[t_s, t_e]` in absolute time.
+    pub fn interval(&self) -> (f64, f64) {
+        (self.t0, self.t1)
+    }
+    /// The rest position `x_s`.
+    pub fn x(&self) -> f64 {
+        self.x
+    }
+    /// The memory at the start of the stick, `y_s`.
+    pub fn y0(&self) -> f64 {
+        self.y0
+    }
+    fn jet_abs(&self, t: f64) -> Jet {
+        Jet {
+            x: self.x,
+            dx: 0.0,
+            ddx: 0.0,
+            memory: self.y0 * (-self.mu * (t - self.t0)).exp(),
+        }
+    }
+}
+
+/// One piece of a [`PiecewiseSolution`], in time order.
+#[derive(Debug, Clone, Copy)]
+pub enum Piece<'a> {
+    /// A fitted ansatz segment.
+    Ansatz(&'a FittedSegment),
+    /// Exact stuck motion.
+    Stuck(&'a StuckPiece),
+}
+
+impl Piece<'_> {
+    /// The piece's interval.
+    pub fn interval(&self) -> (f64, f64) {
+        match self {
+            Piece::Ansatz(s) => s.interval(),
+            Piece::Stuck(s) => s.interval(),
+        }
+    }
+    /// `J = ∫R²` over the piece (0 for a stuck piece).
+    pub fn cost(&self) -> f64 {
+        match self {
+            Piece::Ansatz(s) => s.cost(),
+            Piece::Stuck(_) => 0.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+enum Slot {
+    Ansatz(usize),
+    Stuck(StuckPiece),
+}
+
+impl Slot {
+    fn t0(&self, segs: &[FittedSegment]) -> f64 {
+        match self {
+            Slot::Ansatz(i) => segs[*i].t0,
+            Slot::Stuck(p) => p.t0,
+        }
+    }
+    fn t1(&self, segs: &[FittedSegment]) -> f64 {
+        match self {
+            Slot::Ansatz(i) => segs[*i].t1,
+            Slot::Stuck(p) => p.t1,
+        }
+    }
+}
+
+/// A piecewise closed-form approximation on `[t_0, t_n]`: fitted ansatz segments and, where
+/// the approximation sticks, exact stuck pieces.
 #[derive(Clone, Debug)]
 pub struct PiecewiseSolution {
     segments: Vec<FittedSegment>,
+    slots: Vec<Slot>,
+    events: Vec<Event>,
     fits: usize,
 }
 
 impl PiecewiseSolution {
-    /// The segments, in time order.
+    /// The fitted ansatz segments, in time order (stuck pieces are in [`Self::pieces`]).
     pub fn segments(&self) -> &[FittedSegment] {
         &self.segments
     }
+    /// Every piece, ansatz and stuck, in time order.
+    pub fn pieces(&self) -> Vec<Piece<'_>> {
+        self.slots
+            .iter()
+            .map(|s| match s {
+                Slot::Ansatz(i) => Piece::Ansatz(&self.segments[*i]),
+                Slot::Stuck(p) => Piece::Stuck(p),
+            })
+            .collect()
+    }
+    /// The switching events of the approximation itself, in time order: a `Reversal` where its
+    /// velocity changes sign and friction cannot hold it, `Stick` where a stuck piece begins
+    /// (at the start too, for a start at rest that friction holds), `Slip` where one ends
+    /// before the end of the interval. Each carries the approximation's state there.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
     /// `[t_0, t_n]`.
     pub fn interval(&self) -> (f64, f64) {
+        let segs = &self.segments;
         (
-            self.segments[0].t0,
-            self.segments[self.segments.len() - 1].t1,
+            self.slots[0].t0(segs),
+            self.slots[self.slots.len() - 1].t1(segs),
         )
     }
-    /// Breakpoints `t_0 < t_1 < … < t_n`.
+    /// Breakpoints `t_0 < t_1 < … < t_n` (the ends of every piece).
     pub fn breakpoints(&self) -> Vec<f64> {
-        let mut b: Vec<f64> = self.segments.iter().map(|s| s.t0).collect();
+        let mut b: Vec<f64> = self.slots.iter().map(|s| s.t0(&self.segments)).collect();
         b.push(self.interval().1);
         b
     }
-    /// `Σ_k J_k = ∫ R²` over the whole interval.
+    /// `Σ_k J_k = ∫ R²` over the whole interval (stuck pieces count 0, see the module docs).
     pub fn total_cost(&self) -> f64 {
         self.segments.iter().map(|s| s.cost).sum()
     }
@@ -254,10 +372,22 @@ impl PiecewiseSolution {
         }
         let t = t.clamp(a, b);
         let k = self
-            .segments
-            .partition_point(|s| s.t0 <= t)
+            .slots
+            .partition_point(|s| s.t0(&self.segments) <= t)
             .saturating_sub(1);
-        self.segments[k].jet_abs(t)
+        match &self.slots[k] {
+            Slot::Ansatz(i) => self.segments[*i].jet_abs(t),
+            Slot::Stuck(p) => Ok(p.jet_abs(t)),
+        }
+    }
+
+    /// The state `(x, x', y)` at the end of the interval.
+    ///
+    /// # Errors
+    /// As [`PiecewiseSolution::eval`].
+    pub fn end_state(&self) -> Result<State, OptimError> {
+        let j = self.eval(self.interval().1)?;
+        Ok(State::new(j.x, j.dx, j.memory))
     }
 }
 
@@ -312,6 +442,7 @@ pub(crate) fn fit_segment(
     extra: &[Vec<f64>],
     warm: &[Vec<f64>],
     fourier_omega: Option<f64>,
+    direction: f64,
     settings: &FitSettings,
 ) -> Result<FittedSegment, OptimError> {
     let mut seeded: Vec<Vec<f64>> = warm.to_vec();
@@ -332,6 +463,7 @@ pub(crate) fn fit_segment(
             extra,
             warm,
             fourier_omega,
+            direction,
             &ls_settings,
         )?;
         ls_stats = ls.stats;
@@ -362,11 +494,24 @@ pub(crate) fn fit_segment(
         }
         starts.push(w);
     }
-    starts.extend(
-        settings
-            .multistart
-            .starts_bounded(&kinds, &base, problem.upper(), scale),
-    );
+    let generated = settings
+        .multistart
+        .starts_bounded(&kinds, &base, problem.upper(), scale);
+    if start.v0 == 0.0 && direction != 0.0 {
+        // From rest: only starts that leave rest the way the net force pushes (all of them if
+        // none does; the caller's own extra starts are always kept).
+        let n_extra = starts.len() - warm.len();
+        let keep = |p: &Vec<f64>| moves_towards(ansatz.as_ref(), &start, p, direction, t1 - t0);
+        let mut moving: Vec<Vec<f64>> = starts.drain(n_extra..).filter(keep).collect();
+        moving.extend(generated.iter().filter(|p| keep(p)).cloned());
+        if moving.is_empty() {
+            moving.extend(warm.iter().cloned());
+            moving.extend(generated);
+        }
+        starts.extend(moving);
+    } else {
+        starts.extend(generated);
+    }
     let mf = multistart(&problem, &starts, &settings.lm).map_err(|e| match e {
         OptimError::NoFiniteStart { .. } => OptimError::NoFiniteStart { t0, t1 },
         other => other,
@@ -392,6 +537,52 @@ pub(crate) fn fit_segment(
         ansatz: Arc::clone(ansatz),
         mu: params.mu(),
     })
+}
+
+/// Does the ansatz at `p`, started from rest, first move in direction `d` (`x̄'` at 1%, 2%, 5%
+/// of the segment, the first nonzero value decides)?
+fn moves_towards(a: &dyn Ansatz, start: &Start, p: &[f64], d: f64, length: f64) -> bool {
+    for f in [0.01, 0.02, 0.05] {
+        match a.eval(start, p, f * length) {
+            Ok(j) if j.dx != 0.0 => return j.dx.signum() == d.signum(),
+            Ok(_) => {}
+            Err(_) => return false,
+        }
+    }
+    false
+}
+
+/// The same fitted parameters on `[t0, t0 + length]`: `J` and the criterion cost recomputed.
+fn with_length(
+    seg: &FittedSegment,
+    params: &Params,
+    length: f64,
+    fourier_omega: Option<f64>,
+    settings: &FitSettings,
+) -> Result<FittedSegment, OptimError> {
+    let setup = SegmentSetup {
+        params: *params,
+        start: seg.start,
+        y0: seg.y0,
+        length,
+        quadrature: settings.quadrature.clone(),
+        sgn: settings.sgn,
+        criterion: settings.criterion,
+        fourier_omega,
+    };
+    let problem = SegmentProblem::new(setup, seg.ansatz.as_ref())?;
+    let u = problem.to_internal(&seg.params);
+    let mut r = vec![0.0; problem.n_residuals()];
+    let criterion_cost = if problem.residuals(&u, &mut r) {
+        r.iter().map(|v| v * v).sum()
+    } else {
+        f64::NAN
+    };
+    let mut out = seg.clone();
+    out.t1 = seg.t0 + length;
+    out.cost = problem.cost_at_params(&seg.params);
+    out.criterion_cost = criterion_cost;
+    Ok(out)
 }
 
 /// The state `(Start, y)` of a fitted segment at its end.
@@ -443,51 +634,251 @@ pub fn validate_breakpoints(b: &[f64]) -> Result<(), OptimError> {
     Ok(())
 }
 
+/// The pieces, events and counters a driver accumulates.
+struct Assembly {
+    params: Params,
+    segments: Vec<FittedSegment>,
+    slots: Vec<Slot>,
+    events: Vec<Event>,
+    fits: usize,
+}
+
+impl Assembly {
+    fn new(params: Params) -> Self {
+        Self {
+            params,
+            segments: Vec::new(),
+            slots: Vec::new(),
+            events: Vec::new(),
+            fits: 0,
+        }
+    }
+
+    fn push_segment(&mut self, seg: FittedSegment) {
+        self.slots.push(Slot::Ansatz(self.segments.len()));
+        self.segments.push(seg);
+    }
+
+    fn event(&mut self, t: f64, kind: EventKind, state: State) {
+        self.events.push(Event { t, kind, state });
+    }
+
+    /// The motion is at rest at `t` in `state` (`v = 0`). If friction holds it, push the stuck
+    /// piece up to the slip time or `t_end` and move `t`, `state` there. Returns the direction of
+    /// the motion that follows, or `None` if the mass stays stuck up to `t_end`. `from`: the
+    /// direction of the motion that came to rest (0 for none); a `Reversal` event is recorded
+    /// when the mass slips on at once the other way.
+    fn at_rest(&mut self, t: &mut f64, state: &mut State, t_end: f64, from: f64) -> Option<f64> {
+        let p = self.params;
+        state.v = 0.0;
+        match mode_at_rest(&p, state.x, state.y) {
+            Mode::Stick => {}
+            mode => {
+                if from != 0.0 && mode.sign() != from {
+                    self.event(*t, EventKind::Reversal, *state);
+                }
+                return Some(mode.sign());
+            }
+        }
+        let slip = slip_time(&p, *t, state.x, state.y, 0.0);
+        if let Some((ts, mode)) = slip {
+            if ts <= *t {
+                // |F| = β exactly: slips at once, no stick of positive length.
+                return Some(mode.sign());
+            }
+        }
+        self.event(*t, EventKind::Stick, *state);
+        let end = slip.map_or(t_end, |(ts, _)| ts.min(t_end));
+        let piece = StuckPiece {
+            t0: *t,
+            t1: end,
+            x: state.x,
+            y0: state.y,
+            mu: p.mu(),
+        };
+        self.slots.push(Slot::Stuck(piece));
+        state.y = piece.jet_abs(end).memory;
+        *t = end;
+        match slip {
+            Some((ts, mode)) if ts < t_end => {
+                self.event(ts, EventKind::Slip, *state);
+                Some(mode.sign())
+            }
+            _ => None,
+        }
+    }
+
+    /// Reversals strictly inside the fitted segments (the driver records those at piece ends).
+    fn finish(mut self) -> Option<PiecewiseSolution> {
+        if self.slots.is_empty() {
+            return None;
+        }
+        for seg in &self.segments {
+            let len = seg.t1 - seg.t0;
+            let mut a = SNAP_MIN;
+            while let Some(r) = first_reversal(seg, len, 0.0, a) {
+                if r >= len * (1.0 - 1e-9) {
+                    break;
+                }
+                if let Ok(j) = seg.jet_abs(seg.t0 + r) {
+                    self.events.push(Event {
+                        t: seg.t0 + r,
+                        kind: EventKind::Reversal,
+                        state: State::new(j.x, 0.0, j.memory),
+                    });
+                }
+                a = r + SNAP_MIN.max(1e-9 * len);
+            }
+        }
+        self.events.sort_by(|a, b| a.t.total_cmp(&b.t));
+        Some(PiecewiseSolution {
+            segments: self.segments,
+            slots: self.slots,
+            events: self.events,
+            fits: self.fits,
+        })
+    }
+}
+
 /// Fit a plan of segments in order, from `case`'s initial conditions at `t0` (memory 0).
 ///
 /// # Errors
-/// Breakpoint errors as [`validate_breakpoints`] (the breakpoints are `t0` and every
-/// `t_end`); settings errors; start errors; [`OptimError::NoFiniteStart`].
+/// As [`fit_plan_from`].
 pub fn fit_plan(
     case: &Case,
     t0: f64,
     plan: &[SegmentPlan],
     settings: &FitSettings,
 ) -> Result<PiecewiseSolution, OptimError> {
+    fit_plan_from(
+        case.params(),
+        t0,
+        State::new(case.a(), case.v0(), 0.0),
+        plan,
+        settings,
+    )
+}
+
+/// Fit a plan of segments in order, from the state `(x, x', y)` at `t0`.
+///
+/// The given breakpoints are kept, with one exception that the physics forces: where the
+/// approximation of a planned segment reverses its velocity at a state friction can hold
+/// (the stick test on the approximation's own state, see the module docs), the segment is cut
+/// there and the stuck piece follows, up to the slip time; the rest of that planned segment
+/// (if the mass slips before its end) is fitted from rest with the same ansatz and generated
+/// starts. A planned segment that starts at rest inside the yield band is stuck for as long
+/// as friction holds. Breakpoints therefore remain breakpoints, and stick–slip adds pieces
+/// between them.
+///
+/// # Errors
+/// Breakpoint errors as [`validate_breakpoints`] (the breakpoints are `t0` and every
+/// `t_end`); settings errors; [`OptimError::NotFinite`] for a non-finite state;
+/// start errors; [`OptimError::NoFiniteStart`].
+pub fn fit_plan_from(
+    params: &Params,
+    t0: f64,
+    state: State,
+    plan: &[SegmentPlan],
+    settings: &FitSettings,
+) -> Result<PiecewiseSolution, OptimError> {
     settings.validate()?;
+    check_state(&state)?;
     let mut bps = vec![t0];
     bps.extend(plan.iter().map(|p| p.t_end));
     validate_breakpoints(&bps)?;
-    let mut start = Start {
-        x0: case.a(),
-        v0: case.v0(),
-    };
-    let mut y0 = 0.0;
-    let mut segments: Vec<FittedSegment> = Vec::with_capacity(plan.len());
+    let mut asm = Assembly::new(*params);
+    let mut st = state;
+    let mut t = t0;
+    let mut dir = sign_of(st.v);
+    let t_last = bps[bps.len() - 1];
+    if st.v == 0.0 {
+        match asm.at_rest(&mut t, &mut st, t_last, 0.0) {
+            Some(d) => dir = d,
+            None => return asm.finish().ok_or(OptimError::NoFiniteStart { t0, t1: t }),
+        }
+    }
     for (k, item) in plan.iter().enumerate() {
-        let mut warm = Vec::new();
-        if let Some(prev) = segments.last() {
-            if same_kinds(prev.ansatz.as_ref(), item.ansatz.as_ref()) {
-                warm.push(prev.params.clone());
+        let b = bps[k + 1];
+        let mut first = true;
+        let tol = 1e-12 * b.abs().max(1.0);
+        while b - t > tol {
+            let mut warm = Vec::new();
+            if let Some(prev) = asm.segments.last() {
+                if same_kinds(prev.ansatz.as_ref(), item.ansatz.as_ref()) {
+                    warm.push(prev.params.clone());
+                }
+            }
+            let extra: &[Vec<f64>] = if first { &item.extra_starts } else { &[] };
+            first = false;
+            asm.fits += 1;
+            let start = Start { x0: st.x, v0: st.v };
+            let seg = fit_segment(
+                params,
+                t,
+                b,
+                start,
+                st.y,
+                &item.ansatz,
+                extra,
+                &warm,
+                item.fourier_omega,
+                dir,
+                settings,
+            )?;
+            // A stick inside the planned segment: cut there.
+            let len = b - t;
+            let cut = first_reversal(&seg, len, dir, SNAP_MIN)
+                .filter(|&r| r < len * (1.0 - 1e-9))
+                .and_then(|r| {
+                    let j = seg.jet_abs(t + r).ok()?;
+                    can_hold(params, j.x, j.memory).then_some(r)
+                });
+            let seg = match cut {
+                Some(r) => with_length(&seg, params, r, item.fourier_omega, settings)?,
+                None => seg,
+            };
+            let (start_next, y_next) = end_state(&seg)?;
+            t = seg.t1;
+            st = State::new(start_next.x0, start_next.v0, y_next);
+            asm.push_segment(seg);
+            if cut.is_some() {
+                // Stuck up to the slip (planned segments it covers are skipped) or the end.
+                match asm.at_rest(&mut t, &mut st, t_last, 0.0) {
+                    Some(d) => dir = d,
+                    None => break,
+                }
+            } else {
+                dir = sign_of(st.v);
             }
         }
-        let seg = fit_segment(
-            case.params(),
-            bps[k],
-            bps[k + 1],
-            start,
-            y0,
-            &item.ansatz,
-            &item.extra_starts,
-            &warm,
-            item.fourier_omega,
-            settings,
-        )?;
-        (start, y0) = end_state(&seg)?;
-        segments.push(seg);
     }
-    let fits = segments.len();
-    Ok(PiecewiseSolution { segments, fits })
+    let (a, b) = (t0, bps[bps.len() - 1]);
+    asm.finish()
+        .ok_or(OptimError::NoFiniteStart { t0: a, t1: b })
+}
+
+/// `sgn v` with `sgn 0 = 0` (unlike `f64::signum`).
+fn sign_of(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+fn check_state(state: &State) -> Result<(), OptimError> {
+    for (field, value) in [
+        ("state.x", state.x),
+        ("state.v", state.v),
+        ("state.y", state.y),
+    ] {
+        if !value.is_finite() {
+            return Err(OptimError::NotFinite { field, value });
+        }
+    }
+    Ok(())
 }
 
 /// Fit one ansatz on every segment between `breakpoints`.
@@ -528,8 +919,12 @@ pub struct RefineSettings {
     pub growth: f64,
     /// Segments are not split below this length (default: 1e-4).
     pub min_length: f64,
-    /// Give up after this many segments (default: 400).
+    /// Give up after this many pieces, ansatz and stuck (default: 400).
     pub max_segments: usize,
+    /// Give up after this many multistart fits in all, trial lengths included (default: 1500).
+    /// With the segment cap this bounds the work of one call; the typed error says where it
+    /// stopped.
+    pub max_fits: usize,
     /// End segments at velocity reversals of the approximation (default: true).
     pub snap_to_reversals: bool,
     /// Refits per segment while snapping to a reversal (default: 3).
@@ -549,6 +944,7 @@ impl Default for RefineSettings {
             growth: 1.5,
             min_length: 1e-4,
             max_segments: 400,
+            max_fits: 1500,
             snap_to_reversals: true,
             snap_passes: 3,
         }
@@ -563,11 +959,26 @@ pub const SNAP_MIN: f64 = 1e-6;
 /// to reach (fraction of its length).
 pub const SNAP_EXTRAPOLATION: f64 = 0.1;
 
-/// First zero of `x̄'` of a fitted segment in `(SNAP_MIN, horizon)` (`horizon` may exceed the
-/// segment's length: the closed form is extrapolated), by a scan of 400 steps and bisection;
-/// `None` if `x̄'` keeps its sign or the zero is the segment's end itself.
-fn first_reversal(seg: &FittedSegment, horizon: f64) -> Option<f64> {
+/// How far an accepted segment's closed form is extrapolated (as a multiple of its length) to
+/// find the reversal it is heading for; the segment is extended (or cut) to end exactly there
+/// when `J/L` over the new length still meets the tolerance. Without it a segment that halves
+/// short of a reversal leaves an ever shorter remainder before it (Zeno's approach to the
+/// stop of a Coulomb oscillator).
+pub const REST_EXTRAPOLATION: f64 = 2.0;
+
+/// First reversal of a fitted segment's velocity in `(from, horizon)` (`horizon` may exceed
+/// the segment's length: the closed form is extrapolated), by a scan of 400 steps and
+/// bisection: the first zero where `x̄'` passes from the sign `d` of the motion to the other
+/// sign (`d = 0`: the sign of the first nonzero sample). Samples of the other sign before the
+/// motion has taken sign `d` (a start from rest that first creeps the wrong way) are not a
+/// reversal. `None` if there is none or the zero is the segment's end itself.
+fn first_reversal(seg: &FittedSegment, horizon: f64, d: f64, from: f64) -> Option<f64> {
     let len = seg.t1 - seg.t0;
+    reversal_in(seg, horizon, d, from).filter(|s| (s - len).abs() > 1e-9 * len)
+}
+
+/// As [`first_reversal`], but a zero at the segment's end counts.
+fn reversal_in(seg: &FittedSegment, horizon: f64, d: f64, from: f64) -> Option<f64> {
     let l = horizon;
     let dx = |s: f64| {
         seg.ansatz
@@ -576,60 +987,97 @@ fn first_reversal(seg: &FittedSegment, horizon: f64) -> Option<f64> {
             .unwrap_or(f64::NAN)
     };
     let n = 400;
-    let mut a = SNAP_MIN;
+    let mut dir = d;
+    let mut a = from;
     let mut fa = dx(a);
+    let mut moving = dir != 0.0 && fa * dir > 0.0;
+    if dir == 0.0 && fa != 0.0 && fa.is_finite() {
+        dir = fa.signum();
+        moving = true;
+    }
     for i in 1..=n {
-        let b = (l * i as f64 / n as f64).max(SNAP_MIN);
+        let b = (l * i as f64 / n as f64).max(from);
         if b <= a {
             continue;
         }
         let fb = dx(b);
-        if fa != 0.0 && fb != 0.0 && fa.signum() != fb.signum() {
-            let (mut lo, mut hi, flo) = (a, b, fa);
+        if !moving {
+            if fb.is_finite() && fb != 0.0 && (dir == 0.0 || fb * dir > 0.0) {
+                dir = fb.signum();
+                moving = true;
+            }
+            a = b;
+            fa = fb;
+            continue;
+        }
+        if fb * dir < 0.0 && fa * dir > 0.0 {
+            let (mut lo, mut hi) = (a, b);
             for _ in 0..80 {
                 let mid = 0.5 * (lo + hi);
                 let fm = dx(mid);
                 if fm == 0.0 {
                     return Some(mid);
                 }
-                if fm.signum() == flo.signum() {
+                if fm * dir > 0.0 {
                     lo = mid;
                 } else {
                     hi = mid;
                 }
             }
-            let s = 0.5 * (lo + hi);
-            return ((s - len).abs() > 1e-9 * len).then_some(s);
+            return Some(0.5 * (lo + hi));
         }
-        a = b;
-        fa = fb;
+        if fb * dir > 0.0 {
+            a = b;
+            fa = fb;
+        }
     }
     None
 }
 
-/// Refined mode: automatic segmentation of `[t0, t1]` for one ansatz.
-///
-/// Segments are built left to right. A trial segment of length
-/// `L = min(max_length, max(growth × previous length, max_length/4), t1 − t)` is fitted
-/// (multistart, warm start from the previous segment). With `snap_to_reversals`, if the
-/// approximation's velocity changes sign inside — or within [`SNAP_EXTRAPOLATION`] of the
-/// length past the end, the closed form extrapolated — the segment's end is moved to that
-/// reversal and the segment refitted (up to `snap_passes` times), so that breakpoints sit at
-/// velocity reversals, where the true `x''` jumps by `2β` and a smooth ansatz cannot follow.
-/// Then, while `J/L > tol_per_length` (or the fit could not produce a finite `J`) and
-/// `L/2 ≥ min_length`, the segment is halved and refitted. `J` is always the least-squares
-/// functional, whatever the criterion: with [`Criterion::Collocation`] or
-/// [`Criterion::Galerkin`] the tolerance judges their solutions by `∫R²` too. The accepted
-/// segment's end state starts the next one.
-///
-/// A segment that cannot be halved further (`L/2 < min_length`) is kept with the best fit
-/// found even if its `J/L` is still above the tolerance: no error is raised, so a caller that
-/// needs the tolerance met everywhere checks `J/L` of each [`FittedSegment`] itself.
+/// Progress of [`refine_observed`], reported after every accepted piece.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefineProgress {
+    /// Start of the interval.
+    pub t0: f64,
+    /// End of the interval.
+    pub t1: f64,
+    /// Time reached.
+    pub t: f64,
+    /// Pieces accepted so far (ansatz and stuck).
+    pub pieces: usize,
+    /// Multistart fits run so far.
+    pub fits: usize,
+}
+
+/// What [`refine_observed`] returns: the solution as far as it got and, if it stopped early,
+/// why. On success `error` is `None` and `solution` covers `[t0, t1]`.
+#[derive(Debug, Clone)]
+pub struct RefineOutcome {
+    /// Every piece accepted, from `t0` to where the driver stopped; `None` if it stopped before
+    /// accepting one.
+    pub solution: Option<PiecewiseSolution>,
+    /// Why it stopped before `t1` (`None` on success).
+    pub error: Option<OptimError>,
+}
+
+impl RefineOutcome {
+    /// The solution on success, else the error (dropping the partial solution).
+    ///
+    /// # Errors
+    /// The error that stopped the driver.
+    pub fn into_result(self) -> Result<PiecewiseSolution, OptimError> {
+        match (self.error, self.solution) {
+            (None, Some(s)) => Ok(s),
+            (Some(e), _) => Err(e),
+            (None, None) => Err(OptimError::Executor("refine produced no piece".into())),
+        }
+    }
+}
+
+/// Refined mode from `case`'s initial conditions at `t0` (memory 0); see [`refine_observed`].
 ///
 /// # Errors
-/// [`OptimError::UnorderedBreakpoints`] / [`OptimError::ZeroLengthSegment`] for `t1 ≤ t0`;
-/// [`OptimError::InvalidSetting`] for non-positive lengths or tolerance;
-/// [`OptimError::TooLarge`] naming `max_segments` if more segments would be needed; fit errors.
+/// As [`refine_observed`].
 pub fn refine(
     case: &Case,
     t0: f64,
@@ -637,8 +1085,94 @@ pub fn refine(
     ansatz: Arc<dyn Ansatz>,
     settings: &RefineSettings,
 ) -> Result<PiecewiseSolution, OptimError> {
+    refine_from(
+        case.params(),
+        t0,
+        State::new(case.a(), case.v0(), 0.0),
+        t1,
+        ansatz,
+        settings,
+    )
+}
+
+/// Refined mode from the state `(x, x', y)` at `t0`; see [`refine_observed`].
+///
+/// # Errors
+/// As [`refine_observed`].
+pub fn refine_from(
+    params: &Params,
+    t0: f64,
+    state: State,
+    t1: f64,
+    ansatz: Arc<dyn Ansatz>,
+    settings: &RefineSettings,
+) -> Result<PiecewiseSolution, OptimError> {
+    refine_observed(params, t0, state, t1, ansatz, settings, &mut |_| {
+        ControlFlow::Continue(())
+    })
+    .into_result()
+}
+
+/// Refined mode: automatic segmentation of `[t0, t1]` for one ansatz, through stick and slip,
+/// from the state `(x, x', y)` at `t0`, reporting progress to `observer` after every accepted
+/// piece (return `ControlFlow::Break(())` to stop: the outcome then carries
+/// [`OptimError::Cancelled`]).
+///
+/// Segments are built left to right. A trial segment of length
+/// `L = min(max_length, max(growth × previous length, max_length/4), t1 − t)` is fitted
+/// (multistart, warm start from the previous segment). With `snap_to_reversals`, if the
+/// approximation's velocity reverses inside — or within [`SNAP_EXTRAPOLATION`] of the
+/// length past the end, the closed form extrapolated — the segment's end is moved to that
+/// reversal and the segment refitted (up to `snap_passes` times), so that breakpoints sit at
+/// velocity reversals, where the true `x''` jumps by `2β` and a smooth ansatz cannot follow.
+/// Then, while `J/L > tol_per_length` (or the fit could not produce a finite `J`) and
+/// `L/2 ≥ min_length`, the segment is halved and refitted. `J` is always the least-squares
+/// functional, whatever the criterion. An accepted segment whose own velocity reverses within
+/// its extrapolated horizon is ended exactly there (if `J/L` still meets the tolerance), and
+/// the motion is then at rest: the stick test on the approximation's state decides between a
+/// stuck piece and slipping on (module docs, "Stick and slip").
+///
+/// # Errors
+/// In the outcome's `error`, with the solution up to there in `solution`:
+/// [`OptimError::ToleranceNotMet`] naming the interval and the `J/L` reached when a segment at
+/// `min_length` still misses the tolerance; [`OptimError::BudgetExhausted`] when `max_segments`
+/// or `max_fits` runs out; [`OptimError::Cancelled`]; fit errors. Immediately, with no
+/// solution: [`OptimError::UnorderedBreakpoints`] / [`OptimError::ZeroLengthSegment`] for
+/// `t1 ≤ t0`; [`OptimError::InvalidSetting`] for non-positive lengths or tolerance;
+/// [`OptimError::ZeroCount`] for a zero budget; [`OptimError::NotFinite`] for the state.
+pub fn refine_observed(
+    params: &Params,
+    t0: f64,
+    state: State,
+    t1: f64,
+    ansatz: Arc<dyn Ansatz>,
+    settings: &RefineSettings,
+    observer: &mut dyn FnMut(&RefineProgress) -> ControlFlow<()>,
+) -> RefineOutcome {
+    let fail = |e: OptimError| RefineOutcome {
+        solution: None,
+        error: Some(e),
+    };
+    if let Err(e) = check_refine(settings, t0, t1, &state) {
+        return fail(e);
+    }
+    let mut asm = Assembly::new(*params);
+    let error = refine_into(&mut asm, t0, state, t1, &ansatz, settings, observer).err();
+    RefineOutcome {
+        solution: asm.finish(),
+        error,
+    }
+}
+
+fn check_refine(
+    settings: &RefineSettings,
+    t0: f64,
+    t1: f64,
+    state: &State,
+) -> Result<(), OptimError> {
     settings.fit.validate()?;
     validate_breakpoints(&[t0, t1])?;
+    check_state(state)?;
     for (field, v) in [
         ("tol_per_length", settings.tol_per_length),
         ("max_length", settings.max_length),
@@ -653,43 +1187,88 @@ pub fn refine(
             });
         }
     }
-    if settings.max_segments == 0 {
-        return Err(OptimError::ZeroCount {
-            field: "max_segments",
-        });
+    for (field, v) in [
+        ("max_segments", settings.max_segments),
+        ("max_fits", settings.max_fits),
+    ] {
+        if v == 0 {
+            return Err(OptimError::ZeroCount { field });
+        }
     }
-    let p = case.params();
-    let mut start = Start {
-        x0: case.a(),
-        v0: case.v0(),
-    };
-    let mut y0 = 0.0;
+    Ok(())
+}
+
+fn refine_into(
+    asm: &mut Assembly,
+    t0: f64,
+    state: State,
+    t1: f64,
+    ansatz: &Arc<dyn Ansatz>,
+    settings: &RefineSettings,
+    observer: &mut dyn FnMut(&RefineProgress) -> ControlFlow<()>,
+) -> Result<(), OptimError> {
+    let p = asm.params;
+    let mut st = state;
     let mut t = t0;
-    let mut segments: Vec<FittedSegment> = Vec::new();
-    let mut fits = 0usize;
     let end_tol = 1e-12 * t1.abs().max(1.0);
+    let mut dir = sign_of(st.v);
+    let mut report = |asm: &Assembly, t: f64| -> Result<(), OptimError> {
+        let progress = RefineProgress {
+            t0,
+            t1,
+            t,
+            pieces: asm.slots.len(),
+            fits: asm.fits,
+        };
+        match observer(&progress) {
+            ControlFlow::Continue(()) => Ok(()),
+            ControlFlow::Break(()) => Err(OptimError::Cancelled { t_reached: t }),
+        }
+    };
+    if st.v == 0.0 {
+        match asm.at_rest(&mut t, &mut st, t1, 0.0) {
+            Some(d) => dir = d,
+            None => return report(asm, t),
+        }
+        if t > t0 {
+            report(asm, t)?;
+        }
+    }
+    let mut prev_len: Option<f64> = None;
     while t1 - t > end_tol {
-        if segments.len() >= settings.max_segments {
-            return Err(OptimError::TooLarge {
+        if asm.slots.len() >= settings.max_segments {
+            return Err(OptimError::BudgetExhausted {
                 field: "max_segments",
-                value: segments.len() + 1,
-                max: settings.max_segments,
+                limit: settings.max_segments,
+                t_reached: t,
+                t1,
             });
         }
         let mut warm: Vec<Vec<f64>> = Vec::new();
-        if let Some(prev) = segments.last() {
+        if let Some(prev) = asm.segments.last() {
             warm.push(prev.params.clone());
         }
         let mut l = settings.max_length.min(t1 - t);
-        if let Some(prev) = segments.last() {
-            l = l.min((settings.growth * (prev.t1 - prev.t0)).max(0.25 * settings.max_length));
+        if let Some(prev) = prev_len {
+            l = l.min((settings.growth * prev).max(0.25 * settings.max_length));
         }
         // Do not leave a sliver shorter than min_length at the end.
         if t1 - (t + l) < settings.min_length {
             l = t1 - t;
         }
         let mut stats = FitStats::default();
+        let start = Start { x0: st.x, v0: st.v };
+        let y0 = st.y;
+        let max_fits = settings.max_fits;
         let fit = |l: f64, extra: &[Vec<f64>], fits: &mut usize| {
+            if *fits >= max_fits {
+                return Err(OptimError::BudgetExhausted {
+                    field: "max_fits",
+                    limit: max_fits,
+                    t_reached: t,
+                    t1,
+                });
+            }
             *fits += 1;
             let te = if (t + l - t1).abs() <= end_tol {
                 t1
@@ -697,30 +1276,31 @@ pub fn refine(
                 t + l
             };
             fit_segment(
-                p,
+                &p,
                 t,
                 te,
                 start,
                 y0,
-                &ansatz,
+                ansatz,
                 &[],
                 extra,
                 None,
+                dir,
                 &settings.fit,
             )
         };
-        let mut seg = fit(l, &warm, &mut fits)?;
+        let mut seg = fit(l, &warm, &mut asm.fits)?;
         stats += seg.stats;
         loop {
             if settings.snap_to_reversals {
                 for _ in 0..settings.snap_passes {
                     let horizon = ((1.0 + SNAP_EXTRAPOLATION) * l).min(t1 - t);
-                    match first_reversal(&seg, horizon) {
+                    match first_reversal(&seg, horizon, dir, SNAP_MIN) {
                         Some(s) => {
                             l = s;
                             let mut extra = vec![seg.params.clone()];
                             extra.extend(warm.iter().cloned());
-                            seg = fit(l, &extra, &mut fits)?;
+                            seg = fit(l, &extra, &mut asm.fits)?;
                             stats += seg.stats;
                         }
                         None => break,
@@ -730,19 +1310,77 @@ pub fn refine(
             // Split while J/L is above tolerance, or while the fit produced no finite J.
             let reduced = seg.termination != Termination::NonFinite && seg.cost.is_finite();
             let ok = reduced && seg.cost / l <= settings.tol_per_length;
-            if ok || 0.5 * l < settings.min_length {
+            if ok {
                 break;
+            }
+            if 0.5 * l < settings.min_length {
+                return Err(OptimError::ToleranceNotMet {
+                    t_a: seg.t0,
+                    t_b: seg.t1,
+                    cost_per_length: seg.cost / l,
+                    tol: settings.tol_per_length,
+                });
             }
             l *= 0.5;
             let mut extra = vec![seg.params.clone()];
             extra.extend(warm.iter().cloned());
-            seg = fit(l, &extra, &mut fits)?;
+            seg = fit(l, &extra, &mut asm.fits)?;
             stats += seg.stats;
         }
+        // End exactly at the approximation's own reversal, if it reaches one: the motion is
+        // then at rest there and the stick test decides what follows.
+        let mut at_rest = false;
+        if settings.snap_to_reversals {
+            // Refit up to the reversal the accepted fit is heading for, while that keeps J/L
+            // within the tolerance; then end exactly at the final fit's own reversal.
+            for _ in 0..settings.snap_passes {
+                let horizon = (REST_EXTRAPOLATION * l)
+                    .min(settings.max_length)
+                    .min(t1 - t);
+                let Some(r) = first_reversal(&seg, horizon, dir, SNAP_MIN) else {
+                    break;
+                };
+                if (r - l).abs() <= 1e-6 * l {
+                    break;
+                }
+                let mut extra = vec![seg.params.clone()];
+                extra.extend(warm.iter().cloned());
+                let cand = fit(r, &extra, &mut asm.fits)?;
+                stats += cand.stats;
+                if !(cand.cost.is_finite() && cand.cost / r <= settings.tol_per_length) {
+                    break;
+                }
+                seg = cand;
+                l = r;
+            }
+            let horizon = ((1.0 + SNAP_EXTRAPOLATION) * l).min(t1 - t);
+            if let Some(r) = reversal_in(&seg, horizon, dir, SNAP_MIN) {
+                if r == l {
+                    at_rest = true;
+                } else {
+                    let exact = with_length(&seg, &p, r, None, &settings.fit)?;
+                    if exact.cost.is_finite() && exact.cost / r <= settings.tol_per_length {
+                        seg = exact;
+                        at_rest = true;
+                    }
+                }
+            }
+        }
         seg.stats = stats;
-        (start, y0) = end_state(&seg)?;
+        let (s_end, y_end) = end_state(&seg)?;
         t = seg.t1;
-        segments.push(seg);
+        prev_len = Some(seg.t1 - seg.t0);
+        st = State::new(s_end.x0, s_end.v0, y_end);
+        asm.push_segment(seg);
+        if at_rest || st.v == 0.0 {
+            match asm.at_rest(&mut t, &mut st, t1, dir) {
+                Some(d) => dir = d,
+                None => return report(asm, t),
+            }
+        } else {
+            dir = sign_of(st.v);
+        }
+        report(asm, t)?;
     }
-    Ok(PiecewiseSolution { segments, fits })
+    Ok(())
 }
