@@ -36,7 +36,7 @@ use crate::multistart::{Multistart, multistart};
 use crate::quadrature::Quadrature;
 use oham_ansatz::{Ansatz, ParamKind, Start};
 use oham_model::system::{can_hold, mode_at_rest, slip_time};
-use oham_model::{Candidate, Case, Event, EventKind, Jet, Mode, Params, State};
+use oham_model::{Candidate, Case, Event, EventKind, Jet, Mode, Params, State, sgn};
 use std::ops::ControlFlow;
 use std::sync::Arc;
 
@@ -470,16 +470,7 @@ pub(crate) fn fit_segment(
         seeded.insert(0, ls.params);
     }
     let warm = &seeded[..];
-    let setup = SegmentSetup {
-        params: *params,
-        start,
-        y0,
-        length: t1 - t0,
-        quadrature: settings.quadrature.clone(),
-        sgn: settings.sgn,
-        criterion: settings.criterion,
-        fourier_omega,
-    };
+    let setup = segment_setup(params, start, y0, t1 - t0, fourier_omega, settings);
     let problem = SegmentProblem::new(setup, ansatz.as_ref())?;
     let kinds = problem.kinds().to_vec();
     let base = base_point(&kinds, params, &start, settings.rate_guess);
@@ -539,6 +530,27 @@ pub(crate) fn fit_segment(
     })
 }
 
+/// The fitting problem of one segment under `settings`.
+fn segment_setup(
+    params: &Params,
+    start: Start,
+    y0: f64,
+    length: f64,
+    fourier_omega: Option<f64>,
+    settings: &FitSettings,
+) -> SegmentSetup {
+    SegmentSetup {
+        params: *params,
+        start,
+        y0,
+        length,
+        quadrature: settings.quadrature.clone(),
+        sgn: settings.sgn,
+        criterion: settings.criterion,
+        fourier_omega,
+    }
+}
+
 /// Does the ansatz at `p`, started from rest, first move in direction `d` (`x̄'` at 1%, 2%, 5%
 /// of the segment, the first nonzero value decides)?
 fn moves_towards(a: &dyn Ansatz, start: &Start, p: &[f64], d: f64, length: f64) -> bool {
@@ -560,16 +572,7 @@ fn with_length(
     fourier_omega: Option<f64>,
     settings: &FitSettings,
 ) -> Result<FittedSegment, OptimError> {
-    let setup = SegmentSetup {
-        params: *params,
-        start: seg.start,
-        y0: seg.y0,
-        length,
-        quadrature: settings.quadrature.clone(),
-        sgn: settings.sgn,
-        criterion: settings.criterion,
-        fourier_omega,
-    };
+    let setup = segment_setup(params, seg.start, seg.y0, length, fourier_omega, settings);
     let problem = SegmentProblem::new(setup, seg.ansatz.as_ref())?;
     let u = problem.to_internal(&seg.params);
     let mut r = vec![0.0; problem.n_residuals()];
@@ -585,19 +588,26 @@ fn with_length(
     Ok(out)
 }
 
-/// The state `(Start, y)` of a fitted segment at its end.
-fn end_state(seg: &FittedSegment) -> Result<(Start, f64), OptimError> {
+/// The state `(x, x', y)` of a fitted segment's approximation at its end.
+fn end_state(seg: &FittedSegment) -> Result<State, OptimError> {
     let j = seg.jet_abs(seg.t1)?;
-    for (field, value) in [
-        ("x at segment end", j.x),
-        ("x' at segment end", j.dx),
-        ("y at segment end", j.memory),
-    ] {
+    let state = State::new(j.x, j.dx, j.memory);
+    check_finite(
+        &state,
+        ["x at segment end", "x' at segment end", "y at segment end"],
+    )?;
+    Ok(state)
+}
+
+/// [`OptimError::NotFinite`] naming the first non-finite component of `state` (`names` for
+/// `x`, `v`, `y`).
+fn check_finite(state: &State, names: [&'static str; 3]) -> Result<(), OptimError> {
+    for (field, value) in names.into_iter().zip(state.to_array()) {
         if !value.is_finite() {
             return Err(OptimError::NotFinite { field, value });
         }
     }
-    Ok((Start { x0: j.x, v0: j.dx }, j.memory))
+    Ok(())
 }
 
 fn same_kinds(a: &dyn Ansatz, b: &dyn Ansatz) -> bool {
@@ -716,10 +726,8 @@ impl Assembly {
         for seg in &self.segments {
             let len = seg.t1 - seg.t0;
             let mut a = SNAP_MIN;
+            // horizon = len: first_reversal never returns the end itself
             while let Some(r) = first_reversal(seg, len, 0.0, a) {
-                if r >= len * (1.0 - 1e-9) {
-                    break;
-                }
                 if let Ok(j) = seg.jet_abs(seg.t0 + r) {
                     self.events.push(Event {
                         t: seg.t0 + r,
@@ -789,7 +797,7 @@ pub fn fit_plan_from(
     let mut asm = Assembly::new(*params);
     let mut st = state;
     let mut t = t0;
-    let mut dir = sign_of(st.v);
+    let mut dir = sgn(st.v);
     let t_last = bps[bps.len() - 1];
     if st.v == 0.0 {
         match asm.at_rest(&mut t, &mut st, t_last, 0.0) {
@@ -827,19 +835,16 @@ pub fn fit_plan_from(
             )?;
             // A stick inside the planned segment: cut there.
             let len = b - t;
-            let cut = first_reversal(&seg, len, dir, SNAP_MIN)
-                .filter(|&r| r < len * (1.0 - 1e-9))
-                .and_then(|r| {
-                    let j = seg.jet_abs(t + r).ok()?;
-                    can_hold(params, j.x, j.memory).then_some(r)
-                });
+            let cut = first_reversal(&seg, len, dir, SNAP_MIN).and_then(|r| {
+                let j = seg.jet_abs(t + r).ok()?;
+                can_hold(params, j.x, j.memory).then_some(r)
+            });
             let seg = match cut {
                 Some(r) => with_length(&seg, params, r, item.fourier_omega, settings)?,
                 None => seg,
             };
-            let (start_next, y_next) = end_state(&seg)?;
+            st = end_state(&seg)?;
             t = seg.t1;
-            st = State::new(start_next.x0, start_next.v0, y_next);
             asm.push_segment(seg);
             if cut.is_some() {
                 // Stuck up to the slip (planned segments it covers are skipped) or the end.
@@ -848,37 +853,16 @@ pub fn fit_plan_from(
                     None => break,
                 }
             } else {
-                dir = sign_of(st.v);
+                dir = sgn(st.v);
             }
         }
     }
-    let (a, b) = (t0, bps[bps.len() - 1]);
     asm.finish()
-        .ok_or(OptimError::NoFiniteStart { t0: a, t1: b })
-}
-
-/// `sgn v` with `sgn 0 = 0` (unlike `f64::signum`).
-fn sign_of(v: f64) -> f64 {
-    if v > 0.0 {
-        1.0
-    } else if v < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+        .ok_or(OptimError::NoFiniteStart { t0, t1: t_last })
 }
 
 fn check_state(state: &State) -> Result<(), OptimError> {
-    for (field, value) in [
-        ("state.x", state.x),
-        ("state.v", state.v),
-        ("state.y", state.y),
-    ] {
-        if !value.is_finite() {
-            return Err(OptimError::NotFinite { field, value });
-        }
-    }
-    Ok(())
+    check_finite(state, ["state.x", "state.v", "state.y"])
 }
 
 /// Fit one ansatz on every segment between `breakpoints`.
@@ -1211,7 +1195,7 @@ fn refine_into(
     let mut st = state;
     let mut t = t0;
     let end_tol = 1e-12 * t1.abs().max(1.0);
-    let mut dir = sign_of(st.v);
+    let mut dir = sgn(st.v);
     let mut report = |asm: &Assembly, t: f64| -> Result<(), OptimError> {
         let progress = RefineProgress {
             t0,
@@ -1289,6 +1273,12 @@ fn refine_into(
                 &settings.fit,
             )
         };
+        // A refit starts from the fit it replaces, then the warm starts.
+        let refit_starts = |seg: &FittedSegment| {
+            let mut extra = vec![seg.params.clone()];
+            extra.extend(warm.iter().cloned());
+            extra
+        };
         let mut seg = fit(l, &warm, &mut asm.fits)?;
         stats += seg.stats;
         loop {
@@ -1298,9 +1288,7 @@ fn refine_into(
                     match first_reversal(&seg, horizon, dir, SNAP_MIN) {
                         Some(s) => {
                             l = s;
-                            let mut extra = vec![seg.params.clone()];
-                            extra.extend(warm.iter().cloned());
-                            seg = fit(l, &extra, &mut asm.fits)?;
+                            seg = fit(l, &refit_starts(&seg), &mut asm.fits)?;
                             stats += seg.stats;
                         }
                         None => break,
@@ -1322,9 +1310,7 @@ fn refine_into(
                 });
             }
             l *= 0.5;
-            let mut extra = vec![seg.params.clone()];
-            extra.extend(warm.iter().cloned());
-            seg = fit(l, &extra, &mut asm.fits)?;
+            seg = fit(l, &refit_starts(&seg), &mut asm.fits)?;
             stats += seg.stats;
         }
         // End exactly at the approximation's own reversal, if it reaches one: the motion is
@@ -1343,9 +1329,7 @@ fn refine_into(
                 if (r - l).abs() <= 1e-6 * l {
                     break;
                 }
-                let mut extra = vec![seg.params.clone()];
-                extra.extend(warm.iter().cloned());
-                let cand = fit(r, &extra, &mut asm.fits)?;
+                let cand = fit(r, &refit_starts(&seg), &mut asm.fits)?;
                 stats += cand.stats;
                 if !(cand.cost.is_finite() && cand.cost / r <= settings.tol_per_length) {
                     break;
@@ -1367,10 +1351,9 @@ fn refine_into(
             }
         }
         seg.stats = stats;
-        let (s_end, y_end) = end_state(&seg)?;
+        st = end_state(&seg)?;
         t = seg.t1;
         prev_len = Some(seg.t1 - seg.t0);
-        st = State::new(s_end.x0, s_end.v0, y_end);
         asm.push_segment(seg);
         if at_rest || st.v == 0.0 {
             match asm.at_rest(&mut t, &mut st, t1, dir) {
@@ -1378,7 +1361,7 @@ fn refine_into(
                 None => return report(asm, t),
             }
         } else {
-            dir = sign_of(st.v);
+            dir = sgn(st.v);
         }
         report(asm, t)?;
     }

@@ -24,6 +24,25 @@ fn reference(case: &Case, t1: f64) -> oham_reference::Solution {
         .unwrap()
 }
 
+/// `refine_observed` on `[0, t1]` from the case's initial conditions (memory 0).
+fn refine_case(
+    case: &Case,
+    t1: f64,
+    settings: &RefineSettings,
+    observer: &mut dyn FnMut(&RefineProgress) -> ControlFlow<()>,
+) -> RefineOutcome {
+    let state = State::new(case.a(), case.v0(), 0.0);
+    refine_observed(
+        case.params(),
+        0.0,
+        state,
+        t1,
+        eq40(case),
+        settings,
+        observer,
+    )
+}
+
 /// max |x̄ − x| on `n + 1` points of [a, b].
 fn max_error(sol: &PiecewiseSolution, exact: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
     (0..=n)
@@ -205,15 +224,7 @@ fn an_unreachable_tolerance_fails_fast_with_the_interval_and_keeps_the_partial_s
         min_length: 0.1,
         ..RefineSettings::default()
     };
-    let out = refine_observed(
-        case.params(),
-        0.0,
-        State::new(5.0, 0.1, 0.0),
-        10.0,
-        eq40(&case),
-        &s,
-        &mut |_| ControlFlow::Continue(()),
-    );
+    let out = refine_case(&case, 10.0, &s, &mut |_| ControlFlow::Continue(()));
     match out.error {
         Some(OptimError::ToleranceNotMet {
             t_a,
@@ -233,22 +244,14 @@ fn an_unreachable_tolerance_fails_fast_with_the_interval_and_keeps_the_partial_s
 fn the_observer_sees_progress_and_can_stop() {
     let case = Case::PAPER;
     let mut seen = Vec::new();
-    let out = refine_observed(
-        case.params(),
-        0.0,
-        State::new(5.0, 0.1, 0.0),
-        10.0,
-        eq40(&case),
-        &RefineSettings::default(),
-        &mut |p| {
-            seen.push(p.t);
-            if p.pieces >= 3 {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
-        },
-    );
+    let out = refine_case(&case, 10.0, &RefineSettings::default(), &mut |p| {
+        seen.push(p.t);
+        if p.pieces >= 3 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    });
     assert_eq!(seen.len(), 3);
     assert!(seen.windows(2).all(|w| w[0] < w[1]));
     assert!(matches!(out.error, Some(OptimError::Cancelled { t_reached }) if t_reached == seen[2]));
@@ -308,7 +311,7 @@ proptest! {
     #[test]
     fn refine_meets_its_tolerance_or_says_why(case in random_case()) {
         let s = RefineSettings { max_fits: 300, ..RefineSettings::default() };
-        let out = refine_observed(case.params(), 0.0, State::new(case.a(), case.v0(), 0.0), 5.0, eq40(&case), &s, &mut |_| ControlFlow::Continue(()));
+        let out = refine_case(&case, 5.0, &s, &mut |_| ControlFlow::Continue(()));
         if let Some(sol) = &out.solution {
             prop_assert!(sol.fits() <= s.max_fits);
             prop_assert!(sol.pieces().len() <= s.max_segments);
