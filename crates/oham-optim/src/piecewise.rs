@@ -19,7 +19,10 @@
 //! `J` counts the piece as 0. After a slip, and at every reversal, the next segment starts
 //! from rest; a start at rest slips in the direction `−sgn F` of the net force (the
 //! reference's rule, [`oham_model::system::mode_at_rest`]), and only starts whose motion leaves
-//! rest in that direction are tried (all of them if none does).
+//! rest in that direction are tried (all of them if none does). Where a fitted segment from rest
+//! first creeps the other way (right after a slip, where `x''(0) = 0`, by amounts at the fit's
+//! resolution), that creep is not a reversal: neither the driver's snapping nor
+//! [`PiecewiseSolution::events`] counts it.
 //!
 //! ## Default starting point
 //! The base of the generated starts ([`mod@crate::multistart`]) is: coefficients 0; rate
@@ -136,6 +139,8 @@ pub struct FittedSegment {
     stats: FitStats,
     ansatz: Arc<dyn Ansatz>,
     mu: f64,
+    /// For a segment from rest, the direction `±1` the driver let it leave rest in; 0 otherwise.
+    direction: f64,
 }
 
 impl std::fmt::Debug for FittedSegment {
@@ -527,6 +532,7 @@ pub(crate) fn fit_segment(
         },
         ansatz: Arc::clone(ansatz),
         mu: params.mu(),
+        direction: if start.v0 == 0.0 { direction } else { 0.0 },
     })
 }
 
@@ -726,8 +732,12 @@ impl Assembly {
         for seg in &self.segments {
             let len = seg.t1 - seg.t0;
             let mut a = SNAP_MIN;
+            // A segment from rest moves the way the net force pushes (the driver's rule); a
+            // first creep of its approximation the other way is not a reversal of the motion.
+            let mut d = seg.direction;
             // horizon = len: first_reversal never returns the end itself
-            while let Some(r) = first_reversal(seg, len, 0.0, a) {
+            while let Some(r) = first_reversal(seg, len, d, a) {
+                d = 0.0;
                 if let Ok(j) = seg.jet_abs(seg.t0 + r) {
                     self.events.push(Event {
                         t: seg.t0 + r,

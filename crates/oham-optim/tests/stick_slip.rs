@@ -111,8 +111,9 @@ fn coulomb_error_shrinks_with_the_tolerance() {
 /// The issue-9 case with four stick–slip cycles. At the default tolerance (1e-5) the stick
 /// times drift (the deceleration into a stick is slow, `|β − F| ≈ 0.01`, so a velocity error
 /// δv moves the stop by δv/0.01); at 1e-8 they follow the reference. Known defect, left open:
-/// right after a slip the approximation can creep the wrong way for ~1e-4 and record a
-/// spurious reversal, so reversals are compared before the first stick only.
+/// after a slip the velocity stays below the fits' resolution for a while and the driver
+/// makes many tiny segments, so on [0, 20] the 400-piece budget runs out near t = 19; the test
+/// covers three cycles.
 #[test]
 fn stick_slip_case_follows_the_reference_through_its_stick_slip_cycles() {
     let case = case(0.95, 1.05, 0.25, 0.23, 0.0, 1.66, 0.0);
@@ -125,25 +126,16 @@ fn stick_slip_case_follows_the_reference_through_its_stick_slip_cycles() {
         ..RefineSettings::default()
     };
     let sol = refine(&case, 0.0, t1, eq40(&case), &s).unwrap();
-    let first_stick = |ev: &[oham_model::Event]| {
-        ev.iter()
-            .find(|e| e.kind == EventKind::Stick)
-            .map_or(f64::INFINITY, |e| e.t)
+    let after_start = |ev: &[oham_model::Event]| -> Vec<oham_model::Event> {
+        ev.iter().filter(|e| e.t > 0.0).copied().collect()
     };
-    let pick = |ev: &[oham_model::Event]| -> Vec<oham_model::Event> {
-        let fs = first_stick(ev);
-        ev.iter()
-            .filter(|e| e.t > 0.0 && (e.kind != EventKind::Reversal || e.t < fs))
-            .copied()
-            .collect()
-    };
-    let (ae, re) = (pick(sol.events()), pick(r.events()));
-    // the reference's last cycle (stick 18.28) is reached by the approximation only at 19+:
-    // compare the first three cycles.
-    let n = re.iter().position(|e| e.t > 15.0).unwrap_or(re.len());
-    assert!(ae.len() >= n, "approximation {ae:?}\nreference {re:?}");
-    for (a, b) in ae.iter().zip(&re[..n]) {
-        assert_eq!(a.kind, b.kind, "approximation {ae:?}\nreference {re:?}");
+    let (ae, re) = (after_start(sol.events()), after_start(r.events()));
+    assert_eq!(
+        ae.iter().map(|e| e.kind).collect::<Vec<_>>(),
+        re.iter().map(|e| e.kind).collect::<Vec<_>>(),
+        "approximation {ae:?}\nreference {re:?}"
+    );
+    for (a, b) in ae.iter().zip(&re) {
         let tol = if a.kind == EventKind::Reversal {
             1e-4
         } else {
@@ -157,7 +149,7 @@ fn stick_slip_case_follows_the_reference_through_its_stick_slip_cycles() {
             b.t
         );
     }
-    let err = max_error(&sol, |t| r.state_at(t).unwrap().x, 0.0, 15.0, 3000);
+    let err = max_error(&sol, |t| r.state_at(t).unwrap().x, 0.0, t1, 3100);
     assert!(err <= 1e-3, "max error {err}");
 }
 
