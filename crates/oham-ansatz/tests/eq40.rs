@@ -76,19 +76,23 @@ proptest! {
         }
     }
 
-    /// In-segment memory equals adaptive quadrature of μ e^{−μ(s−σ)} x̄'(σ).
+    /// In-segment memory equals a resolved quadrature of μ e^{−μ(s−σ)} x̄'(σ).
     #[test]
     fn memory_matches_quadrature(p in params(), st in start(), s in 0.0..10.0f64, mu in 0.1..60.0f64) {
         let a = Eq40::new(mu).unwrap();
         let m = a.eval(&st, &p, s).unwrap().memory;
-        let (q, l1) = common::integrate_rel(
-            |t| mu * (-mu * (s - t)).exp() * a.eval(&st, &p, t).unwrap().dx, 0.0, s, 1e-12);
+        // the fastest exponent of (40) is −3λ ± 3iω; the kernel's is μ
+        let rate = mu + 3.0 * p[7].hypot(p[8]);
+        let (q, l1) = common::integrate_resolved(
+            |t| mu * (-mu * (s - t)).exp() * a.eval(&st, &p, t).unwrap().dx, 0.0, s, rate);
         prop_assert!((m - q).abs() <= 1e-11 * l1.max(1e-300) + 1e-300, "memory {m} vs quadrature {q} (L1 {l1})");
     }
 
     /// closed_form is the same function. Both evaluate the same exp-poly-trig terms, in
-    /// different order, so they agree to a few ε relative to the sum of the terms' moduli
-    /// at s (the condition of the sum: with a small λ the terms carry x0·ω/λ and cancel).
+    /// different order and from differently rounded phases, so they agree to a few ε relative
+    /// to the terms' condition: Σ |c| s^n e^{Re σ s} (1 + |σ| s) — the moduli (with a small λ
+    /// the terms carry x0·ω/λ and cancel) times the rounding of the exponent σ s itself (an
+    /// absolute error ε|σ s| in a phase of 3ω s ≈ 70 is a relative one in the value).
     #[test]
     fn closed_form_agrees(p in params(), st in start(), s in 0.0..8.0f64) {
         let a = Eq40::new(MU).unwrap();
@@ -100,9 +104,11 @@ proptest! {
         // Σ |c| s^n e^{Re σ s}, and for the memory the largest such sum of x̄' on [0, s]
         // (every term of eq. (40) decays: Re σ ≤ 0).
         let moduli = |t: &oham_ansatz::TermSum, at: f64| -> f64 {
-            t.terms().iter().map(|t| t.coef.abs() * at.powi(t.power as i32) * (t.exponent.re * at).exp()).sum()
+            t.terms().iter().map(|t| t.coef.abs() * at.powi(t.power as i32) * (t.exponent.re * at).exp()
+                * (1.0 + t.exponent.abs() * at)).sum()
         };
-        let mem_scale: f64 = d1.terms().iter().map(|t| t.coef.abs() * s.powi(t.power as i32)).sum();
+        let mem_scale: f64 = d1.terms().iter().map(|t| t.coef.abs() * s.powi(t.power as i32)
+            * (1.0 + t.exponent.abs() * s)).sum();
         let eps = f64::EPSILON;
         prop_assert!((f - j.x).abs() <= 64.0 * eps * (1.0 + moduli(&ts, s)), "x: {f} vs {}", j.x);
         prop_assert!((d - j.dx).abs() <= 64.0 * eps * (1.0 + moduli(&d1, s)), "x': {d} vs {}", j.dx);

@@ -31,7 +31,7 @@ proptest! {
     #![proptest_config(oham_testkit::config(200, 100_000))]
 
     /// The derived sum equals (35) evaluated directly at z0 (sgn by the same n-term series,
-    /// kernel by adaptive quadrature) to 1e-10.
+    /// kernel by a resolved quadrature) to 1e-10.
     #[test]
     fn derived_equals_direct_evaluation(cs in case(), l in 0.1..3.0f64, w in 0.2..4.0f64, t in 0.0..5.0f64, n in 1usize..9) {
         let series = SgnSeries::new(n).unwrap();
@@ -39,7 +39,7 @@ proptest! {
         let got = sum.eval(t).0;
         let mu = cs.params().mu();
         let z = |x: f64| (w * x).cos() - w / l * (w * x).sin();
-        let (kernel, kl1) = common::integrate_rel(|x| ((l - mu) * (t - x)).exp() * z(x), 0.0, t, 1e-14);
+        let (kernel, kl1) = common::integrate_resolved(|x| ((l - mu) * (t - x)).exp() * z(x), 0.0, t, (l - mu).abs() + w);
         let jet = ZJet {
             z: z(t),
             dz: -w * (w * t).sin() - w * w / l * (w * t).cos(),

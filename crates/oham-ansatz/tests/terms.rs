@@ -22,16 +22,21 @@ fn sum() -> impl Strategy<Value = TermSum> {
 }
 
 /// |value − reference| ≤ rel · ∫|integrand| (the condition-aware measure: the integral itself
-/// may cancel to nearly zero).
+/// may cancel to nearly zero); the reference is the resolved Gauss–Legendre rule.
 #[track_caller]
 fn check_memory(f: &TermSum, mu: f64, ta: f64, t: f64, rel: f64) {
     let got = f.memory(mu, ta, t);
     let df = f.derivative();
-    let (q, l1) = common::integrate_rel(
+    let rate = mu
+        + df.terms()
+            .iter()
+            .map(|x| x.exponent.abs())
+            .fold(0.0, f64::max);
+    let (q, l1) = common::integrate_resolved(
         |tau| mu * (-mu * (t - tau)).exp() * df.eval(tau).0,
         ta,
         t,
-        1e-13,
+        rate,
     );
     assert!(
         (got - q).abs() <= rel * l1 + 1e-300,

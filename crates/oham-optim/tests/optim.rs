@@ -72,14 +72,11 @@ fn check_jacobian(problem: &SegmentProblem<'_>, ansatz: &dyn Ansatz, p: &[f64]) 
             assert!(problem.residuals(&up2, &mut rp2) && problem.residuals(&um2, &mut rm2));
             let fd2 = (rp2[i] - rm2[i]) / (4.0 * h);
             let node = nodes.get(i).copied().unwrap_or(f64::NAN);
-            // Error of the central difference: truncation O(h²) and the rounding of r at the
-            // four points divided by h. The rounding part is at least ε|r|/h (a residual of
-            // size |r| is known to a few ulps at best); the difference of the h and 2h
-            // quotients estimates both parts a posteriori.
+            // The central difference's own error: truncation and rounding.
             let r_max = [rp[i], rm[i], rp2[i], rm2[i]]
                 .iter()
                 .fold(0.0f64, |a, v| a.max(v.abs()));
-            let tol = 1e-6 * scale + (fd - fd2).abs() + 8.0 * f64::EPSILON * r_max / h;
+            let tol = 1e-6 * scale + oham_testkit::central_difference_error(fd, fd2, r_max, h);
             assert!(
                 (fd - col[i]).abs() <= tol,
                 "param {k}, row {i} (s = {node}): analytic {} vs central difference {fd} (2h: {fd2}), r = {}",

@@ -79,3 +79,11 @@ pub fn config(gate_cases: u32, soak_cases: u32) -> Config {
         ..Config::default()
     }
 }
+
+/// The error of a central difference `D(h) = (f(x+h) − f(x−h))/(2h)` as a test tolerance:
+/// the truncation part `O(h²)`, estimated a posteriori by `|D(h) − D(2h)|` (which is about
+/// three times it), plus the rounding part `8ε·max|f|/h` (each of the four values of `f` is
+/// known to a few ulps at best). `f_max` is the largest `|f|` among `f(x ± h)`, `f(x ± 2h)`.
+pub fn central_difference_error(d_h: f64, d_2h: f64, f_max: f64, h: f64) -> f64 {
+    (d_h - d_2h).abs() + 8.0 * f64::EPSILON * f_max / h
+}

@@ -192,3 +192,30 @@ pub fn kernel_reference(z: (f64, f64), n: usize, tail: bool) -> Vec<((f64, f64),
         .map(|(re, im, l1)| ((re.value(), im.value()), l1.value()))
         .collect()
 }
+
+/// `(∫_a^b f, ∫_a^b |f|)` by composite 20-point Gauss–Legendre on `P = ⌈rate·(b − a)⌉` equal
+/// panels (at least one), compensated sums. `rate` must bound how fast `f` varies: for
+/// `f = Σ c τ^n e^{σ τ}` times a kernel `e^{κ(t−τ)}`, `|κ| + max |σ|`. Then on each panel the
+/// exponentials change by at most `e^{±1}`, the rule is exact to degree 39, and the truncation
+/// error is below `1e-20` relative to `∫|f|`; the result is within a few ε·(condition of
+/// evaluating `f`)·`∫|f|`. Unlike an adaptive rule this has no error *estimate* that an
+/// oscillation can fool. (`∫|f|` is only a scale: `|f|` has kinks, where the rule is less
+/// accurate.)
+pub fn integrate_resolved(f: impl Fn(f64) -> f64, a: f64, b: f64, rate: f64) -> (f64, f64) {
+    if a == b {
+        return (0.0, 0.0);
+    }
+    let (gx, gw) = gauss_legendre(20);
+    let panels = (rate * (b - a)).ceil().clamp(1.0, 1e6) as usize;
+    let h = (b - a) / panels as f64;
+    let (mut sum, mut l1) = (Neumaier::default(), Neumaier::default());
+    for j in 0..panels {
+        let c = a + (j as f64 + 0.5) * h;
+        for (&t, &w) in gx.iter().zip(&gw) {
+            let v = 0.5 * h * w * f(c + 0.5 * h * t);
+            sum.add(v);
+            l1.add(v.abs());
+        }
+    }
+    (sum.value(), l1.value())
+}
