@@ -65,11 +65,20 @@ proptest! {
             pp[i] += h;
             pm[i] -= h;
             let (jp, jm) = (a.eval(&st, &pp, s).unwrap(), a.eval(&st, &pm, s).unwrap());
-            let fd = [(jp.x - jm.x), (jp.dx - jm.dx), (jp.ddx - jm.ddx), (jp.memory - jm.memory)]
-                .map(|d| d / (2.0 * h));
+            let (mut pp2, mut pm2) = (p.clone(), p.clone());
+            pp2[i] += 2.0 * h;
+            pm2[i] -= 2.0 * h;
+            let (jp2, jm2) = (a.eval(&st, &pp2, s).unwrap(), a.eval(&st, &pm2, s).unwrap());
+            let comps = |j: &oham_model::Jet| [j.x, j.dx, j.ddx, j.memory];
+            let (cp, cm, cp2, cm2) = (comps(&jp), comps(&jm), comps(&jp2), comps(&jm2));
+            let fd: [f64; 4] = std::array::from_fn(|k| (cp[k] - cm[k]) / (2.0 * h));
+            let fd2: [f64; 4] = std::array::from_fn(|k| (cp2[k] - cm2[k]) / (4.0 * h));
             let an = [g[i].x, g[i].dx, g[i].ddx, g[i].memory];
             for k in 0..4 {
-                let tol = 1e-6 * (1.0 + an[k].abs() + fd[k].abs()) * (1.0 + s * s) * (1.0 + p[7].recip().powi(2));
+                // the original allowance plus the difference quotient's own error
+                let f_max = [cp[k], cm[k], cp2[k], cm2[k]].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                let tol = 1e-6 * (1.0 + an[k].abs() + fd[k].abs()) * (1.0 + s * s) * (1.0 + p[7].recip().powi(2))
+                    + oham_testkit::central_difference_error(fd[k], fd2[k], f_max, h);
                 prop_assert!((an[k] - fd[k]).abs() <= tol,
                     "param {} comp {}: analytic {} vs fd {}", a.param_name(i), k, an[k], fd[k]);
             }
