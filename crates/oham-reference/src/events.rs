@@ -5,8 +5,12 @@
 //! slip direction) on the step's dense output (16 samples, then Brent's method), and *retakes*
 //! the step so that it ends exactly at the zero: the step length `h` is found as the zero of
 //! the retaken step's own end velocity `φ(h) = s·v(t + h)` by Newton's method safeguarded by
-//! bisection, to machine precision. If the step values never reach `φ ≤ 0` (the interpolant
-//! dipped through zero where `|v|` is below the error level) there is no event. Zeros closer
+//! bisection, to machine precision. The interpolant's bracket is only a hint: it agrees with
+//! the retaken (shorter) steps to the error level, which in a slow creep (`|v| ~ 1e-6`,
+//! `|v'| ~ 1e-6`) is a shift of the zero by far more than the bracket's width. So if the
+//! retaken step is already past `v = 0` at the bracket's left end, the search restarts from
+//! the step's start; if the step values never reach `φ ≤ 0` (the interpolant dipped through
+//! zero where `|v|` is below the error level) there is no event. Zeros closer
 //! together than a sixteenth of a step may be missed; the step-size control keeps steps short
 //! where `v` varies fast. At the event `v` is set to `0` and the new mode is chosen by
 //! [`oham_model::system::mode_at_rest`]: stick if `|x + αx³ + f0 + 2cy| ≤ β`, otherwise slip
@@ -263,24 +267,35 @@ pub(crate) fn integrate(
             Some((theta, _, _)) if theta >= 1.0 => Zero::At(h_try, out.y, dense),
             Some((theta, th_lo, th_hi)) => {
                 let (lo, hi) = (th_lo * h_try, th_hi * h_try);
-                let mut r = retake(
-                    stepper,
-                    &p,
-                    mode,
-                    &y,
-                    &f,
-                    t,
-                    lo,
-                    hi,
-                    theta * h_try,
-                    &mut stats,
-                );
-                if r.is_none() && s * out.y[1] <= 0.0 {
+                let retake_in =
+                    |lo: f64, hi: f64, h_start: f64, lo_positive: bool, st: &mut Stats| {
+                        retake(
+                            stepper,
+                            &p,
+                            mode,
+                            &y,
+                            &f,
+                            t,
+                            lo,
+                            hi,
+                            h_start,
+                            lo_positive,
+                            st,
+                        )
+                    };
+                let mut r = retake_in(lo, hi, theta * h_try, false, &mut stats);
+                if matches!(r, Retake::Beyond) && s * out.y[1] <= 0.0 {
                     // The step's zero lies beyond the interpolant's bracket.
-                    r = retake(stepper, &p, mode, &y, &f, t, hi, h_try, hi, &mut stats);
+                    r = retake_in(hi, h_try, hi, false, &mut stats);
+                }
+                if matches!(r, Retake::Before) {
+                    // The retaken step is already past v = 0 where the interpolant (of the
+                    // longer step, accurate only to the error level) still had s·v > 0: the
+                    // step's own zero lies before the bracket. Search from the step's start.
+                    r = retake_in(0.0, lo, 0.5 * lo, s * y[1] > 0.0, &mut stats);
                 }
                 match r {
-                    Some((h_ev, mut o)) => {
+                    Retake::Found(h_ev, mut o) => {
                         let d = o
                             .dense
                             .take()
@@ -289,7 +304,10 @@ pub(crate) fn integrate(
                     }
                     // The interpolant dips through v = 0 but the (more accurate) step values
                     // never do: |v| is below the error level there. No event.
-                    None => Zero::None,
+                    Retake::Beyond => Zero::None,
+                    // Every step from the start (at v = 0, just after an event) already ends
+                    // past v = 0: v leaves zero the wrong way at once.
+                    Retake::Before => Zero::AtStart,
                 }
             }
         };
@@ -395,12 +413,29 @@ enum Zero {
     At(f64, [f64; 3], Dense),
 }
 
+/// What [`retake`] found in its bracket `[lo, hi]`.
+#[allow(
+    clippy::large_enum_variant,
+    reason = "one short-lived value per event, on the stack"
+)]
+enum Retake {
+    /// A zero of `φ` at step length `h`, with the retaken step that ends there.
+    Found(f64, StepOut),
+    /// `φ > 0` everywhere it was evaluated: the step does not reach `v = 0` in the bracket.
+    Beyond,
+    /// `φ ≤ 0` everywhere it was evaluated, down to `lo`: the step is past `v = 0` already at
+    /// the bracket's left end, so its zero (if any) lies before `lo`.
+    Before,
+}
+
 /// Retake the step from `(t, y)` so that it ends at a zero of its own end velocity
 /// `φ(h) = s·v(t + h)`: Newton's method on `φ`, safeguarded by bisection inside `[lo, hi]`
 /// (kept up to date with the sign of `φ`), starting from `h_start`, to machine precision.
 ///
-/// Returns `None` if the iteration ends on a collapsed bracket without ever seeing `φ ≤ 0`:
-/// the step solution does not reach `v = 0` in `[lo, hi]`.
+/// The bracket comes from the interpolant of a longer step, which agrees with the retaken
+/// steps only to the error level; so neither end's sign is assumed (except `φ(lo) > 0` when
+/// the caller knows it, `lo_positive`). A collapsed bracket is a zero only if both signs were
+/// seen; otherwise the answer says on which side of the bracket the step's zero lies.
 fn retake(
     stepper: &impl Stepper,
     p: &Params,
@@ -411,16 +446,18 @@ fn retake(
     mut lo: f64,
     mut hi: f64,
     h_start: f64,
+    lo_positive: bool,
     stats: &mut Stats,
-) -> Option<(f64, StepOut)> {
+) -> Retake {
     let s = mode.sign();
     let mut h = h_start;
     let mut o = stepper.step(p, mode, y, f, h, stats);
     stats.event_restarts += 1;
-    let mut crossed = false;
-    for _ in 0..80 {
+    let (mut crossed, mut positive) = (false, lo_positive);
+    for _ in 0..200 {
         if s * o.y[1] > 0.0 {
             lo = h;
+            positive = true;
         } else {
             hi = h;
             crossed = true;
@@ -428,18 +465,25 @@ fn retake(
         let newton = h - o.y[1] / o.f[1];
         let use_newton = newton > lo && newton < hi;
         let h_new = if use_newton { newton } else { 0.5 * (lo + hi) };
-        if o.y[1] == 0.0 || (h_new - h).abs() <= 2.0 * f64::EPSILON * (t.abs() + h) {
-            // Converged: a Newton step that no longer moves is a zero of φ (Newton may
-            // approach it from one side only); a collapsed bisection bracket is one only if
-            // φ ≤ 0 was seen.
-            crossed |= o.y[1] == 0.0 || use_newton;
+        if o.y[1] == 0.0 || (use_newton && (h_new - h).abs() <= 2.0 * f64::EPSILON * (t.abs() + h))
+        {
+            // A Newton step that no longer moves is a zero of φ (Newton may approach it
+            // from one side only).
+            return Retake::Found(h, o);
+        }
+        if hi - lo <= 2.0 * f64::EPSILON * (t.abs() + hi) {
+            // The bracket collapsed: a zero only if φ changes sign across it.
             break;
         }
         h = h_new;
         o = stepper.step(p, mode, y, f, h, stats);
         stats.event_restarts += 1;
     }
-    crossed.then_some((h, o))
+    match (crossed, positive) {
+        (true, true) => Retake::Found(h, o),
+        (false, _) => Retake::Beyond,
+        (true, false) => Retake::Before,
+    }
 }
 
 /// Index of the first grid point `t0 + k h` strictly after `t`.
