@@ -736,7 +736,7 @@ impl Assembly {
             // first creep of its approximation the other way is not a reversal of the motion.
             let mut d = seg.direction;
             // horizon = len: first_reversal never returns the end itself
-            while let Some(r) = first_reversal(seg, len, d, a) {
+            while let Some(r) = first_reversal(seg, &self.params, len, d, a) {
                 d = 0.0;
                 if let Ok(j) = seg.jet_abs(seg.t0 + r) {
                     self.events.push(Event {
@@ -845,7 +845,7 @@ pub fn fit_plan_from(
             )?;
             // A stick inside the planned segment: cut there.
             let len = b - t;
-            let cut = first_reversal(&seg, len, dir, SNAP_MIN).and_then(|r| {
+            let cut = first_reversal(&seg, params, len, dir, SNAP_MIN).and_then(|r| {
                 let j = seg.jet_abs(t + r).ok()?;
                 can_hold(params, j.x, j.memory).then_some(r)
             });
@@ -966,13 +966,28 @@ pub const REST_EXTRAPOLATION: f64 = 2.0;
 /// sign (`d = 0`: the sign of the first nonzero sample). Samples of the other sign before the
 /// motion has taken sign `d` (a start from rest that first creeps the wrong way) are not a
 /// reversal. `None` if there is none or the zero is the segment's end itself.
-fn first_reversal(seg: &FittedSegment, horizon: f64, d: f64, from: f64) -> Option<f64> {
+fn first_reversal(seg: &FittedSegment, p: &Params, horizon: f64, d: f64, from: f64) -> Option<f64> {
     let len = seg.t1 - seg.t0;
-    reversal_in(seg, horizon, d, from).filter(|s| (s - len).abs() > 1e-9 * len)
+    reversal_in(seg, p, horizon, d, from).filter(|s| (s - len).abs() > 1e-9 * len)
+}
+
+/// Can the motion in direction `d` come to rest at local time `r` of `seg`, in the
+/// approximation's own state there? At `v = 0` the true acceleration in direction `d` is
+/// `d·x'' = −d·F − β` (`F` the holding force `x + αx³ + f0 + 2cy`), so a motion can only stop
+/// where `d·F > −β`: friction holds it (`|F| ≤ β`) or the net force pushes it back. Where the
+/// net force pushes on in direction `d` ([`mode_at_rest`] slips in direction `d`) a sign change
+/// of `x̄'` is not a reversal but the approximation's velocity error — typically just after a
+/// slip from rest, where the true velocity grows from 0 as `t²` and any trial fit of useful
+/// length is wrong about its sign for a while.
+fn can_reverse(seg: &FittedSegment, p: &Params, r: f64, d: f64) -> bool {
+    match seg.jet_abs(seg.t0 + r) {
+        Ok(j) => mode_at_rest(p, j.x, j.memory).sign() != d,
+        Err(_) => true,
+    }
 }
 
 /// As [`first_reversal`], but a zero at the segment's end counts.
-fn reversal_in(seg: &FittedSegment, horizon: f64, d: f64, from: f64) -> Option<f64> {
+fn reversal_in(seg: &FittedSegment, p: &Params, horizon: f64, d: f64, from: f64) -> Option<f64> {
     let l = horizon;
     let dx = |s: f64| {
         seg.ansatz
@@ -1006,11 +1021,13 @@ fn reversal_in(seg: &FittedSegment, horizon: f64, d: f64, from: f64) -> Option<f
         }
         if fb * dir < 0.0 && fa * dir > 0.0 {
             let (mut lo, mut hi) = (a, b);
+            let mut zero = None;
             for _ in 0..80 {
                 let mid = 0.5 * (lo + hi);
                 let fm = dx(mid);
                 if fm == 0.0 {
-                    return Some(mid);
+                    zero = Some(mid);
+                    break;
                 }
                 if fm * dir > 0.0 {
                     lo = mid;
@@ -1018,7 +1035,15 @@ fn reversal_in(seg: &FittedSegment, horizon: f64, d: f64, from: f64) -> Option<f
                     hi = mid;
                 }
             }
-            return Some(0.5 * (lo + hi));
+            let r = zero.unwrap_or(0.5 * (lo + hi));
+            if can_reverse(seg, p, r, dir) {
+                return Some(r);
+            }
+            // Not a reversal of the motion: wait for x̄' to take the sign of the motion again.
+            moving = false;
+            a = b;
+            fa = fb;
+            continue;
         }
         if fb * dir > 0.0 {
             a = b;
@@ -1295,7 +1320,7 @@ fn refine_into(
             if settings.snap_to_reversals {
                 for _ in 0..settings.snap_passes {
                     let horizon = ((1.0 + SNAP_EXTRAPOLATION) * l).min(t1 - t);
-                    match first_reversal(&seg, horizon, dir, SNAP_MIN) {
+                    match first_reversal(&seg, &p, horizon, dir, SNAP_MIN) {
                         Some(s) => {
                             l = s;
                             seg = fit(l, &refit_starts(&seg), &mut asm.fits)?;
@@ -1333,7 +1358,7 @@ fn refine_into(
                 let horizon = (REST_EXTRAPOLATION * l)
                     .min(settings.max_length)
                     .min(t1 - t);
-                let Some(r) = first_reversal(&seg, horizon, dir, SNAP_MIN) else {
+                let Some(r) = first_reversal(&seg, &p, horizon, dir, SNAP_MIN) else {
                     break;
                 };
                 if (r - l).abs() <= 1e-6 * l {
@@ -1348,7 +1373,7 @@ fn refine_into(
                 l = r;
             }
             let horizon = ((1.0 + SNAP_EXTRAPOLATION) * l).min(t1 - t);
-            if let Some(r) = reversal_in(&seg, horizon, dir, SNAP_MIN) {
+            if let Some(r) = reversal_in(&seg, &p, horizon, dir, SNAP_MIN) {
                 if r == l {
                     at_rest = true;
                 } else {

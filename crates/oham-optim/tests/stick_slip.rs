@@ -114,15 +114,31 @@ fn coulomb_error_shrinks_with_the_tolerance() {
 /// after a slip the velocity stays below the fits' resolution for a while and the driver
 /// makes many tiny segments, so on [0, 20] the 400-piece budget runs out near t = 19; the test
 /// covers three cycles.
+/// The holding force `x + αx³ + f0 + 2cy` of the model.
+fn holding(p: &Params, x: f64, y: f64) -> f64 {
+    x + p.alpha() * x * x * x + p.f0() + 2.0 * p.c() * y
+}
+
+/// The stick–slip case on [0, 20]: two reversals, then four stick–slip cycles whose
+/// sticks come ever closer to the edge of the yield band (`|F| − β` = −1.3e-2, −2.6e-3,
+/// −5.4e-4, −1.1e-4 in the reference), so the mass stops with an ever smaller deceleration.
+///
+/// A stop's time is conditioned by that deceleration: to first order the approximation stops
+/// `δt ≈ δv / |x''(t⁻)|` away, `δv` its velocity error on the approach. So reversals and sticks
+/// must agree within 1e-4 or within twice that first-order estimate (the factor 2 covers the
+/// second-order term while `δt·|x'''|` is small against `|x''|`), with `δv` measured on the half
+/// unit of time before the reference's event. A slip follows from its stick by the closed form
+/// `slip_time`, so its error is the stick state's error carried through that formula: within
+/// 1e-3, or within twice `|δt_stick| + |∂t_slip/∂x_s||δx_s| + |∂t_slip/∂y_s||δy_s|` (partials by
+/// central differences of the same formula at the reference's stick).
 #[test]
 fn stick_slip_case_follows_the_reference_through_its_stick_slip_cycles() {
     let case = case(0.95, 1.05, 0.25, 0.23, 0.0, 1.66, 0.0);
-    // [0, 15.5]: three cycles. On [0, 20] the creeping starts after each slip use up the
-    // 400-piece budget near t = 19 (a known defect, see the doc comment).
-    let t1 = 15.5;
+    let p = *case.params();
+    let t1 = 20.0;
     let r = reference(&case, t1);
     let s = RefineSettings {
-        tol_per_length: 1e-8,
+        tol_per_length: 1e-9,
         ..RefineSettings::default()
     };
     let sol = refine(&case, 0.0, t1, eq40(&case), &s).unwrap();
@@ -135,22 +151,58 @@ fn stick_slip_case_follows_the_reference_through_its_stick_slip_cycles() {
         re.iter().map(|e| e.kind).collect::<Vec<_>>(),
         "approximation {ae:?}\nreference {re:?}"
     );
+    let mut last_stick: Option<(f64, &oham_model::Event, &oham_model::Event)> = None;
     for (a, b) in ae.iter().zip(&re) {
-        let tol = if a.kind == EventKind::Reversal {
-            1e-4
-        } else {
-            1e-3
-        };
-        assert!(
-            (a.t - b.t).abs() <= tol,
-            "{:?} at {} vs reference {}",
-            a.kind,
-            a.t,
-            b.t
-        );
+        let dt = (a.t - b.t).abs();
+        match a.kind {
+            EventKind::Reversal | EventKind::Stick => {
+                let sb = r.state_at(b.t - 1e-6).unwrap();
+                let decel = (holding(&p, sb.x, sb.y) + p.beta() * sb.v.signum()).abs();
+                let dv = (0..=200)
+                    .map(|i| {
+                        let t = (b.t - 0.5 + 0.0025 * f64::from(i)).max(0.0);
+                        (sol.eval(t).unwrap().dx - r.state_at(t).unwrap().v).abs()
+                    })
+                    .fold(0.0, f64::max);
+                let bound = 1e-4_f64.max(2.0 * dv / decel);
+                assert!(
+                    dt <= bound,
+                    "{:?} at {} vs reference {}: |δt| = {dt:.2e} > {bound:.2e} (δv {dv:.2e}, |x''| {decel:.2e})",
+                    a.kind,
+                    a.t,
+                    b.t
+                );
+                if a.kind == EventKind::Stick {
+                    last_stick = Some((dt, a, b));
+                }
+            }
+            EventKind::Slip => {
+                let (dt_stick, sa, sb) = last_stick.take().expect("a slip follows a stick");
+                let ts = |x: f64, y: f64| slip_time_of(&p, sb.t, x, y);
+                let (x, y) = (sb.state.x, sb.state.y);
+                let (hx, hy) = (1e-7 * x.abs().max(1.0), 1e-7 * y.abs().max(1e-3));
+                let dtdx = (ts(x + hx, y) - ts(x - hx, y)) / (2.0 * hx);
+                let dtdy = (ts(x, y + hy) - ts(x, y - hy)) / (2.0 * hy);
+                let carried = dt_stick
+                    + dtdx.abs() * (sa.state.x - x).abs()
+                    + dtdy.abs() * (sa.state.y - y).abs();
+                let bound = 1e-3_f64.max(2.0 * carried);
+                assert!(
+                    dt <= bound,
+                    "slip at {} vs reference {}: |δt| = {dt:.2e} > {bound:.2e}",
+                    a.t,
+                    b.t
+                );
+            }
+        }
     }
-    let err = max_error(&sol, |t| r.state_at(t).unwrap().x, 0.0, t1, 3100);
-    assert!(err <= 1e-3, "max error {err}");
+    let err = max_error(&sol, |t| r.state_at(t).unwrap().x, 0.0, t1, 4000);
+    assert!(err <= 1e-4, "max error {err}");
+}
+
+/// The slip time of a stick at `(x_s, y_s)` that starts at `t_s` (the model's closed form).
+fn slip_time_of(p: &Params, t_s: f64, x: f64, y: f64) -> f64 {
+    oham_model::system::slip_time(p, t_s, x, y, 0.0).map_or(f64::INFINITY, |(t, _)| t)
 }
 
 #[test]
