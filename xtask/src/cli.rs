@@ -14,6 +14,13 @@ tasks:
              write fig5.svg, fig5.csv, fig5.json and report.md into DIR (default: target/reproduce).
              --check: also compare with the committed docs/reproduction/fig5.json and fail,
              naming the field, if a value drifted (1e-9 for reference/published, 1e-6 for fits).
+  sweep [--n N] [--seed S] [--out DIR] [--tol T] [--part K/N] [--from FILE]...
+             the robustness sweep: N random dampers (default 200, seed 1) refined by OHAM and
+             compared with the reference; writes sweep.jsonl, robustness.md and robustness.svg
+             into DIR (default: target/sweep; `--out docs` remakes the committed page).
+             --tol: the refined driver's tolerance J/L (default: RefineSettings's).
+             --part K/N: run only the cases i = K-1 (mod N), write sweep-K-of-N.jsonl and stop.
+             --from FILE: no cases; write the page from JSON lines (e.g. the parts, concatenated).
   help       this message";
 
 /// Options of `reproduce`.
@@ -32,6 +39,8 @@ pub enum Task {
     Help,
     /// `reproduce`.
     Reproduce(ReproduceOpts),
+    /// `sweep`.
+    Sweep(crate::sweep::SweepOpts),
 }
 
 /// A command line that cannot be understood.
@@ -43,6 +52,12 @@ pub enum CliError {
     UnknownFlag { task: &'static str, flag: String },
     /// A flag that needs a value got none.
     MissingValue(&'static str),
+    /// A flag's value is not valid.
+    BadValue {
+        flag: &'static str,
+        value: String,
+        rule: &'static str,
+    },
 }
 
 impl fmt::Display for CliError {
@@ -51,6 +66,9 @@ impl fmt::Display for CliError {
             CliError::UnknownTask(t) => write!(f, "unknown task `{t}`"),
             CliError::UnknownFlag { task, flag } => write!(f, "`{task}` has no flag `{flag}`"),
             CliError::MissingValue(flag) => write!(f, "`{flag}` needs a value"),
+            CliError::BadValue { flag, value, rule } => {
+                write!(f, "`{flag} {value}`: {rule}")
+            }
         }
     }
 }
@@ -92,8 +110,80 @@ pub fn parse(args: &[String]) -> Result<Task, CliError> {
             }
             Ok(Task::Reproduce(opts))
         }
+        "sweep" => parse_sweep(&args[1..]).map(Task::Sweep),
         other => Err(CliError::UnknownTask(other.to_string())),
     }
+}
+
+fn parse_sweep(args: &[String]) -> Result<crate::sweep::SweepOpts, CliError> {
+    let mut o = crate::sweep::SweepOpts {
+        n: 200,
+        seed: 1,
+        out: workspace_root().join("target").join("sweep"),
+        part: None,
+        tol: None,
+        from: Vec::new(),
+    };
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let (flag, inline) = match a.split_once('=') {
+            Some((f, v)) => (f, Some(v.to_string())),
+            None => (a.as_str(), None),
+        };
+        let flag: &'static str = match flag {
+            "--n" => "--n",
+            "--seed" => "--seed",
+            "--out" => "--out",
+            "--tol" => "--tol",
+            "--part" => "--part",
+            "--from" => "--from",
+            other => {
+                return Err(CliError::UnknownFlag {
+                    task: "sweep",
+                    flag: other.to_string(),
+                });
+            }
+        };
+        let value = match inline {
+            Some(v) => v,
+            None => it.next().ok_or(CliError::MissingValue(flag))?.clone(),
+        };
+        let bad = |rule| CliError::BadValue {
+            flag,
+            value: value.clone(),
+            rule,
+        };
+        match flag {
+            "--n" => {
+                o.n = value
+                    .parse()
+                    .ok()
+                    .filter(|&n: &usize| n >= 1)
+                    .ok_or_else(|| bad("must be an integer >= 1"))?;
+            }
+            "--seed" => o.seed = value.parse().map_err(|_| bad("must be an integer >= 0"))?,
+            "--out" => o.out = PathBuf::from(&value),
+            "--from" => o.from.push(PathBuf::from(&value)),
+            "--tol" => {
+                o.tol = Some(
+                    value
+                        .parse()
+                        .ok()
+                        .filter(|t: &f64| t.is_finite() && *t > 0.0)
+                        .ok_or_else(|| bad("must be a finite number > 0"))?,
+                );
+            }
+            _ => {
+                let part = value
+                    .split_once('/')
+                    .and_then(|(k, n)| Some((k.parse().ok()?, n.parse().ok()?)))
+                    .filter(|&(k, n): &(usize, usize)| n >= 1 && (1..=n).contains(&k))
+                    .ok_or_else(|| bad("must be K/N with 1 <= K <= N"))?;
+                o.part = Some(part);
+            }
+        }
+    }
+    Ok(o)
 }
 
 #[cfg(test)]
@@ -136,5 +226,37 @@ mod tests {
             Err(CliError::UnknownTask("frobnicate".into()))
         );
         assert_eq!(parse(&[]), Ok(Task::Help));
+    }
+
+    #[test]
+    fn parses_sweep_flags() {
+        let Ok(Task::Sweep(o)) = parse(&args(&[
+            "sweep", "--n", "12", "--seed=5", "--part", "2/3", "--tol", "1e-7", "--from", "a",
+            "--from", "b",
+        ])) else {
+            panic!("expected sweep");
+        };
+        assert_eq!(
+            (o.n, o.seed, o.part, o.tol),
+            (12, 5, Some((2, 3)), Some(1e-7))
+        );
+        assert_eq!(o.from, [PathBuf::from("a"), PathBuf::from("b")]);
+        for bad in [
+            &["sweep", "--n", "0"][..],
+            &["sweep", "--part", "4/3"],
+            &["sweep", "--part", "0/3"],
+            &["sweep", "--part", "x"],
+            &["sweep", "--tol", "-1"],
+            &["sweep", "--seed", "-1"],
+        ] {
+            assert!(
+                matches!(parse(&args(bad)), Err(CliError::BadValue { .. })),
+                "{bad:?}"
+            );
+        }
+        assert_eq!(
+            parse(&args(&["sweep", "--n"])),
+            Err(CliError::MissingValue("--n"))
+        );
     }
 }

@@ -3,6 +3,8 @@
 //! - `cargo xtask reproduce [--out DIR] [--check]` remakes the paper's §4 numbers and Fig. 5
 //!   (see [`reproduce`]); with `--check` it also compares the result with the committed
 //!   `docs/reproduction/fig5.json` (see [`check`]).
+//! - `cargo xtask sweep [--n N] [--seed S] [--out DIR] [--tol T] [--part K/N] [--from FILE]`
+//!   runs the robustness sweep of the refined OHAM driver over random dampers (see [`sweep`]).
 //! - `cargo xtask help` prints the usage.
 //!
 //! Every number the tasks print or write is computed by the run, from the workspace's crates;
@@ -20,6 +22,7 @@ mod published;
 mod reference;
 mod report;
 mod reproduce;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -37,6 +40,28 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
+        Ok(cli::Task::Sweep(opts)) => {
+            let start = std::time::Instant::now();
+            let progress = |done: usize, total: usize, failed: usize| {
+                eprint!(
+                    "\rsweep: {done}/{total} cases, {failed} failing the target, {:.0} s",
+                    start.elapsed().as_secs_f64()
+                );
+                if done == total {
+                    eprintln!();
+                }
+            };
+            match sweep::run(&opts, &progress) {
+                Ok(()) => {
+                    println!("sweep: wrote {}", opts.out.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("xtask sweep: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Err(e) => {
             eprintln!("xtask: {e} (try `cargo xtask help`)");
             ExitCode::from(2)

@@ -65,7 +65,7 @@ fn main() {
             let acc = (-f - p.beta() * sb.v.signum()).abs();
             let dv = (0..=200)
                 .map(|i| {
-                    let t = (b.t - 0.5 + 0.5 * f64::from(i) / 200.0).max(0.0);
+                    let t = (b.t - 0.5 + 0.5 * f64::from(i) / 200.0).clamp(0.0, sol.interval().1);
                     (sol.eval(t).unwrap().dx - r.state_at(t).unwrap().v).abs()
                 })
                 .fold(0.0, f64::max);
@@ -84,7 +84,7 @@ fn main() {
         println!("{} vs {} events", sol.events().len(), r.events().len());
         let err = (0..=4000)
             .map(|i| {
-                let t = args[7] * f64::from(i) / 4000.0;
+                let t = sol.interval().1 * f64::from(i) / 4000.0;
                 (sol.eval(t).unwrap().x - r.state_at(t).unwrap().x).abs()
             })
             .fold(0.0, f64::max);

@@ -1053,6 +1053,41 @@ fn reversal_in(seg: &FittedSegment, p: &Params, horizon: f64, d: f64, from: f64)
     None
 }
 
+/// The last zero of a fitted segment's `x̄'` where it passes from the sign `d` of the motion to
+/// the other sign, scanning back from the segment's end (400 steps, then bisection); `None`
+/// if `x̄'` never has sign `d` after [`SNAP_MIN`].
+fn last_sign_change(seg: &FittedSegment, d: f64) -> Option<f64> {
+    let len = seg.t1 - seg.t0;
+    let dx = |s: f64| {
+        seg.ansatz
+            .eval(&seg.start, &seg.params, s)
+            .map(|j| j.dx)
+            .unwrap_or(f64::NAN)
+    };
+    let n = 400;
+    let mut b = len;
+    for i in (0..n).rev() {
+        let a = (len * i as f64 / n as f64).max(SNAP_MIN);
+        if dx(a) * d > 0.0 {
+            let (mut lo, mut hi) = (a, b);
+            for _ in 0..80 {
+                let mid = 0.5 * (lo + hi);
+                if dx(mid) * d > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            return Some(0.5 * (lo + hi));
+        }
+        if a <= SNAP_MIN {
+            break;
+        }
+        b = a;
+    }
+    None
+}
+
 /// Progress of [`refine_observed`], reported after every accepted piece.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefineProgress {
@@ -1382,6 +1417,20 @@ fn refine_into(
                         seg = exact;
                         at_rest = true;
                     }
+                }
+            }
+        }
+        // An accepted fit that ends moving against the motion passed through x̄' = 0 where
+        // the net force pushes on (no reversal, see `can_reverse`): within its tolerance it
+        // touched rest there. End it at that touch, so that the next piece starts from rest
+        // and the stick test decides (it slides on the same way, with no event), instead of
+        // from a wrong-way velocity that no fit can follow.
+        if !at_rest && dir != 0.0 && end_state(&seg)?.v * dir < 0.0 {
+            if let Some(r) = last_sign_change(&seg, dir) {
+                let cut = with_length(&seg, &p, r, None, &settings.fit)?;
+                if cut.cost.is_finite() && cut.cost / r <= settings.tol_per_length {
+                    seg = cut;
+                    at_rest = true;
                 }
             }
         }

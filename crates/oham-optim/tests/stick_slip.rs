@@ -371,3 +371,29 @@ proptest! {
         }
     }
 }
+
+/// An overdamped creep along the edge of the yield band (case 7 of the robustness sweep, seed
+/// 1): the net force nearly balances friction, the velocity decays towards 0 without reaching
+/// it on [0, 20], and the reference has no event. A fit whose `x̄'` dips through 0 there (where
+/// the net force pushes on, so not a reversal) used to hand the next segment a wrong-way
+/// velocity no fit could follow (`ToleranceNotMet` at t = 18.56); the driver now ends such a fit
+/// at the touch and slides on from rest.
+#[test]
+fn a_creep_at_the_edge_of_the_yield_band_touches_rest_without_events() {
+    let case = case(
+        1.8439393909139963,
+        8.7797535983313,
+        3.399226949069669,
+        0.16757315508196485,
+        -0.10929225724364047,
+        -1.021925517151032,
+        0.2621933104791623,
+    );
+    let t1 = 20.0;
+    let r = reference(&case, t1);
+    assert!(r.events().iter().all(|e| e.t == 0.0), "{:?}", r.events());
+    let sol = refine(&case, 0.0, t1, eq40(&case), &RefineSettings::default()).unwrap();
+    assert!(sol.events().is_empty(), "{:?}", sol.events());
+    let err = max_error(&sol, |t| r.state_at(t).unwrap().x, 0.0, t1, 4000);
+    assert!(err <= 1e-3, "max error {err}");
+}
