@@ -1,0 +1,326 @@
+//! The TOML configuration of a damper run.
+//!
+//! ```toml
+//! [model]            # dimensionless, eq. (29)–(30) …
+//! c = 0.1
+//! mu = 20.0
+//! alpha = 1.0
+//! beta = 0.1
+//! f0 = 0.1
+//! A = 5.0
+//! v0 = 0.1
+//! # … or instead a [dimensional] table: m, c_bar, mu_bar, k, alpha, beta, f0, A, v0_bar
+//! # (eq. (10)–(11); scaled by the corrected eq. (28), t = t̄·√(k/m))
+//! [time]
+//! t_end = 10.0       # dimensionless
+//! [fit]              # all optional
+//! refine = 1e-5      # refined mode: J/L tolerance; or breakpoints = [0.0, 3.5, 7.0, 10.0]
+//! starts = 4         # generated multistart starts per segment
+//! criterion = "least-squares"   # or "collocation", "galerkin"
+//! ansatz = "eq40"
+//! ```
+//!
+//! Rules: exactly one of `[model]` and `[dimensional]`; every parameter finite; `mu > 0`,
+//! `c ≥ 0`, `beta ≥ 0` (and `m, k, mu_bar > 0`, `c_bar ≥ 0` for the dimensional form);
+//! `t_end` finite and `> 0`; in `[fit]` at most one of `refine` (finite, `> 0`) and
+//! `breakpoints` (strictly increasing, from `0` to `t_end`); `starts` in `1..=4096`. Without
+//! `refine` or `breakpoints` the fit is refined mode at [`oham_optim::RefineSettings`]'s default
+//! tolerance; `starts` defaults to 4 in refined mode and 16 with breakpoints (the optimiser's
+//! defaults). Unknown keys are errors that name the key.
+
+use crate::error::Error;
+use oham_model::{Case, Dimensional, ModelError, Params};
+use oham_optim::{Criterion, RefineSettings};
+use serde::Deserialize;
+use std::path::Path;
+
+/// A validated configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// The dimensionless case (eq. (29)–(30)).
+    pub case: Case,
+    /// The dimensional damper it was scaled from, if given that way.
+    pub dimensional: Option<Dimensional>,
+    /// End of the interval `[0, t_end]` (dimensionless time).
+    pub t_end: f64,
+    /// How to fit.
+    pub fit: FitConfig,
+}
+
+/// The `[fit]` table, validated, with defaults filled in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitConfig {
+    /// Refined mode or given breakpoints.
+    pub mode: FitMode,
+    /// Generated starts per segment.
+    pub starts: usize,
+    /// The criterion of each segment fit.
+    pub criterion: Criterion,
+    /// The ansatz family.
+    pub ansatz: AnsatzChoice,
+}
+
+/// How the interval is divided.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FitMode {
+    /// Automatic segmentation, `J/L ≤ tol` (`refine = tol`).
+    Refine {
+        /// The tolerance on `J/L`.
+        tol: f64,
+    },
+    /// The given breakpoints, `0 = b_0 < … < b_n = t_end`.
+    Breakpoints(Vec<f64>),
+}
+
+/// The ansatz family of the fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AnsatzChoice {
+    /// The paper's eq. (40).
+    Eq40,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    model: Option<RawModel>,
+    dimensional: Option<RawDimensional>,
+    time: RawTime,
+    #[serde(default)]
+    fit: RawFit,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawModel {
+    c: f64,
+    mu: f64,
+    alpha: f64,
+    beta: f64,
+    f0: f64,
+    #[serde(rename = "A")]
+    a: f64,
+    v0: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDimensional {
+    m: f64,
+    c_bar: f64,
+    mu_bar: f64,
+    k: f64,
+    alpha: f64,
+    beta: f64,
+    f0: f64,
+    #[serde(rename = "A")]
+    a: f64,
+    v0_bar: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTime {
+    t_end: f64,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawFit {
+    refine: Option<f64>,
+    breakpoints: Option<Vec<f64>>,
+    starts: Option<i64>,
+    criterion: Option<String>,
+    ansatz: Option<String>,
+}
+
+/// Most generated starts a configuration may ask for.
+pub const MAX_STARTS: usize = 4096;
+
+/// `model.mu` etc. for a model error, with the rule in words.
+fn model_error(table: &str, e: &ModelError) -> Error {
+    let rename = |f: &str| match (table, f) {
+        ("dimensional", "x_dot0") => "v0_bar".to_string(),
+        _ => f.to_string(),
+    };
+    match e {
+        ModelError::NotFinite { field, value } => Error::invalid(
+            format!("{table}.{}", rename(field)),
+            value,
+            "must be finite",
+        ),
+        ModelError::NotPositive { field, value } => {
+            Error::invalid(format!("{table}.{}", rename(field)), value, "must be > 0")
+        }
+        ModelError::Negative { field, value } => {
+            Error::invalid(format!("{table}.{}", rename(field)), value, "must be >= 0")
+        }
+        other => Error::invalid(table, "…", &other.to_string()),
+    }
+}
+
+impl Config {
+    /// Read and validate a configuration file.
+    ///
+    /// # Errors
+    /// [`Error::Read`] if the file cannot be read, otherwise as [`Config::from_toml`].
+    pub fn load(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Read {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parse and validate a configuration; `origin` names it in messages.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] for invalid TOML, unknown keys, missing keys or wrong types;
+    /// [`Error::Invalid`] naming the field, the value and the rule for a value out of range.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, Error> {
+        let raw: Raw = toml::from_str(text).map_err(|e| Error::Parse {
+            path: origin.to_string(),
+            message: one_line(&e.to_string()),
+        })?;
+        let (case, dimensional) = match (raw.model, raw.dimensional) {
+            (Some(_), Some(_)) => {
+                return Err(Error::invalid(
+                    "[model], [dimensional]",
+                    "both",
+                    "give exactly one of them",
+                ));
+            }
+            (None, None) => {
+                return Err(Error::invalid(
+                    "[model], [dimensional]",
+                    "neither",
+                    "give exactly one of them",
+                ));
+            }
+            (Some(m), None) => {
+                let p = Params::new(m.c, m.mu, m.alpha, m.beta, m.f0)
+                    .map_err(|e| model_error("model", &e))?;
+                let case = Case::new(p, m.a, m.v0).map_err(|e| model_error("model", &e))?;
+                (case, None)
+            }
+            (None, Some(d)) => {
+                let dim = Dimensional::new(
+                    d.m, d.c_bar, d.mu_bar, d.k, d.alpha, d.beta, d.f0, d.a, d.v0_bar,
+                )
+                .map_err(|e| model_error("dimensional", &e))?;
+                let case = dim
+                    .to_dimensionless()
+                    .map_err(|e| model_error("dimensional", &e))?;
+                (case, Some(dim))
+            }
+        };
+        let t_end = raw.time.t_end;
+        if !(t_end.is_finite() && t_end > 0.0) {
+            return Err(Error::invalid(
+                "time.t_end",
+                t_end,
+                "must be finite and > 0",
+            ));
+        }
+        let fit = fit_config(raw.fit, t_end)?;
+        Ok(Self {
+            case,
+            dimensional,
+            t_end,
+            fit,
+        })
+    }
+}
+
+fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
+    let mode = match (f.refine, f.breakpoints) {
+        (Some(_), Some(_)) => {
+            return Err(Error::invalid(
+                "fit.refine, fit.breakpoints",
+                "both",
+                "give at most one of them",
+            ));
+        }
+        (Some(tol), None) => {
+            if !(tol.is_finite() && tol > 0.0) {
+                return Err(Error::invalid("fit.refine", tol, "must be finite and > 0"));
+            }
+            FitMode::Refine { tol }
+        }
+        (None, Some(b)) => {
+            let shown = format!("{b:?}");
+            if b.len() < 2 {
+                return Err(Error::invalid(
+                    "fit.breakpoints",
+                    shown,
+                    "needs at least two points",
+                ));
+            }
+            if b.iter().any(|v| !v.is_finite()) {
+                return Err(Error::invalid("fit.breakpoints", shown, "must be finite"));
+            }
+            if b.windows(2).any(|w| w[1] <= w[0]) {
+                return Err(Error::invalid(
+                    "fit.breakpoints",
+                    shown,
+                    "must be strictly increasing",
+                ));
+            }
+            if b[0] != 0.0 || b[b.len() - 1] != t_end {
+                return Err(Error::invalid(
+                    "fit.breakpoints",
+                    shown,
+                    &format!("must run from 0 to time.t_end = {t_end}"),
+                ));
+            }
+            FitMode::Breakpoints(b)
+        }
+        (None, None) => FitMode::Refine {
+            tol: RefineSettings::default().tol_per_length,
+        },
+    };
+    let starts = match f.starts {
+        None => match mode {
+            FitMode::Refine { .. } => RefineSettings::default().fit.multistart.count,
+            FitMode::Breakpoints(_) => oham_optim::Multistart::default().count,
+        },
+        Some(n) => usize::try_from(n)
+            .ok()
+            .filter(|n| (1..=MAX_STARTS).contains(n))
+            .ok_or_else(|| {
+                Error::invalid("fit.starts", n, &format!("must be in 1..={MAX_STARTS}"))
+            })?,
+    };
+    let criterion = match f.criterion.as_deref() {
+        None | Some("least-squares") => Criterion::LeastSquares,
+        Some("collocation") => Criterion::Collocation,
+        Some("galerkin") => Criterion::Galerkin,
+        Some(other) => {
+            return Err(Error::invalid(
+                "fit.criterion",
+                format!("{other:?}"),
+                "must be \"least-squares\", \"collocation\" or \"galerkin\"",
+            ));
+        }
+    };
+    let ansatz = match f.ansatz.as_deref() {
+        None | Some("eq40") => AnsatzChoice::Eq40,
+        Some(other) => {
+            return Err(Error::invalid(
+                "fit.ansatz",
+                format!("{other:?}"),
+                "must be \"eq40\" (builder descriptions are not supported yet)",
+            ));
+        }
+    };
+    Ok(FitConfig {
+        mode,
+        starts,
+        criterion,
+        ansatz,
+    })
+}
+
+/// A multi-line parser message on one line.
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}

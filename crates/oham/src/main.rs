@@ -1,0 +1,233 @@
+//! `oham`: OHAM for your own Bingham damper, from a TOML configuration.
+//!
+//! Exit codes: 0 success, 1 a computation failed, 2 bad input (arguments, file, key or value).
+#![allow(clippy::print_stdout, clippy::print_stderr)] // A binary: it reports to the terminal.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use oham::config::{Config, FitMode};
+use oham::run::{self, Method};
+use std::io::IsTerminal;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "oham", version, about = "OHAM for Bingham (MR) damper models")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    Dop853,
+    Rk4,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Format {
+    Csv,
+    Json,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a configuration and print the dimensionless parameters (and the scaling).
+    Check {
+        /// The TOML configuration.
+        config: PathBuf,
+    },
+    /// The reference solution on [0, t_end], sampled every --dt (t_end included).
+    Simulate {
+        /// The TOML configuration.
+        config: PathBuf,
+        /// Reference method.
+        #[arg(long, value_enum, default_value = "dop853")]
+        method: MethodArg,
+        /// DOP853's rtol = atol.
+        #[arg(long, default_value_t = 1e-10)]
+        rtol: f64,
+        /// RK4's step.
+        #[arg(long, default_value_t = 1e-3)]
+        h: f64,
+        /// Sampling interval of the output.
+        #[arg(long, default_value_t = 0.25)]
+        dt: f64,
+        /// Output format: CSV (header t,x,v,y) or JSON (with events and solver stats).
+        #[arg(long, value_enum, default_value = "csv")]
+        format: Format,
+        /// Write here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Also draw x(t), the phase portrait and the force loops into this SVG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+    /// The OHAM approximation per [fit] (through stick and slip), compared with the reference.
+    Fit {
+        /// The TOML configuration.
+        config: PathBuf,
+        /// Write the JSON report here (otherwise to standard output).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Also draw the approximation, the reference and the error into this SVG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// No progress line on standard error.
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+fn write(path: &Path, text: &str) -> Result<(), oham::Error> {
+    std::fs::write(path, text).map_err(|e| oham::Error::Write {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+fn title(cfg: &Config) -> String {
+    let p = cfg.case.params();
+    format!(
+        "c = {}, μ = {}, α = {}, β = {}, f0 = {}, A = {}, v0 = {}",
+        p.c(),
+        p.mu(),
+        p.alpha(),
+        p.beta(),
+        p.f0(),
+        cfg.case.a(),
+        cfg.case.v0()
+    )
+}
+
+fn check(cfg: &Config) {
+    let p = cfg.case.params();
+    println!("dimensionless parameters (eq. (29)-(30)):");
+    println!(
+        "  c = {:?}\n  mu = {:?}\n  alpha = {:?}\n  beta = {:?}\n  f0 = {:?}\n  A = {:?}\n  v0 = {:?}",
+        p.c(),
+        p.mu(),
+        p.alpha(),
+        p.beta(),
+        p.f0(),
+        cfg.case.a(),
+        cfg.case.v0()
+    );
+    if let Some(d) = &cfg.dimensional {
+        let s = d.scaling();
+        println!(
+            "scaling (corrected eq. (28), t = t_bar * sqrt(k/m)): omega_n = {:?}, so t_end = {} is {:?} in dimensional time",
+            s.omega_n(),
+            cfg.t_end,
+            s.to_dimensional_time(cfg.t_end)
+        );
+    }
+    println!("interval: [0, {}]", cfg.t_end);
+    match &cfg.fit.mode {
+        FitMode::Refine { tol } => println!("fit: refined mode, J/L <= {tol:e}"),
+        FitMode::Breakpoints(b) => println!("fit: breakpoints {b:?}"),
+    }
+    println!(
+        "  starts = {}, criterion = {:?}, ansatz = {:?}",
+        cfg.fit.starts, cfg.fit.criterion, cfg.fit.ansatz
+    );
+}
+
+fn run(cli: Cli) -> Result<(), oham::Error> {
+    match cli.command {
+        Command::Check { config } => {
+            check(&Config::load(&config)?);
+            Ok(())
+        }
+        Command::Simulate {
+            config,
+            method,
+            rtol,
+            h,
+            dt,
+            format,
+            out,
+            plot,
+        } => {
+            let cfg = Config::load(&config)?;
+            let method = match method {
+                MethodArg::Dop853 => Method::Dop853 { rtol },
+                MethodArg::Rk4 => Method::Rk4 { h },
+            };
+            let sim = run::simulate(&cfg, method, dt)?;
+            let text = match format {
+                Format::Csv => sim.to_csv(),
+                Format::Json => serde_json::to_string_pretty(&sim).unwrap_or_default() + "\n",
+            };
+            match &out {
+                Some(path) => write(path, &text)?,
+                None => print!("{text}"),
+            }
+            if let Some(path) = &plot {
+                oham::plot::simulation(path, &sim, cfg.case.params(), &title(&cfg))?;
+            }
+            Ok(())
+        }
+        Command::Fit {
+            config,
+            out,
+            plot,
+            quiet,
+        } => {
+            let cfg = Config::load(&config)?;
+            let show = !quiet && std::io::stderr().is_terminal();
+            let mut progress = |p: &oham::optim::RefineProgress| {
+                if show {
+                    eprint!(
+                        "\rfit: t = {:.4} of {}, {} pieces, {} fits   ",
+                        p.t, p.t1, p.pieces, p.fits
+                    );
+                }
+                ControlFlow::Continue(())
+            };
+            let rep = run::fit(&cfg, &mut progress);
+            if show {
+                eprintln!();
+            }
+            let rep = rep?;
+            let text = serde_json::to_string_pretty(&rep).unwrap_or_default() + "\n";
+            match &out {
+                Some(path) => {
+                    write(path, &text)?;
+                    println!(
+                        "fit: {} pieces on [0, {}], max |x - x_ref| = {:.3e}, {} fits; wrote {}",
+                        rep.segments.len(),
+                        rep.t_reached,
+                        rep.max_abs_error,
+                        rep.fits,
+                        path.display()
+                    );
+                }
+                None => print!("{text}"),
+            }
+            if let Some(path) = &plot {
+                oham::plot::fit(path, &rep, &title(&cfg))?;
+            }
+            match rep.error {
+                Some(e) => Err(oham::Error::Optim(oham::optim::OptimError::Executor(
+                    format!(
+                        "fit stopped at t = {}: {e} (the report holds the pieces up to there)",
+                        rep.t_reached
+                    ),
+                ))),
+                None => Ok(()),
+            }
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("oham: {e}");
+            ExitCode::from(if e.is_input() { 2 } else { 1 })
+        }
+    }
+}

@@ -1,0 +1,415 @@
+//! What the commands compute, as serialisable results: the reference on a grid
+//! ([`simulate`]) and the OHAM approximation compared with it ([`fit`]).
+
+use crate::config::{AnsatzChoice, Config, FitMode};
+use crate::error::Error;
+use oham_ansatz::{Ansatz, Eq40};
+use oham_model::{Event, EventKind, State};
+use oham_optim::{
+    FitSettings, OptimError, Piece, PiecewiseSolution, RefineProgress, RefineSettings,
+    fit_plan_from, refine_observed,
+};
+use oham_reference::{Dop853, Problem, Rk4, Solution};
+use serde::Serialize;
+use std::ops::ControlFlow;
+use std::sync::Arc;
+
+/// The reference method of `simulate`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    /// Adaptive DOP853 with event location, `rtol = atol`.
+    Dop853 {
+        /// The tolerance.
+        rtol: f64,
+    },
+    /// Switch-aware classical RK4 with fixed step `h`.
+    Rk4 {
+        /// The step.
+        h: f64,
+    },
+}
+
+/// Tolerance of the reference a fit is compared with.
+pub const REFERENCE_TOL: f64 = 1e-12;
+
+/// An event as written out.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EventOut {
+    /// Time.
+    pub t: f64,
+    /// `"reversal"`, `"stick"` or `"slip"`.
+    pub kind: &'static str,
+    /// Displacement there.
+    pub x: f64,
+}
+
+fn event_out(e: &Event) -> EventOut {
+    EventOut {
+        t: e.t,
+        kind: match e.kind {
+            EventKind::Reversal => "reversal",
+            EventKind::Stick => "stick",
+            EventKind::Slip => "slip",
+        },
+        x: e.state.x,
+    }
+}
+
+/// Events after the start (a start at rest inside the yield band is not an event).
+fn events_after(events: &[Event], t0: f64) -> Vec<EventOut> {
+    events.iter().filter(|e| e.t > t0).map(event_out).collect()
+}
+
+/// Work of the reference solver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SimStats {
+    /// Method name.
+    pub method: &'static str,
+    /// `rtol = atol` (DOP853) or the step (RK4).
+    pub tolerance_or_step: f64,
+    /// Accepted steps.
+    pub accepted_steps: usize,
+    /// Rejected steps.
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+}
+
+/// The reference solution sampled on a grid (`oham simulate`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Simulation {
+    /// Sample times: `0, dt, 2dt, …` and `t_end`.
+    pub t: Vec<f64>,
+    /// Displacement.
+    pub x: Vec<f64>,
+    /// Velocity.
+    pub v: Vec<f64>,
+    /// Memory `y` of eq. (29).
+    pub y: Vec<f64>,
+    /// Events after the start.
+    pub events: Vec<EventOut>,
+    /// Solver work.
+    pub stats: SimStats,
+}
+
+impl Simulation {
+    /// The samples as CSV with header `t,x,v,y`.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("t,x,v,y\n");
+        for i in 0..self.t.len() {
+            s += &format!(
+                "{:?},{:?},{:?},{:?}\n",
+                self.t[i], self.x[i], self.v[i], self.y[i]
+            );
+        }
+        s
+    }
+}
+
+/// `0, dt, 2dt, …` below `t_end` (by multiplication, not summation), then `t_end`.
+///
+/// # Errors
+/// [`Error::Invalid`] unless `dt` is finite and `> 0`, or if the grid would exceed 10⁷ points.
+pub fn sample_grid(t_end: f64, dt: f64) -> Result<Vec<f64>, Error> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::invalid("--dt", dt, "must be finite and > 0"));
+    }
+    let n = (t_end / dt).floor();
+    if n > 1e7 {
+        return Err(Error::invalid(
+            "--dt",
+            dt,
+            "gives more than 10^7 samples of [0, t_end]",
+        ));
+    }
+    let mut t: Vec<f64> = (0..=n as usize)
+        .map(|k| k as f64 * dt)
+        .filter(|&t| t < t_end)
+        .collect();
+    t.push(t_end);
+    Ok(t)
+}
+
+fn reference_solution(cfg: &Config, method: Method) -> Result<(Solution, SimStats), Error> {
+    let problem = Problem::new(cfg.case, 0.0, cfg.t_end)?;
+    let (sol, name, tol) = match method {
+        Method::Dop853 { rtol } => {
+            if !(rtol.is_finite() && rtol > 0.0) {
+                return Err(Error::invalid("--rtol", rtol, "must be finite and > 0"));
+            }
+            (Dop853::new(rtol, rtol)?.solve(&problem)?, "dop853", rtol)
+        }
+        Method::Rk4 { h } => {
+            if !(h.is_finite() && h > 0.0) {
+                return Err(Error::invalid("--h", h, "must be finite and > 0"));
+            }
+            (Rk4::new(h)?.switch_aware(true).solve(&problem)?, "rk4", h)
+        }
+    };
+    let st = *sol.stats();
+    let stats = SimStats {
+        method: name,
+        tolerance_or_step: tol,
+        accepted_steps: st.accepted,
+        rejected_steps: st.rejected,
+        rhs_evals: st.rhs_evals,
+    };
+    Ok((sol, stats))
+}
+
+/// The reference on `[0, t_end]` sampled every `dt`.
+///
+/// # Errors
+/// Invalid `dt` or method settings; the reference solver's errors.
+pub fn simulate(cfg: &Config, method: Method, dt: f64) -> Result<Simulation, Error> {
+    let grid = sample_grid(cfg.t_end, dt)?;
+    let (sol, stats) = reference_solution(cfg, method)?;
+    let mut out = Simulation {
+        t: Vec::with_capacity(grid.len()),
+        x: Vec::with_capacity(grid.len()),
+        v: Vec::with_capacity(grid.len()),
+        y: Vec::with_capacity(grid.len()),
+        events: events_after(sol.events(), 0.0),
+        stats,
+    };
+    for t in grid {
+        let s = sol.state_at(t)?;
+        out.t.push(t);
+        out.x.push(s.x);
+        out.v.push(s.v);
+        out.y.push(s.y);
+    }
+    Ok(out)
+}
+
+/// One piece of a fit as written out.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SegmentOut {
+    /// `[t_a, t_b]`.
+    pub interval: (f64, f64),
+    /// `"ansatz"` or `"stuck"`.
+    pub kind: &'static str,
+    /// `J = ∫R²` on the piece (0 on a stuck piece: Filippov's residual vanishes there).
+    #[serde(rename = "J")]
+    pub j: f64,
+    /// Max `|x̄ − x_ref|` on 21 equally spaced points of the piece.
+    pub max_abs_error: f64,
+    /// Fitted parameters by name (empty for a stuck piece, whose motion is `x = x_s`).
+    pub params: Vec<(String, f64)>,
+    /// The winning start's termination (`null` for a stuck piece).
+    pub termination: Option<String>,
+}
+
+/// Settings a fit ran with.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitSettingsOut {
+    /// `"refine"` or `"breakpoints"`.
+    pub mode: &'static str,
+    /// Refined mode's tolerance on `J/L`.
+    pub tol_per_length: Option<f64>,
+    /// The given breakpoints.
+    pub breakpoints: Option<Vec<f64>>,
+    /// Generated starts per segment.
+    pub starts: usize,
+    /// `"least-squares"`, `"collocation"` or `"galerkin"`.
+    pub criterion: &'static str,
+    /// The ansatz family.
+    pub ansatz: &'static str,
+    /// The reference's `rtol = atol`.
+    pub reference_tol: f64,
+}
+
+/// The OHAM approximation compared with the reference (`oham fit`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitReport {
+    /// Did the fit cover `[0, t_end]`?
+    pub complete: bool,
+    /// Why not, if it did not (one line).
+    pub error: Option<String>,
+    /// How far the (possibly partial) approximation reaches.
+    pub t_reached: f64,
+    /// 401 or more equally spaced points of `[0, t_reached]`.
+    pub grid: Vec<f64>,
+    /// The approximation on the grid.
+    pub x: Vec<f64>,
+    /// The reference on the grid.
+    pub reference_x: Vec<f64>,
+    /// Max `|x̄ − x_ref|` on the grid.
+    pub max_abs_error: f64,
+    /// Total `J` over the pieces.
+    #[serde(rename = "J")]
+    pub j: f64,
+    /// The approximation's events after the start.
+    pub events: Vec<EventOut>,
+    /// The reference's events after the start, up to `t_reached`.
+    pub reference_events: Vec<EventOut>,
+    /// The pieces in order.
+    pub segments: Vec<SegmentOut>,
+    /// Multistart fits run.
+    pub fits: usize,
+    /// The settings used.
+    pub settings: FitSettingsOut,
+}
+
+/// Points of the fit's grid (`grid` has this many, at least 401).
+pub const GRID_POINTS: usize = 2001;
+
+fn criterion_name(c: oham_optim::Criterion) -> &'static str {
+    match c {
+        oham_optim::Criterion::LeastSquares => "least-squares",
+        oham_optim::Criterion::Collocation => "collocation",
+        oham_optim::Criterion::Galerkin => "galerkin",
+    }
+}
+
+/// Fit the configuration's case per its `[fit]` table, through stick and slip, and compare
+/// with the reference (DOP853 at [`REFERENCE_TOL`]). `progress` sees refined mode's progress
+/// (time reached, pieces, fits); return `Break` to cancel.
+///
+/// A fit that stops early (tolerance not met, budget used up) still returns its report, with
+/// `complete = false`, the error, and everything up to where it got; only a fit with no piece
+/// at all is an `Err`.
+///
+/// # Errors
+/// Settings and ansatz errors; the reference's errors; a fit that produced no piece.
+pub fn fit(
+    cfg: &Config,
+    progress: &mut dyn FnMut(&RefineProgress) -> ControlFlow<()>,
+) -> Result<FitReport, Error> {
+    let (reference, _) = reference_solution(
+        cfg,
+        Method::Dop853 {
+            rtol: REFERENCE_TOL,
+        },
+    )?;
+    let p = *cfg.case.params();
+    let ansatz: Arc<dyn Ansatz> = match cfg.fit.ansatz {
+        AnsatzChoice::Eq40 => Arc::new(Eq40::new(p.mu())?),
+    };
+    let state = State::new(cfg.case.a(), cfg.case.v0(), 0.0);
+    let mut fs = FitSettings {
+        criterion: cfg.fit.criterion,
+        ..FitSettings::default()
+    };
+    let (outcome, settings): (
+        Result<PiecewiseSolution, (Option<PiecewiseSolution>, OptimError)>,
+        _,
+    ) = match &cfg.fit.mode {
+        FitMode::Refine { tol } => {
+            let mut rs = RefineSettings {
+                tol_per_length: *tol,
+                ..RefineSettings::default()
+            };
+            rs.fit.criterion = cfg.fit.criterion;
+            rs.fit.multistart.count = cfg.fit.starts;
+            let out = refine_observed(&p, 0.0, state, cfg.t_end, ansatz, &rs, progress);
+            let r = match (out.error, out.solution) {
+                (None, Some(s)) => Ok(s),
+                (Some(e), s) => Err((s, e)),
+                (None, None) => Err((None, OptimError::Executor("no piece".into()))),
+            };
+            (
+                r,
+                FitSettingsOut {
+                    mode: "refine",
+                    tol_per_length: Some(*tol),
+                    breakpoints: None,
+                    starts: cfg.fit.starts,
+                    criterion: criterion_name(cfg.fit.criterion),
+                    ansatz: "eq40",
+                    reference_tol: REFERENCE_TOL,
+                },
+            )
+        }
+        FitMode::Breakpoints(b) => {
+            fs.multistart.count = cfg.fit.starts;
+            let plan: Vec<oham_optim::SegmentPlan> = b[1..]
+                .iter()
+                .map(|&t_end| oham_optim::SegmentPlan {
+                    t_end,
+                    ansatz: Arc::clone(&ansatz),
+                    extra_starts: Vec::new(),
+                    fourier_omega: None,
+                })
+                .collect();
+            (
+                fit_plan_from(&p, 0.0, state, &plan, &fs).map_err(|e| (None, e)),
+                FitSettingsOut {
+                    mode: "breakpoints",
+                    tol_per_length: None,
+                    breakpoints: Some(b.clone()),
+                    starts: cfg.fit.starts,
+                    criterion: criterion_name(cfg.fit.criterion),
+                    ansatz: "eq40",
+                    reference_tol: REFERENCE_TOL,
+                },
+            )
+        }
+    };
+    let (sol, error) = match outcome {
+        Ok(s) => (s, None),
+        Err((Some(s), e)) => (s, Some(e)),
+        Err((None, e)) => return Err(e.into()),
+    };
+    let t_reached = sol.interval().1;
+    let grid: Vec<f64> = (0..GRID_POINTS)
+        .map(|i| t_reached * i as f64 / (GRID_POINTS - 1) as f64)
+        .collect();
+    let mut x = Vec::with_capacity(grid.len());
+    let mut reference_x = Vec::with_capacity(grid.len());
+    for &t in &grid {
+        x.push(sol.eval(t)?.x);
+        reference_x.push(reference.state_at(t)?.x);
+    }
+    let max_abs_error = x
+        .iter()
+        .zip(&reference_x)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let mut segments = Vec::new();
+    for piece in sol.pieces() {
+        let (a, b) = piece.interval();
+        let mut err: f64 = 0.0;
+        for k in 0..=20 {
+            let t = a + (b - a) * f64::from(k) / 20.0;
+            err = err.max((sol.eval(t)?.x - reference.state_at(t)?.x).abs());
+        }
+        segments.push(match piece {
+            Piece::Ansatz(s) => SegmentOut {
+                interval: (a, b),
+                kind: "ansatz",
+                j: s.cost(),
+                max_abs_error: err,
+                params: s.named_params(),
+                termination: Some(format!("{:?}", s.termination())),
+            },
+            Piece::Stuck(_) => SegmentOut {
+                interval: (a, b),
+                kind: "stuck",
+                j: 0.0,
+                max_abs_error: err,
+                params: Vec::new(),
+                termination: None,
+            },
+        });
+    }
+    let reference_events = events_after(reference.events(), 0.0)
+        .into_iter()
+        .filter(|e| e.t <= t_reached)
+        .collect();
+    Ok(FitReport {
+        complete: error.is_none(),
+        error: error.map(|e| e.to_string()),
+        t_reached,
+        grid,
+        x,
+        reference_x,
+        max_abs_error,
+        j: sol.total_cost(),
+        events: events_after(sol.events(), 0.0),
+        reference_events,
+        segments,
+        fits: sol.fits(),
+        settings,
+    })
+}

@@ -1,0 +1,186 @@
+//! The `oham` binary end to end: each command on the example configs, and bad input giving
+//! exit code 2 with a one-line message that names the field.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn oham(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_oham"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn example(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("oham-cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn check_prints_the_dimensionless_case_and_the_scaling() {
+    let o = oham(&["check", &example("dimensional.toml")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    // c = c_bar/(2√(km)) = 8/(2·40) = 0.1; μ = μ̄/ω_n = 100/20 = 5; v0 = 4/20 = 0.2.
+    for line in ["c = 0.1", "mu = 5.0", "v0 = 0.2", "omega_n = 20.0"] {
+        assert!(out.contains(line), "missing {line:?} in\n{out}");
+    }
+    for name in ["paper.toml", "stick_slip.toml"] {
+        assert!(oham(&["check", &example(name)]).status.success());
+    }
+}
+
+#[test]
+fn simulate_writes_csv_with_t_end_included_and_json_with_events() {
+    let o = oham(&["simulate", &example("paper.toml"), "--dt", "0.3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = String::from_utf8(o.stdout).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "t,x,v,y");
+    assert_eq!(lines[1], "0.0,5.0,0.1,0.0");
+    // 0, 0.3, …, 9.9, then 10: 34 + 1 samples.
+    assert_eq!(lines.len(), 1 + 35);
+    assert!(lines[35].starts_with("10.0,"));
+
+    let json = tmp("sim.json");
+    let svg = tmp("sim.svg");
+    let o = oham(&[
+        "simulate",
+        &example("stick_slip.toml"),
+        "--format",
+        "json",
+        "--out",
+        json.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let kinds: Vec<&str> = v["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            "reversal", "reversal", "stick", "slip", "stick", "slip", "stick", "slip", "stick",
+            "slip"
+        ]
+    );
+    assert_eq!(
+        v["t"].as_array().unwrap().len(),
+        v["x"].as_array().unwrap().len()
+    );
+    assert!(v["stats"]["accepted_steps"].as_u64().unwrap() > 0);
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+}
+
+#[test]
+fn fit_reports_pieces_events_and_errors_against_the_reference() {
+    let json = tmp("fit.json");
+    let svg = tmp("fit.svg");
+    let o = oham(&[
+        "fit",
+        &example("dimensional.toml"),
+        "--out",
+        json.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["complete"], true);
+    let grid = v["grid"].as_array().unwrap();
+    assert!(grid.len() >= 401);
+    assert_eq!(grid.last().unwrap().as_f64(), Some(10.0));
+    let (x, r) = (
+        v["x"].as_array().unwrap(),
+        v["reference_x"].as_array().unwrap(),
+    );
+    let max = x
+        .iter()
+        .zip(r)
+        .map(|(a, b)| (a.as_f64().unwrap() - b.as_f64().unwrap()).abs())
+        .fold(0.0, f64::max);
+    assert_eq!(v["max_abs_error"].as_f64(), Some(max));
+    let segs = v["segments"].as_array().unwrap();
+    assert!(!segs.is_empty());
+    assert_eq!(segs[0]["interval"][0].as_f64(), Some(0.0));
+    assert_eq!(segs.last().unwrap()["interval"][1].as_f64(), Some(10.0));
+    assert_eq!(v["settings"]["mode"], "refine");
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_field() {
+    let base = "[model]\nc = 0.1\nmu = 20.0\nalpha = 1.0\nbeta = 0.1\nf0 = 0.1\nA = 5.0\nv0 = 0.1\n[time]\nt_end = 10.0\n";
+    let cases: [(&str, String, &str); 7] = [
+        ("unknown", format!("{base}bogus = 1\n"), "bogus"),
+        (
+            "negative_mu",
+            base.replace("mu = 20.0", "mu = -1.0"),
+            "model.mu = -1: must be > 0",
+        ),
+        (
+            "nan",
+            base.replace("c = 0.1", "c = nan"),
+            "model.c = NaN: must be finite",
+        ),
+        (
+            "t_end",
+            base.replace("t_end = 10.0", "t_end = 0.0"),
+            "time.t_end = 0",
+        ),
+        (
+            "unordered",
+            format!("{base}[fit]\nbreakpoints = [0.0, 5.0, 3.0, 10.0]\n"),
+            "fit.breakpoints",
+        ),
+        ("missing", base.replace("beta = 0.1\n", ""), "beta"),
+        (
+            "starts",
+            format!("{base}[fit]\nstarts = 0\n"),
+            "fit.starts = 0",
+        ),
+    ];
+    for (name, text, needle) in cases {
+        let path = tmp(&format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        for cmd in ["check", "simulate", "fit"] {
+            let o = oham(&[cmd, path.to_str().unwrap()]);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{name}/{cmd}: {err}");
+            assert!(
+                err.contains(needle),
+                "{name}/{cmd}: {err:?} lacks {needle:?}"
+            );
+            assert_eq!(err.trim_end().lines().count(), 1, "{name}/{cmd}: {err}");
+        }
+    }
+    let o = oham(&["check", "/nonexistent/oham.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("/nonexistent/oham.toml"));
+    let o = oham(&["simulate", &example("paper.toml"), "--dt=-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--dt = -1"), "{}", stderr(&o));
+    let o = oham(&["frobnicate"]);
+    assert_eq!(o.status.code(), Some(2));
+}
