@@ -4,7 +4,7 @@
 //! commands with serialisable results ([`run`]), and their figures ([`plot`]).
 //!
 //! The layers, arrows pointing one way: [`model`] (equation (29), parameters, operators) ←
-//! [`reference`] (DOP853 and RK4 with exact Filippov stick–slip) and [`ansatz`] (closed-form
+//! [`reference`](mod@reference) (DOP853 and RK4 with exact Filippov stick–slip) and [`ansatz`] (closed-form
 //! families with exact memory, eq. (40)) ← [`optim`] (`J = ∫R²`, Levenberg–Marquardt,
 //! multistart, the segment driver through stick and slip) ← this crate ← the `oham` binary.
 //!
