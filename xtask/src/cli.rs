@@ -14,11 +14,12 @@ tasks:
              write fig5.svg, fig5.csv, fig5.json and report.md into DIR (default: target/reproduce).
              --check: also compare with the committed docs/reproduction/fig5.json and fail,
              naming the field, if a value drifted (1e-9 for reference/published, 1e-6 for fits).
-  sweep [--n N] [--seed S] [--out DIR] [--tol T] [--part K/N] [--from FILE]...
+  sweep [--n N] [--seed S] [--out DIR] [--tol T] [--max-fits M] [--part K/N] [--from FILE]...
              the robustness sweep: N random dampers (default 200, seed 1) refined by OHAM and
              compared with the reference; writes sweep.jsonl, robustness.md and robustness.svg
              into DIR (default: target/sweep; `--out docs` remakes the committed page).
-             --tol: the refined driver's tolerance J/L (default: RefineSettings's).
+             --tol, --max-fits: the refined driver's tolerance J/L and fit budget per case
+             (default: RefineSettings's).
              --part K/N: run only the cases i = K-1 (mod N), write sweep-K-of-N.jsonl and stop.
              --from FILE: no cases; write the page from JSON lines (e.g. the parts, concatenated).
   help       this message";
@@ -122,6 +123,7 @@ fn parse_sweep(args: &[String]) -> Result<crate::sweep::SweepOpts, CliError> {
         out: workspace_root().join("target").join("sweep"),
         part: None,
         tol: None,
+        max_fits: None,
         from: Vec::new(),
     };
     let mut it = args.iter();
@@ -135,6 +137,7 @@ fn parse_sweep(args: &[String]) -> Result<crate::sweep::SweepOpts, CliError> {
             "--seed" => "--seed",
             "--out" => "--out",
             "--tol" => "--tol",
+            "--max-fits" => "--max-fits",
             "--part" => "--part",
             "--from" => "--from",
             other => {
@@ -162,6 +165,15 @@ fn parse_sweep(args: &[String]) -> Result<crate::sweep::SweepOpts, CliError> {
                     .ok_or_else(|| bad("must be an integer >= 1"))?;
             }
             "--seed" => o.seed = value.parse().map_err(|_| bad("must be an integer >= 0"))?,
+            "--max-fits" => {
+                o.max_fits = Some(
+                    value
+                        .parse()
+                        .ok()
+                        .filter(|&n: &usize| n >= 1)
+                        .ok_or_else(|| bad("must be an integer >= 1"))?,
+                );
+            }
             "--out" => o.out = PathBuf::from(&value),
             "--from" => o.from.push(PathBuf::from(&value)),
             "--tol" => {

@@ -1,6 +1,6 @@
 //! `cargo xtask sweep`: the robustness sweep of the refined OHAM driver over random dampers.
 //!
-//! Case `i` of seed `S` is drawn from its own generator (SplitMix64 seeded by `S` and `i`), so a
+//! Case `i` of seed `S` is drawn from its own generator (`oham_optim::SplitMix64` seeded by `S` and `i`), so a
 //! case depends only on `(S, i)`: `--part K/N` runs the cases `i ≡ K − 1 (mod N)` and writes
 //! their JSON lines; the lines of all parts concatenate (in any order) into the input of
 //! `--from`, which writes the page. Each case is refined by OHAM (Eq. (40) ansatz, the
@@ -9,7 +9,7 @@
 
 use oham_ansatz::Eq40;
 use oham_model::{Case, EventKind, Params, State};
-use oham_optim::{Piece, RefineSettings, refine_observed};
+use oham_optim::{Piece, RefineSettings, SplitMix64, refine_observed};
 use oham_reference::{Dop853, Problem};
 use plotters::prelude::*;
 use rayon::prelude::*;
@@ -34,6 +34,8 @@ pub struct SweepOpts {
     pub part: Option<(usize, usize)>,
     /// `tol_per_length` of the refined driver (default: `RefineSettings`'s).
     pub tol: Option<f64>,
+    /// `max_fits` budget of the refined driver (default: `RefineSettings`'s).
+    pub max_fits: Option<usize>,
     /// Write the page from these JSON-lines files instead of running cases.
     pub from: Vec<PathBuf>,
 }
@@ -105,6 +107,8 @@ pub struct CaseResult {
     pub t_end: f64,
     /// `tol_per_length` used.
     pub tol: f64,
+    /// `max_fits` budget used.
+    pub max_fits: usize,
     /// Did refine cover `[0, T]`?
     pub ok: bool,
     /// The error that stopped it (one line), if any.
@@ -134,46 +138,36 @@ impl CaseResult {
     }
 }
 
-/// SplitMix64 (Steele, Lea, Flood 2014): a small, well-mixed generator, enough to spread cases.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform on [0, 1) with 53 random bits.
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
+/// Uniform on `[lo, hi)` from the optimiser's SplitMix64 stream.
+fn uniform(g: &mut SplitMix64, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * g.next_f64()
 }
 
 /// The case `index` of `seed`: `(params, A, v0, T)` drawn from [`RANGES`].
 pub fn draw(seed: u64, index: usize) -> Result<(Case, f64), String> {
-    let mut g = SplitMix(seed ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
+    let mut g = SplitMix64::new(seed ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
     // Warm up so that neighbouring indices decorrelate.
     g.next_u64();
-    let c = g.uniform(0.0, 2.0);
-    let mu = (g.uniform(0.5f64.ln(), 50f64.ln())).exp();
-    let alpha = g.uniform(0.0, 5.0);
-    let beta = g.uniform(0.0, 0.5);
-    let f0 = g.uniform(-0.2, 0.2);
-    let a_abs = g.uniform(0.5, 5.0);
-    let a = if g.unit() < 0.5 { -a_abs } else { a_abs };
-    let v0 = g.uniform(-2.0, 2.0);
+    let c = uniform(&mut g, 0.0, 2.0);
+    let mu = (uniform(&mut g, 0.5f64.ln(), 50f64.ln())).exp();
+    let alpha = uniform(&mut g, 0.0, 5.0);
+    let beta = uniform(&mut g, 0.0, 0.5);
+    let f0 = uniform(&mut g, -0.2, 0.2);
+    let a_abs = uniform(&mut g, 0.5, 5.0);
+    let a = if g.next_f64() < 0.5 { -a_abs } else { a_abs };
+    let v0 = uniform(&mut g, -2.0, 2.0);
     let p = Params::new(c, mu, alpha, beta, f0).map_err(|e| e.to_string())?;
     let case = Case::new(p, a, v0).map_err(|e| e.to_string())?;
     Ok((case, 20.0))
 }
 
 /// Run one case.
-pub fn run_case(seed: u64, index: usize, tol: Option<f64>) -> Result<CaseResult, String> {
+pub fn run_case(
+    seed: u64,
+    index: usize,
+    tol: Option<f64>,
+    max_fits: Option<usize>,
+) -> Result<CaseResult, String> {
     let (case, t_end) = draw(seed, index)?;
     let p = *case.params();
     let state = State::new(case.a(), case.v0(), 0.0);
@@ -183,6 +177,9 @@ pub fn run_case(seed: u64, index: usize, tol: Option<f64>) -> Result<CaseResult,
     let mut settings = RefineSettings::default();
     if let Some(tol) = tol {
         settings.tol_per_length = tol;
+    }
+    if let Some(m) = max_fits {
+        settings.max_fits = m;
     }
     let ansatz = Arc::new(Eq40::new(p.mu()).map_err(|e| format!("case {index}: {e}"))?);
     let clock = Instant::now();
@@ -236,6 +233,7 @@ pub fn run_case(seed: u64, index: usize, tol: Option<f64>) -> Result<CaseResult,
         v0: case.v0(),
         t_end,
         tol: settings.tol_per_length,
+        max_fits: settings.max_fits,
         ok: outcome.error.is_none(),
         error: outcome.error.map(|e| e.to_string()),
         t_reached,
@@ -266,7 +264,7 @@ pub fn run(
         let results: Vec<CaseResult> = indices
             .par_iter()
             .map(|&i| {
-                let r = run_case(opts.seed, i, opts.tol);
+                let r = run_case(opts.seed, i, opts.tol, opts.max_fits);
                 if !r.as_ref().is_ok_and(CaseResult::meets_target) {
                     failed.fetch_add(1, Ordering::Relaxed);
                 }
@@ -366,18 +364,21 @@ fn report(results: &[CaseResult], opts: &SweepOpts) -> String {
         s
     };
     let tols = sorted(results.iter().map(|r| r.tol));
+    let budgets = sorted(results.iter().map(|r| r.max_fits as f64));
     let median = quantile(&errs, 0.5);
     let mut s = String::new();
     let _ = writeln!(s, "# Robustness sweep of the refined OHAM driver\n");
     let _ = writeln!(
         s,
-        "Generated by `cargo xtask sweep` (seed {seeds:?}, {n} cases, `tol_per_length` = {:e}); \
+        "Generated by `cargo xtask sweep` (seed {seeds:?}, {n} cases, `tol_per_length` = {:e}, \
+         `max_fits` = {}); \
          every number below is computed by that run. Each case is refined by OHAM (Eq. (40) \
          ansatz, `RefineSettings` defaults otherwise) on [0, T] from rest-memory initial \
          conditions and compared with DOP853 at rtol = atol = 1e-12 on 4001 points. The raw \
          results are the JSON lines next to this page; `cargo xtask sweep --from FILE…` remakes \
          the page from them, `--part K/N` runs one share of the cases.\n",
-        tols.first().copied().unwrap_or(f64::NAN)
+        tols.first().copied().unwrap_or(f64::NAN),
+        budgets.first().copied().unwrap_or(f64::NAN)
     );
     let _ = writeln!(
         s,
@@ -602,6 +603,10 @@ mod tests {
         }
         assert_ne!(draw(7, 0).unwrap().0, draw(7, 1).unwrap().0);
         assert_ne!(draw(7, 0).unwrap().0, draw(8, 0).unwrap().0);
+        // Case 7 of seed 1 is the creep test of oham-optim's stick_slip.rs.
+        let (c7, _) = draw(1, 7).unwrap();
+        assert_eq!(c7.params().c(), 1.8439393909139963);
+        assert_eq!(c7.v0(), 0.2621933104791623);
     }
 
     #[test]

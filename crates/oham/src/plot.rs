@@ -3,8 +3,8 @@
 //! [`simulation`]: x(t), the phase portrait (x, x') and the damper force
 //! `2c·y + β·sgn(x')` against x' and against x (the holding force `−(x + αx³ + f0)` while
 //! stuck, where friction balances the load) — the force–velocity and force–displacement loops
-//! of MR damper papers. [`fit`]: x(t) of the approximation over the reference, and
-//! `|x̄ − x_ref|` on a log scale.
+//! of MR damper papers. [`fit`]: x(t) of the approximation over the reference (piece ends as
+//! thin lines, stuck pieces shaded), and `|x̄ − x_ref|` on a log scale.
 
 use crate::error::Error;
 use crate::run::{FitReport, Simulation};
@@ -148,6 +148,17 @@ pub fn fit(path: &Path, rep: &FitReport, title: &str) -> Result<(), Error> {
         .draw()
         .map_err(|x| e(&x))?;
     let grey = RGBColor(170, 170, 170);
+    let stuck = RGBColor(120, 170, 230).mix(0.25);
+    chart
+        .draw_series(
+            rep.segments
+                .iter()
+                .filter(|s| s.kind == "stuck")
+                .map(|s| Rectangle::new([(s.interval.0, y0), (s.interval.1, y1)], stuck.filled())),
+        )
+        .map_err(|x| e(&x))?
+        .label("stuck (exact: x = x_s)")
+        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 24, y + 5)], stuck.filled()));
     for s in &rep.segments {
         chart
             .draw_series(LineSeries::new(
