@@ -24,14 +24,7 @@ tasks:
              --from FILE: no cases; write the page from JSON lines (e.g. the parts, concatenated).
   help       this message";
 
-/// Options of `reproduce`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReproduceOpts {
-    /// Output directory (default `target/reproduce`, relative to the workspace root).
-    pub out: PathBuf,
-    /// Compare with the committed outputs.
-    pub check: bool,
-}
+pub use oham::reproduction::ReproduceOpts;
 
 /// A parsed command line.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,7 +34,7 @@ pub enum Task {
     /// `reproduce`.
     Reproduce(ReproduceOpts),
     /// `sweep`.
-    Sweep(crate::sweep::SweepOpts),
+    Sweep(oham::sweep::SweepOpts),
 }
 
 /// A command line that cannot be understood.
@@ -88,14 +81,17 @@ pub fn parse(args: &[String]) -> Result<Task, CliError> {
     match task.as_str() {
         "help" | "--help" | "-h" => Ok(Task::Help),
         "reproduce" => {
+            let root = workspace_root();
             let mut opts = ReproduceOpts {
-                out: workspace_root().join("target").join("reproduce"),
-                check: false,
+                out: root.join("target").join("reproduce"),
+                check: None,
+                published: Some(root.join("data").join("published.json")),
             };
+            let committed = root.join("docs").join("reproduction").join("fig5.json");
             let mut it = args[1..].iter();
             while let Some(a) = it.next() {
                 match a.as_str() {
-                    "--check" => opts.check = true,
+                    "--check" => opts.check = Some(committed.clone()),
                     "--out" => {
                         let dir = it.next().ok_or(CliError::MissingValue("--out"))?;
                         opts.out = PathBuf::from(dir);
@@ -116,8 +112,8 @@ pub fn parse(args: &[String]) -> Result<Task, CliError> {
     }
 }
 
-fn parse_sweep(args: &[String]) -> Result<crate::sweep::SweepOpts, CliError> {
-    let mut o = crate::sweep::SweepOpts {
+fn parse_sweep(args: &[String]) -> Result<oham::sweep::SweepOpts, CliError> {
+    let mut o = oham::sweep::SweepOpts {
         n: 200,
         seed: 1,
         out: workspace_root().join("target").join("sweep"),
@@ -212,12 +208,12 @@ mod tests {
             panic!("expected reproduce");
         };
         assert_eq!(o.out, PathBuf::from("x"));
-        assert!(o.check);
+        assert!(o.check.is_some());
         let Ok(Task::Reproduce(o)) = parse(&args(&["reproduce", "--out=y"])) else {
             panic!("expected reproduce");
         };
         assert_eq!(o.out, PathBuf::from("y"));
-        assert!(!o.check);
+        assert!(o.check.is_none());
     }
 
     #[test]

@@ -1,28 +1,18 @@
-//! `cargo xtask <task>`: the project's tasks.
+//! `cargo xtask <task>`: the project's tasks, thin wrappers over the `oham` crate.
 //!
 //! - `cargo xtask reproduce [--out DIR] [--check]` remakes the paper's §4 numbers and Fig. 5
-//!   (see [`reproduce`]); with `--check` it also compares the result with the committed
-//!   `docs/reproduction/fig5.json` (see [`check`]).
-//! - `cargo xtask sweep [--n N] [--seed S] [--out DIR] [--tol T] [--part K/N] [--from FILE]`
-//!   runs the robustness sweep of the refined OHAM driver over random dampers (see [`sweep`]).
+//!   (`oham::reproduction`, the same code as `oham reproduce`); with `--check` it also compares
+//!   the result with the committed `docs/reproduction/fig5.json`.
+//! - `cargo xtask sweep [--n N] [--seed S] [--out DIR] [--tol T] [--max-fits M] [--part K/N]
+//!   [--from FILE]` runs the robustness sweep of the refined OHAM driver over random dampers
+//!   (`oham::sweep`).
 //! - `cargo xtask help` prints the usage.
 //!
 //! Every number the tasks print or write is computed by the run, from the workspace's crates;
 //! the only hard-coded input is the paper's published coefficients in `data/published.json`.
 #![allow(clippy::print_stdout, clippy::print_stderr)] // A binary: it reports to the terminal.
 
-mod check;
 mod cli;
-mod errata;
-mod fits;
-mod functional;
-mod output;
-mod plot;
-mod published;
-mod reference;
-mod report;
-mod reproduce;
-mod sweep;
 
 use std::process::ExitCode;
 
@@ -33,13 +23,18 @@ fn main() -> ExitCode {
             println!("{}", cli::USAGE);
             ExitCode::SUCCESS
         }
-        Ok(cli::Task::Reproduce(opts)) => match reproduce::run(&opts) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("xtask reproduce: {e}");
-                ExitCode::FAILURE
+        Ok(cli::Task::Reproduce(opts)) => {
+            match oham::reproduction::run(&opts, &mut |line| eprintln!("reproduce: {line}")) {
+                Ok(outcome) => {
+                    print!("{}", outcome.text);
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("xtask {e}");
+                    ExitCode::FAILURE
+                }
             }
-        },
+        }
         Ok(cli::Task::Sweep(opts)) => {
             let start = std::time::Instant::now();
             let progress = |done: usize, total: usize, failed: usize| {
@@ -51,13 +46,13 @@ fn main() -> ExitCode {
                     eprintln!();
                 }
             };
-            match sweep::run(&opts, &progress) {
+            match oham::sweep::run(&opts, &progress) {
                 Ok(()) => {
                     println!("sweep: wrote {}", opts.out.display());
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
-                    eprintln!("xtask sweep: {e}");
+                    eprintln!("xtask {e}");
                     ExitCode::FAILURE
                 }
             }

@@ -46,7 +46,7 @@ impl SgnSeries {
 
     /// Coefficient `(4/π)(−1)^k/(2k+1)` of `cos((2k+1)θ)`.
     pub fn coefficient(k: usize) -> f64 {
-        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if k.is_multiple_of(2) { 1.0 } else { -1.0 };
         4.0 / PI * sign / (2 * k + 1) as f64
     }
 

@@ -36,7 +36,7 @@
 //! ## What the fits show on the paper's case (measured, release build; see the tests)
 //! - On `[0, 3.5]` the eq. (40) family has many local minima of `J`. The paper's printed
 //!   step-1 parameters are **not** a stationary point of `J`: `J((41) as printed,
-//!   x̄'(0) = 0) = 896.1`, `J(printed parameters in (40) with x̄'(0) = v0) = 910.3`, and LM
+//!   x̄'(0) = 0) ≈ 896`, `J(printed parameters in (40) with x̄'(0) = v0) ≈ 910`, and LM
 //!   started there descends to `J = 156.4` (exact sgn; 157.5 with the 5- or 20-term Fourier
 //!   rule). The lowest `J` a 512-start multistart finds is `129.7` (`ω` free; `156.6` with
 //!   `ω = 1.17` fixed), yet that fit is far from the true solution (max error 6.2) while the
@@ -51,7 +51,8 @@
 //!   Galerkin fails (`J/L` never meets the tolerance, > 400 segments) unless started from the
 //!   least-squares fit ([`FitSettings::seed_from_least_squares`]): then 5.1e-5 (264 segments;
 //!   seeded collocation 9.8e-5, 45 segments). On the paper's three long segments all three
-//!   criteria are poor (max errors 6.2, 5.4, 6.3).
+//!   criteria are poor (max errors of about 6; the current values are in
+//!   `docs/reproduction/report.md`).
 //! - Refined mode with default settings puts breakpoints at velocity reversals — where the
 //!   true `x''` jumps by `2β` and no smooth ansatz can follow — and stays well inside
 //!   `max |x̄ − x_ref| ≤ 1e-3` on `[0, 10]` (the current numbers are in

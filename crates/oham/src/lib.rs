@@ -1,7 +1,9 @@
 //! **oham** — the Optimal Homotopy Asymptotic Method for Bingham (magnetorheological) damper
 //! models, as one dependency: the layers re-exported, and the product layer a user of the
 //! command-line tool works with — TOML configuration ([`config`]), the computations behind the
-//! commands with serialisable results ([`run`]), and their figures ([`plot`]).
+//! commands with serialisable results ([`run`]), their figures ([`plot`]), the reproduction of
+//! the paper's §4 and Fig. 5 with its drift check ([`reproduction`]), and the robustness sweep
+//! over random dampers ([`sweep`]).
 //!
 //! The layers, arrows pointing one way: [`model`] (equation (29), parameters, operators) ←
 //! [`reference`](mod@reference) (DOP853 and RK4 with exact Filippov stick–slip) and [`ansatz`] (closed-form
@@ -30,6 +32,8 @@ pub use oham_reference as reference;
 pub mod config;
 mod error;
 pub mod plot;
+pub mod reproduction;
 pub mod run;
+pub mod sweep;
 
 pub use error::Error;

@@ -77,6 +77,19 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// The paper's §4 and Fig. 5 recomputed (the same code as `cargo xtask reproduce`).
+    Reproduce {
+        /// Output directory for fig5.svg, fig5.csv, fig5.json and report.md.
+        #[arg(long, default_value = "target/reproduce")]
+        out: PathBuf,
+        /// Compare with a committed fig5.json (default docs/reproduction/fig5.json) and fail,
+        /// naming the field, if a value drifted.
+        #[arg(long, num_args = 0..=1, default_missing_value = "docs/reproduction/fig5.json")]
+        check: Option<PathBuf>,
+        /// Read the published coefficients from this file instead of the built-in copy.
+        #[arg(long)]
+        published: Option<PathBuf>,
+    },
 }
 
 fn write(path: &Path, text: &str) -> Result<(), oham::Error> {
@@ -135,6 +148,21 @@ fn check(cfg: &Config) {
 
 fn run(cli: Cli) -> Result<(), oham::Error> {
     match cli.command {
+        Command::Reproduce {
+            out,
+            check,
+            published,
+        } => {
+            let opts = oham::reproduction::ReproduceOpts {
+                out,
+                check,
+                published,
+            };
+            let outcome =
+                oham::reproduction::run(&opts, &mut |line| eprintln!("reproduce: {line}"))?;
+            print!("{}", outcome.text);
+            Ok(())
+        }
         Command::Check { config } => {
             check(&Config::load(&config)?);
             Ok(())

@@ -7,7 +7,7 @@
 //!   into (40) with `x̄'(0) = 0`), not (40) with `x̄'(0) = v0`.
 //! - (42), (43) read in local time `t − t_k` instead of the printed absolute time.
 
-use crate::published::{PrintedPiecewise, PrintedStep};
+use super::published::{PrintedPiecewise, PrintedStep};
 use oham_ansatz::{Eq40, Start, TermSum};
 use oham_model::{Candidate, Case, Jet};
 use oham_reference::Solution;
@@ -195,7 +195,7 @@ pub fn compute(
             Some(Eq41Check {
                 max_diff_vs_eq40_without_v0: md(&without),
                 max_diff_vs_eq40_with_v0: md(&with),
-                j_with_v0: crate::functional::cost(p, &cand, s1.interval[0], s1.interval[1]),
+                j_with_v0: super::functional::cost(p, &cand, s1.interval[0], s1.interval[1]),
                 max_abs_error_with_v0: err_with,
             })
         }

@@ -1,7 +1,7 @@
 //! The machine-readable result, `fig5.json`: one struct tree, serialised with serde_json.
 //! The report, the stdout tables and the check all read from this one value.
 
-use crate::published::ParamsJson;
+use super::published::ParamsJson;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -25,7 +25,7 @@ pub struct Fig5 {
     /// Step 1: our C1..C7, λ, ω beside the paper's.
     pub step1_comparison: Vec<Step1Row>,
     /// Evidence for the errata.
-    pub errata_evidence: crate::errata::Evidence,
+    pub errata_evidence: super::errata::Evidence,
     /// Wall-clock seconds per stage (excluded from `--check`).
     pub timing_s: BTreeMap<String, f64>,
 }

@@ -1,4 +1,4 @@
-//! `cargo xtask sweep`: the robustness sweep of the refined OHAM driver over random dampers.
+//! The robustness sweep of the refined OHAM driver over random dampers (`cargo xtask sweep`).
 //!
 //! Case `i` of seed `S` is drawn from its own generator (`oham_optim::SplitMix64` seeded by `S` and `i`), so a
 //! case depends only on `(S, i)`: `--part K/N` runs the cases `i ≡ K − 1 (mod N)` and writes
@@ -248,7 +248,21 @@ pub fn run_case(
 }
 
 /// Run the sweep as `opts` says; reports progress through `progress(done, total, failed)`.
+///
+/// # Errors
+/// [`crate::Error::Task`] naming what failed (a case whose reference cannot be computed, an
+/// unreadable `--from` file, an unwritable output).
 pub fn run(
+    opts: &SweepOpts,
+    progress: &(dyn Fn(usize, usize, usize) + Sync),
+) -> Result<(), crate::Error> {
+    run_inner(opts, progress).map_err(|message| crate::Error::Task {
+        task: "sweep",
+        message,
+    })
+}
+
+fn run_inner(
     opts: &SweepOpts,
     progress: &(dyn Fn(usize, usize, usize) + Sync),
 ) -> Result<(), String> {
@@ -497,6 +511,41 @@ fn report(results: &[CaseResult], opts: &SweepOpts) -> String {
             );
         }
     }
+    let differ: Vec<&CaseResult> = results
+        .iter()
+        .filter(|r| r.ok && r.oham_events != r.reference_events)
+        .collect();
+    let _ = writeln!(s, "\n## Cases whose events differ from the reference's\n");
+    if differ.is_empty() {
+        let _ = writeln!(s, "None.");
+    } else {
+        let _ = writeln!(
+            s,
+            "Covered cases whose approximation has other event counts than the reference \
+             (reversals / sticks / slips after t = 0).\n\n| # | c | μ | α | β | f0 | A | v0 | max error | reference | OHAM |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        );
+        for r in differ {
+            let _ = writeln!(
+                s,
+                "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.2e} | {}/{}/{} | {}/{}/{} |",
+                r.index,
+                r.c,
+                r.mu,
+                r.alpha,
+                r.beta,
+                r.f0,
+                r.a,
+                r.v0,
+                r.max_error,
+                r.reference_events.reversals,
+                r.reference_events.sticks,
+                r.reference_events.slips,
+                r.oham_events.reversals,
+                r.oham_events.sticks,
+                r.oham_events.slips
+            );
+        }
+    }
     let _ = opts;
     s
 }
@@ -518,13 +567,17 @@ fn plot(path: &Path, results: &[CaseResult]) -> Result<(), String> {
         ("A", |r| r.a, -5.0, 5.0),
         ("v0", |r| r.v0, -2.0, 2.0),
     ];
-    let floor = 1e-12;
-    let emax = results
-        .iter()
-        .map(|r| r.max_error)
-        .filter(|v| v.is_finite())
-        .fold(1e-3, f64::max);
-    let top = 10f64.powf(emax.log10().ceil());
+    let finite = || {
+        results
+            .iter()
+            .map(|r| r.max_error)
+            .filter(|v| v.is_finite() && *v > 0.0)
+    };
+    let emax = finite().fold(TARGET_MAX, f64::max);
+    let emin = finite().fold(emax, f64::min).max(1e-15);
+    // A decade of headroom above the target line, the smallest error at the bottom.
+    let top = 10f64.powf(emax.log10().ceil() + 1.0);
+    let floor = 10f64.powf(emin.log10().floor());
     let red = RGBColor(200, 30, 30);
     let blue = RGBColor(20, 70, 200);
     for (panel, (name, get, lo, hi)) in panels.iter().zip(params) {

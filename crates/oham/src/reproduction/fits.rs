@@ -10,7 +10,7 @@
 //! The paper modes are assembled here from `fit_plan` (the optimiser crate offers the driver,
 //! not a named "paper mode").
 
-use crate::published::PrintedStep;
+use super::published::PrintedStep;
 use oham_ansatz::{Ansatz, Eq40};
 use oham_model::Case;
 use oham_optim::{
@@ -65,10 +65,6 @@ fn describe(
     sol: PiecewiseSolution,
     seconds: f64,
 ) -> FitRun {
-    eprintln!(
-        "reproduce: fit `{name}` done in {seconds:.3} s ({} segments)",
-        sol.segments().len()
-    );
     let segments = sol
         .segments()
         .iter()
@@ -80,7 +76,8 @@ fn describe(
                 j: s.cost(),
                 params: s.named_params(),
                 work: format!(
-                    "{:?} after {} iterations, {} residual evaluations",
+                    "best start (#{}) ended {:?}; all starts together: {} iterations, {} residual evaluations",
+                    s.best_start(),
                     s.termination(),
                     st.iterations,
                     st.residual_evals

@@ -1,26 +1,37 @@
 //! `reproduce --check`: compare this run's `fig5.json` with the committed one.
 //!
-//! Tolerances (absolute): 1e-9 for everything about the reference and the printed formulas,
-//! 1e-6 for our fits (`fits`, `step1_comparison`); `timing_s` is excluded. Strings, integers,
-//! array lengths and the set of keys must match exactly.
+//! A number passes if `|new − old| ≤ atol + rtol·max(|old|, |new|)`: relative 1e-9 for
+//! everything about the reference and the printed formulas, relative 1e-6 for our fits
+//! (`fits`, `step1_comparison`), each with an absolute floor of 1e-12 (so that a `J` of 1e-20,
+//! which is zero to the fits' accuracy, is not held to 1e-26); `timing_s` is excluded. Strings,
+//! integers, array lengths and the set of keys must match exactly. The committed file is read
+//! before this run writes anything, so `--out docs/reproduction --check` compares with what was
+//! committed, not with itself.
 
 use serde_json::Value;
 use std::path::Path;
 
-/// Tolerance for reference and published values.
+/// Relative tolerance for reference and published values.
 pub const TOL_EXACT: f64 = 1e-9;
-/// Tolerance for the fits.
+/// Relative tolerance for the fits.
 pub const TOL_FITS: f64 = 1e-6;
+/// Absolute floor of every tolerance.
+pub const ATOL: f64 = 1e-12;
 
-/// Compare the committed file with the JSON text of this run.
-pub fn compare_files(committed: &Path, now: &str) -> Result<(), String> {
+/// Read the committed file (before the run overwrites anything).
+pub fn read_committed(committed: &Path) -> Result<Value, String> {
     let text = std::fs::read_to_string(committed)
         .map_err(|e| format!("--check: cannot read {}: {e}", committed.display()))?;
-    let old: Value = serde_json::from_str(&text)
-        .map_err(|e| format!("--check: cannot parse {}: {e}", committed.display()))?;
+    serde_json::from_str(&text)
+        .map_err(|e| format!("--check: cannot parse {}: {e}", committed.display()))
+}
+
+/// Compare the committed file's content `old` (read by [`read_committed`]) with the JSON text
+/// of this run.
+pub fn compare_files(committed: &Path, old: &Value, now: &str) -> Result<(), String> {
     let new: Value =
         serde_json::from_str(now).map_err(|e| format!("--check: this run's JSON: {e}"))?;
-    let drifts = compare(&old, &new);
+    let drifts = compare(old, &new);
     match drifts.first() {
         None => Ok(()),
         Some(first) => Err(format!(
@@ -101,12 +112,13 @@ fn walk(path: &str, old: &Value, new: &Value, tol: Option<f64>, out: &mut Vec<St
                 a.as_f64().unwrap_or(f64::NAN),
                 b.as_f64().unwrap_or(f64::NAN),
             );
-            let tol = tol.unwrap_or(TOL_EXACT);
+            let rtol = tol.unwrap_or(TOL_EXACT);
+            let bound = ATOL + rtol * x.abs().max(y.abs());
             // NaN differences fail too.
-            let within = (x - y).abs() <= tol;
+            let within = (x - y).abs() <= bound;
             if !within {
                 out.push(format!(
-                    "{path}: committed {x:e}, now {y:e} (|diff| {:.3e} > {tol:e})",
+                    "{path}: committed {x:e}, now {y:e} (|diff| {:.3e} > {bound:.3e} = {ATOL:e} + {rtol:e}·max)",
                     (x - y).abs()
                 ));
             }
@@ -124,15 +136,30 @@ mod tests {
     #[test]
     fn names_the_drifted_field() {
         let old = json!({"published": {"steps": [{"J": 1.0}]}, "fits": [{"J": 2.0}], "timing_s": {"total": 1.0}});
-        let new = json!({"published": {"steps": [{"J": 1.0 + 2e-9}]}, "fits": [{"J": 2.0 + 5e-7}], "timing_s": {"total": 9.0}});
+        let new = json!({"published": {"steps": [{"J": 1.0 + 2e-9}]}, "fits": [{"J": 2.0 + 1e-6}], "timing_s": {"total": 9.0}});
         let d = compare(&old, &new);
         assert_eq!(d.len(), 1, "{d:?}");
         assert!(d[0].starts_with("published.steps[0].J:"), "{}", d[0]);
         assert!(compare(&old, &old).is_empty());
-        let new = json!({"published": {"steps": [{"J": 1.0}]}, "fits": [{"J": 2.0 + 2e-6}], "timing_s": {}});
+        let new = json!({"published": {"steps": [{"J": 1.0}]}, "fits": [{"J": 2.0 + 5e-6}], "timing_s": {}});
         let d = compare(&old, &new);
         assert_eq!(d.len(), 1, "{d:?}");
         assert!(d[0].starts_with("fits[0].J:"), "{}", d[0]);
+        // Relative: a large value may move more in absolute terms, a small one less.
+        let big = json!({"published": {"J": 896.0}});
+        assert!(compare(&big, &json!({"published": {"J": 896.0 + 5e-7}})).is_empty());
+        assert_eq!(
+            compare(&big, &json!({"published": {"J": 896.0 + 2e-6}})).len(),
+            1
+        );
+        let small = json!({"published": {"x": 1e-3}});
+        assert_eq!(
+            compare(&small, &json!({"published": {"x": 1e-3 + 1e-11}})).len(),
+            1
+        );
+        // The absolute floor: a J that is zero to the fits' accuracy.
+        let tiny = json!({"fits": [{"J": 3.7e-20}]});
+        assert!(compare(&tiny, &json!({"fits": [{"J": 9.1e-20}]})).is_empty());
     }
 
     #[test]

@@ -1,4 +1,7 @@
-//! `cargo xtask reproduce`: the paper's §4 and Fig. 5, recomputed.
+//! The reproduction of the paper's §4 and Fig. 5 (`oham reproduce`, `cargo xtask reproduce`).
+//!
+//! Library code: it writes the output files and returns the tables as text; the binaries print
+//! them and the per-stage progress lines it reports through a callback.
 //!
 //! Stages, each timed:
 //! 1. reference — DOP853 (rtol = atol = 1e-12, events) and RK4 (h = 1e-3) on [0, 10];
@@ -7,15 +10,46 @@
 //! 4. output — tables to stdout, `fig5.{svg,csv,json}` and `report.md` into the output directory;
 //! 5. check (with `--check`) — compare with the committed `docs/reproduction/fig5.json`.
 
-use crate::cli::{ReproduceOpts, workspace_root};
-use crate::fits::{self, FitRun};
-use crate::output::*;
-use crate::published::{PrintedPiecewise, Published, StepCandidate};
-use crate::{check, plot, reference, report};
+pub mod check;
+mod errata;
+mod fits;
+mod functional;
+mod output;
+mod plot;
+mod published;
+mod reference;
+mod report;
+
+use self::fits::FitRun;
+use self::output::*;
+use self::published::{PrintedPiecewise, Published, StepCandidate};
 use oham_model::{Case, Params};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// The paper's published coefficients (`data/published.json`), built in so that an installed
+/// `oham` can reproduce without the repository.
+pub const PUBLISHED_JSON: &str = include_str!("../../../../data/published.json");
+
+/// Options of the reproduction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReproduceOpts {
+    /// Output directory.
+    pub out: PathBuf,
+    /// Compare with this committed `fig5.json` (read before anything is written).
+    pub check: Option<PathBuf>,
+    /// The published coefficients to read instead of the built-in copy.
+    pub published: Option<PathBuf>,
+}
+
+/// What a run produced besides its files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The tables and summary lines (what `cargo xtask reproduce` prints on stdout).
+    pub text: String,
+}
 
 /// Points of the fine error grid over [t0, t1].
 pub const N_FINE: usize = 2001;
@@ -51,16 +85,35 @@ fn in_interval(t: &[f64], a: f64, b: f64, last: bool) -> impl Iterator<Item = us
     (0..t.len()).filter(move |&i| t[i] >= a && (t[i] < b || (last && t[i] <= b)))
 }
 
-/// Run the task.
-pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
+/// Run the reproduction; `progress` receives one line per finished stage and fit.
+///
+/// # Errors
+/// [`crate::Error::Task`] naming what failed: an unreadable or invalid input, a failed solver
+/// or fit, an unwritable output, or (with `check`) a value that drifted from the committed file.
+pub fn run(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Outcome, crate::Error> {
+    run_inner(opts, progress).map_err(|message| crate::Error::Task {
+        task: "reproduce",
+        message,
+    })
+}
+
+fn run_inner(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Outcome, String> {
     let t_total = Instant::now();
     let mut timing = BTreeMap::new();
+    // Read the committed result before anything is written: `--out docs/reproduction --check`
+    // must compare with what was committed, not with this run's own file.
+    let committed = match &opts.check {
+        Some(path) => Some((path, check::read_committed(path)?)),
+        None => None,
+    };
     std::fs::create_dir_all(&opts.out)
         .map_err(|e| format!("cannot create output directory {}: {e}", opts.out.display()))?;
     probe_writable(&opts.out)?;
 
-    let root = workspace_root();
-    let published = Published::load(&root.join("data").join("published.json"))?;
+    let published = match &opts.published {
+        Some(path) => Published::load(path)?,
+        None => Published::parse(PUBLISHED_JSON, "data/published.json (built in)")?,
+    };
     let pj = published.parameters;
     let params = Params::new(pj.c, pj.mu, pj.alpha, pj.beta, pj.f0)
         .map_err(|e| format!("data/published.json parameters: {e}"))?;
@@ -114,7 +167,7 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
         switch_aware_max_abs_diff_vs_reference: rk4s_diff,
     };
     timing.insert("reference".to_string(), t.elapsed().as_secs_f64());
-    progress("reference", t);
+    stage(progress, "reference", t);
 
     // ---- 2. published
     let t = Instant::now();
@@ -130,8 +183,8 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
             in_interval(&fine, a, b, k + 1 == nsteps),
         );
         let cand = StepCandidate { pw: &pw, k };
-        let j = crate::functional::cost(&params, &cand, a, b);
-        let j_fine = crate::functional::cost_fine(&params, &cand, a, b).unwrap_or(f64::NAN);
+        let j = functional::cost(&params, &cand, a, b);
+        let j_fine = functional::cost_fine(&params, &cand, a, b).unwrap_or(f64::NAN);
         steps_out.push(PublishedStepOut {
             equation: s.equation,
             interval: s.interval,
@@ -169,11 +222,11 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
         jumps,
         steps: steps_out,
         max_abs_error: errors(&pub_fine, &ref_x_fine, 0..N_FINE).0,
-        functional: crate::functional::description(),
+        functional: functional::description(),
     };
-    let evidence = crate::errata::compute(&case, &refs.dop853, &pw, &fine, &ref_x_fine)?;
+    let evidence = errata::compute(&case, &refs.dop853, &pw, &fine, &ref_x_fine)?;
     timing.insert("published".to_string(), t.elapsed().as_secs_f64());
-    progress("published", t);
+    stage(progress, "published", t);
 
     // ---- 3. fits
     let t = Instant::now();
@@ -181,8 +234,14 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
     timing.insert("fits".to_string(), t.elapsed().as_secs_f64());
     for r in &runs {
         timing.insert(format!("fit:{}", r.name), r.seconds);
+        progress(&format!(
+            "fit `{}` done in {:.3} s ({} segments)",
+            r.name,
+            r.seconds,
+            r.solution.segments().len()
+        ));
     }
-    progress("fits", t);
+    stage(progress, "fits", t);
     let fit_fine: Vec<Vec<f64>> = runs
         .iter()
         .map(|r| fine.iter().map(|&t| r.x(t)).collect())
@@ -250,28 +309,28 @@ pub fn run(opts: &ReproduceOpts) -> Result<(), String> {
         },
     )?;
     timing.insert("output".to_string(), t.elapsed().as_secs_f64());
-    progress("output", t);
+    stage(progress, "output", t);
     timing.insert("total".to_string(), t_total.elapsed().as_secs_f64());
     fig.timing_s = timing;
     let json =
         serde_json::to_string_pretty(&fig).map_err(|e| format!("serialising fig5.json: {e}"))?;
     write(&out.join("fig5.json"), &(json.clone() + "\n"))?;
 
-    print!("{}", report::stdout_text(&fig));
-    println!(
+    let mut text = report::stdout_text(&fig);
+    let _ = writeln!(
+        text,
         "files: {}/{{fig5.svg, fig5.csv, fig5.json, report.md}}",
         out.display()
     );
-
-    if opts.check {
-        let committed = root.join("docs").join("reproduction").join("fig5.json");
-        check::compare_files(&committed, &json)?;
-        println!(
+    if let Some((path, old)) = &committed {
+        check::compare_files(path, old, &json)?;
+        let _ = writeln!(
+            text,
             "check: {} matches this run within tolerances",
-            committed.display()
+            path.display()
         );
     }
-    Ok(())
+    Ok(Outcome { text })
 }
 
 fn fit_out(
@@ -298,12 +357,7 @@ fn fit_out(
             .map(|(k, s)| SegmentOut {
                 interval: s.interval,
                 j: s.j,
-                j_exact_sgn: crate::functional::cost(
-                    params,
-                    &r.solution,
-                    s.interval[0],
-                    s.interval[1],
-                ),
+                j_exact_sgn: functional::cost(params, &r.solution, s.interval[0], s.interval[1]),
                 max_abs_error: errors(
                     x_fine,
                     ref_fine,
@@ -365,18 +419,18 @@ fn step1_table(p: &Published, fits: &[FitOut], paper_j: f64) -> Vec<Step1Row> {
 
 /// Fail early, with one line, if the output directory cannot be written.
 fn probe_writable(dir: &Path) -> Result<(), String> {
-    let probe = dir.join(".xtask-write-probe");
+    let probe = dir.join(".oham-write-probe");
     std::fs::write(&probe, b"")
         .map_err(|e| format!("output directory {} is not writable: {e}", dir.display()))?;
     std::fs::remove_file(&probe).map_err(|e| format!("output directory {}: {e}", dir.display()))
 }
 
-/// One progress line per finished stage, on stderr (stdout carries the tables).
-fn progress(stage: &str, since: Instant) {
-    eprintln!(
-        "reproduce: stage `{stage}` done in {:.3} s",
+/// One progress line per finished stage.
+fn stage(progress: &mut dyn FnMut(&str), name: &str, since: Instant) {
+    progress(&format!(
+        "stage `{name}` done in {:.3} s",
         since.elapsed().as_secs_f64()
-    );
+    ));
 }
 
 fn write(path: &Path, text: &str) -> Result<(), String> {

@@ -95,22 +95,26 @@ impl Published {
     pub fn load(path: &Path) -> Result<Self, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let p: Published = serde_json::from_str(&text)
-            .map_err(|e| format!("cannot parse {}: {e}", path.display()))?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// Parse and check the published data; `origin` names it in messages.
+    pub fn parse(text: &str, origin: &str) -> Result<Self, String> {
+        let p: Published =
+            serde_json::from_str(text).map_err(|e| format!("cannot parse {origin}: {e}"))?;
         if p.steps.is_empty() {
-            return Err(format!("{}: `steps` is empty", path.display()));
+            return Err(format!("{origin}: `steps` is empty"));
         }
         for (i, w) in p.steps.windows(2).enumerate() {
             if w[0].interval[1] != w[1].interval[0] {
                 return Err(format!(
-                    "{}: steps[{}].interval does not start where steps[{i}] ends",
-                    path.display(),
+                    "{origin}: steps[{}].interval does not start where steps[{i}] ends",
                     i + 1
                 ));
             }
         }
         if p.steps.iter().any(|s| s.interval[1] <= s.interval[0]) {
-            return Err(format!("{}: a step has an empty interval", path.display()));
+            return Err(format!("{origin}: a step has an empty interval"));
         }
         Ok(p)
     }
@@ -281,7 +285,7 @@ mod tests {
     }
 
     fn load() -> Published {
-        Published::load(&crate::cli::workspace_root().join("data/published.json"))
+        Published::parse(super::super::PUBLISHED_JSON, "data/published.json")
             .expect("data/published.json")
     }
 

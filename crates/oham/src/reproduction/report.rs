@@ -1,7 +1,7 @@
 //! Human-readable output: the stdout tables, `report.md` and `fig5.csv`, all rendered from
 //! the one [`Fig5`] value (so they can never disagree with `fig5.json`).
 
-use crate::output::Fig5;
+use super::output::Fig5;
 use std::fmt::Write as _;
 
 /// The aim for the whole reproduction after the build, in seconds.
@@ -81,6 +81,19 @@ impl Table {
 
 fn e(v: f64) -> String {
     format!("{v:.2e}")
+}
+/// A time compactly: `0`, `3.5`, `7.70e-4`.
+fn time(v: f64) -> String {
+    if v == 0.0 {
+        "0".to_string()
+    } else if v.abs() >= 0.01 {
+        format!("{v:.4}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string()
+    } else {
+        e(v)
+    }
 }
 fn f(v: f64) -> String {
     format!("{v:.6}")
@@ -191,7 +204,7 @@ fn fits_table(d: &Fig5) -> Table {
         "fit",
         "segments",
         "J total",
-        "J step 1",
+        "J of segment 1, on",
         "max |err|",
         "RMS err",
     ]);
@@ -202,7 +215,14 @@ fn fits_table(d: &Fig5) -> Table {
             e(g.segments.iter().map(|s| s.j_exact_sgn).sum()),
             g.segments
                 .first()
-                .map(|s| e(s.j_exact_sgn))
+                .map(|s| {
+                    format!(
+                        "{} [{}, {}]",
+                        e(s.j_exact_sgn),
+                        time(s.interval[0]),
+                        time(s.interval[1])
+                    )
+                })
                 .unwrap_or_default(),
             e(g.max_abs_error),
             e(g.rms_error),
