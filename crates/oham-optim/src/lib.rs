@@ -64,14 +64,15 @@
 //!
 //! ## How the error grows along `[0, 10]`, and why
 //! Measured maximum error on each unit interval `[k, k+1]`, refined mode (Eq40, LS, default
-//! settings but the tolerance; `TOL=… cargo run --release -p oham-optim --example explore --
+//! settings but the tolerance; measured before the stick–slip driver, whose numbers on this
+//! case are in `docs/reproduction/report.md`; `TOL=… cargo run --release -p oham-optim --example explore --
 //! refine 4`):
 //!
 //! ```text
 //! tol_per_length   [0,1]   [1,2]   [2,3]   [3,4]   [4,5]   [5,6]   [6,7]   [7,8]   [8,9]   [9,10]  segments
 //! 1e-4            1.1e-5  1.8e-5  9.6e-5  1.4e-4  1.8e-4  2.1e-4  2.5e-4  2.7e-4  3.2e-4  3.2e-4   26
-//! 1e-5 (default)  1.1e-5  2.0e-5  2.5e-5  5.4e-5  4.9e-5  2.6e-5  2.1e-5  5.7e-5  9.5e-5  1.1e-4   29
-//! 1e-7            3.8e-6  1.0e-5  1.5e-5  2.0e-5  2.3e-5  2.5e-5  2.6e-5  3.0e-5  3.3e-5  3.4e-5   39
+//! 1e-5            1.1e-5  2.0e-5  2.5e-5  5.4e-5  4.9e-5  2.6e-5  2.1e-5  5.7e-5  9.5e-5  1.1e-4   29
+//! 1e-7 (default)  3.8e-6  1.0e-5  1.5e-5  2.0e-5  2.3e-5  2.5e-5  2.6e-5  3.0e-5  3.3e-5  3.4e-5   39
 //! ```
 //!
 //! The error **accumulates**: each segment starts from the previous approximation's end

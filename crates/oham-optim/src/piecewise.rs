@@ -904,7 +904,9 @@ pub struct RefineSettings {
     /// Settings of every segment fit (default: [`FitSettings::default`] except 4 generated
     /// starts, 60 iterations per local fit, quadrature 8 panels × 8 nodes).
     pub fit: FitSettings,
-    /// Accept a segment when `J / L ≤ tol_per_length` (default: 1e-5).
+    /// Accept a segment when `J / L ≤ tol_per_length` (default: 1e-7; chosen from the
+    /// robustness sweep, `docs/robustness.md`: at 1e-5 some of its stiff many-cycle dampers end above
+    /// 1e-3 and slow creeps between sticks go unresolved, see `docs/method.md` §4a).
     pub tol_per_length: f64,
     /// Longest segment tried (default: 2.0).
     pub max_length: f64,
@@ -915,7 +917,8 @@ pub struct RefineSettings {
     pub min_length: f64,
     /// Give up after this many pieces, ansatz and stuck (default: 400).
     pub max_segments: usize,
-    /// Give up after this many multistart fits in all, trial lengths included (default: 1500).
+    /// Give up after this many multistart fits in all, trial lengths included (default: 5000;
+    /// the sweep's stiffest many-cycle cases need up to about 1700 at the default tolerance).
     /// With the segment cap this bounds the work of one call; the typed error says where it
     /// stopped.
     pub max_fits: usize,
@@ -933,12 +936,12 @@ impl Default for RefineSettings {
         fit.quadrature = Quadrature::new(8, 8).unwrap_or_else(|_| unreachable!("8 x 8 is valid"));
         Self {
             fit,
-            tol_per_length: 1e-5,
+            tol_per_length: 1e-7,
             max_length: 2.0,
             growth: 1.5,
             min_length: 1e-4,
             max_segments: 400,
-            max_fits: 1500,
+            max_fits: 5000,
             snap_to_reversals: true,
             snap_passes: 3,
         }

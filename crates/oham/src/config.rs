@@ -14,7 +14,7 @@
 //! [time]
 //! t_end = 10.0       # dimensionless
 //! [fit]              # all optional
-//! refine = 1e-5      # refined mode: J/L tolerance; or breakpoints = [0.0, 3.5, 7.0, 10.0]
+//! refine = 1e-7      # refined mode: J/L tolerance (the default); or breakpoints = [0.0, 3.5, 7.0, 10.0]
 //! starts = 4         # generated multistart starts per segment
 //! criterion = "least-squares"   # or "collocation", "galerkin"
 //! ansatz = "eq40"
