@@ -24,6 +24,8 @@ pub enum Format {
     Latex,
     /// A Python/NumPy function `def x(t): return …` (vectorised over `t`).
     Numpy,
+    /// Wolfram Language: `(…)*Cos[w*t]*Exp[-0.42*t]`, parentheses for grouping.
+    Mathematica,
 }
 
 /// One polynomial `Σ a_n t^n` multiplying `cos`/`sin` of one frequency (or nothing).
@@ -102,25 +104,28 @@ fn collect(sum: &TermSum) -> Vec<Group> {
     groups
 }
 
-struct Style {
+struct Style<'a> {
     fmt: Format,
     digits: usize,
     omega: Option<f64>,
+    /// The time variable as printed (`t`, or `(t - 3.5)` for a segment in local time).
+    var: &'a str,
 }
 
-impl Style {
+impl Style<'_> {
     fn num(&self, v: f64) -> String {
         format!("{:.*}", self.digits, v)
     }
 
     fn t_pow(&self, n: u32) -> String {
+        let v = self.var;
         match (self.fmt, n) {
             (_, 0) => String::new(),
-            (Format::Latex, 1) => " t".into(),
-            (Format::Latex, n) => format!(" t^{n}"),
-            (Format::Text, 1) | (Format::Numpy, 1) => "*t".into(),
-            (Format::Text, n) => format!("*t^{n}"),
-            (Format::Numpy, n) => format!("*t**{n}"),
+            (Format::Latex, 1) => format!(" {v}"),
+            (Format::Latex, n) => format!(" {v}^{n}"),
+            (_, 1) => format!("*{v}"),
+            (Format::Numpy, n) => format!("*{v}**{n}"),
+            (_, n) => format!("*{v}^{n}"),
         }
     }
 
@@ -147,13 +152,14 @@ impl Style {
             let h = (freq / w).round();
             ((freq - h * w).abs() <= 1e-12 * freq.abs() && h >= 1.0).then_some(h as u64)
         });
+        let v = self.var;
         match (self.fmt, mult) {
-            (Format::Latex, Some(1)) => r"\omega t".into(),
-            (Format::Latex, Some(h)) => format!(r"{h}\omega t"),
-            (Format::Latex, None) => format!("{} t", self.num(freq)),
-            (_, Some(1)) => "w*t".into(),
-            (_, Some(h)) => format!("{h}*w*t"),
-            (_, None) => format!("{}*t", self.num(freq)),
+            (Format::Latex, Some(1)) => format!(r"\omega {v}"),
+            (Format::Latex, Some(h)) => format!(r"{h}\omega {v}"),
+            (Format::Latex, None) => format!("{} {v}", self.num(freq)),
+            (_, Some(1)) => format!("w*{v}"),
+            (_, Some(h)) => format!("{h}*w*{v}"),
+            (_, None) => format!("{}*{v}", self.num(freq)),
         }
     }
 
@@ -163,6 +169,10 @@ impl Style {
             Format::Latex => format!(r"\{name} {a}"),
             Format::Text => format!("{name}({a})"),
             Format::Numpy => format!("np.{name}({a})"),
+            Format::Mathematica => match name {
+                "cos" => format!("Cos[{a}]"),
+                _ => format!("Sin[{a}]"),
+            },
         }
     }
 
@@ -219,13 +229,15 @@ impl Style {
 
     fn exp(&self, rate: f64) -> String {
         match self.fmt {
-            Format::Latex => format!("e^{{{} t}}", self.num(rate)),
-            Format::Text => format!("exp({}*t)", self.num(rate)),
-            Format::Numpy => format!("np.exp({}*t)", self.num(rate)),
+            Format::Latex => format!("e^{{{} {}}}", self.num(rate), self.var),
+            Format::Text => format!("exp({}*{})", self.num(rate), self.var),
+            Format::Numpy => format!("np.exp({}*{})", self.num(rate), self.var),
+            Format::Mathematica => format!("Exp[{}*{}]", self.num(rate), self.var),
         }
     }
 
-    fn render(&self, sum: &TermSum) -> String {
+    /// The expression alone, no `x(t) =` and no `ω` line.
+    fn body(&self, sum: &TermSum) -> String {
         let groups = collect(sum);
         let (open, close, mul) = match self.fmt {
             Format::Latex => (r"\left[ ", r" \right]", " "),
@@ -241,7 +253,7 @@ impl Style {
                 lines.push((*neg, format!("{p}{mul}{}", self.exp(g.rate))));
             } else {
                 let inner = Self::join(&parts);
-                let (o, c) = if self.fmt == Format::Numpy {
+                let (o, c) = if matches!(self.fmt, Format::Numpy | Format::Mathematica) {
                     ("(", ")")
                 } else {
                     (open, close)
@@ -249,13 +261,14 @@ impl Style {
                 lines.push((false, format!("{o}{inner}{c}{mul}{}", self.exp(g.rate))));
             }
         }
-        let body = if lines.is_empty() {
+        if lines.is_empty() {
             self.num(0.0)
         } else {
             let sep = match self.fmt {
                 Format::Latex => " \\nonumber \\\\\n  ",
                 Format::Text => "\n      ",
                 Format::Numpy => " \\\n        ",
+                Format::Mathematica => "\n      ",
             };
             let mut s = String::new();
             for (k, (neg, p)) in lines.iter().enumerate() {
@@ -270,7 +283,11 @@ impl Style {
                 s.push_str(p);
             }
             s
-        };
+        }
+    }
+
+    fn render(&self, sum: &TermSum) -> String {
+        let body = self.body(sum);
         let mut out = String::new();
         match self.fmt {
             Format::Text => {
@@ -292,6 +309,12 @@ impl Style {
                 }
                 let _ = writeln!(out, "def x(t):\n    return {body}");
             }
+            Format::Mathematica => {
+                if let Some(w) = self.omega {
+                    let _ = writeln!(out, "w = {};", self.num(w));
+                }
+                let _ = writeln!(out, "x[t_] := {body}");
+            }
         }
         out
     }
@@ -304,6 +327,26 @@ pub fn closed_form(sum: &TermSum, omega: Option<f64>, format: Format, digits: us
         fmt: format,
         digits,
         omega,
+        var: "t",
     }
     .render(sum)
+}
+
+/// The expression of `sum` alone (no `x(t) =`, no `ω` line), with `var` printed for the time:
+/// `"t"`, or e.g. `"(t - 3.5)"` to write a segment's local-time form in absolute time.
+/// `omega` as in [`closed_form`] (`None` prints every frequency as a number).
+pub fn expression(
+    sum: &TermSum,
+    omega: Option<f64>,
+    format: Format,
+    digits: usize,
+    var: &str,
+) -> String {
+    Style {
+        fmt: format,
+        digits,
+        omega,
+        var,
+    }
+    .body(sum)
 }

@@ -21,6 +21,20 @@ fn sum() -> impl Strategy<Value = TermSum> {
     prop::collection::vec(term(), 1..4).prop_map(TermSum::from_terms)
 }
 
+/// A forward error bound for `f.eval(t).0`: every term's magnitude `|c| tⁿ e^{Re(a) t}` times
+/// `(n + 8 + |a t| + N)·ε`, `N` the number of terms (see `algebra_is_exact`).
+fn forward_bound(f: &TermSum, t: f64) -> f64 {
+    let n = f.terms().len() as f64;
+    f.terms()
+        .iter()
+        .map(|x| {
+            let mag = x.coef.abs() * t.powi(x.power as i32) * (x.exponent.re * t).exp();
+            mag * (f64::from(x.power) + 8.0 + x.exponent.abs() * t + n)
+        })
+        .sum::<f64>()
+        * f64::EPSILON
+}
+
 /// |value − reference| ≤ rel · ∫|integrand| (the condition-aware measure: the integral itself
 /// may cancel to nearly zero); the reference is the resolved Gauss–Legendre rule.
 #[track_caller]
@@ -146,20 +160,37 @@ proptest! {
         prop_assert!((gdd - dd).abs() <= 1e-12 * (1.0 + dd.abs()));
     }
 
-    /// Product, canonical form, e^{kt} scaling and shifting are exact.
+    /// Product, canonical form, e^{kt} scaling and shifting are exact: the term sums they build
+    /// evaluate to the same function, up to the rounding of evaluating term sums. That
+    /// rounding is bounded by the terms' sizes, not by the value (which may cancel to nearly
+    /// zero): a term `c tⁿ e^{a t}` is computed to `(n + 8)·ε` of its magnitude `|c| tⁿ e^{Re(a) t}`
+    /// plus `ε·|a t|` from the rounding of the exponent `a t` (its real part scales the size, its
+    /// imaginary part is the phase), and a sum of `N` terms adds `N·ε` of
+    /// the magnitudes ([`forward_bound`]). Each side is held to the sum of both sides' bounds.
     #[test]
     fn algebra_is_exact(f in sum(), g in sum(), k in -2.0..2.0f64, t0 in 0.0..2.0f64, s in 0.0..2.0f64) {
         let (fv, gv) = (f.eval(s).0, g.eval(s).0);
+        let (bf, bg) = (forward_bound(&f, s), forward_bound(&g, s));
         let p = f.mul(&g);
-        let tol = |x: f64| 1e-11 * (1.0 + x.abs());
-        prop_assert!((p.eval(s).0 - fv * gv).abs() <= tol(fv * gv) * 1e3);
-        prop_assert!((f.canonical().eval(s).0 - fv).abs() <= tol(fv));
-        prop_assert!((f.mul_exp(k).eval(s).0 - fv * (k * s).exp()).abs() <= tol(fv) * 10.0);
+        // |fg − f̂ĝ| ≤ |f̂| bg + |ĝ| bf + bf bg
+        let tol = forward_bound(&p, s) + fv.abs() * bg + gv.abs() * bf + bf * bg;
+        prop_assert!((p.eval(s).0 - fv * gv).abs() <= tol, "product: {} vs {} (bound {tol:e})", p.eval(s).0, fv * gv);
+        let c = f.canonical();
+        prop_assert!((c.eval(s).0 - fv).abs() <= forward_bound(&c, s) + bf);
+        let m = f.mul_exp(k);
+        let e = (k * s).exp();
+        prop_assert!((m.eval(s).0 - fv * e).abs() <= forward_bound(&m, s) + bf * e + 2.0 * f64::EPSILON * (fv * e).abs());
         let sh = f.shifted(t0);
         let fs = f.eval(t0 + s).0;
-        prop_assert!((sh.eval(s).0 - fs).abs() <= tol(fs) * 100.0);
+        // The shift expands (t0 + s)ⁿ binomially and folds e^{a t0} into the coefficients;
+        // every expanded term is bounded by the unshifted term's magnitude at t0 + s.
+        let n_max = f.terms().iter().map(|x| x.power).max().unwrap_or(0);
+        let tol = forward_bound(&sh, s) + forward_bound(&f, t0 + s) * f64::from(n_max + 2);
+        prop_assert!((sh.eval(s).0 - fs).abs() <= tol, "shift: {} vs {fs} (bound {tol:e})", sh.eval(s).0);
         let cube = f.mul(&f).mul(&f);
-        prop_assert!((cube.eval(s).0 - fv.powi(3)).abs() <= tol(fv.powi(3)) * 1e4);
+        // |f³ − f̂³| ≤ 3 f̂² bf + 3 |f̂| bf² + bf³
+        let tol = forward_bound(&cube, s) + 3.0 * fv * fv * bf + 3.0 * fv.abs() * bf * bf + bf.powi(3);
+        prop_assert!((cube.eval(s).0 - fv.powi(3)).abs() <= tol, "cube: {} vs {} (bound {tol:e})", cube.eval(s).0, fv.powi(3));
     }
 
     /// The exact convolution term sum agrees with the stable value away from resonance.

@@ -209,6 +209,13 @@ impl FittedSegment {
         &self.ansatz
     }
     /// The jet at absolute time `t` (not range-checked), memory including history.
+    /// `x̄'` at local time `s` (NaN where the ansatz cannot be evaluated).
+    fn velocity(&self, s: f64) -> f64 {
+        self.ansatz
+            .eval(&self.start, &self.params, s)
+            .map_or(f64::NAN, |j| j.dx)
+    }
+
     fn jet_abs(&self, t: f64) -> Result<Jet, OptimError> {
         let s = t - self.t0;
         let mut j = self.ansatz.eval(&self.start, &self.params, s)?;
@@ -992,12 +999,7 @@ fn can_reverse(seg: &FittedSegment, p: &Params, r: f64, d: f64) -> bool {
 /// As [`first_reversal`], but a zero at the segment's end counts.
 fn reversal_in(seg: &FittedSegment, p: &Params, horizon: f64, d: f64, from: f64) -> Option<f64> {
     let l = horizon;
-    let dx = |s: f64| {
-        seg.ansatz
-            .eval(&seg.start, &seg.params, s)
-            .map(|j| j.dx)
-            .unwrap_or(f64::NAN)
-    };
+    let dx = |s: f64| seg.velocity(s);
     let n = 400;
     let mut dir = d;
     let mut a = from;
@@ -1061,12 +1063,7 @@ fn reversal_in(seg: &FittedSegment, p: &Params, horizon: f64, d: f64, from: f64)
 /// if `x̄'` never has sign `d` after [`SNAP_MIN`].
 fn last_sign_change(seg: &FittedSegment, d: f64) -> Option<f64> {
     let len = seg.t1 - seg.t0;
-    let dx = |s: f64| {
-        seg.ansatz
-            .eval(&seg.start, &seg.params, s)
-            .map(|j| j.dx)
-            .unwrap_or(f64::NAN)
-    };
+    let dx = |s: f64| seg.velocity(s);
     let n = 400;
     let mut b = len;
     for i in (0..n).rev() {

@@ -25,6 +25,14 @@ enum MethodArg {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum Language {
+    Text,
+    Latex,
+    Python,
+    Mathematica,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum Format {
     Csv,
     Json,
@@ -76,6 +84,20 @@ enum Command {
         /// No progress line on standard error.
         #[arg(long)]
         quiet: bool,
+    },
+    /// The closed form of every piece of a fit report (the JSON of `oham fit`), as in eq. (41).
+    Export {
+        /// The fit report.
+        report: PathBuf,
+        /// Output language.
+        #[arg(long, value_enum, default_value = "text")]
+        format: Language,
+        /// Decimals of every number (the paper prints 10).
+        #[arg(long, default_value_t = 10)]
+        digits: usize,
+        /// Write here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// The paper's §4 and Fig. 5 recomputed (the same code as `cargo xtask reproduce`).
     Reproduce {
@@ -148,6 +170,37 @@ fn check(cfg: &Config) {
 
 fn run(cli: Cli) -> Result<(), oham::Error> {
     match cli.command {
+        Command::Export {
+            report,
+            format,
+            digits,
+            out,
+        } => {
+            let json = std::fs::read_to_string(&report).map_err(|e| oham::Error::Read {
+                path: report.display().to_string(),
+                message: e.to_string(),
+            })?;
+            let language = match format {
+                Language::Text => oham::export::Language::Text,
+                Language::Latex => oham::export::Language::Latex,
+                Language::Python => oham::export::Language::Python,
+                Language::Mathematica => oham::export::Language::Mathematica,
+            };
+            if digits > 17 {
+                return Err(oham::Error::Invalid {
+                    field: "--digits".into(),
+                    value: digits.to_string(),
+                    rule: "must be at most 17".into(),
+                });
+            }
+            let text =
+                oham::export::export(&json, &report.display().to_string(), language, digits)?;
+            match &out {
+                Some(path) => write(path, &text)?,
+                None => print!("{text}"),
+            }
+            Ok(())
+        }
         Command::Reproduce {
             out,
             check,

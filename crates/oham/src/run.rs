@@ -194,8 +194,10 @@ pub struct SegmentOut {
     pub j: f64,
     /// Max `|x̄ − x_ref|` on 21 equally spaced points of the piece.
     pub max_abs_error: f64,
-    /// Fitted parameters by name (empty for a stuck piece, whose motion is `x = x_s`).
+    /// Fitted parameters by name (a stuck piece: `x_s`, its constant displacement).
     pub params: Vec<(String, f64)>,
+    /// The piece's initial state `[x, x']` (the ansatz's constraints depend on it).
+    pub start: [f64; 2],
     /// The winning start's termination (`null` for a stuck piece).
     pub termination: Option<String>,
 }
@@ -219,9 +221,33 @@ pub struct FitSettingsOut {
     pub reference_tol: f64,
 }
 
+/// The dimensionless case a report is about.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ModelOut {
+    /// Memory coupling `c`.
+    pub c: f64,
+    /// Memory rate `μ`.
+    pub mu: f64,
+    /// Cubic stiffness `α`.
+    pub alpha: f64,
+    /// Yield force `β`.
+    pub beta: f64,
+    /// Offset `f0`.
+    pub f0: f64,
+    /// Initial displacement.
+    #[serde(rename = "A")]
+    pub a: f64,
+    /// Initial velocity.
+    pub v0: f64,
+    /// End of the interval.
+    pub t_end: f64,
+}
+
 /// The OHAM approximation compared with the reference (`oham fit`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitReport {
+    /// The case.
+    pub model: ModelOut,
     /// Did the fit cover `[0, t_end]`?
     pub complete: bool,
     /// Why not, if it did not (one line).
@@ -381,14 +407,16 @@ pub fn fit(
                 j: s.cost(),
                 max_abs_error: err,
                 params: s.named_params(),
+                start: [s.start().x0, s.start().v0],
                 termination: Some(format!("{:?}", s.termination())),
             },
-            Piece::Stuck(_) => SegmentOut {
+            Piece::Stuck(s) => SegmentOut {
                 interval: (a, b),
                 kind: "stuck",
                 j: 0.0,
                 max_abs_error: err,
-                params: Vec::new(),
+                params: vec![("x_s".to_string(), s.x())],
+                start: [s.x(), 0.0],
                 termination: None,
             },
         });
@@ -398,6 +426,16 @@ pub fn fit(
         .filter(|e| e.t <= t_reached)
         .collect();
     Ok(FitReport {
+        model: ModelOut {
+            c: p.c(),
+            mu: p.mu(),
+            alpha: p.alpha(),
+            beta: p.beta(),
+            f0: p.f0(),
+            a: cfg.case.a(),
+            v0: cfg.case.v0(),
+            t_end: cfg.t_end,
+        },
         complete: error.is_none(),
         error: error.map(|e| e.to_string()),
         t_reached,

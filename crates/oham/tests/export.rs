@@ -1,0 +1,194 @@
+//! `oham export`: the printed closed forms evaluate to the approximation itself.
+//!
+//! The text export of a fit (16 decimals) is parsed by a small evaluator and compared with the
+//! report's `x` on its grid. Printing rounds every coefficient, rate and frequency to 1e-16
+//! absolute, and the terms of these fits are below 1e3 in size on their pieces, so the printed
+//! form agrees with the approximation to about 1e-13; a wrong sign, power, frequency or
+//! time shift gives errors of order one. The tolerance 1e-10 sits between.
+
+use oham::config::Config;
+use oham::export::{Language, export};
+use std::ops::ControlFlow;
+
+/// A recursive-descent evaluator for the text export's grammar: numbers, `t`, `+ - * ^`
+/// (integer powers), `( )` and `[ ]` for grouping, `exp cos sin`.
+struct Eval<'a> {
+    s: &'a [u8],
+    i: usize,
+    t: f64,
+}
+
+impl Eval<'_> {
+    fn ws(&mut self) {
+        while self.i < self.s.len() && (self.s[self.i] as char).is_whitespace() {
+            self.i += 1;
+        }
+    }
+    fn peek(&mut self) -> Option<u8> {
+        self.ws();
+        self.s.get(self.i).copied()
+    }
+    fn expect(&mut self, c: u8) {
+        assert_eq!(self.peek(), Some(c), "at {}", self.i);
+        self.i += 1;
+    }
+    fn expr(&mut self) -> f64 {
+        let mut v = self.term();
+        while let Some(c @ (b'+' | b'-')) = self.peek() {
+            self.i += 1;
+            let r = self.term();
+            v = if c == b'+' { v + r } else { v - r };
+        }
+        v
+    }
+    fn term(&mut self) -> f64 {
+        let mut v = self.power();
+        while self.peek() == Some(b'*') {
+            self.i += 1;
+            v *= self.power();
+        }
+        v
+    }
+    fn power(&mut self) -> f64 {
+        let b = self.unary();
+        if self.peek() == Some(b'^') {
+            self.i += 1;
+            let n = self.number();
+            return b.powi(n as i32);
+        }
+        b
+    }
+    fn unary(&mut self) -> f64 {
+        if self.peek() == Some(b'-') {
+            self.i += 1;
+            return -self.unary();
+        }
+        self.primary()
+    }
+    fn number(&mut self) -> f64 {
+        self.ws();
+        let start = self.i;
+        while self.i < self.s.len() && (self.s[self.i].is_ascii_digit() || self.s[self.i] == b'.') {
+            self.i += 1;
+        }
+        std::str::from_utf8(&self.s[start..self.i])
+            .unwrap()
+            .parse()
+            .unwrap()
+    }
+    fn primary(&mut self) -> f64 {
+        match self.peek() {
+            Some(b'(') | Some(b'[') => {
+                let close = if self.s[self.i] == b'(' { b')' } else { b']' };
+                self.i += 1;
+                let v = self.expr();
+                self.expect(close);
+                v
+            }
+            Some(c) if c.is_ascii_digit() => self.number(),
+            Some(b't') => {
+                self.i += 1;
+                self.t
+            }
+            Some(_) => {
+                let name = &self.s[self.i..self.i + 3];
+                self.i += 3;
+                self.expect(b'(');
+                let a = self.expr();
+                self.expect(b')');
+                match name {
+                    b"exp" => a.exp(),
+                    b"cos" => a.cos(),
+                    b"sin" => a.sin(),
+                    other => panic!("unknown function {:?}", String::from_utf8_lossy(other)),
+                }
+            }
+            None => panic!("unexpected end"),
+        }
+    }
+}
+
+fn eval(expr: &str, t: f64) -> f64 {
+    let mut e = Eval {
+        s: expr.as_bytes(),
+        i: 0,
+        t,
+    };
+    let v = e.expr();
+    assert_eq!(e.peek(), None, "trailing input in {expr}");
+    v
+}
+
+#[test]
+fn the_text_export_evaluates_to_the_fitted_approximation() {
+    // Stick–slip, so that stuck pieces are exported too.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/stick_slip.toml"
+    ))
+    .unwrap()
+    .replace("refine = 1e-9", "refine = 1e-7");
+    let cfg = Config::from_toml(&text, "stick_slip").unwrap();
+    let rep = oham::run::fit(&cfg, &mut |_| ControlFlow::Continue(())).unwrap();
+    assert!(rep.segments.iter().any(|s| s.kind == "stuck"));
+    let json = serde_json::to_string(&rep).unwrap();
+    let out = export(&json, "report", Language::Text, 16).unwrap();
+    // "piece k on [a, b]:\nx(t) = <expr>\n\n"
+    let pieces: Vec<(f64, f64, String)> = out
+        .split("piece ")
+        .skip(1)
+        .map(|p| {
+            let (head, body) = p.split_once(":\nx(t) = ").unwrap();
+            let iv = head.split_once(" on [").unwrap().1.trim_end_matches(']');
+            let (a, b) = iv.split_once(", ").unwrap();
+            (
+                a.parse().unwrap(),
+                b.parse().unwrap(),
+                body.trim().to_string(),
+            )
+        })
+        .collect();
+    assert_eq!(pieces.len(), rep.segments.len());
+    let mut checked = 0;
+    for (t, x) in rep.grid.iter().zip(&rep.x) {
+        let k = pieces
+            .iter()
+            .position(|(a, b, _)| a <= t && t < b)
+            .unwrap_or(pieces.len() - 1);
+        let v = eval(&pieces[k].2, *t);
+        assert!((v - x).abs() <= 1e-10, "t = {t}: printed {v}, fitted {x}");
+        checked += 1;
+    }
+    assert_eq!(checked, rep.grid.len());
+}
+
+#[test]
+fn the_other_languages_frame_every_piece() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/dimensional.toml"
+    ))
+    .unwrap();
+    let cfg = Config::from_toml(&text, "dimensional").unwrap();
+    let rep = oham::run::fit(&cfg, &mut |_| ControlFlow::Continue(())).unwrap();
+    let json = serde_json::to_string(&rep).unwrap();
+    let n = rep.segments.len();
+    let m = export(&json, "r", Language::Mathematica, 10).unwrap();
+    assert!(m.starts_with("x[t_] := Piecewise[{"));
+    assert!(m.trim_end().ends_with("}, Indeterminate]"));
+    assert_eq!(m.matches(" <= t ").count(), n);
+    assert!(!m.contains("cos(") && m.contains("Cos["));
+    let py = export(&json, "r", Language::Python, 10).unwrap();
+    assert!(py.contains("def x(t):") && py.contains("np.piecewise"));
+    assert_eq!(py.matches("lambda t:").count(), n);
+    let tex = export(&json, "r", Language::Latex, 10).unwrap();
+    assert!(tex.contains("\\begin{cases}") && tex.contains("\\end{cases}"));
+    assert_eq!(tex.matches(" \\le t ").count(), n);
+    // Not a fit report, and a report of an ansatz we cannot rebuild.
+    assert!(export("{}", "r", Language::Text, 10).is_err());
+    let other = json.replace("\"ansatz\":\"eq40\"", "\"ansatz\":\"grid\"");
+    let e = export(&other, "r", Language::Text, 10)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("settings.ansatz"), "{e}");
+}
