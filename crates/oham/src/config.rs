@@ -17,7 +17,7 @@
 //! refine = 1e-7      # refined mode: J/L tolerance (the default); or breakpoints = [0.0, 3.5, 7.0, 10.0]
 //! starts = 4         # generated multistart starts per segment
 //! criterion = "least-squares"   # or "collocation", "galerkin"
-//! ansatz = "eq40"
+//! ansatz = "eq40"   # or a builder grid, e.g. ansatz = { degree = 3, rates = [1.0], harmonics = [0, 1, 3] }
 //! ```
 //!
 //! Rules: exactly one of `[model]` and `[dimensional]`; every parameter finite; `mu > 0`,
@@ -73,10 +73,49 @@ pub enum FitMode {
 }
 
 /// The ansatz family of the fit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum AnsatzChoice {
     /// The paper's eq. (40).
     Eq40,
+    /// The builder's grid (`oham_ansatz::AnsatzBuilder::grid`): every `sⁿ e^{−rλs} {cos, sin}(hωs)`
+    /// with `n ≤ degree`, `r` in `rates`, `h` in `harmonics` (only `cos` for `h = 0`).
+    Grid {
+        /// Highest power of `s`.
+        degree: u32,
+        /// Decay rates as multiples of `λ`.
+        rates: Vec<f64>,
+        /// Harmonics of `ω`.
+        harmonics: Vec<u32>,
+    },
+}
+
+impl AnsatzChoice {
+    /// The ansatz itself, for memory rate `mu`.
+    ///
+    /// # Errors
+    /// The builder's or eq. (40)'s errors (e.g. too many shapes).
+    pub fn build(&self, mu: f64) -> Result<std::sync::Arc<dyn oham_ansatz::Ansatz>, Error> {
+        Ok(match self {
+            AnsatzChoice::Eq40 => std::sync::Arc::new(oham_ansatz::Eq40::new(mu)?),
+            AnsatzChoice::Grid {
+                degree,
+                rates,
+                harmonics,
+            } => std::sync::Arc::new(
+                oham_ansatz::AnsatzBuilder::new(mu)
+                    .grid(*degree, rates, harmonics)
+                    .build()?,
+            ),
+        })
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGrid {
+    degree: i64,
+    rates: Vec<f64>,
+    harmonics: Vec<i64>,
 }
 
 #[derive(Deserialize)]
@@ -130,7 +169,7 @@ struct RawFit {
     breakpoints: Option<Vec<f64>>,
     starts: Option<i64>,
     criterion: Option<String>,
-    ansatz: Option<String>,
+    ansatz: Option<toml::Value>,
 }
 
 /// Most generated starts a configuration may ask for.
@@ -302,13 +341,15 @@ fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
             ));
         }
     };
-    let ansatz = match f.ansatz.as_deref() {
-        None | Some("eq40") => AnsatzChoice::Eq40,
+    let ansatz = match f.ansatz {
+        None => AnsatzChoice::Eq40,
+        Some(toml::Value::String(s)) if s == "eq40" => AnsatzChoice::Eq40,
+        Some(toml::Value::Table(t)) => grid(t)?,
         Some(other) => {
             return Err(Error::invalid(
                 "fit.ansatz",
-                format!("{other:?}"),
-                "must be \"eq40\" (builder descriptions are not supported yet)",
+                other.to_string(),
+                "must be \"eq40\" or a table { degree, rates, harmonics }",
             ));
         }
     };
@@ -318,6 +359,60 @@ fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
         criterion,
         ansatz,
     })
+}
+
+/// The `fit.ansatz` table, validated: `degree` in `0..=MAX_POWER`, `rates` finite and `≥ 0`,
+/// `harmonics` in `0..=16`, both lists non-empty; the builder checks the shape count.
+fn grid(t: toml::Table) -> Result<AnsatzChoice, Error> {
+    let raw = RawGrid::deserialize(toml::Value::Table(t)).map_err(|e| Error::Parse {
+        path: "fit.ansatz".to_string(),
+        message: one_line(&e.to_string()),
+    })?;
+    let max = oham_ansatz::MAX_POWER;
+    let degree = u32::try_from(raw.degree)
+        .ok()
+        .filter(|d| *d <= max)
+        .ok_or_else(|| {
+            Error::invalid(
+                "fit.ansatz.degree",
+                raw.degree,
+                &format!("must be in 0..={max}"),
+            )
+        })?;
+    if raw.rates.is_empty() || raw.rates.iter().any(|r| !(r.is_finite() && *r >= 0.0)) {
+        return Err(Error::invalid(
+            "fit.ansatz.rates",
+            format!("{:?}", raw.rates),
+            "must be a non-empty list of finite numbers >= 0",
+        ));
+    }
+    let harmonics = raw
+        .harmonics
+        .iter()
+        .map(|&h| u32::try_from(h).ok().filter(|h| *h <= 16))
+        .collect::<Option<Vec<u32>>>()
+        .filter(|h| !h.is_empty())
+        .ok_or_else(|| {
+            Error::invalid(
+                "fit.ansatz.harmonics",
+                format!("{:?}", raw.harmonics),
+                "must be a non-empty list of integers in 0..=16",
+            )
+        })?;
+    let choice = AnsatzChoice::Grid {
+        degree,
+        rates: raw.rates,
+        harmonics,
+    };
+    // Let the builder check what it can (shape count, duplicates) now, not mid-run.
+    choice.build(1.0).map_err(|e| {
+        Error::invalid(
+            "fit.ansatz",
+            "the grid",
+            &format!("the builder rejects it: {e}"),
+        )
+    })?;
+    Ok(choice)
 }
 
 /// A multi-line parser message on one line.

@@ -41,6 +41,7 @@ struct Model {
 #[derive(Deserialize)]
 struct Settings {
     ansatz: String,
+    grid: Option<crate::run::GridOut>,
 }
 
 #[derive(Deserialize)]
@@ -57,14 +58,25 @@ fn pieces(
     format: Format,
     digits: usize,
 ) -> Result<Vec<(f64, f64, String)>, Error> {
-    if report.settings.ansatz != "eq40" {
-        return Err(Error::invalid(
-            "settings.ansatz",
-            &report.settings.ansatz,
-            "only \"eq40\" reports can be exported",
-        ));
+    enum Family {
+        Eq40(Eq40),
+        Grid(oham_ansatz::BuiltAnsatz),
     }
-    let ansatz = Eq40::new(report.model.mu)?;
+    let family = match (report.settings.ansatz.as_str(), &report.settings.grid) {
+        ("eq40", _) => Family::Eq40(Eq40::new(report.model.mu)?),
+        ("grid", Some(g)) => Family::Grid(
+            oham_ansatz::AnsatzBuilder::new(report.model.mu)
+                .grid(g.degree, &g.rates, &g.harmonics)
+                .build()?,
+        ),
+        (other, _) => {
+            return Err(Error::invalid(
+                "settings.ansatz",
+                format!("{other:?}"),
+                "must be \"eq40\" or \"grid\" with settings.grid",
+            ));
+        }
+    };
     let mut out = Vec::with_capacity(report.segments.len());
     for (k, s) in report.segments.iter().enumerate() {
         let (a, b) = s.interval;
@@ -92,7 +104,10 @@ fn pieces(
                     x0: s.start[0],
                     v0: s.start[1],
                 };
-                let sum = ansatz.closed_form(&start, &values)?;
+                let sum = match &family {
+                    Family::Eq40(a) => a.closed_form(&start, &values)?,
+                    Family::Grid(a) => a.closed_form(&start, &values)?,
+                };
                 let var = if a == 0.0 {
                     "t".to_string()
                 } else if a > 0.0 {

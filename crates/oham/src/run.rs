@@ -3,7 +3,7 @@
 
 use crate::config::{AnsatzChoice, Config, FitMode};
 use crate::error::Error;
-use oham_ansatz::{Ansatz, Eq40};
+use oham_ansatz::Ansatz;
 use oham_model::{Event, EventKind, State};
 use oham_optim::{
     FitSettings, OptimError, Piece, PiecewiseSolution, RefineProgress, RefineSettings,
@@ -202,6 +202,17 @@ pub struct SegmentOut {
     pub termination: Option<String>,
 }
 
+/// A builder grid as written out (see [`crate::config::AnsatzChoice::Grid`]).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct GridOut {
+    /// Highest power of `s`.
+    pub degree: u32,
+    /// Decay rates as multiples of `λ`.
+    pub rates: Vec<f64>,
+    /// Harmonics of `ω`.
+    pub harmonics: Vec<u32>,
+}
+
 /// Settings a fit ran with.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitSettingsOut {
@@ -215,8 +226,10 @@ pub struct FitSettingsOut {
     pub starts: usize,
     /// `"least-squares"`, `"collocation"` or `"galerkin"`.
     pub criterion: &'static str,
-    /// The ansatz family.
+    /// The ansatz family: `"eq40"` or `"grid"`.
     pub ansatz: &'static str,
+    /// The grid, for `"grid"`.
+    pub grid: Option<GridOut>,
     /// The reference's `rtol = atol`.
     pub reference_tol: f64,
 }
@@ -309,8 +322,21 @@ pub fn fit(
         },
     )?;
     let p = *cfg.case.params();
-    let ansatz: Arc<dyn Ansatz> = match cfg.fit.ansatz {
-        AnsatzChoice::Eq40 => Arc::new(Eq40::new(p.mu())?),
+    let ansatz: Arc<dyn Ansatz> = cfg.fit.ansatz.build(p.mu())?;
+    let (ansatz_name, grid) = match &cfg.fit.ansatz {
+        AnsatzChoice::Eq40 => ("eq40", None),
+        AnsatzChoice::Grid {
+            degree,
+            rates,
+            harmonics,
+        } => (
+            "grid",
+            Some(GridOut {
+                degree: *degree,
+                rates: rates.clone(),
+                harmonics: harmonics.clone(),
+            }),
+        ),
     };
     let state = State::new(cfg.case.a(), cfg.case.v0(), 0.0);
     let mut fs = FitSettings {
@@ -342,7 +368,8 @@ pub fn fit(
                     breakpoints: None,
                     starts: cfg.fit.starts,
                     criterion: criterion_name(cfg.fit.criterion),
-                    ansatz: "eq40",
+                    ansatz: ansatz_name,
+                    grid: grid.clone(),
                     reference_tol: REFERENCE_TOL,
                 },
             )
@@ -366,7 +393,8 @@ pub fn fit(
                     breakpoints: Some(b.clone()),
                     starts: cfg.fit.starts,
                     criterion: criterion_name(cfg.fit.criterion),
-                    ansatz: "eq40",
+                    ansatz: ansatz_name,
+                    grid: grid.clone(),
                     reference_tol: REFERENCE_TOL,
                 },
             )

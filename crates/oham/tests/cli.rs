@@ -129,6 +129,35 @@ fn fit_reports_pieces_events_and_errors_against_the_reference() {
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
 }
 
+/// Every example configuration fits through to its end within 1e-3 of the reference (the
+/// issue's target for the refined driver; each example states its own case).
+#[test]
+fn every_example_fits() {
+    for name in [
+        "paper.toml",
+        "stick_slip.toml",
+        "dimensional.toml",
+        "grid.toml",
+    ] {
+        let json = tmp(&format!("fit-{name}.json"));
+        let o = oham(&[
+            "fit",
+            &example(name),
+            "--out",
+            json.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(v["complete"], true, "{name}");
+        let err = v["max_abs_error"].as_f64().unwrap();
+        assert!(err <= 1e-3, "{name}: max error {err}");
+        let e = oham(&["export", json.to_str().unwrap(), "--format", "mathematica"]);
+        assert!(e.status.success(), "{name}: {}", stderr(&e));
+    }
+}
+
 #[test]
 fn bad_input_exits_2_naming_the_field() {
     let base = "[model]\nc = 0.1\nmu = 20.0\nalpha = 1.0\nbeta = 0.1\nf0 = 0.1\nA = 5.0\nv0 = 0.1\n[time]\nt_end = 10.0\n";

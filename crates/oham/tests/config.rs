@@ -21,6 +21,18 @@ fn defaults_and_modes() {
     let c = load(&format!("{BASE}[fit]\nbreakpoints = [0.0, 3.5, 10.0]\n")).unwrap();
     assert_eq!(c.fit.mode, FitMode::Breakpoints(vec![0.0, 3.5, 10.0]));
     assert_eq!(c.fit.starts, 16);
+    let c = load(&format!(
+        "{BASE}[fit]\nansatz = {{ degree = 3, rates = [1.0], harmonics = [0, 1, 3] }}\n"
+    ))
+    .unwrap();
+    assert_eq!(
+        c.fit.ansatz,
+        oham::config::AnsatzChoice::Grid {
+            degree: 3,
+            rates: vec![1.0],
+            harmonics: vec![0, 1, 3]
+        }
+    );
     // Integers are accepted where a number is expected.
     assert_eq!(
         load(&BASE.replace("mu = 20.0", "mu = 20"))
@@ -52,6 +64,30 @@ fn each_rule_names_its_field() {
             "fit.criterion = \"newton\"",
         ),
         (format!("{BASE}[fit]\nansatz = \"grid\"\n"), "fit.ansatz"),
+        (
+            format!("{BASE}[fit]\nansatz = {{ degree = 9, rates = [1.0], harmonics = [1] }}\n"),
+            "fit.ansatz.degree = 9: must be in 0..=8",
+        ),
+        (
+            format!("{BASE}[fit]\nansatz = {{ degree = 2, rates = [-1.0], harmonics = [1] }}\n"),
+            "fit.ansatz.rates",
+        ),
+        (
+            format!("{BASE}[fit]\nansatz = {{ degree = 2, rates = [1.0], harmonics = [] }}\n"),
+            "fit.ansatz.harmonics",
+        ),
+        (
+            format!(
+                "{BASE}[fit]\nansatz = {{ degree = 2, rates = [1.0], harmonics = [1], bogus = 1 }}\n"
+            ),
+            "bogus",
+        ),
+        (
+            format!(
+                "{BASE}[fit]\nansatz = {{ degree = 8, rates = [1.0, 2.0, 3.0], harmonics = [0, 1, 2, 3] }}\n"
+            ),
+            "builder rejects it",
+        ),
         (
             format!("{BASE}[fit]\nstarts = 5000\n"),
             "fit.starts = 5000: must be in 1..=4096",

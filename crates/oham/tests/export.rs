@@ -163,6 +163,36 @@ fn the_text_export_evaluates_to_the_fitted_approximation() {
 }
 
 #[test]
+fn a_grid_ansatz_exports_too() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/grid.toml"))
+        .unwrap()
+        .replace("t_end = 10.0", "t_end = 1.5");
+    let cfg = Config::from_toml(&text, "grid").unwrap();
+    let rep = oham::run::fit(&cfg, &mut |_| ControlFlow::Continue(())).unwrap();
+    assert_eq!(rep.settings.ansatz, "grid");
+    let json = serde_json::to_string(&rep).unwrap();
+    let out = export(&json, "report", Language::Text, 16).unwrap();
+    for (k, p) in out.split("piece ").skip(1).enumerate() {
+        let (head, body) = p.split_once(":\nx(t) = ").unwrap();
+        let iv = head.split_once(" on [").unwrap().1.trim_end_matches(']');
+        let (a, b) = iv.split_once(", ").unwrap();
+        let (a, b): (f64, f64) = (a.parse().unwrap(), b.parse().unwrap());
+        for (t, x) in rep
+            .grid
+            .iter()
+            .zip(&rep.x)
+            .filter(|(t, _)| a <= **t && **t < b)
+        {
+            let v = eval(body.trim(), *t);
+            assert!(
+                (v - x).abs() <= 1e-10,
+                "piece {k}, t = {t}: printed {v}, fitted {x}"
+            );
+        }
+    }
+}
+
+#[test]
 fn the_other_languages_frame_every_piece() {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
