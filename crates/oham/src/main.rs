@@ -256,20 +256,31 @@ fn run(cli: Cli) -> Result<(), oham::Error> {
             quiet,
         } => {
             let cfg = Config::load(&config)?;
-            let show = !quiet && std::io::stderr().is_terminal();
+            // A progress bar over [0, t_end] on a terminal; nothing otherwise or with --quiet.
+            let bar = if !quiet && std::io::stderr().is_terminal() {
+                let bar = indicatif::ProgressBar::new(1000);
+                bar.set_style(
+                    indicatif::ProgressStyle::with_template(
+                        "fit [{bar:40}] {msg} ({elapsed})",
+                    )
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                    .progress_chars("=> "),
+                );
+                bar
+            } else {
+                indicatif::ProgressBar::hidden()
+            };
             let mut progress = |p: &oham::optim::RefineProgress| {
-                if show {
-                    eprint!(
-                        "\rfit: t = {:.4} of {}, {} pieces, {} fits   ",
-                        p.t, p.t1, p.pieces, p.fits
-                    );
-                }
+                let frac = ((p.t - p.t0) / (p.t1 - p.t0)).clamp(0.0, 1.0);
+                bar.set_position((1000.0 * frac) as u64);
+                bar.set_message(format!(
+                    "t = {:.3} of {}, {} pieces, {} fits",
+                    p.t, p.t1, p.pieces, p.fits
+                ));
                 ControlFlow::Continue(())
             };
             let rep = run::fit(&cfg, &mut progress);
-            if show {
-                eprintln!();
-            }
+            bar.finish_and_clear();
             let rep = rep?;
             let text = serde_json::to_string_pretty(&rep).unwrap_or_default() + "\n";
             match &out {
