@@ -85,7 +85,7 @@ pub fn parse(args: &[String]) -> Result<Task, CliError> {
             let mut opts = ReproduceOpts {
                 out: root.join("target").join("reproduce"),
                 check: None,
-                published: Some(root.join("data").join("published.json")),
+                published: root.join("data").join("published.json"),
             };
             let committed = root.join("docs").join("reproduction").join("fig5.json");
             let mut it = args[1..].iter();

@@ -108,9 +108,9 @@ enum Command {
         /// naming the field, if a value drifted.
         #[arg(long, num_args = 0..=1, default_missing_value = "docs/reproduction/fig5.json")]
         check: Option<PathBuf>,
-        /// Read the published coefficients from this file instead of the built-in copy.
-        #[arg(long)]
-        published: Option<PathBuf>,
+        /// The paper's published coefficients (the repository's data/published.json).
+        #[arg(long, default_value = "data/published.json")]
+        published: PathBuf,
     },
 }
 
@@ -260,11 +260,9 @@ fn run(cli: Cli) -> Result<(), oham::Error> {
             let bar = if !quiet && std::io::stderr().is_terminal() {
                 let bar = indicatif::ProgressBar::new(1000);
                 bar.set_style(
-                    indicatif::ProgressStyle::with_template(
-                        "fit [{bar:40}] {msg} ({elapsed})",
-                    )
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                    .progress_chars("=> "),
+                    indicatif::ProgressStyle::with_template("fit [{bar:40}] {msg} ({elapsed})")
+                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                        .progress_chars("=> "),
                 );
                 bar
             } else {

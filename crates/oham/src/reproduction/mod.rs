@@ -29,10 +29,6 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// The paper's published coefficients (`data/published.json`), built in so that an installed
-/// `oham` can reproduce without the repository.
-pub const PUBLISHED_JSON: &str = include_str!("../../../../data/published.json");
-
 /// Options of the reproduction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReproduceOpts {
@@ -40,8 +36,8 @@ pub struct ReproduceOpts {
     pub out: PathBuf,
     /// Compare with this committed `fig5.json` (read before anything is written).
     pub check: Option<PathBuf>,
-    /// The published coefficients to read instead of the built-in copy.
-    pub published: Option<PathBuf>,
+    /// The paper's published coefficients (the repository's `data/published.json`).
+    pub published: PathBuf,
 }
 
 /// What a run produced besides its files.
@@ -110,10 +106,7 @@ fn run_inner(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Out
         .map_err(|e| format!("cannot create output directory {}: {e}", opts.out.display()))?;
     probe_writable(&opts.out)?;
 
-    let published = match &opts.published {
-        Some(path) => Published::load(path)?,
-        None => Published::parse(PUBLISHED_JSON, "data/published.json (built in)")?,
-    };
+    let published = Published::load(&opts.published)?;
     let pj = published.parameters;
     let params = Params::new(pj.c, pj.mu, pj.alpha, pj.beta, pj.f0)
         .map_err(|e| format!("data/published.json parameters: {e}"))?;

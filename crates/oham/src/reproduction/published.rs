@@ -285,8 +285,8 @@ mod tests {
     }
 
     fn load() -> Published {
-        Published::parse(super::super::PUBLISHED_JSON, "data/published.json")
-            .expect("data/published.json")
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/published.json");
+        Published::load(std::path::Path::new(path)).expect("data/published.json")
     }
 
     #[test]
