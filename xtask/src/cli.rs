@@ -22,6 +22,11 @@ tasks:
              (default: RefineSettings's).
              --part K/N: run only the cases i = K-1 (mod N), write sweep-K-of-N.jsonl and stop.
              --from FILE: no cases; write the page from JSON lines (e.g. the parts, concatenated).
+  convergence [--out DIR] [--quick]
+             the convergence study: refined OHAM over ansatz families x tolerances on four cases;
+             writes convergence.md, three SVGs and convergence.jsonl into DIR (default:
+             target/convergence; `--out docs` remakes the committed page). --quick: the two
+             loosest tolerances only.
   help       this message";
 
 pub use oham::reproduction::ReproduceOpts;
@@ -35,6 +40,8 @@ pub enum Task {
     Reproduce(ReproduceOpts),
     /// `sweep`.
     Sweep(oham::sweep::SweepOpts),
+    /// `convergence`.
+    Convergence(oham::convergence::ConvergenceOpts),
 }
 
 /// A command line that cannot be understood.
@@ -108,6 +115,29 @@ pub fn parse(args: &[String]) -> Result<Task, CliError> {
             Ok(Task::Reproduce(opts))
         }
         "sweep" => parse_sweep(&args[1..]).map(Task::Sweep),
+        "convergence" => {
+            let mut o = oham::convergence::ConvergenceOpts {
+                out: workspace_root().join("target").join("convergence"),
+                quick: false,
+            };
+            let mut it = args[1..].iter();
+            while let Some(a) = it.next() {
+                match a.as_str() {
+                    "--quick" => o.quick = true,
+                    "--out" => {
+                        o.out = PathBuf::from(it.next().ok_or(CliError::MissingValue("--out"))?);
+                    }
+                    s if s.starts_with("--out=") => o.out = PathBuf::from(&s["--out=".len()..]),
+                    other => {
+                        return Err(CliError::UnknownFlag {
+                            task: "convergence",
+                            flag: other.to_string(),
+                        });
+                    }
+                }
+            }
+            Ok(Task::Convergence(o))
+        }
         other => Err(CliError::UnknownTask(other.to_string())),
     }
 }

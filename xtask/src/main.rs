@@ -6,6 +6,8 @@
 //! - `cargo xtask sweep [--n N] [--seed S] [--out DIR] [--tol T] [--max-fits M] [--part K/N]
 //!   [--from FILE]` runs the robustness sweep of the refined OHAM driver over random dampers
 //!   (`oham::sweep`).
+//! - `cargo xtask convergence [--out DIR] [--quick]` runs the convergence study
+//!   (`oham::convergence`).
 //! - `cargo xtask help` prints the usage.
 //!
 //! Every number the tasks print or write is computed by the run, from the workspace's crates;
@@ -49,6 +51,28 @@ fn main() -> ExitCode {
             match oham::sweep::run(&opts, &progress) {
                 Ok(()) => {
                     println!("sweep: wrote {}", opts.out.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("xtask {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Ok(cli::Task::Convergence(opts)) => {
+            let start = std::time::Instant::now();
+            let progress = |done: usize, total: usize| {
+                eprint!(
+                    "\rconvergence: {done}/{total} runs, {:.0} s",
+                    start.elapsed().as_secs_f64()
+                );
+                if done == total {
+                    eprintln!();
+                }
+            };
+            match oham::convergence::run(&opts, &progress) {
+                Ok(()) => {
+                    println!("convergence: wrote {}", opts.out.display());
                     ExitCode::SUCCESS
                 }
                 Err(e) => {

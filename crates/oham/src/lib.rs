@@ -4,7 +4,8 @@
 //! commands with serialisable results ([`run`]), their figures ([`plot`]), the reproduction of
 //! the paper's §4 and Fig. 5 with its drift check ([`reproduction`]), and the robustness sweep
 //! over random dampers ([`sweep`]), and a fit's closed forms in text, LaTeX, Python or
-//! Mathematica ([`export`]).
+//! Mathematica ([`export`]), and the convergence study over ansatz families and tolerances
+//! ([`convergence`]).
 //!
 //! The layers, arrows pointing one way: [`model`] (equation (29), parameters, operators) ←
 //! [`reference`](mod@reference) (DOP853 and RK4 with exact Filippov stick–slip) and [`ansatz`] (closed-form
@@ -31,6 +32,7 @@ pub use oham_optim as optim;
 pub use oham_reference as reference;
 
 pub mod config;
+pub mod convergence;
 mod error;
 pub mod export;
 pub mod plot;
