@@ -206,6 +206,13 @@ fn run(cli: Cli) -> Result<(), oham::Error> {
             check,
             published,
         } => {
+            // The inputs are the user's files: unreadable ones are bad input (exit 2).
+            for path in std::iter::once(&published).chain(check.as_ref()) {
+                std::fs::File::open(path).map_err(|e| oham::Error::Read {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                })?;
+            }
             let opts = oham::reproduction::ReproduceOpts {
                 out,
                 check,
@@ -312,7 +319,25 @@ fn run(cli: Cli) -> Result<(), oham::Error> {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion)
+                || e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            {
+                // Help and version are output, not errors.
+                let _ = e.print();
+                return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            }
+            // One line: clap's first line without its "error: " prefix, and where to look.
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("oham: {first} (try `oham --help`)");
+            return ExitCode::from(2);
+        }
+    };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -210,6 +210,57 @@ fn bad_input_exits_2_naming_the_field() {
     let o = oham(&["simulate", &example("paper.toml"), "--dt=-1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--dt = -1"), "{}", stderr(&o));
-    let o = oham(&["frobnicate"]);
+    for args in [
+        &["frobnicate"][..],
+        &["simulate"],
+        &["fit", "a.toml", "--bogus"],
+    ] {
+        let o = oham(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert_eq!(
+            stderr(&o).trim_end().lines().count(),
+            1,
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+    let o = oham(&["--help"]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("simulate"));
+}
+
+/// `oham reproduce` runs the same code as `cargo xtask reproduce`: from the repository's
+/// data, its `--check` against the committed `fig5.json` passes and the files are written.
+#[test]
+fn reproduce_checks_against_the_committed_run() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let out = tmp("reproduce");
+    let o = oham(&[
+        "reproduce",
+        "--out",
+        out.to_str().unwrap(),
+        "--published",
+        root.join("data/published.json").to_str().unwrap(),
+        "--check",
+        root.join("docs/reproduction/fig5.json").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("matches this run within tolerances"),
+        "{text}"
+    );
+    for f in ["fig5.svg", "fig5.csv", "fig5.json", "report.md"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // A missing input is bad input, and named.
+    let o = oham(&[
+        "reproduce",
+        "--out",
+        out.to_str().unwrap(),
+        "--published",
+        "/nonexistent.json",
+    ]);
     assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("/nonexistent.json"), "{}", stderr(&o));
 }
