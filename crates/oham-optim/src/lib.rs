@@ -93,6 +93,7 @@
 #![warn(missing_docs)]
 
 mod error;
+pub mod estimate;
 pub mod expbasis;
 pub mod functional;
 pub mod lm;
@@ -102,6 +103,7 @@ pub mod piecewise;
 pub mod quadrature;
 
 pub use error::OptimError;
+pub use estimate::{ErrorEstimate, defect_error_estimate};
 pub use expbasis::ExpBasis;
 pub use functional::{
     Criterion, SegmentProblem, SegmentSetup, SgnRule, cost_of_candidate, cost_of_candidate_fourier,

@@ -292,10 +292,11 @@ fn run(cli: Cli) -> Result<(), oham::Error> {
                 Some(path) => {
                     write(path, &text)?;
                     println!(
-                        "fit: {} pieces on [0, {}], max |x - x_ref| = {:.3e}, {} fits; wrote {}",
+                        "fit: {} pieces on [0, {}], max |x - x_ref| = {:.3e} (estimated without the reference: {:.3e}), {} fits; wrote {}",
                         rep.segments.len(),
                         rep.t_reached,
                         rep.max_abs_error,
+                        rep.estimated_max_abs_error,
                         rep.fits,
                         path.display()
                     );

@@ -275,6 +275,10 @@ pub struct FitReport {
     pub reference_x: Vec<f64>,
     /// Max `|x̄ − x_ref|` on the grid.
     pub max_abs_error: f64,
+    /// The reference-free estimate of that maximum: the defect `R` propagated by the equation
+    /// linearised along the approximation (`oham_optim::defect_error_estimate`; it overstates
+    /// the error through stick and slip, see `docs/convergence.md`).
+    pub estimated_max_abs_error: f64,
     /// Total `J` over the pieces.
     #[serde(rename = "J")]
     pub j: f64,
@@ -420,6 +424,7 @@ pub fn fit(
         .zip(&reference_x)
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
+    let estimated_max_abs_error = oham_optim::defect_error_estimate(&sol, &p, 1000)?.max_abs();
     let mut segments = Vec::new();
     for piece in sol.pieces() {
         let (a, b) = piece.interval();
@@ -471,6 +476,7 @@ pub fn fit(
         x,
         reference_x,
         max_abs_error,
+        estimated_max_abs_error,
         j: sol.total_cost(),
         events: events_after(sol.events(), 0.0),
         reference_events,
