@@ -8,8 +8,9 @@
 //! e'' + 2c·e_y + (1 + 3α x̄²)·e = −R(t),    e_y' = μ (e' − e_y),    e(t0) = e'(t0) = e_y(t0) = 0
 //! ```
 //!
-//! integrated here by classical RK4 on a uniform grid (`steps_per_unit` steps per unit time,
-//! `R` and `x̄` sampled from the approximation at the stages). On a stuck piece the true motion
+//! integrated here by classical RK4, piece by piece (at least `steps_per_unit` steps per unit
+//! time, uniform on each piece, so that no step straddles a breakpoint where `x̄''` and `R`
+//! jump; `R` and `x̄` sampled from the piece at the stages). On a stuck piece the true motion
 //! is stuck too (friction absorbs the load), so `e` is held and `e'` set to 0 there while `e_y`
 //! relaxes with rate `μ`. What the estimate leaves out: the `sgn` mismatch near reversals
 //! (an impulse of `2β` times the offset of the reversal times, second order when the offset is
@@ -18,12 +19,12 @@
 
 use crate::error::OptimError;
 use crate::piecewise::{Piece, PiecewiseSolution};
-use oham_model::{Params, residual};
+use oham_model::{Params, residual_with_sign, sgn};
 
 /// The estimate on a grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ErrorEstimate {
-    /// Grid times.
+    /// Grid times (uniform on each piece, the breakpoints included).
     pub t: Vec<f64>,
     /// Estimated `x − x̄` there.
     pub e: Vec<f64>,
@@ -52,53 +53,72 @@ pub fn defect_error_estimate(
             reason: "must be >= 1",
         });
     }
-    let (t0, t1) = sol.interval();
-    let n = ((t1 - t0) * steps_per_unit as f64).ceil().max(1.0) as usize;
-    let h = (t1 - t0) / n as f64;
-    let stuck: Vec<(f64, f64)> = sol
-        .pieces()
-        .iter()
-        .filter_map(|pc| match pc {
-            Piece::Stuck(s) => Some(s.interval()),
-            Piece::Ansatz(_) => None,
-        })
-        .collect();
-    let is_stuck = |t: f64| stuck.iter().any(|&(a, b)| t > a && t < b);
+    let (t0, _) = sol.interval();
     let (c, mu, alpha) = (p.c(), p.mu(), p.alpha());
-    // State [e, e', e_y]; the forcing and stiffness from the approximation at time t.
-    let f = |t: f64, s: [f64; 3]| -> Result<[f64; 3], OptimError> {
-        if is_stuck(t) {
-            return Ok([0.0, 0.0, -mu * s[2]]);
-        }
-        let j = sol.eval(t.clamp(t0, t1))?;
-        let r = residual(p, &j);
-        let k = 1.0 + 3.0 * alpha * j.x * j.x;
-        Ok([s[1], -r - 2.0 * c * s[2] - k * s[0], mu * (s[1] - s[2])])
-    };
     let mut s = [0.0; 3];
     let mut out = ErrorEstimate {
-        t: Vec::with_capacity(n + 1),
-        e: Vec::with_capacity(n + 1),
+        t: vec![t0],
+        e: vec![0.0],
     };
-    out.t.push(t0);
-    out.e.push(0.0);
-    for i in 0..n {
-        let t = t0 + i as f64 * h;
-        let add =
-            |a: [f64; 3], b: [f64; 3], w: f64| [a[0] + w * b[0], a[1] + w * b[1], a[2] + w * b[2]];
-        let k1 = f(t, s)?;
-        let k2 = f(t + 0.5 * h, add(s, k1, 0.5 * h))?;
-        let k3 = f(t + 0.5 * h, add(s, k2, 0.5 * h))?;
-        let k4 = f(t + h, add(s, k3, h))?;
-        for q in 0..3 {
-            s[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q]);
+    // Piece by piece, so that no step straddles a breakpoint, where x̄'' and R jump.
+    for piece in sol.pieces() {
+        let (a, b) = piece.interval();
+        let m = ((b - a) * steps_per_unit as f64).ceil().max(1.0) as usize;
+        let h = (b - a) / m as f64;
+        match piece {
+            Piece::Stuck(_) => {
+                // The true motion is stuck too: the error is held, its velocity is 0, the
+                // memory error relaxes.
+                s[1] = 0.0;
+                for i in 1..=m {
+                    out.t.push(a + i as f64 * h);
+                    out.e.push(s[0]);
+                }
+                s[2] *= (-mu * (b - a)).exp();
+            }
+            Piece::Ansatz(seg) => {
+                // sgn(x̄') at the piece's ends is its one-sided limit from inside: a piece
+                // snapped to a reversal ends (or starts) at x̄' = 0, where the sign of a
+                // rounding-sized x̄' would put a spurious ±β into R.
+                let delta = 1e-9 * (b - a);
+                let inside_sign = |t: f64| -> Result<f64, OptimError> {
+                    Ok(sgn(seg.jet_abs(t)?.dx))
+                };
+                let (sgn_a, sgn_b) = (inside_sign(a + delta)?, inside_sign(b - delta)?);
+                let f = |t: f64, s: [f64; 3]| -> Result<[f64; 3], OptimError> {
+                    let j = seg.jet_abs(t)?;
+                    let sv = if t <= a {
+                        sgn_a
+                    } else if t >= b {
+                        sgn_b
+                    } else {
+                        sgn(j.dx)
+                    };
+                    let r = residual_with_sign(p, &j, sv);
+                    let k = 1.0 + 3.0 * alpha * j.x * j.x;
+                    Ok([s[1], -r - 2.0 * c * s[2] - k * s[0], mu * (s[1] - s[2])])
+                };
+                let add = |x: [f64; 3], d: [f64; 3], w: f64| {
+                    [x[0] + w * d[0], x[1] + w * d[1], x[2] + w * d[2]]
+                };
+                for i in 0..m {
+                    let t = a + i as f64 * h;
+                    let k1 = f(t, s)?;
+                    let k2 = f(t + 0.5 * h, add(s, k1, 0.5 * h))?;
+                    let k3 = f(t + 0.5 * h, add(s, k2, 0.5 * h))?;
+                    let k4 = f(t + h, add(s, k3, h))?;
+                    for q in 0..3 {
+                        s[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q]);
+                    }
+                    out.t.push(if i + 1 == m {
+                        b
+                    } else {
+                        a + (i + 1) as f64 * h
+                    });
+                    out.e.push(s[0]);
+                }
+            }
         }
-        let tn = t0 + (i + 1) as f64 * h;
-        if is_stuck(tn) {
-            s[1] = 0.0;
-        }
-        out.t.push(tn);
-        out.e.push(s[0]);
     }
     Ok(out)
 }

@@ -216,7 +216,7 @@ impl FittedSegment {
             .map_or(f64::NAN, |j| j.dx)
     }
 
-    fn jet_abs(&self, t: f64) -> Result<Jet, OptimError> {
+    pub(crate) fn jet_abs(&self, t: f64) -> Result<Jet, OptimError> {
         let s = t - self.t0;
         let mut j = self.ansatz.eval(&self.start, &self.params, s)?;
         j.memory += self.y0 * (-self.mu * s).exp();
