@@ -5,111 +5,6 @@ use oham_ansatz::print::{Format, closed_form};
 use oham_ansatz::{AnsatzBuilder, Eq40, Shape, Start, TermSum, Trig};
 use proptest::prelude::*;
 
-/// A tiny reader for the plain-text layout: numbers, `t`, `w`, `+ - * ^`, `( ) [ ]`,
-/// `cos sin exp`.
-struct Reader<'a> {
-    s: &'a [u8],
-    i: usize,
-    t: f64,
-    w: f64,
-}
-
-impl Reader<'_> {
-    fn ws(&mut self) {
-        while self.i < self.s.len() && (self.s[self.i] as char).is_whitespace() {
-            self.i += 1;
-        }
-    }
-    fn peek(&mut self) -> Option<u8> {
-        self.ws();
-        self.s.get(self.i).copied()
-    }
-    fn eat(&mut self, c: u8) -> bool {
-        if self.peek() == Some(c) {
-            self.i += 1;
-            true
-        } else {
-            false
-        }
-    }
-    fn expr(&mut self) -> f64 {
-        let mut v = self.term();
-        loop {
-            if self.eat(b'+') {
-                v += self.term();
-            } else if self.eat(b'-') {
-                v -= self.term();
-            } else {
-                return v;
-            }
-        }
-    }
-    fn term(&mut self) -> f64 {
-        let mut v = self.unary();
-        while self.eat(b'*') {
-            v *= self.unary();
-        }
-        v
-    }
-    fn unary(&mut self) -> f64 {
-        if self.eat(b'-') {
-            -self.unary()
-        } else {
-            let b = self.atom();
-            if self.eat(b'^') {
-                b.powf(self.unary())
-            } else {
-                b
-            }
-        }
-    }
-    fn atom(&mut self) -> f64 {
-        if self.eat(b'(') {
-            let v = self.expr();
-            assert!(self.eat(b')'), "missing ) at {}", self.i);
-            return v;
-        }
-        if self.eat(b'[') {
-            let v = self.expr();
-            assert!(self.eat(b']'), "missing ] at {}", self.i);
-            return v;
-        }
-        let c = self.peek().expect("unexpected end");
-        if c.is_ascii_digit() || c == b'.' {
-            let st = self.i;
-            while self.i < self.s.len()
-                && (self.s[self.i].is_ascii_digit() || self.s[self.i] == b'.')
-            {
-                self.i += 1;
-            }
-            return std::str::from_utf8(&self.s[st..self.i])
-                .unwrap()
-                .parse()
-                .unwrap();
-        }
-        let st = self.i;
-        while self.i < self.s.len() && self.s[self.i].is_ascii_alphabetic() {
-            self.i += 1;
-        }
-        let name = std::str::from_utf8(&self.s[st..self.i]).unwrap();
-        match name {
-            "t" => self.t,
-            "w" => self.w,
-            "cos" | "sin" | "exp" => {
-                assert!(self.eat(b'('));
-                let a = self.expr();
-                assert!(self.eat(b')'));
-                match name {
-                    "cos" => a.cos(),
-                    "sin" => a.sin(),
-                    _ => a.exp(),
-                }
-            }
-            _ => panic!("unknown name {name:?} at {st}"),
-        }
-    }
-}
-
 /// Evaluates the printed text at `t`.
 fn read_back(text: &str, t: f64) -> f64 {
     let body = text.strip_prefix("x(t) = ").expect("starts with x(t) = ");
@@ -117,15 +12,7 @@ fn read_back(text: &str, t: f64) -> f64 {
         Some(k) => (&body[..k], body[k + 5..].trim().parse::<f64>().unwrap()),
         None => (body, f64::NAN),
     };
-    let mut r = Reader {
-        s: expr.as_bytes(),
-        i: 0,
-        t,
-        w,
-    };
-    let v = r.expr();
-    assert_eq!(r.peek(), None, "trailing input at {}", r.i);
-    v
+    oham_testkit::eval_text(expr, t, w)
 }
 
 fn scale(ts: &TermSum, t: f64) -> f64 {

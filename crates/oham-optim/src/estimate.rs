@@ -81,9 +81,8 @@ pub fn defect_error_estimate(
                 // snapped to a reversal ends (or starts) at x̄' = 0, where the sign of a
                 // rounding-sized x̄' would put a spurious ±β into R.
                 let delta = 1e-9 * (b - a);
-                let inside_sign = |t: f64| -> Result<f64, OptimError> {
-                    Ok(sgn(seg.jet_abs(t)?.dx))
-                };
+                let inside_sign =
+                    |t: f64| -> Result<f64, OptimError> { Ok(sgn(seg.jet_abs(t)?.dx)) };
                 let (sgn_a, sgn_b) = (inside_sign(a + delta)?, inside_sign(b - delta)?);
                 let f = |t: f64, s: [f64; 3]| -> Result<[f64; 3], OptimError> {
                     let j = seg.jet_abs(t)?;
