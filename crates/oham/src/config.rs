@@ -31,7 +31,7 @@
 use crate::error::Error;
 use oham_model::{Case, Dimensional, ModelError, Params};
 use oham_optim::{Criterion, RefineSettings};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// A validated configuration.
@@ -121,24 +121,60 @@ struct RawGrid {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Raw {
-    model: Option<RawModel>,
+    model: Option<CaseValues>,
     dimensional: Option<RawDimensional>,
     time: RawTime,
     #[serde(default)]
     fit: RawFit,
 }
 
-#[derive(Deserialize)]
+/// The seven numbers of a dimensionless case (eq. (29)–(30)) as they are written in files: the
+/// `[model]` table, the paper's `data/published.json`, a fit report's `model`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawModel {
-    c: f64,
-    mu: f64,
-    alpha: f64,
-    beta: f64,
-    f0: f64,
+pub struct CaseValues {
+    /// Memory coupling `c`.
+    pub c: f64,
+    /// Memory rate `μ`.
+    pub mu: f64,
+    /// Cubic stiffness `α`.
+    pub alpha: f64,
+    /// Yield force `β`.
+    pub beta: f64,
+    /// Offset `f0`.
+    pub f0: f64,
+    /// Initial displacement.
     #[serde(rename = "A")]
-    a: f64,
-    v0: f64,
+    pub a: f64,
+    /// Initial velocity.
+    pub v0: f64,
+}
+
+impl CaseValues {
+    /// The validated case; errors name the field as `{table}.{field}`.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] for a value out of its range.
+    pub fn to_case(&self, table: &str) -> Result<Case, Error> {
+        let p = Params::new(self.c, self.mu, self.alpha, self.beta, self.f0)
+            .map_err(|e| model_error(table, &e))?;
+        Case::new(p, self.a, self.v0).map_err(|e| model_error(table, &e))
+    }
+}
+
+impl From<&Case> for CaseValues {
+    fn from(case: &Case) -> Self {
+        let p = case.params();
+        Self {
+            c: p.c(),
+            mu: p.mu(),
+            alpha: p.alpha(),
+            beta: p.beta(),
+            f0: p.f0(),
+            a: case.a(),
+            v0: case.v0(),
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -235,12 +271,7 @@ impl Config {
                     "give exactly one of them",
                 ));
             }
-            (Some(m), None) => {
-                let p = Params::new(m.c, m.mu, m.alpha, m.beta, m.f0)
-                    .map_err(|e| model_error("model", &e))?;
-                let case = Case::new(p, m.a, m.v0).map_err(|e| model_error("model", &e))?;
-                (case, None)
-            }
+            (Some(m), None) => (m.to_case("model")?, None),
             (None, Some(d)) => {
                 let dim = Dimensional::new(
                     d.m, d.c_bar, d.mu_bar, d.k, d.alpha, d.beta, d.f0, d.a, d.v0_bar,

@@ -1,7 +1,7 @@
 //! What the commands compute, as serialisable results: the reference on a grid
 //! ([`simulate`]) and the OHAM approximation compared with it ([`fit`]).
 
-use crate::config::{AnsatzChoice, Config, FitMode};
+use crate::config::{AnsatzChoice, CaseValues, Config, FitMode};
 use crate::error::Error;
 use oham_ansatz::Ansatz;
 use oham_model::{Event, EventKind, State};
@@ -237,21 +237,9 @@ pub struct FitSettingsOut {
 /// The dimensionless case a report is about.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ModelOut {
-    /// Memory coupling `c`.
-    pub c: f64,
-    /// Memory rate `μ`.
-    pub mu: f64,
-    /// Cubic stiffness `α`.
-    pub alpha: f64,
-    /// Yield force `β`.
-    pub beta: f64,
-    /// Offset `f0`.
-    pub f0: f64,
-    /// Initial displacement.
-    #[serde(rename = "A")]
-    pub a: f64,
-    /// Initial velocity.
-    pub v0: f64,
+    /// The case.
+    #[serde(flatten)]
+    pub case: CaseValues,
     /// End of the interval.
     pub t_end: f64,
 }
@@ -460,13 +448,7 @@ pub fn fit(
         .collect();
     Ok(FitReport {
         model: ModelOut {
-            c: p.c(),
-            mu: p.mu(),
-            alpha: p.alpha(),
-            beta: p.beta(),
-            f0: p.f0(),
-            a: cfg.case.a(),
-            v0: cfg.case.v0(),
+            case: CaseValues::from(&cfg.case),
             t_end: cfg.t_end,
         },
         complete: error.is_none(),

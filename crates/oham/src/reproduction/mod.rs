@@ -23,7 +23,7 @@ mod report;
 use self::fits::FitRun;
 use self::output::*;
 use self::published::{PrintedPiecewise, Published, StepCandidate};
-use oham_model::{Case, Params};
+use oham_model::Params;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -108,9 +108,10 @@ fn run_inner(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Out
 
     let published = Published::load(&opts.published)?;
     let pj = published.parameters;
-    let params = Params::new(pj.c, pj.mu, pj.alpha, pj.beta, pj.f0)
-        .map_err(|e| format!("data/published.json parameters: {e}"))?;
-    let case = Case::new(params, pj.a, pj.v0).map_err(|e| format!("data/published.json: {e}"))?;
+    let case = pj
+        .to_case("parameters")
+        .map_err(|e| format!("{}: {e}", opts.published.display()))?;
+    let params = *case.params();
     let t0 = published.steps[0].interval[0];
     let t1 = published.steps[published.steps.len() - 1].interval[1];
     let fine: Vec<f64> = (0..N_FINE)

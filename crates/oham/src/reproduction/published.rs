@@ -13,29 +13,12 @@
 
 use oham_ansatz::{Term, TermSum};
 use oham_model::{Candidate, Jet};
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The §4 parameters as listed in the JSON file.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ParamsJson {
-    /// Memory damping `c`.
-    pub c: f64,
-    /// Kernel rate `μ`.
-    pub mu: f64,
-    /// Cubic stiffness `α`.
-    pub alpha: f64,
-    /// Friction level `β`.
-    pub beta: f64,
-    /// Offset `f0`.
-    pub f0: f64,
-    /// Initial displacement.
-    #[serde(rename = "A")]
-    pub a: f64,
-    /// Initial velocity.
-    pub v0: f64,
-}
+pub type ParamsJson = crate::config::CaseValues;
 
 /// One printed step: its interval, equation number and the coefficients of the form above.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
