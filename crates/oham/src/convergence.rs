@@ -9,7 +9,7 @@
 use crate::config::AnsatzChoice;
 use oham_model::{Case, Params, State};
 use oham_optim::{RefineSettings, refine_observed};
-use oham_reference::{Dop853, Problem};
+use oham_reference::{Dop853, Problem, Solution};
 use plotters::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -125,13 +125,26 @@ fn ansatz(f: &Family, mu: f64) -> Result<std::sync::Arc<dyn oham_ansatz::Ansatz>
     }
 }
 
-fn run_one(ci: usize, f: &Family, tol: f64) -> Result<Run, String> {
+/// Case `ci` and its reference (DOP853 at 1e-12 on `[0, T]`).
+fn case_and_reference(ci: usize) -> Result<(Case, Solution), String> {
     let (name, v, t_end) = CASES[ci];
     let p = Params::new(v[0], v[1], v[2], v[3], v[4]).map_err(|e| e.to_string())?;
     let case = Case::new(p, v[5], v[6]).map_err(|e| e.to_string())?;
     let reference = Dop853::new(1e-12, 1e-12)
         .and_then(|d| d.solve(&Problem::new(case, 0.0, t_end)?))
         .map_err(|e| format!("{name}: reference: {e}"))?;
+    Ok((case, reference))
+}
+
+fn run_one(
+    ci: usize,
+    case: &Case,
+    reference: &Solution,
+    f: &Family,
+    tol: f64,
+) -> Result<Run, String> {
+    let (name, _, t_end) = CASES[ci];
+    let p = *case.params();
     let a = ansatz(f, p.mu())?;
     let n_params = a.n_params();
     let settings = RefineSettings {
@@ -225,11 +238,16 @@ fn run_inner(
             }
         }
     }
+    // One reference per case, shared by all its runs.
+    let refs: Vec<(Case, Solution)> = (0..CASES.len())
+        .map(case_and_reference)
+        .collect::<Result<_, _>>()?;
     let done = std::sync::atomic::AtomicUsize::new(0);
     let runs: Vec<Run> = jobs
         .par_iter()
         .map(|&(ci, fi, tol)| {
-            let r = run_one(ci, &fams[fi], tol);
+            let (case, reference) = &refs[ci];
+            let r = run_one(ci, case, reference, &fams[fi], tol);
             progress(
                 done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                 jobs.len(),

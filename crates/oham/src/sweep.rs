@@ -302,7 +302,7 @@ fn run_inner(
     } else {
         read_lines(&opts.from)?
     };
-    let md = report(&results, opts);
+    let md = report(&results);
     let md_path = opts.out.join("robustness.md");
     std::fs::write(&md_path, md).map_err(|e| format!("writing {}: {e}", md_path.display()))?;
     plot(&opts.out.join("robustness.svg"), &results)
@@ -350,13 +350,23 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[k - 1]
 }
 
+/// `median / 95th percentile / max` of sorted values, each formatted by `f`.
+fn spread(sorted: &[f64], f: impl Fn(f64) -> String) -> String {
+    format!(
+        "{} / {} / {}",
+        f(quantile(sorted, 0.5)),
+        f(quantile(sorted, 0.95)),
+        f(quantile(sorted, 1.0))
+    )
+}
+
 fn sorted(v: impl Iterator<Item = f64>) -> Vec<f64> {
     let mut v: Vec<f64> = v.collect();
     v.sort_by(f64::total_cmp);
     v
 }
 
-fn report(results: &[CaseResult], opts: &SweepOpts) -> String {
+fn report(results: &[CaseResult]) -> String {
     let n = results.len();
     let ok: Vec<&CaseResult> = results.iter().filter(|r| r.ok).collect();
     let errs = sorted(ok.iter().map(|r| r.max_error));
@@ -416,17 +426,13 @@ fn report(results: &[CaseResult], opts: &SweepOpts) -> String {
     );
     let _ = writeln!(
         s,
-        "| max error over covered cases: median / 95th percentile / worst | {:.2e} / {:.2e} / {:.2e} |",
-        median,
-        quantile(&errs, 0.95),
-        errs.last().copied().unwrap_or(f64::NAN)
+        "| max error over covered cases: median / 95th percentile / worst | {} |",
+        spread(&errs, |v| format!("{v:.2e}"))
     );
     let _ = writeln!(
         s,
-        "| ansatz segments per case: median / 95th / max | {} / {} / {} |",
-        quantile(&segs, 0.5),
-        quantile(&segs, 0.95),
-        segs.last().copied().unwrap_or(f64::NAN)
+        "| ansatz segments per case: median / 95th / max | {} |",
+        spread(&segs, |v| format!("{v}"))
     );
     let _ = writeln!(
         s,
@@ -444,10 +450,8 @@ fn report(results: &[CaseResult], opts: &SweepOpts) -> String {
     );
     let _ = writeln!(
         s,
-        "| wall time of refine per case (s): median / 95th / max | {:.2} / {:.2} / {:.2} |",
-        quantile(&secs, 0.5),
-        quantile(&secs, 0.95),
-        secs.last().copied().unwrap_or(f64::NAN)
+        "| wall time of refine per case (s): median / 95th / max | {} |",
+        spread(&secs, |v| format!("{v:.2}"))
     );
     let _ = writeln!(
         s,
@@ -546,7 +550,6 @@ fn report(results: &[CaseResult], opts: &SweepOpts) -> String {
             );
         }
     }
-    let _ = opts;
     s
 }
 

@@ -370,6 +370,12 @@ fn step1_table(p: &Published, fits: &[FitOut], paper_j: f64) -> Vec<Step1Row> {
     let paper_c = s.c_list.clone().unwrap_or_default();
     let mut names: Vec<String> = (1..=7).map(|i| format!("C{i}")).collect();
     names.extend(["lambda".to_string(), "omega".to_string()]);
+    // The fits on the paper's steps, whose first segment is step 1.
+    let on_paper_steps = || {
+        fits.iter().filter(|f| {
+            f.name.starts_with("paper-segments") || f.name == "collocation" || f.name == "galerkin"
+        })
+    };
     let mut rows: Vec<Step1Row> = names
         .iter()
         .map(|n| Step1Row {
@@ -379,13 +385,7 @@ fn step1_table(p: &Published, fits: &[FitOut], paper_j: f64) -> Vec<Step1Row> {
                 "omega" => Some(s.omega),
                 c => paper_c.get(c).copied(),
             },
-            ours: fits
-                .iter()
-                .filter(|f| {
-                    f.name.starts_with("paper-segments")
-                        || f.name == "collocation"
-                        || f.name == "galerkin"
-                })
+            ours: on_paper_steps()
                 .filter_map(|f| {
                     f.segments
                         .first()
@@ -398,13 +398,7 @@ fn step1_table(p: &Published, fits: &[FitOut], paper_j: f64) -> Vec<Step1Row> {
     rows.push(Step1Row {
         name: "J".to_string(),
         paper: Some(paper_j),
-        ours: fits
-            .iter()
-            .filter(|f| {
-                f.name.starts_with("paper-segments")
-                    || f.name == "collocation"
-                    || f.name == "galerkin"
-            })
+        ours: on_paper_steps()
             .filter_map(|f| f.segments.first().map(|g| (f.name.clone(), g.j_exact_sgn)))
             .collect(),
     });
