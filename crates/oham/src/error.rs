@@ -35,8 +35,8 @@ pub enum Error {
         /// The rule it breaks.
         rule: String,
     },
-    /// The reference solver failed.
-    #[error("reference: {0}")]
+    /// The reference solver failed (its message starts with `reference:`).
+    #[error("{0}")]
     Reference(#[from] ReferenceError),
     /// An ansatz could not be built or evaluated.
     #[error("ansatz: {0}")]

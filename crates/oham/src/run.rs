@@ -399,7 +399,14 @@ pub fn fit(
     };
     let t_reached = sol.interval().1;
     let grid: Vec<f64> = (0..GRID_POINTS)
-        .map(|i| t_reached * i as f64 / (GRID_POINTS - 1) as f64)
+        // The last point is t_reached itself, not a product that may round past it.
+        .map(|i| {
+            if i + 1 == GRID_POINTS {
+                t_reached
+            } else {
+                t_reached * i as f64 / (GRID_POINTS - 1) as f64
+            }
+        })
         .collect();
     let mut x = Vec::with_capacity(grid.len());
     let mut reference_x = Vec::with_capacity(grid.len());
@@ -418,7 +425,12 @@ pub fn fit(
         let (a, b) = piece.interval();
         let mut err: f64 = 0.0;
         for k in 0..=20 {
-            let t = a + (b - a) * f64::from(k) / 20.0;
+            // a + (b − a) may round past b (outside the reference's interval at the end).
+            let t = if k == 20 {
+                b
+            } else {
+                a + (b - a) * f64::from(k) / 20.0
+            };
             err = err.max((sol.eval(t)?.x - reference.state_at(t)?.x).abs());
         }
         segments.push(match piece {

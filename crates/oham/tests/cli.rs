@@ -264,3 +264,36 @@ fn reproduce_checks_against_the_committed_run() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("/nonexistent.json"), "{}", stderr(&o));
 }
+
+/// A fit whose last piece is stuck up to t_end: the per-piece error was measured at
+/// `a + (b − a)·20/20`, which rounded past t_end and made the reference refuse (exit 1). The
+/// report must cover t_end exactly.
+#[test]
+fn a_fit_ending_stuck_reports_up_to_t_end() {
+    let path = tmp("ends_stuck.toml");
+    std::fs::write(
+        &path,
+        "[model]\nc = 0.4\nmu = 3.0\nalpha = 0.7\nbeta = 0.35\nf0 = 0.05\nA = 1.2\nv0 = -0.3\n[time]\nt_end = 15\n",
+    )
+    .unwrap();
+    let json = tmp("ends_stuck.json");
+    let o = oham(&[
+        "fit",
+        path.to_str().unwrap(),
+        "--out",
+        json.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let segs = v["segments"].as_array().unwrap();
+    let last = segs.last().unwrap();
+    assert_eq!(last["kind"], "stuck");
+    assert_eq!(last["interval"][1].as_f64(), Some(15.0));
+    assert_eq!(
+        v["grid"].as_array().unwrap().last().unwrap().as_f64(),
+        Some(15.0)
+    );
+    assert!(v["max_abs_error"].as_f64().unwrap() <= 1e-3);
+}
