@@ -57,6 +57,10 @@ pub enum Criterion {
     Galerkin,
 }
 
+/// Relative size of the residual of a square criterion at which it counts as solved (see
+/// [`SegmentProblem::is_root`]): `1e-10`, a million times the rounding level `ε ≈ 1.1e-16`.
+pub const ROOT_REL: f64 = 1e-10;
+
 /// Resolution factor `κ` of the upper bound on rates and frequencies (see
 /// [`SegmentProblem::upper`]).
 pub const RESOLUTION_FACTOR: f64 = 0.25;
@@ -405,12 +409,72 @@ impl<'a> SegmentProblem<'a> {
         true
     }
 
+    /// The magnitude `T(s) = |x̄''| + 2c|y| + |x̄| + |α||x̄|³ + β|σ| + |f0|` of the terms of
+    /// `R(s)` at local time `s`: the scale against which a residual is small.
+    fn term_scale(&self, p: &[f64], s: f64, j: &Jet) -> f64 {
+        let pm = &self.setup.params;
+        let y = self.setup.y0 * (-pm.mu() * s).exp() + j.memory;
+        let (sig, _) = self.sign_term(p, s, j.dx);
+        j.ddx.abs()
+            + 2.0 * pm.c() * y.abs()
+            + j.x.abs()
+            + pm.alpha().abs() * j.x.abs().powi(3)
+            + pm.beta() * sig.abs()
+            + pm.f0().abs()
+    }
+
+    /// Whether ansatz parameters `p` with criterion cost `criterion_cost = ‖r‖²` solve a square
+    /// criterion (collocation, Galerkin): `‖r‖ ≤ ROOT_REL · S`, with `S` the same norm taken of
+    /// the magnitudes of the terms instead of their sum — `S² = Σ_i T(s_i)²` over the collocation
+    /// points; `S² = Σ_j (Σ_i w_i T(s_i) |∂x̄/∂u_j(s_i)|)²` for Galerkin. A root computed in
+    /// floating point sits at `‖r‖ ≈ ε·S`; a local minimum of `‖r‖²` that is not a root sits
+    /// orders of magnitude above `ROOT_REL · S` (measured on the paper's steps: `‖r‖/S` between
+    /// 1e-4 and 1e-2). For least squares, `false` (the criterion has no root to reach; see
+    /// [`crate::FittedSegment::solved`]).
+    pub fn is_root(&self, p: &[f64], criterion_cost: f64) -> bool {
+        if !criterion_cost.is_finite() {
+            return false;
+        }
+        let n = self.n_params();
+        let scale2 = match self.setup.criterion {
+            Criterion::LeastSquares => return false,
+            Criterion::Collocation => {
+                let mut sum = 0.0;
+                for &s in &self.colloc {
+                    let Ok(j) = self.ansatz.eval(&self.setup.start, p, s) else {
+                        return false;
+                    };
+                    sum += self.term_scale(p, s, &j).powi(2);
+                }
+                sum
+            }
+            Criterion::Galerkin => {
+                let mut grad = vec![Jet::default(); n];
+                let mut col = vec![0.0; n];
+                for &(s, w) in &self.quad {
+                    let Ok(j) = self.ansatz.eval_grad(&self.setup.start, p, s, &mut grad) else {
+                        return false;
+                    };
+                    let t = self.term_scale(p, s, &j);
+                    for (k, g) in grad.iter().enumerate() {
+                        let chain = if is_log(self.kinds[k]) { p[k] } else { 1.0 };
+                        col[k] += w * t * (g.x * chain).abs();
+                    }
+                }
+                col.iter().map(|c| c * c).sum()
+            }
+        };
+        criterion_cost.sqrt() <= ROOT_REL * scale2.sqrt()
+    }
+
     /// The criterion's Jacobian `∂r/∂u` at `u`, column-major into `jac` (`n_residuals × n`).
     ///
     /// Least squares and collocation: analytic, from the ansatz's `∂Jet/∂p` —
     /// `∂R/∂p = ∂x̄'' + 2c ∂m + (1 + 3αx̄²) ∂x̄ (+ β ∂σ/∂ω for the Fourier rule)`, times `p_j`
     /// for a log-parameter. Galerkin: central differences (step `1e-6·max(1, |u_j|)`) of the
-    /// analytic Galerkin residual, since the trait supplies no second derivatives of `x̄`.
+    /// analytic Galerkin residual, since the trait supplies no second derivatives of `x̄`
+    /// (measured: forward differences save only a fifth of the Galerkin fit's time on the
+    /// paper's steps, the solver then needing more iterations).
     /// Returns `false` if the ansatz refuses the parameters.
     ///
     /// Slices of the wrong length (`u.len() != n_params()` or

@@ -16,7 +16,11 @@
 //!   switches). The collocation and Galerkin criteria of §2 ([`Criterion`]) are square
 //!   systems built from the same pieces. [`cost_of_candidate`] scores any
 //!   [`oham_model::Candidate`] — e.g. the paper's printed (41)–(43) — with the same `J`.
-//! - [`lm`]: a Levenberg–Marquardt [`argmin::core::Solver`] run by argmin's `Executor`. Step
+//! - [`lm`], [`gn`]: two local solvers, both [`argmin::core::Solver`]s generic over any
+//!   [`LeastSquaresProblem`] (argmin `Operator` + `Jacobian` on nalgebra; [`least_squares`]
+//!   runs either, [`Method`] chooses; tested on NIST's certified Misra1a and Thurber): the
+//!   default Levenberg–Marquardt, and Gauss–Newton with a QR step and a backtracking line
+//!   search that accepts only decreasing steps. LM's step
 //!   = least-squares solution of `[J; √μ D] δ = [−r; 0]` by faer's column-pivoted QR (`JᵀJ` is
 //!   never formed), Moré scaling `D`, Nielsen damping, only decreasing steps accepted, typed
 //!   [`Termination`], [`FitStats`]. `λ, ω > 0` by optimising `ln λ`, `ln ω`
@@ -44,7 +48,10 @@
 //!   about 4.5 half-swings; nine parameters cannot make `R` small there, and a least-squares
 //!   residual that is not small does not bound the error.
 //! - Collocation and Galerkin from generic starts find many spurious roots (criterion ≈ 0,
-//!   `∫R²` large); the multistart therefore ranks roots by `∫R²`. Refined mode, max error on
+//!   `∫R²` large); the multistart therefore ranks roots by `∫R²`. Whether a square system was
+//!   solved at all is tested against the size of its terms
+//!   ([`SegmentProblem::is_root`]) and reported ([`FittedSegment::solved`]); an unsolved one
+//!   is never labelled converged ([`Termination::Unsolved`]). Refined mode, max error on
 //!   `[0, 10]`: least squares 1.1e-4 (29 segments; 2.0e-5 before the solver gained geodesic
 //!   acceleration — the refined error depends on which local minimum each short fit lands
 //!   in, see below); collocation 7.8e-5 (46 segments, measured before that change);
@@ -96,6 +103,7 @@ mod error;
 pub mod estimate;
 pub mod expbasis;
 pub mod functional;
+pub mod gn;
 pub mod lm;
 pub mod multistart;
 pub mod paper;
@@ -108,14 +116,16 @@ pub use expbasis::ExpBasis;
 pub use functional::{
     Criterion, SegmentProblem, SegmentSetup, SgnRule, cost_of_candidate, cost_of_candidate_fourier,
 };
+pub use gn::GaussNewtonQr;
 pub use lm::{
-    FitStats, LevenbergMarquardt, LmProblem, LmSettings, LmState, LocalFit, Termination, fit_local,
+    FitStats, LeastSquaresFit, LeastSquaresProblem, LevenbergMarquardt, LmProblem, LmSettings,
+    LmState, LocalFit, Method, Termination, fit_local, least_squares,
 };
 pub use multistart::{MultiFit, Multistart, SplitMix64, multistart};
 pub use paper::{PAPER_BREAKPOINTS, PRINTED_STEP1, PaperVariant, paper_mode};
 pub use piecewise::{
     FitSettings, FittedSegment, Piece, PiecewiseSolution, RefineOutcome, RefineProgress,
-    RefineSettings, SegmentPlan, StuckPiece, fit_breakpoints, fit_plan, fit_plan_from, refine,
-    refine_from, refine_observed, validate_breakpoints,
+    RefineSettings, SegmentPlan, StuckPiece, base_point, fit_breakpoints, fit_plan, fit_plan_from,
+    refine, refine_from, refine_observed, validate_breakpoints,
 };
 pub use quadrature::Quadrature;

@@ -86,6 +86,11 @@ pub enum Termination {
     Stalled,
     /// The start itself has a non-finite residual.
     NonFinite,
+    /// A square system (collocation, Galerkin) whose residual stopped decreasing at a value that
+    /// is not zero: the solver found a local minimum of `‖r‖²`, not a root — the system is
+    /// **not solved** (set by the multistart, see [`mod@crate::multistart`], from a
+    /// cost, step or gradient convergence of the local solver).
+    Unsolved,
 }
 
 impl Termination {
@@ -146,6 +151,23 @@ pub struct LmSettings {
     /// Finite-difference step `h` (in units of the velocity `v`) of the directional second
     /// derivative `r_vv ≈ (2/h)((r(u + h v) − r(u))/h − J v)` (default: 0.1).
     pub geodesic_h: f64,
+    /// The local method (default: [`Method::LevenbergMarquardt`]).
+    pub method: Method,
+    /// Gauss–Newton only: step halvings tried by the backtracking line search before the
+    /// iteration is counted as a rejection (default: 30).
+    pub line_search_steps: u32,
+}
+
+/// Which local solver [`fit_local`] and [`least_squares`] run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// [`LevenbergMarquardt`]: damped steps, geodesic acceleration per
+    /// [`LmSettings::geodesic`]. **Default.**
+    #[default]
+    LevenbergMarquardt,
+    /// [`crate::GaussNewtonQr`]: the undamped Gauss–Newton step by column-pivoted QR and a
+    /// backtracking line search that accepts only decreasing steps (the design's method).
+    GaussNewton,
 }
 
 impl Default for LmSettings {
@@ -160,6 +182,8 @@ impl Default for LmSettings {
             geodesic: true,
             geodesic_alpha: 0.75,
             geodesic_h: 0.1,
+            method: Method::LevenbergMarquardt,
+            line_search_steps: 30,
         }
     }
 }
@@ -179,6 +203,11 @@ impl LmSettings {
         if self.max_rejections == 0 {
             return Err(OptimError::ZeroCount {
                 field: "max_rejections",
+            });
+        }
+        if self.line_search_steps == 0 {
+            return Err(OptimError::ZeroCount {
+                field: "line_search_steps",
             });
         }
         for (field, v) in [
@@ -261,11 +290,11 @@ pub struct LevenbergMarquardt {
     r: DVector<f64>,
     jac: DMatrix<f64>,
     /// Cost of the last accepted point (our own record; see module docs).
-    accepted_cost: f64,
-    start_cost: f64,
+    pub(crate) accepted_cost: f64,
+    pub(crate) start_cost: f64,
     rejections: u32,
-    reason: Option<Termination>,
-    stats: FitStats,
+    pub(crate) reason: Option<Termination>,
+    pub(crate) stats: FitStats,
 }
 
 impl LevenbergMarquardt {
@@ -291,45 +320,65 @@ impl LevenbergMarquardt {
     }
 
     fn update_scaling(&mut self) {
-        let n = self.jac.ncols();
-        if self.d.len() != n {
-            self.d = vec![0.0; n];
-        }
-        for (j, d) in self.d.iter_mut().enumerate() {
-            let c = self.jac.column(j).norm();
-            if c.is_finite() && c > *d {
-                *d = c;
-            }
-        }
+        update_scaling(&mut self.d, &self.jac);
     }
 
     fn scale(&self, j: usize) -> f64 {
-        if self.d[j] > 0.0 { self.d[j] } else { 1.0 }
+        scale(&self.d, j)
     }
 
     /// `‖D x‖`.
     fn scaled_norm(&self, x: &DVector<f64>) -> f64 {
-        (0..x.len())
-            .map(|j| (self.scale(j) * x[j]).powi(2))
-            .sum::<f64>()
-            .sqrt()
+        scaled_norm(&self.d, x)
     }
 
     fn gradient_converged(&self) -> bool {
-        let rn = self.r.norm();
-        if rn == 0.0 {
-            return true;
-        }
-        let mut g: f64 = 0.0;
-        for j in 0..self.jac.ncols() {
-            let col = self.jac.column(j);
-            let cn = col.norm();
-            if cn > 0.0 {
-                g = g.max((col.dot(&self.r) / (cn * rn)).abs());
-            }
-        }
-        g <= self.settings.gtol
+        gradient_converged(&self.jac, &self.r, self.settings.gtol)
     }
+}
+
+/// Moré's scaling: `D_j = max(D_j, ‖J_{:,j}‖)` over every Jacobian seen.
+pub(crate) fn update_scaling(d: &mut Vec<f64>, jac: &DMatrix<f64>) {
+    let n = jac.ncols();
+    if d.len() != n {
+        *d = vec![0.0; n];
+    }
+    for (j, d) in d.iter_mut().enumerate() {
+        let c = jac.column(j).norm();
+        if c.is_finite() && c > *d {
+            *d = c;
+        }
+    }
+}
+
+/// `D_j`, or 1 for a column that has been zero everywhere.
+pub(crate) fn scale(d: &[f64], j: usize) -> f64 {
+    if d[j] > 0.0 { d[j] } else { 1.0 }
+}
+
+/// `‖D x‖`.
+pub(crate) fn scaled_norm(d: &[f64], x: &DVector<f64>) -> f64 {
+    (0..x.len())
+        .map(|j| (scale(d, j) * x[j]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// MINPACK's scaled gradient test `max_j |J_{:,j}·r| / (‖J_{:,j}‖ ‖r‖) ≤ gtol` (true for `r = 0`).
+pub(crate) fn gradient_converged(jac: &DMatrix<f64>, r: &DVector<f64>, gtol: f64) -> bool {
+    let rn = r.norm();
+    if rn == 0.0 {
+        return true;
+    }
+    let mut g: f64 = 0.0;
+    for j in 0..jac.ncols() {
+        let col = jac.column(j);
+        let cn = col.norm();
+        if cn > 0.0 {
+            g = g.max((col.dot(r) / (cn * rn)).abs());
+        }
+    }
+    g <= gtol
 }
 
 /// Least-squares solution of `A x ≈ b` by faer's column-pivoted QR, sequential.
@@ -340,7 +389,7 @@ pub(crate) fn lstsq_col_piv(a: MatRef<'_, f64>, b: &[f64]) -> Vec<f64> {
 
 /// A column-pivoted Householder QR of `A` (`m × n`, sequential), kept for several
 /// least-squares solves with the same matrix (the LM velocity and acceleration).
-struct ColPivLstsq {
+pub(crate) struct ColPivLstsq {
     basis: Mat<f64>,
     q_coeff: Mat<f64>,
     rr: Mat<f64>,
@@ -350,7 +399,7 @@ struct ColPivLstsq {
 }
 
 impl ColPivLstsq {
-    fn new(a: MatRef<'_, f64>) -> Self {
+    pub(crate) fn new(a: MatRef<'_, f64>) -> Self {
         let (m, n) = (a.nrows(), a.ncols());
         let mut qr = a.to_owned();
         let size = m.min(n);
@@ -409,7 +458,7 @@ impl ColPivLstsq {
     }
 
     /// The least-squares solution `x` (length `n`) for the right-hand side `b` (length `m`).
-    fn solve(&mut self, b: &[f64]) -> Vec<f64> {
+    pub(crate) fn solve(&mut self, b: &[f64]) -> Vec<f64> {
         let (m, n) = (self.basis.nrows(), self.basis.ncols());
         let mut rhs = Mat::<f64>::from_fn(m, 1, |i, _| b[i]);
         // The permutation comes from the factorisation: valid and mutually inverse.
@@ -432,14 +481,29 @@ impl ColPivLstsq {
 /// The argmin state the solver runs on (parameters and residual as nalgebra vectors).
 pub type LmState = IterState<DVector<f64>, (), (), (), (), f64>;
 
-impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
+/// The problems the solvers of this crate run on: any argmin residual map `u ↦ r(u)` with its
+/// Jacobian, on nalgebra vectors and matrices (`m × n`, `m ≥ 1`). [`LmProblem`] is the OHAM
+/// segment's; the tests run the same solvers on NIST's certified regression problems.
+pub trait LeastSquaresProblem:
+    Operator<Param = DVector<f64>, Output = DVector<f64>>
+    + Jacobian<Param = DVector<f64>, Jacobian = DMatrix<f64>>
+{
+}
+
+impl<T> LeastSquaresProblem for T where
+    T: Operator<Param = DVector<f64>, Output = DVector<f64>>
+        + Jacobian<Param = DVector<f64>, Jacobian = DMatrix<f64>>
+{
+}
+
+impl<O: LeastSquaresProblem> Solver<O, LmState> for LevenbergMarquardt {
     fn name(&self) -> &str {
         "Levenberg-Marquardt (faer column-pivoted QR)"
     }
 
     fn init(
         &mut self,
-        problem: &mut Problem<LmProblem<'p, 'a>>,
+        problem: &mut Problem<O>,
         state: LmState,
     ) -> Result<(LmState, Option<KV>), ArgminError> {
         let u = state
@@ -470,7 +534,7 @@ impl<'p, 'a> Solver<LmProblem<'p, 'a>, LmState> for LevenbergMarquardt {
 
     fn next_iter(
         &mut self,
-        problem: &mut Problem<LmProblem<'p, 'a>>,
+        problem: &mut Problem<O>,
         state: LmState,
     ) -> Result<(LmState, Option<KV>), ArgminError> {
         self.stats.iterations += 1;
@@ -626,6 +690,84 @@ pub(crate) fn check_bounds(
     Ok(())
 }
 
+/// The outcome of [`least_squares`] on any problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeastSquaresFit {
+    /// The last accepted point (the start if no step was accepted).
+    pub u: Vec<f64>,
+    /// `‖r(u)‖²`.
+    pub cost: f64,
+    /// `‖r(u0)‖²`.
+    pub start_cost: f64,
+    /// Why it stopped; [`Termination::converged`] only when the solver's own criterion held.
+    pub termination: Termination,
+    /// Work counters.
+    pub stats: FitStats,
+}
+
+/// Minimise `‖r(u)‖²` for any [`LeastSquaresProblem`] from `u0` with the method of
+/// `settings.method`, through argmin's [`Executor`] (at most `settings.max_iters` iterations).
+///
+/// Only decreasing steps are accepted by either method, so `cost ≤ start_cost`. A start with
+/// a non-finite residual or Jacobian returns [`Termination::NonFinite`] with `u = u0`.
+///
+/// # Errors
+/// As [`LmSettings::validate`]; [`OptimError::Executor`] if argmin reports an error (the
+/// problem's own `Err` from `apply` or `jacobian`).
+pub fn least_squares<O: LeastSquaresProblem>(
+    problem: O,
+    u0: &[f64],
+    settings: &LmSettings,
+) -> Result<LeastSquaresFit, OptimError> {
+    let u0 = DVector::from_column_slice(u0);
+    let max_iters = settings.max_iters;
+    let (u, accepted, start_cost, reason, stats) = match settings.method {
+        Method::LevenbergMarquardt => {
+            let solver = LevenbergMarquardt::new(*settings)?;
+            let res = Executor::new(problem, solver)
+                .configure(|s| s.param(u0.clone()).max_iters(max_iters))
+                .run()
+                .map_err(|e| OptimError::Executor(e.to_string()))?;
+            let sv = res.solver;
+            (
+                res.state.param,
+                sv.accepted_cost,
+                sv.start_cost,
+                sv.reason,
+                sv.stats,
+            )
+        }
+        Method::GaussNewton => {
+            let solver = crate::gn::GaussNewtonQr::new(*settings)?;
+            let res = Executor::new(problem, solver)
+                .configure(|s| s.param(u0.clone()).max_iters(max_iters))
+                .run()
+                .map_err(|e| OptimError::Executor(e.to_string()))?;
+            let sv = res.solver;
+            (
+                res.state.param,
+                sv.accepted_cost,
+                sv.start_cost,
+                sv.reason,
+                sv.stats,
+            )
+        }
+    };
+    let termination = reason.unwrap_or(Termination::MaxIterations);
+    let (u, cost) = if accepted.is_finite() {
+        (u.unwrap_or(u0), accepted)
+    } else {
+        (u0, start_cost)
+    };
+    Ok(LeastSquaresFit {
+        u: u.as_slice().to_vec(),
+        cost,
+        start_cost,
+        termination,
+        stats,
+    })
+}
+
 /// The outcome of one local fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LocalFit {
@@ -641,8 +783,8 @@ pub struct LocalFit {
     pub stats: FitStats,
 }
 
-/// Run the Levenberg–Marquardt solver through argmin's [`Executor`] from ansatz parameters
-/// `p0` (validated by the ansatz first).
+/// Run the local solver of `settings.method` (Levenberg–Marquardt by default) through
+/// argmin's [`Executor`] from ansatz parameters `p0` (validated by the ansatz first).
 ///
 /// The result never has a larger criterion cost than the start: only decreasing steps are
 /// accepted. A non-finite start returns [`Termination::NonFinite`] with the start unchanged.
@@ -660,30 +802,19 @@ pub fn fit_local(
         .validate(p0)
         .map_err(|source| OptimError::InvalidStart { start: 0, source })?;
     check_bounds(problem, p0, 0)?;
-    let solver = LevenbergMarquardt::new(*settings)?;
-    let u0 = DVector::from_vec(problem.to_internal(p0));
-    let max_iters = settings.max_iters;
-    let res = Executor::new(LmProblem { inner: problem }, solver)
-        .configure(|s| s.param(u0.clone()).max_iters(max_iters))
-        .run()
-        .map_err(|e| OptimError::Executor(e.to_string()))?;
-    let solver = res.solver;
-    let termination = match (solver.reason, &res.state.termination_status) {
-        (Some(t), _) => t,
-        (None, _) => Termination::MaxIterations,
-    };
-    let (params, cost) = if solver.accepted_cost.is_finite() {
-        let u = res.state.param.clone().unwrap_or(u0);
-        (problem.to_params(u.as_slice()), solver.accepted_cost)
+    let u0 = problem.to_internal(p0);
+    let fit = least_squares(LmProblem { inner: problem }, &u0, settings)?;
+    let params = if fit.termination == Termination::NonFinite {
+        p0.to_vec()
     } else {
-        (p0.to_vec(), solver.start_cost)
+        problem.to_params(&fit.u)
     };
     Ok(LocalFit {
         params,
-        criterion_cost: cost,
-        start_cost: solver.start_cost,
-        termination,
-        stats: solver.stats,
+        criterion_cost: fit.cost,
+        start_cost: fit.start_cost,
+        termination: fit.termination,
+        stats: fit.stats,
     })
 }
 

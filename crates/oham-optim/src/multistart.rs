@@ -19,11 +19,15 @@
 //! - Collocation and Galerkin (square systems): every root has criterion cost ≈ 0, so the
 //!   criterion cost cannot rank them — and their roots differ wildly in quality (measured on
 //!   the paper's case: collocation roots with `∫R² ≈ 1e10`, Galerkin roots with `∫R² ≈ 30`
-//!   where least squares reaches `1e-6`). A start counts as **solved** if its criterion cost
-//!   fell to at most [`ROOT_TOL`] `= 1e-12` of its starting value, or below [`ROOT_ABS`]
-//!   `= 1e-16` (an absolute level, meaningful because the equation is dimensionless); among
-//!   solved starts the lowest `J = ∫R²` wins, ties to the lowest index. If no start is
-//!   solved, the lowest criterion cost wins.
+//!   where least squares reaches `1e-6`). A start counts as **solved** if its residual is
+//!   small against the magnitudes of the terms it is made of
+//!   ([`SegmentProblem::is_root`](crate::SegmentProblem::is_root): `‖r‖ ≤ 1e-10 · S`);
+//!   among solved starts the lowest `J = ∫R²` wins, ties to the lowest index. If no start is
+//!   solved, the lowest criterion cost wins, and the result says so: [`MultiFit::solved`] is
+//!   false and a winner whose local solver reported convergence (to a local minimum of
+//!   `‖r‖²`, not a root) is relabelled [`crate::Termination::Unsolved`]. (An earlier rule,
+//!   "the cost fell to `1e-12` of its start", called minima of `‖r‖² ≈ 1e-2` solved when the
+//!   start was at `1e20`.)
 //!
 //! ## Determinism
 //! Every start is an independent sequential fit (faer at `Par::Seq`); rayon's ordered `collect`
@@ -156,13 +160,6 @@ impl SplitMix64 {
     }
 }
 
-/// Relative reduction of the criterion cost for a collocation or Galerkin start to count as
-/// solved (see the module docs).
-pub const ROOT_TOL: f64 = 1e-12;
-
-/// Absolute criterion cost below which a collocation or Galerkin start counts as solved.
-pub const ROOT_ABS: f64 = 1e-16;
-
 /// The outcome of a multistart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MultiFit {
@@ -176,6 +173,11 @@ pub struct MultiFit {
     pub ls_costs: Vec<f64>,
     /// Work counters summed over all starts.
     pub stats: FitStats,
+    /// Whether the best start solved its criterion: for least squares, its local solver
+    /// converged (a stationary point of `J`); for collocation and Galerkin, its residual fell to
+    /// a root (see the module docs). An unsolved square system's best start is labelled
+    /// [`crate::Termination::Unsolved`] if its solver reported convergence.
+    pub solved: bool,
 }
 
 /// Fit from every start in parallel and keep the best (see the module docs for the ranking). Starts the ansatz rejects are errors (named by index) before any fitting.
@@ -218,10 +220,7 @@ pub fn multistart(
         } else {
             f.criterion_cost
         });
-        solved.push(
-            f.criterion_cost.is_finite()
-                && (f.criterion_cost <= ROOT_ABS || f.criterion_cost <= ROOT_TOL * f.start_cost),
-        );
+        solved.push(square && problem.is_root(&f.params, f.criterion_cost));
         done.push(f);
     }
     // Ranking key: J among solved roots for square systems (if any is solved), else the
@@ -245,15 +244,24 @@ pub fn multistart(
         }
     }
     let best = best.map(|(i, _)| (i, done.swap_remove(i)));
-    let (best_index, best) = best.ok_or(OptimError::NoFiniteStart {
+    let (best_index, mut best) = best.ok_or(OptimError::NoFiniteStart {
         t0: 0.0,
         t1: problem.setup.length,
     })?;
+    let solved = if square {
+        solved[best_index]
+    } else {
+        best.termination.converged()
+    };
+    if square && !solved && best.termination.converged() {
+        best.termination = crate::Termination::Unsolved;
+    }
     Ok(MultiFit {
         best,
         best_index,
         costs,
         ls_costs,
         stats,
+        solved,
     })
 }

@@ -134,6 +134,7 @@ pub struct FittedSegment {
     names: Vec<String>,
     cost: f64,
     criterion_cost: f64,
+    solved: bool,
     termination: Termination,
     best_start: usize,
     stats: FitStats,
@@ -191,6 +192,15 @@ impl FittedSegment {
     /// The criterion's own cost `‖r‖²` (equals [`FittedSegment::cost`] for least squares).
     pub fn criterion_cost(&self) -> f64 {
         self.criterion_cost
+    }
+    /// Whether the criterion was solved: least squares, the winning local fit converged (a
+    /// stationary point of `J`); collocation and Galerkin, its residual reached a root
+    /// ([`MultiFit::solved`](crate::MultiFit::solved)). A piece cut short at a reversal or stick
+    /// keeps its fit's parameters; for a square system it counts as solved only if its
+    /// residual on the shortened segment is still a root
+    /// ([`SegmentProblem::is_root`]), for least squares it keeps its fit's verdict.
+    pub fn solved(&self) -> bool {
+        self.solved
     }
     /// Why the best start's local fit stopped.
     pub fn termination(&self) -> Termination {
@@ -415,8 +425,11 @@ impl Candidate for PiecewiseSolution {
     }
 }
 
-/// Base point of the generated starts (see the module docs).
-pub(crate) fn base_point(kinds: &[ParamKind], p: &Params, start: &Start, rate: f64) -> Vec<f64> {
+/// Base point of the generated starts (see the module docs): coefficients 0, every rate
+/// `rate`, every frequency the undamped Duffing frequency at the start's energy amplitude.
+/// With [`Multistart::starts_bounded`] and the scale `max(|x_k|, |v_k|, 1e-3)` this gives the
+/// very starts a segment fit generates (benchmarks use it to run other solvers from them).
+pub fn base_point(kinds: &[ParamKind], p: &Params, start: &Start, rate: f64) -> Vec<f64> {
     let (x, v, al) = (start.x0, start.v0, p.alpha());
     let e = 0.5 * v * v + 0.5 * x * x + 0.25 * al * x.powi(4);
     // a² solves (α/4) A² + A/2 − e = 0 for A = a².
@@ -530,6 +543,7 @@ pub(crate) fn fit_segment(
         params: mf.best.params.clone(),
         cost,
         criterion_cost: mf.best.criterion_cost,
+        solved: mf.solved,
         termination: mf.best.termination,
         best_start: mf.best_index,
         stats: {
@@ -598,6 +612,12 @@ fn with_length(
     out.t1 = seg.t0 + length;
     out.cost = problem.cost_at_params(&seg.params);
     out.criterion_cost = criterion_cost;
+    if settings.criterion != Criterion::LeastSquares {
+        out.solved = problem.is_root(&seg.params, criterion_cost);
+        if !out.solved && out.termination.converged() {
+            out.termination = Termination::Unsolved;
+        }
+    }
     Ok(out)
 }
 

@@ -548,9 +548,78 @@ fn collocation_and_galerkin_drivers_run_on_the_paper_breakpoints() {
                 seg.cost().is_finite() && seg.criterion_cost().is_finite(),
                 "{crit:?}"
             );
+            check_label(&case, &sol, seg, crit);
         }
         check_continuity(&sol);
     }
+}
+
+/// An unsolved square system is never labelled converged; a solved collocation segment's
+/// residual, recomputed independently from the piecewise solution (`oham_model::residual` on
+/// its jet, history memory included) at the Chebyshev points, is at the root level
+/// `‖R‖ ≤ ROOT_REL·S` (plus the difference of the two evaluation routes, a few ε·S).
+#[track_caller]
+fn check_label(case: &Case, sol: &PiecewiseSolution, seg: &FittedSegment, crit: Criterion) {
+    if !seg.solved() {
+        assert!(
+            !seg.termination().converged(),
+            "{crit:?}: unsolved but labelled {:?}",
+            seg.termination()
+        );
+        return;
+    }
+    if crit != Criterion::Collocation {
+        return;
+    }
+    let (t0, t1) = seg.interval();
+    let n = seg.params().len();
+    let p = case.params();
+    let (mut r2, mut s2) = (0.0, 0.0);
+    for i in 1..=n {
+        let th = (2 * i - 1) as f64 * std::f64::consts::PI / (2 * n) as f64;
+        let t = t0 + 0.5 * (t1 - t0) * (1.0 - th.cos());
+        let j = sol.jet(t);
+        let r = oham_model::residual(p, &j);
+        let terms = j.ddx.abs()
+            + 2.0 * p.c() * j.memory.abs()
+            + j.x.abs()
+            + p.alpha().abs() * j.x.abs().powi(3)
+            + p.beta()
+            + p.f0().abs();
+        r2 += r * r;
+        s2 += terms * terms;
+    }
+    assert!(
+        r2.sqrt() <= (functional::ROOT_REL + 1e-14) * s2.sqrt(),
+        "collocation labelled solved with ‖R‖ = {:e} against S = {:e}",
+        r2.sqrt(),
+        s2.sqrt()
+    );
+}
+
+#[test]
+fn the_paper_steps_square_systems_are_labelled_by_what_was_solved() {
+    // The paper's step 1 with few starts: Galerkin ends at a local minimum of ‖g‖² that is not
+    // a root (the exact sgn makes g discontinuous where x̄' vanishes on a node), so it is
+    // unsolved and must not be labelled converged; collocation's labels obey the same rule.
+    let case = Case::PAPER;
+    let a: Arc<dyn Ansatz> = Arc::new(Eq40::new(case.params().mu()).unwrap());
+    let mut unsolved = 0;
+    for crit in [Criterion::Collocation, Criterion::Galerkin] {
+        let mut s = FitSettings::default();
+        s.multistart.count = 3;
+        s.lm.max_iters = 60;
+        s.criterion = crit;
+        let sol = fit_breakpoints(&case, &[0.0, 3.5], Arc::clone(&a), &s).unwrap();
+        for seg in sol.segments() {
+            check_label(&case, &sol, seg, crit);
+            unsolved += usize::from(!seg.solved());
+        }
+    }
+    assert!(
+        unsolved > 0,
+        "every square system on [0, 3.5] solved in 60 iterations"
+    );
 }
 
 #[test]

@@ -17,6 +17,7 @@
 //! refine = 1e-7      # refined mode: J/L tolerance (the default); or breakpoints = [0.0, 3.5, 7.0, 10.0]
 //! starts = 4         # generated multistart starts per segment
 //! criterion = "least-squares"   # or "collocation", "galerkin"
+//! method = "levenberg-marquardt" # the local solver; or "gauss-newton"
 //! ansatz = "eq40"   # or a builder grid, e.g. ansatz = { degree = 3, rates = [1.0], harmonics = [0, 1, 3] }
 //! ```
 //!
@@ -30,7 +31,7 @@
 
 use crate::error::Error;
 use oham_model::{Case, Dimensional, ModelError, Params};
-use oham_optim::{Criterion, RefineSettings};
+use oham_optim::{Criterion, Method, RefineSettings};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -56,6 +57,8 @@ pub struct FitConfig {
     pub starts: usize,
     /// The criterion of each segment fit.
     pub criterion: Criterion,
+    /// The local solver of each start.
+    pub method: Method,
     /// The ansatz family.
     pub ansatz: AnsatzChoice,
 }
@@ -205,6 +208,7 @@ struct RawFit {
     breakpoints: Option<Vec<f64>>,
     starts: Option<i64>,
     criterion: Option<String>,
+    method: Option<String>,
     ansatz: Option<toml::Value>,
 }
 
@@ -372,6 +376,17 @@ fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
             ));
         }
     };
+    let method = match f.method.as_deref() {
+        None | Some("levenberg-marquardt") => Method::LevenbergMarquardt,
+        Some("gauss-newton") => Method::GaussNewton,
+        Some(other) => {
+            return Err(Error::invalid(
+                "fit.method",
+                format!("{other:?}"),
+                "must be \"levenberg-marquardt\" or \"gauss-newton\"",
+            ));
+        }
+    };
     let ansatz = match f.ansatz {
         None => AnsatzChoice::Eq40,
         Some(toml::Value::String(s)) if s == "eq40" => AnsatzChoice::Eq40,
@@ -388,6 +403,7 @@ fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
         mode,
         starts,
         criterion,
+        method,
         ansatz,
     })
 }

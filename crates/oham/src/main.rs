@@ -307,12 +307,13 @@ fn run(cli: Cli) -> Result<(), oham::Error> {
                 oham::plot::fit(path, &rep, &title(&cfg))?;
             }
             match rep.error {
-                Some(e) => Err(oham::Error::Optim(oham::optim::OptimError::Executor(
-                    format!(
-                        "fit stopped at t = {}: {e} (the report holds the pieces up to there)",
+                Some(e) => Err(oham::Error::Task {
+                    task: "fit",
+                    message: format!(
+                        "stopped at t = {}: {e} (the report holds the pieces up to there)",
                         rep.t_reached
                     ),
-                ))),
+                }),
                 None => Ok(()),
             }
         }

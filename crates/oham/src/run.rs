@@ -200,6 +200,11 @@ pub struct SegmentOut {
     pub start: [f64; 2],
     /// The winning start's termination (`null` for a stuck piece).
     pub termination: Option<String>,
+    /// The criterion's own residual `‖r‖²` (`J` for least squares; `null` for a stuck piece).
+    pub criterion_cost: Option<f64>,
+    /// Whether the criterion was solved (least squares: the local fit converged; collocation,
+    /// Galerkin: their equations reached a root). A stuck piece is exact: `true`.
+    pub solved: bool,
 }
 
 /// A builder grid as written out (see [`crate::config::AnsatzChoice::Grid`]).
@@ -226,6 +231,8 @@ pub struct FitSettingsOut {
     pub starts: usize,
     /// `"least-squares"`, `"collocation"` or `"galerkin"`.
     pub criterion: &'static str,
+    /// The local solver: `"levenberg-marquardt"` or `"gauss-newton"`.
+    pub method: &'static str,
     /// The ansatz family: `"eq40"` or `"grid"`.
     pub ansatz: &'static str,
     /// The grid, for `"grid"`.
@@ -285,6 +292,13 @@ pub struct FitReport {
 /// Points of the fit's grid (`grid` has this many, at least 401).
 pub const GRID_POINTS: usize = 2001;
 
+fn method_name(m: oham_optim::Method) -> &'static str {
+    match m {
+        oham_optim::Method::LevenbergMarquardt => "levenberg-marquardt",
+        oham_optim::Method::GaussNewton => "gauss-newton",
+    }
+}
+
 fn criterion_name(c: oham_optim::Criterion) -> &'static str {
     match c {
         oham_optim::Criterion::LeastSquares => "least-squares",
@@ -335,6 +349,7 @@ pub fn fit(
         criterion: cfg.fit.criterion,
         ..FitSettings::default()
     };
+    fs.lm.method = cfg.fit.method;
     let (outcome, settings): (
         Result<PiecewiseSolution, (Option<PiecewiseSolution>, OptimError)>,
         _,
@@ -345,6 +360,7 @@ pub fn fit(
                 ..RefineSettings::default()
             };
             rs.fit.criterion = cfg.fit.criterion;
+            rs.fit.lm.method = cfg.fit.method;
             rs.fit.multistart.count = cfg.fit.starts;
             let out = refine_observed(&p, 0.0, state, cfg.t_end, ansatz, &rs, progress);
             let r = match (out.error, out.solution) {
@@ -360,6 +376,7 @@ pub fn fit(
                     breakpoints: None,
                     starts: cfg.fit.starts,
                     criterion: criterion_name(cfg.fit.criterion),
+                    method: method_name(cfg.fit.method),
                     ansatz: ansatz_name,
                     grid: grid.clone(),
                     reference_tol: REFERENCE_TOL,
@@ -385,6 +402,7 @@ pub fn fit(
                     breakpoints: Some(b.clone()),
                     starts: cfg.fit.starts,
                     criterion: criterion_name(cfg.fit.criterion),
+                    method: method_name(cfg.fit.method),
                     ansatz: ansatz_name,
                     grid: grid.clone(),
                     reference_tol: REFERENCE_TOL,
@@ -442,6 +460,8 @@ pub fn fit(
                 params: s.named_params(),
                 start: [s.start().x0, s.start().v0],
                 termination: Some(format!("{:?}", s.termination())),
+                criterion_cost: Some(s.criterion_cost()),
+                solved: s.solved(),
             },
             Piece::Stuck(s) => SegmentOut {
                 interval: (a, b),
@@ -451,6 +471,8 @@ pub fn fit(
                 params: vec![("x_s".to_string(), s.x())],
                 start: [s.x(), 0.0],
                 termination: None,
+                criterion_cost: None,
+                solved: true,
             },
         });
     }

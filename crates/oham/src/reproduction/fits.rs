@@ -28,6 +28,10 @@ pub struct FitSegment {
     pub interval: [f64; 2],
     /// J = ∫_a^b R².
     pub j: f64,
+    /// The criterion's own residual `‖r‖²` (equals `j` for least squares).
+    pub criterion_cost: f64,
+    /// Whether the criterion was solved (`oham_optim::FittedSegment::solved`).
+    pub solved: bool,
     /// Parameters by name, in the ansatz's order.
     pub params: Vec<(String, f64)>,
     /// Local-solver work on this segment (iterations, residual evaluations) and termination.
@@ -40,6 +44,8 @@ pub struct FitRun {
     pub name: &'static str,
     /// In words.
     pub description: String,
+    /// `"least-squares"`, `"collocation"` or `"galerkin"`.
+    pub criterion: &'static str,
     /// The piecewise solution.
     pub solution: PiecewiseSolution,
     /// Segments in order.
@@ -62,6 +68,7 @@ fn err(name: &str) -> impl Fn(oham_optim::OptimError) -> String + '_ {
 fn describe(
     name: &'static str,
     description: String,
+    criterion: Criterion,
     sol: PiecewiseSolution,
     seconds: f64,
 ) -> FitRun {
@@ -74,6 +81,8 @@ fn describe(
             FitSegment {
                 interval: [a, b],
                 j: s.cost(),
+                criterion_cost: s.criterion_cost(),
+                solved: s.solved(),
                 params: s.named_params(),
                 work: format!(
                     "best start (#{}) ended {:?}; all starts together: {} iterations, {} residual evaluations",
@@ -88,6 +97,11 @@ fn describe(
     FitRun {
         name,
         description,
+        criterion: match criterion {
+            Criterion::LeastSquares => "least-squares",
+            Criterion::Collocation => "collocation",
+            Criterion::Galerkin => "galerkin",
+        },
         solution: sol,
         segments,
         seconds,
@@ -151,6 +165,7 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
     out.push(describe(
         "paper-segments",
         format!("eq. (40), least squares, breakpoints {bp_text}, ω free"),
+        Criterion::LeastSquares,
         sol,
         t.elapsed().as_secs_f64(),
     ));
@@ -163,6 +178,7 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
         format!(
             "eq. (40), least squares, breakpoints {bp_text}, ω = {omega1} fixed on the first step"
         ),
+        Criterion::LeastSquares,
         sol,
         t.elapsed().as_secs_f64(),
     ));
@@ -176,6 +192,7 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
             "eq. (40), least squares, automatic segmentation (J/L ≤ {:e}, L ≤ {}, breakpoints at reversals)",
             rs.tol_per_length, rs.max_length
         ),
+        Criterion::LeastSquares,
         sol,
         t.elapsed().as_secs_f64(),
     ));
@@ -195,6 +212,7 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
         format!(
             "eq. (40), least squares with sgn(x̄') replaced by its {FOURIER_TERMS}-term Fourier series (the paper's route, (38)), breakpoints {bp_text}, ω = {omega1} fixed on the first step"
         ),
+        Criterion::LeastSquares,
         sol,
         t.elapsed().as_secs_f64(),
     ));
@@ -216,6 +234,7 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
         out.push(describe(
             name,
             format!("eq. (40), {words}, breakpoints {bp_text}, ω free"),
+            criterion,
             sol,
             t.elapsed().as_secs_f64(),
         ));

@@ -340,6 +340,7 @@ fn fit_out(
     FitOut {
         name: r.name.to_string(),
         description: r.description.clone(),
+        criterion: r.criterion.to_string(),
         x: grid.iter().map(|&t| r.x(t)).collect(),
         max_abs_error: max,
         rms_error: rms,
@@ -358,6 +359,8 @@ fn fit_out(
                     in_interval(fine, s.interval[0], s.interval[1], k + 1 == n),
                 )
                 .0,
+                criterion_cost: s.criterion_cost,
+                solved: s.solved,
                 params: s.params.iter().cloned().collect(),
                 solver: s.work.clone(),
             })

@@ -159,6 +159,13 @@ pub struct SegmentOut {
     pub j_exact_sgn: f64,
     /// max |x̄ − x_ref| on the fine-grid points of the segment.
     pub max_abs_error: f64,
+    /// The criterion's own residual `‖r‖²`: `J` for least squares, the squared residual of the
+    /// collocation or Galerkin equations for those criteria.
+    pub criterion_cost: f64,
+    /// Whether the criterion was solved: least squares, the winning local fit converged;
+    /// collocation and Galerkin, their equations reached a root. An unsolved system's numbers
+    /// are those of a local minimiser of its residual, not of the criterion's solution.
+    pub solved: bool,
     /// The fitted parameters by name.
     pub params: BTreeMap<String, f64>,
     /// How the local solver stopped on the winning start, and its work on the segment.
@@ -172,6 +179,8 @@ pub struct FitOut {
     pub name: String,
     /// What it is, in words.
     pub description: String,
+    /// `"least-squares"`, `"collocation"` or `"galerkin"`.
+    pub criterion: String,
     /// x̄ on [`Fig5::grid`].
     pub x: Vec<f64>,
     /// max |x̄ − x_ref| on the fine grid.

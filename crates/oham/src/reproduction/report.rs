@@ -207,8 +207,10 @@ fn fits_table(d: &Fig5) -> Table {
         "J of segment 1, on",
         "max |err|",
         "RMS err",
+        "solved",
     ]);
     for g in &d.fits {
+        let solved = g.segments.iter().filter(|s| s.solved).count();
         t.row(vec![
             g.name.clone(),
             g.segments.len().to_string(),
@@ -226,6 +228,7 @@ fn fits_table(d: &Fig5) -> Table {
                 .unwrap_or_default(),
             e(g.max_abs_error),
             e(g.rms_error),
+            format!("{solved} of {}", g.segments.len()),
         ]);
     }
     t
@@ -308,14 +311,26 @@ fn fit_segments_md(d: &Fig5) -> String {
             .first()
             .map(|x| x.params.keys().cloned().collect())
             .unwrap_or_default();
-        let mut head = vec!["interval".to_string(), "J".into(), "max |err|".into()];
+        let mut head = vec![
+            "interval".to_string(),
+            "J".into(),
+            "criterion ‖r‖²".into(),
+            "solved".into(),
+            "max |err|".into(),
+        ];
         head.extend(names.iter().cloned());
         let mut t = Table {
             head,
             rows: Vec::new(),
         };
         for seg in &g.segments {
-            let mut row = vec![iv(seg.interval), e(seg.j), e(seg.max_abs_error)];
+            let mut row = vec![
+                iv(seg.interval),
+                e(seg.j),
+                e(seg.criterion_cost),
+                if seg.solved { "yes" } else { "no" }.to_string(),
+                e(seg.max_abs_error),
+            ];
             row.extend(names.iter().map(|n| {
                 seg.params
                     .get(n)
@@ -464,9 +479,34 @@ fn findings(d: &Fig5) -> String {
         );
     }
     for g in &d.fits {
+        let solved = g.segments.iter().filter(|s| s.solved).count();
+        let verdict = if solved == g.segments.len() {
+            "every segment's criterion solved".to_string()
+        } else {
+            let worst = g
+                .segments
+                .iter()
+                .filter(|s| !s.solved)
+                .map(|s| s.criterion_cost)
+                .fold(0.0, f64::max);
+            if g.criterion == "least-squares" {
+                format!(
+                    "{} of {} segments' local fits stopped before their solver's convergence test held (iteration cap or stall; J is still the lowest the multistart found, but not a certified stationary point)",
+                    g.segments.len() - solved,
+                    g.segments.len()
+                )
+            } else {
+                format!(
+                    "**{} of {} segments unsolved** (largest criterion residual ‖r‖² = {}: what is shown is a local minimiser of the residual, not a solution of the criterion)",
+                    g.segments.len() - solved,
+                    g.segments.len(),
+                    e(worst)
+                )
+            }
+        };
         let _ = writeln!(
             s,
-            "- {}: max error {} over the whole interval, J total {}.",
+            "- {}: max error {} over the whole interval, J total {}; {verdict}.",
             g.name,
             e(g.max_abs_error),
             e(g.j_total)

@@ -1,0 +1,615 @@
+//! `cargo run --release -p oham-benches --bin perf -- [--out DIR] [--python PY] [--reps N]`
+//!
+//! One sitting, one machine, every number of `docs/performance.md`'s targets measured side by
+//! side, so that the ratios carry over to other machines (absolute times do not):
+//!
+//! 1. **The 64-start fit of the paper's step 1** `[0, 3.5]` (eq. (40), `J = ∫R²`, the
+//!    optimiser's default quadrature), from the very starts `oham fit` generates: the project's
+//!    Levenberg–Marquardt (the default), the project's Gauss–Newton, argmin's `GaussNewton` and
+//!    `GaussNewtonLS` (backtracking, Armijo), and the `levenberg-marquardt` crate (MINPACK's
+//!    algorithm), each on the same residual vector and analytic Jacobian, starts in parallel with
+//!    rayon. Reported: wall time, best `J`, share of starts whose solver reports convergence
+//!    by its own criterion. Beside them the SciPy peer (`benches/peer/scipy_fit_baseline.py`,
+//!    513 Simpson points, `least_squares(method="lm")`), run with `--python` (a Python with
+//!    NumPy and SciPy; without it the row says "not run").
+//! 2. **`cargo xtask reproduce`**: the reproduction run in-process into a scratch directory,
+//!    its per-stage timing.
+//! 3. **The reference against `ode_solvers`' `Dop853`** (sparse output, `sgn` inline, same
+//!    `rtol = atol`): error of `x(10)` against our DOP853 at `1e-14`, median time of `--reps`
+//!    runs, on the paper's case and on its smooth `β = 0` variant.
+//! 4. **The ansatz**: ns per `eval` / `eval_grad` of eq. (40).
+//!
+//! Writes `DIR/perf.json` and `DIR/perf.md` (default `DIR = target/perf`); the committed copy is
+//! `docs/performance/`. Takes about a minute on 2 cores (the SciPy peer alone ~10–25 s).
+#![allow(clippy::print_stdout, clippy::print_stderr)] // A binary: it reports to the terminal.
+
+use argmin::core::{Executor, State};
+use argmin::solver::gaussnewton::{GaussNewton, GaussNewtonLS};
+use argmin::solver::linesearch::BacktrackingLineSearch;
+use argmin::solver::linesearch::condition::ArmijoCondition;
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt as RustCvLm};
+use nalgebra::{DMatrix, DVector, Dyn, Owned};
+use oham_ansatz::{Ansatz, Eq40, Start};
+use oham_benches::{ArgminBaseline, paper_step1};
+use oham_model::{Case, Params};
+use oham_optim::functional::to_internal;
+use oham_optim::{
+    FitSettings, LmSettings, Method, Multistart, SegmentProblem, base_point, fit_breakpoints,
+    fit_local,
+};
+use oham_reference::{Dop853, Problem};
+use rayon::prelude::*;
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Starts of the fit benchmark (the job: `starts = 64`).
+const STARTS: usize = 64;
+
+struct Args {
+    out: PathBuf,
+    python: Option<String>,
+    reps: usize,
+}
+
+fn parse() -> Result<Args, String> {
+    let mut a = Args {
+        out: PathBuf::from("target/perf"),
+        python: None,
+        reps: 21,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(k) = it.next() {
+        let mut val = || it.next().ok_or(format!("{k} needs a value"));
+        match k.as_str() {
+            "--out" => a.out = PathBuf::from(val()?),
+            "--python" => a.python = Some(val()?),
+            "--reps" => {
+                let v = val()?;
+                a.reps = v
+                    .parse()
+                    .ok()
+                    .filter(|n| *n >= 1)
+                    .ok_or(format!("--reps {v}: must be an integer >= 1"))?;
+            }
+            other => return Err(format!("unknown argument {other:?}")),
+        }
+    }
+    Ok(a)
+}
+
+/// One solver's outcome over all starts.
+struct Row {
+    solver: &'static str,
+    seconds: f64,
+    best_j: f64,
+    converged: usize,
+    note: String,
+}
+
+fn row_json(r: &Row) -> Value {
+    json!({
+        "solver": r.solver, "seconds": r.seconds, "best_J": r.best_j,
+        "starts": STARTS, "converged": r.converged, "note": r.note,
+    })
+}
+
+/// The paper's step-1 problem wrapped for the `levenberg-marquardt` crate.
+struct RustCv<'p, 'a> {
+    inner: &'p SegmentProblem<'a>,
+    u: DVector<f64>,
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for RustCv<'_, '_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.u.copy_from(x);
+    }
+    fn params(&self) -> DVector<f64> {
+        self.u.clone()
+    }
+    fn residuals(&self) -> Option<DVector<f64>> {
+        let mut r = DVector::zeros(self.inner.n_residuals());
+        self.inner
+            .residuals(self.u.as_slice(), r.as_mut_slice())
+            .then_some(r)
+    }
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let (m, n) = (self.inner.n_residuals(), self.inner.n_params());
+        let mut j = DMatrix::zeros(m, n);
+        self.inner
+            .jacobian(self.u.as_slice(), j.as_mut_slice())
+            .then_some(j)
+    }
+}
+
+/// `J` at internal coordinates `u` (∞ where the problem refuses them).
+fn cost(problem: &SegmentProblem<'_>, u: &[f64]) -> f64 {
+    let mut r = vec![0.0; problem.n_residuals()];
+    if problem.residuals(u, &mut r) {
+        r.iter().map(|v| v * v).sum()
+    } else {
+        f64::INFINITY
+    }
+}
+
+fn time_it<T: Send>(f: impl Fn(usize) -> T + Sync + Send) -> (f64, Vec<T>) {
+    let t = Instant::now();
+    let out: Vec<T> = (0..STARTS).into_par_iter().map(f).collect();
+    (t.elapsed().as_secs_f64(), out)
+}
+
+fn best(costs: impl Iterator<Item = f64>) -> f64 {
+    costs
+        .filter(|c| c.is_finite())
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64), String> {
+    let (ansatz, setup) = paper_step1();
+    let problem = SegmentProblem::new(setup, &ansatz).map_err(|e| e.to_string())?;
+    let kinds: Vec<_> = (0..ansatz.n_params())
+        .map(|i| ansatz.param_kind(i))
+        .collect();
+    let start = Start {
+        x0: case.a(),
+        v0: case.v0(),
+    };
+    let fs = FitSettings::default();
+    let base = base_point(&kinds, case.params(), &start, fs.rate_guess);
+    let ms = Multistart {
+        count: STARTS,
+        ..Multistart::default()
+    };
+    let scale = start.x0.abs().max(start.v0.abs()).max(1e-3);
+    let starts = ms.starts_bounded(&kinds, &base, problem.upper(), scale);
+    let internal: Vec<Vec<f64>> = starts.iter().map(|p| to_internal(&kinds, p)).collect();
+    let lm = LmSettings::default();
+    let mut rows = Vec::new();
+
+    // The driver as a user calls it (`oham fit` with breakpoints = [0, 3.5], starts = 64).
+    let settings = FitSettings {
+        multistart: ms,
+        ..FitSettings::default()
+    };
+    let eq40: Arc<dyn Ansatz> = Arc::new(Eq40::new(case.params().mu()).map_err(|e| e.to_string())?);
+    let t = Instant::now();
+    let sol = fit_breakpoints(case, &[0.0, 3.5], eq40, &settings).map_err(|e| e.to_string())?;
+    let driver_s = t.elapsed().as_secs_f64();
+    let driver_j = sol.total_cost();
+
+    for (name, method) in [
+        ("oham LM (default)", Method::LevenbergMarquardt),
+        ("oham Gauss-Newton", Method::GaussNewton),
+    ] {
+        let s = LmSettings { method, ..lm };
+        let (sec, fits) = time_it(|i| fit_local(&problem, &starts[i], &s));
+        let fits: Vec<_> = fits.into_iter().filter_map(Result::ok).collect();
+        rows.push(Row {
+            solver: name,
+            seconds: sec,
+            best_j: best(fits.iter().map(|f| f.criterion_cost)),
+            converged: fits.iter().filter(|f| f.termination.converged()).count(),
+            note: format!(
+                "{} iterations in all, faer QR steps, only decreasing steps",
+                fits.iter().map(|f| f.stats.iterations).sum::<u64>()
+            ),
+        });
+    }
+    let max_iters = lm.max_iters;
+    let (sec, out) = time_it(|i| {
+        Executor::new(
+            ArgminBaseline { inner: &problem },
+            GaussNewton::<f64>::new(),
+        )
+        .configure(|s| {
+            s.param(DVector::from_vec(internal[i].clone()))
+                .max_iters(max_iters)
+        })
+        .run()
+        .map(|r| {
+            let u = r.state.get_best_param().cloned();
+            (
+                u.map(|u| cost(&problem, u.as_slice()))
+                    .unwrap_or(f64::INFINITY),
+                r.state.termination_status.to_string(),
+            )
+        })
+    });
+    rows.push(argmin_row(
+        "argmin GaussNewton",
+        sec,
+        out,
+        "normal equations, (JᵀJ)⁻¹, every step accepted",
+    ));
+    let (sec, out) = time_it(|i| {
+        let ls = ArmijoCondition::new(1e-4)
+            .map(BacktrackingLineSearch::new)
+            .map_err(|e| e.to_string())?;
+        Executor::new(ArgminBaseline { inner: &problem }, GaussNewtonLS::new(ls))
+            .configure(|s| {
+                s.param(DVector::from_vec(internal[i].clone()))
+                    .max_iters(max_iters)
+            })
+            .run()
+            .map(|r| {
+                let u = r.state.get_best_param().cloned();
+                (
+                    u.map(|u| cost(&problem, u.as_slice()))
+                        .unwrap_or(f64::INFINITY),
+                    r.state.termination_status.to_string(),
+                )
+            })
+            .map_err(|e| e.to_string())
+    });
+    let out = out
+        .into_iter()
+        .map(|r| r.map_err(argmin::core::Error::msg))
+        .collect();
+    rows.push(argmin_row(
+        "argmin GaussNewtonLS",
+        sec,
+        out,
+        "normal equations, backtracking (Armijo 1e-4)",
+    ));
+    let (sec, out) = time_it(|i| {
+        let p = RustCv {
+            inner: &problem,
+            u: DVector::from_vec(internal[i].clone()),
+        };
+        let (p, report) = RustCvLm::new().minimize(p);
+        (cost(&problem, p.u.as_slice()), report.termination)
+    });
+    rows.push(Row {
+        solver: "levenberg-marquardt crate 0.15",
+        seconds: sec,
+        best_j: best(out.iter().map(|o| o.0)),
+        converged: out.iter().filter(|o| o.1.was_successful()).count(),
+        note: "MINPACK's lmder port, default tolerances".into(),
+    });
+    Ok((rows, driver_s, driver_j))
+}
+
+fn argmin_row(
+    name: &'static str,
+    sec: f64,
+    out: Vec<Result<(f64, String), argmin::core::Error>>,
+    note: &str,
+) -> Row {
+    let failed = out.iter().filter(|o| o.is_err()).count();
+    let ok: Vec<(f64, String)> = out.into_iter().filter_map(Result::ok).collect();
+    Row {
+        solver: name,
+        seconds: sec,
+        best_j: best(ok.iter().map(|o| o.0)),
+        converged: ok.iter().filter(|o| o.1.contains("converged")).count(),
+        note: format!("{note}; {failed} starts ended in an error"),
+    }
+}
+
+/// The SciPy peer: `(seconds, best J)` parsed from its one summary line.
+fn scipy(python: &str) -> Result<(f64, f64), String> {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/peer/scipy_fit_baseline.py");
+    let out = std::process::Command::new(python)
+        .args([script, "513", &STARTS.to_string()])
+        .output()
+        .map_err(|e| format!("{python}: {e}"))?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr)
+            .lines()
+            .last()
+            .unwrap_or("failed")
+            .to_string());
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let num_after = |key: &str| -> Option<f64> {
+        let i = text.find(key)? + key.len();
+        text[i..].split_whitespace().next()?.parse().ok()
+    };
+    match (num_after("total"), num_after("best J")) {
+        (Some(t), Some(j)) => Ok((t, j)),
+        _ => Err(format!("unexpected output: {text}")),
+    }
+}
+
+/// `ode_solvers`' view of the system (x, v, y), sgn inline.
+struct Peer(Params);
+
+impl ode_solvers::System<f64, ode_solvers::Vector3<f64>> for Peer {
+    fn system(&self, _t: f64, y: &ode_solvers::Vector3<f64>, dy: &mut ode_solvers::Vector3<f64>) {
+        let p = &self.0;
+        let (x, v, m) = (y[0], y[1], y[2]);
+        dy[0] = v;
+        dy[1] =
+            -2.0 * p.c() * m - x - p.alpha() * x * x * x - p.beta() * oham_model::sgn(v) - p.f0();
+        dy[2] = p.mu() * (v - m);
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn reference_rows(reps: usize) -> Result<Vec<Value>, String> {
+    let paper = Case::PAPER;
+    let p = *paper.params();
+    let smooth = Case::new(
+        Params::new(p.c(), p.mu(), p.alpha(), 0.0, p.f0()).map_err(|e| e.to_string())?,
+        paper.a(),
+        paper.v0(),
+    )
+    .map_err(|e| e.to_string())?;
+    let t_end = 10.0;
+    let mut rows = Vec::new();
+    for (label, case) in [("paper's case", paper), ("smooth, β = 0", smooth)] {
+        let problem = Problem::new(case, 0.0, t_end).map_err(|e| e.to_string())?;
+        let truth = Dop853::new(1e-14, 1e-14)
+            .and_then(|d| d.solve(&problem))
+            .map_err(|e| e.to_string())?
+            .final_state()
+            .x;
+        for tol in [1e-6, 1e-9, 1e-12] {
+            let ours = Dop853::new(tol, tol).map_err(|e| e.to_string())?;
+            let mut t_ours = Vec::new();
+            let mut x_ours = f64::NAN;
+            for _ in 0..reps {
+                let t = Instant::now();
+                let s = ours.solve(black_box(&problem)).map_err(|e| e.to_string())?;
+                t_ours.push(t.elapsed().as_secs_f64());
+                x_ours = s.final_state().x;
+            }
+            let mut t_peer = Vec::new();
+            let mut x_peer = f64::NAN;
+            let mut steps_peer = 0;
+            for _ in 0..reps {
+                let y0 = ode_solvers::Vector3::new(case.a(), case.v0(), 0.0);
+                let mut s = ode_solvers::Dop853::from_param(
+                    Peer(*case.params()),
+                    0.0,
+                    t_end,
+                    t_end,
+                    y0,
+                    tol,
+                    tol,
+                    0.9,
+                    0.0,
+                    0.333,
+                    6.0,
+                    t_end,
+                    0.0,
+                    100_000,
+                    1000,
+                    ode_solvers::OutputType::Sparse,
+                );
+                let t = Instant::now();
+                let st = s.integrate().map_err(|e| e.to_string())?;
+                t_peer.push(t.elapsed().as_secs_f64());
+                steps_peer = st.accepted_steps;
+                x_peer = s.y_out().last().map_or(f64::NAN, |y| y[0]);
+            }
+            let (a, b) = (median(t_ours), median(t_peer));
+            rows.push(json!({
+                "case": label, "tol": tol,
+                "ours_ms": a * 1e3, "ours_err": (x_ours - truth).abs(),
+                "peer_ms": b * 1e3, "peer_err": (x_peer - truth).abs(),
+                "peer_steps": steps_peer, "speed_ratio": b / a,
+            }));
+        }
+    }
+    Ok(rows)
+}
+
+fn ansatz_ns() -> Result<(f64, f64), String> {
+    let (a, _) = paper_step1();
+    let st = Start { x0: 5.0, v0: 0.1 };
+    let p = oham_benches::PAPER_STEP1;
+    let n = 200_000;
+    let mut g = vec![oham_model::Jet::default(); a.n_params()];
+    let mut acc = 0.0;
+    let mut out = [0.0; 2];
+    for (k, grad) in [false, true].into_iter().enumerate() {
+        let t = Instant::now();
+        for i in 0..n {
+            let s = 3.5 * (i % 1000) as f64 / 1000.0;
+            let j = if grad {
+                a.eval_grad(&st, black_box(&p), black_box(s), &mut g)
+            } else {
+                a.eval(&st, black_box(&p), black_box(s))
+            }
+            .map_err(|e| e.to_string())?;
+            acc += j.memory;
+        }
+        out[k] = t.elapsed().as_secs_f64() * 1e9 / f64::from(n);
+    }
+    black_box(acc);
+    Ok((out[0], out[1]))
+}
+
+fn run(args: &Args) -> Result<(), String> {
+    let case = Case::PAPER;
+    eprintln!("perf: the 64-start fit, five solvers …");
+    let (rows, driver_s, driver_j) = fit_rows(&case)?;
+    let sc = match &args.python {
+        Some(py) => {
+            eprintln!("perf: the SciPy peer ({py}) …");
+            Some(scipy(py))
+        }
+        None => None,
+    };
+    eprintln!("perf: the reproduction …");
+    let scratch = std::env::temp_dir().join(format!("oham-perf-{}", std::process::id()));
+    let opts = oham::reproduction::ReproduceOpts {
+        out: scratch.clone(),
+        check: None,
+        published: PathBuf::from(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../data/published.json"
+        )),
+    };
+    let t = Instant::now();
+    oham::reproduction::run(&opts, &mut |_| {}).map_err(|e| e.to_string())?;
+    let repro_s = t.elapsed().as_secs_f64();
+    let fig5: Value = std::fs::read_to_string(scratch.join("fig5.json"))
+        .map_err(|e| e.to_string())
+        .and_then(|s| serde_json::from_str(&s).map_err(|e| e.to_string()))?;
+    let _ = std::fs::remove_dir_all(&scratch);
+    let timing = fig5.get("timing_s").cloned().unwrap_or(Value::Null);
+    eprintln!(
+        "perf: the reference against ode_solvers ({} repetitions) …",
+        args.reps
+    );
+    let refs = reference_rows(args.reps)?;
+    let (eval_ns, grad_ns) = ansatz_ns()?;
+
+    let scipy_json = match &sc {
+        None => json!({"run": false}),
+        Some(Ok((t, j))) => json!({"run": true, "seconds": t, "best_J": j}),
+        Some(Err(e)) => json!({"run": false, "error": e}),
+    };
+    let threads = rayon::current_num_threads();
+    let report = json!({
+        "threads": threads,
+        "fit64": {
+            "driver_seconds": driver_s, "driver_J": driver_j,
+            "solvers": rows.iter().map(row_json).collect::<Vec<_>>(),
+            "scipy": scipy_json,
+        },
+        "reproduce": {"seconds": repro_s, "timing_s": timing},
+        "reference": refs,
+        "ansatz_ns": {"eval": eval_ns, "eval_grad": grad_ns},
+    });
+    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let jpath = args.out.join("perf.json");
+    let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())? + "\n";
+    std::fs::write(&jpath, text).map_err(|e| format!("{}: {e}", jpath.display()))?;
+    let md = markdown(&report, &rows, driver_s, driver_j, &sc, repro_s);
+    let mpath = args.out.join("perf.md");
+    std::fs::write(&mpath, &md).map_err(|e| format!("{}: {e}", mpath.display()))?;
+    print!("{md}");
+    eprintln!("perf: wrote {} and {}", jpath.display(), mpath.display());
+    Ok(())
+}
+
+fn e(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let s = format!("{v:.2e}");
+    if s.ends_with("e0") {
+        s[..s.len() - 2].to_string()
+    } else {
+        s
+    }
+}
+
+fn markdown(
+    r: &Value,
+    rows: &[Row],
+    driver_s: f64,
+    driver_j: f64,
+    sc: &Option<Result<(f64, f64), String>>,
+    repro_s: f64,
+) -> String {
+    let mut s = String::from(
+        "# Performance, measured\n\nGenerated by `cargo run --release -p oham-benches --bin perf`; every number below was measured by that run, on one machine in one sitting. Compare ratios, not times.\n\n",
+    );
+    let _ = writeln!(s, "Rayon threads: {}.\n", r["threads"]);
+    s += "## 1. The 64-start least-squares fit of step 1 [0, 3.5]\n\n";
+    let _ = writeln!(
+        s,
+        "`fit_breakpoints(&Case::PAPER, &[0.0, 3.5], Eq40, FitSettings {{ multistart.count = 64, .. }})` (what `oham fit` runs for `breakpoints = [0.0, 3.5]`, `starts = 64`): **{driver_s:.3} s**, J = {driver_j:.4}.\n"
+    );
+    match sc {
+        Some(Ok((t, j))) => {
+            let ratio = t / driver_s;
+            let _ = writeln!(
+                s,
+                "SciPy peer (`benches/peer/scipy_fit_baseline.py 513 64`): {t:.2} s, best J = {j:.4}. **Ratio: {ratio:.1}×** (target ≥ 100×: {}).\n",
+                if ratio >= 100.0 {
+                    "met".to_string()
+                } else {
+                    format!("missed by a factor {:.1}", 100.0 / ratio)
+                }
+            );
+        }
+        Some(Err(e)) => {
+            let _ = writeln!(s, "SciPy peer: failed ({e}).\n");
+        }
+        None => {
+            s += "SciPy peer: not run (pass `--python` with a Python that has NumPy and SciPy).\n\n"
+        }
+    }
+    s += "The same 64 starts, each solver on the same residual vector and analytic Jacobian (internal coordinates `C1..C7, ln λ, ln ω`), starts in parallel:\n\n";
+    s += "| solver | time | best J | starts converged (own criterion) | notes |\n|:--|--:|--:|--:|:--|\n";
+    for row in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} s | {:.4} | {} of {STARTS} | {} |",
+            row.solver, row.seconds, row.best_j, row.converged, row.note
+        );
+    }
+    s += "\n## 2. The reproduction (`cargo xtask reproduce`)\n\n";
+    let _ = writeln!(
+        s,
+        "In-process, after the build: **{repro_s:.2} s** (target ≤ 0.5 s: {}). Per stage (s):\n",
+        if repro_s <= 0.5 {
+            "met".to_string()
+        } else {
+            format!("missed by a factor {:.1}", repro_s / 0.5)
+        }
+    );
+    if let Some(t) = r["reproduce"]["timing_s"].as_object() {
+        s += "| stage | seconds |\n|:--|--:|\n";
+        for (k, v) in t {
+            let _ = writeln!(s, "| {k} | {:.3} |", v.as_f64().unwrap_or(f64::NAN));
+        }
+    }
+    s += "\n## 3. The reference DOP853 against `ode_solvers` 0.6.2's `Dop853`\n\n";
+    s += "Error of x(10) against our DOP853 at rtol = atol = 1e-14; median of the repetitions. Speed ratio = peer time / our time (≥ 1: ours is no slower).\n\n";
+    s += "| case | tol | ours | error | ode_solvers | error | speed ratio |\n|:--|--:|--:|--:|--:|--:|--:|\n";
+    for row in r["reference"].as_array().into_iter().flatten() {
+        let f = |k: &str| row[k].as_f64().unwrap_or(f64::NAN);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.3} ms | {} | {:.3} ms | {} | {:.2} |",
+            row["case"].as_str().unwrap_or("?"),
+            e(f("tol")),
+            f("ours_ms"),
+            e(f("ours_err")),
+            f("peer_ms"),
+            e(f("peer_err")),
+            f("speed_ratio")
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n## 4. The ansatz\n\neq. (40) with its closed-form memory: {:.0} ns per `eval`, {:.0} ns per `eval_grad` (9 parameters).",
+        r["ansatz_ns"]["eval"].as_f64().unwrap_or(f64::NAN),
+        r["ansatz_ns"]["eval_grad"].as_f64().unwrap_or(f64::NAN)
+    );
+    s
+}
+
+fn main() -> ExitCode {
+    let args = match parse() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("perf: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("perf: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
