@@ -502,6 +502,17 @@ fn next_grid_index(t0: f64, h: f64, t: f64) -> u64 {
 /// `≤ 0`, the bracket's left end is searched by halving towards the start.
 fn find_zero(seg: &Segment, s: f64, v_start: f64, v_end: f64) -> Option<(f64, f64, f64)> {
     const N: usize = 16;
+    // A cheap certificate that no sample can reach g ≤ 0: in Hairer's nested form every factor
+    // θ, 1 − θ lies in [0, 1], so |v(θ) − v0| ≤ Σ_j |F_j[1]| on the whole step, and the nested
+    // evaluation rounds that sum by at most ~14ε relative (the margin is 1e-12). When both ends
+    // have s·v > 0 and s·v0 exceeds the bound, every sample the loop below would take is > 0 and
+    // it would return `None`: skip it (most steps away from a reversal; bit-identical results).
+    if let Dense::Dop853 { y0, f } = &seg.dense {
+        let bound: f64 = f.iter().map(|fj| fj[1].abs()).sum();
+        if s * v_end > 0.0 && s * y0[1] > bound * (1.0 + 1e-12) && y0[1] == v_start {
+            return None;
+        }
+    }
     let h = seg.tb - seg.ta;
     let g = |th: f64| s * seg.eval(seg.ta + th * h)[1];
     let mut left = 0.0;
