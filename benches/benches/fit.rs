@@ -1,5 +1,6 @@
 //! One segment fit (the paper's step 1, from the paper's printed parameters and from a generic
 //! start): the project's Levenberg–Marquardt solver against argmin's built-in `GaussNewton`;
+//! the 64-start fit of step 1 with each local method (the speed target, `docs/performance.md`);
 //! and the step-1 multistart (16 generated starts) on 1 and on 2 rayon threads.
 //!
 //! Before timing, the outcome of both local solvers from the same start is printed once to
@@ -70,6 +71,34 @@ fn bench(c: &mut Criterion) {
                     .configure(|s| s.param(u0.clone()).max_iters(max_iters))
                     .run();
                 black_box(res.map(|r| r.state.best_cost).ok())
+            })
+        });
+    }
+    g.finish();
+
+    // The speed target's job: the 64-start fit of step 1 as `oham fit` runs it
+    // (`crates/oham/examples/step1_64.toml`), with each local method.
+    let case = oham_model::Case::PAPER;
+    let eq40: std::sync::Arc<dyn oham_ansatz::Ansatz> = std::sync::Arc::new(ansatz);
+    let mut g = c.benchmark_group("fit64");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(10))
+        .warm_up_time(Duration::from_millis(500));
+    for (label, method) in [
+        ("lm", oham_optim::Method::LevenbergMarquardt),
+        ("gauss_newton", oham_optim::Method::GaussNewton),
+    ] {
+        let mut fs = oham_optim::FitSettings::default();
+        fs.multistart.count = 64;
+        fs.lm.method = method;
+        g.bench_function(label, |b| {
+            b.iter(|| {
+                oham_optim::fit_breakpoints(
+                    black_box(&case),
+                    &[0.0, 3.5],
+                    std::sync::Arc::clone(&eq40),
+                    &fs,
+                )
             })
         });
     }

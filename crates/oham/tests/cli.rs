@@ -38,7 +38,7 @@ fn check_prints_the_dimensionless_case_and_the_scaling() {
     for line in ["c = 0.1", "mu = 5.0", "v0 = 0.2", "omega_n = 20.0"] {
         assert!(out.contains(line), "missing {line:?} in\n{out}");
     }
-    for name in ["paper.toml", "stick_slip.toml"] {
+    for name in ["paper.toml", "stick_slip.toml", "step1_64.toml"] {
         assert!(oham(&["check", &example(name)]).status.success());
     }
 }
