@@ -25,12 +25,14 @@
 #![warn(missing_docs)]
 
 mod error;
+pub mod law;
 pub mod operators;
 mod params;
 mod sgn;
 pub mod system;
 
 pub use error::ModelError;
+pub use law::{DamperLaw, field_dependent};
 pub use operators::{
     Candidate, Jet, ZForm, ZJet, linear_operator, residual, residual_with_sign, sgn,
 };

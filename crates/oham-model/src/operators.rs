@@ -6,7 +6,8 @@
 //! z-form). The ansatz crate supplies closed-form candidates; tests supply numerical ones.
 
 use crate::error::ModelError;
-use crate::params::{Case, Params};
+use crate::law::DamperLaw;
+use crate::params::Case;
 
 /// A candidate `x(t)` at one time: value, derivatives and memory
 /// `y(t) = ∫0^t μ e^{−μ(t−τ)} x'(τ) dτ`.
@@ -48,12 +49,15 @@ pub fn sgn(v: f64) -> f64 {
 ///
 /// Use this form to replace `sgn` by a Fourier series (the paper's route) or to impose the stick
 /// value.
-pub fn residual_with_sign(p: &Params, j: &Jet, sgn_v: f64) -> f64 {
-    j.ddx + 2.0 * p.c() * j.memory + j.x + p.alpha() * j.x * j.x * j.x + p.beta() * sgn_v + p.f0()
+///
+/// For any law: `R = m_e x'' + 2c y + c0 x' + g(x) + φ(|x'|)·sgn_v` ([`DamperLaw`]).
+pub fn residual_with_sign<L: DamperLaw + ?Sized>(p: &L, j: &Jet, sgn_v: f64) -> f64 {
+    p.residual_with_sign(j, sgn_v)
 }
 
-/// Residual of eq. (29), `R = x'' + 2c y + x + α x³ + β sgn(x') + f0`, with the exact `sgn`.
-pub fn residual(p: &Params, j: &Jet) -> f64 {
+/// Residual of eq. (29), `R = x'' + 2c y + x + α x³ + β sgn(x') + f0` (any law:
+/// [`residual_with_sign`]), with the exact `sgn`.
+pub fn residual<L: DamperLaw + ?Sized>(p: &L, j: &Jet) -> f64 {
     residual_with_sign(p, j, sgn(j.dx))
 }
 

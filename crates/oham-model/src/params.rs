@@ -1,6 +1,8 @@
 //! Parameters of the damper, in dimensionless (29)–(30) and dimensional (10)–(11) form.
 
 use crate::error::{ModelError, finite, non_negative, positive};
+use crate::law::DamperLaw;
+use crate::operators::Jet;
 
 /// Dimensionless damper parameters of eq. (29): `c`, `μ`, `α`, `β`, `f0`.
 ///
@@ -10,6 +12,11 @@ use crate::error::{ModelError, finite, non_negative, positive};
 ///
 /// Invariants (checked by [`Params::new`]): every value finite, `c ≥ 0`, `μ > 0`, `β ≥ 0`.
 /// `α` and `f0` may have either sign (a softening spring, an offset either way).
+///
+/// The paper's law is what [`Params::new`] builds. The other built-in laws of
+/// [`crate::law`] add a viscous term ([`Params::with_viscous`]), a Herschel–Bulkley
+/// post-yield branch ([`Params::with_herschel_bulkley`]) or an added fluid mass
+/// ([`Params::with_added_mass`]); `Params` implements [`DamperLaw`] for all of them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
     c: f64,
@@ -17,6 +24,14 @@ pub struct Params {
     alpha: f64,
     beta: f64,
     f0: f64,
+    /// Viscous coefficient `c0 ≥ 0` (Bingham with viscosity, eq. (2)).
+    c0: f64,
+    /// Herschel–Bulkley consistency `k ≥ 0` (eq. (3)); 0 for the other laws.
+    consistency: f64,
+    /// Herschel–Bulkley flow index `m > 0`: `φ = β + k|v|^{1/m}`.
+    flow_index: f64,
+    /// Effective mass `1 + m_a` (Li's added fluid mass, eq. (7)).
+    mass: f64,
 }
 
 impl Params {
@@ -31,7 +46,85 @@ impl Params {
             alpha: finite("alpha", alpha)?,
             beta: non_negative("beta", beta)?,
             f0: finite("f0", f0)?,
+            c0: 0.0,
+            consistency: 0.0,
+            flow_index: 1.0,
+            mass: 1.0,
         })
+    }
+
+    /// Add viscous damping `c0·x'` (Stanway's Bingham model, eq. (2)): `c0` is added to the
+    /// viscous coefficient already there.
+    ///
+    /// # Errors
+    /// [`ModelError`] if `c0` is not finite and `≥ 0`.
+    pub fn with_viscous(mut self, c0: f64) -> Result<Self, ModelError> {
+        self.c0 += non_negative("c0", c0)?;
+        Ok(self)
+    }
+
+    /// Replace the Coulomb friction `β` by the Herschel–Bulkley law (eq. (3))
+    /// `φ(|v|) = β + k|v|^{1/m}`: consistency `k ≥ 0`, flow index `m > 0`. `k = 0` is the
+    /// Coulomb law itself; `m = 1` is viscous damping with coefficient `k` and is stored as
+    /// such ([`Params::with_viscous`]), so the two give identical results.
+    ///
+    /// # Errors
+    /// [`ModelError`] for `k` not finite and `≥ 0` (field `consistency`) or `m` not finite
+    /// and `> 0` (field `flow_index`).
+    pub fn with_herschel_bulkley(mut self, k: f64, m: f64) -> Result<Self, ModelError> {
+        let k = non_negative("consistency", k)?;
+        let m = positive("flow_index", m)?;
+        if k == 0.0 {
+            return Ok(self);
+        }
+        if m == 1.0 {
+            return self.with_viscous(k);
+        }
+        self.consistency = k;
+        self.flow_index = m;
+        Ok(self)
+    }
+
+    /// Add a fluid mass `m_a ≥ 0` to the unit mass (Li's model, eq. (7)): the law becomes
+    /// `(1 + m_a) x'' + … = 0`.
+    ///
+    /// # Errors
+    /// [`ModelError`] if `m_a` is not finite and `≥ 0` (field `added_mass`).
+    pub fn with_added_mass(mut self, m_a: f64) -> Result<Self, ModelError> {
+        self.mass += non_negative("added_mass", m_a)?;
+        Ok(self)
+    }
+
+    /// Viscous coefficient `c0` (0 for the paper's law).
+    pub const fn c0(&self) -> f64 {
+        self.c0
+    }
+    /// Herschel–Bulkley consistency `k` (0 unless [`Params::with_herschel_bulkley`]).
+    pub const fn consistency(&self) -> f64 {
+        self.consistency
+    }
+    /// Herschel–Bulkley flow index `m` (1 unless [`Params::with_herschel_bulkley`]).
+    pub const fn flow_index(&self) -> f64 {
+        self.flow_index
+    }
+    /// Effective mass `1 + m_a`.
+    pub const fn mass(&self) -> f64 {
+        self.mass
+    }
+    /// Whether this is the paper's law (29): no viscous term, Coulomb friction, unit mass.
+    pub fn is_paper_law(&self) -> bool {
+        self.c0 == 0.0 && self.consistency == 0.0 && self.mass == 1.0
+    }
+    /// The law's name: `"paper"`, `"bingham"` (with a viscous term) or `"herschel-bulkley"`
+    /// (each possibly with an added mass).
+    pub fn law_name(&self) -> &'static str {
+        if self.consistency != 0.0 {
+            "herschel-bulkley"
+        } else if self.c0 != 0.0 {
+            "bingham"
+        } else {
+            "paper"
+        }
     }
 
     /// Damping coefficient `c = c̄ / (2√(k m))` of the memory term.
@@ -75,6 +168,10 @@ impl Case {
             alpha: 1.0,
             beta: 0.1,
             f0: 0.1,
+            c0: 0.0,
+            consistency: 0.0,
+            flow_index: 1.0,
+            mass: 1.0,
         },
         a: 5.0,
         v0: 0.1,
@@ -294,5 +391,95 @@ impl Dimensional {
             + self.alpha * self.k * x * x * x
             + self.k * self.beta * sgn_v
             + self.k * self.f0
+    }
+}
+
+/// The built-in laws (see [`crate::law`]). For the paper's law every method evaluates the
+/// expression the code used before laws existed, operation for operation, so results are
+/// bit-identical; the other laws take the general form.
+impl DamperLaw for Params {
+    fn c(&self) -> f64 {
+        self.c
+    }
+    fn mu(&self) -> f64 {
+        self.mu
+    }
+    fn mass(&self) -> f64 {
+        self.mass
+    }
+    fn viscous(&self) -> f64 {
+        self.c0
+    }
+    fn restoring(&self, x: f64) -> f64 {
+        x + self.alpha * x * x * x + self.f0
+    }
+    fn restoring_slope(&self, x: f64) -> f64 {
+        1.0 + 3.0 * self.alpha * x * x
+    }
+    fn restoring_magnitude(&self, x: f64) -> f64 {
+        x.abs() + self.alpha.abs() * x.abs().powi(3) + self.f0.abs()
+    }
+    fn potential(&self, x: f64) -> f64 {
+        let x2 = x * x;
+        0.5 * x2 + 0.25 * self.alpha * x2 * x2 + self.f0 * x
+    }
+    fn friction(&self, speed: f64) -> f64 {
+        if self.consistency == 0.0 {
+            self.beta
+        } else {
+            self.beta + self.consistency * speed.powf(1.0 / self.flow_index)
+        }
+    }
+    fn friction_slope(&self, speed: f64) -> f64 {
+        if self.consistency == 0.0 {
+            0.0
+        } else {
+            let e = 1.0 / self.flow_index;
+            self.consistency * e * speed.powf(e - 1.0)
+        }
+    }
+    fn yield_force(&self) -> f64 {
+        self.beta
+    }
+    fn residual_with_sign(&self, j: &Jet, s: f64) -> f64 {
+        if self.is_paper_law() {
+            j.ddx
+                + 2.0 * self.c * j.memory
+                + j.x
+                + self.alpha * j.x * j.x * j.x
+                + self.beta * s
+                + self.f0
+        } else {
+            self.mass * j.ddx
+                + 2.0 * self.c * j.memory
+                + self.restoring(j.x)
+                + self.dissipative_force(j.dx, s)
+        }
+    }
+    fn acceleration(&self, x: f64, v: f64, y: f64, s: f64) -> f64 {
+        if self.is_paper_law() {
+            -self.holding_force(x, y) - self.beta * s
+        } else {
+            -(self.holding_force(x, y) + self.dissipative_force(v, s)) / self.mass
+        }
+    }
+    fn energy(&self, x: f64, v: f64, y: f64) -> f64 {
+        if self.is_paper_law() {
+            let x2 = x * x;
+            0.5 * v * v
+                + 0.5 * x2
+                + 0.25 * self.alpha * x2 * x2
+                + self.f0 * x
+                + self.c / self.mu * y * y
+        } else {
+            0.5 * self.mass * v * v + self.potential(x) + self.c / self.mu * y * y
+        }
+    }
+    fn dissipation(&self, v: f64, y: f64) -> f64 {
+        if self.is_paper_law() {
+            self.beta * v.abs() + 2.0 * self.c * y * y
+        } else {
+            self.friction(v.abs()) * v.abs() + self.c0 * v * v + 2.0 * self.c * y * y
+        }
     }
 }

@@ -19,7 +19,7 @@
 
 use crate::error::OptimError;
 use crate::piecewise::{Piece, PiecewiseSolution};
-use oham_model::{Params, residual_with_sign, sgn};
+use oham_model::{DamperLaw, Params, residual_with_sign, sgn};
 
 /// The estimate on a grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,7 +54,8 @@ pub fn defect_error_estimate(
         });
     }
     let (t0, _) = sol.interval();
-    let (c, mu, alpha) = (p.c(), p.mu(), p.alpha());
+    let (c, mu) = (p.c(), p.mu());
+    let paper = p.is_paper_law();
     let mut s = [0.0; 3];
     let mut out = ErrorEstimate {
         t: vec![t0],
@@ -94,8 +95,14 @@ pub fn defect_error_estimate(
                         sgn(j.dx)
                     };
                     let r = residual_with_sign(p, &j, sv);
-                    let k = 1.0 + 3.0 * alpha * j.x * j.x;
-                    Ok([s[1], -r - 2.0 * c * s[2] - k * s[0], mu * (s[1] - s[2])])
+                    let k = p.restoring_slope(j.x);
+                    if paper {
+                        return Ok([s[1], -r - 2.0 * c * s[2] - k * s[0], mu * (s[1] - s[2])]);
+                    }
+                    // m_e e'' = −R − 2c e_y − g'(x̄) e − (c0 + φ'(|x̄'|)) e'
+                    let kv = p.residual_velocity_slope(j.dx);
+                    let acc = (-r - 2.0 * c * s[2] - k * s[0] - kv * s[1]) / p.mass();
+                    Ok([s[1], acc, mu * (s[1] - s[2])])
                 };
                 let add = |x: [f64; 3], d: [f64; 3], w: f64| {
                     [x[0] + w * d[0], x[1] + w * d[1], x[2] + w * d[2]]

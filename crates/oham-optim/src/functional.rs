@@ -15,7 +15,7 @@
 use crate::error::OptimError;
 use crate::quadrature::Quadrature;
 use oham_ansatz::{Ansatz, ParamKind, Start};
-use oham_model::{Candidate, Jet, Params, SgnSeries};
+use oham_model::{Candidate, DamperLaw, Jet, Params, SgnSeries};
 
 /// How `sgn(x̄')` enters the residual.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -288,13 +288,8 @@ impl<'a> SegmentProblem<'a> {
         let pm = &self.setup.params;
         let y = self.setup.y0 * (-pm.mu() * s).exp() + j.memory;
         let (sig, dsig) = self.sign_term(p, s, j.dx);
-        let r = j.ddx
-            + 2.0 * pm.c() * y
-            + j.x
-            + pm.alpha() * j.x * j.x * j.x
-            + pm.beta() * sig
-            + pm.f0();
-        (r, dsig)
+        let full = Jet { memory: y, ..*j };
+        (pm.residual_with_sign(&full, sig), dsig)
     }
 
     /// The full jet at local time `s` (history memory added) for ansatz parameters `p`.
@@ -377,9 +372,17 @@ impl<'a> SegmentProblem<'a> {
             let (r, dsig) = self.r_of(p, s, &j);
             out[i] = sw * r;
             if let Some(jac) = jac.as_deref_mut() {
-                let dx_coef = 1.0 + 3.0 * pm.alpha() * j.x * j.x;
+                // ∂R/∂p = m_e ∂x̄'' + 2c ∂m + g'(x̄) ∂x̄ + (c0 + φ'(|x̄'|)) ∂x̄' (the last term
+                // and m_e only for laws other than the paper's, whose expression is kept).
+                let dx_coef = pm.restoring_slope(j.x);
+                let paper = pm.is_paper_law();
+                let v_coef = pm.residual_velocity_slope(j.dx);
                 for (k, g) in grad.iter().enumerate() {
-                    let mut d = g.ddx + 2.0 * pm.c() * g.memory + dx_coef * g.x;
+                    let mut d = if paper {
+                        g.ddx + 2.0 * pm.c() * g.memory + dx_coef * g.x
+                    } else {
+                        pm.mass() * g.ddx + 2.0 * pm.c() * g.memory + dx_coef * g.x + v_coef * g.dx
+                    };
                     if Some(k) == self.freq_index {
                         d += pm.beta() * dsig;
                     }
@@ -409,18 +412,17 @@ impl<'a> SegmentProblem<'a> {
         true
     }
 
-    /// The magnitude `T(s) = |x̄''| + 2c|y| + |x̄| + |α||x̄|³ + β|σ| + |f0|` of the terms of
-    /// `R(s)` at local time `s`: the scale against which a residual is small.
+    /// The magnitude `T(s) = m_e|x̄''| + 2c|y| + c0|x̄'| + (|x̄| + |α||x̄|³ + |f0|) + φ(|x̄'|)|σ|`
+    /// of the terms of `R(s)` at local time `s`: the scale against which a residual is small.
     fn term_scale(&self, p: &[f64], s: f64, j: &Jet) -> f64 {
         let pm = &self.setup.params;
         let y = self.setup.y0 * (-pm.mu() * s).exp() + j.memory;
         let (sig, _) = self.sign_term(p, s, j.dx);
-        j.ddx.abs()
+        pm.mass() * j.ddx.abs()
             + 2.0 * pm.c() * y.abs()
-            + j.x.abs()
-            + pm.alpha().abs() * j.x.abs().powi(3)
-            + pm.beta() * sig.abs()
-            + pm.f0().abs()
+            + pm.viscous() * j.dx.abs()
+            + pm.restoring_magnitude(j.x)
+            + pm.friction(j.dx.abs()) * sig.abs()
     }
 
     /// Whether ansatz parameters `p` with criterion cost `criterion_cost = ‖r‖²` solve a square

@@ -438,7 +438,8 @@ pub fn base_point(kinds: &[ParamKind], p: &Params, start: &Start, rate: f64) -> 
     } else {
         2.0 * e
     };
-    let w2 = 1.0 + 0.75 * al * a2;
+    // The effective mass of the law (1 for the paper's; dividing by it is then exact).
+    let w2 = (1.0 + 0.75 * al * a2) / p.mass();
     let omega = if w2.is_finite() && w2 > 0.0 {
         w2.sqrt()
     } else {

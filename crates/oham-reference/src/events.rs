@@ -29,7 +29,7 @@
 //! chattering and the step count does not depend on how long the mass is stuck.
 
 use oham_model::system::{mode_at_rest, rhs, slip_time};
-use oham_model::{Mode, Params, State};
+use oham_model::{DamperLaw, Mode, Params, State};
 
 use crate::error::ReferenceError;
 use crate::problem::Problem;
@@ -335,11 +335,7 @@ pub(crate) fn integrate(
                 mode = Mode::Stick;
                 stick_margin = 64.0
                     * f64::EPSILON
-                    * (y[0].abs()
-                        + (p.alpha() * y[0] * y[0] * y[0]).abs()
-                        + p.f0().abs()
-                        + (2.0 * p.c() * y[2]).abs()
-                        + p.beta());
+                    * (p.restoring_magnitude(y[0]) + (2.0 * p.c() * y[2]).abs() + p.yield_force());
                 let popped = match events.last() {
                     Some(e) if e.t == t => events.pop().map(|e| e.kind),
                     _ => None,

@@ -1,8 +1,7 @@
 //! The classical fourth-order Runge–Kutta method with a fixed step, as the paper used (§4,
 //! Fig. 5), in two variants.
 
-use oham_model::system::holding_force;
-use oham_model::{Mode, Params, sgn};
+use oham_model::{DamperLaw, Mode, Params, sgn};
 
 use crate::error::{ReferenceError, finite};
 use crate::events::{Control, StepOut, Stepper, f_of, integrate};
@@ -148,7 +147,7 @@ impl Rk4 {
 fn plain_rhs(p: &Params, s: &[f64; 3]) -> [f64; 3] {
     [
         s[1],
-        -holding_force(p, s[0], s[2]) - p.beta() * sgn(s[1]),
+        p.acceleration(s[0], s[1], s[2], sgn(s[1])),
         p.mu() * (s[1] - s[2]),
     ]
 }

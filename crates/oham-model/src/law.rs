@@ -1,0 +1,147 @@
+//! Damper laws: the one place where the forces of the equation are written.
+//!
+//! The paper's §1 surveys the MR damper models its eq. (10) comes from. Every law here has the
+//! form
+//!
+//! ```text
+//! m_e x'' + 2c·y + c0·x' + g(x) + φ(|x'|)·sgn(x') = 0,      y' = μ (x' − y)
+//! ```
+//!
+//! with a restoring force `g` (spring and offset), a viscous coefficient `c0 ≥ 0`, a friction
+//! law `φ(|v|) ≥ 0` whose value at rest `φ(0)` is the yield force, the Maxwell memory `(c, μ)`
+//! of eq. (29), and an effective mass `m_e > 0`. [`DamperLaw`] is that form as a trait;
+//! everything else in the workspace — the residual, the local system's right-hand side, the
+//! stick test, the energy balance — is derived from its methods (module [`crate::system`],
+//! [`crate::operators`]).
+//!
+//! The built-in laws are carried by [`Params`](crate::Params), which implements the trait:
+//!
+//! | law | `g(x)` | `c0` | `φ(|v|)` | `m_e` | source |
+//! |:--|:--|:--|:--|:--|:--|
+//! | the paper's (29) (default) | `x + αx³ + f0` | 0 | `β` | 1 | (10), (29) |
+//! | Bingham with viscosity (Stanway) | same | `c0` | `β` | 1 | (2) |
+//! | Herschel–Bulkley | same | `c0` | `β + k|v|^{1/m}` | 1 | (3) |
+//! | Li's added fluid mass | same | any | any | `1 + m_a` | (7) |
+//!
+//! with [`Params::with_viscous`](crate::Params::with_viscous),
+//! [`Params::with_herschel_bulkley`](crate::Params::with_herschel_bulkley),
+//! [`Params::with_added_mass`](crate::Params::with_added_mass). The field dependence of eq.
+//! (4), `Y(B) = Y∞ + (Y0 − Y∞)(2e^{−Bα} − e^{−2Bα})`, maps a field density to any of these
+//! parameters ([`field_dependent`]).
+//!
+//! **Bit-identity.** A `Params` built by [`Params::new`](crate::Params::new) alone is the
+//! paper's law, and its trait methods evaluate the very expressions the code used before laws
+//! existed (same operations in the same order), so the paper's reproduction is unchanged bit
+//! for bit. A Herschel–Bulkley law with `k = 0` is the paper's law; one with index `m = 1` is
+//! stored as Bingham with viscosity `c0 + k` (the same law, and the same bits).
+//!
+//! **Laws with internal state.** The Bingham body (5) and Gamota–Filisko (6) put a spring and
+//! dashpot in series with the friction element, so the damper force depends on an internal
+//! displacement `z` with its own equation (`z' = …` when the element slips, `z' = 0` when it
+//! sticks). They do not fit this trait: it would need a state beyond `(x, v, y)` —
+//! `fn internal_dim(&self) -> usize`, `fn internal_rhs(&self, x, v, z, dz)` and a force
+//! `g(x, z)` — and the reference, the residual and the ansatz families would all carry `z`.
+//! They are not implemented, and nothing here pretends to.
+
+use crate::operators::Jet;
+
+/// A damper law of the form `m_e x'' + 2c y + c0 x' + g(x) + φ(|x'|) sgn(x') = 0`,
+/// `y' = μ(x' − y)` (see the module docs). Implementors supply the forces; the residual, its
+/// partial derivatives, the stick test, the right-hand side and the energy follow.
+pub trait DamperLaw: Send + Sync {
+    /// Memory (Maxwell) coefficient `c ≥ 0` of `2c·y`.
+    fn c(&self) -> f64;
+    /// Memory relaxation rate `μ > 0`.
+    fn mu(&self) -> f64;
+    /// Effective mass `m_e > 0` (default 1).
+    fn mass(&self) -> f64 {
+        1.0
+    }
+    /// Viscous coefficient `c0 ≥ 0` (default 0).
+    fn viscous(&self) -> f64 {
+        0.0
+    }
+    /// Restoring force `g(x)` (spring and offset).
+    fn restoring(&self, x: f64) -> f64;
+    /// `g'(x)`.
+    fn restoring_slope(&self, x: f64) -> f64;
+    /// The sum of the magnitudes of the terms of `g(x)` (the scale a residual is small
+    /// against; default `|g(x)|`).
+    fn restoring_magnitude(&self, x: f64) -> f64 {
+        self.restoring(x).abs()
+    }
+    /// Potential `G(x)` with `G' = g`, `G(0) = 0`.
+    fn potential(&self, x: f64) -> f64;
+    /// Friction magnitude `φ(|v|) ≥ 0` for a speed `|v| ≥ 0`; `φ(0)` is the yield force.
+    fn friction(&self, speed: f64) -> f64;
+    /// `φ'(|v|)` for `|v| > 0`.
+    fn friction_slope(&self, speed: f64) -> f64;
+    /// Yield force `φ(0)`: friction can hold the mass at rest while `|g(x) + 2c y| ≤ φ(0)`.
+    fn yield_force(&self) -> f64 {
+        self.friction(0.0)
+    }
+    /// A frequency guess for the starts of a fit from the state `(x, v)`: the linearised
+    /// `√(g'(x)/m_e)`, or 1 where that is not positive.
+    fn frequency_guess(&self, x: f64, _v: f64) -> f64 {
+        let w2 = self.restoring_slope(x) / self.mass();
+        if w2.is_finite() && w2 > 0.0 {
+            w2.sqrt()
+        } else {
+            1.0
+        }
+    }
+
+    /// The force `F = g(x) + 2c y` friction must balance to hold the mass at `v = 0`.
+    fn holding_force(&self, x: f64, y: f64) -> f64 {
+        self.restoring(x) + 2.0 * self.c() * y
+    }
+
+    /// The damper force `c0 v + φ(|v|) s` for a velocity `v` and a value `s` of `sgn(v)`.
+    fn dissipative_force(&self, v: f64, s: f64) -> f64 {
+        self.viscous() * v + self.friction(v.abs()) * s
+    }
+
+    /// The residual `R = m_e x'' + 2c y + c0 x' + g(x) + φ(|x'|)·s` of a jet (its `memory`
+    /// is the full `y`) with a caller-supplied value `s` of `sgn(x')` (a Fourier series, the
+    /// stick value).
+    fn residual_with_sign(&self, j: &Jet, s: f64) -> f64 {
+        self.mass() * j.ddx
+            + 2.0 * self.c() * j.memory
+            + self.restoring(j.x)
+            + self.dissipative_force(j.dx, s)
+    }
+
+    /// `∂R/∂x' = c0 + φ'(|x'|)` away from `x' = 0` (the jump of `sgn` contributes nothing
+    /// there); `c0` at `x' = 0`.
+    fn residual_velocity_slope(&self, v: f64) -> f64 {
+        if v == 0.0 {
+            self.viscous()
+        } else {
+            self.viscous() + self.friction_slope(v.abs())
+        }
+    }
+
+    /// `v' = −(2c y + c0 v + g(x) + φ(|v|) s) / m_e` in a slip mode with sign `s`.
+    fn acceleration(&self, x: f64, v: f64, y: f64, s: f64) -> f64 {
+        -(self.holding_force(x, y) + self.dissipative_force(v, s)) / self.mass()
+    }
+
+    /// Energy `E = m_e v²/2 + G(x) + (c/μ) y²`; along solutions `dE/dt = −D ≤ 0`
+    /// ([`DamperLaw::dissipation`]).
+    fn energy(&self, x: f64, v: f64, y: f64) -> f64 {
+        0.5 * self.mass() * v * v + self.potential(x) + self.c() / self.mu() * y * y
+    }
+
+    /// Dissipation rate `D = φ(|v|)|v| + c0 v² + 2c y²`.
+    fn dissipation(&self, v: f64, y: f64) -> f64 {
+        self.friction(v.abs()) * v.abs() + self.viscous() * v * v + 2.0 * self.c() * y * y
+    }
+}
+
+/// The field dependence of eq. (4): `Y(B) = Y∞ + (Y0 − Y∞)(2e^{−Bα} − e^{−2Bα})`, a
+/// parameter's value at field density `B ≥ 0` from its value at zero field `y0 = Y(0)` and at
+/// saturation `y_inf = Y(∞)`, with rate `α > 0`.
+pub fn field_dependent(b: f64, rate: f64, y0: f64, y_inf: f64) -> f64 {
+    let e = (-b * rate).exp();
+    y_inf + (y0 - y_inf) * (2.0 * e - e * e)
+}
