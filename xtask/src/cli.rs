@@ -15,6 +15,7 @@ tasks:
              --check: also compare with the committed docs/reproduction/fig5.json and fail,
              naming the field, if a value drifted (1e-9 for reference/published, 1e-6 for fits).
   sweep [--n N] [--seed S] [--out DIR] [--tol T] [--max-fits M] [--part K/N] [--from FILE]...
+        [--law paper|bingham|herschel-bulkley]
              the robustness sweep: N random dampers (default 200, seed 1) refined by OHAM and
              compared with the reference; writes sweep.jsonl, robustness.md and robustness.svg
              into DIR (default: target/sweep; `--out docs` remakes the committed page).
@@ -151,6 +152,7 @@ fn parse_sweep(args: &[String]) -> Result<oham::sweep::SweepOpts, CliError> {
         tol: None,
         max_fits: None,
         from: Vec::new(),
+        law: oham::sweep::SweepLaw::Paper,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -166,6 +168,7 @@ fn parse_sweep(args: &[String]) -> Result<oham::sweep::SweepOpts, CliError> {
             "--max-fits" => "--max-fits",
             "--part" => "--part",
             "--from" => "--from",
+            "--law" => "--law",
             other => {
                 return Err(CliError::UnknownFlag {
                     task: "sweep",
@@ -191,6 +194,14 @@ fn parse_sweep(args: &[String]) -> Result<oham::sweep::SweepOpts, CliError> {
                     .ok_or_else(|| bad("must be an integer >= 1"))?;
             }
             "--seed" => o.seed = value.parse().map_err(|_| bad("must be an integer >= 0"))?,
+            "--law" => {
+                o.law = match value.as_str() {
+                    "paper" => oham::sweep::SweepLaw::Paper,
+                    "bingham" => oham::sweep::SweepLaw::Bingham,
+                    "herschel-bulkley" => oham::sweep::SweepLaw::HerschelBulkley,
+                    _ => return Err(bad("must be paper, bingham or herschel-bulkley")),
+                };
+            }
             "--max-fits" => {
                 o.max_fits = Some(
                     value

@@ -9,6 +9,10 @@
 //! ```
 //!
 //! A short tour:
+//! - [`law`]: the [`DamperLaw`] trait — `m_e x'' + 2c y + c0 x' + g(x) + φ(|x'|) sgn x' = 0` —,
+//!   the one place where the forces are written; [`Params`] implements it for the paper's law
+//!   and the other built-in laws of the paper's §1 (Bingham with viscosity, Herschel–Bulkley,
+//!   added fluid mass), [`field_dependent`] is eq. (4). Everything below derives from it.
 //! - [`Params`], [`Case`]: validated dimensionless parameters (29)–(30) and [`Case::PAPER`], the
 //!   §4 set. [`Dimensional`] and [`Scaling`]: the dimensional equation (10)–(11) and the
 //!   (corrected) time scale `t = t̄ √(k/m)` of (28).

@@ -63,6 +63,15 @@ fn check_jacobian(problem: &SegmentProblem<'_>, ansatz: &dyn Ansatz, p: &[f64]) 
                 if dp.signum() != dm.signum() {
                     continue;
                 }
+                // A shear-thinning friction β + k|x̄'|^{1/m} (m > 1) has an unbounded slope
+                // at x̄' = 0: the difference quotient is meaningless within a few steps of it.
+                let law = &problem.setup().params;
+                if law.flow_index() > 1.0
+                    && law.consistency() > 0.0
+                    && dp.abs().min(dm.abs()) < 1e-2
+                {
+                    continue;
+                }
             }
             let fd = (rp[i] - rm[i]) / (2.0 * h);
             let (mut up2, mut um2) = (u.clone(), u.clone());
@@ -107,6 +116,37 @@ proptest! {
         let sgn = if fourier == 0 { SgnRule::Exact } else { SgnRule::Fourier(5) };
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
         let problem = SegmentProblem::new(setup(*case.params(), Start { x0, v0 }, y0, length, sgn, crit), &a).unwrap();
+        let mut p = c.clone();
+        p.push(lambda);
+        p.push(omega);
+        check_jacobian(&problem, &a, &p);
+    }
+
+    /// The Jacobian with the ∂R/∂x̄' term of a velocity-dependent law (viscous `c0`,
+    /// Herschel–Bulkley `k|v|^{1/m}`) and an added mass, for random laws.
+    #[test]
+    fn jacobian_matches_central_differences_for_every_law(
+        c in prop::collection::vec(-3.0f64..3.0, 7),
+        lambda in 0.2f64..1.5,
+        omega in 0.5f64..4.0,
+        x0 in -5.0f64..5.0,
+        v0 in -3.0f64..3.0,
+        y0 in -2.0f64..2.0,
+        length in 0.2f64..1.5,
+        c0 in 0.0f64..1.0,
+        k in 0.0f64..1.0,
+        m in 0.5f64..3.0,
+        ma in 0.0f64..1.0,
+        colloc in any::<bool>(),
+    ) {
+        let law = Case::PAPER.params()
+            .with_viscous(c0)
+            .and_then(|p| p.with_herschel_bulkley(k, m))
+            .and_then(|p| p.with_added_mass(ma))
+            .unwrap();
+        let a = Eq40::new(law.mu()).unwrap();
+        let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
+        let problem = SegmentProblem::new(setup(law, Start { x0, v0 }, y0, length, SgnRule::Exact, crit), &a).unwrap();
         let mut p = c.clone();
         p.push(lambda);
         p.push(omega);

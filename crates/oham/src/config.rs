@@ -9,6 +9,9 @@
 //! f0 = 0.1
 //! A = 5.0
 //! v0 = 0.1
+//! # law = "paper"  # the default (eq. (29)); or "bingham" with c0 = …, or "herschel-bulkley"
+//! #                # with consistency = …, flow_index = … (and optionally c0); added_mass = …
+//! #                # adds Li's fluid mass to any law (see oham_model::law)
 //! # … or instead a [dimensional] table: m, c_bar, mu_bar, k, alpha, beta, f0, A, v0_bar
 //! # (eq. (10)–(11); scaled by the corrected eq. (28), t = t̄·√(k/m))
 //! [time]
@@ -19,7 +22,14 @@
 //! criterion = "least-squares"   # or "collocation", "galerkin"
 //! method = "levenberg-marquardt" # the local solver; or "gauss-newton"
 //! ansatz = "eq40"   # or a builder grid, e.g. ansatz = { degree = 3, rates = [1.0], harmonics = [0, 1, 3] }
+//! [field]            # optional, eq. (4): parameters as functions of a field density B
+//! B = 0.8            # >= 0
+//! rate = 1.5         # α of eq. (4), > 0
+//! beta = { zero = 0.05, saturated = 0.4 }   # Y(B) = Y∞ + (Y0 − Y∞)(2e^{−Bα} − e^{−2Bα})
 //! ```
+//!
+//! A parameter given in `[field]` (any of `c, mu, alpha, beta, f0, c0, consistency`) is computed
+//! from `B` and must not also be given in `[model]`.
 //!
 //! Rules: exactly one of `[model]` and `[dimensional]`; every parameter finite; `mu > 0`,
 //! `c ≥ 0`, `beta ≥ 0` (and `m, k, mu_bar > 0`, `c_bar ≥ 0` for the dimensional form);
@@ -124,7 +134,8 @@ struct RawGrid {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Raw {
-    model: Option<CaseValues>,
+    model: Option<RawModel>,
+    field: Option<RawField>,
     dimensional: Option<RawDimensional>,
     time: RawTime,
     #[serde(default)]
@@ -133,7 +144,7 @@ struct Raw {
 
 /// The seven numbers of a dimensionless case (eq. (29)–(30)) as they are written in files: the
 /// `[model]` table, the paper's `data/published.json`, a fit report's `model`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaseValues {
     /// Memory coupling `c`.
@@ -151,17 +162,90 @@ pub struct CaseValues {
     pub a: f64,
     /// Initial velocity.
     pub v0: f64,
+    /// The damper law: `"paper"` (eq. (29), the default), `"bingham"` (with a viscous term
+    /// `c0 x'`, eq. (2)) or `"herschel-bulkley"` (`φ = β + k|x'|^{1/m}`, eq. (3)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub law: Option<String>,
+    /// Viscous coefficient `c0 ≥ 0` (`"bingham"`: required; `"herschel-bulkley"`: optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c0: Option<f64>,
+    /// Herschel–Bulkley consistency `k ≥ 0`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub consistency: Option<f64>,
+    /// Herschel–Bulkley flow index `m > 0`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flow_index: Option<f64>,
+    /// Li's added fluid mass `m_a ≥ 0` (eq. (7)), with any law.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub added_mass: Option<f64>,
 }
 
 impl CaseValues {
     /// The validated case; errors name the field as `{table}.{field}`.
     ///
     /// # Errors
-    /// [`Error::Invalid`] for a value out of its range.
+    /// [`Error::Invalid`] for a value out of its range, an unknown `law`, or law fields that do
+    /// not belong to the law.
     pub fn to_case(&self, table: &str) -> Result<Case, Error> {
         let p = Params::new(self.c, self.mu, self.alpha, self.beta, self.f0)
             .map_err(|e| model_error(table, &e))?;
+        let p = self.apply_law(p, table)?;
         Case::new(p, self.a, self.v0).map_err(|e| model_error(table, &e))
+    }
+
+    fn apply_law(&self, p: Params, table: &str) -> Result<Params, Error> {
+        let law = self.law.as_deref().unwrap_or("paper");
+        let field = |f: &str| format!("{table}.{f}");
+        let forbid = |name: &str, v: Option<f64>| -> Result<(), Error> {
+            match v {
+                Some(v) => Err(Error::invalid(
+                    field(name),
+                    v,
+                    &format!("does not belong to law = {law:?}"),
+                )),
+                None => Ok(()),
+            }
+        };
+        let need = |name: &str, v: Option<f64>| -> Result<f64, Error> {
+            v.ok_or_else(|| {
+                Error::invalid(field(name), "missing", &format!("law = {law:?} needs it"))
+            })
+        };
+        let p = match law {
+            "paper" => {
+                forbid("c0", self.c0)?;
+                forbid("consistency", self.consistency)?;
+                forbid("flow_index", self.flow_index)?;
+                p
+            }
+            "bingham" => {
+                forbid("consistency", self.consistency)?;
+                forbid("flow_index", self.flow_index)?;
+                p.with_viscous(need("c0", self.c0)?)
+                    .map_err(|e| model_error(table, &e))?
+            }
+            "herschel-bulkley" => {
+                let p = p
+                    .with_viscous(self.c0.unwrap_or(0.0))
+                    .map_err(|e| model_error(table, &e))?;
+                p.with_herschel_bulkley(
+                    need("consistency", self.consistency)?,
+                    need("flow_index", self.flow_index)?,
+                )
+                .map_err(|e| model_error(table, &e))?
+            }
+            other => {
+                return Err(Error::invalid(
+                    field("law"),
+                    format!("{other:?}"),
+                    "must be \"paper\", \"bingham\" or \"herschel-bulkley\"",
+                ));
+            }
+        };
+        match self.added_mass {
+            Some(m) => p.with_added_mass(m).map_err(|e| model_error(table, &e)),
+            None => Ok(p),
+        }
     }
 }
 
@@ -176,7 +260,126 @@ impl From<&Case> for CaseValues {
             f0: p.f0(),
             a: case.a(),
             v0: case.v0(),
+            law: (!p.is_paper_law()).then(|| p.law_name().to_string()),
+            c0: (p.c0() != 0.0).then(|| p.c0()),
+            consistency: (p.consistency() != 0.0).then(|| p.consistency()),
+            flow_index: (p.consistency() != 0.0).then(|| p.flow_index()),
+            added_mass: (p.mass() != 1.0).then(|| p.mass() - 1.0),
         }
+    }
+}
+
+/// The `[field]` table (eq. (4)): a field density `B ≥ 0`, the rate `α > 0` (`rate`), and per
+/// parameter its value at zero field and at saturation,
+/// `Y(B) = Y∞ + (Y0 − Y∞)(2e^{−Bα} − e^{−2Bα})`. A parameter given here is computed from `B`
+/// and must not also be given in `[model]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawField {
+    #[serde(rename = "B")]
+    b: f64,
+    rate: f64,
+    c: Option<FieldValue>,
+    mu: Option<FieldValue>,
+    alpha: Option<FieldValue>,
+    beta: Option<FieldValue>,
+    f0: Option<FieldValue>,
+    c0: Option<FieldValue>,
+    consistency: Option<FieldValue>,
+}
+
+/// A parameter's values at zero field (`zero`, `Y0`) and at saturation (`saturated`, `Y∞`).
+#[derive(Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct FieldValue {
+    zero: f64,
+    saturated: f64,
+}
+
+/// The `[model]` table as written: every parameter optional here, so that `[field]` may supply
+/// it; [`RawModel::resolve`] requires each exactly once.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawModel {
+    c: Option<f64>,
+    mu: Option<f64>,
+    alpha: Option<f64>,
+    beta: Option<f64>,
+    f0: Option<f64>,
+    #[serde(rename = "A")]
+    a: f64,
+    v0: f64,
+    law: Option<String>,
+    c0: Option<f64>,
+    consistency: Option<f64>,
+    flow_index: Option<f64>,
+    added_mass: Option<f64>,
+}
+
+impl RawModel {
+    fn resolve(self, field: Option<RawField>) -> Result<CaseValues, Error> {
+        let (b, rate) = match &field {
+            Some(f) => {
+                if !(f.b.is_finite() && f.b >= 0.0) {
+                    return Err(Error::invalid("field.B", f.b, "must be finite and >= 0"));
+                }
+                if !(f.rate.is_finite() && f.rate > 0.0) {
+                    return Err(Error::invalid(
+                        "field.rate",
+                        f.rate,
+                        "must be finite and > 0",
+                    ));
+                }
+                (f.b, f.rate)
+            }
+            None => (0.0, 1.0),
+        };
+        let pick =
+            |name: &str, m: Option<f64>, fv: Option<FieldValue>| -> Result<Option<f64>, Error> {
+                match (m, fv) {
+                    (Some(_), Some(_)) => Err(Error::invalid(
+                        format!("model.{name}, field.{name}"),
+                        "both",
+                        "give it in [model] or in [field], not both",
+                    )),
+                    (Some(v), None) => Ok(Some(v)),
+                    (None, Some(FieldValue { zero, saturated })) => {
+                        for (k, v) in [("zero", zero), ("saturated", saturated)] {
+                            if !v.is_finite() {
+                                return Err(Error::invalid(
+                                    format!("field.{name}.{k}"),
+                                    v,
+                                    "must be finite",
+                                ));
+                            }
+                        }
+                        Ok(Some(oham_model::field_dependent(b, rate, zero, saturated)))
+                    }
+                    (None, None) => Ok(None),
+                }
+            };
+        let f = field.as_ref();
+        let required = |name: &str, v: Option<f64>| -> Result<f64, Error> {
+            v.ok_or_else(|| Error::invalid(format!("model.{name}"), "missing", "is required"))
+        };
+        Ok(CaseValues {
+            c: required("c", pick("c", self.c, f.and_then(|f| f.c))?)?,
+            mu: required("mu", pick("mu", self.mu, f.and_then(|f| f.mu))?)?,
+            alpha: required("alpha", pick("alpha", self.alpha, f.and_then(|f| f.alpha))?)?,
+            beta: required("beta", pick("beta", self.beta, f.and_then(|f| f.beta))?)?,
+            f0: required("f0", pick("f0", self.f0, f.and_then(|f| f.f0))?)?,
+            a: self.a,
+            v0: self.v0,
+            law: self.law,
+            c0: pick("c0", self.c0, f.and_then(|f| f.c0))?,
+            consistency: pick(
+                "consistency",
+                self.consistency,
+                f.and_then(|f| f.consistency),
+            )?,
+            flow_index: self.flow_index,
+            added_mass: self.added_mass,
+        })
     }
 }
 
@@ -260,6 +463,13 @@ impl Config {
             path: origin.to_string(),
             message: one_line(&e.to_string()),
         })?;
+        if raw.field.is_some() && raw.model.is_none() {
+            return Err(Error::invalid(
+                "[field]",
+                "with [dimensional]",
+                "the field dependence maps into the dimensionless [model] table only",
+            ));
+        }
         let (case, dimensional) = match (raw.model, raw.dimensional) {
             (Some(_), Some(_)) => {
                 return Err(Error::invalid(
@@ -275,7 +485,7 @@ impl Config {
                     "give exactly one of them",
                 ));
             }
-            (Some(m), None) => (m.to_case("model")?, None),
+            (Some(m), None) => (m.resolve(raw.field)?.to_case("model")?, None),
             (None, Some(d)) => {
                 let dim = Dimensional::new(
                     d.m, d.c_bar, d.mu_bar, d.k, d.alpha, d.beta, d.f0, d.a, d.v0_bar,

@@ -121,15 +121,36 @@ fn write(path: &Path, text: &str) -> Result<(), oham::Error> {
     })
 }
 
+/// The law's own parameters in words (empty for the paper's law).
+fn law_words(p: &oham::model::Params) -> String {
+    let mut s = String::new();
+    if p.c0() != 0.0 {
+        s += &format!(", c0 = {}", p.c0());
+    }
+    if p.consistency() != 0.0 {
+        s += &format!(", k = {}, m = {}", p.consistency(), p.flow_index());
+    }
+    if p.mass() != 1.0 {
+        s += &format!(", mass = {}", p.mass());
+    }
+    s
+}
+
 fn title(cfg: &Config) -> String {
     let p = cfg.case.params();
+    let law = if p.is_paper_law() {
+        String::new()
+    } else {
+        format!("{}: ", p.law_name())
+    };
     format!(
-        "c = {}, μ = {}, α = {}, β = {}, f0 = {}, A = {}, v0 = {}",
+        "{law}c = {}, μ = {}, α = {}, β = {}, f0 = {}{}, A = {}, v0 = {}",
         p.c(),
         p.mu(),
         p.alpha(),
         p.beta(),
         p.f0(),
+        law_words(p),
         cfg.case.a(),
         cfg.case.v0()
     )
@@ -148,6 +169,7 @@ fn check(cfg: &Config) {
         cfg.case.a(),
         cfg.case.v0()
     );
+    println!("law: {}{}", p.law_name(), law_words(p));
     if let Some(d) = &cfg.dimensional {
         let s = d.scaling();
         println!(

@@ -1,13 +1,14 @@
 //! SVG figures of the commands' results (plotters, SVG backend only: no system fonts needed).
 //!
 //! [`simulation`]: x(t), the phase portrait (x, x') and the damper force
-//! `2c·y + β·sgn(x')` against x' and against x (the holding force `−(x + αx³ + f0)` while
-//! stuck, where friction balances the load) — the force–velocity and force–displacement loops
+//! `2c·y + c0·x' + φ(|x'|)·sgn(x')` of the law (`2c·y + β·sgn(x')` for the paper's) against x'
+//! and against x (the holding force `−g(x)` while stuck, where friction balances the load) — the force–velocity and force–displacement loops
 //! of MR damper papers. [`fit`]: x(t) of the approximation over the reference (piece ends as
 //! thin lines, stuck pieces shaded), and `|x̄ − x_ref|` on a log scale.
 
 use crate::error::Error;
 use crate::run::{FitReport, Simulation};
+use oham_model::DamperLaw;
 use oham_model::Params;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -68,15 +69,17 @@ fn panel(
     Ok(())
 }
 
-/// The damper force `2c·y + β·sgn(v)` at a sample; at rest, the force friction must hold,
-/// clamped to `[−β, β]` (Filippov: the holding force `−(x + αx³ + f0)` less the memory part).
+/// The damper force at a sample, per the law: `2c·y + c0·v + φ(|v|)·sgn(v)` (`2c·y + β·sgn(v)`
+/// for the paper's law); at rest, the force friction must hold, clamped to the yield force
+/// `[−φ(0), φ(0)]` (Filippov: the holding force `−g(x)` less the memory part).
 pub fn damper_force(p: &Params, x: f64, v: f64, y: f64) -> f64 {
     let memory = 2.0 * p.c() * y;
     if v != 0.0 {
-        memory + p.beta() * v.signum()
+        memory + p.dissipative_force(v, v.signum())
     } else {
-        let friction = -(x + p.alpha() * x * x * x + p.f0() + memory);
-        memory + friction.clamp(-p.beta(), p.beta())
+        let friction = -(p.restoring(x) + memory);
+        let level = p.yield_force();
+        memory + friction.clamp(-level, level)
     }
 }
 
@@ -90,6 +93,13 @@ pub fn simulation(path: &Path, sim: &Simulation, p: &Params, title: &str) -> Res
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let root = root.titled(title, ("sans-serif", 18)).map_err(|x| e(&x))?;
     let areas = root.split_evenly((2, 2));
+    let label = if p.is_paper_law() {
+        "2c·y + β·sgn(x')"
+    } else if p.consistency() != 0.0 {
+        "2c·y + c0·x' + (β + k|x'|^(1/m))·sgn(x')"
+    } else {
+        "2c·y + c0·x' + β·sgn(x')"
+    };
     let force: Vec<f64> = (0..sim.t.len())
         .map(|i| damper_force(p, sim.x[i], sim.v[i], sim.y[i]))
         .collect();
@@ -107,7 +117,7 @@ pub fn simulation(path: &Path, sim: &Simulation, p: &Params, title: &str) -> Res
         "damper force against velocity",
         &sim.v,
         &force,
-        ("x'", "2c·y + β·sgn(x')"),
+        ("x'", label),
         path,
     )?;
     panel(
@@ -115,7 +125,7 @@ pub fn simulation(path: &Path, sim: &Simulation, p: &Params, title: &str) -> Res
         "damper force against displacement",
         &sim.x,
         &force,
-        ("x", "2c·y + β·sgn(x')"),
+        ("x", label),
         path,
     )?;
     root.present().map_err(|x| e(&x))?;

@@ -242,7 +242,7 @@ pub struct FitSettingsOut {
 }
 
 /// The dimensionless case a report is about.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ModelOut {
     /// The case.
     #[serde(flatten)]

@@ -38,7 +38,46 @@ pub struct SweepOpts {
     pub max_fits: Option<usize>,
     /// Write the page from these JSON-lines files instead of running cases.
     pub from: Vec<PathBuf>,
+    /// The damper law of every case (default: the paper's).
+    pub law: SweepLaw,
 }
+
+/// The law a sweep draws its dampers from. The paper's parameters of case `(S, i)` are the
+/// same under every law; the law's own parameters are drawn after them from the same stream
+/// ([`LAW_RANGES`]), so `--law paper` draws exactly the cases it always did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SweepLaw {
+    /// Eq. (29).
+    #[default]
+    Paper,
+    /// Bingham with viscosity `c0` (eq. (2)).
+    Bingham,
+    /// Herschel–Bulkley `β + k|v|^{1/m}` with a viscous term (eq. (3)).
+    HerschelBulkley,
+}
+
+impl SweepLaw {
+    /// As written in configs and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SweepLaw::Paper => "paper",
+            SweepLaw::Bingham => "bingham",
+            SweepLaw::HerschelBulkley => "herschel-bulkley",
+        }
+    }
+}
+
+/// The ranges of the laws' own parameters: `(name, low, high, how drawn)`.
+pub const LAW_RANGES: [(&str, f64, f64, &str); 3] = [
+    (
+        "c0",
+        0.0,
+        1.0,
+        "uniform (bingham; 0 to 0.5 for herschel-bulkley)",
+    ),
+    ("consistency k", 0.0, 1.0, "uniform (herschel-bulkley)"),
+    ("flow index m", 0.5, 2.0, "log-uniform (herschel-bulkley)"),
+];
 
 /// The documented ranges: `(name, low, high, how drawn)`.
 pub const RANGES: [(&str, f64, f64, &str); 8] = [
@@ -105,6 +144,18 @@ pub struct CaseResult {
     pub v0: f64,
     /// End of the interval.
     pub t_end: f64,
+    /// The law (`"paper"` if absent: files written before laws existed).
+    #[serde(default = "paper_name")]
+    pub law: String,
+    /// Viscous coefficient `c0` (0 for the paper's law).
+    #[serde(default)]
+    pub c0: f64,
+    /// Herschel–Bulkley consistency `k` (0 unless Herschel–Bulkley).
+    #[serde(default)]
+    pub consistency: f64,
+    /// Herschel–Bulkley flow index `m` (1 unless Herschel–Bulkley).
+    #[serde(default = "one")]
+    pub flow_index: f64,
     /// `tol_per_length` used.
     pub tol: f64,
     /// `max_fits` budget used.
@@ -131,6 +182,14 @@ pub struct CaseResult {
     pub seconds: f64,
 }
 
+fn paper_name() -> String {
+    "paper".to_string()
+}
+
+fn one() -> f64 {
+    1.0
+}
+
 impl CaseResult {
     /// Meets the per-case target: covered `[0, T]` with max error ≤ [`TARGET_MAX`].
     pub fn meets_target(&self) -> bool {
@@ -145,6 +204,11 @@ fn uniform(g: &mut SplitMix64, lo: f64, hi: f64) -> f64 {
 
 /// The case `index` of `seed`: `(params, A, v0, T)` drawn from [`RANGES`].
 pub fn draw(seed: u64, index: usize) -> Result<(Case, f64), String> {
+    draw_law(seed, index, SweepLaw::Paper)
+}
+
+/// As [`draw`], under `law`: the paper's parameters first, then the law's ([`LAW_RANGES`]).
+pub fn draw_law(seed: u64, index: usize, law: SweepLaw) -> Result<(Case, f64), String> {
     let mut g = SplitMix64::new(seed ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
     // Warm up so that neighbouring indices decorrelate.
     g.next_u64();
@@ -157,6 +221,18 @@ pub fn draw(seed: u64, index: usize) -> Result<(Case, f64), String> {
     let a = if g.next_f64() < 0.5 { -a_abs } else { a_abs };
     let v0 = uniform(&mut g, -2.0, 2.0);
     let p = Params::new(c, mu, alpha, beta, f0).map_err(|e| e.to_string())?;
+    let p = match law {
+        SweepLaw::Paper => Ok(p),
+        SweepLaw::Bingham => p.with_viscous(uniform(&mut g, 0.0, 1.0)),
+        SweepLaw::HerschelBulkley => {
+            let c0 = uniform(&mut g, 0.0, 0.5);
+            let k = uniform(&mut g, 0.0, 1.0);
+            let m = uniform(&mut g, 0.5f64.ln(), 2f64.ln()).exp();
+            p.with_viscous(c0)
+                .and_then(|p| p.with_herschel_bulkley(k, m))
+        }
+    }
+    .map_err(|e| e.to_string())?;
     let case = Case::new(p, a, v0).map_err(|e| e.to_string())?;
     Ok((case, 20.0))
 }
@@ -167,8 +243,9 @@ pub fn run_case(
     index: usize,
     tol: Option<f64>,
     max_fits: Option<usize>,
+    law: SweepLaw,
 ) -> Result<CaseResult, String> {
-    let (case, t_end) = draw(seed, index)?;
+    let (case, t_end) = draw_law(seed, index, law)?;
     let p = *case.params();
     let state = State::new(case.a(), case.v0(), 0.0);
     let reference = Dop853::new(1e-12, 1e-12)
@@ -232,6 +309,10 @@ pub fn run_case(
         a: case.a(),
         v0: case.v0(),
         t_end,
+        law: law.name().to_string(),
+        c0: p.c0(),
+        consistency: p.consistency(),
+        flow_index: p.flow_index(),
         tol: settings.tol_per_length,
         max_fits: settings.max_fits,
         ok: outcome.error.is_none(),
@@ -278,7 +359,7 @@ fn run_inner(
         let results: Vec<CaseResult> = indices
             .par_iter()
             .map(|&i| {
-                let r = run_case(opts.seed, i, opts.tol, opts.max_fits);
+                let r = run_case(opts.seed, i, opts.tol, opts.max_fits, opts.law);
                 if !r.as_ref().is_ok_and(CaseResult::meets_target) {
                     failed.fetch_add(1, Ordering::Relaxed);
                 }
@@ -391,7 +472,20 @@ fn report(results: &[CaseResult]) -> String {
     let budgets = sorted(results.iter().map(|r| r.max_fits as f64));
     let median = quantile(&errs, 0.5);
     let mut s = String::new();
+    let laws: Vec<&str> = {
+        let mut l: Vec<&str> = results.iter().map(|r| r.law.as_str()).collect();
+        l.sort_unstable();
+        l.dedup();
+        l
+    };
     let _ = writeln!(s, "# Robustness sweep of the refined OHAM driver\n");
+    if laws != ["paper"] {
+        let _ = writeln!(
+            s,
+            "Damper law: **{}** (the law's own parameters drawn after the paper's, see the ranges).\n",
+            laws.join(", ")
+        );
+    }
     let _ = writeln!(
         s,
         "Generated by `cargo xtask sweep` (seed {seeds:?}, {n} cases, `tol_per_length` = {:e}, \
@@ -408,7 +502,12 @@ fn report(results: &[CaseResult]) -> String {
         s,
         "## Case ranges\n\n| parameter | range | drawn |\n|---|---|---|"
     );
-    for (name, lo, hi, how) in RANGES {
+    let law_rows = if laws == ["paper"] {
+        &LAW_RANGES[..0]
+    } else {
+        &LAW_RANGES[..]
+    };
+    for (name, lo, hi, how) in RANGES.iter().chain(law_rows) {
         let _ = writeln!(s, "| {name} | [{lo}, {hi}] | {how} |");
     }
     let _ = writeln!(s, "\n## Summary\n");
@@ -486,14 +585,25 @@ fn report(results: &[CaseResult]) -> String {
             "Every case that did not cover [0, T] or whose max error exceeds {TARGET_MAX:e}, \
              with its parameters (full precision in the JSON lines).\n"
         );
+        let with_law = laws != ["paper"];
         let _ = writeln!(
             s,
-            "| # | c | μ | α | β | f0 | A | v0 | reached | max error | segments | events ref (R/St/Sl) | events OHAM | error |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "| # | c | μ | α | β | f0 |{} A | v0 | reached | max error | segments | events ref (R/St/Sl) | events OHAM | error |\n|---|---|---|---|---|---|{}---|---|---|---|---|---|---|---|",
+            if with_law { " c0 | k | m |" } else { "" },
+            if with_law { "---|---|---|" } else { "" }
         );
         for r in &failing {
+            let law_cols = if with_law {
+                format!(
+                    " {:.4} | {:.4} | {:.4} |",
+                    r.c0, r.consistency, r.flow_index
+                )
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 s,
-                "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} | {:.2e} | {} | {}/{}/{} | {}/{}/{} | {} |",
+                "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} |{law_cols} {:.4} | {:.4} | {:.3} | {:.2e} | {} | {}/{}/{} | {}/{}/{} | {} |",
                 r.index,
                 r.c,
                 r.mu,

@@ -44,6 +44,34 @@ fn check_prints_the_dimensionless_case_and_the_scaling() {
 }
 
 #[test]
+fn check_prints_the_law_and_the_field_dependent_parameters() {
+    let o = oham(&["check", &example("herschel_bulkley.toml")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        out.contains("law: herschel-bulkley, k = 0.3, m = 2"),
+        "{out}"
+    );
+    let o = oham(&["check", &example("field.toml")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    // eq. (4) at B = 0.6, rate 1.5, from 0.02 (no field) to 0.3 (saturation), computed here
+    // independently of the library.
+    let e = (-0.6f64 * 1.5).exp();
+    let beta = 0.3 + (0.02 - 0.3) * (2.0 * e - e * e);
+    let line = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("beta = "))
+        .unwrap();
+    let shown: f64 = line.trim_start()["beta = ".len()..].parse().unwrap();
+    assert!(
+        (shown - beta).abs() <= 4.0 * f64::EPSILON * beta,
+        "{shown} vs {beta}"
+    );
+    assert!(out.contains("law: bingham, c0 = 0.15"), "{out}");
+}
+
+#[test]
 fn simulate_writes_csv_with_t_end_included_and_json_with_events() {
     let o = oham(&["simulate", &example("paper.toml"), "--dt", "0.3"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -138,6 +166,8 @@ fn every_example_fits() {
         "stick_slip.toml",
         "dimensional.toml",
         "grid.toml",
+        "herschel_bulkley.toml",
+        "field.toml",
     ] {
         let json = tmp(&format!("fit-{name}.json"));
         let o = oham(&[
@@ -153,8 +183,88 @@ fn every_example_fits() {
         assert_eq!(v["complete"], true, "{name}");
         let err = v["max_abs_error"].as_f64().unwrap();
         assert!(err <= 1e-3, "{name}: max error {err}");
+        // The approximation sees the reference's events, kind for kind (every law).
+        let kinds = |k: &str| -> Vec<String> {
+            v[k].as_array()
+                .unwrap()
+                .iter()
+                .map(|e| e["kind"].as_str().unwrap().to_string())
+                .collect()
+        };
+        assert_eq!(kinds("events"), kinds("reference_events"), "{name}");
         let e = oham(&["export", json.to_str().unwrap(), "--format", "mathematica"]);
         assert!(e.status.success(), "{name}: {}", stderr(&e));
+    }
+}
+
+#[test]
+fn bad_laws_exit_2_naming_the_field() {
+    let base = "c = 0.1\nmu = 20.0\nalpha = 1.0\nbeta = 0.1\nf0 = 0.1\nA = 5.0\nv0 = 0.1\n";
+    let time = "[time]\nt_end = 1.0\n";
+    for (label, model, field, want) in [
+        (
+            "unknown law",
+            "law = \"maxwell\"\n",
+            "",
+            "model.law = \"maxwell\": must be",
+        ),
+        (
+            "bingham without c0",
+            "law = \"bingham\"\n",
+            "",
+            "model.c0 = missing",
+        ),
+        (
+            "paper with c0",
+            "c0 = 0.2\n",
+            "",
+            "model.c0 = 0.2: does not belong",
+        ),
+        (
+            "hb without index",
+            "law = \"herschel-bulkley\"\nconsistency = 0.2\n",
+            "",
+            "model.flow_index = missing",
+        ),
+        (
+            "hb negative consistency",
+            "law = \"herschel-bulkley\"\nconsistency = -0.2\nflow_index = 2.0\n",
+            "",
+            "model.consistency = -0.2: must be >= 0",
+        ),
+        (
+            "hb zero index",
+            "law = \"herschel-bulkley\"\nconsistency = 0.2\nflow_index = 0.0\n",
+            "",
+            "model.flow_index = 0: must be > 0",
+        ),
+        (
+            "negative mass",
+            "added_mass = -1.0\n",
+            "",
+            "model.added_mass = -1: must be >= 0",
+        ),
+        (
+            "beta twice",
+            "",
+            "[field]\nB = 1.0\nrate = 1.0\nbeta = { zero = 0.1, saturated = 0.3 }\n",
+            "model.beta, field.beta = both",
+        ),
+        (
+            "negative field",
+            "",
+            "[field]\nB = -1.0\nrate = 1.0\n",
+            "field.B = -1: must be finite and >= 0",
+        ),
+    ] {
+        let text = format!("[model]\n{base}{model}{field}{time}");
+        let path = tmp(&format!("law-{}.toml", label.replace(' ', "-")));
+        std::fs::write(&path, text).unwrap();
+        let o = oham(&["check", path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{label}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert_eq!(e.lines().count(), 1, "{label}: {e}");
+        assert!(e.contains(want), "{label}: {e}");
     }
 }
 

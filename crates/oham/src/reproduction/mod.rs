@@ -107,7 +107,7 @@ fn run_inner(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Out
     probe_writable(&opts.out)?;
 
     let published = Published::load(&opts.published)?;
-    let pj = published.parameters;
+    let pj = published.parameters.clone();
     let case = pj
         .to_case("parameters")
         .map_err(|e| format!("{}: {e}", opts.published.display()))?;
