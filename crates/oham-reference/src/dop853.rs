@@ -1,6 +1,6 @@
 //! DOP853: Dormand–Prince 8(5,3) with Hairer's step-size control and 7th-order dense output.
 
-use oham_model::{Mode, Params};
+use oham_model::{DamperLaw, Mode};
 
 use crate::dop853_coefficients::{A, BHH, D, E5};
 use crate::error::{ReferenceError, finite};
@@ -112,6 +112,20 @@ impl Dop853 {
     /// [`ReferenceError::StepSizeTooSmall`] when the step collapses,
     /// [`ReferenceError::Diverged`] if the solution becomes non-finite.
     pub fn solve(&self, problem: &Problem) -> Result<Solution, ReferenceError> {
+        self.solve_with_law(problem, problem.params())
+    }
+
+    /// As [`Dop853::solve`], for any damper law — the built-in ones of [`oham_model::Params`]
+    /// or a user's own [`DamperLaw`] — instead of `problem.params()` (whose initial state and
+    /// interval are used).
+    ///
+    /// # Errors
+    /// As [`Dop853::solve`].
+    pub fn solve_with_law(
+        &self,
+        problem: &Problem,
+        law: &dyn DamperLaw,
+    ) -> Result<Solution, ReferenceError> {
         let control = Control::Adaptive {
             h0: self.h0,
             h_max: problem.t_end() - problem.t0(),
@@ -123,6 +137,7 @@ impl Dop853 {
         };
         integrate(
             problem,
+            law,
             &RawDop853::new(self.rtol, self.atol),
             control,
             self.max_steps,
@@ -249,7 +264,7 @@ pub(crate) fn dop853_error<const N: usize>(
 impl Stepper for RawDop853 {
     fn step(
         &self,
-        p: &Params,
+        p: &dyn DamperLaw,
         mode: Mode,
         y: &[f64; 3],
         f: &[f64; 3],
@@ -271,7 +286,7 @@ impl Stepper for RawDop853 {
 
     fn dense(
         &self,
-        p: &Params,
+        p: &dyn DamperLaw,
         mode: Mode,
         y: &[f64; 3],
         out: &StepOut,
@@ -289,7 +304,7 @@ impl Stepper for RawDop853 {
 
 /// Hairer's `HINIT`: initial step from an explicit Euler step and the order 8.
 pub(crate) fn initial_step(
-    p: &Params,
+    p: &dyn DamperLaw,
     mode: Mode,
     y: &[f64; 3],
     f: &[f64; 3],

@@ -29,7 +29,7 @@
 //! chattering and the step count does not depend on how long the mass is stuck.
 
 use oham_model::system::{mode_at_rest, rhs, slip_time};
-use oham_model::{DamperLaw, Mode, Params, State};
+use oham_model::{DamperLaw, Mode, State};
 
 use crate::error::ReferenceError;
 use crate::problem::Problem;
@@ -55,7 +55,7 @@ pub(crate) trait Stepper {
     /// One step of size `h` from `y` (with `f = rhs(y)`), in `mode`.
     fn step(
         &self,
-        p: &Params,
+        p: &dyn DamperLaw,
         mode: Mode,
         y: &[f64; 3],
         f: &[f64; 3],
@@ -66,7 +66,7 @@ pub(crate) trait Stepper {
     /// The interpolant of an accepted step (may cost extra right-hand-side evaluations).
     fn dense(
         &self,
-        p: &Params,
+        p: &dyn DamperLaw,
         mode: Mode,
         y: &[f64; 3],
         out: &StepOut,
@@ -93,18 +93,19 @@ pub(crate) enum Control {
 }
 
 /// The local system of eq. (29) in one mode, on arrays `[x, v, y]`.
-pub(crate) fn f_of(p: &Params, mode: Mode, y: &[f64; 3]) -> [f64; 3] {
+pub(crate) fn f_of(p: &dyn DamperLaw, mode: Mode, y: &[f64; 3]) -> [f64; 3] {
     rhs(p, mode, &State::from_array(*y)).to_array()
 }
 
 /// The driver: integrate `problem` with `stepper` under `control`.
 pub(crate) fn integrate(
     problem: &Problem,
+    law: &dyn DamperLaw,
     stepper: &impl Stepper,
     control: Control,
     max_steps: usize,
 ) -> Result<Solution, ReferenceError> {
-    let p = *problem.params();
+    let p = law;
     let (t0, t_end) = (problem.t0(), problem.t_end());
     let mut stats = Stats::default();
     let mut segments: Vec<Segment> = Vec::new();
@@ -117,7 +118,7 @@ pub(crate) fn integrate(
     } else if y[1] < 0.0 {
         Mode::SlipNegative
     } else {
-        mode_at_rest(&p, y[0], y[2])
+        mode_at_rest(p, y[0], y[2])
     };
     if mode == Mode::Stick {
         events.push(Event {
@@ -126,7 +127,7 @@ pub(crate) fn integrate(
             state: State::from_array(y),
         });
     }
-    let mut f = f_of(&p, mode, &y);
+    let mut f = f_of(p, mode, &y);
     stats.rhs_evals += 1;
 
     // Fixed-step grid index of the next grid point; adaptive step proposal.
@@ -142,7 +143,7 @@ pub(crate) fn integrate(
         } => match h0 {
             Some(h0) => h0.min(h_max),
             None if mode == Mode::Stick => (t_end - t0).min(h_max) * 1e-3,
-            None => crate::dop853::initial_step(&p, mode, &y, &f, h_max, rtol, atol, &mut stats),
+            None => crate::dop853::initial_step(p, mode, &y, &f, h_max, rtol, atol, &mut stats),
         },
     };
     let mut last_rejected = false;
@@ -160,7 +161,7 @@ pub(crate) fn integrate(
         }
 
         if mode == Mode::Stick {
-            let slip = slip_time(&p, t, y[0], y[2], stick_margin);
+            let slip = slip_time(p, t, y[0], y[2], stick_margin);
             stick_margin = 0.0;
             let tb = slip.map_or(t_end, |(ts, _)| ts.min(t_end));
             segments.push(Segment {
@@ -183,7 +184,7 @@ pub(crate) fn integrate(
                         kind: EventKind::Slip,
                         state: State::from_array(y),
                     });
-                    f = f_of(&p, mode, &y);
+                    f = f_of(p, mode, &y);
                     stats.rhs_evals += 1;
                     if let Control::Fixed { h } = control {
                         grid_next = next_grid_index(t0, h, t);
@@ -211,7 +212,7 @@ pub(crate) fn integrate(
             return Err(ReferenceError::StepSizeTooSmall { t, h: h_try });
         }
 
-        let mut out = stepper.step(&p, mode, &y, &f, h_try, &mut stats);
+        let mut out = stepper.step(p, mode, &y, &f, h_try, &mut stats);
         let mut h_next = h;
         if let Control::Adaptive {
             h_max,
@@ -250,7 +251,7 @@ pub(crate) fn integrate(
         let dense = out
             .dense
             .take()
-            .unwrap_or_else(|| stepper.dense(&p, mode, &y, &out, h_try, &mut stats));
+            .unwrap_or_else(|| stepper.dense(p, mode, &y, &out, h_try, &mut stats));
 
         let s = mode.sign();
         let seg = Segment {
@@ -271,7 +272,7 @@ pub(crate) fn integrate(
                     |lo: f64, hi: f64, h_start: f64, lo_positive: bool, st: &mut Stats| {
                         retake(
                             stepper,
-                            &p,
+                            p,
                             mode,
                             &y,
                             &f,
@@ -299,7 +300,7 @@ pub(crate) fn integrate(
                         let d = o
                             .dense
                             .take()
-                            .unwrap_or_else(|| stepper.dense(&p, mode, &y, &o, h_ev, &mut stats));
+                            .unwrap_or_else(|| stepper.dense(p, mode, &y, &o, h_ev, &mut stats));
                         Zero::At(h_ev, o.y, d)
                     }
                     // The interpolant dips through v = 0 but the (more accurate) step values
@@ -368,7 +369,7 @@ pub(crate) fn integrate(
                 t = t_ev;
                 y = [y_ev[0], 0.0, y_ev[2]];
                 // Stick, reversal, or (new_mode == mode) a tangential touch of v = 0.
-                let new_mode = mode_at_rest(&p, y[0], y[2]);
+                let new_mode = mode_at_rest(p, y[0], y[2]);
                 let kind = match new_mode {
                     Mode::Stick => Some(EventKind::Stick),
                     m if m != mode => Some(EventKind::Reversal),
@@ -383,7 +384,7 @@ pub(crate) fn integrate(
                 }
                 mode = new_mode;
                 if mode != Mode::Stick {
-                    f = f_of(&p, mode, &y);
+                    f = f_of(p, mode, &y);
                     stats.rhs_evals += 1;
                 }
             }
@@ -434,7 +435,7 @@ enum Retake {
 /// seen; otherwise the answer says on which side of the bracket the step's zero lies.
 fn retake(
     stepper: &impl Stepper,
-    p: &Params,
+    p: &dyn DamperLaw,
     mode: Mode,
     y: &[f64; 3],
     f: &[f64; 3],

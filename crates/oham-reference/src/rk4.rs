@@ -1,7 +1,7 @@
 //! The classical fourth-order Runge–Kutta method with a fixed step, as the paper used (§4,
 //! Fig. 5), in two variants.
 
-use oham_model::{DamperLaw, Mode, Params, sgn};
+use oham_model::{DamperLaw, Mode, sgn};
 
 use crate::error::{ReferenceError, finite};
 use crate::events::{Control, StepOut, Stepper, f_of, integrate};
@@ -79,22 +79,39 @@ impl Rk4 {
     /// [`ReferenceError::MaxStepsExceeded`] if more than the step budget is needed,
     /// [`ReferenceError::Diverged`] if the solution becomes non-finite.
     pub fn solve(&self, problem: &Problem) -> Result<Solution, ReferenceError> {
+        self.solve_with_law(problem, problem.params())
+    }
+
+    /// As [`Rk4::solve`], for any damper law instead of `problem.params()`.
+    ///
+    /// # Errors
+    /// As [`Rk4::solve`].
+    pub fn solve_with_law(
+        &self,
+        problem: &Problem,
+        law: &dyn DamperLaw,
+    ) -> Result<Solution, ReferenceError> {
         if self.switch_aware {
             integrate(
                 problem,
+                law,
                 &RawRk4,
                 Control::Fixed { h: self.h },
                 self.max_steps,
             )
         } else {
-            self.solve_plain(problem)
+            self.solve_plain(problem, law)
         }
     }
 
-    fn solve_plain(&self, problem: &Problem) -> Result<Solution, ReferenceError> {
-        let p = *problem.params();
+    fn solve_plain(
+        &self,
+        problem: &Problem,
+        law: &dyn DamperLaw,
+    ) -> Result<Solution, ReferenceError> {
+        let p = law;
         let (t0, t_end) = (problem.t0(), problem.t_end());
-        let rhs = |s: &[f64; 3]| plain_rhs(&p, s);
+        let rhs = |s: &[f64; 3]| plain_rhs(p, s);
         let mut stats = Stats::default();
         let mut segments = Vec::new();
         let mut y = problem.initial().to_array();
@@ -144,7 +161,7 @@ impl Rk4 {
 }
 
 /// The discontinuous right-hand side with `sgn(v)` evaluated as is (`sgn 0 = 0`).
-fn plain_rhs(p: &Params, s: &[f64; 3]) -> [f64; 3] {
+fn plain_rhs(p: &dyn DamperLaw, s: &[f64; 3]) -> [f64; 3] {
     [
         s[1],
         p.acceleration(s[0], s[1], s[2], sgn(s[1])),
@@ -176,7 +193,7 @@ struct RawRk4;
 impl Stepper for RawRk4 {
     fn step(
         &self,
-        p: &Params,
+        p: &dyn DamperLaw,
         mode: Mode,
         y: &[f64; 3],
         f: &[f64; 3],
@@ -203,7 +220,7 @@ impl Stepper for RawRk4 {
 
     fn dense(
         &self,
-        p: &Params,
+        p: &dyn DamperLaw,
         mode: Mode,
         y: &[f64; 3],
         out: &StepOut,

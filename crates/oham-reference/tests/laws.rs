@@ -225,3 +225,84 @@ fn herschel_bulkley_stick_slip_matches_richardson_extrapolated_rk4() {
         assert_eq!(a.kind, b.kind);
     }
 }
+
+/// A user's own law, written outside the workspace's crates: a softening spring
+/// `g(x) = x − 0.05x³ + f0` and a Stribeck-like friction that falls from its yield value `β`
+/// to `β/3` as the speed grows, `φ(|v|) = β(1 + |v|)/(1 + 3|v|)`.
+struct Stribeck {
+    beta: f64,
+    f0: f64,
+}
+
+impl DamperLaw for Stribeck {
+    fn c(&self) -> f64 {
+        0.3
+    }
+    fn mu(&self) -> f64 {
+        2.0
+    }
+    fn restoring(&self, x: f64) -> f64 {
+        x - 0.05 * x * x * x + self.f0
+    }
+    fn restoring_slope(&self, x: f64) -> f64 {
+        1.0 - 0.15 * x * x
+    }
+    fn potential(&self, x: f64) -> f64 {
+        0.5 * x * x - 0.0125 * x * x * x * x + self.f0 * x
+    }
+    fn friction(&self, speed: f64) -> f64 {
+        self.beta * (1.0 + speed) / (1.0 + 3.0 * speed)
+    }
+    fn friction_slope(&self, speed: f64) -> f64 {
+        -2.0 * self.beta / ((1.0 + 3.0 * speed) * (1.0 + 3.0 * speed))
+    }
+}
+
+#[test]
+fn a_users_own_law_runs_through_the_reference_with_its_energy_balance() {
+    let law = Stribeck {
+        beta: 0.2,
+        f0: 0.05,
+    };
+    // The problem's own parameters only supply the initial state and the interval.
+    let problem =
+        Problem::new(Case::new(stick_slip_params(), 1.5, 0.0).unwrap(), 0.0, 15.0).unwrap();
+    let sol = Dop853::new(1e-12, 1e-12)
+        .unwrap()
+        .solve_with_law(&problem, &law)
+        .unwrap();
+    let stuck = sol.events().iter().any(|e| e.kind == EventKind::Stick);
+    assert!(stuck, "the case should stick: {:?}", sol.events());
+    // dE/dt = −D with E and D derived by the trait from the user's g, G and φ: the same
+    // 1e-9 bound as for the built-in laws.
+    let e0 = law.energy(1.5, 0.0, 0.0);
+    let mut diss = 0.0;
+    let mut worst = 0.0f64;
+    for w in sol.breakpoints().windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let n = ((b - a) / 0.02).ceil().max(1.0);
+        let h = (b - a) / n;
+        for k in 0..n as usize {
+            let (lo, hi) = (a + k as f64 * h, a + (k + 1) as f64 * h);
+            let (m, r) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+            for (x, wt) in GL8 {
+                let s = sol.state_at((m + r * x).clamp(lo, hi)).unwrap();
+                diss += wt * r * law.dissipation(s.v, s.y);
+            }
+        }
+        let s = sol.state_at(b).unwrap();
+        worst = worst.max((law.energy(s.x, s.v, s.y) + diss - e0).abs());
+    }
+    assert!(
+        worst <= 1e-9,
+        "energy balance of the user's law off by {worst:e}"
+    );
+    // The built-in law through the same entry point is the plain solve, bit for bit.
+    let p = stick_slip_params();
+    let plain = Dop853::new(1e-10, 1e-10).unwrap().solve(&problem).unwrap();
+    let via = Dop853::new(1e-10, 1e-10)
+        .unwrap()
+        .solve_with_law(&problem, &p)
+        .unwrap();
+    assert_identical(&plain, &via);
+}
