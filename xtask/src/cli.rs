@@ -15,7 +15,7 @@ tasks:
              --check: also compare with the committed docs/reproduction/fig5.json and fail,
              naming the field, if a value drifted (1e-9 for reference/published, 1e-6 for fits).
   sweep [--n N] [--seed S] [--out DIR] [--tol T] [--max-fits M] [--part K/N] [--from FILE]...
-        [--law paper|bingham|herschel-bulkley]
+        [--law paper|bingham|herschel-bulkley] [--ansatz eq40|grid:D:RATES:HARMONICS]
              the robustness sweep: N random dampers (default 200, seed 1) refined by OHAM and
              compared with the reference; writes sweep.jsonl, robustness.md and robustness.svg
              into DIR (default: target/sweep; `--out docs` remakes the committed page).
@@ -143,6 +143,33 @@ pub fn parse(args: &[String]) -> Result<Task, CliError> {
     }
 }
 
+/// `eq40`, or `grid:DEGREE:RATES:HARMONICS` with comma-separated lists (`grid:2:1:1,2,3`).
+fn parse_ansatz(v: &str) -> Option<oham::config::AnsatzChoice> {
+    if v == "eq40" {
+        return Some(oham::config::AnsatzChoice::Eq40);
+    }
+    let mut parts = v.strip_prefix("grid:")?.split(':');
+    let degree = parts.next()?.parse().ok()?;
+    let rates = parts
+        .next()?
+        .split(',')
+        .map(|r| r.parse().ok())
+        .collect::<Option<Vec<f64>>>()?;
+    let harmonics = parts
+        .next()?
+        .split(',')
+        .map(|h| h.parse().ok())
+        .collect::<Option<Vec<u32>>>()?;
+    if parts.next().is_some() {
+        return None;
+    }
+    Some(oham::config::AnsatzChoice::Grid {
+        degree,
+        rates,
+        harmonics,
+    })
+}
+
 fn parse_sweep(args: &[String]) -> Result<oham::sweep::SweepOpts, CliError> {
     let mut o = oham::sweep::SweepOpts {
         n: 200,
@@ -153,6 +180,7 @@ fn parse_sweep(args: &[String]) -> Result<oham::sweep::SweepOpts, CliError> {
         max_fits: None,
         from: Vec::new(),
         law: oham::sweep::SweepLaw::Paper,
+        ansatz: oham::config::AnsatzChoice::Eq40,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -169,6 +197,7 @@ fn parse_sweep(args: &[String]) -> Result<oham::sweep::SweepOpts, CliError> {
             "--part" => "--part",
             "--from" => "--from",
             "--law" => "--law",
+            "--ansatz" => "--ansatz",
             other => {
                 return Err(CliError::UnknownFlag {
                     task: "sweep",
@@ -194,6 +223,11 @@ fn parse_sweep(args: &[String]) -> Result<oham::sweep::SweepOpts, CliError> {
                     .ok_or_else(|| bad("must be an integer >= 1"))?;
             }
             "--seed" => o.seed = value.parse().map_err(|_| bad("must be an integer >= 0"))?,
+            "--ansatz" => {
+                o.ansatz = parse_ansatz(&value).ok_or_else(|| {
+                    bad("must be eq40 or grid:DEGREE:RATES:HARMONICS, e.g. grid:2:1:1,2,3")
+                })?;
+            }
             "--law" => {
                 o.law = match value.as_str() {
                     "paper" => oham::sweep::SweepLaw::Paper,

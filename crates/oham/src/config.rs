@@ -17,11 +17,11 @@
 //! [time]
 //! t_end = 10.0       # dimensionless
 //! [fit]              # all optional
-//! refine = 1e-7      # refined mode: J/L tolerance (the default); or breakpoints = [0.0, 3.5, 7.0, 10.0]
+//! refine = 1e-11     # refined mode: J/L tolerance (DEFAULT_TOL); or breakpoints = [0.0, 3.5, 7.0, 10.0]
 //! starts = 4         # generated multistart starts per segment
 //! criterion = "least-squares"   # or "collocation", "galerkin"
 //! method = "levenberg-marquardt" # the local solver; or "gauss-newton"
-//! ansatz = "eq40"   # or a builder grid, e.g. ansatz = { degree = 3, rates = [1.0], harmonics = [0, 1, 3] }
+//! ansatz = { degree = 2, rates = [1.0], harmonics = [1, 2, 3] }   # the default; or "eq40" (the paper's)
 //! [field]            # optional, eq. (4): parameters as functions of a field density B
 //! B = 0.8            # >= 0
 //! rate = 1.5         # α of eq. (4), > 0
@@ -35,8 +35,8 @@
 //! `c ≥ 0`, `beta ≥ 0` (and `m, k, mu_bar > 0`, `c_bar ≥ 0` for the dimensional form);
 //! `t_end` finite and `> 0`; in `[fit]` at most one of `refine` (finite, `> 0`) and
 //! `breakpoints` (strictly increasing, from `0` to `t_end`); `starts` in `1..=4096`. Without
-//! `refine` or `breakpoints` the fit is refined mode at [`oham_optim::RefineSettings`]'s default
-//! tolerance; `starts` defaults to 4 in refined mode and 16 with breakpoints (the optimiser's
+//! `refine` or `breakpoints` the fit is refined mode at [`DEFAULT_TOL`]; without `ansatz`,
+//! [`AnsatzChoice::recommended`]; `starts` defaults to 4 in refined mode and 16 with breakpoints (the optimiser's
 //! defaults). Unknown keys are errors that name the key.
 
 use crate::error::Error;
@@ -102,7 +102,25 @@ pub enum AnsatzChoice {
     },
 }
 
+/// The tool's default refined-mode tolerance on `J/L` (a `[fit]` table without `refine` or
+/// `breakpoints`): `1e-11`, with [`AnsatzChoice::recommended`]. Chosen from the convergence
+/// study (`docs/convergence.md`): the cheapest family and tolerance that bring the paper's case
+/// below 1e-6 with margin (1.9e-7), and every study case below 3e-7; the robustness sweep at these
+/// defaults is `docs/robustness-cli-default/`. (The library's `RefineSettings::default()` keeps
+/// `1e-7`, which the paper's reproduction uses with eq. (40): a quicker, coarser setting.)
+pub const DEFAULT_TOL: f64 = 1e-11;
+
 impl AnsatzChoice {
+    /// The tool's default ansatz: the builder's grid of `sⁿ e^{−λs} {cos, sin}(hωs)`, `n ≤ 2`,
+    /// `h = 1, 2, 3` (18 parameters per segment; see [`DEFAULT_TOL`]).
+    pub fn recommended() -> Self {
+        AnsatzChoice::Grid {
+            degree: 2,
+            rates: vec![1.0],
+            harmonics: vec![1, 2, 3],
+        }
+    }
+
     /// The ansatz itself, for memory rate `mu`.
     ///
     /// # Errors
@@ -558,9 +576,7 @@ fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
             }
             FitMode::Breakpoints(b)
         }
-        (None, None) => FitMode::Refine {
-            tol: RefineSettings::default().tol_per_length,
-        },
+        (None, None) => FitMode::Refine { tol: DEFAULT_TOL },
     };
     let starts = match f.starts {
         None => match mode {
@@ -598,7 +614,7 @@ fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
         }
     };
     let ansatz = match f.ansatz {
-        None => AnsatzChoice::Eq40,
+        None => AnsatzChoice::recommended(),
         Some(toml::Value::String(s)) if s == "eq40" => AnsatzChoice::Eq40,
         Some(toml::Value::Table(t)) => grid(t)?,
         Some(other) => {

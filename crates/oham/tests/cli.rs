@@ -183,6 +183,11 @@ fn every_example_fits() {
         assert_eq!(v["complete"], true, "{name}");
         let err = v["max_abs_error"].as_f64().unwrap();
         assert!(err <= 1e-3, "{name}: max error {err}");
+        if name == "paper.toml" {
+            // The tool's defaults (issue 13's target): the paper's case within 1e-6.
+            assert!(err <= 1e-6, "paper.toml at the defaults: max error {err}");
+            assert_eq!(v["settings"]["ansatz"], "grid", "{name}");
+        }
         // The approximation sees the reference's events, kind for kind (every law).
         let kinds = |k: &str| -> Vec<String> {
             v[k].as_array()

@@ -14,9 +14,8 @@ fn defaults_and_modes() {
     let c = load(BASE).unwrap();
     assert_eq!(c.case.params().mu(), 20.0);
     assert_eq!(c.t_end, 10.0);
-    assert!(
-        matches!(c.fit.mode, FitMode::Refine { tol } if tol == oham::optim::RefineSettings::default().tol_per_length)
-    );
+    assert!(matches!(c.fit.mode, FitMode::Refine { tol } if tol == oham::config::DEFAULT_TOL));
+    assert_eq!(c.fit.ansatz, oham::config::AnsatzChoice::recommended());
     assert_eq!(c.fit.starts, 4);
     let c = load(&format!("{BASE}[fit]\nbreakpoints = [0.0, 3.5, 10.0]\n")).unwrap();
     assert_eq!(c.fit.mode, FitMode::Breakpoints(vec![0.0, 3.5, 10.0]));

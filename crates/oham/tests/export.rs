@@ -112,7 +112,8 @@ fn the_other_languages_frame_every_piece() {
     assert_eq!(tex.matches(" \\le t ").count(), n);
     // Not a fit report, and a report of an ansatz we cannot rebuild.
     assert!(export("{}", "r", Language::Text, 10).is_err());
-    let other = json.replace("\"ansatz\":\"eq40\"", "\"ansatz\":\"grid\"");
+    let other = json.replace("\"ansatz\":\"grid\"", "\"ansatz\":\"spline\"");
+    assert_ne!(other, json, "the report names its ansatz");
     let e = export(&other, "r", Language::Text, 10)
         .unwrap_err()
         .to_string();
