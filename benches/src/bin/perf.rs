@@ -203,6 +203,11 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64), String> {
         });
     }
     let max_iters = lm.max_iters;
+    // J of argmin's best point and its termination status.
+    let outcome = |best: Option<&DVector<f64>>, status: &argmin::core::TerminationStatus| {
+        let j = best.map_or(f64::INFINITY, |u| cost(&problem, u.as_slice()));
+        (j, status.to_string())
+    };
     let (sec, out) = time_it(|i| {
         Executor::new(
             ArgminBaseline { inner: &problem },
@@ -213,14 +218,7 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64), String> {
                 .max_iters(max_iters)
         })
         .run()
-        .map(|r| {
-            let u = r.state.get_best_param().cloned();
-            (
-                u.map(|u| cost(&problem, u.as_slice()))
-                    .unwrap_or(f64::INFINITY),
-                r.state.termination_status.to_string(),
-            )
-        })
+        .map(|r| outcome(r.state.get_best_param(), &r.state.termination_status))
     });
     rows.push(argmin_row(
         "argmin GaussNewton",
@@ -229,29 +227,15 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64), String> {
         "normal equations, (JᵀJ)⁻¹, every step accepted",
     ));
     let (sec, out) = time_it(|i| {
-        let ls = ArmijoCondition::new(1e-4)
-            .map(BacktrackingLineSearch::new)
-            .map_err(|e| e.to_string())?;
+        let ls = ArmijoCondition::new(1e-4).map(BacktrackingLineSearch::new)?;
         Executor::new(ArgminBaseline { inner: &problem }, GaussNewtonLS::new(ls))
             .configure(|s| {
                 s.param(DVector::from_vec(internal[i].clone()))
                     .max_iters(max_iters)
             })
             .run()
-            .map(|r| {
-                let u = r.state.get_best_param().cloned();
-                (
-                    u.map(|u| cost(&problem, u.as_slice()))
-                        .unwrap_or(f64::INFINITY),
-                    r.state.termination_status.to_string(),
-                )
-            })
-            .map_err(|e| e.to_string())
+            .map(|r| outcome(r.state.get_best_param(), &r.state.termination_status))
     });
-    let out = out
-        .into_iter()
-        .map(|r| r.map_err(argmin::core::Error::msg))
-        .collect();
     rows.push(argmin_row(
         "argmin GaussNewtonLS",
         sec,

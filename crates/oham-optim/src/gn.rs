@@ -27,12 +27,11 @@
 
 use crate::error::OptimError;
 use crate::lm::{
-    ColPivLstsq, FitStats, LeastSquaresProblem, LmSettings, LmState, Termination,
-    gradient_converged, scaled_norm, update_scaling,
+    ColPivLstsq, FitStats, LeastSquaresProblem, LmSettings, LmState, Outcome, SolverOutcome,
+    Termination, evaluate_start, gradient_converged, scaled_norm, termination_status,
+    update_scaling,
 };
-use argmin::core::{
-    Error as ArgminError, KV, Problem, Solver, State, TerminationReason, TerminationStatus,
-};
+use argmin::core::{Error as ArgminError, KV, Problem, Solver, State, TerminationStatus};
 use faer::Mat;
 use nalgebra::{DMatrix, DVector};
 
@@ -46,10 +45,10 @@ pub struct GaussNewtonQr {
     d: Vec<f64>,
     r: DVector<f64>,
     jac: DMatrix<f64>,
-    pub(crate) accepted_cost: f64,
-    pub(crate) start_cost: f64,
-    pub(crate) reason: Option<Termination>,
-    pub(crate) stats: FitStats,
+    accepted_cost: f64,
+    start_cost: f64,
+    reason: Option<Termination>,
+    stats: FitStats,
 }
 
 impl GaussNewtonQr {
@@ -82,30 +81,20 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
         problem: &mut Problem<O>,
         state: LmState,
     ) -> Result<(LmState, Option<KV>), ArgminError> {
-        let u = state
-            .get_param()
-            .cloned()
-            .ok_or_else(|| ArgminError::msg("Gauss-Newton: no initial parameter vector"))?;
-        self.r = problem.apply(&u)?;
-        self.stats.residual_evals += 1;
-        let cost = self.r.norm_squared();
-        self.start_cost = cost;
-        if !cost.is_finite() {
-            self.reason = Some(Termination::NonFinite);
-            return Ok((state.cost(f64::INFINITY), None));
+        let start = evaluate_start(problem, &state, "Gauss-Newton", &mut self.stats)?;
+        self.start_cost = start.cost;
+        self.r = start.r;
+        self.jac = start.jac;
+        if start.reason.is_some() {
+            self.reason = start.reason;
+            return Ok((state.cost(start.state_cost), None));
         }
-        self.jac = problem.jacobian(&u)?;
-        self.stats.jacobian_evals += 1;
-        if !self.jac.iter().all(|v| v.is_finite()) {
-            self.reason = Some(Termination::NonFinite);
-            return Ok((state.cost(cost), None));
-        }
-        self.accepted_cost = cost;
+        self.accepted_cost = start.cost;
         update_scaling(&mut self.d, &self.jac);
         if gradient_converged(&self.jac, &self.r, self.settings.gtol) {
             self.reason = Some(Termination::GradientConverged);
         }
-        Ok((state.cost(cost), None))
+        Ok((state.cost(start.cost), None))
     }
 
     fn next_iter(
@@ -173,14 +162,12 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
     }
 
     fn terminate(&mut self, _state: &LmState) -> TerminationStatus {
-        match self.reason {
-            None => TerminationStatus::NotTerminated,
-            Some(t) if t.converged() => {
-                TerminationStatus::Terminated(TerminationReason::SolverConverged)
-            }
-            Some(_) => TerminationStatus::Terminated(TerminationReason::SolverExit(
-                "stopped without convergence".into(),
-            )),
-        }
+        termination_status(self.reason)
+    }
+}
+
+impl Outcome for GaussNewtonQr {
+    fn outcome(&self) -> SolverOutcome {
+        (self.accepted_cost, self.start_cost, self.reason, self.stats)
     }
 }

@@ -506,30 +506,20 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for LevenbergMarquardt {
         problem: &mut Problem<O>,
         state: LmState,
     ) -> Result<(LmState, Option<KV>), ArgminError> {
-        let u = state
-            .get_param()
-            .cloned()
-            .ok_or_else(|| ArgminError::msg("Levenberg-Marquardt: no initial parameter vector"))?;
-        self.r = problem.apply(&u)?;
-        self.stats.residual_evals += 1;
-        let cost = self.r.norm_squared();
-        self.start_cost = cost;
-        if !cost.is_finite() {
-            self.reason = Some(Termination::NonFinite);
-            return Ok((state.cost(f64::INFINITY), None));
+        let start = evaluate_start(problem, &state, "Levenberg-Marquardt", &mut self.stats)?;
+        self.start_cost = start.cost;
+        self.r = start.r;
+        self.jac = start.jac;
+        if start.reason.is_some() {
+            self.reason = start.reason;
+            return Ok((state.cost(start.state_cost), None));
         }
-        self.jac = problem.jacobian(&u)?;
-        self.stats.jacobian_evals += 1;
-        if !self.jac.iter().all(|v| v.is_finite()) {
-            self.reason = Some(Termination::NonFinite);
-            return Ok((state.cost(cost), None));
-        }
-        self.accepted_cost = cost;
+        self.accepted_cost = start.cost;
         self.update_scaling();
         if self.gradient_converged() {
             self.reason = Some(Termination::GradientConverged);
         }
-        Ok((state.cost(cost), None))
+        Ok((state.cost(start.cost), None))
     }
 
     fn next_iter(
@@ -659,16 +649,102 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for LevenbergMarquardt {
     }
 
     fn terminate(&mut self, _state: &LmState) -> TerminationStatus {
-        match self.reason {
-            None => TerminationStatus::NotTerminated,
-            Some(t) if t.converged() => {
-                TerminationStatus::Terminated(TerminationReason::SolverConverged)
-            }
-            Some(_) => TerminationStatus::Terminated(TerminationReason::SolverExit(
-                "stopped without convergence".into(),
-            )),
-        }
+        termination_status(self.reason)
     }
+}
+
+/// argmin's status for a solver's own [`Termination`] (`None`: keep iterating).
+pub(crate) fn termination_status(reason: Option<Termination>) -> TerminationStatus {
+    match reason {
+        None => TerminationStatus::NotTerminated,
+        Some(t) if t.converged() => {
+            TerminationStatus::Terminated(TerminationReason::SolverConverged)
+        }
+        Some(_) => TerminationStatus::Terminated(TerminationReason::SolverExit(
+            "stopped without convergence".into(),
+        )),
+    }
+}
+
+/// The residual and Jacobian at a solver's start, and whether the start is usable.
+pub(crate) struct StartEval {
+    pub(crate) r: DVector<f64>,
+    pub(crate) jac: DMatrix<f64>,
+    /// `‖r‖²` (may be non-finite).
+    pub(crate) cost: f64,
+    /// The cost to put into argmin's state.
+    pub(crate) state_cost: f64,
+    /// `Some(NonFinite)` if the residual or the Jacobian is not finite.
+    pub(crate) reason: Option<Termination>,
+}
+
+/// Evaluate `r` and (if `r` is finite) `J` at the state's parameter.
+pub(crate) fn evaluate_start<O: LeastSquaresProblem>(
+    problem: &mut Problem<O>,
+    state: &LmState,
+    name: &str,
+    stats: &mut FitStats,
+) -> Result<StartEval, ArgminError> {
+    let u = state
+        .get_param()
+        .cloned()
+        .ok_or_else(|| ArgminError::msg(format!("{name}: no initial parameter vector")))?;
+    let r = problem.apply(&u)?;
+    stats.residual_evals += 1;
+    let cost = r.norm_squared();
+    if !cost.is_finite() {
+        return Ok(StartEval {
+            r,
+            jac: DMatrix::zeros(0, 0),
+            cost,
+            state_cost: f64::INFINITY,
+            reason: Some(Termination::NonFinite),
+        });
+    }
+    let jac = problem.jacobian(&u)?;
+    stats.jacobian_evals += 1;
+    let reason = (!jac.iter().all(|v| v.is_finite())).then_some(Termination::NonFinite);
+    Ok(StartEval {
+        r,
+        jac,
+        cost,
+        state_cost: cost,
+        reason,
+    })
+}
+
+/// What a local solver leaves behind: its last accepted cost, its start cost, why it stopped
+/// and its work (read by [`least_squares`]).
+pub(crate) trait Outcome {
+    fn outcome(&self) -> SolverOutcome;
+}
+
+/// `(last accepted cost, start cost, termination, work)` of a local solver.
+pub(crate) type SolverOutcome = (f64, f64, Option<Termination>, FitStats);
+
+impl Outcome for LevenbergMarquardt {
+    fn outcome(&self) -> SolverOutcome {
+        (self.accepted_cost, self.start_cost, self.reason, self.stats)
+    }
+}
+
+/// Run `solver` from `u0` through argmin's [`Executor`].
+fn run_solver<O, S>(
+    problem: O,
+    solver: S,
+    u0: &DVector<f64>,
+    max_iters: u64,
+) -> Result<(Option<DVector<f64>>, SolverOutcome), OptimError>
+where
+    O: LeastSquaresProblem,
+    S: Solver<O, LmState> + Outcome,
+{
+    let res = Executor::new(problem, solver)
+        .configure(|s| s.param(u0.clone()).max_iters(max_iters))
+        .run()
+        .map_err(|e| OptimError::Executor(e.to_string()))?;
+    let out = res.solver.outcome();
+    Ok((res.state.param, out))
 }
 
 /// Check a start against the resolution bounds of [`SegmentProblem::upper`].
@@ -721,37 +797,16 @@ pub fn least_squares<O: LeastSquaresProblem>(
 ) -> Result<LeastSquaresFit, OptimError> {
     let u0 = DVector::from_column_slice(u0);
     let max_iters = settings.max_iters;
-    let (u, accepted, start_cost, reason, stats) = match settings.method {
+    let (u, (accepted, start_cost, reason, stats)) = match settings.method {
         Method::LevenbergMarquardt => {
-            let solver = LevenbergMarquardt::new(*settings)?;
-            let res = Executor::new(problem, solver)
-                .configure(|s| s.param(u0.clone()).max_iters(max_iters))
-                .run()
-                .map_err(|e| OptimError::Executor(e.to_string()))?;
-            let sv = res.solver;
-            (
-                res.state.param,
-                sv.accepted_cost,
-                sv.start_cost,
-                sv.reason,
-                sv.stats,
-            )
+            run_solver(problem, LevenbergMarquardt::new(*settings)?, &u0, max_iters)?
         }
-        Method::GaussNewton => {
-            let solver = crate::gn::GaussNewtonQr::new(*settings)?;
-            let res = Executor::new(problem, solver)
-                .configure(|s| s.param(u0.clone()).max_iters(max_iters))
-                .run()
-                .map_err(|e| OptimError::Executor(e.to_string()))?;
-            let sv = res.solver;
-            (
-                res.state.param,
-                sv.accepted_cost,
-                sv.start_cost,
-                sv.reason,
-                sv.stats,
-            )
-        }
+        Method::GaussNewton => run_solver(
+            problem,
+            crate::gn::GaussNewtonQr::new(*settings)?,
+            &u0,
+            max_iters,
+        )?,
     };
     let termination = reason.unwrap_or(Termination::MaxIterations);
     let (u, cost) = if accepted.is_finite() {

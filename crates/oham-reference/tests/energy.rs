@@ -12,17 +12,7 @@ use oham_model::{Case, Params};
 use oham_reference::{Dop853, Problem, Solution};
 use proptest::prelude::*;
 
-/// 8-point Gauss–Legendre nodes and weights on [−1, 1].
-const GL8: [(f64, f64); 8] = [
-    (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
-    (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
-    (-0.525_532_409_916_329, 0.313_706_645_877_887_3),
-    (-0.183_434_642_495_649_8, 0.362_683_783_378_362),
-    (0.183_434_642_495_649_8, 0.362_683_783_378_362),
-    (0.525_532_409_916_329, 0.313_706_645_877_887_3),
-    (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
-    (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
-];
+use oham_testkit::GL8;
 
 fn dissipated(params: &Params, sol: &Solution, a: f64, b: f64) -> f64 {
     // At most 0.02 per sub-interval so that exponential stick decays are resolved.

@@ -60,21 +60,11 @@ fn herschel_bulkley_with_index_one_is_viscous_bingham_bit_for_bit() {
     assert!((paper.state_at(1.0).unwrap().x - visc.state_at(1.0).unwrap().x).abs() > 1e-3);
 }
 
-/// 8-point Gauss–Legendre nodes and weights on [−1, 1].
-const GL8: [(f64, f64); 8] = [
-    (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
-    (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
-    (-0.525_532_409_916_329, 0.313_706_645_877_887_3),
-    (-0.183_434_642_495_649_8, 0.362_683_783_378_362),
-    (0.183_434_642_495_649_8, 0.362_683_783_378_362),
-    (0.525_532_409_916_329, 0.313_706_645_877_887_3),
-    (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
-    (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
-];
+use oham_testkit::GL8;
 
 /// `max_t |E(t) + ∫0^t D − E(0)|` with `D = φ(|v|)|v| + c0 v² + 2c y²`, GL8 on sub-intervals
 /// of at most 0.02 between the solution's breakpoints (steps, events).
-fn balance_defect(p: &Params, sol: &Solution) -> f64 {
+fn balance_defect(p: &dyn DamperLaw, sol: &Solution) -> f64 {
     let e0 = energy(p, &sol.state_at(sol.t0()).unwrap());
     let mut diss = 0.0;
     let mut worst = 0.0f64;
@@ -275,24 +265,7 @@ fn a_users_own_law_runs_through_the_reference_with_its_energy_balance() {
     assert!(stuck, "the case should stick: {:?}", sol.events());
     // dE/dt = −D with E and D derived by the trait from the user's g, G and φ: the same
     // 1e-9 bound as for the built-in laws.
-    let e0 = law.energy(1.5, 0.0, 0.0);
-    let mut diss = 0.0;
-    let mut worst = 0.0f64;
-    for w in sol.breakpoints().windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let n = ((b - a) / 0.02).ceil().max(1.0);
-        let h = (b - a) / n;
-        for k in 0..n as usize {
-            let (lo, hi) = (a + k as f64 * h, a + (k + 1) as f64 * h);
-            let (m, r) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-            for (x, wt) in GL8 {
-                let s = sol.state_at((m + r * x).clamp(lo, hi)).unwrap();
-                diss += wt * r * law.dissipation(s.v, s.y);
-            }
-        }
-        let s = sol.state_at(b).unwrap();
-        worst = worst.max((law.energy(s.x, s.v, s.y) + diss - e0).abs());
-    }
+    let worst = balance_defect(&law, &sol);
     assert!(
         worst <= 1e-9,
         "energy balance of the user's law off by {worst:e}"
