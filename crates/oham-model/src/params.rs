@@ -32,6 +32,9 @@ pub struct Params {
     flow_index: f64,
     /// Effective mass `1 + m_a` (Li's added fluid mass, eq. (7)).
     mass: f64,
+    /// The added fluid mass `m_a` as given (so that reports show it without the rounding of
+    /// `mass − 1`).
+    added_mass: f64,
 }
 
 impl Params {
@@ -50,6 +53,7 @@ impl Params {
             consistency: 0.0,
             flow_index: 1.0,
             mass: 1.0,
+            added_mass: 0.0,
         })
     }
 
@@ -91,7 +95,9 @@ impl Params {
     /// # Errors
     /// [`ModelError`] if `m_a` is not finite and `≥ 0` (field `added_mass`).
     pub fn with_added_mass(mut self, m_a: f64) -> Result<Self, ModelError> {
-        self.mass += non_negative("added_mass", m_a)?;
+        let m_a = non_negative("added_mass", m_a)?;
+        self.mass += m_a;
+        self.added_mass += m_a;
         Ok(self)
     }
 
@@ -110,6 +116,10 @@ impl Params {
     /// Effective mass `1 + m_a`.
     pub const fn mass(&self) -> f64 {
         self.mass
+    }
+    /// The added fluid mass `m_a` (0 unless [`Params::with_added_mass`]).
+    pub const fn added_mass(&self) -> f64 {
+        self.added_mass
     }
     /// Whether this is the paper's law (29): no viscous term, Coulomb friction, unit mass.
     pub fn is_paper_law(&self) -> bool {
@@ -172,6 +182,7 @@ impl Case {
             consistency: 0.0,
             flow_index: 1.0,
             mass: 1.0,
+            added_mass: 0.0,
         },
         a: 5.0,
         v0: 0.1,

@@ -282,7 +282,7 @@ impl From<&Case> for CaseValues {
             c0: (p.c0() != 0.0).then(|| p.c0()),
             consistency: (p.consistency() != 0.0).then(|| p.consistency()),
             flow_index: (p.consistency() != 0.0).then(|| p.flow_index()),
-            added_mass: (p.mass() != 1.0).then(|| p.mass() - 1.0),
+            added_mass: (p.added_mass() != 0.0).then(|| p.added_mass()),
         }
     }
 }

@@ -130,8 +130,8 @@ fn law_words(p: &oham::model::Params) -> String {
     if p.consistency() != 0.0 {
         s += &format!(", k = {}, m = {}", p.consistency(), p.flow_index());
     }
-    if p.mass() != 1.0 {
-        s += &format!(", mass = {}", p.mass());
+    if p.added_mass() != 0.0 {
+        s += &format!(", added mass = {}", p.added_mass());
     }
     s
 }
