@@ -185,8 +185,8 @@ fn check(cfg: &Config) {
         FitMode::Breakpoints(b) => println!("fit: breakpoints {b:?}"),
     }
     println!(
-        "  starts = {}, criterion = {:?}, ansatz = {:?}",
-        cfg.fit.starts, cfg.fit.criterion, cfg.fit.ansatz
+        "  starts = {}, criterion = {:?}, method = {:?}, ansatz = {:?}",
+        cfg.fit.starts, cfg.fit.criterion, cfg.fit.method, cfg.fit.ansatz
     );
 }
 
