@@ -105,10 +105,7 @@ pub trait DamperLaw: Send + Sync {
     /// is the full `y`) with a caller-supplied value `s` of `sgn(x')` (a Fourier series, the
     /// stick value).
     fn residual_with_sign(&self, j: &Jet, s: f64) -> f64 {
-        self.mass() * j.ddx
-            + 2.0 * self.c() * j.memory
-            + self.restoring(j.x)
-            + self.dissipative_force(j.dx, s)
+        general::residual_with_sign(self, j, s)
     }
 
     /// `∂R/∂x' = c0 + φ'(|x'|)` away from `x' = 0` (the jump of `sgn` contributes nothing
@@ -123,18 +120,49 @@ pub trait DamperLaw: Send + Sync {
 
     /// `v' = −(2c y + c0 v + g(x) + φ(|v|) s) / m_e` in a slip mode with sign `s`.
     fn acceleration(&self, x: f64, v: f64, y: f64, s: f64) -> f64 {
-        -(self.holding_force(x, y) + self.dissipative_force(v, s)) / self.mass()
+        general::acceleration(self, x, v, y, s)
     }
 
     /// Energy `E = m_e v²/2 + G(x) + (c/μ) y²`; along solutions `dE/dt = −D ≤ 0`
     /// ([`DamperLaw::dissipation`]).
     fn energy(&self, x: f64, v: f64, y: f64) -> f64 {
-        0.5 * self.mass() * v * v + self.potential(x) + self.c() / self.mu() * y * y
+        general::energy(self, x, v, y)
     }
 
     /// Dissipation rate `D = φ(|v|)|v| + c0 v² + 2c y²`.
     fn dissipation(&self, v: f64, y: f64) -> f64 {
-        self.friction(v.abs()) * v.abs() + self.viscous() * v * v + 2.0 * self.c() * y * y
+        general::dissipation(self, v, y)
+    }
+}
+
+/// The general form of the provided [`DamperLaw`] methods, as free functions: the trait's
+/// defaults call them, and an implementor that overrides a method with a faster special case
+/// (as [`crate::Params`] does for the paper's law) falls back on them for everything else.
+pub mod general {
+    use super::DamperLaw;
+    use crate::operators::Jet;
+
+    /// `R = m_e x'' + 2c y + c0 x' + g(x) + φ(|x'|)·s`.
+    pub fn residual_with_sign<L: DamperLaw + ?Sized>(law: &L, j: &Jet, s: f64) -> f64 {
+        law.mass() * j.ddx
+            + 2.0 * law.c() * j.memory
+            + law.restoring(j.x)
+            + law.dissipative_force(j.dx, s)
+    }
+
+    /// `v' = −(g(x) + 2c y + c0 v + φ(|v|) s) / m_e`.
+    pub fn acceleration<L: DamperLaw + ?Sized>(law: &L, x: f64, v: f64, y: f64, s: f64) -> f64 {
+        -(law.holding_force(x, y) + law.dissipative_force(v, s)) / law.mass()
+    }
+
+    /// `E = m_e v²/2 + G(x) + (c/μ) y²`.
+    pub fn energy<L: DamperLaw + ?Sized>(law: &L, x: f64, v: f64, y: f64) -> f64 {
+        0.5 * law.mass() * v * v + law.potential(x) + law.c() / law.mu() * y * y
+    }
+
+    /// `D = φ(|v|)|v| + c0 v² + 2c y²`.
+    pub fn dissipation<L: DamperLaw + ?Sized>(law: &L, v: f64, y: f64) -> f64 {
+        law.friction(v.abs()) * v.abs() + law.viscous() * v * v + 2.0 * law.c() * y * y
     }
 }
 

@@ -1,7 +1,7 @@
 //! Parameters of the damper, in dimensionless (29)–(30) and dimensional (10)–(11) form.
 
 use crate::error::{ModelError, finite, non_negative, positive};
-use crate::law::DamperLaw;
+use crate::law::{DamperLaw, general};
 use crate::operators::Jet;
 
 /// Dimensionless damper parameters of eq. (29): `c`, `μ`, `α`, `β`, `f0`.
@@ -30,10 +30,7 @@ pub struct Params {
     consistency: f64,
     /// Herschel–Bulkley flow index `m > 0`: `φ = β + k|v|^{1/m}`.
     flow_index: f64,
-    /// Effective mass `1 + m_a` (Li's added fluid mass, eq. (7)).
-    mass: f64,
-    /// The added fluid mass `m_a` as given (so that reports show it without the rounding of
-    /// `mass − 1`).
+    /// Li's added fluid mass `m_a` (eq. (7)); the effective mass is `1 + m_a`.
     added_mass: f64,
 }
 
@@ -52,7 +49,6 @@ impl Params {
             c0: 0.0,
             consistency: 0.0,
             flow_index: 1.0,
-            mass: 1.0,
             added_mass: 0.0,
         })
     }
@@ -78,6 +74,8 @@ impl Params {
     pub fn with_herschel_bulkley(mut self, k: f64, m: f64) -> Result<Self, ModelError> {
         let k = non_negative("consistency", k)?;
         let m = positive("flow_index", m)?;
+        self.consistency = 0.0;
+        self.flow_index = 1.0;
         if k == 0.0 {
             return Ok(self);
         }
@@ -95,9 +93,7 @@ impl Params {
     /// # Errors
     /// [`ModelError`] if `m_a` is not finite and `≥ 0` (field `added_mass`).
     pub fn with_added_mass(mut self, m_a: f64) -> Result<Self, ModelError> {
-        let m_a = non_negative("added_mass", m_a)?;
-        self.mass += m_a;
-        self.added_mass += m_a;
+        self.added_mass += non_negative("added_mass", m_a)?;
         Ok(self)
     }
 
@@ -114,8 +110,8 @@ impl Params {
         self.flow_index
     }
     /// Effective mass `1 + m_a`.
-    pub const fn mass(&self) -> f64 {
-        self.mass
+    pub fn mass(&self) -> f64 {
+        1.0 + self.added_mass
     }
     /// The added fluid mass `m_a` (0 unless [`Params::with_added_mass`]).
     pub const fn added_mass(&self) -> f64 {
@@ -123,7 +119,7 @@ impl Params {
     }
     /// Whether this is the paper's law (29): no viscous term, Coulomb friction, unit mass.
     pub fn is_paper_law(&self) -> bool {
-        self.c0 == 0.0 && self.consistency == 0.0 && self.mass == 1.0
+        self.c0 == 0.0 && self.consistency == 0.0 && self.mass() == 1.0
     }
     /// The law's name: `"paper"`, `"bingham"` (with a viscous term) or `"herschel-bulkley"`
     /// (each possibly with an added mass).
@@ -181,7 +177,6 @@ impl Case {
             c0: 0.0,
             consistency: 0.0,
             flow_index: 1.0,
-            mass: 1.0,
             added_mass: 0.0,
         },
         a: 5.0,
@@ -416,7 +411,7 @@ impl DamperLaw for Params {
         self.mu
     }
     fn mass(&self) -> f64 {
-        self.mass
+        Params::mass(self)
     }
     fn viscous(&self) -> f64 {
         self.c0
@@ -461,17 +456,14 @@ impl DamperLaw for Params {
                 + self.beta * s
                 + self.f0
         } else {
-            self.mass * j.ddx
-                + 2.0 * self.c * j.memory
-                + self.restoring(j.x)
-                + self.dissipative_force(j.dx, s)
+            general::residual_with_sign(self, j, s)
         }
     }
     fn acceleration(&self, x: f64, v: f64, y: f64, s: f64) -> f64 {
         if self.is_paper_law() {
             -self.holding_force(x, y) - self.beta * s
         } else {
-            -(self.holding_force(x, y) + self.dissipative_force(v, s)) / self.mass
+            general::acceleration(self, x, v, y, s)
         }
     }
     fn energy(&self, x: f64, v: f64, y: f64) -> f64 {
@@ -483,14 +475,14 @@ impl DamperLaw for Params {
                 + self.f0 * x
                 + self.c / self.mu * y * y
         } else {
-            0.5 * self.mass * v * v + self.potential(x) + self.c / self.mu * y * y
+            general::energy(self, x, v, y)
         }
     }
     fn dissipation(&self, v: f64, y: f64) -> f64 {
         if self.is_paper_law() {
             self.beta * v.abs() + 2.0 * self.c * y * y
         } else {
-            self.friction(v.abs()) * v.abs() + self.c0 * v * v + 2.0 * self.c * y * y
+            general::dissipation(self, v, y)
         }
     }
 }

@@ -28,11 +28,11 @@
 use crate::error::OptimError;
 use crate::lm::{
     ColPivLstsq, FitStats, LeastSquaresProblem, LmSettings, LmState, Outcome, SolverOutcome,
-    Termination, evaluate_start, gradient_converged, scaled_norm, termination_status,
-    update_scaling,
+    Termination, converged_after_step, evaluate_start, gradient_converged, scaled_norm,
+    termination_status, update_scaling,
 };
 use argmin::core::{Error as ArgminError, KV, Problem, Solver, State, TerminationStatus};
-use faer::Mat;
+use faer::MatRef;
 use nalgebra::{DMatrix, DVector};
 
 /// Armijo's sufficient-decrease constant.
@@ -108,9 +108,9 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
             .cloned()
             .ok_or_else(|| ArgminError::msg("Gauss-Newton: parameter not set"))?;
         let (m, n) = (self.jac.nrows(), self.jac.ncols());
-        let a = Mat::<f64>::from_fn(m, n, |i, j| self.jac[(i, j)]);
+        let a = MatRef::from_column_major_slice(self.jac.as_slice(), m, n);
         let b: Vec<f64> = self.r.iter().map(|v| -v).collect();
-        let delta = DVector::from_vec(ColPivLstsq::new(a.as_ref()).solve(&b));
+        let delta = DVector::from_vec(ColPivLstsq::new(a).solve(&b));
         if !delta.iter().all(|v| v.is_finite()) {
             self.reason = Some(Termination::Stalled);
             let c = self.accepted_cost;
@@ -149,14 +149,15 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
             self.reason = Some(Termination::Stalled);
         }
         if self.reason.is_none() {
-            let s = &self.settings;
-            if cost_new == 0.0 || f0 - cost_new <= s.ftol * f0 {
-                self.reason = Some(Termination::CostConverged);
-            } else if dnorm <= s.xtol * (unorm + s.xtol) {
-                self.reason = Some(Termination::StepConverged);
-            } else if gradient_converged(&self.jac, &self.r, s.gtol) {
-                self.reason = Some(Termination::GradientConverged);
-            }
+            self.reason = converged_after_step(
+                &self.settings,
+                f0,
+                cost_new,
+                dnorm,
+                unorm,
+                &self.jac,
+                &self.r,
+            );
         }
         Ok((state.param(u_new).cost(cost_new), None))
     }

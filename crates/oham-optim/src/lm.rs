@@ -153,8 +153,8 @@ pub struct LmSettings {
     pub geodesic_h: f64,
     /// The local method (default: [`Method::LevenbergMarquardt`]).
     pub method: Method,
-    /// Gauss–Newton only: step halvings tried by the backtracking line search before the
-    /// iteration is counted as a rejection (default: 30).
+    /// Gauss–Newton only: trial lengths `1, 1/2, 1/4, …` the backtracking line search tries
+    /// before the fit ends as [`Termination::Stalled`] (default: 30).
     pub line_search_steps: u32,
 }
 
@@ -290,11 +290,11 @@ pub struct LevenbergMarquardt {
     r: DVector<f64>,
     jac: DMatrix<f64>,
     /// Cost of the last accepted point (our own record; see module docs).
-    pub(crate) accepted_cost: f64,
-    pub(crate) start_cost: f64,
+    accepted_cost: f64,
+    start_cost: f64,
     rejections: u32,
-    pub(crate) reason: Option<Termination>,
-    pub(crate) stats: FitStats,
+    reason: Option<Termination>,
+    stats: FitStats,
 }
 
 impl LevenbergMarquardt {
@@ -334,6 +334,29 @@ impl LevenbergMarquardt {
 
     fn gradient_converged(&self) -> bool {
         gradient_converged(&self.jac, &self.r, self.settings.gtol)
+    }
+}
+
+/// The convergence tests after an accepted step from cost `old` to `new` (module docs,
+/// "Termination"), in order: cost (`new = 0` or relative decrease `≤ ftol`), step
+/// (`‖D δ‖ = dnorm ≤ xtol (‖D u‖ + xtol)`), gradient (at the new `J`, `r`). `None`: go on.
+pub(crate) fn converged_after_step(
+    s: &LmSettings,
+    old: f64,
+    new: f64,
+    dnorm: f64,
+    unorm: f64,
+    jac: &DMatrix<f64>,
+    r: &DVector<f64>,
+) -> Option<Termination> {
+    if new == 0.0 || old - new <= s.ftol * old {
+        Some(Termination::CostConverged)
+    } else if dnorm <= s.xtol * (unorm + s.xtol) {
+        Some(Termination::StepConverged)
+    } else if gradient_converged(jac, r, s.gtol) {
+        Some(Termination::GradientConverged)
+    } else {
+        None
     }
 }
 
@@ -621,19 +644,21 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for LevenbergMarquardt {
                 self.reason = Some(Termination::Stalled);
             }
             if self.reason.is_none() {
-                if cost_new == 0.0 || actual <= self.settings.ftol * old {
-                    self.reason = Some(Termination::CostConverged);
-                } else if dnorm <= self.settings.xtol * (unorm + self.settings.xtol) {
-                    // A tiny step under heavy damping is not convergence: the model has no
-                    // usable descent left (e.g. the cost jumps where a node's sgn(x') flips).
-                    self.reason = Some(if mu_used <= 1.0 {
-                        Termination::StepConverged
-                    } else {
-                        Termination::Stalled
-                    });
-                } else if self.gradient_converged() {
-                    self.reason = Some(Termination::GradientConverged);
-                }
+                self.reason = converged_after_step(
+                    &self.settings,
+                    old,
+                    cost_new,
+                    dnorm,
+                    unorm,
+                    &self.jac,
+                    &self.r,
+                )
+                // A tiny step under heavy damping is not convergence: the model has no
+                // usable descent left (e.g. the cost jumps where a node's sgn(x') flips).
+                .map(|t| match t {
+                    Termination::StepConverged if mu_used > 1.0 => Termination::Stalled,
+                    t => t,
+                });
             }
             Ok((state.param(u_new).cost(cost_new), None))
         } else {

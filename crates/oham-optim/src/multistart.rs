@@ -160,6 +160,17 @@ impl SplitMix64 {
     }
 }
 
+/// The termination a square system (collocation, Galerkin) reports: a local solver's
+/// convergence is relabelled [`crate::Termination::Unsolved`] unless the system was solved
+/// (see the module docs); any other termination stands.
+pub(crate) fn label_square(t: crate::Termination, solved: bool) -> crate::Termination {
+    if !solved && t.converged() {
+        crate::Termination::Unsolved
+    } else {
+        t
+    }
+}
+
 /// The outcome of a multistart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MultiFit {
@@ -253,8 +264,8 @@ pub fn multistart(
     } else {
         best.termination.converged()
     };
-    if square && !solved && best.termination.converged() {
-        best.termination = crate::Termination::Unsolved;
+    if square {
+        best.termination = label_square(best.termination, solved);
     }
     Ok(MultiFit {
         best,

@@ -615,9 +615,7 @@ fn with_length(
     out.criterion_cost = criterion_cost;
     if settings.criterion != Criterion::LeastSquares {
         out.solved = problem.is_root(&seg.params, criterion_cost);
-        if !out.solved && out.termination.converged() {
-            out.termination = Termination::Unsolved;
-        }
+        out.termination = crate::multistart::label_square(out.termination, out.solved);
     }
     Ok(out)
 }

@@ -102,6 +102,29 @@ pub enum AnsatzChoice {
     },
 }
 
+/// `eq40`, or `grid d{degree} r{rates} h{harmonics}` with comma-separated lists (the name
+/// sweep pages and `oham check` print).
+impl std::fmt::Display for AnsatzChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            AnsatzChoice::Eq40 => f.write_str("eq40"),
+            AnsatzChoice::Grid {
+                degree,
+                rates,
+                harmonics,
+            } => {
+                let list = |v: Vec<String>| v.join(",");
+                write!(
+                    f,
+                    "grid d{degree} r{} h{}",
+                    list(rates.iter().map(f64::to_string).collect()),
+                    list(harmonics.iter().map(u32::to_string).collect())
+                )
+            }
+        }
+    }
+}
+
 /// The tool's default refined-mode tolerance on `J/L` (a `[fit]` table without `refine` or
 /// `breakpoints`): `1e-11`, with [`AnsatzChoice::recommended`]. Chosen from the convergence
 /// study (`docs/convergence.md`): the cheapest family and tolerance that bring the paper's case

@@ -244,23 +244,12 @@ pub fn draw_law(seed: u64, index: usize, law: SweepLaw) -> Result<(Case, f64), S
     Ok((case, 20.0))
 }
 
-/// `"eq40"` or `"grid d2 r1 h1,2,3"`.
-fn ansatz_name(a: &crate::config::AnsatzChoice) -> String {
-    match a {
-        crate::config::AnsatzChoice::Eq40 => "eq40".to_string(),
-        crate::config::AnsatzChoice::Grid {
-            degree,
-            rates,
-            harmonics,
-        } => {
-            let j = |v: Vec<String>| v.join(",");
-            format!(
-                "grid d{degree} r{} h{}",
-                j(rates.iter().map(|r| r.to_string()).collect()),
-                j(harmonics.iter().map(|h| h.to_string()).collect())
-            )
-        }
-    }
+/// The distinct values, sorted.
+fn distinct<'a>(values: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
+    let mut v: Vec<&str> = values.collect();
+    v.sort_unstable();
+    v.dedup();
+    v
 }
 
 /// Run one case.
@@ -285,7 +274,7 @@ pub fn run_case(
     if let Some(m) = max_fits {
         settings.max_fits = m;
     }
-    let family = ansatz_name(ansatz);
+    let family = ansatz.to_string();
     let ansatz = ansatz
         .build(p.mu())
         .map_err(|e| format!("case {index}: {e}"))?;
@@ -510,12 +499,7 @@ fn report(results: &[CaseResult]) -> String {
     let budgets = sorted(results.iter().map(|r| r.max_fits as f64));
     let median = quantile(&errs, 0.5);
     let mut s = String::new();
-    let laws: Vec<&str> = {
-        let mut l: Vec<&str> = results.iter().map(|r| r.law.as_str()).collect();
-        l.sort_unstable();
-        l.dedup();
-        l
-    };
+    let laws = distinct(results.iter().map(|r| r.law.as_str()));
     let _ = writeln!(s, "# Robustness sweep of the refined OHAM driver\n");
     if laws != ["paper"] {
         let _ = writeln!(
@@ -535,12 +519,7 @@ fn report(results: &[CaseResult]) -> String {
          the page from them, `--part K/N` runs one share of the cases.\n",
         tols.first().copied().unwrap_or(f64::NAN),
         budgets.first().copied().unwrap_or(f64::NAN),
-        {
-            let mut a: Vec<&str> = results.iter().map(|r| r.ansatz.as_str()).collect();
-            a.sort_unstable();
-            a.dedup();
-            a.join(", ")
-        }
+        distinct(results.iter().map(|r| r.ansatz.as_str())).join(", ")
     );
     let _ = writeln!(
         s,
