@@ -80,15 +80,11 @@ pub trait DamperLaw: Send + Sync {
     fn yield_force(&self) -> f64 {
         self.friction(0.0)
     }
-    /// A frequency guess for the starts of a fit from the state `(x, v)`: the linearised
-    /// `√(g'(x)/m_e)`, or 1 where that is not positive.
-    fn frequency_guess(&self, x: f64, _v: f64) -> f64 {
-        let w2 = self.restoring_slope(x) / self.mass();
-        if w2.is_finite() && w2 > 0.0 {
-            w2.sqrt()
-        } else {
-            1.0
-        }
+    /// A frequency guess for the starts of a fit from the state `(x, v)`: the harmonic-balance
+    /// frequency of the undamped, unforced oscillator at the amplitude the state's energy
+    /// reaches (default: [`general::frequency_guess`]; 1 where no positive frequency results).
+    fn frequency_guess(&self, x: f64, v: f64) -> f64 {
+        general::frequency_guess(self, x, v)
     }
 
     /// The force `F = g(x) + 2c y` friction must balance to hold the mass at `v = 0`.
@@ -135,6 +131,44 @@ pub trait DamperLaw: Send + Sync {
     }
 }
 
+/// A reference, box or `Arc` of a law is the same law (every method forwarded, overrides
+/// included), so `&dyn DamperLaw` and `Arc<dyn DamperLaw>` work wherever a law type is asked.
+macro_rules! forward_law {
+    ($($ty:ty),*) => {$(
+        impl<T: DamperLaw + ?Sized> DamperLaw for $ty {
+            fn c(&self) -> f64 { (**self).c() }
+            fn mu(&self) -> f64 { (**self).mu() }
+            fn mass(&self) -> f64 { (**self).mass() }
+            fn viscous(&self) -> f64 { (**self).viscous() }
+            fn restoring(&self, x: f64) -> f64 { (**self).restoring(x) }
+            fn restoring_slope(&self, x: f64) -> f64 { (**self).restoring_slope(x) }
+            fn restoring_magnitude(&self, x: f64) -> f64 { (**self).restoring_magnitude(x) }
+            fn potential(&self, x: f64) -> f64 { (**self).potential(x) }
+            fn friction(&self, speed: f64) -> f64 { (**self).friction(speed) }
+            fn friction_slope(&self, speed: f64) -> f64 { (**self).friction_slope(speed) }
+            fn yield_force(&self) -> f64 { (**self).yield_force() }
+            fn frequency_guess(&self, x: f64, v: f64) -> f64 { (**self).frequency_guess(x, v) }
+            fn holding_force(&self, x: f64, y: f64) -> f64 { (**self).holding_force(x, y) }
+            fn dissipative_force(&self, v: f64, s: f64) -> f64 {
+                (**self).dissipative_force(v, s)
+            }
+            fn residual_with_sign(&self, j: &Jet, s: f64) -> f64 {
+                (**self).residual_with_sign(j, s)
+            }
+            fn residual_velocity_slope(&self, v: f64) -> f64 {
+                (**self).residual_velocity_slope(v)
+            }
+            fn acceleration(&self, x: f64, v: f64, y: f64, s: f64) -> f64 {
+                (**self).acceleration(x, v, y, s)
+            }
+            fn energy(&self, x: f64, v: f64, y: f64) -> f64 { (**self).energy(x, v, y) }
+            fn dissipation(&self, v: f64, y: f64) -> f64 { (**self).dissipation(v, y) }
+        }
+    )*};
+}
+
+forward_law!(&T, Box<T>, std::sync::Arc<T>);
+
 /// The general form of the provided [`DamperLaw`] methods, as free functions: the trait's
 /// defaults call them, and an implementor that overrides a method with a faster special case
 /// (as [`crate::Params`] does for the paper's law) falls back on them for everything else.
@@ -163,6 +197,59 @@ pub mod general {
     /// `D = φ(|v|)|v| + c0 v² + 2c y²`.
     pub fn dissipation<L: DamperLaw + ?Sized>(law: &L, v: f64, y: f64) -> f64 {
         law.friction(v.abs()) * v.abs() + law.viscous() * v * v + 2.0 * law.c() * y * y
+    }
+
+    /// The harmonic-balance frequency guess. With the odd parts `g_o(x) = (g(x) − g(−x))/2`
+    /// and `G_e(x) = (G(x) + G(−x))/2` of the restoring force and its potential (the offset
+    /// drops out), the amplitude `a > 0` solves `G_e(a) = m_e v²/2 + G_e(x)` (bisection), and
+    ///
+    /// ```text
+    /// ω² = (1/(π a m_e)) ∫0^{2π} g_o(a cos θ) cos θ dθ
+    /// ```
+    ///
+    /// by the 32-point midpoint rule (exact for a polynomial `g` of degree below 63: for the
+    /// Duffing spring `x + αx³` it is `(1 + ¾αa²)/m_e`). At `a = 0`, or where `G_e` does not
+    /// reach the energy, the linearised `g'(x)/m_e`; 1 where neither is finite and positive.
+    pub fn frequency_guess<L: DamperLaw + ?Sized>(law: &L, x: f64, v: f64) -> f64 {
+        let m = law.mass();
+        let ge = |x: f64| 0.5 * (law.potential(x) + law.potential(-x));
+        let e = 0.5 * m * v * v + ge(x);
+        let positive = |w2: f64| (w2.is_finite() && w2 > 0.0).then(|| w2.sqrt());
+        let linear = || positive(law.restoring_slope(x) / m).unwrap_or(1.0);
+        if !(e.is_finite() && e > 0.0) {
+            return linear();
+        }
+        let mut hi = x.abs().max(v.abs()).max(1e-3);
+        let mut grown = 0;
+        while ge(hi) < e {
+            hi *= 2.0;
+            grown += 1;
+            if grown > 64 || !hi.is_finite() {
+                return linear();
+            }
+        }
+        let mut lo = 0.0;
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if ge(mid) < e {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let a = 0.5 * (lo + hi);
+        if a <= 0.0 {
+            return linear();
+        }
+        const N: usize = 32;
+        let sum: f64 = (0..N)
+            .map(|i| {
+                let th = 2.0 * std::f64::consts::PI * (i as f64 + 0.5) / N as f64;
+                let u = a * th.cos();
+                0.5 * (law.restoring(u) - law.restoring(-u)) * th.cos()
+            })
+            .sum();
+        positive(2.0 * sum / (N as f64 * a * m)).unwrap_or_else(linear)
     }
 }
 

@@ -447,6 +447,25 @@ impl DamperLaw for Params {
     fn yield_force(&self) -> f64 {
         self.beta
     }
+    /// The harmonic-balance frequency of [`general::frequency_guess`] in closed form for the
+    /// Duffing spring (the energy taken with unit mass, as the optimiser's starts always were).
+    fn frequency_guess(&self, x: f64, v: f64) -> f64 {
+        let al = self.alpha;
+        let e = 0.5 * v * v + 0.5 * x * x + 0.25 * al * x.powi(4);
+        // a² solves (α/4) A² + A/2 − e = 0 for A = a².
+        let a2 = if al > 0.0 {
+            (-0.5 + (0.25 + al * e).sqrt()) / (0.5 * al)
+        } else {
+            2.0 * e
+        };
+        // The effective mass of the law (1 for the paper's; dividing by it is then exact).
+        let w2 = (1.0 + 0.75 * al * a2) / self.mass();
+        if w2.is_finite() && w2 > 0.0 {
+            w2.sqrt()
+        } else {
+            1.0
+        }
+    }
     fn residual_with_sign(&self, j: &Jet, s: f64) -> f64 {
         if self.is_paper_law() {
             j.ddx

@@ -19,7 +19,7 @@
 
 use crate::error::OptimError;
 use crate::piecewise::{Piece, PiecewiseSolution};
-use oham_model::{DamperLaw, Params, residual_with_sign, sgn};
+use oham_model::{DamperLaw, residual_with_sign, sgn};
 
 /// The estimate on a grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,9 +41,9 @@ impl ErrorEstimate {
 ///
 /// # Errors
 /// [`OptimError::InvalidSetting`] for `steps_per_unit = 0`; evaluation errors of the solution.
-pub fn defect_error_estimate(
+pub fn defect_error_estimate<L: DamperLaw + ?Sized>(
     sol: &PiecewiseSolution,
-    p: &Params,
+    p: &L,
     steps_per_unit: usize,
 ) -> Result<ErrorEstimate, OptimError> {
     if steps_per_unit == 0 {
@@ -55,7 +55,6 @@ pub fn defect_error_estimate(
     }
     let (t0, _) = sol.interval();
     let (c, mu) = (p.c(), p.mu());
-    let paper = p.is_paper_law();
     let mut s = [0.0; 3];
     let mut out = ErrorEstimate {
         t: vec![t0],
@@ -96,11 +95,12 @@ pub fn defect_error_estimate(
                     };
                     let r = residual_with_sign(p, &j, sv);
                     let k = p.restoring_slope(j.x);
-                    if paper {
+                    let kv = p.residual_velocity_slope(j.dx);
+                    if kv == 0.0 && p.mass() == 1.0 {
+                        // The paper's law: its pre-law expression, bit for bit.
                         return Ok([s[1], -r - 2.0 * c * s[2] - k * s[0], mu * (s[1] - s[2])]);
                     }
                     // m_e e'' = −R − 2c e_y − g'(x̄) e − (c0 + φ'(|x̄'|)) e'
-                    let kv = p.residual_velocity_slope(j.dx);
                     let acc = (-r - 2.0 * c * s[2] - k * s[0] - kv * s[1]) / p.mass();
                     Ok([s[1], acc, mu * (s[1] - s[2])])
                 };

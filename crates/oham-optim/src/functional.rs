@@ -90,10 +90,13 @@ fn is_log(k: ParamKind) -> bool {
 }
 
 /// Everything that defines one segment's fitting problem except the ansatz and the parameters.
+///
+/// `L` is the damper law: [`Params`] (the built-in laws, the default) or any type implementing
+/// [`DamperLaw`] (a reference `&dyn DamperLaw` too).
 #[derive(Debug, Clone, PartialEq)]
-pub struct SegmentSetup {
-    /// The damper parameters of eq. (29).
-    pub params: Params,
+pub struct SegmentSetup<L = Params> {
+    /// The damper law (for [`Params`]: eq. (29) and the built-in laws).
+    pub params: L,
     /// `(x_k, v_k)` at the segment start.
     pub start: Start,
     /// Memory `y_k` carried in from earlier segments (0 on the first).
@@ -113,8 +116,8 @@ pub struct SegmentSetup {
 
 /// One segment's problem: residual vector and Jacobian as functions of the internal coordinates
 /// `u` (see [`to_internal`]). Implements argmin's `Operator` and `Jacobian` (in [`crate::lm`]).
-pub struct SegmentProblem<'a> {
-    pub(crate) setup: SegmentSetup,
+pub struct SegmentProblem<'a, L = Params> {
+    pub(crate) setup: SegmentSetup<L>,
     pub(crate) ansatz: &'a dyn Ansatz,
     pub(crate) kinds: Vec<ParamKind>,
     upper: Vec<f64>,
@@ -127,7 +130,7 @@ pub struct SegmentProblem<'a> {
     sigma_k: f64,
 }
 
-impl std::fmt::Debug for SegmentProblem<'_> {
+impl<L: std::fmt::Debug> std::fmt::Debug for SegmentProblem<'_, L> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SegmentProblem")
             .field("setup", &self.setup)
@@ -136,7 +139,7 @@ impl std::fmt::Debug for SegmentProblem<'_> {
     }
 }
 
-impl<'a> SegmentProblem<'a> {
+impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
     /// Validate the setup and precompute nodes.
     ///
     /// # Errors
@@ -144,7 +147,7 @@ impl<'a> SegmentProblem<'a> {
     /// [`OptimError::NotFinite`] for a non-finite start or `y0`;
     /// [`OptimError::ZeroCount`] for `Fourier(0)`;
     /// [`OptimError::FourierWithoutFrequency`] if the Fourier rule has no frequency to use.
-    pub fn new(setup: SegmentSetup, ansatz: &'a dyn Ansatz) -> Result<Self, OptimError> {
+    pub fn new(setup: SegmentSetup<L>, ansatz: &'a dyn Ansatz) -> Result<Self, OptimError> {
         let l = setup.length;
         if !(l.is_finite() && l > 0.0) {
             return Err(OptimError::ZeroLengthSegment { value: l });
@@ -224,7 +227,7 @@ impl<'a> SegmentProblem<'a> {
     }
 
     /// The setup.
-    pub fn setup(&self) -> &SegmentSetup {
+    pub fn setup(&self) -> &SegmentSetup<L> {
         &self.setup
     }
 
@@ -361,7 +364,7 @@ impl<'a> SegmentProblem<'a> {
         let n = self.n_params();
         let m = pts.len();
         let mut grad = vec![Jet::default(); n];
-        let pm = self.setup.params;
+        let pm = &self.setup.params;
         for (i, &(s, w)) in pts.iter().enumerate() {
             let sw = if sqrt_w { w.sqrt() } else { 1.0 };
             let j = match &mut jac {
@@ -373,10 +376,11 @@ impl<'a> SegmentProblem<'a> {
             out[i] = sw * r;
             if let Some(jac) = jac.as_deref_mut() {
                 // ∂R/∂p = m_e ∂x̄'' + 2c ∂m + g'(x̄) ∂x̄ + (c0 + φ'(|x̄'|)) ∂x̄' (the last term
-                // and m_e only for laws other than the paper's, whose expression is kept).
+                // and m_e only where they are not 0 and 1, so that the paper's law keeps its
+                // pre-law expression bit for bit).
                 let dx_coef = pm.restoring_slope(j.x);
-                let paper = pm.is_paper_law();
                 let v_coef = pm.residual_velocity_slope(j.dx);
+                let paper = v_coef == 0.0 && pm.mass() == 1.0;
                 for (k, g) in grad.iter().enumerate() {
                     let mut d = if paper {
                         g.ddx + 2.0 * pm.c() * g.memory + dx_coef * g.x
@@ -384,7 +388,7 @@ impl<'a> SegmentProblem<'a> {
                         pm.mass() * g.ddx + 2.0 * pm.c() * g.memory + dx_coef * g.x + v_coef * g.dx
                     };
                     if Some(k) == self.freq_index {
-                        d += pm.beta() * dsig;
+                        d += pm.friction(j.dx.abs()) * dsig;
                     }
                     let chain = if is_log(self.kinds[k]) { p[k] } else { 1.0 };
                     jac[k * m + i] = sw * d * chain;
@@ -531,8 +535,8 @@ impl<'a> SegmentProblem<'a> {
 /// With [`SgnRule::Fourier`] the phase `ω (t − a)` and sign `sgn(x(a))` of the rule need a
 /// frequency a bare candidate cannot supply: this function then returns `NaN`; use
 /// [`cost_of_candidate_fourier`]. For `b < a` the integral is oriented (negative weights).
-pub fn cost_of_candidate(
-    params: &Params,
+pub fn cost_of_candidate<L: DamperLaw + ?Sized>(
+    params: &L,
     cand: &impl Candidate,
     a: f64,
     b: f64,
@@ -551,8 +555,8 @@ pub fn cost_of_candidate(
 /// As [`cost_of_candidate`] with the Fourier rule: `sgn(x')` replaced by
 /// `−sgn(x(a)) · S_n(ω (t − a))`, `S_n` the `n`-term series of `sgn(cos θ)` (see
 /// [`SgnRule::Fourier`]). `NaN` for `n = 0`.
-pub fn cost_of_candidate_fourier(
-    params: &Params,
+pub fn cost_of_candidate_fourier<L: DamperLaw + ?Sized>(
+    params: &L,
     cand: &impl Candidate,
     a: f64,
     b: f64,

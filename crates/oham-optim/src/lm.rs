@@ -69,6 +69,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::qr::col_pivoting;
 use faer::{Conj, Mat, MatRef, Par};
 use nalgebra::{DMatrix, DVector};
+use oham_model::{DamperLaw, Params};
 
 /// Why a fit stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -245,18 +246,18 @@ impl LmSettings {
 ///
 /// [`fit_local`] drives it for you; build one yourself to run [`LevenbergMarquardt`] through
 /// your own argmin `Executor`, with your own observers and limits.
-pub struct LmProblem<'p, 'a> {
-    inner: &'p SegmentProblem<'a>,
+pub struct LmProblem<'p, 'a, L = Params> {
+    inner: &'p SegmentProblem<'a, L>,
 }
 
-impl<'p, 'a> LmProblem<'p, 'a> {
+impl<'p, 'a, L: DamperLaw> LmProblem<'p, 'a, L> {
     /// Wrap a segment problem for argmin.
-    pub fn new(inner: &'p SegmentProblem<'a>) -> Self {
+    pub fn new(inner: &'p SegmentProblem<'a, L>) -> Self {
         Self { inner }
     }
 }
 
-impl Operator for LmProblem<'_, '_> {
+impl<L: DamperLaw> Operator for LmProblem<'_, '_, L> {
     type Param = DVector<f64>;
     type Output = DVector<f64>;
     fn apply(&self, u: &DVector<f64>) -> Result<DVector<f64>, ArgminError> {
@@ -267,7 +268,7 @@ impl Operator for LmProblem<'_, '_> {
     }
 }
 
-impl Jacobian for LmProblem<'_, '_> {
+impl<L: DamperLaw> Jacobian for LmProblem<'_, '_, L> {
     type Param = DVector<f64>;
     type Jacobian = DMatrix<f64>;
     fn jacobian(&self, u: &DVector<f64>) -> Result<DMatrix<f64>, ArgminError> {
@@ -773,8 +774,8 @@ where
 }
 
 /// Check a start against the resolution bounds of [`SegmentProblem::upper`].
-pub(crate) fn check_bounds(
-    problem: &SegmentProblem<'_>,
+pub(crate) fn check_bounds<L: DamperLaw>(
+    problem: &SegmentProblem<'_, L>,
     p: &[f64],
     start: usize,
 ) -> Result<(), OptimError> {
@@ -872,8 +873,8 @@ pub struct LocalFit {
 /// # Errors
 /// [`OptimError::InvalidStart`] (with `start = 0`) if the ansatz rejects `p0`; settings errors
 /// as [`LmSettings::validate`].
-pub fn fit_local(
-    problem: &SegmentProblem<'_>,
+pub fn fit_local<L: DamperLaw>(
+    problem: &SegmentProblem<'_, L>,
     p0: &[f64],
     settings: &LmSettings,
 ) -> Result<LocalFit, OptimError> {

@@ -38,6 +38,7 @@ use crate::error::OptimError;
 use crate::functional::{Criterion, SegmentProblem};
 use crate::lm::{FitStats, LmSettings, LocalFit, fit_local};
 use oham_ansatz::ParamKind;
+use oham_model::DamperLaw;
 use rayon::prelude::*;
 
 /// Multistart settings. Defaults in brackets.
@@ -196,8 +197,8 @@ pub struct MultiFit {
 /// # Errors
 /// [`OptimError::ZeroCount`] if `starts` is empty; [`OptimError::InvalidStart`] naming the
 /// first invalid start; [`OptimError::NoFiniteStart`] if no start has a finite cost.
-pub fn multistart(
-    problem: &SegmentProblem<'_>,
+pub fn multistart<L: DamperLaw>(
+    problem: &SegmentProblem<'_, L>,
     starts: &[Vec<f64>],
     settings: &LmSettings,
 ) -> Result<MultiFit, OptimError> {

@@ -39,7 +39,7 @@ use crate::multistart::{Multistart, multistart};
 use crate::quadrature::Quadrature;
 use oham_ansatz::{Ansatz, ParamKind, Start};
 use oham_model::system::{can_hold, mode_at_rest, slip_time};
-use oham_model::{Candidate, Case, Event, EventKind, Jet, Mode, Params, State, sgn};
+use oham_model::{Candidate, Case, DamperLaw, Event, EventKind, Jet, Mode, State, sgn};
 use std::ops::ControlFlow;
 use std::sync::Arc;
 
@@ -429,22 +429,13 @@ impl Candidate for PiecewiseSolution {
 /// `rate`, every frequency the undamped Duffing frequency at the start's energy amplitude.
 /// With [`Multistart::starts_bounded`] and the scale `max(|x_k|, |v_k|, 1e-3)` this gives the
 /// very starts a segment fit generates (benchmarks use it to run other solvers from them).
-pub fn base_point(kinds: &[ParamKind], p: &Params, start: &Start, rate: f64) -> Vec<f64> {
-    let (x, v, al) = (start.x0, start.v0, p.alpha());
-    let e = 0.5 * v * v + 0.5 * x * x + 0.25 * al * x.powi(4);
-    // a² solves (α/4) A² + A/2 − e = 0 for A = a².
-    let a2 = if al > 0.0 {
-        (-0.5 + (0.25 + al * e).sqrt()) / (0.5 * al)
-    } else {
-        2.0 * e
-    };
-    // The effective mass of the law (1 for the paper's; dividing by it is then exact).
-    let w2 = (1.0 + 0.75 * al * a2) / p.mass();
-    let omega = if w2.is_finite() && w2 > 0.0 {
-        w2.sqrt()
-    } else {
-        1.0
-    };
+pub fn base_point<L: DamperLaw + ?Sized>(
+    kinds: &[ParamKind],
+    p: &L,
+    start: &Start,
+    rate: f64,
+) -> Vec<f64> {
+    let omega = p.frequency_guess(start.x0, start.v0);
     kinds
         .iter()
         .map(|k| match k {
@@ -458,8 +449,8 @@ pub fn base_point(kinds: &[ParamKind], p: &Params, start: &Start, rate: f64) -> 
 /// Fit one segment by multistart. `extra` (caller's starts, validated strictly) are tried
 /// first, then `warm` (the driver's own warm starts, rates and frequencies clamped to
 /// `0.9 ×` the resolution bound), then the generated starts.
-pub(crate) fn fit_segment(
-    params: &Params,
+pub(crate) fn fit_segment<L: DamperLaw + Clone>(
+    params: &L,
     t0: f64,
     t1: f64,
     start: Start,
@@ -559,16 +550,16 @@ pub(crate) fn fit_segment(
 }
 
 /// The fitting problem of one segment under `settings`.
-fn segment_setup(
-    params: &Params,
+fn segment_setup<L: Clone>(
+    params: &L,
     start: Start,
     y0: f64,
     length: f64,
     fourier_omega: Option<f64>,
     settings: &FitSettings,
-) -> SegmentSetup {
+) -> SegmentSetup<L> {
     SegmentSetup {
-        params: *params,
+        params: params.clone(),
         start,
         y0,
         length,
@@ -593,9 +584,9 @@ fn moves_towards(a: &dyn Ansatz, start: &Start, p: &[f64], d: f64, length: f64) 
 }
 
 /// The same fitted parameters on `[t0, t0 + length]`: `J` and the criterion cost recomputed.
-fn with_length(
+fn with_length<L: DamperLaw + Clone>(
     seg: &FittedSegment,
-    params: &Params,
+    params: &L,
     length: f64,
     fourier_omega: Option<f64>,
     settings: &FitSettings,
@@ -677,16 +668,16 @@ pub fn validate_breakpoints(b: &[f64]) -> Result<(), OptimError> {
 }
 
 /// The pieces, events and counters a driver accumulates.
-struct Assembly {
-    params: Params,
+struct Assembly<L> {
+    params: L,
     segments: Vec<FittedSegment>,
     slots: Vec<Slot>,
     events: Vec<Event>,
     fits: usize,
 }
 
-impl Assembly {
-    fn new(params: Params) -> Self {
+impl<L: DamperLaw> Assembly<L> {
+    fn new(params: L) -> Self {
         Self {
             params,
             segments: Vec::new(),
@@ -711,9 +702,8 @@ impl Assembly {
     /// direction of the motion that came to rest (0 for none); a `Reversal` event is recorded
     /// when the mass slips on at once the other way.
     fn at_rest(&mut self, t: &mut f64, state: &mut State, t_end: f64, from: f64) -> Option<f64> {
-        let p = self.params;
         state.v = 0.0;
-        match mode_at_rest(&p, state.x, state.y) {
+        match mode_at_rest(&self.params, state.x, state.y) {
             Mode::Stick => {}
             mode => {
                 if from != 0.0 && mode.sign() != from {
@@ -722,7 +712,7 @@ impl Assembly {
                 return Some(mode.sign());
             }
         }
-        let slip = slip_time(&p, *t, state.x, state.y, 0.0);
+        let slip = slip_time(&self.params, *t, state.x, state.y, 0.0);
         if let Some((ts, mode)) = slip {
             if ts <= *t {
                 // |F| = β exactly: slips at once, no stick of positive length.
@@ -736,7 +726,7 @@ impl Assembly {
             t1: end,
             x: state.x,
             y0: state.y,
-            mu: p.mu(),
+            mu: self.params.mu(),
         };
         self.slots.push(Slot::Stuck(piece));
         state.y = piece.jet_abs(end).memory;
@@ -818,8 +808,8 @@ pub fn fit_plan(
 /// Breakpoint errors as [`validate_breakpoints`] (the breakpoints are `t0` and every
 /// `t_end`); settings errors; [`OptimError::NotFinite`] for a non-finite state;
 /// start errors; [`OptimError::NoFiniteStart`].
-pub fn fit_plan_from(
-    params: &Params,
+pub fn fit_plan_from<L: DamperLaw + Clone>(
+    params: &L,
     t0: f64,
     state: State,
     plan: &[SegmentPlan],
@@ -830,7 +820,7 @@ pub fn fit_plan_from(
     let mut bps = vec![t0];
     bps.extend(plan.iter().map(|p| p.t_end));
     validate_breakpoints(&bps)?;
-    let mut asm = Assembly::new(*params);
+    let mut asm = Assembly::new(params.clone());
     let mut st = state;
     let mut t = t0;
     let mut dir = sgn(st.v);
@@ -995,7 +985,13 @@ pub const REST_EXTRAPOLATION: f64 = 2.0;
 /// sign (`d = 0`: the sign of the first nonzero sample). Samples of the other sign before the
 /// motion has taken sign `d` (a start from rest that first creeps the wrong way) are not a
 /// reversal. `None` if there is none or the zero is the segment's end itself.
-fn first_reversal(seg: &FittedSegment, p: &Params, horizon: f64, d: f64, from: f64) -> Option<f64> {
+fn first_reversal<L: DamperLaw + ?Sized>(
+    seg: &FittedSegment,
+    p: &L,
+    horizon: f64,
+    d: f64,
+    from: f64,
+) -> Option<f64> {
     let len = seg.t1 - seg.t0;
     reversal_in(seg, p, horizon, d, from).filter(|s| (s - len).abs() > 1e-9 * len)
 }
@@ -1008,7 +1004,7 @@ fn first_reversal(seg: &FittedSegment, p: &Params, horizon: f64, d: f64, from: f
 /// of `x̄'` is not a reversal but the approximation's velocity error — typically just after a
 /// slip from rest, where the true velocity grows from 0 as `t²` and any trial fit of useful
 /// length is wrong about its sign for a while.
-fn can_reverse(seg: &FittedSegment, p: &Params, r: f64, d: f64) -> bool {
+fn can_reverse<L: DamperLaw + ?Sized>(seg: &FittedSegment, p: &L, r: f64, d: f64) -> bool {
     match seg.jet_abs(seg.t0 + r) {
         Ok(j) => mode_at_rest(p, j.x, j.memory).sign() != d,
         Err(_) => true,
@@ -1016,7 +1012,13 @@ fn can_reverse(seg: &FittedSegment, p: &Params, r: f64, d: f64) -> bool {
 }
 
 /// As [`first_reversal`], but a zero at the segment's end counts.
-fn reversal_in(seg: &FittedSegment, p: &Params, horizon: f64, d: f64, from: f64) -> Option<f64> {
+fn reversal_in<L: DamperLaw + ?Sized>(
+    seg: &FittedSegment,
+    p: &L,
+    horizon: f64,
+    d: f64,
+    from: f64,
+) -> Option<f64> {
     let l = horizon;
     let dx = |s: f64| seg.velocity(s);
     let n = 400;
@@ -1172,8 +1174,8 @@ pub fn refine(
 ///
 /// # Errors
 /// As [`refine_observed`].
-pub fn refine_from(
-    params: &Params,
+pub fn refine_from<L: DamperLaw + Clone>(
+    params: &L,
     t0: f64,
     state: State,
     t1: f64,
@@ -1213,8 +1215,8 @@ pub fn refine_from(
 /// solution: [`OptimError::UnorderedBreakpoints`] / [`OptimError::ZeroLengthSegment`] for
 /// `t1 ≤ t0`; [`OptimError::InvalidSetting`] for non-positive lengths or tolerance;
 /// [`OptimError::ZeroCount`] for a zero budget; [`OptimError::NotFinite`] for the state.
-pub fn refine_observed(
-    params: &Params,
+pub fn refine_observed<L: DamperLaw + Clone>(
+    params: &L,
     t0: f64,
     state: State,
     t1: f64,
@@ -1229,7 +1231,7 @@ pub fn refine_observed(
     if let Err(e) = check_refine(settings, t0, t1, &state) {
         return fail(e);
     }
-    let mut asm = Assembly::new(*params);
+    let mut asm = Assembly::new(params.clone());
     let error = refine_into(&mut asm, t0, state, t1, &ansatz, settings, observer).err();
     RefineOutcome {
         solution: asm.finish(),
@@ -1271,8 +1273,8 @@ fn check_refine(
     Ok(())
 }
 
-fn refine_into(
-    asm: &mut Assembly,
+fn refine_into<L: DamperLaw + Clone>(
+    asm: &mut Assembly<L>,
     t0: f64,
     state: State,
     t1: f64,
@@ -1280,12 +1282,12 @@ fn refine_into(
     settings: &RefineSettings,
     observer: &mut dyn FnMut(&RefineProgress) -> ControlFlow<()>,
 ) -> Result<(), OptimError> {
-    let p = asm.params;
+    let p = asm.params.clone();
     let mut st = state;
     let mut t = t0;
     let end_tol = 1e-12 * t1.abs().max(1.0);
     let mut dir = sgn(st.v);
-    let mut report = |asm: &Assembly, t: f64| -> Result<(), OptimError> {
+    let mut report = |asm: &Assembly<L>, t: f64| -> Result<(), OptimError> {
         let progress = RefineProgress {
             t0,
             t1,
