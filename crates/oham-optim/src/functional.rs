@@ -286,13 +286,13 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
         }
     }
 
-    /// Residual `R(s)` of (29) for a jet with in-segment memory.
-    fn r_of(&self, p: &[f64], s: f64, j: &Jet) -> (f64, f64) {
+    /// Residual `R(s)` of (29) for a jet with in-segment memory, with `σ(s)` and `∂σ/∂ω`.
+    fn r_of(&self, p: &[f64], s: f64, j: &Jet) -> (f64, f64, f64) {
         let pm = &self.setup.params;
         let y = self.setup.y0 * (-pm.mu() * s).exp() + j.memory;
         let (sig, dsig) = self.sign_term(p, s, j.dx);
         let full = Jet { memory: y, ..*j };
-        (pm.residual_with_sign(&full, sig), dsig)
+        (pm.residual_with_sign(&full, sig), sig, dsig)
     }
 
     /// The full jet at local time `s` (history memory added) for ansatz parameters `p`.
@@ -312,7 +312,7 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
         for &(s, w) in &self.quad {
             match self.ansatz.eval(&self.setup.start, p, s) {
                 Ok(j) => {
-                    let (r, _) = self.r_of(p, s, &j);
+                    let (r, _, _) = self.r_of(p, s, &j);
                     sum += w * r * r;
                 }
                 Err(_) => return f64::NAN,
@@ -372,14 +372,20 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
                 Some(_) => self.ansatz.eval_grad(&self.setup.start, p, s, &mut grad),
             };
             let Ok(j) = j else { return false };
-            let (r, dsig) = self.r_of(p, s, &j);
+            let (r, sig, dsig) = self.r_of(p, s, &j);
             out[i] = sw * r;
             if let Some(jac) = jac.as_deref_mut() {
                 // ∂R/∂p = m_e ∂x̄'' + 2c ∂m + g'(x̄) ∂x̄ + (c0 + φ'(|x̄'|)) ∂x̄' (the last term
                 // and m_e only where they are not 0 and 1, so that the paper's law keeps its
                 // pre-law expression bit for bit).
                 let dx_coef = pm.restoring_slope(j.x);
-                let v_coef = pm.residual_velocity_slope(j.dx);
+                // With the exact sgn, ∂(φ(|x̄'|)σ)/∂x̄' = φ'; with a Fourier σ that does not
+                // follow x̄', it is φ'(|x̄'|) sgn(x̄') σ.
+                let v_coef = if self.sgn_series.is_some() && j.dx != 0.0 {
+                    pm.viscous() + pm.friction_slope(j.dx.abs()) * oham_model::sgn(j.dx) * sig
+                } else {
+                    pm.residual_velocity_slope(j.dx)
+                };
                 let paper = v_coef == 0.0 && pm.mass() == 1.0;
                 for (k, g) in grad.iter().enumerate() {
                     let mut d = if paper {
@@ -407,7 +413,7 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
             let Ok(j) = self.ansatz.eval_grad(&self.setup.start, p, s, &mut grad) else {
                 return false;
             };
-            let (r, _) = self.r_of(p, s, &j);
+            let (r, _, _) = self.r_of(p, s, &j);
             for (k, g) in grad.iter().enumerate() {
                 let chain = if is_log(self.kinds[k]) { p[k] } else { 1.0 };
                 out[k] += w * r * g.x * chain;

@@ -2,19 +2,21 @@
 //! the paper's case (measured against the DOP853 reference), and bad input.
 
 use oham_ansatz::{Ansatz, AnsatzError, Eq40, Start};
-use oham_model::{Candidate, Case, Jet, Params};
+use oham_model::{Candidate, Case, DamperLaw, Jet, Params};
+
+mod common;
 use oham_optim::*;
 use proptest::prelude::*;
 use std::sync::Arc;
 
-fn setup(
-    params: Params,
+fn setup<L>(
+    params: L,
     start: Start,
     y0: f64,
     length: f64,
     sgn: SgnRule,
     crit: Criterion,
-) -> SegmentSetup {
+) -> SegmentSetup<L> {
     SegmentSetup {
         params,
         start,
@@ -31,7 +33,7 @@ fn setup(
 /// between `u ± h` (a switch between the perturbed points). The tolerance is the difference
 /// quotient's own error: truncation, estimated by comparing steps h and 2h, and rounding.
 #[track_caller]
-fn check_jacobian(problem: &SegmentProblem<'_>, ansatz: &dyn Ansatz, p: &[f64]) {
+fn check_jacobian<L: DamperLaw>(problem: &SegmentProblem<'_, L>, ansatz: &dyn Ansatz, p: &[f64]) {
     let u = problem.to_internal(p);
     let (m, n) = (problem.n_residuals(), problem.n_params());
     let mut jac = vec![0.0; m * n];
@@ -66,10 +68,7 @@ fn check_jacobian(problem: &SegmentProblem<'_>, ansatz: &dyn Ansatz, p: &[f64]) 
                 // A shear-thinning friction β + k|x̄'|^{1/m} (m > 1) has an unbounded slope
                 // at x̄' = 0: the difference quotient is meaningless within a few steps of it.
                 let law = &problem.setup().params;
-                if law.flow_index() > 1.0
-                    && law.consistency() > 0.0
-                    && dp.abs().min(dm.abs()) < 1e-2
-                {
+                if law.friction_slope(1e-8).abs() > 1e3 && dp.abs().min(dm.abs()) < 1e-2 {
                     continue;
                 }
             }
@@ -138,6 +137,7 @@ proptest! {
         m in 0.5f64..3.0,
         ma in 0.0f64..1.0,
         colloc in any::<bool>(),
+        fourier in any::<bool>(),
     ) {
         let law = Case::PAPER.params()
             .with_viscous(c0)
@@ -146,7 +146,33 @@ proptest! {
             .unwrap();
         let a = Eq40::new(law.mu()).unwrap();
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
-        let problem = SegmentProblem::new(setup(law, Start { x0, v0 }, y0, length, SgnRule::Exact, crit), &a).unwrap();
+        let sgn = if fourier { SgnRule::Fourier(3) } else { SgnRule::Exact };
+        let problem = SegmentProblem::new(setup(law, Start { x0, v0 }, y0, length, sgn, crit), &a).unwrap();
+        let mut p = c.clone();
+        p.push(lambda);
+        p.push(omega);
+        check_jacobian(&problem, &a, &p);
+    }
+
+    /// A law of the user's own type (not `Params`): its friction slope and mass enter the
+    /// Jacobian through the trait alone.
+    #[test]
+    fn jacobian_matches_central_differences_for_a_users_law(
+        c in prop::collection::vec(-3.0f64..3.0, 7),
+        lambda in 0.2f64..1.5,
+        omega in 0.5f64..4.0,
+        x0 in -3.0f64..3.0,
+        v0 in -3.0f64..3.0,
+        y0 in -2.0f64..2.0,
+        length in 0.2f64..1.5,
+        colloc in any::<bool>(),
+        fourier in any::<bool>(),
+    ) {
+        let law = common::Saturating::EXAMPLE;
+        let a = Eq40::new(law.mu()).unwrap();
+        let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
+        let sgn = if fourier { SgnRule::Fourier(3) } else { SgnRule::Exact };
+        let problem = SegmentProblem::new(setup(law, Start { x0, v0 }, y0, length, sgn, crit), &a).unwrap();
         let mut p = c.clone();
         p.push(lambda);
         p.push(omega);

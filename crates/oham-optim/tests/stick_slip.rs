@@ -9,6 +9,8 @@ use proptest::prelude::*;
 use std::ops::ControlFlow;
 use std::sync::Arc;
 
+mod common;
+
 fn case(c: f64, mu: f64, alpha: f64, beta: f64, f0: f64, a: f64, v0: f64) -> Case {
     Case::new(Params::new(c, mu, alpha, beta, f0).unwrap(), a, v0).unwrap()
 }
@@ -396,4 +398,62 @@ fn a_creep_at_the_edge_of_the_yield_band_touches_rest_without_events() {
     assert!(sol.events().is_empty(), "{:?}", sol.events());
     let err = max_error(&sol, |t| r.state_at(t).unwrap().x, 0.0, t1, 4000);
     assert!(err <= 1e-3, "max error {err}");
+}
+
+/// A law of the test's own type (`common::Saturating`, not `Params`) through the refined
+/// driver, against DOP853 with the same law: the driver's stick test, slip time, residual and
+/// Jacobian all come from the trait.
+#[test]
+fn a_users_own_law_is_followed_through_stick_and_slip() {
+    let law = common::Saturating::EXAMPLE;
+    let (t1, state) = (12.0, State::new(1.5, 0.0, 0.0));
+    let settings = RefineSettings {
+        tol_per_length: 1e-10,
+        ..RefineSettings::default()
+    };
+    let ansatz: Arc<dyn Ansatz> = Arc::new(
+        oham_ansatz::AnsatzBuilder::new(law.mu)
+            .grid(2, &[1.0], &[1, 2, 3])
+            .build()
+            .unwrap(),
+    );
+    let sol = refine_from(&law, 0.0, state, t1, Arc::clone(&ansatz), &settings).unwrap();
+    // The reference's own problem only carries the initial state and the interval.
+    let problem = Problem::new(
+        Case::new(*Case::PAPER.params(), state.x, state.v).unwrap(),
+        0.0,
+        t1,
+    )
+    .unwrap();
+    let reference = Dop853::new(1e-12, 1e-12)
+        .unwrap()
+        .solve_with_law(&problem, &law)
+        .unwrap();
+    let kinds = |ev: &[oham_model::Event]| ev.iter().map(|e| e.kind).collect::<Vec<_>>();
+    assert_eq!(kinds(sol.events()), kinds(reference.events()));
+    assert!(kinds(sol.events()).contains(&EventKind::Stick));
+    let err = max_error(&sol, |t| reference.state_at(t).unwrap().x, 0.0, t1, 4000);
+    let est = defect_error_estimate(&sol, &law, 400).unwrap();
+    let est_max = est.e.iter().fold(0.0f64, |a, e| a.max(e.abs()));
+    // The defect estimate is the linearised error (measured within 0.86–1.17 of the true
+    // error on the study's cases, `docs/convergence.md`): twice it bounds the error here.
+    assert!(
+        err <= 2.0 * est_max && err <= 1e-4,
+        "max error {err:e}, estimate {est_max:e}"
+    );
+    for (a, b) in sol.events().iter().zip(reference.events()) {
+        assert!((a.t - b.t).abs() <= 1e-4, "{a:?} vs {b:?}");
+    }
+    // The same law behind `&dyn DamperLaw` and `Arc<dyn DamperLaw>` is the same computation.
+    let dynamic: &dyn oham_model::DamperLaw = &law;
+    let via_dyn = refine_from(&dynamic, 0.0, state, t1, Arc::clone(&ansatz), &settings).unwrap();
+    let shared: Arc<dyn oham_model::DamperLaw> = Arc::new(law);
+    let via_arc = refine_from(&shared, 0.0, state, t1, ansatz, &settings).unwrap();
+    for other in [&via_dyn, &via_arc] {
+        assert_eq!(other.pieces().len(), sol.pieces().len());
+        for i in 0..=200 {
+            let t = t1 * i as f64 / 200.0;
+            assert_eq!(other.eval(t).unwrap(), sol.eval(t).unwrap());
+        }
+    }
 }
