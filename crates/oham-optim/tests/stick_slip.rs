@@ -435,8 +435,8 @@ fn a_users_own_law_is_followed_through_stick_and_slip() {
     let err = max_error(&sol, |t| reference.state_at(t).unwrap().x, 0.0, t1, 4000);
     let est = defect_error_estimate(&sol, &law, 400).unwrap();
     let est_max = est.e.iter().fold(0.0f64, |a, e| a.max(e.abs()));
-    // The defect estimate is the linearised error (measured within 0.86–1.17 of the true
-    // error on the study's cases, `docs/convergence.md`): twice it bounds the error here.
+    // The defect estimate is the linearised error; over the convergence study's runs it was
+    // never below 0.86 × the true error (`docs/convergence.md`), so twice it bounds the error.
     assert!(
         err <= 2.0 * est_max && err <= 1e-4,
         "max error {err:e}, estimate {est_max:e}"
