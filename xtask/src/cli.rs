@@ -15,7 +15,7 @@ tasks:
              --check: also compare with the committed docs/reproduction/fig5.json and fail,
              naming the field, if a value drifted (1e-9 for reference/published, 1e-6 for fits).
   sweep [--n N] [--seed S] [--out DIR] [--tol T] [--max-fits M] [--part K/N] [--from FILE]...
-        [--law paper|bingham|herschel-bulkley] [--ansatz eq40|grid:D:RATES:HARMONICS]
+        [--law paper|bingham|herschel-bulkley] [--ansatz eq40|law:D:N|grid:D:RATES:HARMONICS]
              the robustness sweep: N random dampers (default 200, seed 1) refined by OHAM and
              compared with the reference; writes sweep.jsonl, robustness.md and robustness.svg
              into DIR (default: target/sweep; `--out docs` remakes the committed page).
@@ -143,10 +143,21 @@ pub fn parse(args: &[String]) -> Result<Task, CliError> {
     }
 }
 
-/// `eq40`, or `grid:DEGREE:RATES:HARMONICS` with comma-separated lists (`grid:2:1:1,2,3`).
+/// `eq40`, `law:DEGREE:TERMS` (the law's own shapes), or `grid:DEGREE:RATES:HARMONICS` with
+/// comma-separated lists (`grid:2:1:1,2,3`).
 fn parse_ansatz(v: &str) -> Option<oham::config::AnsatzChoice> {
     if v == "eq40" {
         return Some(oham::config::AnsatzChoice::Eq40);
+    }
+    if let Some(rest) = v.strip_prefix("law:") {
+        let (d, n) = rest.split_once(':')?;
+        let terms: usize = n.parse().ok()?;
+        return (1..=8)
+            .contains(&terms)
+            .then_some(oham::config::AnsatzChoice::Law {
+                degree: d.parse().ok()?,
+                terms,
+            });
     }
     let mut parts = v.strip_prefix("grid:")?.split(':');
     let degree = parts.next()?.parse().ok()?;
@@ -225,7 +236,7 @@ fn parse_sweep(args: &[String]) -> Result<oham::sweep::SweepOpts, CliError> {
             "--seed" => o.seed = value.parse().map_err(|_| bad("must be an integer >= 0"))?,
             "--ansatz" => {
                 o.ansatz = parse_ansatz(&value).ok_or_else(|| {
-                    bad("must be eq40 or grid:DEGREE:RATES:HARMONICS, e.g. grid:2:1:1,2,3")
+                    bad("must be eq40, law:DEGREE:TERMS or grid:DEGREE:RATES:HARMONICS, e.g. grid:2:1:1,2,3")
                 })?;
             }
             "--law" => {

@@ -28,7 +28,7 @@ use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
 use crate::phi::{GroupExp, MAX_JETS};
 use crate::terms::{Term, TermSum};
-use oham_model::Jet;
+use oham_model::{Jet, LawStructure};
 
 /// Largest number of shapes a builder accepts.
 pub const MAX_SHAPES: usize = 64;
@@ -205,13 +205,46 @@ impl AnsatzBuilder {
     /// Adds the shapes of `N(z0)` (see [`crate::nz0`]) carried over to `x = A e^{−λt} z`: rates
     /// `λ` (harmonic 1), `3λ` (harmonics 1, 3), `0` (constant and harmonics 1, 3, …, `2n−1` of
     /// the sgn series) and `μ` (constant), each times `s^k` for `k ≤ degree`, `cos` and `sin`.
-    pub fn n_z0_shapes(mut self, n_sgn: usize, degree: u32) -> Self {
-        let mut list: Vec<(f64, f64, u32)> = vec![(1.0, 0.0, 1), (3.0, 0.0, 1), (3.0, 0.0, 3)];
-        list.push((0.0, 0.0, 0));
-        for k in 0..n_sgn {
-            list.push((0.0, 0.0, 2 * k as u32 + 1));
+    /// The paper's law; [`AnsatzBuilder::law_shapes`] of [`LawStructure::paper`].
+    pub fn n_z0_shapes(self, n_sgn: usize, degree: u32) -> Self {
+        self.law_shapes(&LawStructure::paper(), n_sgn, degree)
+    }
+
+    /// Adds the shapes of a law's first-order forcing `N(z0)` on `x ≈ A e^{−λs} cos ωs` (see
+    /// [`LawStructure`]), each times `s^k` for `k ≤ degree`, `cos` and `sin`, in this order
+    /// and without repeats:
+    ///
+    /// - rate `λ`, harmonic 1 (`z0` itself: the linear spring, the viscous term, the memory's
+    ///   convolution);
+    /// - for every spring power `q ≥ 2`: rate `qλ`, harmonics `q mod 2, …, q − 2, q`;
+    /// - the constant (the offset, and the friction force on a half cycle);
+    /// - for every friction power `p`: rate `pλ`, the odd harmonics `1, 3, …, 2n − 1` of
+    ///   `|cos θ|^p sgn(cos θ)` (for `p = 0` the sgn series);
+    /// - with memory: the fixed rate `μ`, constant.
+    ///
+    /// For the paper's law this is exactly [`AnsatzBuilder::n_z0_shapes`].
+    pub fn law_shapes(mut self, law: &LawStructure, n_sgn: usize, degree: u32) -> Self {
+        let mut list: Vec<(f64, f64, u32)> = vec![(1.0, 0.0, 1)];
+        for &q in law.spring_powers.iter().filter(|&&q| q >= 2) {
+            for h in (q % 2..=q).step_by(2) {
+                list.push((f64::from(q), 0.0, h));
+            }
         }
-        list.push((0.0, self.mu, 0));
+        list.push((0.0, 0.0, 0));
+        for &p in &law.friction_powers {
+            for k in 0..n_sgn {
+                list.push((p, 0.0, 2 * k as u32 + 1));
+            }
+        }
+        if law.memory {
+            list.push((0.0, self.mu, 0));
+        }
+        let mut seen: Vec<(f64, f64, u32)> = Vec::with_capacity(list.len());
+        list.retain(|e| {
+            let new = !seen.contains(e);
+            seen.push(*e);
+            new
+        });
         for (r, f, h) in list {
             for n in 0..=degree {
                 self = self.shape(Shape::new(n, r, h, Trig::Cos).with_fixed_rate(f));

@@ -223,3 +223,87 @@ fn parameter_list() {
     let c = AnsatzBuilder::new(20.0).n_z0_shapes(3, 1).build().unwrap();
     assert!(c.n_params() > 20);
 }
+
+/// `(power, rate_lambda, rate_fixed, harmonic, trig)` of every shape, in order.
+fn shape_list(a: &oham_ansatz::BuiltAnsatz) -> Vec<(u32, f64, f64, u32, Trig)> {
+    a.shapes()
+        .iter()
+        .map(|s| (s.power, s.rate_lambda, s.rate_fixed, s.harmonic, s.trig))
+        .collect()
+}
+
+#[test]
+fn law_shapes_follow_the_law() {
+    use oham_model::{DamperLaw, LawStructure, Params};
+    let mu = 20.0;
+    // The paper's law: the shapes of N(z0) written out by hand from eq. (35) — rates λ (h1),
+    // 3λ (h1, h3), the constant, the sgn series' h1, h3 at rate 0, and μ — times s^0, s^1.
+    let mut expected = Vec::new();
+    for (r, f, h) in [
+        (1.0, 0.0, 1),
+        (3.0, 0.0, 1),
+        (3.0, 0.0, 3),
+        (0.0, 0.0, 0),
+        (0.0, 0.0, 1),
+        (0.0, 0.0, 3),
+        (0.0, mu, 0),
+    ] {
+        for n in 0..=1 {
+            expected.push((n, r, f, h, Trig::Cos));
+            if h > 0 {
+                expected.push((n, r, f, h, Trig::Sin));
+            }
+        }
+    }
+    let paper = AnsatzBuilder::new(mu)
+        .law_shapes(&LawStructure::paper(), 2, 1)
+        .build()
+        .unwrap();
+    assert_eq!(shape_list(&paper), expected);
+    let nz0 = AnsatzBuilder::new(mu).n_z0_shapes(2, 1).build().unwrap();
+    assert_eq!(shape_list(&nz0), expected);
+    // Params of the paper's case report that structure.
+    let p = Params::new(0.1, mu, 1.0, 0.1, 0.1).unwrap();
+    assert_eq!(p.structure(), Some(LawStructure::paper()));
+    // Herschel–Bulkley k|v|^{1/m}, m = 2: the friction power 1/2 adds rate λ/2 with the odd
+    // harmonics; no cubic spring (α = 0) drops the 3λ shapes; no memory drops μ.
+    let hb = Params::new(0.0, mu, 0.0, 0.1, 0.0)
+        .unwrap()
+        .with_herschel_bulkley(0.3, 2.0)
+        .unwrap();
+    let s = hb.structure().unwrap();
+    assert_eq!(s.spring_powers, [1]);
+    assert_eq!(s.friction_powers, [0.0, 0.5]);
+    assert!(!s.memory);
+    let b = AnsatzBuilder::new(mu).law_shapes(&s, 2, 0).build().unwrap();
+    let got = shape_list(&b);
+    let rates: Vec<(f64, u32)> = got.iter().map(|e| (e.1, e.3)).collect();
+    assert_eq!(
+        rates,
+        [
+            (1.0, 1),
+            (1.0, 1),
+            (0.0, 0),
+            (0.0, 1),
+            (0.0, 1),
+            (0.0, 3),
+            (0.0, 3),
+            (0.5, 1),
+            (0.5, 1),
+            (0.5, 3),
+            (0.5, 3)
+        ]
+    );
+    assert!(got.iter().all(|e| e.2 == 0.0));
+    // A friction power 1 (a viscous-like term) repeats z0's shape: listed once.
+    let lin = LawStructure {
+        spring_powers: vec![1],
+        friction_powers: vec![1.0],
+        memory: false,
+    };
+    let b = AnsatzBuilder::new(mu)
+        .law_shapes(&lin, 2, 0)
+        .build()
+        .unwrap();
+    assert_eq!(b.shapes().len(), 2 + 1 + 4 - 2);
+}

@@ -87,6 +87,13 @@ pub trait DamperLaw: Send + Sync {
         general::frequency_guess(self, x, v)
     }
 
+    /// The algebraic structure of the law's forces, if it has one ([`LawStructure`]): what an
+    /// ansatz built from `N(z0)` needs to know (default `None`: unknown, e.g. a friction law
+    /// that is no sum of powers; use a law-independent ansatz such as the builder's grid).
+    fn structure(&self) -> Option<LawStructure> {
+        None
+    }
+
     /// The force `F = g(x) + 2c y` friction must balance to hold the mass at `v = 0`.
     fn holding_force(&self, x: f64, y: f64) -> f64 {
         self.restoring(x) + 2.0 * self.c() * y
@@ -131,6 +138,39 @@ pub trait DamperLaw: Send + Sync {
     }
 }
 
+/// The algebraic structure of a law whose forces are sums of powers:
+///
+/// ```text
+/// g(x) = Σ_q a_q x^q (+ f0),    φ(|v|) = Σ_p k_p |v|^p,    plus c0 x' and the memory 2c y.
+/// ```
+///
+/// It fixes which exp-trig shapes the first-order problem's forcing `N(z0)` contains (on
+/// `x ≈ A e^{−λs} cos ωs`): a term `x^q` has rate `qλ` and harmonics `q, q − 2, …`; a friction
+/// power `|v|^p sgn v` has rate `pλ` and the odd harmonics of `|cos|^p sgn cos`; the memory a
+/// fixed rate `μ`; an offset (and friction on a half cycle) a constant. The builder turns it
+/// into shapes (`oham_ansatz::AnsatzBuilder::law_shapes`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LawStructure {
+    /// Powers `q ≥ 1` of `x` in the restoring force, ascending (`[1, 3]` for `x + αx³`).
+    pub spring_powers: Vec<u32>,
+    /// Powers `p ≥ 0` of `|v|` in the friction, ascending (`0` is the yield force; `1/m` for
+    /// Herschel–Bulkley).
+    pub friction_powers: Vec<f64>,
+    /// Whether the memory term `2c y` is present (`c ≠ 0`).
+    pub memory: bool,
+}
+
+impl LawStructure {
+    /// The paper's law (29): spring `x + αx³`, yield force `β`, memory.
+    pub fn paper() -> Self {
+        LawStructure {
+            spring_powers: vec![1, 3],
+            friction_powers: vec![0.0],
+            memory: true,
+        }
+    }
+}
+
 /// A reference, box or `Arc` of a law is the same law (every method forwarded, overrides
 /// included), so `&dyn DamperLaw` and `Arc<dyn DamperLaw>` work wherever a law type is asked.
 macro_rules! forward_law {
@@ -148,6 +188,7 @@ macro_rules! forward_law {
             fn friction_slope(&self, speed: f64) -> f64 { (**self).friction_slope(speed) }
             fn yield_force(&self) -> f64 { (**self).yield_force() }
             fn frequency_guess(&self, x: f64, v: f64) -> f64 { (**self).frequency_guess(x, v) }
+            fn structure(&self) -> Option<LawStructure> { (**self).structure() }
             fn holding_force(&self, x: f64, y: f64) -> f64 { (**self).holding_force(x, y) }
             fn dissipative_force(&self, v: f64, s: f64) -> f64 {
                 (**self).dissipative_force(v, s)

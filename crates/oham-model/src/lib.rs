@@ -36,7 +36,7 @@ mod sgn;
 pub mod system;
 
 pub use error::ModelError;
-pub use law::{DamperLaw, field_dependent};
+pub use law::{DamperLaw, LawStructure, field_dependent};
 pub use operators::{
     Candidate, Jet, ZForm, ZJet, linear_operator, residual, residual_with_sign, sgn,
 };

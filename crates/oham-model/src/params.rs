@@ -1,7 +1,7 @@
 //! Parameters of the damper, in dimensionless (29)–(30) and dimensional (10)–(11) form.
 
 use crate::error::{ModelError, finite, non_negative, positive};
-use crate::law::{DamperLaw, general};
+use crate::law::{DamperLaw, LawStructure, general};
 use crate::operators::Jet;
 
 /// Dimensionless damper parameters of eq. (29): `c`, `μ`, `α`, `β`, `f0`.
@@ -446,6 +446,27 @@ impl DamperLaw for Params {
     }
     fn yield_force(&self) -> f64 {
         self.beta
+    }
+    /// Spring powers 1 (and 3 if `α ≠ 0`), friction powers 0 (if `β ≠ 0`) and `1/m` (if
+    /// `k ≠ 0`), memory if `c ≠ 0`; the paper's case gives [`LawStructure::paper`]. The viscous
+    /// term and the offset add no shape of their own (rate `λ` harmonic 1, the constant).
+    fn structure(&self) -> Option<LawStructure> {
+        let mut spring_powers = vec![1];
+        if self.alpha != 0.0 {
+            spring_powers.push(3);
+        }
+        let mut friction_powers = Vec::new();
+        if self.beta != 0.0 {
+            friction_powers.push(0.0);
+        }
+        if self.consistency != 0.0 {
+            friction_powers.push(1.0 / self.flow_index);
+        }
+        Some(LawStructure {
+            spring_powers,
+            friction_powers,
+            memory: self.c != 0.0,
+        })
     }
     /// The harmonic-balance frequency of [`general::frequency_guess`] in closed form for the
     /// Duffing spring (the energy taken with unit mass, as the optimiser's starts always were).

@@ -40,7 +40,7 @@
 //! defaults). Unknown keys are errors that name the key.
 
 use crate::error::Error;
-use oham_model::{Case, Dimensional, ModelError, Params};
+use oham_model::{Case, DamperLaw, Dimensional, ModelError, Params};
 use oham_optim::{Criterion, Method, RefineSettings};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -100,6 +100,16 @@ pub enum AnsatzChoice {
         /// Harmonics of `ω`.
         harmonics: Vec<u32>,
     },
+    /// The shapes of the damper law's own first-order forcing `N(z0)`
+    /// (`oham_ansatz::AnsatzBuilder::law_shapes` of the law's `oham_model::LawStructure`):
+    /// for the paper's law those of eq. (35), for Herschel–Bulkley also the rate `λ/m` of
+    /// `k|v|^{1/m}`.
+    Law {
+        /// Highest power of `s`.
+        degree: u32,
+        /// Odd harmonics `1, 3, …, 2·terms − 1` per friction power.
+        terms: usize,
+    },
 }
 
 /// `eq40`, or `grid d{degree} r{rates} h{harmonics}` with comma-separated lists (the name
@@ -121,6 +131,7 @@ impl std::fmt::Display for AnsatzChoice {
                     list(harmonics.iter().map(u32::to_string).collect())
                 )
             }
+            AnsatzChoice::Law { degree, terms } => write!(f, "law d{degree} n{terms}"),
         }
     }
 }
@@ -144,11 +155,17 @@ impl AnsatzChoice {
         }
     }
 
-    /// The ansatz itself, for memory rate `mu`.
+    /// The ansatz itself, for the damper law `law` (its memory rate; for
+    /// [`AnsatzChoice::Law`] its structure).
     ///
     /// # Errors
-    /// The builder's or eq. (40)'s errors (e.g. too many shapes).
-    pub fn build(&self, mu: f64) -> Result<std::sync::Arc<dyn oham_ansatz::Ansatz>, Error> {
+    /// The builder's or eq. (40)'s errors (e.g. too many shapes); for [`AnsatzChoice::Law`] a
+    /// law without a structure.
+    pub fn build<L: DamperLaw + ?Sized>(
+        &self,
+        law: &L,
+    ) -> Result<std::sync::Arc<dyn oham_ansatz::Ansatz>, Error> {
+        let mu = law.mu();
         Ok(match self {
             AnsatzChoice::Eq40 => std::sync::Arc::new(oham_ansatz::Eq40::new(mu)?),
             AnsatzChoice::Grid {
@@ -160,7 +177,42 @@ impl AnsatzChoice {
                     .grid(*degree, rates, harmonics)
                     .build()?,
             ),
+            AnsatzChoice::Law { .. } => std::sync::Arc::new(self.law_ansatz(law)?),
         })
+    }
+
+    /// The shapes of [`AnsatzChoice::Law`] for `law`, in the builder's order (`None` for the
+    /// other families); what a report records so that `oham export` can rebuild the ansatz.
+    ///
+    /// # Errors
+    /// As [`AnsatzChoice::build`].
+    pub fn law_shapes<L: DamperLaw + ?Sized>(
+        &self,
+        law: &L,
+    ) -> Result<Option<Vec<oham_ansatz::Shape>>, Error> {
+        match self {
+            AnsatzChoice::Law { .. } => Ok(Some(self.law_ansatz(law)?.shapes())),
+            _ => Ok(None),
+        }
+    }
+
+    fn law_ansatz<L: DamperLaw + ?Sized>(
+        &self,
+        law: &L,
+    ) -> Result<oham_ansatz::BuiltAnsatz, Error> {
+        let AnsatzChoice::Law { degree, terms } = self else {
+            unreachable!("law_ansatz is called for AnsatzChoice::Law only")
+        };
+        let structure = law.structure().ok_or_else(|| {
+            Error::invalid(
+                "fit.ansatz",
+                "law",
+                "the damper law has no LawStructure: use a grid",
+            )
+        })?;
+        Ok(oham_ansatz::AnsatzBuilder::new(law.mu())
+            .law_shapes(&structure, *terms, *degree)
+            .build()?)
     }
 }
 
@@ -547,6 +599,16 @@ impl Config {
             ));
         }
         let fit = fit_config(raw.fit, t_end)?;
+        if let AnsatzChoice::Law { .. } = fit.ansatz {
+            // The law's shapes are known only now: let the builder check them (count) here.
+            fit.ansatz.build(case.params()).map_err(|e| {
+                Error::invalid(
+                    "fit.ansatz",
+                    fit.ansatz.to_string(),
+                    &format!("the builder rejects the law's shapes: {e}"),
+                )
+            })?;
+        }
         Ok(Self {
             case,
             dimensional,
@@ -639,12 +701,18 @@ fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
     let ansatz = match f.ansatz {
         None => AnsatzChoice::recommended(),
         Some(toml::Value::String(s)) if s == "eq40" => AnsatzChoice::Eq40,
+        Some(toml::Value::String(s)) if s == "law" => AnsatzChoice::Law {
+            degree: 1,
+            terms: 2,
+        },
+        Some(toml::Value::Table(t)) if t.contains_key("law") => law_shapes(t)?,
         Some(toml::Value::Table(t)) => grid(t)?,
         Some(other) => {
             return Err(Error::invalid(
                 "fit.ansatz",
                 other.to_string(),
-                "must be \"eq40\" or a table { degree, rates, harmonics }",
+                "must be \"eq40\", \"law\", a table { degree, rates, harmonics } or \
+                 { law = { degree, terms } }",
             ));
         }
     };
@@ -701,7 +769,7 @@ fn grid(t: toml::Table) -> Result<AnsatzChoice, Error> {
         harmonics,
     };
     // Let the builder check what it can (shape count, duplicates) now, not mid-run.
-    choice.build(1.0).map_err(|e| {
+    choice.build(Case::PAPER.params()).map_err(|e| {
         Error::invalid(
             "fit.ansatz",
             "the grid",
@@ -709,6 +777,44 @@ fn grid(t: toml::Table) -> Result<AnsatzChoice, Error> {
         )
     })?;
     Ok(choice)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLawShapes {
+    law: RawLawShapesInner,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLawShapesInner {
+    degree: i64,
+    terms: i64,
+}
+
+/// The `fit.ansatz = { law = { degree, terms } }` table: `degree` in `0..=MAX_POWER`, `terms`
+/// in `1..=8`.
+fn law_shapes(t: toml::Table) -> Result<AnsatzChoice, Error> {
+    let raw = RawLawShapes::deserialize(toml::Value::Table(t)).map_err(|e| Error::Parse {
+        path: "fit.ansatz".to_string(),
+        message: one_line(&e.to_string()),
+    })?;
+    let max = oham_ansatz::MAX_POWER;
+    let degree = u32::try_from(raw.law.degree)
+        .ok()
+        .filter(|d| *d <= max)
+        .ok_or_else(|| {
+            Error::invalid(
+                "fit.ansatz.law.degree",
+                raw.law.degree,
+                &format!("must be in 0..={max}"),
+            )
+        })?;
+    let terms = usize::try_from(raw.law.terms)
+        .ok()
+        .filter(|n| (1..=8).contains(n))
+        .ok_or_else(|| Error::invalid("fit.ansatz.law.terms", raw.law.terms, "must be in 1..=8"))?;
+    Ok(AnsatzChoice::Law { degree, terms })
 }
 
 /// A multi-line parser message on one line.

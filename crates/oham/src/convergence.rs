@@ -113,9 +113,10 @@ pub struct Run {
     pub seconds: f64,
 }
 
-fn ansatz(f: &Family, mu: f64) -> Result<std::sync::Arc<dyn oham_ansatz::Ansatz>, String> {
+fn ansatz(f: &Family, p: &Params) -> Result<std::sync::Arc<dyn oham_ansatz::Ansatz>, String> {
+    let mu = p.mu();
     match &f.choice {
-        Some(c) => c.build(mu).map_err(|e| e.to_string()),
+        Some(c) => c.build(p).map_err(|e| e.to_string()),
         None => Ok(std::sync::Arc::new(
             oham_ansatz::AnsatzBuilder::new(mu)
                 .n_z0_shapes(2, 1)
@@ -145,7 +146,7 @@ fn run_one(
 ) -> Result<Run, String> {
     let (name, _, t_end) = CASES[ci];
     let p = *case.params();
-    let a = ansatz(f, p.mu())?;
+    let a = ansatz(f, &p)?;
     let n_params = a.n_params();
     let settings = RefineSettings {
         tol_per_length: tol,
@@ -489,7 +490,8 @@ mod tests {
     fn every_family_builds_for_every_case() {
         for (_, v, _) in CASES {
             for f in families() {
-                let a = ansatz(&f, v[1]).unwrap();
+                let p = Params::new(v[0], v[1], v[2], v[3], v[4]).unwrap();
+                let a = ansatz(&f, &p).unwrap();
                 assert!(a.n_params() > 0);
             }
         }

@@ -42,6 +42,7 @@ struct Model {
 struct Settings {
     ansatz: String,
     grid: Option<crate::run::GridOut>,
+    shapes: Option<Vec<crate::run::ShapeOut>>,
 }
 
 #[derive(Deserialize)]
@@ -62,18 +63,40 @@ fn pieces(
         Eq40(Eq40),
         Grid(oham_ansatz::BuiltAnsatz),
     }
-    let family = match (report.settings.ansatz.as_str(), &report.settings.grid) {
-        ("eq40", _) => Family::Eq40(Eq40::new(report.model.mu)?),
-        ("grid", Some(g)) => Family::Grid(
+    let settings = &report.settings;
+    let family = match (settings.ansatz.as_str(), &settings.grid, &settings.shapes) {
+        ("eq40", _, _) => Family::Eq40(Eq40::new(report.model.mu)?),
+        ("grid", Some(g), _) => Family::Grid(
             oham_ansatz::AnsatzBuilder::new(report.model.mu)
                 .grid(g.degree, &g.rates, &g.harmonics)
                 .build()?,
         ),
-        (other, _) => {
+        ("law", _, Some(list)) => {
+            let mut b = oham_ansatz::AnsatzBuilder::new(report.model.mu);
+            for (k, s) in list.iter().enumerate() {
+                let trig = match s.trig.as_str() {
+                    "cos" => oham_ansatz::Trig::Cos,
+                    "sin" => oham_ansatz::Trig::Sin,
+                    other => {
+                        return Err(Error::invalid(
+                            format!("settings.shapes[{k}].trig"),
+                            format!("{other:?}"),
+                            "must be \"cos\" or \"sin\"",
+                        ));
+                    }
+                };
+                b = b.shape(
+                    oham_ansatz::Shape::new(s.power, s.rate_lambda, s.harmonic, trig)
+                        .with_fixed_rate(s.rate_fixed),
+                );
+            }
+            Family::Grid(b.build()?)
+        }
+        (other, _, _) => {
             return Err(Error::invalid(
                 "settings.ansatz",
                 format!("{other:?}"),
-                "must be \"eq40\" or \"grid\" with settings.grid",
+                "must be \"eq40\", \"grid\" with settings.grid or \"law\" with settings.shapes",
             ));
         }
     };

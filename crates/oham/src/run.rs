@@ -218,6 +218,22 @@ pub struct GridOut {
     pub harmonics: Vec<u32>,
 }
 
+/// One shape `s^power e^{−(rate_lambda·λ + rate_fixed) s} trig(harmonic·ω s)` of a law
+/// family (see [`crate::config::AnsatzChoice::Law`]).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct ShapeOut {
+    /// Power of `s`.
+    pub power: u32,
+    /// Decay rate as a multiple of `λ`.
+    pub rate_lambda: f64,
+    /// Fixed decay rate.
+    pub rate_fixed: f64,
+    /// Multiple of `ω`.
+    pub harmonic: u32,
+    /// `"cos"` or `"sin"`.
+    pub trig: String,
+}
+
 /// Settings a fit ran with.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitSettingsOut {
@@ -233,10 +249,12 @@ pub struct FitSettingsOut {
     pub criterion: &'static str,
     /// The local solver: `"levenberg-marquardt"` or `"gauss-newton"`.
     pub method: &'static str,
-    /// The ansatz family: `"eq40"` or `"grid"`.
+    /// The ansatz family: `"eq40"`, `"grid"` or `"law"`.
     pub ansatz: &'static str,
     /// The grid, for `"grid"`.
     pub grid: Option<GridOut>,
+    /// The shapes in order, for `"law"`.
+    pub shapes: Option<Vec<ShapeOut>>,
     /// The reference's `rtol = atol`.
     pub reference_tol: f64,
 }
@@ -328,9 +346,25 @@ pub fn fit(
         },
     )?;
     let p = *cfg.case.params();
-    let ansatz: Arc<dyn Ansatz> = cfg.fit.ansatz.build(p.mu())?;
+    let ansatz: Arc<dyn Ansatz> = cfg.fit.ansatz.build(&p)?;
+    let shapes = cfg.fit.ansatz.law_shapes(&p)?.map(|list| {
+        list.iter()
+            .map(|s| ShapeOut {
+                power: s.power,
+                rate_lambda: s.rate_lambda,
+                rate_fixed: s.rate_fixed,
+                harmonic: s.harmonic,
+                trig: match s.trig {
+                    oham_ansatz::Trig::Cos => "cos",
+                    oham_ansatz::Trig::Sin => "sin",
+                }
+                .to_string(),
+            })
+            .collect::<Vec<_>>()
+    });
     let (ansatz_name, grid) = match &cfg.fit.ansatz {
         AnsatzChoice::Eq40 => ("eq40", None),
+        AnsatzChoice::Law { .. } => ("law", None),
         AnsatzChoice::Grid {
             degree,
             rates,
@@ -379,6 +413,7 @@ pub fn fit(
                     method: method_name(cfg.fit.method),
                     ansatz: ansatz_name,
                     grid: grid.clone(),
+                    shapes: shapes.clone(),
                     reference_tol: REFERENCE_TOL,
                 },
             )
@@ -405,6 +440,7 @@ pub fn fit(
                     method: method_name(cfg.fit.method),
                     ansatz: ansatz_name,
                     grid: grid.clone(),
+                    shapes: shapes.clone(),
                     reference_tol: REFERENCE_TOL,
                 },
             )

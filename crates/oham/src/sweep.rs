@@ -275,9 +275,7 @@ pub fn run_case(
         settings.max_fits = m;
     }
     let family = ansatz.to_string();
-    let ansatz = ansatz
-        .build(p.mu())
-        .map_err(|e| format!("case {index}: {e}"))?;
+    let ansatz = ansatz.build(&p).map_err(|e| format!("case {index}: {e}"))?;
     let clock = Instant::now();
     let outcome = refine_observed(&p, 0.0, state, t_end, ansatz, &settings, &mut |_| {
         ControlFlow::Continue(())

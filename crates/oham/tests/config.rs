@@ -32,6 +32,13 @@ fn defaults_and_modes() {
             harmonics: vec![0, 1, 3]
         }
     );
+    let law = |t: &str| load(&format!("{BASE}[fit]\nansatz = {t}\n")).map(|c| c.fit.ansatz);
+    use oham::config::AnsatzChoice::Law;
+    assert_eq!(law("\"law\""), Ok(Law { degree: 1, terms: 2 }));
+    assert_eq!(
+        law("{ law = { degree = 0, terms = 3 } }"),
+        Ok(Law { degree: 0, terms: 3 })
+    );
     // Integers are accepted where a number is expected.
     assert_eq!(
         load(&BASE.replace("mu = 20.0", "mu = 20"))
@@ -86,6 +93,18 @@ fn each_rule_names_its_field() {
                 "{BASE}[fit]\nansatz = {{ degree = 8, rates = [1.0, 2.0, 3.0], harmonics = [0, 1, 2, 3] }}\n"
             ),
             "builder rejects it",
+        ),
+        (
+            format!("{BASE}[fit]\nansatz = {{ law = {{ degree = 1, terms = 0 }} }}\n"),
+            "fit.ansatz.law.terms = 0: must be in 1..=8",
+        ),
+        (
+            format!("{BASE}[fit]\nansatz = {{ law = {{ degree = 1 }} }}\n"),
+            "missing field `terms`",
+        ),
+        (
+            format!("{BASE}[fit]\nansatz = {{ law = {{ degree = 8, terms = 8 }} }}\n"),
+            "the builder rejects the law's shapes",
         ),
         (
             format!("{BASE}[fit]\nstarts = 5000\n"),

@@ -66,7 +66,33 @@ fn a_grid_ansatz_exports_too() {
     let cfg = Config::from_toml(&text, "grid").unwrap();
     let rep = oham::run::fit(&cfg, &mut |_| ControlFlow::Continue(())).unwrap();
     assert_eq!(rep.settings.ansatz, "grid");
-    let json = serde_json::to_string(&rep).unwrap();
+    assert_export_matches(&rep);
+}
+
+/// The law's own shapes (Herschel–Bulkley: with the rate λ/m of `k|v|^{1/m}`), recorded in the
+/// report and rebuilt by the export.
+#[test]
+fn a_law_ansatz_exports_too() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/herschel_bulkley.toml"
+    ))
+    .unwrap()
+    .replace("t_end = 20.0", "t_end = 3.0")
+    .replace("refine = 1e-7", "refine = 1e-7\nansatz = { law = { degree = 1, terms = 2 } }");
+    let cfg = Config::from_toml(&text, "hb").unwrap();
+    let rep = oham::run::fit(&cfg, &mut |_| ControlFlow::Continue(())).unwrap();
+    assert_eq!(rep.settings.ansatz, "law");
+    let shapes = rep.settings.shapes.as_ref().unwrap();
+    // m = 2: the friction power 1/2 is the rate λ/2.
+    assert!(shapes.iter().any(|s| s.rate_lambda == 0.5), "{shapes:?}");
+    assert_export_matches(&rep);
+}
+
+/// The text export of `rep`, evaluated on the report's grid, piece by piece, is its `x`.
+#[track_caller]
+fn assert_export_matches(rep: &oham::run::FitReport) {
+    let json = serde_json::to_string(rep).unwrap();
     let out = export(&json, "report", Language::Text, 16).unwrap();
     for (k, p) in out.split("piece ").skip(1).enumerate() {
         let (head, body) = p.split_once(":\nx(t) = ").unwrap();
