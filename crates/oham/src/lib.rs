@@ -24,6 +24,47 @@
 //! # Ok::<(), oham::Error>(())
 //! ```
 //!
+//! **Your own damper law.** Any type implementing [`model::DamperLaw`] (a restoring force, a
+//! friction law, optionally a viscous term, a mass and the memory) goes through the reference
+//! and the OHAM driver alike; here a friction that grows with the speed as `β + k tanh(|v|/v_s)`:
+//!
+//! ```
+//! use oham::model::{Case, DamperLaw, State};
+//! use oham::optim::{RefineSettings, refine_from};
+//! use oham::reference::{Dop853, Problem};
+//! use std::sync::Arc;
+//!
+//! #[derive(Clone)]
+//! struct Tanh { beta: f64, k: f64, v_s: f64 }
+//!
+//! impl DamperLaw for Tanh {
+//!     fn c(&self) -> f64 { 0.2 }
+//!     fn mu(&self) -> f64 { 4.0 }
+//!     fn restoring(&self, x: f64) -> f64 { x + 0.5 * x * x * x }
+//!     fn restoring_slope(&self, x: f64) -> f64 { 1.0 + 1.5 * x * x }
+//!     fn potential(&self, x: f64) -> f64 { 0.5 * x * x + 0.125 * x.powi(4) }
+//!     fn friction(&self, s: f64) -> f64 { self.beta + self.k * (s / self.v_s).tanh() }
+//!     fn friction_slope(&self, s: f64) -> f64 {
+//!         self.k / self.v_s / (s / self.v_s).cosh().powi(2)
+//!     }
+//! }
+//!
+//! let law = Tanh { beta: 0.15, k: 0.1, v_s: 0.5 };
+//! let ansatz = Arc::new(oham::ansatz::AnsatzBuilder::new(law.mu()).grid(2, &[1.0], &[1, 2, 3]).build()?);
+//! let settings = RefineSettings { tol_per_length: 1e-9, ..RefineSettings::default() };
+//! let start = State::new(2.0, 0.0, 0.0);
+//! let oham = refine_from(&law, 0.0, start, 5.0, ansatz, &settings)?;
+//! // The reference with the same law (the problem supplies the initial state and interval).
+//! let problem = Problem::new(Case::new(*Case::PAPER.params(), 2.0, 0.0)?, 0.0, 5.0)?;
+//! let reference = Dop853::new(1e-12, 1e-12)?.solve_with_law(&problem, &law)?;
+//! let err = (0..=100)
+//!     .map(|i| 0.05 * i as f64)
+//!     .map(|t| (oham.eval(t).unwrap().x - reference.state_at(t).unwrap().x).abs())
+//!     .fold(0.0, f64::max);
+//! assert!(err < 1e-4, "{err}");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! Library code never prints; the binary does.
 
 pub use oham_ansatz as ansatz;
