@@ -482,11 +482,12 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
     /// The criterion's Jacobian `∂r/∂u` at `u`, column-major into `jac` (`n_residuals × n`).
     ///
     /// Least squares and collocation: analytic, from the ansatz's `∂Jet/∂p` —
-    /// `∂R/∂p = ∂x̄'' + 2c ∂m + (1 + 3αx̄²) ∂x̄ (+ β ∂σ/∂ω for the Fourier rule)`, times `p_j`
-    /// for a log-parameter. Galerkin: central differences (step `1e-6·max(1, |u_j|)`) of the
-    /// analytic Galerkin residual, since the trait supplies no second derivatives of `x̄`
-    /// (measured: forward differences save only a fifth of the Galerkin fit's time on the
-    /// paper's steps, the solver then needing more iterations).
+    /// `∂R/∂p = m_e ∂x̄'' + 2c ∂m + g'(x̄) ∂x̄ + (c0 + φ'(|x̄'|)) ∂x̄' (+ φ ∂σ/∂ω for the
+    /// Fourier rule)`, times `p_j` for a log-parameter. Galerkin: analytic except the second
+    /// derivatives of `x̄` along the log-parameters, which are central differences of the
+    /// analytic `∂x̄/∂u` (the trait supplies no second derivatives; those between two
+    /// coefficients are 0): 5 gradient passes over the nodes for `λ, ω`, where central
+    /// differences of the whole Galerkin residual took `2n`.
     /// Returns `false` if the ansatz refuses the parameters.
     ///
     /// Slices of the wrong length (`u.len() != n_params()` or
@@ -509,28 +510,79 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
                 let pts: Vec<(f64, f64)> = self.colloc.iter().map(|&s| (s, 1.0)).collect();
                 self.fill(&p, &pts, false, &mut out, Some(jac))
             }
-            Criterion::Galerkin => {
-                let n = self.n_params();
-                let mut up = u.to_vec();
-                let mut gp = vec![0.0; m];
-                let mut gm = vec![0.0; m];
-                for k in 0..n {
-                    let h = 1e-6 * u[k].abs().max(1.0);
-                    up[k] = u[k] + h;
-                    let ok1 = self.galerkin(&to_params(&self.kinds, &up), &mut gp);
-                    up[k] = u[k] - h;
-                    let ok2 = self.galerkin(&to_params(&self.kinds, &up), &mut gm);
-                    up[k] = u[k];
-                    if !(ok1 && ok2) {
-                        return false;
-                    }
-                    for i in 0..m {
-                        jac[k * m + i] = (gp[i] - gm[i]) / (2.0 * h);
-                    }
-                }
-                true
+            Criterion::Galerkin => self.galerkin_jacobian(u, &p, jac),
+        }
+    }
+
+    /// `G_{ij} = ∂x̄/∂u_j (s_i)` at the quadrature nodes (row-major, `nodes × n`), chain rule
+    /// for log-parameters included.
+    fn x_gradients(&self, p: &[f64], out: &mut [f64]) -> bool {
+        let n = self.n_params();
+        let mut grad = vec![Jet::default(); n];
+        for (i, &(s, _)) in self.quad.iter().enumerate() {
+            if self.ansatz.eval_grad(&self.setup.start, p, s, &mut grad).is_err() {
+                return false;
+            }
+            for (k, g) in grad.iter().enumerate() {
+                let chain = if is_log(self.kinds[k]) { p[k] } else { 1.0 };
+                out[i * n + k] = g.x * chain;
             }
         }
+        true
+    }
+
+    /// The Galerkin Jacobian `∂g_j/∂u_k = Σ_i w_i (∂R_i/∂u_k G_{ij} + R_i ∂²x̄/∂u_j∂u_k (s_i))`.
+    ///
+    /// `∂R/∂u` is the analytic least-squares Jacobian. `x̄` is linear in its coefficients (the
+    /// [`ParamKind::Coefficient`] contract), so the second derivatives between two coefficients
+    /// vanish exactly; the others are central differences of the analytic `G` along the
+    /// log-parameters only (step `1e-6·max(1, |u_q|)`), by symmetry of mixed partials.
+    fn galerkin_jacobian(&self, u: &[f64], p: &[f64], jac: &mut [f64]) -> bool {
+        let n = self.n_params();
+        let nq = self.quad.len();
+        let mut r = vec![0.0; nq];
+        let mut dr = vec![0.0; nq * n];
+        if !self.fill(p, &self.quad, false, &mut r, Some(&mut dr)) {
+            return false;
+        }
+        let mut g0 = vec![0.0; nq * n];
+        if !self.x_gradients(p, &mut g0) {
+            return false;
+        }
+        // hess[q]: ∂G_{ij}/∂u_q for every log-parameter q (row-major, nodes × n).
+        let mut hess: Vec<Option<Vec<f64>>> = vec![None; n];
+        let (mut gp, mut gm) = (vec![0.0; nq * n], vec![0.0; nq * n]);
+        let mut up = u.to_vec();
+        for q in (0..n).filter(|&q| is_log(self.kinds[q])) {
+            let h = 1e-6 * u[q].abs().max(1.0);
+            up[q] = u[q] + h;
+            let ok1 = self.x_gradients(&to_params(&self.kinds, &up), &mut gp);
+            up[q] = u[q] - h;
+            let ok2 = self.x_gradients(&to_params(&self.kinds, &up), &mut gm);
+            up[q] = u[q];
+            if !(ok1 && ok2) {
+                return false;
+            }
+            hess[q] = Some(gp.iter().zip(&gm).map(|(a, b)| (a - b) / (2.0 * h)).collect());
+        }
+        for k in 0..n {
+            for j in 0..n {
+                let second = hess[k]
+                    .as_ref()
+                    .map(|hq| (hq, j))
+                    .or_else(|| hess[j].as_ref().map(|hq| (hq, k)));
+                let mut sum = 0.0;
+                for (i, &(_, w)) in self.quad.iter().enumerate() {
+                    let mut d = dr[k * nq + i] * g0[i * n + j];
+                    if let Some((hq, col)) = second {
+                        d += r[i] * hq[i * n + col];
+                    }
+                    sum += w * d;
+                }
+                jac[k * n + j] = sum;
+            }
+        }
+        true
     }
 }
 

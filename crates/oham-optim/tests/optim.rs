@@ -154,6 +154,36 @@ proptest! {
         check_jacobian(&problem, &a, &p);
     }
 
+    /// The Galerkin criterion's Jacobian (analytic, with central differences of `∂x̄/∂u`
+    /// along `λ, ω` only) against central differences of the Galerkin residual itself, under
+    /// the Fourier sgn (smooth in the parameters; the exact sgn makes the integrals jump
+    /// where a zero of `x̄'` crosses a node), for random laws.
+    #[test]
+    fn galerkin_jacobian_matches_central_differences(
+        c in prop::collection::vec(-3.0f64..3.0, 7),
+        lambda in 0.2f64..1.5,
+        omega in 0.5f64..4.0,
+        x0 in -5.0f64..5.0,
+        v0 in -3.0f64..3.0,
+        y0 in -2.0f64..2.0,
+        length in 0.2f64..1.5,
+        c0 in 0.0f64..1.0,
+        k in 0.0f64..1.0,
+        m in 0.5f64..1.0,
+    ) {
+        let law = Case::PAPER.params()
+            .with_viscous(c0)
+            .and_then(|p| p.with_herschel_bulkley(k, m))
+            .unwrap();
+        let a = Eq40::new(law.mu()).unwrap();
+        let s = setup(law, Start { x0, v0 }, y0, length, SgnRule::Fourier(3), Criterion::Galerkin);
+        let problem = SegmentProblem::new(s, &a).unwrap();
+        let mut p = c.clone();
+        p.push(lambda);
+        p.push(omega);
+        check_jacobian(&problem, &a, &p);
+    }
+
     /// A law of the user's own type (not `Params`): its friction slope and mass enter the
     /// Jacobian through the trait alone.
     #[test]
