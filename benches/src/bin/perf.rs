@@ -151,7 +151,36 @@ fn best(costs: impl Iterator<Item = f64>) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64), String> {
+/// Where the default LM's time goes on the 64-start job: its own CPU time (the sum of the
+/// starts' sequential times) against what its residual and Jacobian passes cost, timed one by
+/// one at the base start.
+struct Breakdown {
+    cpu_seconds: f64,
+    residual_evals: u64,
+    jacobian_evals: u64,
+    residual_pass_s: f64,
+    jacobian_pass_s: f64,
+    nodes: usize,
+}
+
+fn breakdown_json(b: &Breakdown) -> Value {
+    json!({
+        "lm_cpu_seconds": b.cpu_seconds, "residual_evals": b.residual_evals,
+        "jacobian_evals": b.jacobian_evals, "residual_pass_seconds": b.residual_pass_s,
+        "jacobian_pass_seconds": b.jacobian_pass_s, "nodes": b.nodes,
+    })
+}
+
+fn pass_seconds(mut f: impl FnMut()) -> f64 {
+    let reps = 400;
+    let t = Instant::now();
+    for _ in 0..reps {
+        f();
+    }
+    t.elapsed().as_secs_f64() / f64::from(reps)
+}
+
+fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
     let (ansatz, setup) = paper_step1();
     let problem = SegmentProblem::new(setup, &ansatz).map_err(|e| e.to_string())?;
     let kinds: Vec<_> = (0..ansatz.n_params())
@@ -184,13 +213,34 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64), String> {
     let driver_s = t.elapsed().as_secs_f64();
     let driver_j = sol.total_cost();
 
+    let mut breakdown = None;
     for (name, method) in [
         ("oham LM (default)", Method::LevenbergMarquardt),
         ("oham Gauss-Newton", Method::GaussNewton),
     ] {
         let s = LmSettings { method, ..lm };
-        let (sec, fits) = time_it(|i| fit_local(&problem, &starts[i], &s));
-        let fits: Vec<_> = fits.into_iter().filter_map(Result::ok).collect();
+        let (sec, fits) = time_it(|i| {
+            let t = Instant::now();
+            fit_local(&problem, &starts[i], &s).map(|f| (f, t.elapsed().as_secs_f64()))
+        });
+        let (fits, cpu): (Vec<_>, Vec<f64>) = fits.into_iter().filter_map(Result::ok).unzip();
+        if breakdown.is_none() {
+            let (m, n) = (problem.n_residuals(), problem.n_params());
+            let u = &internal[0];
+            let (mut r, mut jac) = (vec![0.0; m], vec![0.0; m * n]);
+            breakdown = Some(Breakdown {
+                cpu_seconds: cpu.iter().sum(),
+                residual_evals: fits.iter().map(|f| f.stats.residual_evals).sum(),
+                jacobian_evals: fits.iter().map(|f| f.stats.jacobian_evals).sum(),
+                residual_pass_s: pass_seconds(|| {
+                    black_box(problem.residuals(black_box(u), &mut r));
+                }),
+                jacobian_pass_s: pass_seconds(|| {
+                    black_box(problem.jacobian(black_box(u), &mut jac));
+                }),
+                nodes: m,
+            });
+        }
         rows.push(Row {
             solver: name,
             seconds: sec,
@@ -257,7 +307,8 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64), String> {
         converged: out.iter().filter(|o| o.1.was_successful()).count(),
         note: "MINPACK's lmder port, default tolerances".into(),
     });
-    Ok((rows, driver_s, driver_j))
+    let breakdown = breakdown.ok_or("no LM row")?;
+    Ok((rows, driver_s, driver_j, breakdown))
 }
 
 fn argmin_row(
@@ -343,15 +394,19 @@ fn reference_rows(reps: usize) -> Result<Vec<Value>, String> {
             let ours = Dop853::new(tol, tol).map_err(|e| e.to_string())?;
             let mut t_ours = Vec::new();
             let mut x_ours = f64::NAN;
+            let mut st_ours = None;
             for _ in 0..reps {
                 let t = Instant::now();
                 let s = ours.solve(black_box(&problem)).map_err(|e| e.to_string())?;
                 t_ours.push(t.elapsed().as_secs_f64());
                 x_ours = s.final_state().x;
+                st_ours = Some(*s.stats());
             }
+            let st_ours = st_ours.ok_or("no repetition")?;
             let mut t_peer = Vec::new();
             let mut x_peer = f64::NAN;
             let mut steps_peer = 0;
+            let (mut rejected_peer, mut rhs_peer) = (0, 0);
             for _ in 0..reps {
                 let y0 = ode_solvers::Vector3::new(case.a(), case.v0(), 0.0);
                 let mut s = ode_solvers::Dop853::from_param(
@@ -376,6 +431,8 @@ fn reference_rows(reps: usize) -> Result<Vec<Value>, String> {
                 let st = s.integrate().map_err(|e| e.to_string())?;
                 t_peer.push(t.elapsed().as_secs_f64());
                 steps_peer = st.accepted_steps;
+                rejected_peer = st.rejected_steps;
+                rhs_peer = st.num_eval;
                 x_peer = s.y_out().last().map_or(f64::NAN, |y| y[0]);
             }
             let (a, b) = (median(t_ours), median(t_peer));
@@ -383,7 +440,10 @@ fn reference_rows(reps: usize) -> Result<Vec<Value>, String> {
                 "case": label, "tol": tol,
                 "ours_ms": a * 1e3, "ours_err": (x_ours - truth).abs(),
                 "peer_ms": b * 1e3, "peer_err": (x_peer - truth).abs(),
-                "peer_steps": steps_peer, "speed_ratio": b / a,
+                "peer_steps": steps_peer, "peer_rejected": rejected_peer, "peer_rhs": rhs_peer,
+                "ours_steps": st_ours.accepted, "ours_rejected": st_ours.rejected,
+                "ours_rhs": st_ours.rhs_evals, "ours_restarts": st_ours.event_restarts,
+                "speed_ratio": b / a,
             }));
         }
     }
@@ -419,7 +479,7 @@ fn ansatz_ns() -> Result<(f64, f64), String> {
 fn run(args: &Args) -> Result<(), String> {
     let case = Case::PAPER;
     eprintln!("perf: the 64-start fit, five solvers …");
-    let (rows, driver_s, driver_j) = fit_rows(&case)?;
+    let (rows, driver_s, driver_j, breakdown) = fit_rows(&case)?;
     let sc = match &args.python {
         Some(py) => {
             eprintln!("perf: the SciPy peer ({py}) …");
@@ -463,6 +523,7 @@ fn run(args: &Args) -> Result<(), String> {
         "fit64": {
             "driver_seconds": driver_s, "driver_J": driver_j,
             "solvers": rows.iter().map(row_json).collect::<Vec<_>>(),
+            "lm_breakdown": breakdown_json(&breakdown),
             "scipy": scipy_json,
         },
         "reproduce": {"seconds": repro_s, "timing_s": timing},
@@ -539,6 +600,33 @@ fn markdown(
             row.solver, row.seconds, row.best_j, row.converged, row.note
         );
     }
+    let b = &r["fit64"]["lm_breakdown"];
+    let g = |k: &str| b[k].as_f64().unwrap_or(f64::NAN);
+    let eval_s = g("residual_evals") * g("residual_pass_seconds")
+        + g("jacobian_evals") * g("jacobian_pass_seconds");
+    let cpu = g("lm_cpu_seconds");
+    let _ = writeln!(
+        s,
+        "\n**Where the default LM's time goes.** Its 64 starts take {cpu:.3} CPU-seconds in all. They make {} residual passes ({:.1} µs each: {} nodes, ansatz and law) and {} Jacobian passes ({:.1} µs each), {eval_s:.3} s together, **{:.0} %** of the CPU time; the rest ({:.0} %) is the solver itself (the QR of the damped {}×9 system per trial step, the geodesic correction, bookkeeping).",
+        g("residual_evals"),
+        g("residual_pass_seconds") * 1e6,
+        g("nodes"),
+        g("jacobian_evals"),
+        g("jacobian_pass_seconds") * 1e6,
+        100.0 * eval_s / cpu,
+        100.0 * (1.0 - eval_s / cpu),
+        g("nodes"),
+    );
+    if let Some(Ok((t, _))) = sc {
+        let budget = t / 100.0;
+        let threads = r["threads"].as_f64().unwrap_or(1.0);
+        let _ = writeln!(
+            s,
+            "The 100× target leaves {budget:.3} s of wall time; on {threads} threads the residual and Jacobian passes alone need {:.3} s, so at this many passes the target needs evaluations {:.1}× cheaper even with a free solver.",
+            eval_s / threads,
+            (eval_s / threads) / budget
+        );
+    }
     s += "\n## 2. The reproduction (`cargo xtask reproduce`)\n\n";
     let _ = writeln!(
         s,
@@ -557,21 +645,29 @@ fn markdown(
     }
     s += "\n## 3. The reference DOP853 against `ode_solvers` 0.6.2's `Dop853`\n\n";
     s += "Error of x(10) against our DOP853 at rtol = atol = 1e-14; median of the repetitions. Speed ratio = peer time / our time (≥ 1: ours is no slower).\n\n";
-    s += "| case | tol | ours | error | ode_solvers | error | speed ratio |\n|:--|--:|--:|--:|--:|--:|--:|\n";
+    s += "| case | tol | ours | error | ode_solvers | error | speed ratio | ours: steps acc/rej, event retakes, rhs | peer: steps acc/rej, rhs |\n|:--|--:|--:|--:|--:|--:|--:|:--|:--|\n";
     for row in r["reference"].as_array().into_iter().flatten() {
         let f = |k: &str| row[k].as_f64().unwrap_or(f64::NAN);
         let _ = writeln!(
             s,
-            "| {} | {} | {:.3} ms | {} | {:.3} ms | {} | {:.2} |",
+            "| {} | {} | {:.3} ms | {} | {:.3} ms | {} | {:.2} | {}/{}, {}, {} | {}/{}, {} |",
             row["case"].as_str().unwrap_or("?"),
             e(f("tol")),
             f("ours_ms"),
             e(f("ours_err")),
             f("peer_ms"),
             e(f("peer_err")),
-            f("speed_ratio")
+            f("speed_ratio"),
+            row["ours_steps"],
+            row["ours_rejected"],
+            row["ours_restarts"],
+            row["ours_rhs"],
+            row["peer_steps"],
+            row["peer_rejected"],
+            row["peer_rhs"],
         );
     }
+    s += "\nWhere the time goes: every accepted step of ours also builds DOP853's dense output (3 more right-hand sides and the interpolant's coefficients, which `Solution::state_at` needs anywhere), and each velocity zero costs retaken steps (the event retakes) so that no step straddles the jump of the friction; on the paper's case that buys its accuracy, on the smooth case it is pure overhead. The peer builds no dense output with sparse output.\n";
     let _ = writeln!(
         s,
         "\n## 4. The ansatz\n\neq. (40) with its closed-form memory: {:.0} ns per `eval`, {:.0} ns per `eval_grad` (9 parameters).",

@@ -520,7 +520,11 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
         let n = self.n_params();
         let mut grad = vec![Jet::default(); n];
         for (i, &(s, _)) in self.quad.iter().enumerate() {
-            if self.ansatz.eval_grad(&self.setup.start, p, s, &mut grad).is_err() {
+            if self
+                .ansatz
+                .eval_grad(&self.setup.start, p, s, &mut grad)
+                .is_err()
+            {
                 return false;
             }
             for (k, g) in grad.iter().enumerate() {
@@ -563,7 +567,12 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
             if !(ok1 && ok2) {
                 return false;
             }
-            hess[q] = Some(gp.iter().zip(&gm).map(|(a, b)| (a - b) / (2.0 * h)).collect());
+            hess[q] = Some(
+                gp.iter()
+                    .zip(&gm)
+                    .map(|(a, b)| (a - b) / (2.0 * h))
+                    .collect(),
+            );
         }
         for k in 0..n {
             for j in 0..n {

@@ -121,10 +121,10 @@ impl Dop853 {
     ///
     /// # Errors
     /// As [`Dop853::solve`].
-    pub fn solve_with_law(
+    pub fn solve_with_law<L: DamperLaw + ?Sized>(
         &self,
         problem: &Problem,
-        law: &dyn DamperLaw,
+        law: &L,
     ) -> Result<Solution, ReferenceError> {
         let control = Control::Adaptive {
             h0: self.h0,
@@ -262,9 +262,9 @@ pub(crate) fn dop853_error<const N: usize>(
 }
 
 impl Stepper for RawDop853 {
-    fn step(
+    fn step<L: DamperLaw + ?Sized>(
         &self,
-        p: &dyn DamperLaw,
+        p: &L,
         mode: Mode,
         y: &[f64; 3],
         f: &[f64; 3],
@@ -284,9 +284,9 @@ impl Stepper for RawDop853 {
         }
     }
 
-    fn dense(
+    fn dense<L: DamperLaw + ?Sized>(
         &self,
-        p: &dyn DamperLaw,
+        p: &L,
         mode: Mode,
         y: &[f64; 3],
         out: &StepOut,
@@ -303,8 +303,8 @@ impl Stepper for RawDop853 {
 }
 
 /// Hairer's `HINIT`: initial step from an explicit Euler step and the order 8.
-pub(crate) fn initial_step(
-    p: &dyn DamperLaw,
+pub(crate) fn initial_step<L: DamperLaw + ?Sized>(
+    p: &L,
     mode: Mode,
     y: &[f64; 3],
     f: &[f64; 3],

@@ -53,9 +53,9 @@ pub(crate) struct StepOut {
 /// A one-step method for the smooth field of one slip mode.
 pub(crate) trait Stepper {
     /// One step of size `h` from `y` (with `f = rhs(y)`), in `mode`.
-    fn step(
+    fn step<L: DamperLaw + ?Sized>(
         &self,
-        p: &dyn DamperLaw,
+        p: &L,
         mode: Mode,
         y: &[f64; 3],
         f: &[f64; 3],
@@ -64,9 +64,9 @@ pub(crate) trait Stepper {
     ) -> StepOut;
 
     /// The interpolant of an accepted step (may cost extra right-hand-side evaluations).
-    fn dense(
+    fn dense<L: DamperLaw + ?Sized>(
         &self,
-        p: &dyn DamperLaw,
+        p: &L,
         mode: Mode,
         y: &[f64; 3],
         out: &StepOut,
@@ -93,14 +93,14 @@ pub(crate) enum Control {
 }
 
 /// The local system of eq. (29) in one mode, on arrays `[x, v, y]`.
-pub(crate) fn f_of(p: &dyn DamperLaw, mode: Mode, y: &[f64; 3]) -> [f64; 3] {
+pub(crate) fn f_of<L: DamperLaw + ?Sized>(p: &L, mode: Mode, y: &[f64; 3]) -> [f64; 3] {
     rhs(p, mode, &State::from_array(*y)).to_array()
 }
 
 /// The driver: integrate `problem` with `stepper` under `control`.
-pub(crate) fn integrate(
+pub(crate) fn integrate<L: DamperLaw + ?Sized>(
     problem: &Problem,
-    law: &dyn DamperLaw,
+    law: &L,
     stepper: &impl Stepper,
     control: Control,
     max_steps: usize,
@@ -433,9 +433,9 @@ enum Retake {
 /// steps only to the error level; so neither end's sign is assumed (except `φ(lo) > 0` when
 /// the caller knows it, `lo_positive`). A collapsed bracket is a zero only if both signs were
 /// seen; otherwise the answer says on which side of the bracket the step's zero lies.
-fn retake(
+fn retake<L: DamperLaw + ?Sized>(
     stepper: &impl Stepper,
-    p: &dyn DamperLaw,
+    p: &L,
     mode: Mode,
     y: &[f64; 3],
     f: &[f64; 3],

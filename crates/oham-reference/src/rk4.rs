@@ -86,10 +86,10 @@ impl Rk4 {
     ///
     /// # Errors
     /// As [`Rk4::solve`].
-    pub fn solve_with_law(
+    pub fn solve_with_law<L: DamperLaw + ?Sized>(
         &self,
         problem: &Problem,
-        law: &dyn DamperLaw,
+        law: &L,
     ) -> Result<Solution, ReferenceError> {
         if self.switch_aware {
             integrate(
@@ -104,10 +104,10 @@ impl Rk4 {
         }
     }
 
-    fn solve_plain(
+    fn solve_plain<L: DamperLaw + ?Sized>(
         &self,
         problem: &Problem,
-        law: &dyn DamperLaw,
+        law: &L,
     ) -> Result<Solution, ReferenceError> {
         let p = law;
         let (t0, t_end) = (problem.t0(), problem.t_end());
@@ -161,7 +161,7 @@ impl Rk4 {
 }
 
 /// The discontinuous right-hand side with `sgn(v)` evaluated as is (`sgn 0 = 0`).
-fn plain_rhs(p: &dyn DamperLaw, s: &[f64; 3]) -> [f64; 3] {
+fn plain_rhs<L: DamperLaw + ?Sized>(p: &L, s: &[f64; 3]) -> [f64; 3] {
     [
         s[1],
         p.acceleration(s[0], s[1], s[2], sgn(s[1])),
@@ -191,9 +191,9 @@ pub(crate) fn rk4_step<const N: usize>(
 struct RawRk4;
 
 impl Stepper for RawRk4 {
-    fn step(
+    fn step<L: DamperLaw + ?Sized>(
         &self,
-        p: &dyn DamperLaw,
+        p: &L,
         mode: Mode,
         y: &[f64; 3],
         f: &[f64; 3],
@@ -218,9 +218,9 @@ impl Stepper for RawRk4 {
         }
     }
 
-    fn dense(
+    fn dense<L: DamperLaw + ?Sized>(
         &self,
-        p: &dyn DamperLaw,
+        p: &L,
         mode: Mode,
         y: &[f64; 3],
         out: &StepOut,

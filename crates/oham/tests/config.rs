@@ -34,10 +34,19 @@ fn defaults_and_modes() {
     );
     let law = |t: &str| load(&format!("{BASE}[fit]\nansatz = {t}\n")).map(|c| c.fit.ansatz);
     use oham::config::AnsatzChoice::Law;
-    assert_eq!(law("\"law\""), Ok(Law { degree: 1, terms: 2 }));
+    assert_eq!(
+        law("\"law\""),
+        Ok(Law {
+            degree: 1,
+            terms: 2
+        })
+    );
     assert_eq!(
         law("{ law = { degree = 0, terms = 3 } }"),
-        Ok(Law { degree: 0, terms: 3 })
+        Ok(Law {
+            degree: 0,
+            terms: 3
+        })
     );
     // Integers are accepted where a number is expected.
     assert_eq!(

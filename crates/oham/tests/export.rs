@@ -79,7 +79,10 @@ fn a_law_ansatz_exports_too() {
     ))
     .unwrap()
     .replace("t_end = 20.0", "t_end = 3.0")
-    .replace("refine = 1e-7", "refine = 1e-7\nansatz = { law = { degree = 1, terms = 2 } }");
+    .replace(
+        "refine = 1e-7",
+        "refine = 1e-7\nansatz = { law = { degree = 1, terms = 2 } }",
+    );
     let cfg = Config::from_toml(&text, "hb").unwrap();
     let rep = oham::run::fit(&cfg, &mut |_| ControlFlow::Continue(())).unwrap();
     assert_eq!(rep.settings.ansatz, "law");
