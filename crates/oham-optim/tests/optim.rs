@@ -95,6 +95,28 @@ fn check_jacobian<L: DamperLaw>(problem: &SegmentProblem<'_, L>, ansatz: &dyn An
     }
 }
 
+/// [`check_jacobian`] for eq. (40) with coefficients `c`, `λ`, `ω` on the given segment.
+#[allow(clippy::too_many_arguments)]
+#[track_caller]
+fn check_eq40<L: DamperLaw>(
+    law: L,
+    start: Start,
+    y0: f64,
+    length: f64,
+    sgn: SgnRule,
+    crit: Criterion,
+    c: &[f64],
+    lambda: f64,
+    omega: f64,
+) {
+    let a = Eq40::new(law.mu()).unwrap();
+    let problem = SegmentProblem::new(setup(law, start, y0, length, sgn, crit), &a).unwrap();
+    let mut p = c.to_vec();
+    p.push(lambda);
+    p.push(omega);
+    check_jacobian(&problem, &a, &p);
+}
+
 proptest! {
     #![proptest_config(oham_testkit::config(24, 20_000))]
 
@@ -110,15 +132,9 @@ proptest! {
         fourier in 0usize..2,
         colloc in any::<bool>(),
     ) {
-        let case = Case::PAPER;
-        let a = Eq40::new(case.params().mu()).unwrap();
         let sgn = if fourier == 0 { SgnRule::Exact } else { SgnRule::Fourier(5) };
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
-        let problem = SegmentProblem::new(setup(*case.params(), Start { x0, v0 }, y0, length, sgn, crit), &a).unwrap();
-        let mut p = c.clone();
-        p.push(lambda);
-        p.push(omega);
-        check_jacobian(&problem, &a, &p);
+        check_eq40(*Case::PAPER.params(), Start { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
     }
 
     /// The Jacobian with the ∂R/∂x̄' term of a velocity-dependent law (viscous `c0`,
@@ -144,14 +160,9 @@ proptest! {
             .and_then(|p| p.with_herschel_bulkley(k, m))
             .and_then(|p| p.with_added_mass(ma))
             .unwrap();
-        let a = Eq40::new(law.mu()).unwrap();
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
         let sgn = if fourier { SgnRule::Fourier(3) } else { SgnRule::Exact };
-        let problem = SegmentProblem::new(setup(law, Start { x0, v0 }, y0, length, sgn, crit), &a).unwrap();
-        let mut p = c.clone();
-        p.push(lambda);
-        p.push(omega);
-        check_jacobian(&problem, &a, &p);
+        check_eq40(law, Start { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
     }
 
     /// The Galerkin criterion's Jacobian (analytic, with central differences of `∂x̄/∂u`
@@ -175,13 +186,7 @@ proptest! {
             .with_viscous(c0)
             .and_then(|p| p.with_herschel_bulkley(k, m))
             .unwrap();
-        let a = Eq40::new(law.mu()).unwrap();
-        let s = setup(law, Start { x0, v0 }, y0, length, SgnRule::Fourier(3), Criterion::Galerkin);
-        let problem = SegmentProblem::new(s, &a).unwrap();
-        let mut p = c.clone();
-        p.push(lambda);
-        p.push(omega);
-        check_jacobian(&problem, &a, &p);
+        check_eq40(law, Start { x0, v0 }, y0, length, SgnRule::Fourier(3), Criterion::Galerkin, &c, lambda, omega);
     }
 
     /// A law of the user's own type (not `Params`): its friction slope and mass enter the
@@ -199,14 +204,9 @@ proptest! {
         fourier in any::<bool>(),
     ) {
         let law = common::Saturating::EXAMPLE;
-        let a = Eq40::new(law.mu()).unwrap();
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
         let sgn = if fourier { SgnRule::Fourier(3) } else { SgnRule::Exact };
-        let problem = SegmentProblem::new(setup(law, Start { x0, v0 }, y0, length, sgn, crit), &a).unwrap();
-        let mut p = c.clone();
-        p.push(lambda);
-        p.push(omega);
-        check_jacobian(&problem, &a, &p);
+        check_eq40(law, Start { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
     }
 
     #[test]
