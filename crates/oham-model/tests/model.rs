@@ -246,6 +246,20 @@ proptest! {
         prop_assert!(dissipation_rate(&p, &s) >= 0.0);
     }
 
+    /// The general harmonic-balance frequency guess (what a user's law gets) agrees with the
+    /// closed form `Params` uses for the Duffing spring: the midpoint rule is exact for the
+    /// cubic, the bisection resolves the amplitude to rounding, so only rounding separates them.
+    #[test]
+    fn general_frequency_guess_is_the_duffing_closed_form(
+        alpha in 0.0..5.0f64, f0 in -0.3..0.3f64, x in -5.0..5.0f64, v in -3.0..3.0f64,
+    ) {
+        prop_assume!(x != 0.0 || v != 0.0);
+        let p = Params::new(0.1, 20.0, alpha, 0.1, f0).unwrap();
+        let general = oham_model::law::general::frequency_guess(&p, x, v);
+        let closed = p.frequency_guess(x, v);
+        prop_assert!((general - closed).abs() <= 1e-12 * closed, "{general} vs {closed}");
+    }
+
     /// No input makes a constructor panic; non-finite input is always an error.
     #[test]
     fn constructors_never_panic(c in proptest::num::f64::ANY, mu in proptest::num::f64::ANY,
