@@ -6,7 +6,7 @@
 //! breakpoints per criterion), `refine`, `colloc`, `galerkin` (refined mode per criterion),
 //! `exp` (refined mode with `ExpBasis`), `printed` (J of the printed (41)), `local` (LM from the
 //! printed parameters), `crit1`, `galfromls` (criteria on short segments). Environment: `TOL`,
-//! `ITERS`, `MU0`, `GEO` (0/1), `MAXLEN`, `GROWTH`, `PASSES`, `QUAD=PxN` override refined settings; `SEED` turns on
+//! `ITERS`, `MU0`, `GEO` (0/1), `WARM` (warm_accept), `MAXLEN`, `GROWTH`, `PASSES`, `QUAD=PxN` override refined settings; `SEED` turns on
 //! `seed_from_least_squares`.
 #![allow(clippy::print_stdout)]
 #![allow(missing_docs)]
@@ -240,6 +240,9 @@ fn main() {
             }
             if let Ok(v) = std::env::var("MAXLEN") {
                 s.max_length = v.parse().unwrap();
+            }
+            if let Ok(v) = std::env::var("WARM") {
+                s.warm_accept = v.parse().unwrap();
             }
             if let Ok(v) = std::env::var("GROWTH") {
                 s.growth = v.parse().unwrap();

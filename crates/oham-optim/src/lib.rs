@@ -121,7 +121,7 @@ pub use lm::{
     FitStats, LeastSquaresFit, LeastSquaresProblem, LevenbergMarquardt, LmProblem, LmSettings,
     LmState, LocalFit, Method, Termination, fit_local, least_squares,
 };
-pub use multistart::{MultiFit, Multistart, SplitMix64, multistart};
+pub use multistart::{MultiFit, Multistart, SplitMix64, multistart, multistart_lazy};
 pub use paper::{PAPER_BREAKPOINTS, PRINTED_STEP1, PaperVariant, paper_mode};
 pub use piecewise::{
     FitSettings, FittedSegment, Piece, PiecewiseSolution, RefineOutcome, RefineProgress,

@@ -179,11 +179,13 @@ pub struct MultiFit {
     pub best: LocalFit,
     /// Its index in the full start list (extras first).
     pub best_index: usize,
-    /// Final criterion cost of every start, in start order.
+    /// Final criterion cost of every start that ran, in start order (all of them, except
+    /// when [`multistart_lazy`] stopped after its first round).
     pub costs: Vec<f64>,
-    /// Final `J = ∫R²` of every start, in start order (equal to `costs` for least squares).
+    /// Final `J = ∫R²` of every start that ran, in start order (equal to `costs` for least
+    /// squares).
     pub ls_costs: Vec<f64>,
-    /// Work counters summed over all starts.
+    /// Work counters summed over the starts that ran.
     pub stats: FitStats,
     /// Whether the best start solved its criterion: for least squares, its local solver
     /// converged (a stationary point of `J`); for collocation and Galerkin, its residual fell to
@@ -202,6 +204,25 @@ pub fn multistart<L: DamperLaw>(
     starts: &[Vec<f64>],
     settings: &LmSettings,
 ) -> Result<MultiFit, OptimError> {
+    multistart_lazy(problem, starts, 0, None, settings)
+}
+
+/// As [`multistart`], in two rounds: the first `n_first` starts (a caller's warm starts), and
+/// only if their winner's `J` is above `good_enough` (or `good_enough` is `None`) the rest.
+/// Each start is an independent fit and the selection scans in start order, so when the
+/// second round runs the result is bit-identical to [`multistart`] on all starts; when it
+/// does not, it is [`multistart`] on the first `n_first` (the rest are validated all the
+/// same).
+///
+/// # Errors
+/// As [`multistart`].
+pub fn multistart_lazy<L: DamperLaw>(
+    problem: &SegmentProblem<'_, L>,
+    starts: &[Vec<f64>],
+    n_first: usize,
+    good_enough: Option<f64>,
+    settings: &LmSettings,
+) -> Result<MultiFit, OptimError> {
     if starts.is_empty() {
         return Err(OptimError::ZeroCount { field: "starts" });
     }
@@ -213,10 +234,30 @@ pub fn multistart<L: DamperLaw>(
             .map_err(|source| OptimError::InvalidStart { start: i, source })?;
         crate::lm::check_bounds(problem, s, i)?;
     }
-    let fits: Vec<Result<LocalFit, OptimError>> = starts
-        .par_iter()
-        .map(|s| fit_local(problem, s, settings))
-        .collect();
+    let run = |s: &[Vec<f64>]| -> Vec<Result<LocalFit, OptimError>> {
+        s.par_iter()
+            .map(|s| fit_local(problem, s, settings))
+            .collect()
+    };
+    let split = n_first.min(starts.len());
+    let mut fits = Vec::with_capacity(starts.len());
+    if let (Some(target), true) = (good_enough, split > 0 && split < starts.len()) {
+        fits = run(&starts[..split]);
+        let mf = select(problem, &fits)?;
+        if mf.ls_costs[mf.best_index] <= target {
+            return Ok(mf);
+        }
+    }
+    let done = fits.len();
+    fits.extend(run(&starts[done..]));
+    select(problem, &fits)
+}
+
+/// The winner among independent local fits, in start order (module docs, "Selection").
+fn select<L: DamperLaw>(
+    problem: &SegmentProblem<'_, L>,
+    fits: &[Result<LocalFit, OptimError>],
+) -> Result<MultiFit, OptimError> {
     let square = problem.setup.criterion != Criterion::LeastSquares;
     let mut costs = Vec::with_capacity(fits.len());
     let mut ls_costs = Vec::with_capacity(fits.len());
@@ -224,7 +265,7 @@ pub fn multistart<L: DamperLaw>(
     let mut stats = FitStats::default();
     let mut done = Vec::with_capacity(fits.len());
     for f in fits {
-        let f = f?;
+        let f = f.as_ref().map_err(Clone::clone)?;
         stats += f.stats;
         costs.push(f.criterion_cost);
         ls_costs.push(if square {
@@ -255,7 +296,7 @@ pub fn multistart<L: DamperLaw>(
             best = Some((i, key));
         }
     }
-    let best = best.map(|(i, _)| (i, done.swap_remove(i)));
+    let best = best.map(|(i, _)| (i, done[i].clone()));
     let (best_index, mut best) = best.ok_or(OptimError::NoFiniteStart {
         t0: 0.0,
         t1: problem.setup.length,

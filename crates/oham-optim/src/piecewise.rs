@@ -35,7 +35,7 @@
 use crate::error::OptimError;
 use crate::functional::{Criterion, SegmentProblem, SegmentSetup, SgnRule};
 use crate::lm::{FitStats, LmSettings, Termination};
-use crate::multistart::{Multistart, multistart};
+use crate::multistart::{Multistart, multistart_lazy};
 use crate::quadrature::Quadrature;
 use oham_ansatz::{Ansatz, ParamKind, Start};
 use oham_model::system::{can_hold, mode_at_rest, slip_time};
@@ -64,6 +64,11 @@ pub struct FitSettings {
     /// [`mod@crate::multistart`]); this option asks for the root next to the least-squares
     /// fit instead. The segment's stats then include the least-squares work.
     pub seed_from_least_squares: bool,
+    /// Run the generated starts only if the caller's extra starts and the warm starts do not
+    /// already reach `J ≤ good_enough` ([`crate::multistart_lazy`]; default: `None`, every
+    /// start always runs). The refined driver sets it per trial segment
+    /// ([`RefineSettings::warm_accept`]).
+    pub good_enough: Option<f64>,
 }
 
 impl Default for FitSettings {
@@ -76,6 +81,7 @@ impl Default for FitSettings {
             multistart: Multistart::default(),
             rate_guess: 0.3,
             seed_from_least_squares: false,
+            good_enough: None,
         }
     }
 }
@@ -85,7 +91,7 @@ impl FitSettings {
     ///
     /// # Errors
     /// As [`LmSettings::validate`], [`Multistart::validate`]; [`OptimError::InvalidSetting`]
-    /// for `rate_guess` not finite and positive.
+    /// for `rate_guess` not finite and positive, or a NaN `good_enough`.
     pub fn validate(&self) -> Result<(), OptimError> {
         self.lm.validate()?;
         self.multistart.validate()?;
@@ -94,6 +100,13 @@ impl FitSettings {
                 field: "rate_guess",
                 value: self.rate_guess,
                 reason: "must be finite and > 0",
+            });
+        }
+        if let Some(g) = self.good_enough.filter(|g| g.is_nan()) {
+            return Err(OptimError::InvalidSetting {
+                field: "good_enough",
+                value: g,
+                reason: "must not be NaN",
             });
         }
         Ok(())
@@ -493,6 +506,8 @@ pub(crate) fn fit_segment<L: DamperLaw + Clone>(
     let base = base_point(&kinds, params, &start, settings.rate_guess);
     let scale = start.x0.abs().max(start.v0.abs()).max(1e-3);
     let mut starts: Vec<Vec<f64>> = extra.to_vec();
+    // The caller's and the warm starts come first; `multistart_lazy` may stop after them.
+    let mut n_first = extra.len() + warm.len();
     for w in warm {
         let mut w = w.clone();
         for (v, &hi) in w.iter_mut().zip(problem.upper()) {
@@ -511,16 +526,27 @@ pub(crate) fn fit_segment<L: DamperLaw + Clone>(
         let n_extra = starts.len() - warm.len();
         let keep = |p: &Vec<f64>| moves_towards(ansatz.as_ref(), &start, p, direction, t1 - t0);
         let mut moving: Vec<Vec<f64>> = starts.drain(n_extra..).filter(keep).collect();
+        let n_warm = moving.len();
         moving.extend(generated.iter().filter(|p| keep(p)).cloned());
         if moving.is_empty() {
             moving.extend(warm.iter().cloned());
             moving.extend(generated);
+            n_first = n_extra + warm.len();
+        } else {
+            n_first = n_extra + n_warm;
         }
         starts.extend(moving);
     } else {
         starts.extend(generated);
     }
-    let mf = multistart(&problem, &starts, &settings.lm).map_err(|e| match e {
+    let mf = multistart_lazy(
+        &problem,
+        &starts,
+        n_first,
+        settings.good_enough,
+        &settings.lm,
+    )
+    .map_err(|e| match e {
         OptimError::NoFiniteStart { .. } => OptimError::NoFiniteStart { t0, t1 },
         other => other,
     })?;
@@ -942,6 +968,11 @@ pub struct RefineSettings {
     pub snap_to_reversals: bool,
     /// Refits per segment while snapping to a reversal (default: 3).
     pub snap_passes: usize,
+    /// A trial fit of length `L` runs its generated starts only if its warm starts (the
+    /// previous segment's fit, the fit it replaces) do not already reach
+    /// `J ≤ warm_accept · tol_per_length · L` ([`FitSettings::good_enough`]; 0 turns it off:
+    /// every start always runs).
+    pub warm_accept: f64,
 }
 
 impl Default for RefineSettings {
@@ -960,6 +991,7 @@ impl Default for RefineSettings {
             max_fits: 5000,
             snap_to_reversals: true,
             snap_passes: 3,
+            warm_accept: 0.0,
         }
     }
 }
@@ -1262,6 +1294,13 @@ fn check_refine(
             });
         }
     }
+    if !(settings.warm_accept.is_finite() && settings.warm_accept >= 0.0) {
+        return Err(OptimError::InvalidSetting {
+            field: "warm_accept",
+            value: settings.warm_accept,
+            reason: "must be finite and >= 0",
+        });
+    }
     for (field, v) in [
         ("max_segments", settings.max_segments),
         ("max_fits", settings.max_fits),
@@ -1350,19 +1389,17 @@ fn refine_into<L: DamperLaw + Clone>(
             } else {
                 t + l
             };
-            fit_segment(
-                &p,
-                t,
-                te,
-                start,
-                y0,
-                ansatz,
-                &[],
-                extra,
-                None,
-                dir,
-                &settings.fit,
-            )
+            let lazy;
+            let fs = if settings.warm_accept > 0.0 {
+                lazy = FitSettings {
+                    good_enough: Some(settings.warm_accept * settings.tol_per_length * (te - t)),
+                    ..settings.fit.clone()
+                };
+                &lazy
+            } else {
+                &settings.fit
+            };
+            fit_segment(&p, t, te, start, y0, ansatz, &[], extra, None, dir, fs)
         };
         // A refit starts from the fit it replaces, then the warm starts.
         let refit_starts = |seg: &FittedSegment| {

@@ -470,6 +470,24 @@ fn multistart_is_bit_identical_on_one_and_two_threads() {
         r1.best_index,
         r1.costs.iter().position(|&c| c == min).unwrap()
     );
+    // Two rounds: when the first two starts are not good enough, the full multistart bit for
+    // bit; when they are, the multistart of those two alone.
+    let bits_of = |m: &MultiFit| (m.best_index, bits(&m.best.params), bits(&m.costs), m.stats);
+    let full = bits_of(&r1);
+    let never = multistart_lazy(&problem, &starts, 2, Some(-1.0), &lm).unwrap();
+    assert_eq!(bits_of(&never), full);
+    let off = multistart_lazy(&problem, &starts, 2, None, &lm).unwrap();
+    assert_eq!(bits_of(&off), full);
+    let first_two = multistart(&problem, &starts[..2], &lm).unwrap();
+    let always = multistart_lazy(&problem, &starts, 2, Some(f64::INFINITY), &lm).unwrap();
+    assert_eq!(bits_of(&always), bits_of(&first_two));
+    assert_eq!(always.costs.len(), 2);
+    // Just at the first round's J it stops; just below it runs everything.
+    let j2 = first_two.ls_costs[first_two.best_index];
+    let at = multistart_lazy(&problem, &starts, 2, Some(j2), &lm).unwrap();
+    assert_eq!(bits_of(&at), bits_of(&first_two));
+    let below = multistart_lazy(&problem, &starts, 2, Some(j2 * (1.0 - 1e-12)), &lm).unwrap();
+    assert_eq!(bits_of(&below), full);
 }
 
 fn reference() -> oham_reference::Solution {
@@ -953,6 +971,28 @@ fn bad_settings_are_named_errors() {
         refine(&case, 0.0, 1.0, Arc::clone(&a), &r).unwrap_err(),
         OptimError::InvalidSetting {
             field: "tol_per_length",
+            ..
+        }
+    ));
+    let r = RefineSettings {
+        warm_accept: -1.0,
+        ..RefineSettings::default()
+    };
+    assert!(matches!(
+        refine(&case, 0.0, 1.0, Arc::clone(&a), &r).unwrap_err(),
+        OptimError::InvalidSetting {
+            field: "warm_accept",
+            ..
+        }
+    ));
+    let s = FitSettings {
+        good_enough: Some(f64::NAN),
+        ..FitSettings::default()
+    };
+    assert!(matches!(
+        fit_breakpoints(&case, &[0.0, 1.0], Arc::clone(&a), &s).unwrap_err(),
+        OptimError::InvalidSetting {
+            field: "good_enough",
             ..
         }
     ));
