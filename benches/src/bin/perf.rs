@@ -18,6 +18,10 @@
 //!    `rtol = atol`): error of `x(10)` against our DOP853 at `1e-14`, median time of `--reps`
 //!    runs, on the paper's case and on its smooth `β = 0` variant.
 //! 4. **The ansatz**: ns per `eval` / `eval_grad` of eq. (40).
+//! 5. **Refined mode with and without `warm_accept`** (the generated starts only where the warm
+//!    starts miss the tolerance): the reproduction's refined run (eq. (40), `J/L ≤ 1e-7`) and
+//!    the `oham` tool's defaults (the builder's grid, `J/L ≤ 1e-11`) on the paper's case: time,
+//!    pieces, fits and max error against DOP853 at 1e-12.
 //!
 //! Writes `DIR/perf.json` and `DIR/perf.md` (default `DIR = target/perf`); the committed copy is
 //! `docs/performance/`. Takes about a minute on 2 cores (the SciPy peer alone ~10–25 s).
@@ -34,8 +38,8 @@ use oham_benches::{ArgminBaseline, paper_step1};
 use oham_model::{Case, Params};
 use oham_optim::functional::to_internal;
 use oham_optim::{
-    FitSettings, LmSettings, Method, Multistart, SegmentProblem, base_point, fit_breakpoints,
-    fit_local,
+    FitSettings, LmSettings, Method, Multistart, RefineSettings, SegmentProblem, base_point,
+    fit_breakpoints, fit_local, refine_from,
 };
 use oham_reference::{Dop853, Problem};
 use rayon::prelude::*;
@@ -476,6 +480,56 @@ fn ansatz_ns() -> Result<(f64, f64), String> {
     Ok((out[0], out[1]))
 }
 
+fn refine_rows() -> Result<Vec<Value>, String> {
+    let case = Case::PAPER;
+    let t1 = 10.0;
+    let reference = Dop853::new(1e-12, 1e-12)
+        .and_then(|d| d.solve(&Problem::new(case, 0.0, t1)?))
+        .map_err(|e| e.to_string())?;
+    let mu = case.params().mu();
+    let eq40: Arc<dyn Ansatz> = Arc::new(Eq40::new(mu).map_err(|e| e.to_string())?);
+    let grid: Arc<dyn Ansatz> = Arc::new(
+        oham_ansatz::AnsatzBuilder::new(mu)
+            .grid(2, &[1.0], &[1, 2, 3])
+            .build()
+            .map_err(|e| e.to_string())?,
+    );
+    let mut rows = Vec::new();
+    for (label, ansatz, tol) in [
+        ("eq. (40), J/L ≤ 1e-7 (the reproduction's)", eq40, 1e-7),
+        (
+            "grid d2 h1,2,3, J/L ≤ 1e-11 (the tool's defaults)",
+            grid,
+            1e-11,
+        ),
+    ] {
+        for warm in [0.0, 1.0] {
+            let s = RefineSettings {
+                tol_per_length: tol,
+                warm_accept: warm,
+                ..RefineSettings::default()
+            };
+            let t = Instant::now();
+            let state = oham_model::State::new(case.a(), case.v0(), 0.0);
+            let sol = refine_from(case.params(), 0.0, state, t1, Arc::clone(&ansatz), &s)
+                .map_err(|e| e.to_string())?;
+            let secs = t.elapsed().as_secs_f64();
+            let err = (0..=4000)
+                .map(|i| t1 * f64::from(i) / 4000.0)
+                .map(|t| {
+                    let x = sol.eval(t).map(|j| j.x).unwrap_or(f64::NAN);
+                    (x - reference.state_at(t).map(|s| s.x).unwrap_or(f64::NAN)).abs()
+                })
+                .fold(0.0, f64::max);
+            rows.push(json!({
+                "setting": label, "warm_accept": warm, "seconds": secs,
+                "pieces": sol.pieces().len(), "fits": sol.fits(), "max_error": err,
+            }));
+        }
+    }
+    Ok(rows)
+}
+
 fn run(args: &Args) -> Result<(), String> {
     let case = Case::PAPER;
     eprintln!("perf: the 64-start fit, five solvers …");
@@ -511,6 +565,8 @@ fn run(args: &Args) -> Result<(), String> {
     );
     let refs = reference_rows(args.reps)?;
     let (eval_ns, grad_ns) = ansatz_ns()?;
+    eprintln!("perf: refined mode with and without warm_accept …");
+    let refine = refine_rows()?;
 
     let scipy_json = match &sc {
         None => json!({"run": false}),
@@ -529,6 +585,7 @@ fn run(args: &Args) -> Result<(), String> {
         "reproduce": {"seconds": repro_s, "timing_s": timing},
         "reference": refs,
         "ansatz_ns": {"eval": eval_ns, "eval_grad": grad_ns},
+        "refine_warm_accept": refine,
     });
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let jpath = args.out.join("perf.json");
@@ -674,6 +731,19 @@ fn markdown(
         r["ansatz_ns"]["eval"].as_f64().unwrap_or(f64::NAN),
         r["ansatz_ns"]["eval_grad"].as_f64().unwrap_or(f64::NAN)
     );
+    s += "\n## 5. Refined mode with and without `warm_accept`\n\nThe paper's case on [0, 10]; `warm_accept = 1` runs a trial segment's generated starts only where its warm starts miss `J ≤ tol · L` (`RefineSettings::warm_accept`, off by default). Max error against DOP853 at 1e-12 on 4001 points.\n\n| setting | warm_accept | time | pieces | fits | max error |\n|:--|--:|--:|--:|--:|--:|\n";
+    for row in r["refine_warm_accept"].as_array().into_iter().flatten() {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.2} s | {} | {} | {} |",
+            row["setting"].as_str().unwrap_or("?"),
+            row["warm_accept"],
+            row["seconds"].as_f64().unwrap_or(f64::NAN),
+            row["pieces"],
+            row["fits"],
+            e(row["max_error"].as_f64().unwrap_or(f64::NAN)),
+        );
+    }
     s
 }
 

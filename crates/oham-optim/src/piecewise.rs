@@ -970,8 +970,11 @@ pub struct RefineSettings {
     pub snap_passes: usize,
     /// A trial fit of length `L` runs its generated starts only if its warm starts (the
     /// previous segment's fit, the fit it replaces) do not already reach
-    /// `J ≤ warm_accept · tol_per_length · L` ([`FitSettings::good_enough`]; 0 turns it off:
-    /// every start always runs).
+    /// `J ≤ warm_accept · tol_per_length · L` ([`FitSettings::good_enough`]; default 0, off:
+    /// every start always runs). In refined mode the warm start wins most segments, so `1`
+    /// saves most generated starts; the results differ (a segment keeps its warm fit where a
+    /// generated start would have found a lower `J`). Measured in
+    /// `docs/performance/perf.md` §5 (`cargo run --release -p oham-benches --bin perf`).
     pub warm_accept: f64,
 }
 

@@ -21,7 +21,8 @@
 //! starts = 4         # generated multistart starts per segment
 //! criterion = "least-squares"   # or "collocation", "galerkin"
 //! method = "levenberg-marquardt" # the local solver; or "gauss-newton"
-//! ansatz = { degree = 2, rates = [1.0], harmonics = [1, 2, 3] }   # the default; or "eq40" (the paper's)
+//! ansatz = { degree = 2, rates = [1.0], harmonics = [1, 2, 3] }   # the default; or "eq40" (the paper's), "law"
+//! warm_accept = 1.0  # refined mode: skip generated starts where the warm start already meets tol (default 0: off)
 //! [field]            # optional, eq. (4): parameters as functions of a field density B
 //! B = 0.8            # >= 0
 //! rate = 1.5         # α of eq. (4), > 0
@@ -71,6 +72,9 @@ pub struct FitConfig {
     pub method: Method,
     /// The ansatz family.
     pub ansatz: AnsatzChoice,
+    /// Refined mode: run a trial segment's generated starts only where its warm starts miss
+    /// `J ≤ warm_accept · tol · L` (`oham_optim::RefineSettings::warm_accept`; default 0, off).
+    pub warm_accept: f64,
 }
 
 /// How the interval is divided.
@@ -506,6 +510,7 @@ struct RawFit {
     criterion: Option<String>,
     method: Option<String>,
     ansatz: Option<toml::Value>,
+    warm_accept: Option<f64>,
 }
 
 /// Most generated starts a configuration may ask for.
@@ -716,12 +721,31 @@ fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
             ));
         }
     };
+    let warm_accept = match (f.warm_accept, &mode) {
+        (None, _) => 0.0,
+        (Some(w), FitMode::Refine { .. }) if w.is_finite() && w >= 0.0 => w,
+        (Some(w), FitMode::Refine { .. }) => {
+            return Err(Error::invalid(
+                "fit.warm_accept",
+                w,
+                "must be finite and >= 0",
+            ));
+        }
+        (Some(w), FitMode::Breakpoints(_)) => {
+            return Err(Error::invalid(
+                "fit.warm_accept",
+                w,
+                "belongs to refined mode, not to breakpoints",
+            ));
+        }
+    };
     Ok(FitConfig {
         mode,
         starts,
         criterion,
         method,
         ansatz,
+        warm_accept,
     })
 }
 

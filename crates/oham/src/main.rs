@@ -181,6 +181,10 @@ fn check(cfg: &Config) {
     }
     println!("interval: [0, {}]", cfg.t_end);
     match &cfg.fit.mode {
+        FitMode::Refine { tol } if cfg.fit.warm_accept > 0.0 => println!(
+            "fit: refined mode, J/L <= {tol:e}, warm_accept = {}",
+            cfg.fit.warm_accept
+        ),
         FitMode::Refine { tol } => println!("fit: refined mode, J/L <= {tol:e}"),
         FitMode::Breakpoints(b) => println!("fit: breakpoints {b:?}"),
     }

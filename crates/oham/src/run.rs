@@ -241,6 +241,8 @@ pub struct FitSettingsOut {
     pub mode: &'static str,
     /// Refined mode's tolerance on `J/L`.
     pub tol_per_length: Option<f64>,
+    /// Refined mode's `warm_accept` (0: every start runs).
+    pub warm_accept: Option<f64>,
     /// The given breakpoints.
     pub breakpoints: Option<Vec<f64>>,
     /// Generated starts per segment.
@@ -391,6 +393,7 @@ pub fn fit(
         FitMode::Refine { tol } => {
             let mut rs = RefineSettings {
                 tol_per_length: *tol,
+                warm_accept: cfg.fit.warm_accept,
                 ..RefineSettings::default()
             };
             rs.fit.criterion = cfg.fit.criterion;
@@ -407,6 +410,7 @@ pub fn fit(
                 FitSettingsOut {
                     mode: "refine",
                     tol_per_length: Some(*tol),
+                    warm_accept: Some(cfg.fit.warm_accept),
                     breakpoints: None,
                     starts: cfg.fit.starts,
                     criterion: criterion_name(cfg.fit.criterion),
@@ -434,6 +438,7 @@ pub fn fit(
                 FitSettingsOut {
                     mode: "breakpoints",
                     tol_per_length: None,
+                    warm_accept: None,
                     breakpoints: Some(b.clone()),
                     starts: cfg.fit.starts,
                     criterion: criterion_name(cfg.fit.criterion),

@@ -48,6 +48,9 @@ fn defaults_and_modes() {
             terms: 3
         })
     );
+    assert_eq!(load(BASE).unwrap().fit.warm_accept, 0.0);
+    let w = load(&format!("{BASE}[fit]\nwarm_accept = 1\n")).unwrap();
+    assert_eq!(w.fit.warm_accept, 1.0);
     // Integers are accepted where a number is expected.
     assert_eq!(
         load(&BASE.replace("mu = 20.0", "mu = 20"))
@@ -114,6 +117,14 @@ fn each_rule_names_its_field() {
         (
             format!("{BASE}[fit]\nansatz = {{ law = {{ degree = 8, terms = 8 }} }}\n"),
             "the builder rejects the law's shapes",
+        ),
+        (
+            format!("{BASE}[fit]\nwarm_accept = -1.0\n"),
+            "fit.warm_accept = -1: must be finite and >= 0",
+        ),
+        (
+            format!("{BASE}[fit]\nbreakpoints = [0.0, 10.0]\nwarm_accept = 1.0\n"),
+            "fit.warm_accept = 1: belongs to refined mode",
         ),
         (
             format!("{BASE}[fit]\nstarts = 5000\n"),
