@@ -33,23 +33,30 @@ use argmin::solver::linesearch::BacktrackingLineSearch;
 use argmin::solver::linesearch::condition::ArmijoCondition;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt as RustCvLm};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
+use oham::config::{AnsatzChoice, Config, FitMode};
 use oham_ansatz::{Ansatz, Eq40, Start};
 use oham_benches::{ArgminBaseline, paper_step1};
 use oham_model::{Case, Params};
 use oham_optim::functional::to_internal;
 use oham_optim::{
-    FitSettings, LmSettings, Method, Multistart, RefineSettings, SegmentProblem, base_point,
-    fit_breakpoints, fit_local, refine_from,
+    Criterion, FitSettings, LmSettings, Method, Multistart, RefineSettings, SegmentProblem,
+    base_point, fit_local, refine_from,
 };
 use oham_reference::{Dop853, Problem};
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::hint::black_box;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Instant;
+
+/// The config of the speed target's job, `crates/oham/examples/step1_64.toml`.
+fn step1_config() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../crates/oham/examples/step1_64.toml")
+}
 
 /// Starts of the fit benchmark (the job: `starts = 64`).
 const STARTS: usize = 64;
@@ -206,16 +213,26 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
     let lm = LmSettings::default();
     let mut rows = Vec::new();
 
-    // The driver as a user calls it (`oham fit` with breakpoints = [0, 3.5], starts = 64).
-    let settings = FitSettings {
-        multistart: ms,
-        ..FitSettings::default()
-    };
-    let eq40: Arc<dyn Ansatz> = Arc::new(Eq40::new(case.params().mu()).map_err(|e| e.to_string())?);
+    // The job as a user runs it: `oham fit crates/oham/examples/step1_64.toml`, through the
+    // library function the command calls (the reference solve and the error estimate
+    // included; only writing the files is left out).
+    let cfg = Config::load(&step1_config()).map_err(|e| e.to_string())?;
+    if cfg.fit.mode != FitMode::Breakpoints(vec![0.0, 3.5])
+        || cfg.fit.starts != STARTS
+        || cfg.fit.ansatz != AnsatzChoice::Eq40
+        || cfg.fit.criterion != Criterion::LeastSquares
+        || cfg.case.params() != case.params()
+    {
+        return Err(format!(
+            "{} is no longer the {STARTS}-start eq. (40) least-squares fit of [0, 3.5] on the paper's case",
+            step1_config().display()
+        ));
+    }
     let t = Instant::now();
-    let sol = fit_breakpoints(case, &[0.0, 3.5], eq40, &settings).map_err(|e| e.to_string())?;
+    let report =
+        oham::run::fit(&cfg, &mut |_| ControlFlow::Continue(())).map_err(|e| e.to_string())?;
     let driver_s = t.elapsed().as_secs_f64();
-    let driver_j = sol.total_cost();
+    let driver_j = report.j;
 
     let mut breakdown = None;
     for (name, method) in [
@@ -626,7 +643,7 @@ fn markdown(
     s += "## 1. The 64-start least-squares fit of step 1 [0, 3.5]\n\n";
     let _ = writeln!(
         s,
-        "`fit_breakpoints(&Case::PAPER, &[0.0, 3.5], Eq40, FitSettings {{ multistart.count = 64, .. }})` (what `oham fit` runs for `breakpoints = [0.0, 3.5]`, `starts = 64`): **{driver_s:.3} s**, J = {driver_j:.4}.\n"
+        "`oham fit crates/oham/examples/step1_64.toml` (eq. (40), `breakpoints = [0.0, 3.5]`, `starts = 64`; timed in-process through `oham::run::fit`, which also solves the reference and estimates the error; writing files left out): **{driver_s:.3} s**, J = {driver_j:.4}.\n"
     );
     match sc {
         Some(Ok((t, j))) => {

@@ -77,14 +77,36 @@ pub fn kernel_error_bound(k: usize) -> f64 {
 /// Largest number of monomial jets (`s^0 … s^{MAX_JETS−1}`) one exponent group evaluates.
 pub(crate) const MAX_JETS: usize = 12;
 
+/// `INV[k] = 1/k` (correctly rounded, exactly what `1.0 / k as f64` gives at run time; entry 0
+/// unused): the kernels' recurrences and series divide by small integers on their critical
+/// path, and a table lookup takes the division off it without changing a bit.
+static INV: [f64; 512] = {
+    let mut t = [0.0; 512];
+    let mut k = 1;
+    while k < 512 {
+        t[k] = 1.0 / k as f64;
+        k += 1;
+    }
+    t
+};
+
+/// `1/k` from [`INV`], or by division beyond it.
+#[inline]
+fn inv(k: usize) -> f64 {
+    match INV.get(k) {
+        Some(&v) => v,
+        None => 1.0 / k as f64,
+    }
+}
+
 /// Power series `Σ_j (sign·z)^j n!/(n+j+1)!` (sign = −1 gives `φ_n(z)`, +1 the bracket of
 /// `χ_n`). Only called with `|z| < n + 1`, where the terms decrease geometrically.
 fn series(z: C64, n: usize, sign: f64) -> C64 {
     let x = z.scale(sign);
-    let mut term = C64::real(1.0 / (n as f64 + 1.0));
+    let mut term = C64::real(inv(n + 1));
     let mut sum = term;
     for j in 1..400 {
-        term = (term * x).scale(1.0 / (n + j + 1) as f64);
+        term = (term * x).scale(inv(n + j + 1));
         sum += term;
         if term.norm_sqr() <= 1e-34 * sum.norm_sqr() {
             break;
@@ -121,7 +143,7 @@ pub(crate) fn phi_with(z: C64, ez: C64, out: &mut [C64]) {
     if start <= n {
         out[n] = series(z, n, -1.0);
         for k in (start..n).rev() {
-            out[k] = (C64::ONE - z * out[k + 1]).scale(1.0 / (k + 1) as f64);
+            out[k] = (C64::ONE - z * out[k + 1]).scale(inv(k + 1));
         }
     }
 }
@@ -150,7 +172,7 @@ pub(crate) fn chi_with(w: C64, ew: C64, out: &mut [C64]) {
     if start <= n {
         out[n] = ew * series(w, n, 1.0);
         for k in (start..n).rev() {
-            out[k] = (w * out[k + 1] + ew).scale(1.0 / (k + 1) as f64);
+            out[k] = (w * out[k + 1] + ew).scale(inv(k + 1));
         }
     }
 }

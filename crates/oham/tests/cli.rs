@@ -38,9 +38,19 @@ fn check_prints_the_dimensionless_case_and_the_scaling() {
     for line in ["c = 0.1", "mu = 5.0", "v0 = 0.2", "omega_n = 20.0"] {
         assert!(out.contains(line), "missing {line:?} in\n{out}");
     }
-    for name in ["paper.toml", "stick_slip.toml", "step1_64.toml"] {
+    for name in ["paper.toml", "stick_slip.toml"] {
         assert!(oham(&["check", &example(name)]).status.success());
     }
+    // The speed target's job (docs/performance.md §1) is the SciPy peer's: eq. (40), 64 starts.
+    let o = oham(&["check", &example("step1_64.toml")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        out.contains("breakpoints [0.0, 3.5]")
+            && out.contains("starts = 64, criterion = LeastSquares")
+            && out.contains("ansatz = eq40"),
+        "{out}"
+    );
 }
 
 #[test]
