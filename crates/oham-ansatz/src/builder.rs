@@ -22,7 +22,7 @@
 //! `s e^{−3λs} sin 3ωs (C6)`, `e^{−3λs} (C7)`, with `cos ωs` and `s e^{−3λs} cos 3ωs` eliminated.
 
 use crate::complex::C64;
-use crate::contract::{Ansatz, ParamKind, Start};
+use crate::contract::{Ansatz, ParamKind, Start, check_batch};
 use crate::eq40::{check_mu, check_positive, check_start};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
@@ -645,7 +645,10 @@ impl BuiltAnsatz {
             let unit = u1.powi(gr.h as u32);
             let ge = GroupExp::new(gr.r * l + gr.f, gr.h * w, unit, -self.mu, s);
             let mut y = [CJet::default(); MAX_JETS];
-            mono_jets(&ge, self.mu, s, &mut y[..gr.top]);
+            // the value needs powers below `top − 1`, the gradient one more; the kernels
+            // always span the full table (same bits either way)
+            let used = if grad.is_some() { gr.top } else { gr.top - 1 };
+            mono_jets(&ge, self.mu, s, gr.top, &mut y[..used]);
             let mut a = [C64::ZERO; MAX_JETS];
             if self.x0_group == Some(gi) {
                 a[0] += x0c;
@@ -804,5 +807,56 @@ impl Ansatz for BuiltAnsatz {
             });
         }
         Ok(self.compute(start, &r, s, Some(grad)))
+    }
+
+    fn eval_many(
+        &self,
+        start: &Start,
+        p: &[f64],
+        s: &[f64],
+        out: &mut [Jet],
+    ) -> Result<(), AnsatzError> {
+        check_batch(s.len(), 0, out.len(), 0)?;
+        // the errors of the first `eval` (its point before its parameters), then per point
+        let Some(&s0) = s.first() else {
+            return Ok(());
+        };
+        check_start(start, s0)?;
+        let r = self.resolve(start, p)?;
+        for (o, &si) in out.iter_mut().zip(s) {
+            check_start(start, si)?;
+            *o = self.compute(start, &r, si, None);
+        }
+        Ok(())
+    }
+
+    fn eval_grad_many(
+        &self,
+        start: &Start,
+        p: &[f64],
+        s: &[f64],
+        out: &mut [Jet],
+        grads: &mut [Jet],
+    ) -> Result<(), AnsatzError> {
+        let n = self.params.len();
+        check_batch(s.len(), n, out.len(), grads.len())?;
+        // the errors of the first `eval` (its point before its parameters), then per point
+        let Some(&s0) = s.first() else {
+            return Ok(());
+        };
+        check_start(start, s0)?;
+        let r = self.resolve(start, p)?;
+        if n == 0 {
+            for (o, &si) in out.iter_mut().zip(s) {
+                check_start(start, si)?;
+                *o = self.compute(start, &r, si, None);
+            }
+            return Ok(());
+        }
+        for ((o, &si), g) in out.iter_mut().zip(s).zip(grads.chunks_exact_mut(n)) {
+            check_start(start, si)?;
+            *o = self.compute(start, &r, si, Some(g));
+        }
+        Ok(())
     }
 }

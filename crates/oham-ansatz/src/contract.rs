@@ -71,4 +71,81 @@ pub trait Ansatz: Send + Sync {
         s: f64,
         grad: &mut [Jet],
     ) -> Result<Jet, AnsatzError>;
+
+    /// [`Ansatz::eval`] at every point of `s`: `out[i]` is the jet at `s[i]`, bit for bit what
+    /// `eval(start, p, s[i])` returns. The optimiser evaluates a whole quadrature at one
+    /// parameter vector, so an implementation may validate and resolve `p` once for the batch
+    /// (the default loops over [`Ansatz::eval`]).
+    ///
+    /// # Errors
+    /// As [`Ansatz::eval`] at the first point it fails at; [`AnsatzError::WrongLength`] if
+    /// `out.len() != s.len()`.
+    fn eval_many(
+        &self,
+        start: &Start,
+        p: &[f64],
+        s: &[f64],
+        out: &mut [Jet],
+    ) -> Result<(), AnsatzError> {
+        if out.len() != s.len() {
+            return Err(AnsatzError::WrongLength {
+                expected: s.len(),
+                got: out.len(),
+            });
+        }
+        for (o, &si) in out.iter_mut().zip(s) {
+            *o = self.eval(start, p, si)?;
+        }
+        Ok(())
+    }
+
+    /// [`Ansatz::eval_grad`] at every point of `s`: `out[i]` as in [`Ansatz::eval_many`], and
+    /// `grads[i·n..(i+1)·n]` (`n` = [`Ansatz::n_params`]) the gradient at `s[i]`, bit for bit
+    /// what `eval_grad` writes (the default loops over it).
+    ///
+    /// # Errors
+    /// As [`Ansatz::eval_grad`] at the first point it fails at; [`AnsatzError::WrongLength`]
+    /// if `out.len() != s.len()` or `grads.len() != s.len() · n`.
+    fn eval_grad_many(
+        &self,
+        start: &Start,
+        p: &[f64],
+        s: &[f64],
+        out: &mut [Jet],
+        grads: &mut [Jet],
+    ) -> Result<(), AnsatzError> {
+        let n = self.n_params();
+        check_batch(s.len(), n, out.len(), grads.len())?;
+        if n == 0 {
+            return self.eval_many(start, p, s, out);
+        }
+        for ((o, &si), g) in out.iter_mut().zip(s).zip(grads.chunks_exact_mut(n)) {
+            *o = self.eval_grad(start, p, si, g)?;
+        }
+        Ok(())
+    }
+}
+
+/// The length checks of [`Ansatz::eval_grad_many`]: `out` has one jet per point, `grads`
+/// `n` per point.
+pub(crate) fn check_batch(
+    points: usize,
+    n: usize,
+    out: usize,
+    grads: usize,
+) -> Result<(), AnsatzError> {
+    if out != points {
+        return Err(AnsatzError::WrongLength {
+            expected: points,
+            got: out,
+        });
+    }
+    let want = points.saturating_mul(n);
+    if grads != want {
+        return Err(AnsatzError::WrongLength {
+            expected: want,
+            got: grads,
+        });
+    }
+    Ok(())
 }

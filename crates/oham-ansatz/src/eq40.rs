@@ -1,7 +1,7 @@
 //! The paper's first-order approximation, eq. (40), in the local time of a segment.
 
 use crate::complex::C64;
-use crate::contract::{Ansatz, ParamKind, Start};
+use crate::contract::{Ansatz, ParamKind, Start, check_batch};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
 use crate::phi::GroupExp;
@@ -181,10 +181,13 @@ impl Eq40 {
         let g3 = GroupExp::new(3.0 * l, 3.0 * w, u3, -mu, s);
         let gr = GroupExp::new(3.0 * l, 0.0, C64::ONE, -mu, s);
         let g0 = GroupExp::new(0.0, w, u1, -mu, s);
-        mono_jets(&g1, mu, s, &mut y1[..top]);
-        mono_jets(&g3, mu, s, &mut y3[..top]);
-        mono_jets(&gr, mu, s, &mut yr[..top - 2]);
-        mono_jets(&g0, mu, s, &mut y0[..top - 2]);
+        // the value needs the jets of s^0..s^2 (s^0 for the rate-only and undamped groups),
+        // the gradient one power more; the kernels always span the full tables
+        let (n13, n0) = if grad.is_some() { (top, 2) } else { (3, 1) };
+        mono_jets(&g1, mu, s, top, &mut y1[..n13]);
+        mono_jets(&g3, mu, s, top, &mut y3[..n13]);
+        mono_jets(&gr, mu, s, top - 2, &mut yr[..n0]);
+        mono_jets(&g0, mu, s, top - 2, &mut y0[..n0]);
         // complex polynomial coefficients per exponent group
         let a1 = [
             C64::new(a, a * w / l),
@@ -308,5 +311,49 @@ impl Ansatz for Eq40 {
             });
         }
         Ok(self.compute(start, &q, s, Some(grad)))
+    }
+
+    fn eval_many(
+        &self,
+        start: &Start,
+        p: &[f64],
+        s: &[f64],
+        out: &mut [Jet],
+    ) -> Result<(), AnsatzError> {
+        check_batch(s.len(), 0, out.len(), 0)?;
+        // the errors of the first `eval` (its point before its parameters), then per point
+        let Some(&s0) = s.first() else {
+            return Ok(());
+        };
+        check_start(start, s0)?;
+        let q = self.split(p)?;
+        for (o, &si) in out.iter_mut().zip(s) {
+            check_start(start, si)?;
+            *o = self.compute(start, &q, si, None);
+        }
+        Ok(())
+    }
+
+    fn eval_grad_many(
+        &self,
+        start: &Start,
+        p: &[f64],
+        s: &[f64],
+        out: &mut [Jet],
+        grads: &mut [Jet],
+    ) -> Result<(), AnsatzError> {
+        let n = self.n_params();
+        check_batch(s.len(), n, out.len(), grads.len())?;
+        // the errors of the first `eval` (its point before its parameters), then per point
+        let Some(&s0) = s.first() else {
+            return Ok(());
+        };
+        check_start(start, s0)?;
+        let q = self.split(p)?;
+        for ((o, &si), g) in out.iter_mut().zip(s).zip(grads.chunks_exact_mut(n)) {
+            check_start(start, si)?;
+            *o = self.compute(start, &q, si, Some(g));
+        }
+        Ok(())
     }
 }

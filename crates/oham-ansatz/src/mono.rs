@@ -54,12 +54,16 @@ pub(crate) fn add_re(acc: &mut Jet, b: C64, y: &CJet) {
 ///
 /// with `J_k` the exact, stably evaluated convolution of [`crate::phi::conv_monomials`];
 /// `g` holds `σ`, `e^{σs}` and the kernel's exponentials for rate `a = −μ`.
-pub(crate) fn mono_jets(g: &GroupExp, mu: f64, s: f64, out: &mut [CJet]) {
+///
+/// The kernels are computed for indices `0..kernel` (`kernel ≥ out.len()`): their values
+/// depend on the top index (the downward sweep starts there), so a caller that needs fewer
+/// jets but the same bits passes the larger table's size.
+pub(crate) fn mono_jets(g: &GroupExp, mu: f64, s: f64, kernel: usize, out: &mut [CJet]) {
     let n = out.len();
-    debug_assert!(n <= MAX_JETS);
+    debug_assert!(n <= kernel && kernel <= MAX_JETS);
     let sigma = g.sigma;
     let mut j = [C64::ZERO; MAX_JETS];
-    conv_monomials_pre(g, s, &mut j[..n]);
+    conv_monomials_pre(g, s, &mut j[..kernel]);
     // powers s^k E for k = 0..n−1
     let mut p = [C64::ZERO; MAX_JETS];
     p[0] = g.e;

@@ -147,6 +147,106 @@ proptest! {
         prop_assert!((f - j.x).abs() <= 1e-12 * (1.0 + f.abs()) * scale);
         prop_assert!((d - j.dx).abs() <= 1e-11 * (1.0 + d.abs()) * scale);
     }
+
+    /// The batch evaluations are the point-by-point ones bit for bit, errors included (a bad
+    /// point anywhere, a parameter outside the domain), for Eq40, the builder and the trait's
+    /// default loop.
+    #[test]
+    fn batch_evaluation_is_pointwise_evaluation(cfg in config(), st in start(), p9 in params(7),
+            seed in prop::collection::vec(-5.0..5.0f64, 64), pts in prop::collection::vec(0.0..6.0f64, 0..12),
+            bad in prop::option::of((0usize..12, prop::sample::select(vec![f64::NAN, f64::INFINITY, -1.0]))),
+            mu in 0.5..40.0f64) {
+        let built = cfg.build();
+        let mut cases: Vec<(Box<dyn Ansatz>, Vec<f64>)> = vec![
+            (Box::new(Eq40::new(mu).unwrap()), p9.clone()),
+            (Box::new(Pointwise(Eq40::new(mu).unwrap())), p9.clone()),
+        ];
+        if let Ok(b) = built {
+            let n = b.n_params();
+            let mut p = seed[..n].to_vec();
+            for (i, pi) in p.iter_mut().enumerate() {
+                if b.param_kind(i) != ParamKind::Coefficient {
+                    *pi = 0.3 + pi.abs();
+                }
+            }
+            cases.push((Box::new(b), p));
+        }
+        for (a, mut p) in cases {
+            let mut s = pts.clone();
+            // a non-finite point, or a rate/frequency outside its domain
+            match bad {
+                Some((k, v)) if v.is_nan() && !s.is_empty() => { let k = k % s.len(); s[k] = v; }
+                Some((_, v)) if v == -1.0 => { let n = p.len(); p[n - 1] = v; }
+                _ => {}
+            }
+            let n = a.n_params();
+            let mut want = Ok(());
+            let (mut jets, mut grads) = (Vec::new(), Vec::new());
+            let (mut wjets, mut wgrads) = (Vec::new(), Vec::new());
+            for &si in &s {
+                let mut g = vec![Jet::default(); n];
+                match (a.eval(&st, &p, si), a.eval_grad(&st, &p, si, &mut g)) {
+                    (Ok(j), Ok(jg)) => {
+                        prop_assert_eq!(j, jg);
+                        wjets.push(j);
+                        wgrads.extend(g);
+                    }
+                    (Err(e), _) => { want = Err(e); break; }
+                    (Ok(_), Err(e)) => { want = Err(e); break; }
+                }
+            }
+            jets.resize(s.len(), Jet::default());
+            grads.resize(s.len() * n, Jet::default());
+            let got = a.eval_many(&st, &p, &s, &mut jets);
+            // (as text: an error carrying NaN is not equal to itself)
+            prop_assert_eq!(format!("{got:?}"), format!("{want:?}"));
+            let got_g = a.eval_grad_many(&st, &p, &s, &mut jets.clone(), &mut grads);
+            prop_assert_eq!(format!("{got_g:?}"), format!("{want:?}"));
+            if want.is_ok() {
+                // bitwise: compare the bit patterns (NaN-safe)
+                let bits = |j: &[Jet]| j.iter().flat_map(|j| [j.x, j.dx, j.ddx, j.memory].map(f64::to_bits)).collect::<Vec<_>>();
+                prop_assert_eq!(bits(&jets), bits(&wjets));
+                prop_assert_eq!(bits(&grads), bits(&wgrads));
+            }
+            // wrong lengths are typed errors, never a panic
+            let wrong = a.eval_grad_many(&st, &p, &s, &mut vec![Jet::default(); s.len()], &mut vec![Jet::default(); s.len() * n + 1]);
+            let is_len = matches!(wrong, Err(AnsatzError::WrongLength { .. }));
+            prop_assert!(is_len);
+            let wrong = a.eval_many(&st, &p, &s, &mut vec![Jet::default(); s.len() + 1]);
+            let is_len = matches!(wrong, Err(AnsatzError::WrongLength { .. }));
+            prop_assert!(is_len);
+        }
+    }
+}
+
+/// An ansatz that forwards `eval` and `eval_grad` only, so the trait's default batch loops run.
+struct Pointwise(Eq40);
+
+impl Ansatz for Pointwise {
+    fn n_params(&self) -> usize {
+        self.0.n_params()
+    }
+    fn param_name(&self, i: usize) -> String {
+        self.0.param_name(i)
+    }
+    fn param_kind(&self, i: usize) -> ParamKind {
+        self.0.param_kind(i)
+    }
+    fn validate(&self, p: &[f64]) -> Result<(), AnsatzError> {
+        self.0.validate(p)
+    }
+    fn eval(&self, start: &Start, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
+        self.0.eval(start, p, s)
+    }
+    fn eval_grad(
+        &self,
+        start: &Start,
+        p: &[f64],
+        s: f64,
+        grad: &mut [Jet],
+    ) -> Result<Jet, AnsatzError> {
+        self.0.eval_grad(start, p, s, grad)
+    }
 }
 
 #[test]

@@ -64,5 +64,18 @@ fn eval_and_eval_grad_do_not_allocate() {
     assert_eq!(n, 0, "Eq40 allocated {n} times in 400 evaluations");
     let n = allocations_in(|| sink += exercise(&built, &p, &mut grad));
     assert_eq!(n, 0, "BuiltAnsatz allocated {n} times in 400 evaluations");
+    // and the batch forms, into the caller's buffers
+    let pts: Vec<f64> = (0..200).map(|i| 3.5 * f64::from(i) / 199.0).collect();
+    let (mut jets, mut grads) = (vec![Jet::default(); 200], vec![Jet::default(); 200 * 9]);
+    let start = Start { x0: 5.0, v0: 0.1 };
+    for a in [&eq40 as &dyn Ansatz, &built] {
+        let n = allocations_in(|| {
+            a.eval_many(&start, &p, &pts, &mut jets).unwrap();
+            a.eval_grad_many(&start, &p, &pts, &mut jets, &mut grads)
+                .unwrap();
+        });
+        assert_eq!(n, 0, "a batch evaluation allocated {n} times");
+        sink += jets[7].x + grads[100].memory;
+    }
     assert!(sink.is_finite());
 }

@@ -308,15 +308,13 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
     /// `J = ∫0^L R² ds` at ansatz parameters `p` (the least-squares functional (25), whatever
     /// the criterion). `NaN` if the ansatz refuses `p`.
     pub fn cost_at_params(&self, p: &[f64]) -> f64 {
+        let Some(jets) = self.jets(p, &self.quad) else {
+            return f64::NAN;
+        };
         let mut sum = 0.0;
-        for &(s, w) in &self.quad {
-            match self.ansatz.eval(&self.setup.start, p, s) {
-                Ok(j) => {
-                    let (r, _, _) = self.r_of(p, s, &j);
-                    sum += w * r * r;
-                }
-                Err(_) => return f64::NAN,
-            }
+        for (&(s, w), j) in self.quad.iter().zip(&jets) {
+            let (r, _, _) = self.r_of(p, s, j);
+            sum += w * r * r;
         }
         sum
     }
@@ -351,6 +349,28 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
         ok
     }
 
+    /// The ansatz's jets at the points (one batch evaluation); `None` if it refuses `p`.
+    fn jets(&self, p: &[f64], pts: &[(f64, f64)]) -> Option<Vec<Jet>> {
+        let s: Vec<f64> = pts.iter().map(|&(s, _)| s).collect();
+        let mut jets = vec![Jet::default(); s.len()];
+        self.ansatz
+            .eval_many(&self.setup.start, p, &s, &mut jets)
+            .ok()
+            .map(|()| jets)
+    }
+
+    /// The ansatz's jets and gradients at the points (one batch evaluation; `grads` row-major,
+    /// `n` per point); `None` if it refuses `p`.
+    fn jets_grads(&self, p: &[f64], pts: &[(f64, f64)]) -> Option<(Vec<Jet>, Vec<Jet>)> {
+        let s: Vec<f64> = pts.iter().map(|&(s, _)| s).collect();
+        let mut jets = vec![Jet::default(); s.len()];
+        let mut grads = vec![Jet::default(); s.len() * self.n_params()];
+        self.ansatz
+            .eval_grad_many(&self.setup.start, p, &s, &mut jets, &mut grads)
+            .ok()
+            .map(|()| (jets, grads))
+    }
+
     /// Residuals `√w R` (or `R`) at points, and optionally the Jacobian rows (column-major
     /// `jac`, leading dimension `out.len()`).
     fn fill(
@@ -363,18 +383,21 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
     ) -> bool {
         let n = self.n_params();
         let m = pts.len();
-        let mut grad = vec![Jet::default(); n];
         let pm = &self.setup.params;
-        for (i, &(s, w)) in pts.iter().enumerate() {
+        let batch = if jac.is_some() {
+            self.jets_grads(p, pts)
+        } else {
+            self.jets(p, pts).map(|j| (j, Vec::new()))
+        };
+        let Some((jets, grads)) = batch else {
+            return false;
+        };
+        for (i, (&(s, w), &j)) in pts.iter().zip(&jets).enumerate() {
             let sw = if sqrt_w { w.sqrt() } else { 1.0 };
-            let j = match &mut jac {
-                None => self.ansatz.eval(&self.setup.start, p, s),
-                Some(_) => self.ansatz.eval_grad(&self.setup.start, p, s, &mut grad),
-            };
-            let Ok(j) = j else { return false };
             let (r, sig, dsig) = self.r_of(p, s, &j);
             out[i] = sw * r;
             if let Some(jac) = jac.as_deref_mut() {
+                let grad = &grads[i * n..(i + 1) * n];
                 // ∂R/∂p = m_e ∂x̄'' + 2c ∂m + g'(x̄) ∂x̄ + (c0 + φ'(|x̄'|)) ∂x̄' (the last term
                 // and m_e only where they are not 0 and 1, so that the paper's law keeps its
                 // pre-law expression bit for bit).
@@ -407,13 +430,13 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
     /// Galerkin residuals `g_j = ∫ R ∂x̄/∂u_j`.
     fn galerkin(&self, p: &[f64], out: &mut [f64]) -> bool {
         let n = self.n_params();
-        let mut grad = vec![Jet::default(); n];
         out.iter_mut().for_each(|v| *v = 0.0);
-        for &(s, w) in &self.quad {
-            let Ok(j) = self.ansatz.eval_grad(&self.setup.start, p, s, &mut grad) else {
-                return false;
-            };
-            let (r, _, _) = self.r_of(p, s, &j);
+        let Some((jets, grads)) = self.jets_grads(p, &self.quad) else {
+            return false;
+        };
+        for (i, (&(s, w), j)) in self.quad.iter().zip(&jets).enumerate() {
+            let grad = &grads[i * n..(i + 1) * n];
+            let (r, _, _) = self.r_of(p, s, j);
             for (k, g) in grad.iter().enumerate() {
                 let chain = if is_log(self.kinds[k]) { p[k] } else { 1.0 };
                 out[k] += w * r * g.x * chain;
@@ -518,15 +541,11 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
     /// for log-parameters included.
     fn x_gradients(&self, p: &[f64], out: &mut [f64]) -> bool {
         let n = self.n_params();
-        let mut grad = vec![Jet::default(); n];
-        for (i, &(s, _)) in self.quad.iter().enumerate() {
-            if self
-                .ansatz
-                .eval_grad(&self.setup.start, p, s, &mut grad)
-                .is_err()
-            {
-                return false;
-            }
+        let Some((_, grads)) = self.jets_grads(p, &self.quad) else {
+            return false;
+        };
+        for i in 0..self.quad.len() {
+            let grad = &grads[i * n..(i + 1) * n];
             for (k, g) in grad.iter().enumerate() {
                 let chain = if is_log(self.kinds[k]) { p[k] } else { 1.0 };
                 out[i * n + k] = g.x * chain;
