@@ -162,33 +162,95 @@ fn best(costs: impl Iterator<Item = f64>) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Where the default LM's time goes on the 64-start job: its own CPU time (the sum of the
-/// starts' sequential times) against what its residual and Jacobian passes cost, timed one by
-/// one at the base start.
+/// Where the default LM's time goes on the 64-start job: the same fits run one after another
+/// on one thread (no contention between threads), with the time spent inside each residual
+/// and Jacobian pass clocked where it happens.
 struct Breakdown {
-    cpu_seconds: f64,
+    seconds: f64,
     residual_evals: u64,
     jacobian_evals: u64,
-    residual_pass_s: f64,
-    jacobian_pass_s: f64,
+    residual_s: f64,
+    jacobian_s: f64,
     nodes: usize,
 }
 
 fn breakdown_json(b: &Breakdown) -> Value {
     json!({
-        "lm_cpu_seconds": b.cpu_seconds, "residual_evals": b.residual_evals,
-        "jacobian_evals": b.jacobian_evals, "residual_pass_seconds": b.residual_pass_s,
-        "jacobian_pass_seconds": b.jacobian_pass_s, "nodes": b.nodes,
+        "lm_sequential_seconds": b.seconds, "residual_evals": b.residual_evals,
+        "jacobian_evals": b.jacobian_evals, "residual_seconds": b.residual_s,
+        "jacobian_seconds": b.jacobian_s, "nodes": b.nodes,
     })
 }
 
-fn pass_seconds(mut f: impl FnMut()) -> f64 {
-    let reps = 400;
-    let t = Instant::now();
-    for _ in 0..reps {
-        f();
+/// The segment problem as an argmin operator that clocks its own passes.
+struct Clocked<'p, 'a, 'c> {
+    inner: ArgminBaseline<'p, 'a>,
+    residual: &'c std::cell::Cell<(u64, f64)>,
+    jacobian: &'c std::cell::Cell<(u64, f64)>,
+}
+
+impl argmin::core::Operator for Clocked<'_, '_, '_> {
+    type Param = DVector<f64>;
+    type Output = DVector<f64>;
+    fn apply(&self, u: &DVector<f64>) -> Result<DVector<f64>, argmin::core::Error> {
+        let t = Instant::now();
+        let r = self.inner.apply(u);
+        let (n, s) = self.residual.get();
+        self.residual.set((n + 1, s + t.elapsed().as_secs_f64()));
+        r
     }
-    t.elapsed().as_secs_f64() / f64::from(reps)
+}
+
+impl argmin::core::Jacobian for Clocked<'_, '_, '_> {
+    type Param = DVector<f64>;
+    type Jacobian = DMatrix<f64>;
+    fn jacobian(&self, u: &DVector<f64>) -> Result<DMatrix<f64>, argmin::core::Error> {
+        let t = Instant::now();
+        let j = self.inner.jacobian(u);
+        let (n, s) = self.jacobian.get();
+        self.jacobian.set((n + 1, s + t.elapsed().as_secs_f64()));
+        j
+    }
+}
+
+/// Runs the default LM from every start, one after another, through the generic solver entry
+/// on a [`Clocked`] problem; the iterations are those of `fit_local` (same residuals, same
+/// Jacobian, same solver), which the caller checks.
+fn sequential_breakdown(
+    problem: &SegmentProblem<'_>,
+    starts: &[Vec<f64>],
+    lm: &LmSettings,
+) -> Result<(Breakdown, u64), String> {
+    use argmin::core::{Jacobian as _, Operator as _};
+    let (res, jac) = (std::cell::Cell::new((0, 0.0)), std::cell::Cell::new((0, 0.0)));
+    // warm the caches once, outside the clock
+    let warm = ArgminBaseline { inner: problem };
+    let _ = warm.apply(&DVector::from_column_slice(&starts[0]));
+    let _ = warm.jacobian(&DVector::from_column_slice(&starts[0]));
+    let mut iterations = 0;
+    let t = Instant::now();
+    for u0 in starts {
+        let clocked = Clocked {
+            inner: ArgminBaseline { inner: problem },
+            residual: &res,
+            jacobian: &jac,
+        };
+        let fit = oham_optim::least_squares(clocked, u0, lm).map_err(|e| e.to_string())?;
+        iterations += fit.stats.iterations;
+    }
+    let seconds = t.elapsed().as_secs_f64();
+    let ((nr, sr), (nj, sj)) = (res.get(), jac.get());
+    Ok((
+        Breakdown {
+            seconds,
+            residual_evals: nr,
+            jacobian_evals: nj,
+            residual_s: sr,
+            jacobian_s: sj,
+            nodes: problem.n_residuals(),
+        },
+        iterations,
+    ))
 }
 
 fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
@@ -244,23 +306,16 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
             let t = Instant::now();
             fit_local(&problem, &starts[i], &s).map(|f| (f, t.elapsed().as_secs_f64()))
         });
-        let (fits, cpu): (Vec<_>, Vec<f64>) = fits.into_iter().filter_map(Result::ok).unzip();
+        let (fits, _cpu): (Vec<_>, Vec<f64>) = fits.into_iter().filter_map(Result::ok).unzip();
         if breakdown.is_none() {
-            let (m, n) = (problem.n_residuals(), problem.n_params());
-            let u = &internal[0];
-            let (mut r, mut jac) = (vec![0.0; m], vec![0.0; m * n]);
-            breakdown = Some(Breakdown {
-                cpu_seconds: cpu.iter().sum(),
-                residual_evals: fits.iter().map(|f| f.stats.residual_evals).sum(),
-                jacobian_evals: fits.iter().map(|f| f.stats.jacobian_evals).sum(),
-                residual_pass_s: pass_seconds(|| {
-                    black_box(problem.residuals(black_box(u), &mut r));
-                }),
-                jacobian_pass_s: pass_seconds(|| {
-                    black_box(problem.jacobian(black_box(u), &mut jac));
-                }),
-                nodes: m,
-            });
+            let (b, iterations) = sequential_breakdown(&problem, &internal, &s)?;
+            let want: u64 = fits.iter().map(|f| f.stats.iterations).sum();
+            if iterations != want {
+                return Err(format!(
+                    "the clocked sequential run made {iterations} iterations, the fits {want}"
+                ));
+            }
+            breakdown = Some(b);
         }
         rows.push(Row {
             solver: name,
@@ -676,17 +731,16 @@ fn markdown(
     }
     let b = &r["fit64"]["lm_breakdown"];
     let g = |k: &str| b[k].as_f64().unwrap_or(f64::NAN);
-    let eval_s = g("residual_evals") * g("residual_pass_seconds")
-        + g("jacobian_evals") * g("jacobian_pass_seconds");
-    let cpu = g("lm_cpu_seconds");
+    let eval_s = g("residual_seconds") + g("jacobian_seconds");
+    let cpu = g("lm_sequential_seconds");
     let _ = writeln!(
         s,
-        "\n**Where the default LM's time goes.** Its 64 starts take {cpu:.3} CPU-seconds in all. They make {} residual passes ({:.1} µs each: {} nodes, ansatz and law) and {} Jacobian passes ({:.1} µs each), {eval_s:.3} s together, **{:.0} %** of the CPU time; the rest ({:.0} %) is the solver itself (the QR of the damped {}×9 system per trial step, the geodesic correction, bookkeeping).",
+        "\n**Where the default LM's time goes.** Its 64 starts, run again one after another on one thread (the same iterations), take {cpu:.3} s. They make {} residual passes ({:.1} µs each on average: {} nodes, ansatz and law; about two per iteration, because each trial step's geodesic correction needs a residual of its own beside the trial's) and {} Jacobian passes ({:.1} µs each), {eval_s:.3} s together, clocked inside the passes: **{:.0} %** of the time; the rest ({:.0} %) is the solver itself (the QR of the damped {}×9 system per trial step, the geodesic correction, bookkeeping).",
         g("residual_evals"),
-        g("residual_pass_seconds") * 1e6,
+        g("residual_seconds") / g("residual_evals") * 1e6,
         g("nodes"),
         g("jacobian_evals"),
-        g("jacobian_pass_seconds") * 1e6,
+        g("jacobian_seconds") / g("jacobian_evals") * 1e6,
         100.0 * eval_s / cpu,
         100.0 * (1.0 - eval_s / cpu),
         g("nodes"),
