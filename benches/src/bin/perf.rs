@@ -222,7 +222,10 @@ fn sequential_breakdown(
     lm: &LmSettings,
 ) -> Result<(Breakdown, u64), String> {
     use argmin::core::{Jacobian as _, Operator as _};
-    let (res, jac) = (std::cell::Cell::new((0, 0.0)), std::cell::Cell::new((0, 0.0)));
+    let (res, jac) = (
+        std::cell::Cell::new((0, 0.0)),
+        std::cell::Cell::new((0, 0.0)),
+    );
     // warm the caches once, outside the clock
     let warm = ArgminBaseline { inner: problem };
     let _ = warm.apply(&DVector::from_column_slice(&starts[0]));
