@@ -22,7 +22,7 @@
 //! `s e^{−3λs} sin 3ωs (C6)`, `e^{−3λs} (C7)`, with `cos ωs` and `s e^{−3λs} cos 3ωs` eliminated.
 
 use crate::complex::C64;
-use crate::contract::{Ansatz, ParamKind, Start, check_batch};
+use crate::contract::{Ansatz, ParamKind, Start, eval_batch, eval_grad_batch};
 use crate::eq40::{check_mu, check_positive, check_start};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
@@ -816,18 +816,13 @@ impl Ansatz for BuiltAnsatz {
         s: &[f64],
         out: &mut [Jet],
     ) -> Result<(), AnsatzError> {
-        check_batch(s.len(), 0, out.len(), 0)?;
-        // the errors of the first `eval` (its point before its parameters), then per point
-        let Some(&s0) = s.first() else {
-            return Ok(());
-        };
-        check_start(start, s0)?;
-        let r = self.resolve(start, p)?;
-        for (o, &si) in out.iter_mut().zip(s) {
-            check_start(start, si)?;
-            *o = self.compute(start, &r, si, None);
-        }
-        Ok(())
+        eval_batch(
+            start,
+            s,
+            out,
+            || self.resolve(start, p),
+            |r, si| self.compute(start, r, si, None),
+        )
     }
 
     fn eval_grad_many(
@@ -839,24 +834,14 @@ impl Ansatz for BuiltAnsatz {
         grads: &mut [Jet],
     ) -> Result<(), AnsatzError> {
         let n = self.params.len();
-        check_batch(s.len(), n, out.len(), grads.len())?;
-        // the errors of the first `eval` (its point before its parameters), then per point
-        let Some(&s0) = s.first() else {
-            return Ok(());
-        };
-        check_start(start, s0)?;
-        let r = self.resolve(start, p)?;
-        if n == 0 {
-            for (o, &si) in out.iter_mut().zip(s) {
-                check_start(start, si)?;
-                *o = self.compute(start, &r, si, None);
-            }
-            return Ok(());
-        }
-        for ((o, &si), g) in out.iter_mut().zip(s).zip(grads.chunks_exact_mut(n)) {
-            check_start(start, si)?;
-            *o = self.compute(start, &r, si, Some(g));
-        }
-        Ok(())
+        eval_grad_batch(
+            start,
+            s,
+            out,
+            grads,
+            n,
+            || self.resolve(start, p),
+            |r, si, g| self.compute(start, r, si, g),
+        )
     }
 }

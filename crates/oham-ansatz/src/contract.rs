@@ -9,6 +9,7 @@
 //! added by the caller.
 
 use crate::AnsatzError;
+use crate::eq40::check_start;
 use oham_model::Jet;
 
 /// The state a segment starts from: `x̄(0) = x0`, `x̄'(0) = v0` in local time.
@@ -124,6 +125,55 @@ pub trait Ansatz: Send + Sync {
         }
         Ok(())
     }
+}
+
+/// [`Ansatz::eval_many`] for an ansatz that resolves its parameters once (`prepare`) and then
+/// evaluates per point (`compute`), with the errors of the pointwise `eval`: the first
+/// point's, then the parameters', then each later point's.
+pub(crate) fn eval_batch<R>(
+    start: &Start,
+    s: &[f64],
+    out: &mut [Jet],
+    prepare: impl FnOnce() -> Result<R, AnsatzError>,
+    compute: impl Fn(&R, f64) -> Jet,
+) -> Result<(), AnsatzError> {
+    check_batch(s.len(), 0, out.len(), 0)?;
+    let Some(&s0) = s.first() else {
+        return Ok(());
+    };
+    check_start(start, s0)?;
+    let r = prepare()?;
+    for (o, &si) in out.iter_mut().zip(s) {
+        check_start(start, si)?;
+        *o = compute(&r, si);
+    }
+    Ok(())
+}
+
+/// [`Ansatz::eval_grad_many`] as [`eval_batch`], `n` parameters per point.
+pub(crate) fn eval_grad_batch<R>(
+    start: &Start,
+    s: &[f64],
+    out: &mut [Jet],
+    grads: &mut [Jet],
+    n: usize,
+    prepare: impl FnOnce() -> Result<R, AnsatzError>,
+    compute: impl Fn(&R, f64, Option<&mut [Jet]>) -> Jet,
+) -> Result<(), AnsatzError> {
+    check_batch(s.len(), n, out.len(), grads.len())?;
+    if n == 0 {
+        return eval_batch(start, s, out, prepare, |r, si| compute(r, si, None));
+    }
+    let Some(&s0) = s.first() else {
+        return Ok(());
+    };
+    check_start(start, s0)?;
+    let r = prepare()?;
+    for ((o, &si), g) in out.iter_mut().zip(s).zip(grads.chunks_exact_mut(n)) {
+        check_start(start, si)?;
+        *o = compute(&r, si, Some(g));
+    }
+    Ok(())
 }
 
 /// The length checks of [`Ansatz::eval_grad_many`]: `out` has one jet per point, `grads`

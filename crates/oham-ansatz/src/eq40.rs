@@ -1,7 +1,7 @@
 //! The paper's first-order approximation, eq. (40), in the local time of a segment.
 
 use crate::complex::C64;
-use crate::contract::{Ansatz, ParamKind, Start, check_batch};
+use crate::contract::{Ansatz, ParamKind, Start, eval_batch, eval_grad_batch};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
 use crate::phi::GroupExp;
@@ -320,18 +320,13 @@ impl Ansatz for Eq40 {
         s: &[f64],
         out: &mut [Jet],
     ) -> Result<(), AnsatzError> {
-        check_batch(s.len(), 0, out.len(), 0)?;
-        // the errors of the first `eval` (its point before its parameters), then per point
-        let Some(&s0) = s.first() else {
-            return Ok(());
-        };
-        check_start(start, s0)?;
-        let q = self.split(p)?;
-        for (o, &si) in out.iter_mut().zip(s) {
-            check_start(start, si)?;
-            *o = self.compute(start, &q, si, None);
-        }
-        Ok(())
+        eval_batch(
+            start,
+            s,
+            out,
+            || self.split(p),
+            |r, si| self.compute(start, r, si, None),
+        )
     }
 
     fn eval_grad_many(
@@ -343,17 +338,14 @@ impl Ansatz for Eq40 {
         grads: &mut [Jet],
     ) -> Result<(), AnsatzError> {
         let n = self.n_params();
-        check_batch(s.len(), n, out.len(), grads.len())?;
-        // the errors of the first `eval` (its point before its parameters), then per point
-        let Some(&s0) = s.first() else {
-            return Ok(());
-        };
-        check_start(start, s0)?;
-        let q = self.split(p)?;
-        for ((o, &si), g) in out.iter_mut().zip(s).zip(grads.chunks_exact_mut(n)) {
-            check_start(start, si)?;
-            *o = self.compute(start, &q, si, Some(g));
-        }
-        Ok(())
+        eval_grad_batch(
+            start,
+            s,
+            out,
+            grads,
+            n,
+            || self.split(p),
+            |r, si, g| self.compute(start, r, si, g),
+        )
     }
 }
