@@ -379,11 +379,8 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
         pts: &[(f64, f64)],
         sqrt_w: bool,
         out: &mut [f64],
-        mut jac: Option<&mut [f64]>,
+        jac: Option<&mut [f64]>,
     ) -> bool {
-        let n = self.n_params();
-        let m = pts.len();
-        let pm = &self.setup.params;
         let batch = if jac.is_some() {
             self.jets_grads(p, pts)
         } else {
@@ -392,7 +389,25 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
         let Some((jets, grads)) = batch else {
             return false;
         };
-        for (i, (&(s, w), &j)) in pts.iter().zip(&jets).enumerate() {
+        self.fill_from(p, pts, sqrt_w, (&jets, &grads), out, jac);
+        true
+    }
+
+    /// [`Self::fill`] from the ansatz's `(jets, gradients)` at the points, as
+    /// [`Self::jets_grads`] returns them (the gradients are read only with `jac`).
+    fn fill_from(
+        &self,
+        p: &[f64],
+        pts: &[(f64, f64)],
+        sqrt_w: bool,
+        (jets, grads): (&[Jet], &[Jet]),
+        out: &mut [f64],
+        mut jac: Option<&mut [f64]>,
+    ) {
+        let n = self.n_params();
+        let m = pts.len();
+        let pm = &self.setup.params;
+        for (i, (&(s, w), &j)) in pts.iter().zip(jets).enumerate() {
             let sw = if sqrt_w { w.sqrt() } else { 1.0 };
             let (r, sig, dsig) = self.r_of(p, s, &j);
             out[i] = sw * r;
@@ -424,7 +439,6 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
                 }
             }
         }
-        true
     }
 
     /// Galerkin residuals `g_j = ∫ R ∂x̄/∂u_j`.
@@ -509,8 +523,9 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
     /// Fourier rule)`, times `p_j` for a log-parameter. Galerkin: analytic except the second
     /// derivatives of `x̄` along the log-parameters, which are central differences of the
     /// analytic `∂x̄/∂u` (the trait supplies no second derivatives; those between two
-    /// coefficients are 0): 5 gradient passes over the nodes for `λ, ω`, where central
-    /// differences of the whole Galerkin residual took `2n`.
+    /// coefficients are 0): 5 gradient passes over the nodes for `λ, ω` (one at `u`, which
+    /// also gives `∂R/∂u`, and two per log-parameter), where central differences of the whole
+    /// Galerkin residual took `2n`.
     /// Returns `false` if the ansatz refuses the parameters.
     ///
     /// Slices of the wrong length (`u.len() != n_params()` or
@@ -540,10 +555,16 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
     /// `G_{ij} = ∂x̄/∂u_j (s_i)` at the quadrature nodes (row-major, `nodes × n`), chain rule
     /// for log-parameters included.
     fn x_gradients(&self, p: &[f64], out: &mut [f64]) -> bool {
-        let n = self.n_params();
         let Some((_, grads)) = self.jets_grads(p, &self.quad) else {
             return false;
         };
+        self.x_gradients_from(p, &grads, out);
+        true
+    }
+
+    /// [`Self::x_gradients`] from the ansatz's gradients at the quadrature nodes.
+    fn x_gradients_from(&self, p: &[f64], grads: &[Jet], out: &mut [f64]) {
+        let n = self.n_params();
         for i in 0..self.quad.len() {
             let grad = &grads[i * n..(i + 1) * n];
             for (k, g) in grad.iter().enumerate() {
@@ -551,7 +572,6 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
                 out[i * n + k] = g.x * chain;
             }
         }
-        true
     }
 
     /// The Galerkin Jacobian `∂g_j/∂u_k = Σ_i w_i (∂R_i/∂u_k G_{ij} + R_i ∂²x̄/∂u_j∂u_k (s_i))`.
@@ -563,15 +583,15 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
     fn galerkin_jacobian(&self, u: &[f64], p: &[f64], jac: &mut [f64]) -> bool {
         let n = self.n_params();
         let nq = self.quad.len();
+        // one batch evaluation at `p` serves both ∂R/∂u and G
+        let Some((jets, grads)) = self.jets_grads(p, &self.quad) else {
+            return false;
+        };
         let mut r = vec![0.0; nq];
         let mut dr = vec![0.0; nq * n];
-        if !self.fill(p, &self.quad, false, &mut r, Some(&mut dr)) {
-            return false;
-        }
+        self.fill_from(p, &self.quad, false, (&jets, &grads), &mut r, Some(&mut dr));
         let mut g0 = vec![0.0; nq * n];
-        if !self.x_gradients(p, &mut g0) {
-            return false;
-        }
+        self.x_gradients_from(p, &grads, &mut g0);
         // hess[q]: ∂G_{ij}/∂u_q for every log-parameter q (row-major, nodes × n).
         let mut hess: Vec<Option<Vec<f64>>> = vec![None; n];
         let (mut gp, mut gm) = (vec![0.0; nq * n], vec![0.0; nq * n]);
