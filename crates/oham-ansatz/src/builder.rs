@@ -22,7 +22,7 @@
 //! `s e^{−3λs} sin 3ωs (C6)`, `e^{−3λs} (C7)`, with `cos ωs` and `s e^{−3λs} cos 3ωs` eliminated.
 
 use crate::complex::C64;
-use crate::contract::{Ansatz, ParamKind, Start, eval_batch, eval_grad_batch};
+use crate::contract::{Ansatz, ParamKind, Start, batch};
 use crate::eq40::{check_mu, check_positive, check_start};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
@@ -626,6 +626,33 @@ impl BuiltAnsatz {
         Ok(TermSum::from_terms(t))
     }
 
+    /// The batch evaluations: the parameters resolved once, the errors those of the
+    /// pointwise `eval` (the first point's, the parameters', each later point's).
+    fn eval_grad_batch(
+        &self,
+        start: &Start,
+        p: &[f64],
+        s: &[f64],
+        out: &mut [Jet],
+        grads: Option<(&mut [Jet], usize)>,
+    ) -> Result<(), AnsatzError> {
+        batch(
+            s,
+            out,
+            grads,
+            || {
+                if let Some(&s0) = s.first() {
+                    check_start(start, s0)?;
+                }
+                self.resolve(start, p)
+            },
+            |r, si, g| {
+                check_start(start, si)?;
+                Ok(self.compute(start, r, si, g))
+            },
+        )
+    }
+
     fn compute(&self, start: &Start, r: &Resolved, s: f64, mut grad: Option<&mut [Jet]>) -> Jet {
         let (l, w) = (r.l, r.w);
         let x0c = C64::new(start.x0, start.x0 * w / l);
@@ -816,13 +843,7 @@ impl Ansatz for BuiltAnsatz {
         s: &[f64],
         out: &mut [Jet],
     ) -> Result<(), AnsatzError> {
-        eval_batch(
-            start,
-            s,
-            out,
-            || self.resolve(start, p),
-            |r, si| self.compute(start, r, si, None),
-        )
+        self.eval_grad_batch(start, p, s, out, None)
     }
 
     fn eval_grad_many(
@@ -833,15 +854,6 @@ impl Ansatz for BuiltAnsatz {
         out: &mut [Jet],
         grads: &mut [Jet],
     ) -> Result<(), AnsatzError> {
-        let n = self.params.len();
-        eval_grad_batch(
-            start,
-            s,
-            out,
-            grads,
-            n,
-            || self.resolve(start, p),
-            |r, si, g| self.compute(start, r, si, g),
-        )
+        self.eval_grad_batch(start, p, s, out, Some((grads, self.params.len())))
     }
 }

@@ -9,7 +9,6 @@
 //! added by the caller.
 
 use crate::AnsatzError;
-use crate::eq40::check_start;
 use oham_model::Jet;
 
 /// The state a segment starts from: `x̄(0) = x0`, `x̄'(0) = v0` in local time.
@@ -88,16 +87,7 @@ pub trait Ansatz: Send + Sync {
         s: &[f64],
         out: &mut [Jet],
     ) -> Result<(), AnsatzError> {
-        if out.len() != s.len() {
-            return Err(AnsatzError::WrongLength {
-                expected: s.len(),
-                got: out.len(),
-            });
-        }
-        for (o, &si) in out.iter_mut().zip(s) {
-            *o = self.eval(start, p, si)?;
-        }
-        Ok(())
+        batch(s, out, None, || Ok(()), |(), si, _| self.eval(start, p, si))
     }
 
     /// [`Ansatz::eval_grad`] at every point of `s`: `out[i]` as in [`Ansatz::eval_many`], and
@@ -115,63 +105,48 @@ pub trait Ansatz: Send + Sync {
         out: &mut [Jet],
         grads: &mut [Jet],
     ) -> Result<(), AnsatzError> {
-        let n = self.n_params();
-        check_batch(s.len(), n, out.len(), grads.len())?;
-        if n == 0 {
-            return self.eval_many(start, p, s, out);
-        }
-        for ((o, &si), g) in out.iter_mut().zip(s).zip(grads.chunks_exact_mut(n)) {
-            *o = self.eval_grad(start, p, si, g)?;
-        }
-        Ok(())
+        batch(
+            s,
+            out,
+            Some((grads, self.n_params())),
+            || Ok(()),
+            |(), si, g| match g {
+                Some(g) => self.eval_grad(start, p, si, g),
+                None => self.eval(start, p, si),
+            },
+        )
     }
 }
 
-/// [`Ansatz::eval_many`] for an ansatz that resolves its parameters once (`prepare`) and then
-/// evaluates per point (`compute`), with the errors of the pointwise `eval`: the first
-/// point's, then the parameters', then each later point's.
-pub(crate) fn eval_batch<R>(
-    start: &Start,
+/// The one loop of every batch evaluation ([`Ansatz::eval_many`] with `grads = None`,
+/// [`Ansatz::eval_grad_many`] with `Some((grads, n))`): the length checks, then — unless
+/// there are no points — `prepare` once (an ansatz resolves its parameters there) and
+/// `compute` per point, with that point's gradient slice (`None` when there are no
+/// gradients, or `n = 0`). Stops at the first error.
+pub(crate) fn batch<R>(
     s: &[f64],
     out: &mut [Jet],
+    grads: Option<(&mut [Jet], usize)>,
     prepare: impl FnOnce() -> Result<R, AnsatzError>,
-    compute: impl Fn(&R, f64) -> Jet,
+    compute: impl Fn(&R, f64, Option<&mut [Jet]>) -> Result<Jet, AnsatzError>,
 ) -> Result<(), AnsatzError> {
-    check_batch(s.len(), 0, out.len(), 0)?;
-    let Some(&s0) = s.first() else {
-        return Ok(());
+    let (g, n) = match grads {
+        Some((g, n)) => (g, n),
+        None => (&mut [][..], 0),
     };
-    check_start(start, s0)?;
-    let r = prepare()?;
-    for (o, &si) in out.iter_mut().zip(s) {
-        check_start(start, si)?;
-        *o = compute(&r, si);
+    check_batch(s.len(), n, out.len(), g.len())?;
+    if s.is_empty() {
+        return Ok(());
     }
-    Ok(())
-}
-
-/// [`Ansatz::eval_grad_many`] as [`eval_batch`], `n` parameters per point.
-pub(crate) fn eval_grad_batch<R>(
-    start: &Start,
-    s: &[f64],
-    out: &mut [Jet],
-    grads: &mut [Jet],
-    n: usize,
-    prepare: impl FnOnce() -> Result<R, AnsatzError>,
-    compute: impl Fn(&R, f64, Option<&mut [Jet]>) -> Jet,
-) -> Result<(), AnsatzError> {
-    check_batch(s.len(), n, out.len(), grads.len())?;
+    let r = prepare()?;
     if n == 0 {
-        return eval_batch(start, s, out, prepare, |r, si| compute(r, si, None));
-    }
-    let Some(&s0) = s.first() else {
-        return Ok(());
-    };
-    check_start(start, s0)?;
-    let r = prepare()?;
-    for ((o, &si), g) in out.iter_mut().zip(s).zip(grads.chunks_exact_mut(n)) {
-        check_start(start, si)?;
-        *o = compute(&r, si, Some(g));
+        for (o, &si) in out.iter_mut().zip(s) {
+            *o = compute(&r, si, None)?;
+        }
+    } else {
+        for ((o, &si), gi) in out.iter_mut().zip(s).zip(g.chunks_exact_mut(n)) {
+            *o = compute(&r, si, Some(gi))?;
+        }
     }
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! The paper's first-order approximation, eq. (40), in the local time of a segment.
 
 use crate::complex::C64;
-use crate::contract::{Ansatz, ParamKind, Start, eval_batch, eval_grad_batch};
+use crate::contract::{Ansatz, ParamKind, Start, batch};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
 use crate::phi::GroupExp;
@@ -159,6 +159,33 @@ impl Eq40 {
             Term::cos(-c[6], 0, 0.0, omega),
         ];
         Ok(TermSum::from_terms(terms))
+    }
+
+    /// The batch evaluations: the parameters resolved once, the errors those of the
+    /// pointwise `eval` (the first point's, the parameters', each later point's).
+    fn eval_grad_batch(
+        &self,
+        start: &Start,
+        p: &[f64],
+        s: &[f64],
+        out: &mut [Jet],
+        grads: Option<(&mut [Jet], usize)>,
+    ) -> Result<(), AnsatzError> {
+        batch(
+            s,
+            out,
+            grads,
+            || {
+                if let Some(&s0) = s.first() {
+                    check_start(start, s0)?;
+                }
+                self.split(p)
+            },
+            |r, si, g| {
+                check_start(start, si)?;
+                Ok(self.compute(start, r, si, g))
+            },
+        )
     }
 
     /// Shared kernel of `eval` / `eval_grad`. With `grad = None` only the value jet is formed.
@@ -320,13 +347,7 @@ impl Ansatz for Eq40 {
         s: &[f64],
         out: &mut [Jet],
     ) -> Result<(), AnsatzError> {
-        eval_batch(
-            start,
-            s,
-            out,
-            || self.split(p),
-            |r, si| self.compute(start, r, si, None),
-        )
+        self.eval_grad_batch(start, p, s, out, None)
     }
 
     fn eval_grad_many(
@@ -337,15 +358,6 @@ impl Ansatz for Eq40 {
         out: &mut [Jet],
         grads: &mut [Jet],
     ) -> Result<(), AnsatzError> {
-        let n = self.n_params();
-        eval_grad_batch(
-            start,
-            s,
-            out,
-            grads,
-            n,
-            || self.split(p),
-            |r, si, g| self.compute(start, r, si, g),
-        )
+        self.eval_grad_batch(start, p, s, out, Some((grads, self.n_params())))
     }
 }
