@@ -74,21 +74,14 @@ fn pieces(
         ("law", _, Some(list)) => {
             let mut b = oham_ansatz::AnsatzBuilder::new(report.model.mu);
             for (k, s) in list.iter().enumerate() {
-                let trig = match s.trig.as_str() {
-                    "cos" => oham_ansatz::Trig::Cos,
-                    "sin" => oham_ansatz::Trig::Sin,
-                    other => {
-                        return Err(Error::invalid(
-                            format!("settings.shapes[{k}].trig"),
-                            format!("{other:?}"),
-                            "must be \"cos\" or \"sin\"",
-                        ));
-                    }
+                let Some(shape) = s.to_shape() else {
+                    return Err(Error::invalid(
+                        format!("settings.shapes[{k}].trig"),
+                        format!("{:?}", s.trig),
+                        "must be \"cos\" or \"sin\"",
+                    ));
                 };
-                b = b.shape(
-                    oham_ansatz::Shape::new(s.power, s.rate_lambda, s.harmonic, trig)
-                        .with_fixed_rate(s.rate_fixed),
-                );
+                b = b.shape(shape);
             }
             Family::Grid(b.build()?)
         }

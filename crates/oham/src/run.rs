@@ -234,6 +234,36 @@ pub struct ShapeOut {
     pub trig: String,
 }
 
+impl ShapeOut {
+    /// The record of a shape.
+    pub fn from_shape(s: &oham_ansatz::Shape) -> Self {
+        ShapeOut {
+            power: s.power,
+            rate_lambda: s.rate_lambda,
+            rate_fixed: s.rate_fixed,
+            harmonic: s.harmonic,
+            trig: match s.trig {
+                oham_ansatz::Trig::Cos => "cos",
+                oham_ansatz::Trig::Sin => "sin",
+            }
+            .to_string(),
+        }
+    }
+
+    /// The shape a record names; `None` for a `trig` other than `"cos"` or `"sin"`.
+    pub fn to_shape(&self) -> Option<oham_ansatz::Shape> {
+        let trig = match self.trig.as_str() {
+            "cos" => oham_ansatz::Trig::Cos,
+            "sin" => oham_ansatz::Trig::Sin,
+            _ => return None,
+        };
+        Some(
+            oham_ansatz::Shape::new(self.power, self.rate_lambda, self.harmonic, trig)
+                .with_fixed_rate(self.rate_fixed),
+        )
+    }
+}
+
 /// Settings a fit ran with.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitSettingsOut {
@@ -349,21 +379,11 @@ pub fn fit(
     )?;
     let p = *cfg.case.params();
     let ansatz: Arc<dyn Ansatz> = cfg.fit.ansatz.build(&p)?;
-    let shapes = cfg.fit.ansatz.law_shapes(&p)?.map(|list| {
-        list.iter()
-            .map(|s| ShapeOut {
-                power: s.power,
-                rate_lambda: s.rate_lambda,
-                rate_fixed: s.rate_fixed,
-                harmonic: s.harmonic,
-                trig: match s.trig {
-                    oham_ansatz::Trig::Cos => "cos",
-                    oham_ansatz::Trig::Sin => "sin",
-                }
-                .to_string(),
-            })
-            .collect::<Vec<_>>()
-    });
+    let shapes = cfg
+        .fit
+        .ansatz
+        .law_shapes(&p)?
+        .map(|list| list.iter().map(ShapeOut::from_shape).collect::<Vec<_>>());
     let (ansatz_name, grid) = match &cfg.fit.ansatz {
         AnsatzChoice::Eq40 => ("eq40", None),
         AnsatzChoice::Law { .. } => ("law", None),
