@@ -305,11 +305,8 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
         ("oham Gauss-Newton", Method::GaussNewton),
     ] {
         let s = LmSettings { method, ..lm };
-        let (sec, fits) = time_it(|i| {
-            let t = Instant::now();
-            fit_local(&problem, &starts[i], &s).map(|f| (f, t.elapsed().as_secs_f64()))
-        });
-        let (fits, _cpu): (Vec<_>, Vec<f64>) = fits.into_iter().filter_map(Result::ok).unzip();
+        let (sec, fits) = time_it(|i| fit_local(&problem, &starts[i], &s));
+        let fits: Vec<_> = fits.into_iter().filter_map(Result::ok).collect();
         if breakdown.is_none() {
             let (b, iterations) = sequential_breakdown(&problem, &internal, &s)?;
             let want: u64 = fits.iter().map(|f| f.stats.iterations).sum();
