@@ -57,6 +57,33 @@ pub enum Criterion {
     Galerkin,
 }
 
+/// The name the configuration and the reports use: `least-squares`, `collocation`, `galerkin`.
+impl std::fmt::Display for Criterion {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Criterion::LeastSquares => "least-squares",
+            Criterion::Collocation => "collocation",
+            Criterion::Galerkin => "galerkin",
+        })
+    }
+}
+
+/// The inverse of `Display`.
+impl std::str::FromStr for Criterion {
+    type Err = crate::OptimError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        [Criterion::LeastSquares, Criterion::Collocation, Criterion::Galerkin]
+            .into_iter()
+            .find(|c| c.to_string() == s)
+            .ok_or(crate::OptimError::InvalidSetting {
+                field: "criterion",
+                value: f64::NAN,
+                reason: "must be least-squares, collocation or galerkin",
+            })
+    }
+}
+
 /// Relative size of the residual of a square criterion at which it counts as solved (see
 /// [`SegmentProblem::is_root`]): `1e-10`, a million times the rounding level `ε ≈ 1.1e-16`.
 pub const ROOT_REL: f64 = 1e-10;

@@ -171,6 +171,32 @@ pub enum Method {
     GaussNewton,
 }
 
+/// The name the configuration and the reports use: `levenberg-marquardt`, `gauss-newton`.
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Method::LevenbergMarquardt => "levenberg-marquardt",
+            Method::GaussNewton => "gauss-newton",
+        })
+    }
+}
+
+/// The inverse of `Display`.
+impl std::str::FromStr for Method {
+    type Err = crate::OptimError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        [Method::LevenbergMarquardt, Method::GaussNewton]
+            .into_iter()
+            .find(|m| m.to_string() == s)
+            .ok_or(crate::OptimError::InvalidSetting {
+                field: "method",
+                value: f64::NAN,
+                reason: "must be levenberg-marquardt or gauss-newton",
+            })
+    }
+}
+
 impl Default for LmSettings {
     fn default() -> Self {
         Self {
