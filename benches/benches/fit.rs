@@ -11,7 +11,7 @@ use argmin::core::Executor;
 use argmin::solver::gaussnewton::GaussNewton;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
-use oham_benches::{ArgminBaseline, PAPER_STEP1, paper_step1};
+use oham_benches::{ArgminBaseline, paper_step1, paper_step1_params};
 use oham_optim::functional::to_internal;
 use oham_optim::{LmSettings, Multistart, SegmentProblem, fit_local, multistart};
 use std::hint::black_box;
@@ -35,7 +35,10 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10)
         .measurement_time(Duration::from_secs(4))
         .warm_up_time(Duration::from_millis(500));
-    for (label, p0) in [("paper_start", PAPER_STEP1), ("generic_start", generic)] {
+    for (label, p0) in [
+        ("paper_start", paper_step1_params()),
+        ("generic_start", generic),
+    ] {
         let u0 = DVector::from_vec(to_internal(&kinds, &p0));
         match fit_local(&problem, &p0, &lm) {
             Ok(f) => eprintln!(
@@ -104,7 +107,7 @@ fn bench(c: &mut Criterion) {
     }
     g.finish();
 
-    let starts = Multistart::default().starts(&kinds, &PAPER_STEP1, 5.0);
+    let starts = Multistart::default().starts(&kinds, &paper_step1_params(), 5.0);
     let mut g = c.benchmark_group("multistart_16");
     g.sample_size(10)
         .measurement_time(Duration::from_secs(6))

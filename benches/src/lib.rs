@@ -1,7 +1,8 @@
 //! Shared set-up for the criterion benchmarks in `benches/benches/`.
 //!
 //! - [`paper_step1`]: the least-squares problem of the paper's first step `[0, 3.5]` (eq. (40),
-//!   ω free, the optimiser's default quadrature) and a start: the paper's printed C1..C7, λ, ω.
+//!   ω free, the optimiser's default quadrature), and [`paper_step1_params`], a start: the
+//!   paper's printed C1..C7, λ, ω.
 //! - [`ArgminBaseline`]: the same residual vector wrapped as an argmin `Operator` + `Jacobian`
 //!   on nalgebra `DVector`/`DMatrix`, so argmin's built-in `GaussNewton` can be run on exactly
 //!   the problem the project's Levenberg–Marquardt solver solves (same internal coordinates
@@ -19,8 +20,17 @@ use oham_optim::{Criterion, FitSettings, SegmentProblem, SegmentSetup, SgnRule};
 
 pub use oham_ansatz as ansatz;
 
-/// The paper's printed step-1 parameters `[C1..C7, λ, ω]` (§4, above eq. (41)).
-pub const PAPER_STEP1: [f64; 9] = oham_optim::PRINTED_STEP1;
+/// The paper's printed step-1 parameters `[C1..C7, λ, ω]` (§4, above eq. (41)), from the
+/// project's one copy of them (`oham_study::published`).
+pub fn paper_step1_params() -> [f64; 9] {
+    let printed = oham_study::published::Published::paper()
+        .ok()
+        .and_then(|p| p.printed_step1(true));
+    match printed.as_deref().map(<[f64; 9]>::try_from) {
+        Some(Ok(p)) => p,
+        _ => unreachable!("the embedded published data lists C1..C7, λ, ω (a test holds it)"),
+    }
+}
 
 /// The ansatz of the first step and its segment setup on `[0, 3.5]`.
 pub fn paper_step1() -> (Eq40, SegmentSetup) {
@@ -45,12 +55,12 @@ pub fn paper_step1() -> (Eq40, SegmentSetup) {
     (ansatz, setup)
 }
 
-/// The internal coordinates of [`PAPER_STEP1`] for `ansatz`.
+/// The internal coordinates of [`paper_step1_params`] for `ansatz`.
 pub fn internal_start(ansatz: &dyn Ansatz) -> Vec<f64> {
     let kinds: Vec<_> = (0..ansatz.n_params())
         .map(|i| ansatz.param_kind(i))
         .collect();
-    to_internal(&kinds, &PAPER_STEP1)
+    to_internal(&kinds, &paper_step1_params())
 }
 
 /// A [`SegmentProblem`]'s residual vector as an argmin problem on nalgebra types.

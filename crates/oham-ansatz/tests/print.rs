@@ -91,7 +91,7 @@ fn published_step1_reprints_eq41() {
         1.17,
     ];
     // The numbers above are the project's copy of the published step-1 data, word for word.
-    let published = include_str!("../../../data/published.json");
+    let published = include_str!("../../oham-study/data/published.json");
     for (i, name) in ["C1", "C2", "C3", "C4", "C5", "C6", "C7"]
         .iter()
         .enumerate()
@@ -99,7 +99,7 @@ fn published_step1_reprints_eq41() {
         let entry = format!("\"{name}\": {:.10}", p[i]);
         assert!(
             published.contains(&entry),
-            "{entry} not in data/published.json"
+            "{entry} not in oham-study/data/published.json"
         );
     }
     for entry in [
@@ -109,7 +109,7 @@ fn published_step1_reprints_eq41() {
     ] {
         assert!(
             published.contains(entry),
-            "{entry} not in data/published.json"
+            "{entry} not in oham-study/data/published.json"
         );
     }
     let (l, w, c7, a) = (p[7], p[8], p[6], 5.0);

@@ -1,4 +1,7 @@
-//! `oham`: OHAM for your own Bingham damper, from a TOML configuration.
+//! `oham`: OHAM for your own Bingham damper, from a TOML configuration (`check`, `simulate`,
+//! `fit`, `export`, built on the `oham` crate), and the project's studies (`reproduce`,
+//! `sweep`, `convergence`, from the `oham-study` crate; the same code and flags as
+//! `cargo xtask reproduce | sweep | convergence`).
 //!
 //! Exit codes: 0 success, 1 a computation failed, 2 bad input (arguments, file, key or value).
 #![allow(clippy::print_stdout, clippy::print_stderr)] // A binary: it reports to the terminal.
@@ -99,19 +102,52 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// The paper's §4 and Fig. 5 recomputed (the same code as `cargo xtask reproduce`).
-    Reproduce {
-        /// Output directory for fig5.svg, fig5.csv, fig5.json and report.md.
-        #[arg(long, default_value = "target/reproduce")]
-        out: PathBuf,
-        /// Compare with a committed fig5.json (default docs/reproduction/fig5.json) and fail,
-        /// naming the field, if a value drifted.
-        #[arg(long, num_args = 0..=1, default_missing_value = "docs/reproduction/fig5.json")]
-        check: Option<PathBuf>,
-        /// The paper's published coefficients (the repository's data/published.json).
-        #[arg(long, default_value = "data/published.json")]
-        published: PathBuf,
-    },
+    /// The paper's §4 and Fig. 5 recomputed: reference solutions (DOP853 and RK4), the
+    /// published formulas (41)-(43) as printed, our own OHAM fits; prints the tables and writes
+    /// fig5.svg, fig5.csv, fig5.json and report.md (the same code as `cargo xtask reproduce`).
+    Reproduce(oham_study::reproduction::ReproduceOpts),
+    /// The robustness sweep: random dampers refined by OHAM and compared with the reference;
+    /// writes sweep.jsonl, robustness.md and robustness.svg (`--part K/N` for one share of a
+    /// batch job, `--from` to write the page from the shares' lines).
+    Sweep(oham_study::sweep::SweepOpts),
+    /// The convergence study: refined OHAM over ansatz families x tolerances on four cases;
+    /// writes convergence.md, three SVGs and convergence.jsonl.
+    Convergence(oham_study::convergence::ConvergenceOpts),
+}
+
+/// What a command can fail with: the product layer's errors or a study's.
+#[derive(Debug)]
+enum Failure {
+    Oham(oham::Error),
+    Study(&'static str, oham_study::StudyError),
+}
+
+impl From<oham::Error> for Failure {
+    fn from(e: oham::Error) -> Self {
+        Failure::Oham(e)
+    }
+}
+
+impl Failure {
+    fn study(task: &'static str) -> impl FnOnce(oham_study::StudyError) -> Self {
+        move |e| Failure::Study(task, e)
+    }
+
+    fn is_input(&self) -> bool {
+        match self {
+            Failure::Oham(e) => e.is_input(),
+            Failure::Study(_, e) => e.is_input(),
+        }
+    }
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Oham(e) => write!(f, "{e}"),
+            Failure::Study(task, e) => write!(f, "{task}: {e}"),
+        }
+    }
 }
 
 fn write(path: &Path, text: &str) -> Result<(), oham::Error> {
@@ -194,7 +230,7 @@ fn check(cfg: &Config) {
     );
 }
 
-fn run(cli: Cli) -> Result<(), oham::Error> {
+fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Export {
             report,
@@ -217,7 +253,8 @@ fn run(cli: Cli) -> Result<(), oham::Error> {
                     field: "--digits".into(),
                     value: digits.to_string(),
                     rule: "must be at most 17".into(),
-                });
+                }
+                .into());
             }
             let text =
                 oham::export::export(&json, &report.display().to_string(), language, digits)?;
@@ -227,26 +264,42 @@ fn run(cli: Cli) -> Result<(), oham::Error> {
             }
             Ok(())
         }
-        Command::Reproduce {
-            out,
-            check,
-            published,
-        } => {
-            // The inputs are the user's files: unreadable ones are bad input (exit 2).
-            for path in std::iter::once(&published).chain(check.as_ref()) {
-                std::fs::File::open(path).map_err(|e| oham::Error::Read {
-                    path: path.display().to_string(),
-                    message: e.to_string(),
-                })?;
-            }
-            let opts = oham::reproduction::ReproduceOpts {
-                out,
-                check,
-                published,
-            };
+        Command::Reproduce(opts) => {
             let outcome =
-                oham::reproduction::run(&opts, &mut |line| eprintln!("reproduce: {line}"))?;
+                oham_study::reproduction::run(&opts, &mut |line| eprintln!("reproduce: {line}"))
+                    .map_err(Failure::study("reproduce"))?;
             print!("{}", outcome.text);
+            Ok(())
+        }
+        Command::Sweep(opts) => {
+            let start = std::time::Instant::now();
+            let progress = |done: usize, total: usize, failed: usize| {
+                eprint!(
+                    "\rsweep: {done}/{total} cases, {failed} failing the target, {:.0} s",
+                    start.elapsed().as_secs_f64()
+                );
+                if done == total {
+                    eprintln!();
+                }
+            };
+            oham_study::sweep::run(&opts, &progress).map_err(Failure::study("sweep"))?;
+            println!("sweep: wrote {}", opts.out_dir().display());
+            Ok(())
+        }
+        Command::Convergence(opts) => {
+            let start = std::time::Instant::now();
+            let progress = |done: usize, total: usize| {
+                eprint!(
+                    "\rconvergence: {done}/{total} runs, {:.0} s",
+                    start.elapsed().as_secs_f64()
+                );
+                if done == total {
+                    eprintln!();
+                }
+            };
+            oham_study::convergence::run(&opts, &progress)
+                .map_err(Failure::study("convergence"))?;
+            println!("convergence: wrote {}", opts.out_dir().display());
             Ok(())
         }
         Command::Check { config } => {
@@ -339,7 +392,8 @@ fn run(cli: Cli) -> Result<(), oham::Error> {
                         "stopped at t = {}: {e} (the report holds the pieces up to there)",
                         rep.t_reached
                     ),
-                }),
+                }
+                .into()),
                 None => Ok(()),
             }
         }

@@ -13,7 +13,7 @@ fn oham(args: &[&str]) -> Output {
 
 fn example(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
+        .join("../oham/examples")
         .join(name)
         .display()
         .to_string()
@@ -153,11 +153,12 @@ fn fit_reports_pieces_events_and_errors_against_the_reference() {
         v["x"].as_array().unwrap(),
         v["reference_x"].as_array().unwrap(),
     );
-    let max = x
-        .iter()
-        .zip(r)
-        .map(|(a, b)| (a.as_f64().unwrap() - b.as_f64().unwrap()).abs())
-        .fold(0.0, f64::max);
+    let max = oham::score::Score::of_pairs(
+        x.iter()
+            .zip(r)
+            .map(|(a, b)| (a.as_f64().unwrap(), b.as_f64().unwrap())),
+    )
+    .max_abs;
     assert_eq!(v["max_abs_error"].as_f64(), Some(max));
     let segs = v["segments"].as_array().unwrap();
     assert!(!segs.is_empty());
@@ -365,7 +366,9 @@ fn reproduce_checks_against_the_committed_run() {
         "--out",
         out.to_str().unwrap(),
         "--published",
-        root.join("data/published.json").to_str().unwrap(),
+        root.join("crates/oham-study/data/published.json")
+            .to_str()
+            .unwrap(),
         "--check",
         root.join("docs/reproduction/fig5.json").to_str().unwrap(),
     ]);

@@ -73,14 +73,18 @@ impl std::str::FromStr for Criterion {
     type Err = crate::OptimError;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        [Criterion::LeastSquares, Criterion::Collocation, Criterion::Galerkin]
-            .into_iter()
-            .find(|c| c.to_string() == s)
-            .ok_or(crate::OptimError::InvalidSetting {
-                field: "criterion",
-                value: f64::NAN,
-                reason: "must be least-squares, collocation or galerkin",
-            })
+        [
+            Criterion::LeastSquares,
+            Criterion::Collocation,
+            Criterion::Galerkin,
+        ]
+        .into_iter()
+        .find(|c| c.to_string() == s)
+        .ok_or(crate::OptimError::InvalidSetting {
+            field: "criterion",
+            value: f64::NAN,
+            reason: "must be least-squares, collocation or galerkin",
+        })
     }
 }
 

@@ -32,7 +32,7 @@
 //! - [`piecewise`]: the segment driver. Segment `k` starts from the previous approximation's
 //!   `(x, x', y)` at its end, so `x`, `x'` are continuous by construction;
 //!   [`PiecewiseSolution`] evaluates anywhere and implements `Candidate`. [`fit_plan`] /
-//!   [`fit_breakpoints`] for given breakpoints, [`paper_mode`] for the paper's three steps,
+//!   [`fit_breakpoints`] for given breakpoints (the paper's three steps are `oham_study::paper`),
 //!   [`refine`] for automatic segmentation (breakpoints at the approximation's velocity
 //!   reversals, halving while `J/L` is above tolerance, warm starts).
 //! - [`ExpBasis`]: a small exponential-basis ansatz with exact memory, for tests.
@@ -94,7 +94,6 @@ pub mod functional;
 pub mod gn;
 pub mod lm;
 pub mod multistart;
-pub mod paper;
 pub mod piecewise;
 pub mod quadrature;
 
@@ -110,7 +109,6 @@ pub use lm::{
     LmState, LocalFit, Method, Termination, fit_local, least_squares,
 };
 pub use multistart::{MultiFit, Multistart, SplitMix64, multistart, multistart_lazy};
-pub use paper::{PAPER_BREAKPOINTS, PRINTED_STEP1, PaperVariant, paper_mode};
 pub use piecewise::{
     FitSettings, FittedSegment, Piece, PiecewiseSolution, RefineOutcome, RefineProgress,
     RefineSettings, SegmentPlan, StuckPiece, base_point, fit_breakpoints, fit_plan, fit_plan_from,

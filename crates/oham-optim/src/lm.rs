@@ -1031,27 +1031,4 @@ mod tests {
             f.criterion_cost
         );
     }
-
-    #[test]
-    fn from_the_printed_start_lm_ends_at_a_stationary_point() {
-        // A descent method cannot follow Gauss–Newton's excursion (J up to ~8e10) into the
-        // J = 135.3 basin; it must end at a genuine stationary point of its own basin.
-        let (ansatz, setup) = step1();
-        let problem = SegmentProblem::new(setup, &ansatz).expect("valid setup");
-        let f = fit_local(&problem, &crate::PRINTED_STEP1, &LmSettings::default())
-            .expect("valid start");
-        assert!(f.termination.converged(), "{:?}", f.termination);
-        assert!(f.criterion_cost < f.start_cost);
-        let u = problem.to_internal(&f.params);
-        let (m, n) = (problem.n_residuals(), problem.n_params());
-        let (mut r, mut jac) = (vec![0.0; m], vec![0.0; m * n]);
-        assert!(problem.residuals(&u, &mut r) && problem.jacobian(&u, &mut jac));
-        let rn = r.iter().map(|v| v * v).sum::<f64>().sqrt();
-        for k in 0..n {
-            let col = &jac[k * m..(k + 1) * m];
-            let cn = col.iter().map(|v| v * v).sum::<f64>().sqrt();
-            let g = col.iter().zip(&r).map(|(a, b)| a * b).sum::<f64>() / (cn * rn);
-            assert!(g.abs() < 1e-6, "scaled gradient {k}: {g}");
-        }
-    }
 }

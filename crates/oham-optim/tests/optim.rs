@@ -9,6 +9,19 @@ use oham_optim::*;
 use proptest::prelude::*;
 use std::sync::Arc;
 
+/// The paper's printed step-1 parameters `[C1..C7, λ, ω]`, read from the project's one copy of
+/// them (the study crate's `data/published.json`).
+fn printed_step1() -> Vec<f64> {
+    let v: serde_json::Value =
+        serde_json::from_str(include_str!("../../oham-study/data/published.json")).unwrap();
+    let s = &v["steps"][0];
+    let mut p: Vec<f64> = (1..=7)
+        .map(|i| s["C"][format!("C{i}")].as_f64().unwrap())
+        .collect();
+    p.extend([s["lambda"].as_f64().unwrap(), s["omega"].as_f64().unwrap()]);
+    p
+}
+
 fn setup<L>(
     params: L,
     start: Start,
@@ -261,19 +274,6 @@ proptest! {
 }
 
 #[test]
-fn paper_mode_with_the_fourier_rule_runs_for_both_variants() {
-    let case = Case::PAPER;
-    let mut s = FitSettings::default();
-    s.multistart.count = 2;
-    s.lm.max_iters = 30;
-    s.sgn = SgnRule::Fourier(5);
-    for v in [PaperVariant::OmegaFree, PaperVariant::OmegaFixedFirst(1.17)] {
-        let sol = paper_mode(&case, v, &s).unwrap();
-        assert!(sol.segments().iter().all(|g| g.cost().is_finite()), "{v:?}");
-    }
-}
-
-#[test]
 fn residual_vector_norm_is_j_and_matches_cost_of_candidate() {
     let case = Case::PAPER;
     let a = Eq40::new(case.params().mu()).unwrap();
@@ -294,25 +294,24 @@ fn residual_vector_norm_is_j_and_matches_cost_of_candidate() {
         )
     };
     let problem = SegmentProblem::new(su, &a).unwrap();
-    let p = PRINTED_STEP1.to_vec();
+    let p = printed_step1();
     let u = problem.to_internal(&p);
     let mut r = vec![0.0; problem.n_residuals()];
     assert!(problem.residuals(&u, &mut r));
     let j: f64 = r.iter().map(|v| v * v).sum();
-    struct C(Eq40, Start);
+    struct C(Eq40, Start, Vec<f64>);
     impl Candidate for C {
         fn jet(&self, t: f64) -> Jet {
-            self.0.eval(&self.1, &PRINTED_STEP1, t).unwrap()
+            self.0.eval(&self.1, &self.2, t).unwrap()
         }
     }
-    let jc = cost_of_candidate(case.params(), &C(a, st), 0.0, 3.5, &q, SgnRule::Exact);
+    let c = || C(a, st, p.clone());
+    let jc = cost_of_candidate(case.params(), &c(), 0.0, 3.5, &q, SgnRule::Exact);
     assert!((j - jc).abs() <= 1e-10 * jc, "{j} vs {jc}");
     assert!((j - problem.cost_at_params(&p)).abs() <= 1e-10 * j);
     // A bare candidate has no phase for the Fourier rule.
-    assert!(
-        cost_of_candidate(case.params(), &C(a, st), 0.0, 3.5, &q, SgnRule::Fourier(3)).is_nan()
-    );
-    assert!(cost_of_candidate_fourier(case.params(), &C(a, st), 0.0, 3.5, &q, 7, 1.17).is_finite());
+    assert!(cost_of_candidate(case.params(), &c(), 0.0, 3.5, &q, SgnRule::Fourier(3)).is_nan());
+    assert!(cost_of_candidate_fourier(case.params(), &c(), 0.0, 3.5, &q, 7, 1.17).is_finite());
 }
 
 /// x'' + x = 0 (c = α = β = f0 = 0): x = x0 cos s + v0 sin s lies in the closure of the
@@ -523,75 +522,6 @@ fn check_continuity(sol: &PiecewiseSolution) {
         assert!(
             (left.dx - right.dx).abs() <= 1e-11 * left.dx.abs().max(1.0),
             "x' jumps at {t}"
-        );
-    }
-}
-
-#[test]
-fn paper_mode_both_variants_finite_and_no_worse_than_the_printed_start() {
-    let case = Case::PAPER;
-    let mut s = FitSettings::default();
-    s.multistart.count = 3;
-    s.lm.max_iters = 60;
-    let free = paper_mode(&case, PaperVariant::OmegaFree, &s).unwrap();
-    let fixed = paper_mode(&case, PaperVariant::OmegaFixedFirst(1.17), &s).unwrap();
-    for sol in [&free, &fixed] {
-        assert_eq!(sol.breakpoints(), PAPER_BREAKPOINTS.to_vec());
-        for seg in sol.segments() {
-            assert!(seg.cost().is_finite() && seg.cost() >= 0.0);
-        }
-        check_continuity(sol);
-        // J of the sum equals cost_of_candidate over the whole piecewise solution.
-        let q = s.quadrature.clone();
-        let total: f64 = sol
-            .segments()
-            .iter()
-            .map(|g| {
-                let (a, b) = g.interval();
-                cost_of_candidate(case.params(), sol, a, b, &q, SgnRule::Exact)
-            })
-            .sum();
-        assert!((total - sol.total_cost()).abs() <= 1e-9 * total.max(1.0));
-    }
-    assert_eq!(fixed.segments()[0].params().len(), 8);
-    assert_eq!(fixed.segments()[1].params().len(), 9);
-    // The printed step-1 parameters are start #0 of the first segment: never worse than them.
-    let a = Eq40::new(case.params().mu()).unwrap();
-    let su = SegmentSetup {
-        quadrature: s.quadrature.clone(),
-        ..setup(
-            *case.params(),
-            Start { x0: 5.0, v0: 0.1 },
-            0.0,
-            3.5,
-            SgnRule::Exact,
-            Criterion::LeastSquares,
-        )
-    };
-    let j_printed = SegmentProblem::new(su, &a)
-        .unwrap()
-        .cost_at_params(&PRINTED_STEP1);
-    assert!(
-        free.segments()[0].cost() <= j_printed,
-        "{} > {j_printed}",
-        free.segments()[0].cost()
-    );
-    // Names come from the ansatz.
-    assert_eq!(free.segments()[0].param_names()[7], "lambda");
-    // Determinism of the whole driver: 1 vs 2 threads.
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| paper_mode(&case, PaperVariant::OmegaFree, &s).unwrap())
-    };
-    let (a1, a2) = (run(1), run(2));
-    for (x, y) in a1.segments().iter().zip(a2.segments()) {
-        assert_eq!(x.cost().to_bits(), y.cost().to_bits());
-        assert_eq!(
-            x.params().iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-            y.params().iter().map(|v| v.to_bits()).collect::<Vec<_>>()
         );
     }
 }
@@ -888,7 +818,7 @@ fn starts_outside_the_domain_are_named_errors() {
         &a,
     )
     .unwrap();
-    let mut bad = PRINTED_STEP1.to_vec();
+    let mut bad = printed_step1();
     bad[7] = -0.4; // λ < 0
     match fit_local(&problem, &bad, &LmSettings::default()).unwrap_err() {
         OptimError::InvalidStart {
@@ -897,7 +827,7 @@ fn starts_outside_the_domain_are_named_errors() {
         } => assert_eq!(field, "lambda"),
         other => panic!("unexpected {other:?}"),
     }
-    let good = PRINTED_STEP1.to_vec();
+    let good = printed_step1();
     let e = multistart(
         &problem,
         &[good.clone(), good[..8].to_vec()],

@@ -6,7 +6,11 @@
 //! against DOP853 at 1e-12. Runs are independent and run in parallel; the page lists them in a
 //! fixed order, so only the times vary between runs.
 
-use crate::config::AnsatzChoice;
+use crate::StudyError;
+use crate::args::{CONVERGENCE_OUT, or_default};
+use crate::error::{create_dir, write_file};
+use oham::config::AnsatzChoice;
+use oham::score::{Score, uniform_grid};
 use oham_model::{Case, Params, State};
 use oham_optim::{RefineSettings, refine_observed};
 use oham_reference::{Dop853, Problem, Solution};
@@ -18,13 +22,32 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Options of the study.
-#[derive(Debug, Clone, PartialEq)]
+/// Options of the study: the flags of `oham convergence` and `cargo xtask convergence`.
+#[derive(Debug, Clone, PartialEq, Default, clap::Args)]
 pub struct ConvergenceOpts {
-    /// Output directory for `convergence.md`, the SVGs and `convergence.jsonl`.
-    pub out: PathBuf,
+    /// Output directory for convergence.md, the SVGs and convergence.jsonl [default:
+    /// target/convergence; `--out docs` remakes the committed page].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Only the two loosest tolerances (a quick look; the committed page uses all four).
+    #[arg(long)]
     pub quick: bool,
+}
+
+impl ConvergenceOpts {
+    /// The same options with an unset `out` at its default under `root` (`cargo xtask` passes
+    /// the workspace root).
+    pub fn with_root(self, root: &Path) -> Self {
+        Self {
+            out: Some(or_default(&self.out, root, CONVERGENCE_OUT)),
+            ..self
+        }
+    }
+
+    /// The output directory.
+    pub fn out_dir(&self) -> PathBuf {
+        or_default(&self.out, Path::new(""), CONVERGENCE_OUT)
+    }
 }
 
 /// An ansatz family of the study.
@@ -113,27 +136,27 @@ pub struct Run {
     pub seconds: f64,
 }
 
-fn ansatz(f: &Family, p: &Params) -> Result<std::sync::Arc<dyn oham_ansatz::Ansatz>, String> {
+fn ansatz(f: &Family, p: &Params) -> Result<std::sync::Arc<dyn oham_ansatz::Ansatz>, StudyError> {
     let mu = p.mu();
     match &f.choice {
-        Some(c) => c.build(p).map_err(|e| e.to_string()),
+        Some(c) => c.build(p).map_err(StudyError::oham(f.name)),
         None => Ok(std::sync::Arc::new(
             oham_ansatz::AnsatzBuilder::new(mu)
                 .n_z0_shapes(2, 1)
                 .build()
-                .map_err(|e| e.to_string())?,
+                .map_err(StudyError::ansatz(f.name))?,
         )),
     }
 }
 
 /// Case `ci` and its reference (DOP853 at 1e-12 on `[0, T]`).
-fn case_and_reference(ci: usize) -> Result<(Case, Solution), String> {
+fn case_and_reference(ci: usize) -> Result<(Case, Solution), StudyError> {
     let (name, v, t_end) = CASES[ci];
-    let p = Params::new(v[0], v[1], v[2], v[3], v[4]).map_err(|e| e.to_string())?;
-    let case = Case::new(p, v[5], v[6]).map_err(|e| e.to_string())?;
+    let p = Params::new(v[0], v[1], v[2], v[3], v[4]).map_err(StudyError::model(name))?;
+    let case = Case::new(p, v[5], v[6]).map_err(StudyError::model(name))?;
     let reference = Dop853::new(1e-12, 1e-12)
         .and_then(|d| d.solve(&Problem::new(case, 0.0, t_end)?))
-        .map_err(|e| format!("{name}: reference: {e}"))?;
+        .map_err(StudyError::reference(format!("{name}: reference")))?;
     Ok((case, reference))
 }
 
@@ -143,7 +166,7 @@ fn run_one(
     reference: &Solution,
     f: &Family,
     tol: f64,
-) -> Result<Run, String> {
+) -> Result<Run, StudyError> {
     let (name, _, t_end) = CASES[ci];
     let p = *case.params();
     let a = ansatz(f, &p)?;
@@ -163,26 +186,24 @@ fn run_one(
         &mut |_| ControlFlow::Continue(()),
     );
     let seconds = clock.elapsed().as_secs_f64();
-    let (mut max, mut sq, mut n, mut pieces, mut fits) = (f64::NAN, 0.0, 0usize, 0, 0);
+    let (mut pieces, mut fits) = (0, 0);
     let mut est = f64::NAN;
+    let mut score = Score::of_pairs([]);
+    let context = || format!("{name}, {}, tol {tol:e}", f.name);
     if let Some(sol) = &out.solution {
         let reach = sol.interval().1;
-        max = 0.0;
-        for i in 0..=4000 {
-            let t = t_end * f64::from(i) / 4000.0;
-            if t > reach {
-                break;
-            }
-            let x = sol.eval(t).map_err(|e| e.to_string())?.x;
-            let r = reference.state_at(t).map_err(|e| e.to_string())?.x;
-            max = f64::max(max, (x - r).abs());
-            sq += (x - r) * (x - r);
-            n += 1;
-        }
+        score = Score::against(
+            |t| sol.eval(t).map(|j| j.x),
+            reference,
+            uniform_grid(0.0, t_end, crate::sweep::ERROR_POINTS - 1)
+                .into_iter()
+                .take_while(|&t| t <= reach),
+        )
+        .map_err(StudyError::oham(context()))?;
         pieces = sol.pieces().len();
         fits = sol.fits();
         est = oham_optim::defect_error_estimate(sol, &p, 1000)
-            .map_err(|e| e.to_string())?
+            .map_err(StudyError::fit(context()))?
             .max_abs();
     }
     Ok(Run {
@@ -191,12 +212,8 @@ fn run_one(
         tol,
         ok: out.error.is_none(),
         error: out.error.map(|e| e.to_string()),
-        max_error: max,
-        rms_error: if n > 0 {
-            (sq / n as f64).sqrt()
-        } else {
-            f64::NAN
-        },
+        max_error: score.max_abs,
+        rms_error: score.rms,
         estimated_max_error: est,
         pieces,
         params_per_segment: n_params,
@@ -208,23 +225,13 @@ fn run_one(
 /// Run the study; `progress(done, total)` after each run.
 ///
 /// # Errors
-/// [`crate::Error::Task`] naming what failed.
+/// A [`StudyError`] naming what failed.
 pub fn run(
     opts: &ConvergenceOpts,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<(), crate::Error> {
-    run_inner(opts, progress).map_err(|message| crate::Error::Task {
-        task: "convergence",
-        message,
-    })
-}
-
-fn run_inner(
-    opts: &ConvergenceOpts,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<(), String> {
-    std::fs::create_dir_all(&opts.out)
-        .map_err(|e| format!("creating {}: {e}", opts.out.display()))?;
+) -> Result<(), StudyError> {
+    let out_dir = opts.out_dir();
+    create_dir(&out_dir)?;
     let fams = families();
     let tols: &[f64] = if opts.quick {
         &TOLERANCES[..2]
@@ -256,17 +263,9 @@ fn run_inner(
             r
         })
         .collect::<Result<_, _>>()?;
-    let mut lines = String::new();
-    for r in &runs {
-        lines += &serde_json::to_string(r).map_err(|e| e.to_string())?;
-        lines.push('\n');
-    }
-    let write = |name: &str, text: &str| {
-        let p = opts.out.join(name);
-        std::fs::write(&p, text).map_err(|e| format!("writing {}: {e}", p.display()))
-    };
-    write("convergence.jsonl", &lines)?;
-    write("convergence.md", &page(&runs, tols))?;
+    let jsonl = out_dir.join("convergence.jsonl");
+    write_file(&jsonl, &crate::json_lines(&runs, &jsonl)?)?;
+    write_file(&out_dir.join("convergence.md"), &page(&runs, tols))?;
     type Axis = (&'static str, fn(&Run) -> f64);
     let axes: [(&str, Axis); 3] = [
         ("convergence-segments.svg", ("pieces", |r| r.pieces as f64)),
@@ -279,7 +278,7 @@ fn run_inner(
         ("convergence-time.svg", ("wall time (s)", |r| r.seconds)),
     ];
     for (file, axis) in axes {
-        plot(&opts.out.join(file), &runs, &fams, axis)?;
+        plot(&out_dir.join(file), &runs, &fams, axis)?;
     }
     Ok(())
 }
@@ -400,8 +399,11 @@ fn plot(
     runs: &[Run],
     fams: &[Family],
     (label, get): (&str, fn(&Run) -> f64),
-) -> Result<(), String> {
-    let e = |e: &dyn std::fmt::Display| format!("plotting {}: {e}", path.display());
+) -> Result<(), StudyError> {
+    let e = |e: &dyn std::fmt::Display| StudyError::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     let root = SVGBackend::new(path, (1200, 820)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let panels = root.split_evenly((2, 2));

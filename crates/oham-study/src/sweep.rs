@@ -7,6 +7,11 @@
 //! `RefineSettings` defaults unless `--tol` is given) on `[0, T]` from its initial conditions and
 //! compared with the reference (DOP853 at rtol = atol = 1e-12) on 4001 points.
 
+use crate::StudyError;
+use crate::args::{self, SWEEP_OUT, or_default};
+use crate::error::{create_dir, write_file};
+use oham::config::AnsatzChoice;
+use oham::score::{Score, uniform_grid};
 use oham_model::{Case, EventKind, Params, State};
 use oham_optim::{Piece, RefineSettings, SplitMix64, refine_observed};
 use oham_reference::{Dop853, Problem};
@@ -19,33 +24,62 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-/// Options of `sweep`.
-#[derive(Debug, Clone, PartialEq)]
+/// Options of the sweep: the flags of `oham sweep` and `cargo xtask sweep`.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
 pub struct SweepOpts {
-    /// Number of cases (default 200).
+    /// Number of cases.
+    #[arg(long, default_value_t = 200, value_parser = args::at_least_one)]
     pub n: usize,
-    /// Seed of the case generator (default 1).
+    /// Seed of the case generator.
+    #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Output directory (default `target/sweep`).
-    pub out: PathBuf,
-    /// Run only share `K` of `N` (1-based) and write its JSON lines.
+    /// Output directory for sweep.jsonl, robustness.md and robustness.svg [default:
+    /// target/sweep; `--out docs` remakes the committed page].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run only share K of N (1-based): the cases i = K-1 (mod N); write sweep-K-of-N.jsonl
+    /// and stop.
+    #[arg(long, value_name = "K/N", value_parser = args::part)]
     pub part: Option<(usize, usize)>,
-    /// `tol_per_length` of the refined driver (default: `RefineSettings`'s).
+    /// `tol_per_length` (J/L) of the refined driver [default: RefineSettings's].
+    #[arg(long, value_parser = args::positive)]
     pub tol: Option<f64>,
-    /// `max_fits` budget of the refined driver (default: `RefineSettings`'s).
+    /// `max_fits` budget per case of the refined driver [default: RefineSettings's].
+    #[arg(long, value_parser = args::at_least_one)]
     pub max_fits: Option<usize>,
-    /// Write the page from these JSON-lines files instead of running cases.
+    /// No cases: write the page from these JSON-lines files (e.g. the parts, concatenated);
+    /// repeatable.
+    #[arg(long, value_name = "FILE")]
     pub from: Vec<PathBuf>,
-    /// The damper law of every case (default: the paper's).
+    /// The damper law of every case.
+    #[arg(long, value_enum, default_value_t)]
     pub law: SweepLaw,
-    /// The ansatz of every fit (default: eq. (40)).
-    pub ansatz: crate::config::AnsatzChoice,
+    /// The ansatz of every fit: eq40, law:DEGREE:TERMS (the law's own shapes) or
+    /// grid:DEGREE:RATES:HARMONICS with comma-separated lists (grid:2:1:1,2,3).
+    #[arg(long, default_value = "eq40", value_parser = args::ansatz)]
+    pub ansatz: AnsatzChoice,
+}
+
+impl SweepOpts {
+    /// The same options with an unset `out` at its default under `root` (`cargo xtask` passes
+    /// the workspace root).
+    pub fn with_root(self, root: &Path) -> Self {
+        Self {
+            out: Some(or_default(&self.out, root, SWEEP_OUT)),
+            ..self
+        }
+    }
+
+    /// The output directory.
+    pub fn out_dir(&self) -> PathBuf {
+        or_default(&self.out, Path::new(""), SWEEP_OUT)
+    }
 }
 
 /// The law a sweep draws its dampers from. The paper's parameters of case `(S, i)` are the
 /// same under every law; the law's own parameters are drawn after them from the same stream
 /// ([`LAW_RANGES`]), so `--law paper` draws exactly the cases it always did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum SweepLaw {
     /// Eq. (29).
     #[default]
@@ -66,6 +100,9 @@ impl SweepLaw {
         }
     }
 }
+
+/// Points of `[0, T]` on which a case's error is measured.
+pub const ERROR_POINTS: usize = 4001;
 
 /// The ranges of the laws' own parameters: `(name, low, high, how drawn)`.
 pub const LAW_RANGES: [(&str, f64, f64, &str); 3] = [
@@ -210,12 +247,19 @@ fn uniform(g: &mut SplitMix64, lo: f64, hi: f64) -> f64 {
 }
 
 /// The case `index` of `seed`: `(params, A, v0, T)` drawn from [`RANGES`].
-pub fn draw(seed: u64, index: usize) -> Result<(Case, f64), String> {
+///
+/// # Errors
+/// [`StudyError::Model`] if the drawn values are not a valid case (they are, by the ranges).
+pub fn draw(seed: u64, index: usize) -> Result<(Case, f64), StudyError> {
     draw_law(seed, index, SweepLaw::Paper)
 }
 
 /// As [`draw`], under `law`: the paper's parameters first, then the law's ([`LAW_RANGES`]).
-pub fn draw_law(seed: u64, index: usize, law: SweepLaw) -> Result<(Case, f64), String> {
+///
+/// # Errors
+/// As [`draw`].
+pub fn draw_law(seed: u64, index: usize, law: SweepLaw) -> Result<(Case, f64), StudyError> {
+    let context = || format!("case {index} of seed {seed}");
     let mut g = SplitMix64::new(seed ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
     // Warm up so that neighbouring indices decorrelate.
     g.next_u64();
@@ -227,7 +271,7 @@ pub fn draw_law(seed: u64, index: usize, law: SweepLaw) -> Result<(Case, f64), S
     let a_abs = uniform(&mut g, 0.5, 5.0);
     let a = if g.next_f64() < 0.5 { -a_abs } else { a_abs };
     let v0 = uniform(&mut g, -2.0, 2.0);
-    let p = Params::new(c, mu, alpha, beta, f0).map_err(|e| e.to_string())?;
+    let p = Params::new(c, mu, alpha, beta, f0).map_err(StudyError::model(context()))?;
     let p = match law {
         SweepLaw::Paper => Ok(p),
         SweepLaw::Bingham => p.with_viscous(uniform(&mut g, 0.0, 1.0)),
@@ -239,8 +283,8 @@ pub fn draw_law(seed: u64, index: usize, law: SweepLaw) -> Result<(Case, f64), S
                 .and_then(|p| p.with_herschel_bulkley(k, m))
         }
     }
-    .map_err(|e| e.to_string())?;
-    let case = Case::new(p, a, v0).map_err(|e| e.to_string())?;
+    .map_err(StudyError::model(context()))?;
+    let case = Case::new(p, a, v0).map_err(StudyError::model(context()))?;
     Ok((case, 20.0))
 }
 
@@ -259,14 +303,14 @@ pub fn run_case(
     tol: Option<f64>,
     max_fits: Option<usize>,
     law: SweepLaw,
-    ansatz: &crate::config::AnsatzChoice,
-) -> Result<CaseResult, String> {
+    ansatz: &AnsatzChoice,
+) -> Result<CaseResult, StudyError> {
     let (case, t_end) = draw_law(seed, index, law)?;
     let p = *case.params();
     let state = State::new(case.a(), case.v0(), 0.0);
     let reference = Dop853::new(1e-12, 1e-12)
         .and_then(|d| d.solve(&Problem::new(case, 0.0, t_end)?))
-        .map_err(|e| format!("case {index}: reference: {e}"))?;
+        .map_err(StudyError::reference(format!("case {index}: reference")))?;
     let mut settings = RefineSettings::default();
     if let Some(tol) = tol {
         settings.tol_per_length = tol;
@@ -275,7 +319,9 @@ pub fn run_case(
         settings.max_fits = m;
     }
     let family = ansatz.to_string();
-    let ansatz = ansatz.build(&p).map_err(|e| format!("case {index}: {e}"))?;
+    let ansatz = ansatz
+        .build(&p)
+        .map_err(StudyError::oham(format!("case {index}")))?;
     let clock = Instant::now();
     let outcome = refine_observed(&p, 0.0, state, t_end, ansatz, &settings, &mut |_| {
         ControlFlow::Continue(())
@@ -295,19 +341,14 @@ pub fn run_case(
         t_reached = sol.interval().1;
         let after: Vec<_> = sol.events().iter().filter(|e| e.t > 0.0).copied().collect();
         oham_events = Counts::of(&after);
-        max_error = 0.0;
-        for i in 0..=4000 {
-            let t = t_end * f64::from(i) / 4000.0;
-            if t > t_reached {
-                break;
-            }
-            let x = sol.eval(t).map_err(|e| format!("case {index}: {e}"))?.x;
-            let r = reference
-                .state_at(t)
-                .map_err(|e| format!("case {index}: {e}"))?
-                .x;
-            max_error = f64::max(max_error, (x - r).abs());
-        }
+        let points = uniform_grid(0.0, t_end, ERROR_POINTS - 1);
+        max_error = Score::against(
+            |t| sol.eval(t).map(|j| j.x),
+            &reference,
+            points.into_iter().take_while(|&t| t <= t_reached),
+        )
+        .map_err(StudyError::oham(format!("case {index}")))?
+        .max_abs;
     }
     let after: Vec<_> = reference
         .events()
@@ -349,24 +390,14 @@ pub fn run_case(
 /// Run the sweep as `opts` says; reports progress through `progress(done, total, failed)`.
 ///
 /// # Errors
-/// [`crate::Error::Task`] naming what failed (a case whose reference cannot be computed, an
+/// A [`StudyError`] naming what failed (a case whose reference cannot be computed, an
 /// unreadable `--from` file, an unwritable output).
 pub fn run(
     opts: &SweepOpts,
     progress: &(dyn Fn(usize, usize, usize) + Sync),
-) -> Result<(), crate::Error> {
-    run_inner(opts, progress).map_err(|message| crate::Error::Task {
-        task: "sweep",
-        message,
-    })
-}
-
-fn run_inner(
-    opts: &SweepOpts,
-    progress: &(dyn Fn(usize, usize, usize) + Sync),
-) -> Result<(), String> {
-    std::fs::create_dir_all(&opts.out)
-        .map_err(|e| format!("creating {}: {e}", opts.out.display()))?;
+) -> Result<(), StudyError> {
+    let out = opts.out_dir();
+    create_dir(&out)?;
     let results = if opts.from.is_empty() {
         let indices: Vec<usize> = match opts.part {
             Some((k, n)) => (0..opts.n).filter(|i| i % n == k - 1).collect(),
@@ -400,7 +431,7 @@ fn run_inner(
             Some((k, n)) => format!("sweep-{k}-of-{n}.jsonl"),
             None => "sweep.jsonl".to_string(),
         };
-        write_lines(&opts.out.join(name), &results)?;
+        write_lines(&out.join(name), &results)?;
         if opts.part.is_some() {
             return Ok(());
         }
@@ -408,41 +439,40 @@ fn run_inner(
     } else {
         read_lines(&opts.from)?
     };
-    let md = report(&results);
-    let md_path = opts.out.join("robustness.md");
-    std::fs::write(&md_path, md).map_err(|e| format!("writing {}: {e}", md_path.display()))?;
-    plot(&opts.out.join("robustness.svg"), &results)
+    write_file(&out.join("robustness.md"), &report(&results))?;
+    plot(&out.join("robustness.svg"), &results)
 }
 
-fn write_lines(path: &Path, results: &[CaseResult]) -> Result<(), String> {
-    let mut s = String::new();
-    for r in results {
-        s += &serde_json::to_string(r).map_err(|e| e.to_string())?;
-        s.push('\n');
-    }
-    std::fs::write(path, s).map_err(|e| format!("writing {}: {e}", path.display()))
+fn write_lines(path: &Path, results: &[CaseResult]) -> Result<(), StudyError> {
+    write_file(path, &crate::json_lines(results, path)?)
 }
 
-fn read_lines(paths: &[PathBuf]) -> Result<Vec<CaseResult>, String> {
+fn read_lines(paths: &[PathBuf]) -> Result<Vec<CaseResult>, StudyError> {
     let mut out = Vec::new();
     for p in paths {
-        let text =
-            std::fs::read_to_string(p).map_err(|e| format!("reading {}: {e}", p.display()))?;
+        let text = std::fs::read_to_string(p).map_err(StudyError::read(p))?;
         for (n, line) in text
             .lines()
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty())
         {
-            out.push(
-                serde_json::from_str::<CaseResult>(line)
-                    .map_err(|e| format!("{}:{}: {e}", p.display(), n + 1))?,
-            );
+            out.push(serde_json::from_str::<CaseResult>(line).map_err(|source| {
+                StudyError::Json {
+                    origin: format!("{}:{}", p.display(), n + 1),
+                    source,
+                }
+            })?);
         }
     }
     out.sort_by_key(|r| (r.seed, r.index));
     out.dedup_by_key(|r| (r.seed, r.index));
     if out.is_empty() {
-        return Err("no cases in the --from files".into());
+        return Err(StudyError::Invalid {
+            origin: "--from".to_string(),
+            field: "cases".to_string(),
+            value: format!("{paths:?}"),
+            rule: "the files must hold at least one case",
+        });
     }
     Ok(out)
 }
@@ -686,8 +716,11 @@ fn report(results: &[CaseResult]) -> String {
 
 /// Scatter of max error against each drawn parameter (failures in red, at their error over
 /// the part they covered).
-fn plot(path: &Path, results: &[CaseResult]) -> Result<(), String> {
-    let e = |e: &dyn std::fmt::Display| format!("plotting {}: {e}", path.display());
+fn plot(path: &Path, results: &[CaseResult]) -> Result<(), StudyError> {
+    let e = |e: &dyn std::fmt::Display| StudyError::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     let root = SVGBackend::new(path, (1200, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let panels = root.split_evenly((2, 4));

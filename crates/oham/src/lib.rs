@@ -73,12 +73,10 @@ pub use oham_optim as optim;
 pub use oham_reference as reference;
 
 pub mod config;
-pub mod convergence;
 mod error;
 pub mod export;
 pub mod plot;
-pub mod reproduction;
 pub mod run;
-pub mod sweep;
+pub mod score;
 
 pub use error::Error;

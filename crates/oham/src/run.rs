@@ -3,6 +3,7 @@
 
 use crate::config::{AnsatzChoice, CaseValues, Config, FitMode};
 use crate::error::Error;
+use crate::score::{Score, uniform_grid};
 use oham_ansatz::Ansatz;
 use oham_model::{Event, EventKind, State};
 use oham_optim::{
@@ -277,10 +278,11 @@ pub struct FitSettingsOut {
     pub breakpoints: Option<Vec<f64>>,
     /// Generated starts per segment.
     pub starts: usize,
-    /// `"least-squares"`, `"collocation"` or `"galerkin"`.
-    pub criterion: &'static str,
-    /// The local solver: `"levenberg-marquardt"` or `"gauss-newton"`.
-    pub method: &'static str,
+    /// `"least-squares"`, `"collocation"` or `"galerkin"` (`oham_optim::Criterion`'s name).
+    pub criterion: String,
+    /// The local solver: `"levenberg-marquardt"` or `"gauss-newton"` (`oham_optim::Method`'s
+    /// name).
+    pub method: String,
     /// The ansatz family: `"eq40"`, `"grid"` or `"law"`.
     pub ansatz: &'static str,
     /// The grid, for `"grid"`.
@@ -342,21 +344,6 @@ pub struct FitReport {
 /// Points of the fit's grid (`grid` has this many, at least 401).
 pub const GRID_POINTS: usize = 2001;
 
-fn method_name(m: oham_optim::Method) -> &'static str {
-    match m {
-        oham_optim::Method::LevenbergMarquardt => "levenberg-marquardt",
-        oham_optim::Method::GaussNewton => "gauss-newton",
-    }
-}
-
-fn criterion_name(c: oham_optim::Criterion) -> &'static str {
-    match c {
-        oham_optim::Criterion::LeastSquares => "least-squares",
-        oham_optim::Criterion::Collocation => "collocation",
-        oham_optim::Criterion::Galerkin => "galerkin",
-    }
-}
-
 /// Fit the configuration's case per its `[fit]` table, through stick and slip, and compare
 /// with the reference (DOP853 at [`REFERENCE_TOL`]). `progress` sees refined mode's progress
 /// (time reached, pieces, fits); return `Break` to cancel.
@@ -406,112 +393,86 @@ pub fn fit(
         ..FitSettings::default()
     };
     fs.lm.method = cfg.fit.method;
-    let (outcome, settings): (
-        Result<PiecewiseSolution, (Option<PiecewiseSolution>, OptimError)>,
-        _,
-    ) = match &cfg.fit.mode {
-        FitMode::Refine { tol } => {
-            let mut rs = RefineSettings {
-                tol_per_length: *tol,
-                warm_accept: cfg.fit.warm_accept,
-                ..RefineSettings::default()
-            };
-            rs.fit.criterion = cfg.fit.criterion;
-            rs.fit.lm.method = cfg.fit.method;
-            rs.fit.multistart.count = cfg.fit.starts;
-            let out = refine_observed(&p, 0.0, state, cfg.t_end, ansatz, &rs, progress);
-            let r = match (out.error, out.solution) {
-                (None, Some(s)) => Ok(s),
-                (Some(e), s) => Err((s, e)),
-                (None, None) => Err((None, OptimError::Executor("no piece".into()))),
-            };
-            (
-                r,
-                FitSettingsOut {
-                    mode: "refine",
-                    tol_per_length: Some(*tol),
-                    warm_accept: Some(cfg.fit.warm_accept),
-                    breakpoints: None,
-                    starts: cfg.fit.starts,
-                    criterion: criterion_name(cfg.fit.criterion),
-                    method: method_name(cfg.fit.method),
-                    ansatz: ansatz_name,
-                    grid: grid.clone(),
-                    shapes: shapes.clone(),
-                    reference_tol: REFERENCE_TOL,
-                },
-            )
-        }
-        FitMode::Breakpoints(b) => {
-            fs.multistart.count = cfg.fit.starts;
-            let plan: Vec<oham_optim::SegmentPlan> = b[1..]
-                .iter()
-                .map(|&t_end| oham_optim::SegmentPlan {
-                    t_end,
-                    ansatz: Arc::clone(&ansatz),
-                    extra_starts: Vec::new(),
-                    fourier_omega: None,
-                })
-                .collect();
-            (
-                fit_plan_from(&p, 0.0, state, &plan, &fs).map_err(|e| (None, e)),
-                FitSettingsOut {
-                    mode: "breakpoints",
-                    tol_per_length: None,
-                    warm_accept: None,
-                    breakpoints: Some(b.clone()),
-                    starts: cfg.fit.starts,
-                    criterion: criterion_name(cfg.fit.criterion),
-                    method: method_name(cfg.fit.method),
-                    ansatz: ansatz_name,
-                    grid: grid.clone(),
-                    shapes: shapes.clone(),
-                    reference_tol: REFERENCE_TOL,
-                },
-            )
-        }
+    let refine_tol = match &cfg.fit.mode {
+        FitMode::Refine { tol } => Some(*tol),
+        FitMode::Breakpoints(_) => None,
     };
+    let settings = FitSettingsOut {
+        mode: if refine_tol.is_some() {
+            "refine"
+        } else {
+            "breakpoints"
+        },
+        tol_per_length: refine_tol,
+        warm_accept: refine_tol.map(|_| cfg.fit.warm_accept),
+        breakpoints: match &cfg.fit.mode {
+            FitMode::Breakpoints(b) => Some(b.clone()),
+            FitMode::Refine { .. } => None,
+        },
+        starts: cfg.fit.starts,
+        criterion: cfg.fit.criterion.to_string(),
+        method: cfg.fit.method.to_string(),
+        ansatz: ansatz_name,
+        grid,
+        shapes,
+        reference_tol: REFERENCE_TOL,
+    };
+    let outcome: Result<PiecewiseSolution, (Option<PiecewiseSolution>, OptimError)> =
+        match &cfg.fit.mode {
+            FitMode::Refine { tol } => {
+                let mut rs = RefineSettings {
+                    tol_per_length: *tol,
+                    warm_accept: cfg.fit.warm_accept,
+                    ..RefineSettings::default()
+                };
+                rs.fit.criterion = cfg.fit.criterion;
+                rs.fit.lm.method = cfg.fit.method;
+                rs.fit.multistart.count = cfg.fit.starts;
+                let out = refine_observed(&p, 0.0, state, cfg.t_end, ansatz, &rs, progress);
+                match (out.error, out.solution) {
+                    (None, Some(s)) => Ok(s),
+                    (Some(e), s) => Err((s, e)),
+                    (None, None) => Err((None, OptimError::Executor("no piece".into()))),
+                }
+            }
+            FitMode::Breakpoints(b) => {
+                fs.multistart.count = cfg.fit.starts;
+                let plan: Vec<oham_optim::SegmentPlan> = b[1..]
+                    .iter()
+                    .map(|&t_end| oham_optim::SegmentPlan {
+                        t_end,
+                        ansatz: Arc::clone(&ansatz),
+                        extra_starts: Vec::new(),
+                        fourier_omega: None,
+                    })
+                    .collect();
+                fit_plan_from(&p, 0.0, state, &plan, &fs).map_err(|e| (None, e))
+            }
+        };
     let (sol, error) = match outcome {
         Ok(s) => (s, None),
         Err((Some(s), e)) => (s, Some(e)),
         Err((None, e)) => return Err(e.into()),
     };
     let t_reached = sol.interval().1;
-    let grid: Vec<f64> = (0..GRID_POINTS)
-        // The last point is t_reached itself, not a product that may round past it.
-        .map(|i| {
-            if i + 1 == GRID_POINTS {
-                t_reached
-            } else {
-                t_reached * i as f64 / (GRID_POINTS - 1) as f64
-            }
-        })
-        .collect();
+    let grid = uniform_grid(0.0, t_reached, GRID_POINTS - 1);
     let mut x = Vec::with_capacity(grid.len());
     let mut reference_x = Vec::with_capacity(grid.len());
     for &t in &grid {
         x.push(sol.eval(t)?.x);
         reference_x.push(reference.state_at(t)?.x);
     }
-    let max_abs_error = x
-        .iter()
-        .zip(&reference_x)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+    let max_abs_error = Score::of_pairs(x.iter().copied().zip(reference_x.iter().copied())).max_abs;
     let estimated_max_abs_error = oham_optim::defect_error_estimate(&sol, &p, 1000)?.max_abs();
     let mut segments = Vec::new();
     for piece in sol.pieces() {
         let (a, b) = piece.interval();
-        let mut err: f64 = 0.0;
-        for k in 0..=20 {
-            // a + (b − a) may round past b (outside the reference's interval at the end).
-            let t = if k == 20 {
-                b
-            } else {
-                a + (b - a) * f64::from(k) / 20.0
-            };
-            err = err.max((sol.eval(t)?.x - reference.state_at(t)?.x).abs());
-        }
+        let err = Score::against(
+            |t| sol.eval(t).map(|j| j.x),
+            &reference,
+            uniform_grid(a, b, 20),
+        )?
+        .max_abs;
         segments.push(match piece {
             Piece::Ansatz(s) => SegmentOut {
                 interval: (a, b),

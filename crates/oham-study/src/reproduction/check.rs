@@ -8,6 +8,7 @@
 //! before this run writes anything, so `--out docs/reproduction --check` compares with what was
 //! committed, not with itself.
 
+use crate::StudyError;
 use serde_json::Value;
 use std::path::Path;
 
@@ -19,30 +20,36 @@ pub const TOL_FITS: f64 = 1e-6;
 pub const ATOL: f64 = 1e-12;
 
 /// Read the committed file (before the run overwrites anything).
-pub fn read_committed(committed: &Path) -> Result<Value, String> {
-    let text = std::fs::read_to_string(committed)
-        .map_err(|e| format!("--check: cannot read {}: {e}", committed.display()))?;
-    serde_json::from_str(&text)
-        .map_err(|e| format!("--check: cannot parse {}: {e}", committed.display()))
+///
+/// # Errors
+/// [`StudyError::Read`] or [`StudyError::Json`] naming the file.
+pub fn read_committed(committed: &Path) -> Result<Value, StudyError> {
+    let text = std::fs::read_to_string(committed).map_err(StudyError::read(committed))?;
+    serde_json::from_str(&text).map_err(|source| StudyError::Json {
+        origin: committed.display().to_string(),
+        source,
+    })
 }
 
 /// Compare the committed file's content `old` (read by [`read_committed`]) with the JSON text
 /// of this run.
-pub fn compare_files(committed: &Path, old: &Value, now: &str) -> Result<(), String> {
-    let new: Value =
-        serde_json::from_str(now).map_err(|e| format!("--check: this run's JSON: {e}"))?;
-    let drifts = compare(old, &new);
-    match drifts.first() {
+///
+/// # Errors
+/// [`StudyError::Drift`] with the first drift and the count of the others;
+/// [`StudyError::Json`] if `now` is not JSON.
+pub fn compare_files(committed: &Path, old: &Value, now: &str) -> Result<(), StudyError> {
+    let new: Value = serde_json::from_str(now).map_err(|source| StudyError::Json {
+        origin: "this run's fig5.json".to_string(),
+        source,
+    })?;
+    let mut drifts = compare(old, &new).into_iter();
+    match drifts.next() {
         None => Ok(()),
-        Some(first) => Err(format!(
-            "--check failed against {}: {first}{}",
-            committed.display(),
-            if drifts.len() > 1 {
-                format!(" (and {} more)", drifts.len() - 1)
-            } else {
-                String::new()
-            }
-        )),
+        Some(first) => Err(StudyError::Drift {
+            committed: committed.to_path_buf(),
+            first,
+            more: drifts.len(),
+        }),
     }
 }
 

@@ -7,7 +7,8 @@
 //!   into (40) with `x̄'(0) = 0`), not (40) with `x̄'(0) = v0`.
 //! - (42), (43) read in local time `t − t_k` instead of the printed absolute time.
 
-use super::published::{PrintedPiecewise, PrintedStep};
+use crate::StudyError;
+use crate::published::{PrintedPiecewise, PrintedStep};
 use oham_ansatz::{Eq40, Start, TermSum};
 use oham_model::{Candidate, Case, Jet};
 use oham_reference::Solution;
@@ -90,26 +91,30 @@ pub fn compute(
     pw: &PrintedPiecewise,
     fine: &[f64],
     ref_x: &[f64],
-) -> Result<Evidence, String> {
+) -> Result<Evidence, StudyError> {
     let p = case.params();
     // ---- (28)
     let (m, k) = (4.0, 1.0);
     let dim = case
         .to_dimensional(m, k)
-        .map_err(|e| format!("(28) check: {e}"))?;
+        .map_err(StudyError::model("(28) check"))?;
     let t_end = sol.t_end();
-    let residual_for = |s: f64| -> Result<f64, String> {
+    let residual_for = |s: f64| -> Result<f64, StudyError> {
         // x̄(t̄) = x(s t̄): ẋ = s v, ẍ = s² x'', memory ∫ μ̄ e^{−μ̄(t̄−τ̄)} ẋ(τ̄) dτ̄ by quadrature.
         let mut worst: f64 = 0.0;
         let n = 20;
         for i in 1..=n {
             let t = t_end * f64::from(i) / f64::from(n) * 0.999;
             let tb = t / s;
-            let st = sol.state_at(t).map_err(|e| e.to_string())?;
-            let mode = sol.mode_at(t).map_err(|e| e.to_string())?;
+            let st = sol
+                .state_at(t)
+                .map_err(StudyError::reference("(28) check"))?;
+            let mode = sol
+                .mode_at(t)
+                .map_err(StudyError::reference("(28) check"))?;
             let ddx = oham_model::system::rhs(p, mode, &st).v;
             let mu_bar = dim.mu_bar();
-            let mut bad = false;
+            let mut bad = None;
             // Split at the reference's event times (v has kinks there), ~0.01 per panel.
             let mut cuts = vec![0.0];
             cuts.extend(
@@ -122,17 +127,18 @@ pub fn compute(
             let mut memory = 0.0;
             for w in cuts.windows(2) {
                 let panels = ((w[1] - w[0]) / 0.01).ceil().max(1.0) as usize;
-                let rule = oham_optim::Quadrature::new(panels, 10).map_err(|e| e.to_string())?;
+                let rule = oham_optim::Quadrature::new(panels, 10)
+                    .map_err(StudyError::fit("(28) check: quadrature"))?;
                 memory += rule.integrate(w[0], w[1], |tau| match sol.state_at(s * tau) {
                     Ok(z) => mu_bar * (-mu_bar * (tb - tau)).exp() * s * z.v,
-                    Err(_) => {
-                        bad = true;
+                    Err(e) => {
+                        bad.get_or_insert(e);
                         f64::NAN
                     }
                 });
             }
-            if bad {
-                return Err("(28) check: reference out of range".into());
+            if let Some(e) = bad {
+                return Err(StudyError::reference("(28) check")(e));
             }
             let r = dim.residual(st.x, s * s * ddx, memory, oham_model::sgn(st.v)) / dim.k();
             worst = worst.max(r.abs());
@@ -149,13 +155,9 @@ pub fn compute(
 
     // ---- (41) vs (40)
     let s1 = &pw.steps()[0];
-    let eq41_vs_eq40 = match &s1.c_list {
-        Some(c) => {
-            let mut params: Vec<f64> = (1..=7)
-                .map(|i| c.get(&format!("C{i}")).copied().unwrap_or(f64::NAN))
-                .collect();
-            params.extend([s1.lambda, s1.omega]);
-            let eq = Eq40::new(p.mu()).map_err(|e| format!("Eq40: {e}"))?;
+    let eq41_vs_eq40 = match s1.printed_params(true) {
+        Some(params) => {
+            let eq = Eq40::new(p.mu()).map_err(StudyError::ansatz("Eq40"))?;
             let t0 = s1.interval[0];
             let without = eq
                 .closed_form(
@@ -165,7 +167,7 @@ pub fn compute(
                     },
                     &params,
                 )
-                .map_err(|e| format!("Eq40: {e}"))?;
+                .map_err(StudyError::ansatz("Eq40"))?;
             let with = eq
                 .closed_form(
                     &Start {
@@ -174,7 +176,7 @@ pub fn compute(
                     },
                     &params,
                 )
-                .map_err(|e| format!("Eq40: {e}"))?;
+                .map_err(StudyError::ansatz("Eq40"))?;
             let idx: Vec<usize> = (0..fine.len())
                 .filter(|&i| fine[i] >= s1.interval[0] && fine[i] <= s1.interval[1])
                 .collect();

@@ -6,17 +6,15 @@
 //! - `collocation`, `galerkin`: the paper's breakpoints, the other two criteria of §2.
 //!
 //! The paper's printed step-1 parameters are given to the step-1 multistart as one extra
-//! *start* (the optimiser still has to minimise J from there and from its generated starts).
-//! The paper modes are assembled here from `fit_plan` (the optimiser crate offers the driver,
-//! not a named "paper mode").
+//! *start* (the optimiser still has to minimise J from there and from its generated starts):
+//! every fit on the paper's steps is [`crate::paper::paper_mode`].
 
-use super::published::PrintedStep;
+use crate::StudyError;
+use crate::paper::{PaperVariant, paper_mode};
+use crate::published::Published;
 use oham_ansatz::{Ansatz, Eq40};
 use oham_model::Case;
-use oham_optim::{
-    Criterion, FitSettings, PiecewiseSolution, RefineSettings, SegmentPlan, SgnRule, fit_plan,
-    refine,
-};
+use oham_optim::{Criterion, FitSettings, PiecewiseSolution, RefineSettings, SgnRule, refine};
 use std::sync::Arc;
 
 /// Terms of the sgn series in the `paper-segments-fourier` fit (the paper prints "…").
@@ -44,8 +42,8 @@ pub struct FitRun {
     pub name: &'static str,
     /// In words.
     pub description: String,
-    /// `"least-squares"`, `"collocation"` or `"galerkin"`.
-    pub criterion: &'static str,
+    /// `"least-squares"`, `"collocation"` or `"galerkin"` (the criterion's name).
+    pub criterion: String,
     /// The piecewise solution.
     pub solution: PiecewiseSolution,
     /// Segments in order.
@@ -59,10 +57,6 @@ impl FitRun {
     pub fn x(&self, t: f64) -> f64 {
         self.solution.eval(t).map(|j| j.x).unwrap_or(f64::NAN)
     }
-}
-
-fn err(name: &str) -> impl Fn(oham_optim::OptimError) -> String + '_ {
-    move |e| format!("fit `{name}`: {e}")
 }
 
 fn describe(
@@ -97,35 +91,17 @@ fn describe(
     FitRun {
         name,
         description,
-        criterion: match criterion {
-            Criterion::LeastSquares => "least-squares",
-            Criterion::Collocation => "collocation",
-            Criterion::Galerkin => "galerkin",
-        },
+        criterion: criterion.to_string(),
         solution: sol,
         segments,
         seconds,
     }
 }
 
-/// The printed step-1 parameters `[C1..C7, λ, ω]` (or without ω), if the file lists them.
-fn paper_start(step1: &PrintedStep, with_omega: bool) -> Option<Vec<f64>> {
-    let c = step1.c_list.as_ref()?;
-    let mut p: Vec<f64> = (1..=7)
-        .map(|i| c.get(&format!("C{i}")).copied())
-        .collect::<Option<Vec<f64>>>()?;
-    p.push(step1.lambda);
-    if with_omega {
-        p.push(step1.omega);
-    }
-    Some(p)
-}
-
-/// Run every fit on `case`, with the paper's `steps` giving the breakpoints.
-pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
+/// Run every fit on `case`, with the published steps giving the breakpoints.
+pub fn run(case: &Case, published: &Published) -> Result<Vec<FitRun>, StudyError> {
     let mu = case.params().mu();
-    let mut bps = vec![steps[0].interval[0]];
-    bps.extend(steps.iter().map(|s| s.interval[1]));
+    let bps = published.breakpoints();
     let t0 = bps[0];
     let t1 = bps[bps.len() - 1];
     let bp_text = bps
@@ -133,35 +109,15 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
         .map(|b| b.to_string())
         .collect::<Vec<_>>()
         .join(", ");
-    let free: Arc<dyn Ansatz> = Arc::new(Eq40::new(mu).map_err(|e| format!("Eq40: {e}"))?);
-    let omega1 = steps[0].omega;
-    let fixed: Arc<dyn Ansatz> =
-        Arc::new(Eq40::with_fixed_omega(mu, omega1).map_err(|e| format!("Eq40: {e}"))?);
-    let plan = |first: &Arc<dyn Ansatz>, with_omega: bool| -> Vec<SegmentPlan> {
-        bps[1..]
-            .iter()
-            .enumerate()
-            .map(|(k, &t_end)| SegmentPlan {
-                t_end,
-                ansatz: if k == 0 {
-                    Arc::clone(first)
-                } else {
-                    Arc::clone(&free)
-                },
-                extra_starts: if k == 0 {
-                    paper_start(&steps[0], with_omega).into_iter().collect()
-                } else {
-                    Vec::new()
-                },
-                fourier_omega: None,
-            })
-            .collect()
-    };
+    let free: Arc<dyn Ansatz> = Arc::new(Eq40::new(mu).map_err(StudyError::ansatz("Eq40"))?);
+    let omega1 = published.steps[0].omega;
+    let fixed = PaperVariant::OmegaFixedFirst(omega1);
+    let paper = |variant, settings: &FitSettings| paper_mode(case, published, variant, settings);
     let mut out = Vec::new();
     let settings = FitSettings::default();
 
     let t = std::time::Instant::now();
-    let sol = fit_plan(case, t0, &plan(&free, true), &settings).map_err(err("paper-segments"))?;
+    let sol = paper(PaperVariant::OmegaFree, &settings)?;
     out.push(describe(
         "paper-segments",
         format!("eq. (40), least squares, breakpoints {bp_text}, ω free"),
@@ -171,8 +127,7 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
     ));
 
     let t = std::time::Instant::now();
-    let sol = fit_plan(case, t0, &plan(&fixed, false), &settings)
-        .map_err(err("paper-segments-omega-fixed"))?;
+    let sol = paper(fixed, &settings)?;
     out.push(describe(
         "paper-segments-omega-fixed",
         format!(
@@ -185,7 +140,7 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
 
     let t = std::time::Instant::now();
     let rs = RefineSettings::default();
-    let sol = refine(case, t0, t1, Arc::clone(&free), &rs).map_err(err("refined"))?;
+    let sol = refine(case, t0, t1, Arc::clone(&free), &rs).map_err(StudyError::fit("refined"))?;
     out.push(describe(
         "refined",
         format!(
@@ -204,9 +159,7 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
         sgn: SgnRule::Fourier(FOURIER_TERMS),
         ..FitSettings::default()
     };
-    let mut fplan = plan(&fixed, false);
-    fplan[0].fourier_omega = Some(omega1);
-    let sol = fit_plan(case, t0, &fplan, &s).map_err(err("paper-segments-fourier"))?;
+    let sol = paper(fixed, &s)?;
     out.push(describe(
         "paper-segments-fourier",
         format!(
@@ -230,7 +183,7 @@ pub fn run(case: &Case, steps: &[PrintedStep]) -> Result<Vec<FitRun>, String> {
             criterion,
             ..FitSettings::default()
         };
-        let sol = fit_plan(case, t0, &plan(&free, true), &s).map_err(err(name))?;
+        let sol = paper(PaperVariant::OmegaFree, &s)?;
         out.push(describe(
             name,
             format!("eq. (40), {words}, breakpoints {bp_text}, ω free"),

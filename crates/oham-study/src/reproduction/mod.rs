@@ -16,28 +16,64 @@ mod fits;
 mod functional;
 mod output;
 mod plot;
-mod published;
 mod reference;
 mod report;
 
 use self::fits::FitRun;
 use self::output::*;
-use self::published::{PrintedPiecewise, Published, StepCandidate};
+use crate::StudyError;
+use crate::args::{COMMITTED_FIG5, REPRODUCE_OUT, or_default};
+use crate::error::{create_dir, write_file};
+use crate::published::{PUBLISHED_ORIGIN, PrintedPiecewise, Published, StepCandidate};
+use oham::score::{Score, uniform_grid};
 use oham_model::Params;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Options of the reproduction.
-#[derive(Debug, Clone, PartialEq)]
+/// Options of the reproduction: the flags of `oham reproduce` and `cargo xtask reproduce`.
+#[derive(Debug, Clone, PartialEq, Default, clap::Args)]
 pub struct ReproduceOpts {
-    /// Output directory.
-    pub out: PathBuf,
-    /// Compare with this committed `fig5.json` (read before anything is written).
-    pub check: Option<PathBuf>,
-    /// The paper's published coefficients (the repository's `data/published.json`).
-    pub published: PathBuf,
+    /// Output directory for fig5.svg, fig5.csv, fig5.json and report.md [default:
+    /// target/reproduce].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Compare with a committed fig5.json [default: docs/reproduction/fig5.json], read before
+    /// anything is written, and fail, naming the field, if a value drifted (relative 1e-9 for
+    /// the reference and the printed formulas, 1e-6 for the fits).
+    #[arg(long, num_args = 0..=1)]
+    pub check: Option<Option<PathBuf>>,
+    /// The paper's published coefficients, a file of the form of data/published.json
+    /// [default: the copy built into the program].
+    #[arg(long)]
+    pub published: Option<PathBuf>,
+}
+
+impl ReproduceOpts {
+    /// The same options with the unset paths at their defaults under `root` (`cargo xtask`
+    /// passes the workspace root).
+    pub fn with_root(self, root: &Path) -> Self {
+        Self {
+            out: Some(or_default(&self.out, root, REPRODUCE_OUT)),
+            check: self
+                .check
+                .map(|c| Some(c.unwrap_or_else(|| root.join(COMMITTED_FIG5)))),
+            published: self.published,
+        }
+    }
+
+    /// The output directory.
+    pub fn out_dir(&self) -> PathBuf {
+        or_default(&self.out, Path::new(""), REPRODUCE_OUT)
+    }
+
+    /// The committed file to compare with, if `--check` was given.
+    pub fn check_file(&self) -> Option<PathBuf> {
+        self.check
+            .as_ref()
+            .map(|c| c.clone().unwrap_or_else(|| PathBuf::from(COMMITTED_FIG5)))
+    }
 }
 
 /// What a run produced besides its files.
@@ -52,28 +88,10 @@ pub const N_FINE: usize = 2001;
 /// Spacing of the Fig. 5 table grid.
 pub const GRID_STEP: f64 = 0.25;
 
-/// Error statistics of `x` against `r` over the index range `idx`.
+/// Error statistics `(max, rms)` of `x` against `r` over the index range `idx`.
 fn errors(x: &[f64], r: &[f64], idx: impl Iterator<Item = usize>) -> (f64, f64) {
-    let (mut max, mut sq, mut n) = (0.0f64, 0.0, 0usize);
-    for i in idx {
-        let e = x[i] - r[i];
-        // A NaN must show, not vanish in `max`.
-        max = if e.is_nan() || max.is_nan() {
-            f64::NAN
-        } else {
-            max.max(e.abs())
-        };
-        sq += e * e;
-        n += 1;
-    }
-    (
-        max,
-        if n == 0 {
-            f64::NAN
-        } else {
-            (sq / n as f64).sqrt()
-        },
-    )
+    let s = Score::of_pairs(idx.map(|i| (x[i], r[i])));
+    (s.max_abs, s.rms)
 }
 
 /// Indices of fine-grid points in `[a, b)` (`[a, b]` when `last`).
@@ -84,39 +102,37 @@ fn in_interval(t: &[f64], a: f64, b: f64, last: bool) -> impl Iterator<Item = us
 /// Run the reproduction; `progress` receives one line per finished stage and fit.
 ///
 /// # Errors
-/// [`crate::Error::Task`] naming what failed: an unreadable or invalid input, a failed solver
-/// or fit, an unwritable output, or (with `check`) a value that drifted from the committed file.
-pub fn run(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Outcome, crate::Error> {
-    run_inner(opts, progress).map_err(|message| crate::Error::Task {
-        task: "reproduce",
-        message,
-    })
-}
-
-fn run_inner(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Outcome, String> {
+/// A [`StudyError`] naming what failed: an unreadable or invalid input, a failed solver or
+/// fit, an unwritable output, or (with `check`) a value that drifted from the committed file
+/// ([`StudyError::Drift`]).
+pub fn run(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Outcome, StudyError> {
     let t_total = Instant::now();
     let mut timing = BTreeMap::new();
     // Read the committed result before anything is written: `--out docs/reproduction --check`
     // must compare with what was committed, not with this run's own file.
-    let committed = match &opts.check {
-        Some(path) => Some((path, check::read_committed(path)?)),
+    let committed = match opts.check_file() {
+        Some(path) => {
+            let old = check::read_committed(&path)?;
+            Some((path, old))
+        }
         None => None,
     };
-    std::fs::create_dir_all(&opts.out)
-        .map_err(|e| format!("cannot create output directory {}: {e}", opts.out.display()))?;
-    probe_writable(&opts.out)?;
+    let out_dir = opts.out_dir();
+    create_dir(&out_dir)?;
+    probe_writable(&out_dir)?;
 
-    let published = Published::load(&opts.published)?;
+    let (published, origin) = match &opts.published {
+        Some(path) => (Published::load(path)?, path.display().to_string()),
+        None => (Published::paper()?, PUBLISHED_ORIGIN.to_string()),
+    };
     let pj = published.parameters.clone();
     let case = pj
         .to_case("parameters")
-        .map_err(|e| format!("{}: {e}", opts.published.display()))?;
+        .map_err(StudyError::oham(origin.clone()))?;
     let params = *case.params();
     let t0 = published.steps[0].interval[0];
     let t1 = published.steps[published.steps.len() - 1].interval[1];
-    let fine: Vec<f64> = (0..N_FINE)
-        .map(|i| t0 + (t1 - t0) * i as f64 / (N_FINE - 1) as f64)
-        .collect();
+    let fine = uniform_grid(t0, t1, N_FINE - 1);
     let n_grid = ((t1 - t0) / GRID_STEP).round() as usize + 1;
     let grid: Vec<f64> = (0..n_grid).map(|i| t0 + GRID_STEP * i as f64).collect();
 
@@ -196,7 +212,7 @@ fn run_inner(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Out
         let sref = refs
             .dop853
             .state_at(tb)
-            .map_err(|e| format!("reference at t = {tb}: {e}"))?;
+            .map_err(StudyError::reference(format!("reference at t = {tb}")))?;
         jumps.push(JumpOut {
             t: tb,
             x_left: l[0],
@@ -209,7 +225,7 @@ fn run_inner(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Out
     }
     let first = pw.steps()[0].eval(t0);
     let published_out = PublishedOut {
-        source: format!("data/published.json ({})", published.source),
+        source: format!("{origin} ({})", published.source),
         x: grid.iter().map(|&t| pw.x(t)).collect(),
         x_dot_at_0: first[1],
         x_at_0: first[0],
@@ -224,7 +240,7 @@ fn run_inner(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Out
 
     // ---- 3. fits
     let t = Instant::now();
-    let runs = fits::run(&case, &published.steps)?;
+    let runs = fits::run(&case, &published)?;
     timing.insert("fits".to_string(), t.elapsed().as_secs_f64());
     for r in &runs {
         timing.insert(format!("fit:{}", r.name), r.seconds);
@@ -261,12 +277,12 @@ fn run_inner(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Out
         errata_evidence: evidence,
         timing_s: BTreeMap::new(),
     };
-    let out = &opts.out;
-    write(
+    let out = &out_dir;
+    write_file(
         &out.join("fig5.csv"),
         &report::csv(&fig, &fine, &ref_x_fine, &pub_fine, &fit_fine),
     )?;
-    write(&out.join("report.md"), &report::markdown(&fig))?;
+    write_file(&out.join("report.md"), &report::markdown(&fig))?;
     let refined = fig
         .fits
         .iter()
@@ -306,9 +322,11 @@ fn run_inner(opts: &ReproduceOpts, progress: &mut dyn FnMut(&str)) -> Result<Out
     stage(progress, "output", t);
     timing.insert("total".to_string(), t_total.elapsed().as_secs_f64());
     fig.timing_s = timing;
-    let json =
-        serde_json::to_string_pretty(&fig).map_err(|e| format!("serialising fig5.json: {e}"))?;
-    write(&out.join("fig5.json"), &(json.clone() + "\n"))?;
+    let json = serde_json::to_string_pretty(&fig).map_err(|source| StudyError::Json {
+        origin: "fig5.json (serialising)".to_string(),
+        source,
+    })?;
+    write_file(&out.join("fig5.json"), &(json.clone() + "\n"))?;
 
     let mut text = report::stdout_text(&fig);
     let _ = writeln!(
@@ -409,11 +427,10 @@ fn step1_table(p: &Published, fits: &[FitOut], paper_j: f64) -> Vec<Step1Row> {
 }
 
 /// Fail early, with one line, if the output directory cannot be written.
-fn probe_writable(dir: &Path) -> Result<(), String> {
+fn probe_writable(dir: &Path) -> Result<(), StudyError> {
     let probe = dir.join(".oham-write-probe");
-    std::fs::write(&probe, b"")
-        .map_err(|e| format!("output directory {} is not writable: {e}", dir.display()))?;
-    std::fs::remove_file(&probe).map_err(|e| format!("output directory {}: {e}", dir.display()))
+    std::fs::write(&probe, b"").map_err(StudyError::write(dir))?;
+    std::fs::remove_file(&probe).map_err(StudyError::write(dir))
 }
 
 /// One progress line per finished stage.
@@ -422,10 +439,6 @@ fn stage(progress: &mut dyn FnMut(&str), name: &str, since: Instant) {
         "stage `{name}` done in {:.3} s",
         since.elapsed().as_secs_f64()
     ));
-}
-
-fn write(path: &Path, text: &str) -> Result<(), String> {
-    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! The machine-readable result, `fig5.json`: one struct tree, serialised with serde_json.
 //! The report, the stdout tables and the check all read from this one value.
 
-use super::published::ParamsJson;
+use crate::published::ParamsJson;
 use serde::Serialize;
 use std::collections::BTreeMap;
 

@@ -4,6 +4,7 @@
 //! approximation), our refined fit dashed, the paper's step boundaries as thin vertical lines.
 //! Bottom panel: |x̄ − x_ref| on a log scale for the published formulas and our fits.
 
+use crate::StudyError;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -44,8 +45,11 @@ fn err_series(x: &[f64], r: &[f64], t: &[f64]) -> Vec<(f64, f64)> {
 }
 
 /// Draw the figure into `path`.
-pub fn draw(path: &Path, d: &PlotData<'_>) -> Result<(), String> {
-    let e = |e: &dyn std::fmt::Display| format!("plotting {}: {e}", path.display());
+pub fn draw(path: &Path, d: &PlotData<'_>) -> Result<(), StudyError> {
+    let e = |e: &dyn std::fmt::Display| StudyError::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     let root = SVGBackend::new(path, (900, 860)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let (top, bottom) = root.split_vertically(500);

@@ -1,6 +1,7 @@
 //! Stage 1: the numerical references — DOP853 (rtol = atol = 1e-12, event location, exact
 //! stick–slip) and the paper's fixed-step RK4 (h = 1e-3) beside it.
 
+use crate::StudyError;
 use oham_model::Case;
 use oham_reference::{Dop853, Problem, Rk4, Solution};
 
@@ -20,21 +21,17 @@ pub struct References {
 }
 
 /// Solve the case on `[t0, t1]` with both methods.
-pub fn solve(case: Case, t0: f64, t1: f64) -> Result<References, String> {
-    let problem = Problem::new(case, t0, t1).map_err(|e| format!("reference problem: {e}"))?;
+pub fn solve(case: Case, t0: f64, t1: f64) -> Result<References, StudyError> {
+    let problem = Problem::new(case, t0, t1).map_err(StudyError::reference("reference problem"))?;
     let dop853 = Dop853::new(TOL, TOL)
-        .map_err(|e| format!("DOP853: {e}"))?
-        .solve(&problem)
-        .map_err(|e| format!("DOP853: {e}"))?;
+        .and_then(|m| m.solve(&problem))
+        .map_err(StudyError::reference("DOP853"))?;
     let rk4 = Rk4::new(RK4_H)
-        .map_err(|e| format!("RK4: {e}"))?
-        .solve(&problem)
-        .map_err(|e| format!("RK4: {e}"))?;
+        .and_then(|m| m.solve(&problem))
+        .map_err(StudyError::reference("RK4"))?;
     let rk4_switch_aware = Rk4::new(RK4_H)
-        .map_err(|e| format!("RK4: {e}"))?
-        .switch_aware(true)
-        .solve(&problem)
-        .map_err(|e| format!("switch-aware RK4: {e}"))?;
+        .and_then(|m| m.switch_aware(true).solve(&problem))
+        .map_err(StudyError::reference("switch-aware RK4"))?;
     Ok(References {
         dop853,
         rk4,
@@ -43,13 +40,13 @@ pub fn solve(case: Case, t0: f64, t1: f64) -> Result<References, String> {
 }
 
 /// `(x, v)` of a solution on a grid.
-pub fn sample(sol: &Solution, grid: &[f64]) -> Result<(Vec<f64>, Vec<f64>), String> {
+pub fn sample(sol: &Solution, grid: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StudyError> {
     let mut x = Vec::with_capacity(grid.len());
     let mut v = Vec::with_capacity(grid.len());
     for &t in grid {
         let s = sol
             .state_at(t)
-            .map_err(|e| format!("reference at t = {t}: {e}"))?;
+            .map_err(StudyError::reference(format!("reference at t = {t}")))?;
         x.push(s.x);
         v.push(s.v);
     }

@@ -1,6 +1,8 @@
-//! The paper's printed approximations (41), (42), (43), evaluated exactly as printed.
+//! The paper's published data — the §4 parameters and the printed approximations (41), (42),
+//! (43), evaluated exactly as printed — from the project's one copy of them,
+//! `crates/oham-study/data/published.json`, embedded in the crate ([`Published::paper`]).
 //!
-//! `data/published.json` holds, per step, the coefficients of the form
+//! The file holds, per step, the coefficients of the form
 //!
 //! ```text
 //! x̄(t) = [(p2 t² + p0) cos ωt + (q2 t² + q1 t + q0) sin ωt] e^{−λt}
@@ -11,6 +13,7 @@
 //! constant terms equal the previous formula's value at the step start only if read that way).
 //! Nothing is corrected: the exponent `l3` is used as printed, not recomputed as 3λ.
 
+use crate::StudyError;
 use oham_ansatz::{Term, TermSum};
 use oham_model::{Candidate, Jet};
 use serde::Deserialize;
@@ -18,7 +21,13 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The §4 parameters as listed in the JSON file.
-pub type ParamsJson = crate::config::CaseValues;
+pub type ParamsJson = oham::config::CaseValues;
+
+/// The text of `data/published.json` (inside this package, so that `cargo package` ships it).
+pub const PUBLISHED_JSON: &str = include_str!("../data/published.json");
+
+/// How [`Published::paper`] names its origin in messages and reports.
+pub const PUBLISHED_ORIGIN: &str = "data/published.json";
 
 /// One printed step: its interval, equation number and the coefficients of the form above.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -74,32 +83,93 @@ pub struct Published {
 }
 
 impl Published {
-    /// Read and validate `data/published.json`.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    /// The paper's data as the crate embeds it ([`PUBLISHED_JSON`]).
+    ///
+    /// # Errors
+    /// As [`Published::parse`] (the embedded copy is valid: a test holds it).
+    pub fn paper() -> Result<Self, StudyError> {
+        Self::parse(PUBLISHED_JSON, PUBLISHED_ORIGIN)
+    }
+
+    /// Read and validate a file of the same form.
+    ///
+    /// # Errors
+    /// [`StudyError::Read`] naming the file; otherwise as [`Published::parse`].
+    pub fn load(path: &Path) -> Result<Self, StudyError> {
+        let text = std::fs::read_to_string(path).map_err(StudyError::read(path))?;
         Self::parse(&text, &path.display().to_string())
     }
 
     /// Parse and check the published data; `origin` names it in messages.
-    pub fn parse(text: &str, origin: &str) -> Result<Self, String> {
-        let p: Published =
-            serde_json::from_str(text).map_err(|e| format!("cannot parse {origin}: {e}"))?;
+    ///
+    /// # Errors
+    /// [`StudyError::Json`] for text that is not of the form; [`StudyError::Invalid`] for no
+    /// steps, steps that do not join, or an empty interval.
+    pub fn parse(text: &str, origin: &str) -> Result<Self, StudyError> {
+        let p: Published = serde_json::from_str(text).map_err(|source| StudyError::Json {
+            origin: origin.to_string(),
+            source,
+        })?;
+        let invalid = |field: String, value: String, rule| StudyError::Invalid {
+            origin: origin.to_string(),
+            field,
+            value,
+            rule,
+        };
         if p.steps.is_empty() {
-            return Err(format!("{origin}: `steps` is empty"));
+            return Err(invalid("steps".into(), "[]".into(), "must not be empty"));
         }
         for (i, w) in p.steps.windows(2).enumerate() {
             if w[0].interval[1] != w[1].interval[0] {
-                return Err(format!(
-                    "{origin}: steps[{}].interval does not start where steps[{i}] ends",
-                    i + 1
+                return Err(invalid(
+                    format!("steps[{}].interval", i + 1),
+                    format!("{:?}", w[1].interval),
+                    "must start where the previous step ends",
                 ));
             }
         }
-        if p.steps.iter().any(|s| s.interval[1] <= s.interval[0]) {
-            return Err(format!("{origin}: a step has an empty interval"));
+        if let Some((i, s)) = p
+            .steps
+            .iter()
+            .enumerate()
+            .find(|(_, s)| s.interval[1] <= s.interval[0])
+        {
+            return Err(invalid(
+                format!("steps[{i}].interval"),
+                format!("{:?}", s.interval),
+                "must not be empty",
+            ));
         }
         Ok(p)
+    }
+
+    /// The breakpoints: the first step's start, then every step's end.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let mut b = vec![self.steps[0].interval[0]];
+        b.extend(self.steps.iter().map(|s| s.interval[1]));
+        b
+    }
+
+    /// The printed step-1 parameters `[C1..C7, λ, ω]` (without `ω` if `!with_omega`), if the
+    /// file lists C1..C7 (§4, above eq. (41)).
+    pub fn printed_step1(&self, with_omega: bool) -> Option<Vec<f64>> {
+        self.steps[0].printed_params(with_omega)
+    }
+}
+
+impl PrintedStep {
+    /// The eq. (40) parameters `[C1..C7, λ, ω]` as printed (without `ω` if `!with_omega`), if
+    /// the step lists C1..C7 (the paper does for step 1 only).
+    pub fn printed_params(&self, with_omega: bool) -> Option<Vec<f64>> {
+        let c = self.c_list.as_ref()?;
+        let mut p: Vec<f64> = (1..=7)
+            .map(|i| c.get(&format!("C{i}")).copied())
+            .collect::<Option<Vec<f64>>>()?;
+        p.push(self.lambda);
+        if with_omega {
+            p.push(self.omega);
+        }
+        Some(p)
     }
 }
 
@@ -268,8 +338,7 @@ mod tests {
     }
 
     fn load() -> Published {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/published.json");
-        Published::load(std::path::Path::new(path)).expect("data/published.json")
+        Published::paper().expect("the embedded data/published.json is valid")
     }
 
     #[test]
