@@ -1,6 +1,6 @@
 //! Measurements on the paper's case, errors against DOP853 (rtol 1e-12) on 2001 points.
 //!
-//! `cargo run --release -p oham-optim --example explore -- MODE [COUNT]`, MODE one of:
+//! `cargo run --release -p oham-study --example explore -- MODE [COUNT]`, MODE one of:
 //! `paper`, `paperfixed` (paper mode, ω free / ω = 1.17 on step 1, COUNT generated starts),
 //! `fourier` (paper mode, 5-term Fourier sgn), `lsb`, `collocb`, `galerkinb` (paper
 //! breakpoints per criterion), `refine`, `colloc`, `galerkin` (refined mode per criterion),
@@ -13,6 +13,13 @@
 use oham_ansatz::{Ansatz, Eq40};
 use oham_model::{Candidate, Case};
 use oham_optim::*;
+use oham_study::paper::{PaperVariant, paper_mode};
+
+/// The paper's published data and its printed step-1 parameters, from `oham_study::published`.
+static PUBLISHED: std::sync::LazyLock<oham_study::published::Published> =
+    std::sync::LazyLock::new(|| oham_study::published::Published::paper().unwrap());
+static PRINTED_STEP1: std::sync::LazyLock<Vec<f64>> =
+    std::sync::LazyLock::new(|| PUBLISHED.printed_step1(true).unwrap());
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -131,7 +138,7 @@ fn main() {
                 "galerkinb" => Criterion::Galerkin,
                 _ => Criterion::LeastSquares,
             };
-            paper_mode(&case, PaperVariant::OmegaFree, &s).unwrap()
+            paper_mode(&case, &PUBLISHED, PaperVariant::OmegaFree, &s).unwrap()
         }
         "galfromls" => {
             let a = Eq40::new(mu).unwrap();
@@ -193,7 +200,7 @@ fn main() {
             let mut s = FitSettings::default();
             s.multistart.count = count;
             s.sgn = SgnRule::Fourier(5);
-            paper_mode(&case, PaperVariant::OmegaFree, &s).unwrap()
+            paper_mode(&case, &PUBLISHED, PaperVariant::OmegaFree, &s).unwrap()
         }
         "paper" | "paperfixed" => {
             let mut s = FitSettings::default();
@@ -209,7 +216,7 @@ fn main() {
             } else {
                 PaperVariant::OmegaFixedFirst(1.17)
             };
-            paper_mode(&case, v, &s).unwrap()
+            paper_mode(&case, &PUBLISHED, v, &s).unwrap()
         }
         "exp" => {
             let mut s = RefineSettings::default();

@@ -3,7 +3,7 @@
 //! printed parameters and from a generic start (C's 0, λ = 0.3, ω = 2); then the step-1
 //! multistart with default settings.
 //!
-//! `cargo run --release -p oham-optim --example lm_vs_gn`
+//! `cargo run --release -p oham-study --example lm_vs_gn`
 #![allow(clippy::print_stdout)]
 #![allow(missing_docs)]
 use argmin::core::{Error, Executor, Jacobian, Operator};
@@ -12,6 +12,12 @@ use nalgebra::{DMatrix, DVector};
 use oham_ansatz::{Ansatz, Eq40, Start};
 use oham_model::Case;
 use oham_optim::*;
+
+/// The paper's published data and its printed step-1 parameters, from `oham_study::published`.
+static PUBLISHED: std::sync::LazyLock<oham_study::published::Published> =
+    std::sync::LazyLock::new(|| oham_study::published::Published::paper().unwrap());
+static PRINTED_STEP1: std::sync::LazyLock<Vec<f64>> =
+    std::sync::LazyLock::new(|| PUBLISHED.printed_step1(true).unwrap());
 
 struct Gn<'p, 'a>(&'p SegmentProblem<'a>);
 
@@ -70,7 +76,7 @@ fn main() {
         lm.geodesic = v == "1";
     }
     let generic = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 2.0];
-    for (label, p0) in [("paper", PRINTED_STEP1), ("generic", generic)] {
+    for (label, p0) in [("paper", <[f64; 9]>::try_from(PRINTED_STEP1.as_slice()).unwrap()), ("generic", generic)] {
         let t = std::time::Instant::now();
         let f = fit_local(&problem, &p0, &lm).unwrap();
         println!(

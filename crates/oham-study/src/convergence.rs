@@ -222,6 +222,29 @@ fn run_one(
     })
 }
 
+/// One cell of the study, as a line of `convergence.jsonl`: case `case` of [`CASES`], family
+/// `family` of [`families`], tolerance `tol` (`J/L`).
+///
+/// # Errors
+/// [`StudyError::Invalid`] for an index out of range; otherwise as [`run`].
+pub fn run_cell(case: usize, family: usize, tol: f64) -> Result<Run, StudyError> {
+    let fams = families();
+    let out_of_range = |field: &str, value: usize, rule| StudyError::Invalid {
+        origin: "convergence cell".to_string(),
+        field: field.to_string(),
+        value: value.to_string(),
+        rule,
+    };
+    if case >= CASES.len() {
+        return Err(out_of_range("case", case, "must index CASES"));
+    }
+    let f = fams
+        .get(family)
+        .ok_or_else(|| out_of_range("family", family, "must index families()"))?;
+    let (c, reference) = case_and_reference(case)?;
+    run_one(case, &c, &reference, f, tol)
+}
+
 /// Run the study; `progress(done, total)` after each run.
 ///
 /// # Errors
