@@ -355,8 +355,9 @@ fn bad_input_exits_2_naming_the_field() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("simulate"));
 }
 
-/// `oham reproduce` runs the same code as `cargo xtask reproduce`: from the repository's
-/// data, its `--check` against the committed `fig5.json` passes and the files are written.
+/// `oham reproduce` runs the same code as `cargo xtask reproduce`: from the published data
+/// built into the program, its `--check` against the committed `fig5.json` passes and the
+/// files are written.
 #[test]
 fn reproduce_checks_against_the_committed_run() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -365,10 +366,6 @@ fn reproduce_checks_against_the_committed_run() {
         "reproduce",
         "--out",
         out.to_str().unwrap(),
-        "--published",
-        root.join("crates/oham-study/data/published.json")
-            .to_str()
-            .unwrap(),
         "--check",
         root.join("docs/reproduction/fig5.json").to_str().unwrap(),
     ]);

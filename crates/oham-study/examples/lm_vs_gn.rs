@@ -76,7 +76,13 @@ fn main() {
         lm.geodesic = v == "1";
     }
     let generic = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 2.0];
-    for (label, p0) in [("paper", <[f64; 9]>::try_from(PRINTED_STEP1.as_slice()).unwrap()), ("generic", generic)] {
+    for (label, p0) in [
+        (
+            "paper",
+            <[f64; 9]>::try_from(PRINTED_STEP1.as_slice()).unwrap(),
+        ),
+        ("generic", generic),
+    ] {
         let t = std::time::Instant::now();
         let f = fit_local(&problem, &p0, &lm).unwrap();
         println!(

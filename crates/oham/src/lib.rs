@@ -1,16 +1,22 @@
 //! **oham** — the Optimal Homotopy Asymptotic Method for Bingham (magnetorheological) damper
-//! models, as one dependency: the layers re-exported, and the product layer a user of the
-//! command-line tool works with — TOML configuration ([`config`]), the computations behind the
-//! commands with serialisable results ([`run`]), their figures ([`plot`]), the reproduction of
-//! the paper's §4 and Fig. 5 with its drift check ([`reproduction`]), and the robustness sweep
-//! over random dampers ([`sweep`]), and a fit's closed forms in text, LaTeX, Python or
-//! Mathematica ([`export`]), and the convergence study over ansatz families and tolerances
-//! ([`convergence`]).
+//! models, as one dependency: the layers re-exported, and the product layer a user works with.
+//!
+//! | item | what it is for |
+//! |---|---|
+//! | [`config::Config`] | a validated TOML configuration (`Config::load`, `Config::from_toml`): the case, the interval, the `[fit]` settings ([`config::FitConfig`], [`config::AnsatzChoice`]) |
+//! | [`run::simulate`], [`run::Simulation`] | the reference solution on a grid |
+//! | [`run::fit`], [`run::FitReport`] | the OHAM approximation through stick and slip, compared with the reference |
+//! | [`score::Score`], [`score::uniform_grid`] | the one scoring rule: max and RMS error against the reference on a grid |
+//! | [`plot`] | the figures of a simulation or a fit (SVG) |
+//! | [`export::export`] | a fit report's closed forms in text, LaTeX, Python or Mathematica |
+//! | [`Error`] | the crate's one error type ([`Error::is_input`]: bad input or a failed computation) |
 //!
 //! The layers, arrows pointing one way: [`model`] (equation (29), parameters, operators) ←
 //! [`reference`](mod@reference) (DOP853 and RK4 with exact Filippov stick–slip) and [`ansatz`] (closed-form
 //! families with exact memory, eq. (40)) ← [`optim`] (`J = ∫R²`, Levenberg–Marquardt,
-//! multistart, the segment driver through stick and slip) ← this crate ← the `oham` binary.
+//! multistart, the segment driver through stick and slip) ← this crate. The studies (the
+//! paper's reproduction, the robustness sweep, the convergence study) are the `oham-study`
+//! crate; the `oham` command-line tool is `oham-cli`.
 //!
 //! ```
 //! let cfg = oham::config::Config::from_toml(
@@ -57,11 +63,12 @@
 //! // The reference with the same law (the problem supplies the initial state and interval).
 //! let problem = Problem::new(Case::new(*Case::PAPER.params(), 2.0, 0.0)?, 0.0, 5.0)?;
 //! let reference = Dop853::new(1e-12, 1e-12)?.solve_with_law(&problem, &law)?;
-//! let err = (0..=100)
-//!     .map(|i| 0.05 * i as f64)
-//!     .map(|t| (oham.eval(t).unwrap().x - reference.state_at(t).unwrap().x).abs())
-//!     .fold(0.0, f64::max);
-//! assert!(err < 1e-4, "{err}");
+//! let score = oham::score::Score::against(
+//!     |t| oham.eval(t).map(|j| j.x),
+//!     &reference,
+//!     oham::score::uniform_grid(0.0, 5.0, 100),
+//! )?;
+//! assert!(score.max_abs < 1e-4, "{}", score.max_abs);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
