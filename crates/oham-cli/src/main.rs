@@ -74,7 +74,7 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
-    /// The OHAM approximation per [fit] (through stick and slip), compared with the reference.
+    /// The OHAM approximation per \[fit\] (through stick and slip), compared with the reference.
     Fit {
         /// The TOML configuration.
         config: PathBuf,

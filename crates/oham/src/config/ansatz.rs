@@ -62,7 +62,7 @@ impl std::fmt::Display for AnsatzChoice {
 
 impl AnsatzChoice {
     /// The tool's default ansatz: the builder's grid of `sⁿ e^{−λs} {cos, sin}(hωs)`, `n ≤ 2`,
-    /// `h = 1, 2, 3` (18 parameters per segment; see [`DEFAULT_TOL`]).
+    /// `h = 1, 2, 3` (18 parameters per segment; see [`DEFAULT_TOL`](super::DEFAULT_TOL)).
     pub fn recommended() -> Self {
         AnsatzChoice::Grid {
             degree: 2,
