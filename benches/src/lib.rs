@@ -13,10 +13,10 @@
 
 use argmin::core::{Error, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
-use oham_ansatz::{Ansatz, Eq40, Start};
+use oham_ansatz::{Ansatz, Eq40};
 use oham_model::Case;
 use oham_optim::functional::to_internal;
-use oham_optim::{Criterion, FitSettings, SegmentProblem, SegmentSetup, SgnRule};
+use oham_optim::{FitSettings, SegmentProblem, SegmentSetup};
 
 pub use oham_ansatz as ansatz;
 
@@ -32,27 +32,16 @@ pub fn paper_step1_params() -> [f64; 9] {
     }
 }
 
-/// The ansatz of the first step and its segment setup on `[0, 3.5]`.
+/// The ansatz of the first step and its segment setup on `[0, 3.5]`
+/// ([`oham_study::paper::step1_setup`] with the optimiser's default quadrature).
 pub fn paper_step1() -> (Eq40, SegmentSetup) {
-    let case = Case::PAPER;
-    let ansatz = match Eq40::new(case.params().mu()) {
-        Ok(a) => a,
-        Err(e) => unreachable!("μ of the paper's case is valid: {e}"),
-    };
-    let setup = SegmentSetup {
-        params: *case.params(),
-        start: Start {
-            x0: case.a(),
-            v0: case.v0(),
-        },
-        y0: 0.0,
-        length: 3.5,
-        quadrature: FitSettings::default().quadrature,
-        sgn: SgnRule::Exact,
-        criterion: Criterion::LeastSquares,
-        fourier_omega: None,
-    };
-    (ansatz, setup)
+    let published = oham_study::published::Published::paper();
+    match published.and_then(|p| {
+        oham_study::paper::step1_setup(&Case::PAPER, &p, FitSettings::default().quadrature)
+    }) {
+        Ok(s) => s,
+        Err(e) => unreachable!("the paper's step 1 is a valid problem: {e}"),
+    }
 }
 
 /// The internal coordinates of [`paper_step1_params`] for `ansatz`.

@@ -62,13 +62,8 @@ fn run(task: Task) -> Result<(), (&'static str, StudyError)> {
             let opts = opts.with_root(&root);
             let start = std::time::Instant::now();
             let progress = |done: usize, total: usize, failed: usize| {
-                eprint!(
-                    "\rsweep: {done}/{total} cases, {failed} failing the target, {:.0} s",
-                    start.elapsed().as_secs_f64()
-                );
-                if done == total {
-                    eprintln!();
-                }
+                let line = oham_study::sweep::progress_line(done, total, failed, start.elapsed());
+                status(&line, done == total);
             };
             oham_study::sweep::run(&opts, &progress).map_err(|e| ("sweep", e))?;
             println!("sweep: wrote {}", opts.out_dir().display());
@@ -77,19 +72,22 @@ fn run(task: Task) -> Result<(), (&'static str, StudyError)> {
             let opts = opts.with_root(&root);
             let start = std::time::Instant::now();
             let progress = |done: usize, total: usize| {
-                eprint!(
-                    "\rconvergence: {done}/{total} runs, {:.0} s",
-                    start.elapsed().as_secs_f64()
-                );
-                if done == total {
-                    eprintln!();
-                }
+                let line = oham_study::convergence::progress_line(done, total, start.elapsed());
+                status(&line, done == total);
             };
             oham_study::convergence::run(&opts, &progress).map_err(|e| ("convergence", e))?;
             println!("convergence: wrote {}", opts.out_dir().display());
         }
     }
     Ok(())
+}
+
+/// A progress line over the previous one on standard error; a newline after the last.
+fn status(line: &str, last: bool) {
+    eprint!("\r{line}");
+    if last {
+        eprintln!();
+    }
 }
 
 fn main() -> ExitCode {

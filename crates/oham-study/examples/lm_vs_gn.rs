@@ -9,15 +9,9 @@
 use argmin::core::{Error, Executor, Jacobian, Operator};
 use argmin::solver::gaussnewton::GaussNewton;
 use nalgebra::{DMatrix, DVector};
-use oham_ansatz::{Ansatz, Eq40, Start};
+use oham_ansatz::Ansatz;
 use oham_model::Case;
 use oham_optim::*;
-
-/// The paper's published data and its printed step-1 parameters, from `oham_study::published`.
-static PUBLISHED: std::sync::LazyLock<oham_study::published::Published> =
-    std::sync::LazyLock::new(|| oham_study::published::Published::paper().unwrap());
-static PRINTED_STEP1: std::sync::LazyLock<Vec<f64>> =
-    std::sync::LazyLock::new(|| PUBLISHED.printed_step1(true).unwrap());
 
 struct Gn<'p, 'a>(&'p SegmentProblem<'a>);
 
@@ -50,20 +44,11 @@ impl Jacobian for Gn<'_, '_> {
 
 fn main() {
     let case = Case::PAPER;
-    let ansatz = Eq40::new(case.params().mu()).unwrap();
-    let setup = SegmentSetup {
-        params: *case.params(),
-        start: Start {
-            x0: case.a(),
-            v0: case.v0(),
-        },
-        y0: 0.0,
-        length: 3.5,
-        quadrature: FitSettings::default().quadrature,
-        sgn: SgnRule::Exact,
-        criterion: Criterion::LeastSquares,
-        fourier_omega: None,
-    };
+    // The paper's data, from the project's one copy of it.
+    let paper = oham_study::published::Published::paper().unwrap();
+    let printed: [f64; 9] = paper.printed_step1(true).unwrap().try_into().unwrap();
+    let (ansatz, setup) =
+        oham_study::paper::step1_setup(&case, &paper, FitSettings::default().quadrature).unwrap();
     let problem = SegmentProblem::new(setup, &ansatz).unwrap();
     let mut lm = LmSettings::default();
     if let Ok(v) = std::env::var("ITERS") {
@@ -76,13 +61,7 @@ fn main() {
         lm.geodesic = v == "1";
     }
     let generic = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 2.0];
-    for (label, p0) in [
-        (
-            "paper",
-            <[f64; 9]>::try_from(PRINTED_STEP1.as_slice()).unwrap(),
-        ),
-        ("generic", generic),
-    ] {
+    for (label, p0) in [("paper", printed), ("generic", generic)] {
         let t = std::time::Instant::now();
         let f = fit_local(&problem, &p0, &lm).unwrap();
         println!(
@@ -153,7 +132,7 @@ fn main() {
     }
     if std::env::args().any(|a| a == "multi") {
         let kinds: Vec<_> = (0..9).map(|i| ansatz.param_kind(i)).collect();
-        let starts = Multistart::default().starts(&kinds, &PRINTED_STEP1, 5.0);
+        let starts = Multistart::default().starts(&kinds, &printed, 5.0);
         let t = std::time::Instant::now();
         let m = multistart(&problem, &starts, &lm).unwrap();
         let mut costs = m.costs.clone();

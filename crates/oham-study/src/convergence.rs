@@ -245,6 +245,14 @@ pub fn run_cell(case: usize, family: usize, tol: f64) -> Result<Run, StudyError>
     run_one(case, &c, &reference, f, tol)
 }
 
+/// The progress line of a running study (what the binaries show on their terminal).
+pub fn progress_line(done: usize, total: usize, elapsed: std::time::Duration) -> String {
+    format!(
+        "convergence: {done}/{total} runs, {:.0} s",
+        elapsed.as_secs_f64()
+    )
+}
+
 /// Run the study; `progress(done, total)` after each run.
 ///
 /// # Errors

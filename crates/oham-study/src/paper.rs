@@ -4,9 +4,12 @@
 
 use crate::StudyError;
 use crate::published::Published;
-use oham_ansatz::{Ansatz, Eq40};
+use oham_ansatz::{Ansatz, Eq40, Start};
 use oham_model::Case;
-use oham_optim::{FitSettings, PiecewiseSolution, SegmentPlan, fit_plan};
+use oham_optim::{
+    Criterion, FitSettings, PiecewiseSolution, Quadrature, SegmentPlan, SegmentSetup, SgnRule,
+    fit_plan,
+};
 use std::sync::Arc;
 
 /// Which paper-mode variant to run.
@@ -61,4 +64,34 @@ pub fn paper_mode(
         .collect();
     fit_plan(case, breakpoints[0], &plan, settings)
         .map_err(StudyError::fit(format!("paper mode, {variant:?}")))
+}
+
+/// The least-squares problem of the paper's first step (eq. (40), `ω` free, on the first
+/// published step's interval from `case`'s initial conditions, zero memory, exact `sgn`,
+/// `quadrature`): what the benchmarks time and the solver comparisons start from (the printed
+/// start is [`Published::printed_step1`]).
+///
+/// # Errors
+/// [`StudyError::Ansatz`] for a bad `μ`.
+pub fn step1_setup(
+    case: &Case,
+    published: &Published,
+    quadrature: Quadrature,
+) -> Result<(Eq40, SegmentSetup), StudyError> {
+    let ansatz = Eq40::new(case.params().mu()).map_err(StudyError::ansatz("Eq40"))?;
+    let [a, b] = published.steps[0].interval;
+    let setup = SegmentSetup {
+        params: *case.params(),
+        start: Start {
+            x0: case.a(),
+            v0: case.v0(),
+        },
+        y0: 0.0,
+        length: b - a,
+        quadrature,
+        sgn: SgnRule::Exact,
+        criterion: Criterion::LeastSquares,
+        fourier_omega: None,
+    };
+    Ok((ansatz, setup))
 }

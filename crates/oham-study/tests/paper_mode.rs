@@ -1,13 +1,13 @@
 //! Paper mode (moved here from the optimiser's tests with `paper_mode` itself): the three steps
 //! of §4 from the published data, and the optimiser from the printed step-1 start.
 
-use oham_ansatz::{Eq40, Start};
+use oham_ansatz::Eq40;
 use oham_model::Case;
 use oham_optim::{
-    Criterion, FitSettings, LmSettings, PiecewiseSolution, Quadrature, SegmentProblem,
-    SegmentSetup, SgnRule, cost_of_candidate, fit_local,
+    FitSettings, LmSettings, PiecewiseSolution, Quadrature, SegmentProblem, SegmentSetup, SgnRule,
+    cost_of_candidate, fit_local,
 };
-use oham_study::paper::{PaperVariant, paper_mode};
+use oham_study::paper::{PaperVariant, paper_mode, step1_setup};
 use oham_study::published::Published;
 
 fn paper() -> Published {
@@ -20,41 +20,23 @@ fn printed_step1() -> Vec<f64> {
 
 /// The paper's step-1 least-squares problem on `[0, 3.5]` with eq. (40), ω free.
 fn step1(quadrature: Quadrature) -> (Eq40, SegmentSetup) {
-    let case = Case::PAPER;
-    let ansatz = Eq40::new(case.params().mu()).expect("valid μ");
-    let setup = SegmentSetup {
-        params: *case.params(),
-        start: Start {
-            x0: case.a(),
-            v0: case.v0(),
-        },
-        y0: 0.0,
-        length: 3.5,
-        quadrature,
-        sgn: SgnRule::Exact,
-        criterion: Criterion::LeastSquares,
-        fourier_omega: None,
-    };
-    (ansatz, setup)
+    step1_setup(&Case::PAPER, &paper(), quadrature).unwrap()
 }
 
+/// `x` and `x'` are continuous at every breakpoint (each segment starts from the previous
+/// one's end state).
 #[track_caller]
-fn check_continuity(sol: &PiecewiseSolution) {
+fn assert_continuous(sol: &PiecewiseSolution) {
     for w in sol.segments().windows(2) {
-        let (_, t) = w[0].interval();
-        let left = w[0]
-            .ansatz()
-            .eval(&w[0].start(), w[0].params(), t - w[0].interval().0)
-            .unwrap();
-        let right = sol.eval(t).unwrap();
-        assert!(
-            (left.x - right.x).abs() <= 1e-12 * left.x.abs().max(1.0),
-            "x jumps at {t}"
-        );
-        assert!(
-            (left.dx - right.dx).abs() <= 1e-11 * left.dx.abs().max(1.0),
-            "x' jumps at {t}"
-        );
+        let (a, t) = w[0].interval();
+        let end = w[0].ansatz().eval(&w[0].start(), w[0].params(), t - a);
+        let (end, next) = (end.unwrap(), sol.eval(t).unwrap());
+        for (u, v, rel) in [(end.x, next.x, 1e-12), (end.dx, next.dx, 1e-11)] {
+            assert!(
+                (u - v).abs() <= rel * u.abs().max(1.0),
+                "jump at {t}: {u} vs {v}"
+            );
+        }
     }
 }
 
@@ -85,7 +67,7 @@ fn paper_mode_both_variants_finite_and_no_worse_than_the_printed_start() {
         for seg in sol.segments() {
             assert!(seg.cost().is_finite() && seg.cost() >= 0.0);
         }
-        check_continuity(sol);
+        assert_continuous(sol);
         // J of the sum equals cost_of_candidate over the whole piecewise solution.
         let q = s.quadrature.clone();
         let total: f64 = sol
@@ -156,20 +138,14 @@ fn from_the_printed_start_lm_ends_at_a_stationary_point() {
 fn the_embedded_published_data_is_the_paper_s() {
     let p = paper();
     assert_eq!(p.breakpoints(), [0.0, 3.5, 7.0, 10.0]);
+    // [C1..C7, λ, ω] of step 1, in that order.
+    let (p9, step) = (printed_step1(), &p.steps[0]);
+    let c = step.c_list.as_ref().unwrap();
     assert_eq!(
-        printed_step1(),
-        [
-            -8.3835528344,
-            0.4059363155,
-            9.8101433224,
-            12.7300955924,
-            -8.3640772984,
-            -14.6926248464,
-            -15.2775231617,
-            0.4221369200,
-            1.17
-        ]
+        p9[..7],
+        (1..=7).map(|i| c[&format!("C{i}")]).collect::<Vec<_>>()[..]
     );
+    assert_eq!((p9[7], p9[8]), (step.lambda, step.omega));
     assert_eq!(p.printed_step1(false).unwrap().len(), 8);
     assert_eq!(p.parameters.to_case("parameters").unwrap(), Case::PAPER);
     // A step that does not start where the previous one ends is named.

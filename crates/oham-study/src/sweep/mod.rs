@@ -380,6 +380,19 @@ pub fn run_case(
     })
 }
 
+/// The progress line of a running sweep (what the binaries show on their terminal).
+pub fn progress_line(
+    done: usize,
+    total: usize,
+    failed: usize,
+    elapsed: std::time::Duration,
+) -> String {
+    format!(
+        "sweep: {done}/{total} cases, {failed} failing the target, {:.0} s",
+        elapsed.as_secs_f64()
+    )
+}
+
 /// Run the sweep as `opts` says; reports progress through `progress(done, total, failed)`.
 ///
 /// # Errors

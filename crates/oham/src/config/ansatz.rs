@@ -147,17 +147,7 @@ impl AnsatzChoice {
         harmonics: &[i64],
         field: &str,
     ) -> Result<Self, Error> {
-        let max = oham_ansatz::MAX_POWER;
-        let degree = u32::try_from(degree)
-            .ok()
-            .filter(|d| *d <= max)
-            .ok_or_else(|| {
-                Error::invalid(
-                    format!("{field}.degree"),
-                    degree,
-                    &format!("must be in 0..={max}"),
-                )
-            })?;
+        let degree = power(degree, &format!("{field}.degree"))?;
         if rates.is_empty() || rates.iter().any(|r| !(r.is_finite() && *r >= 0.0)) {
             return Err(Error::invalid(
                 format!("{field}.rates"),
@@ -194,17 +184,7 @@ impl AnsatzChoice {
     /// # Errors
     /// [`Error::Invalid`] naming `{field}.law.degree` or `{field}.law.terms`.
     pub fn law(degree: i64, terms: i64, field: &str) -> Result<Self, Error> {
-        let max = oham_ansatz::MAX_POWER;
-        let degree = u32::try_from(degree)
-            .ok()
-            .filter(|d| *d <= max)
-            .ok_or_else(|| {
-                Error::invalid(
-                    format!("{field}.law.degree"),
-                    degree,
-                    &format!("must be in 0..={max}"),
-                )
-            })?;
+        let degree = power(degree, &format!("{field}.law.degree"))?;
         let terms = usize::try_from(terms)
             .ok()
             .filter(|n| (1..=8).contains(n))
@@ -288,6 +268,15 @@ impl AnsatzChoice {
             other => Self::parse(&other.to_string(), field),
         }
     }
+}
+
+/// A highest power of `s` in `0..=MAX_POWER`; `field` names it in the error.
+fn power(degree: i64, field: &str) -> Result<u32, Error> {
+    let max = oham_ansatz::MAX_POWER;
+    u32::try_from(degree)
+        .ok()
+        .filter(|d| *d <= max)
+        .ok_or_else(|| Error::invalid(field, degree, &format!("must be in 0..={max}")))
 }
 
 /// The compact form, as [`AnsatzChoice::parse`] with the field named `ansatz`. (`Display`

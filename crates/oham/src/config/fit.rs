@@ -115,26 +115,16 @@ pub(super) fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
                 Error::invalid("fit.starts", n, &format!("must be in 1..={MAX_STARTS}"))
             })?,
     };
-    let criterion = match f.criterion.as_deref() {
-        None => Criterion::default(),
-        Some(name) => name.parse().map_err(|_| {
-            Error::invalid(
-                "fit.criterion",
-                format!("{name:?}"),
-                "must be \"least-squares\", \"collocation\" or \"galerkin\"",
-            )
-        })?,
-    };
-    let method = match f.method.as_deref() {
-        None => Method::default(),
-        Some(name) => name.parse().map_err(|_| {
-            Error::invalid(
-                "fit.method",
-                format!("{name:?}"),
-                "must be \"levenberg-marquardt\" or \"gauss-newton\"",
-            )
-        })?,
-    };
+    let criterion = named(
+        f.criterion.as_deref(),
+        "fit.criterion",
+        "must be \"least-squares\", \"collocation\" or \"galerkin\"",
+    )?;
+    let method = named(
+        f.method.as_deref(),
+        "fit.method",
+        "must be \"levenberg-marquardt\" or \"gauss-newton\"",
+    )?;
     let ansatz = match f.ansatz {
         None => AnsatzChoice::recommended(),
         Some(v) => AnsatzChoice::from_toml(v, "fit.ansatz")?,
@@ -165,4 +155,19 @@ pub(super) fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
         ansatz,
         warm_accept,
     })
+}
+
+/// A value given by its name (`Display`/`FromStr` of the optimiser's enums), its default if
+/// unset.
+fn named<T: Default + std::str::FromStr>(
+    name: Option<&str>,
+    field: &str,
+    rule: &str,
+) -> Result<T, Error> {
+    match name {
+        None => Ok(T::default()),
+        Some(name) => name
+            .parse()
+            .map_err(|_| Error::invalid(field, format!("{name:?}"), rule)),
+    }
 }
