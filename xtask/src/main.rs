@@ -62,8 +62,10 @@ fn run(task: Task) -> Result<(), (&'static str, StudyError)> {
             let opts = opts.with_root(&root);
             let start = std::time::Instant::now();
             let progress = |done: usize, total: usize, failed: usize| {
-                let line = oham_study::sweep::progress_line(done, total, failed, start.elapsed());
-                status(&line, done == total);
+                eprint!(
+                    "{}",
+                    oham_study::sweep::progress_line(done, total, failed, start.elapsed())
+                );
             };
             oham_study::sweep::run(&opts, &progress).map_err(|e| ("sweep", e))?;
             println!("sweep: wrote {}", opts.out_dir().display());
@@ -72,22 +74,16 @@ fn run(task: Task) -> Result<(), (&'static str, StudyError)> {
             let opts = opts.with_root(&root);
             let start = std::time::Instant::now();
             let progress = |done: usize, total: usize| {
-                let line = oham_study::convergence::progress_line(done, total, start.elapsed());
-                status(&line, done == total);
+                eprint!(
+                    "{}",
+                    oham_study::convergence::progress_line(done, total, start.elapsed())
+                );
             };
             oham_study::convergence::run(&opts, &progress).map_err(|e| ("convergence", e))?;
             println!("convergence: wrote {}", opts.out_dir().display());
         }
     }
     Ok(())
-}
-
-/// A progress line over the previous one on standard error; a newline after the last.
-fn status(line: &str, last: bool) {
-    eprint!("\r{line}");
-    if last {
-        eprintln!();
-    }
 }
 
 fn main() -> ExitCode {

@@ -274,8 +274,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Sweep(opts) => {
             let start = std::time::Instant::now();
             let progress = |done: usize, total: usize, failed: usize| {
-                let line = oham_study::sweep::progress_line(done, total, failed, start.elapsed());
-                status(&line, done == total);
+                eprint!(
+                    "{}",
+                    oham_study::sweep::progress_line(done, total, failed, start.elapsed())
+                );
             };
             oham_study::sweep::run(&opts, &progress).map_err(Failure::study("sweep"))?;
             println!("sweep: wrote {}", opts.out_dir().display());
@@ -284,8 +286,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Convergence(opts) => {
             let start = std::time::Instant::now();
             let progress = |done: usize, total: usize| {
-                let line = oham_study::convergence::progress_line(done, total, start.elapsed());
-                status(&line, done == total);
+                eprint!(
+                    "{}",
+                    oham_study::convergence::progress_line(done, total, start.elapsed())
+                );
             };
             oham_study::convergence::run(&opts, &progress)
                 .map_err(Failure::study("convergence"))?;
@@ -387,14 +391,6 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 None => Ok(()),
             }
         }
-    }
-}
-
-/// A progress line over the previous one on standard error; a newline after the last.
-fn status(line: &str, last: bool) {
-    eprint!("\r{line}");
-    if last {
-        eprintln!();
     }
 }
 

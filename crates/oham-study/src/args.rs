@@ -21,6 +21,12 @@ pub const SWEEP_OUT: &str = "target/sweep";
 /// Default output directory of the convergence study.
 pub const CONVERGENCE_OUT: &str = "target/convergence";
 
+/// A progress line for a terminal: back to the line's start (`\r`) to overwrite the previous
+/// one, and a newline after the last (`done == total`).
+pub fn progress_text(line: std::fmt::Arguments<'_>, done: usize, total: usize) -> String {
+    format!("\r{line}{}", if done == total { "\n" } else { "" })
+}
+
 /// `path`, or `root/default` if unset.
 pub(crate) fn or_default(path: &Option<PathBuf>, root: &Path, default: &str) -> PathBuf {
     path.clone().unwrap_or_else(|| root.join(default))

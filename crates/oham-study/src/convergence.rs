@@ -245,11 +245,14 @@ pub fn run_cell(case: usize, family: usize, tol: f64) -> Result<Run, StudyError>
     run_one(case, &c, &reference, f, tol)
 }
 
-/// The progress line of a running study (what the binaries show on their terminal).
+/// The progress line of a running study for a terminal (what the binaries show; see
+/// [`crate::args::progress_text`]).
 pub fn progress_line(done: usize, total: usize, elapsed: std::time::Duration) -> String {
-    format!(
-        "convergence: {done}/{total} runs, {:.0} s",
-        elapsed.as_secs_f64()
+    let secs = elapsed.as_secs_f64();
+    crate::args::progress_text(
+        format_args!("convergence: {done}/{total} runs, {secs:.0} s"),
+        done,
+        total,
     )
 }
 

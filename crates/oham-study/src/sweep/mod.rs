@@ -380,16 +380,19 @@ pub fn run_case(
     })
 }
 
-/// The progress line of a running sweep (what the binaries show on their terminal).
+/// The progress line of a running sweep for a terminal (what the binaries show; see
+/// [`args::progress_text`]).
 pub fn progress_line(
     done: usize,
     total: usize,
     failed: usize,
     elapsed: std::time::Duration,
 ) -> String {
-    format!(
-        "sweep: {done}/{total} cases, {failed} failing the target, {:.0} s",
-        elapsed.as_secs_f64()
+    let secs = elapsed.as_secs_f64();
+    args::progress_text(
+        format_args!("sweep: {done}/{total} cases, {failed} failing the target, {secs:.0} s"),
+        done,
+        total,
     )
 }
 
