@@ -585,13 +585,13 @@ fn refine_rows() -> Result<Vec<Value>, String> {
             let sol = refine_from(case.params(), 0.0, state, t1, Arc::clone(&ansatz), &s)
                 .map_err(|e| e.to_string())?;
             let secs = t.elapsed().as_secs_f64();
-            let err = (0..=4000)
-                .map(|i| t1 * f64::from(i) / 4000.0)
-                .map(|t| {
-                    let x = sol.eval(t).map(|j| j.x).unwrap_or(f64::NAN);
-                    (x - reference.state_at(t).map(|s| s.x).unwrap_or(f64::NAN)).abs()
-                })
-                .fold(0.0, f64::max);
+            let err = oham::score::Score::against(
+                |t| sol.eval(t).map(|j| j.x),
+                &reference,
+                oham::score::uniform_grid(0.0, t1, 4000),
+            )
+            .map_err(|e| e.to_string())?
+            .max_abs;
             rows.push(json!({
                 "setting": label, "warm_accept": warm, "seconds": secs,
                 "pieces": sol.pieces().len(), "fits": sol.fits(), "max_error": err,
