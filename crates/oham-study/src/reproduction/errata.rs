@@ -9,6 +9,7 @@
 
 use crate::StudyError;
 use crate::published::{PrintedPiecewise, PrintedStep};
+use oham::score::Score;
 use oham_ansatz::{Eq40, Start, TermSum};
 use oham_model::{Candidate, Case, Jet};
 use oham_reference::Solution;
@@ -185,10 +186,8 @@ pub fn compute(
                     .map(|&i| (ts.eval(fine[i] - t0).0 - s1.eval(fine[i])[0]).abs())
                     .fold(0.0, f64::max)
             };
-            let err_with = idx
-                .iter()
-                .map(|&i| (with.eval(fine[i] - t0).0 - ref_x[i]).abs())
-                .fold(0.0, f64::max);
+            let err_with =
+                Score::of_pairs(idx.iter().map(|&i| (with.eval(fine[i] - t0).0, ref_x[i]))).max_abs;
             let cand = SumCandidate {
                 sum: &with,
                 mu: p.mu(),
@@ -211,10 +210,10 @@ pub fn compute(
             let s = &steps[k];
             let [a, b] = s.interval;
             let last = k + 1 == steps.len();
-            let max = (0..fine.len())
-                .filter(|&i| fine[i] >= a && (fine[i] < b || (last && fine[i] <= b)))
-                .map(|i| (s.eval(fine[i] - a)[0] - ref_x[i]).abs())
-                .fold(0.0, f64::max);
+            let max = Score::of_pairs(
+                super::in_interval(fine, a, b, last).map(|i| (s.eval(fine[i] - a)[0], ref_x[i])),
+            )
+            .max_abs;
             LocalReading {
                 equation: s.equation,
                 max_abs_error: max,
