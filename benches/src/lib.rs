@@ -12,7 +12,7 @@
 
 use argmin::core::{Error, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
-use oham_ansatz::{Ansatz, Eq40, Start};
+use oham_ansatz::{Ansatz, Eq40, InitialState};
 use oham_model::Case;
 use oham_optim::functional::to_internal;
 use oham_optim::{Criterion, FitSettings, SegmentProblem, SegmentSetup, SgnRule};
@@ -31,7 +31,7 @@ pub fn paper_step1() -> (Eq40, SegmentSetup) {
     };
     let setup = SegmentSetup {
         params: *case.params(),
-        start: Start {
+        start: InitialState {
             x0: case.a(),
             v0: case.v0(),
         },

@@ -34,7 +34,7 @@ use argmin::solver::linesearch::condition::ArmijoCondition;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt as RustCvLm};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use oham::config::{AnsatzChoice, Config, FitMode};
-use oham_ansatz::{Ansatz, Eq40, Start};
+use oham_ansatz::{Ansatz, Eq40, InitialState};
 use oham_benches::{ArgminBaseline, paper_step1};
 use oham_model::{Case, Params};
 use oham_optim::functional::to_internal;
@@ -262,7 +262,7 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
     let kinds: Vec<_> = (0..ansatz.n_params())
         .map(|i| ansatz.param_kind(i))
         .collect();
-    let start = Start {
+    let start = InitialState {
         x0: case.a(),
         v0: case.v0(),
     };
@@ -528,7 +528,7 @@ fn reference_rows(reps: usize) -> Result<Vec<Value>, String> {
 
 fn ansatz_ns() -> Result<(f64, f64), String> {
     let (a, _) = paper_step1();
-    let st = Start { x0: 5.0, v0: 0.1 };
+    let st = InitialState { x0: 5.0, v0: 0.1 };
     let p = oham_benches::PAPER_STEP1;
     let n = 200_000;
     let mut g = vec![oham_model::Jet::default(); a.n_params()];

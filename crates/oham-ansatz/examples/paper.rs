@@ -6,7 +6,7 @@
 
 use oham_ansatz::nz0::{compare_with_eq38, n_of_z0, shapes};
 use oham_ansatz::print::{Format, closed_form};
-use oham_ansatz::{Eq40, Start, Term, TermSum};
+use oham_ansatz::{Eq40, InitialState, Term, TermSum};
 use oham_model::{Case, SgnSeries};
 
 fn main() {
@@ -30,7 +30,7 @@ fn main() {
         }
     };
     for v0 in [0.0, 0.1] {
-        let st = Start { x0: 5.0, v0 };
+        let st = InitialState { x0: 5.0, v0 };
         match a.closed_form(&st, &p) {
             Ok(ts) => {
                 println!("--- (40) with A = 5, v0 = {v0}:");
@@ -63,7 +63,7 @@ fn main() {
     ]);
     let (x0, dx0, _) = printed41.eval(0.0);
     println!("--- (41) as printed: x(0) = {x0:.10}, x'(0) = {dx0:+.3e} (the problem has v0 = 0.1)");
-    let st = Start { x0: 5.0, v0: 0.0 };
+    let st = InitialState { x0: 5.0, v0: 0.0 };
     if let Ok(ts) = a.closed_form(&st, &p) {
         println!("--- LaTeX:");
         print!("{}", closed_form(&ts, Some(1.17), Format::Latex, 10));

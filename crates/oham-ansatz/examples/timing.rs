@@ -4,13 +4,13 @@
 //! Run: `cargo run --release -p oham-ansatz --example timing`
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
-use oham_ansatz::{Ansatz, AnsatzBuilder, Eq40, Start};
+use oham_ansatz::{Ansatz, AnsatzBuilder, Eq40, InitialState};
 use oham_model::Jet;
 use std::hint::black_box;
 use std::time::Instant;
 
 fn time(name: &str, a: &dyn Ansatz, p: &[f64]) -> Result<(), oham_ansatz::AnsatzError> {
-    let st = Start { x0: 5.0, v0: 0.1 };
+    let st = InitialState { x0: 5.0, v0: 0.1 };
     let n = 400_000;
     let mut g = vec![Jet::default(); a.n_params()];
     let mut acc = 0.0;

@@ -22,7 +22,7 @@
 //! `s e^{−3λs} sin 3ωs (C6)`, `e^{−3λs} (C7)`, with `cos ωs` and `s e^{−3λs} cos 3ωs` eliminated.
 
 use crate::complex::C64;
-use crate::contract::{Ansatz, ParamKind, Start, batch};
+use crate::contract::{Ansatz, ParamKind, InitialState, batch};
 use crate::eq40::{check_mu, check_positive, check_start};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
@@ -555,7 +555,7 @@ impl BuiltAnsatz {
         (l, w)
     }
 
-    fn resolve(&self, start: &Start, p: &[f64]) -> Result<Resolved, AnsatzError> {
+    fn resolve(&self, start: &InitialState, p: &[f64]) -> Result<Resolved, AnsatzError> {
         self.validate(p)?;
         let (l, w) = self.lambda_omega(p);
         let mut c = [0.0; MAX_SHAPES];
@@ -592,7 +592,7 @@ impl BuiltAnsatz {
     }
 
     /// `(A − x0(0), v − x0'(0))`.
-    fn rhs(&self, start: &Start, l: f64, w: f64) -> (f64, f64) {
+    fn rhs(&self, start: &InitialState, l: f64, w: f64) -> (f64, f64) {
         if self.x0_group.is_some() {
             (0.0, start.v0 + (l + w * w / l) * start.x0)
         } else {
@@ -604,7 +604,7 @@ impl BuiltAnsatz {
     ///
     /// # Errors
     /// As [`Ansatz::validate`], [`AnsatzError::SingularConstraint`], or a non-finite start.
-    pub fn closed_form(&self, start: &Start, p: &[f64]) -> Result<TermSum, AnsatzError> {
+    pub fn closed_form(&self, start: &InitialState, p: &[f64]) -> Result<TermSum, AnsatzError> {
         check_start(start, 0.0)?;
         let r = self.resolve(start, p)?;
         let mut t = Vec::new();
@@ -630,7 +630,7 @@ impl BuiltAnsatz {
     /// pointwise `eval` (the first point's, the parameters', each later point's).
     fn eval_grad_batch(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: &[f64],
         out: &mut [Jet],
@@ -653,7 +653,7 @@ impl BuiltAnsatz {
         )
     }
 
-    fn compute(&self, start: &Start, r: &Resolved, s: f64, mut grad: Option<&mut [Jet]>) -> Jet {
+    fn compute(&self, start: &InitialState, r: &Resolved, s: f64, mut grad: Option<&mut [Jet]>) -> Jet {
         let (l, w) = (r.l, r.w);
         let x0c = C64::new(start.x0, start.x0 * w / l);
         let [e1, e2] = self.elim;
@@ -812,7 +812,7 @@ impl Ansatz for BuiltAnsatz {
         Ok(())
     }
 
-    fn eval(&self, start: &Start, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
+    fn eval(&self, start: &InitialState, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
         check_start(start, s)?;
         let r = self.resolve(start, p)?;
         Ok(self.compute(start, &r, s, None))
@@ -820,7 +820,7 @@ impl Ansatz for BuiltAnsatz {
 
     fn eval_grad(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: f64,
         grad: &mut [Jet],
@@ -838,7 +838,7 @@ impl Ansatz for BuiltAnsatz {
 
     fn eval_many(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: &[f64],
         out: &mut [Jet],
@@ -848,7 +848,7 @@ impl Ansatz for BuiltAnsatz {
 
     fn eval_grad_many(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: &[f64],
         out: &mut [Jet],

@@ -1,7 +1,7 @@
 //! The contract between an ansatz and the optimiser.
 //!
 //! An ansatz is a family of closed-form functions `x̄(s; p)` of *local* time `s = t − t_k` on a
-//! segment that starts at `t_k` in the state `(x_k, v_k)` (a [`Start`]). For every parameter
+//! segment that starts at `t_k` in the state `(x_k, v_k)` (an [`InitialState`]). For every parameter
 //! vector `p` it satisfies the initial conditions `x̄(0) = x_k`, `x̄'(0) = v_k` exactly.
 //!
 //! Evaluation returns an [`oham_model::Jet`] whose `memory` field is the **in-segment** memory
@@ -13,7 +13,7 @@ use oham_model::Jet;
 
 /// The state a segment starts from: `x̄(0) = x0`, `x̄'(0) = v0` in local time.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Start {
+pub struct InitialState {
     /// Displacement at the segment start.
     pub x0: f64,
     /// Velocity at the segment start.
@@ -57,7 +57,7 @@ pub trait Ansatz: Send + Sync {
     ///
     /// # Errors
     /// As [`Ansatz::validate`].
-    fn eval(&self, start: &Start, p: &[f64], s: f64) -> Result<Jet, AnsatzError>;
+    fn eval(&self, start: &InitialState, p: &[f64], s: f64) -> Result<Jet, AnsatzError>;
 
     /// As [`Ansatz::eval`], and also writes `∂Jet/∂p_i` into `grad[i]` for every parameter
     /// (`grad.len()` must equal [`Ansatz::n_params`]).
@@ -66,7 +66,7 @@ pub trait Ansatz: Send + Sync {
     /// As [`Ansatz::validate`], or [`AnsatzError::WrongLength`] for a `grad` of the wrong length.
     fn eval_grad(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: f64,
         grad: &mut [Jet],
@@ -82,7 +82,7 @@ pub trait Ansatz: Send + Sync {
     /// `out.len() != s.len()`.
     fn eval_many(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: &[f64],
         out: &mut [Jet],
@@ -99,7 +99,7 @@ pub trait Ansatz: Send + Sync {
     /// if `out.len() != s.len()` or `grads.len() != s.len() · n`.
     fn eval_grad_many(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: &[f64],
         out: &mut [Jet],

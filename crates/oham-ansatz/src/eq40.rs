@@ -1,7 +1,7 @@
 //! The paper's first-order approximation, eq. (40), in the local time of a segment.
 
 use crate::complex::C64;
-use crate::contract::{Ansatz, ParamKind, Start, batch};
+use crate::contract::{Ansatz, ParamKind, InitialState, batch};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
 use crate::phi::GroupExp;
@@ -68,7 +68,7 @@ pub(crate) fn check_positive(field: &str, v: f64) -> Result<f64, AnsatzError> {
     Ok(v)
 }
 
-pub(crate) fn check_start(start: &Start, s: f64) -> Result<(), AnsatzError> {
+pub(crate) fn check_start(start: &InitialState, s: f64) -> Result<(), AnsatzError> {
     for (f, v) in [("x0", start.x0), ("v0", start.v0), ("s", s)] {
         if !v.is_finite() {
             return Err(AnsatzError::NotFinite {
@@ -133,7 +133,7 @@ impl Eq40 {
     }
 
     /// `K = v + ((ω²+λ²)/λ) A + 3λ C7`: the `s cos 3ωs` coefficient that makes `x̄'(0) = v`.
-    pub fn k_coefficient(start: &Start, c7: f64, lambda: f64, omega: f64) -> f64 {
+    pub fn k_coefficient(start: &InitialState, c7: f64, lambda: f64, omega: f64) -> f64 {
         start.v0 + (omega * omega + lambda * lambda) / lambda * start.x0 + 3.0 * lambda * c7
     }
 
@@ -141,7 +141,7 @@ impl Eq40 {
     ///
     /// # Errors
     /// As [`Ansatz::validate`], and [`AnsatzError::NotFinite`] for a non-finite start.
-    pub fn closed_form(&self, start: &Start, p: &[f64]) -> Result<TermSum, AnsatzError> {
+    pub fn closed_form(&self, start: &InitialState, p: &[f64]) -> Result<TermSum, AnsatzError> {
         check_start(start, 0.0)?;
         let P { c, lambda, omega } = self.split(p)?;
         let a = start.x0;
@@ -165,7 +165,7 @@ impl Eq40 {
     /// pointwise `eval` (the first point's, the parameters', each later point's).
     fn eval_grad_batch(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: &[f64],
         out: &mut [Jet],
@@ -189,7 +189,7 @@ impl Eq40 {
     }
 
     /// Shared kernel of `eval` / `eval_grad`. With `grad = None` only the value jet is formed.
-    fn compute(&self, start: &Start, q: &P, s: f64, grad: Option<&mut [Jet]>) -> Jet {
+    fn compute(&self, start: &InitialState, q: &P, s: f64, grad: Option<&mut [Jet]>) -> Jet {
         let (l, w, mu) = (q.lambda, q.omega, self.mu);
         let c = &q.c;
         let a = start.x0;
@@ -316,7 +316,7 @@ impl Ansatz for Eq40 {
         Ok(())
     }
 
-    fn eval(&self, start: &Start, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
+    fn eval(&self, start: &InitialState, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
         check_start(start, s)?;
         let q = self.split(p)?;
         Ok(self.compute(start, &q, s, None))
@@ -324,7 +324,7 @@ impl Ansatz for Eq40 {
 
     fn eval_grad(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: f64,
         grad: &mut [Jet],
@@ -342,7 +342,7 @@ impl Ansatz for Eq40 {
 
     fn eval_many(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: &[f64],
         out: &mut [Jet],
@@ -352,7 +352,7 @@ impl Ansatz for Eq40 {
 
     fn eval_grad_many(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: &[f64],
         out: &mut [Jet],

@@ -31,7 +31,7 @@
 //!   `docs/errata.md`). Its shapes are all of polynomial degree 0: `e^{0}{cos, sin} ωt`,
 //!   `e^{(λ−μ)t}`, `e^{λt}` times `1` and `cos (2k+1)ωt`, `e^{−2λt}{cos, sin}{ω, 3ω}t`.
 //! - **Eq. (40)** ([`Eq40`]): in the local time `s` of a segment starting in `(x_k, v_k)`
-//!   ([`Start`]),
+//!   ([`InitialState`]),
 //!
 //!   ```text
 //!   x̄(s) = [(C1 s² + A) cos ωs + (C2 s² + C3 s − (ω/λ)A) sin ωs] e^{−λs}
@@ -70,7 +70,7 @@ mod terms;
 
 pub use builder::{AnsatzBuilder, BuiltAnsatz, MAX_GROUPS, MAX_POWER, MAX_SHAPES, Shape, Trig};
 pub use complex::C64;
-pub use contract::{Ansatz, ParamKind, Start};
+pub use contract::{Ansatz, ParamKind, InitialState};
 pub use eq40::Eq40;
 pub use error::AnsatzError;
 pub use terms::{Term, TermSum};

@@ -1,6 +1,6 @@
 //! The builder: eq. (40) as a configuration, exact initial conditions, gradients, errors.
 
-use oham_ansatz::{Ansatz, AnsatzBuilder, AnsatzError, Eq40, ParamKind, Shape, Start, Trig};
+use oham_ansatz::{Ansatz, AnsatzBuilder, AnsatzError, Eq40, ParamKind, Shape, InitialState, Trig};
 use oham_model::Jet;
 use proptest::prelude::*;
 
@@ -17,8 +17,8 @@ fn params(n: usize) -> impl Strategy<Value = Vec<f64>> {
         })
 }
 
-fn start() -> impl Strategy<Value = Start> {
-    (-10.0..10.0f64, -5.0..5.0f64).prop_map(|(x0, v0)| Start { x0, v0 })
+fn start() -> impl Strategy<Value = InitialState> {
+    (-10.0..10.0f64, -5.0..5.0f64).prop_map(|(x0, v0)| InitialState { x0, v0 })
 }
 
 fn close(a: &Jet, b: &Jet, tol: f64) -> bool {
@@ -235,12 +235,12 @@ impl Ansatz for Pointwise {
     fn validate(&self, p: &[f64]) -> Result<(), AnsatzError> {
         self.0.validate(p)
     }
-    fn eval(&self, start: &Start, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
+    fn eval(&self, start: &InitialState, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
         self.0.eval(start, p, s)
     }
     fn eval_grad(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: f64,
         grad: &mut [Jet],
@@ -295,7 +295,7 @@ fn configuration_errors() {
         .build()
         .unwrap();
     assert_eq!(a.n_params(), 2);
-    let st = Start { x0: 1.0, v0: 0.0 };
+    let st = InitialState { x0: 1.0, v0: 0.0 };
     assert!(a.eval(&st, &[0.7, 1.0], 1.0).is_ok());
     assert!(matches!(
         a.eval(&st, &[0.5, 1.0], 1.0),

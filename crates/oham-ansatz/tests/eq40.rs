@@ -2,7 +2,7 @@
 
 mod common;
 
-use oham_ansatz::{Ansatz, AnsatzError, Eq40, ParamKind, Start};
+use oham_ansatz::{Ansatz, AnsatzError, Eq40, ParamKind, InitialState};
 use proptest::prelude::*;
 
 const MU: f64 = 20.0;
@@ -20,8 +20,8 @@ fn params() -> impl Strategy<Value = Vec<f64>> {
         })
 }
 
-fn start() -> impl Strategy<Value = Start> {
-    (-10.0..10.0f64, -5.0..5.0f64).prop_map(|(x0, v0)| Start { x0, v0 })
+fn start() -> impl Strategy<Value = InitialState> {
+    (-10.0..10.0f64, -5.0..5.0f64).prop_map(|(x0, v0)| InitialState { x0, v0 })
 }
 
 proptest! {
@@ -146,7 +146,7 @@ fn names_kinds_and_lengths() {
 #[test]
 fn domain_errors_are_typed() {
     let a = Eq40::new(MU).unwrap();
-    let st = Start { x0: 5.0, v0: 0.1 };
+    let st = InitialState { x0: 5.0, v0: 0.1 };
     let mut p = vec![0.0; 9];
     p[7] = 0.4;
     p[8] = 1.17;
@@ -197,7 +197,7 @@ fn domain_errors_are_typed() {
     ));
     assert!(matches!(
         a.eval(
-            &Start {
+            &InitialState {
                 x0: f64::NAN,
                 v0: 0.0
             },
@@ -226,7 +226,7 @@ fn domain_errors_are_typed() {
 fn zero_coefficients_value() {
     let a = Eq40::new(MU).unwrap();
     let (l, w) = (0.5f64, 1.5f64);
-    let st = Start { x0: 2.0, v0: 0.3 };
+    let st = InitialState { x0: 2.0, v0: 0.3 };
     let p = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, l, w];
     let s = 1.3f64;
     let k = 0.3 + (w * w + l * l) / l * 2.0;

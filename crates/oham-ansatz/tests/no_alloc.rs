@@ -2,7 +2,7 @@
 //! no heap allocation, counted by a global allocator that forwards to the system one.
 #![allow(unsafe_code)] // `GlobalAlloc` is an unsafe trait; this impl only counts and forwards.
 
-use oham_ansatz::{Ansatz, AnsatzBuilder, Eq40, Start};
+use oham_ansatz::{Ansatz, AnsatzBuilder, Eq40, InitialState};
 use oham_model::Jet;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -41,7 +41,7 @@ fn allocations_in(f: impl FnOnce()) -> usize {
 }
 
 fn exercise(a: &dyn Ansatz, p: &[f64], grad: &mut [Jet]) -> f64 {
-    let start = Start { x0: 5.0, v0: 0.1 };
+    let start = InitialState { x0: 5.0, v0: 0.1 };
     let mut acc = 0.0;
     for i in 0..200 {
         let s = 3.5 * i as f64 / 199.0;
@@ -67,7 +67,7 @@ fn eval_and_eval_grad_do_not_allocate() {
     // and the batch forms, into the caller's buffers
     let pts: Vec<f64> = (0..200).map(|i| 3.5 * f64::from(i) / 199.0).collect();
     let (mut jets, mut grads) = (vec![Jet::default(); 200], vec![Jet::default(); 200 * 9]);
-    let start = Start { x0: 5.0, v0: 0.1 };
+    let start = InitialState { x0: 5.0, v0: 0.1 };
     for a in [&eq40 as &dyn Ansatz, &built] {
         let n = allocations_in(|| {
             a.eval_many(&start, &p, &pts, &mut jets).unwrap();

@@ -2,7 +2,7 @@
 //! step-1 parameters give back (41).
 
 use oham_ansatz::print::{Format, closed_form};
-use oham_ansatz::{AnsatzBuilder, Eq40, Shape, Start, TermSum, Trig};
+use oham_ansatz::{AnsatzBuilder, Eq40, Shape, InitialState, TermSum, Trig};
 use proptest::prelude::*;
 
 /// Evaluates the printed text at `t`.
@@ -33,7 +33,7 @@ proptest! {
         let mut p = c.clone();
         p.push(l);
         p.push(w);
-        let ts = Eq40::new(20.0).unwrap().closed_form(&Start { x0, v0 }, &p).unwrap();
+        let ts = Eq40::new(20.0).unwrap().closed_form(&InitialState { x0, v0 }, &p).unwrap();
         let exact = ts.eval(t).0;
         let text10 = closed_form(&ts, Some(w), Format::Text, 10);
         prop_assert!((read_back(&text10, t) - exact).abs() <= 1e-9 * scale(&ts, t), "{text10}");
@@ -55,7 +55,7 @@ proptest! {
         let n = p.len();
         p[n - 2] = l;
         p[n - 1] = w;
-        let ts = a.closed_form(&Start { x0: 1.0, v0: 0.5 }, &p).unwrap();
+        let ts = a.closed_form(&InitialState { x0: 1.0, v0: 0.5 }, &p).unwrap();
         let text = closed_form(&ts, Some(w), Format::Text, 16);
         prop_assert!((read_back(&text, t) - ts.eval(t).0).abs() <= 1e-13 * scale(&ts, t), "{text}");
         let text = closed_form(&ts, None, Format::Text, 16);
@@ -115,7 +115,7 @@ fn published_step1_reprints_eq41() {
     let (l, w, c7, a) = (p[7], p[8], p[6], 5.0);
     let eq = Eq40::new(20.0).unwrap();
     let print = |v0: f64| {
-        let ts = eq.closed_form(&Start { x0: a, v0 }, &p).unwrap();
+        let ts = eq.closed_form(&InitialState { x0: a, v0 }, &p).unwrap();
         closed_form(&ts, Some(w), Format::Text, 10)
     };
     let text = print(0.0);
@@ -154,7 +154,7 @@ fn latex_and_numpy_layouts() {
     let p = [1.5, -2.0, 0.25, 3.0, -1.0, 0.5, -4.0, 0.5, 1.2];
     let ts = Eq40::new(20.0)
         .unwrap()
-        .closed_form(&Start { x0: 2.0, v0: 0.0 }, &p)
+        .closed_form(&InitialState { x0: 2.0, v0: 0.0 }, &p)
         .unwrap();
     let tex = closed_form(&ts, Some(1.2), Format::Latex, 10);
     assert!(

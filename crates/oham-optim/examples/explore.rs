@@ -45,7 +45,7 @@ fn main() {
     if mode == "printed" {
         struct Printed {
             a: Eq40,
-            st: oham_ansatz::Start,
+            st: oham_ansatz::InitialState,
         }
         impl Candidate for Printed {
             fn jet(&self, t: f64) -> oham_model::Jet {
@@ -56,7 +56,7 @@ fn main() {
         for v in [0.0, 0.1] {
             let c = Printed {
                 a,
-                st: oham_ansatz::Start { x0: 5.0, v0: v },
+                st: oham_ansatz::InitialState { x0: 5.0, v0: v },
             };
             for (pn, nn) in [(16, 8), (64, 16), (256, 16)] {
                 let q = Quadrature::new(pn, nn).unwrap();
@@ -83,7 +83,7 @@ fn main() {
         for sgn in [SgnRule::Exact, SgnRule::Fourier(5), SgnRule::Fourier(20)] {
             let su = SegmentSetup {
                 params: *case.params(),
-                start: oham_ansatz::Start { x0: 5.0, v0: 0.1 },
+                start: oham_ansatz::InitialState { x0: 5.0, v0: 0.1 },
                 y0: 0.0,
                 length: 3.5,
                 quadrature: Quadrature::default(),
@@ -101,7 +101,7 @@ fn main() {
                 },
             )
             .unwrap();
-            let st = oham_ansatz::Start { x0: 5.0, v0: 0.1 };
+            let st = oham_ansatz::InitialState { x0: 5.0, v0: 0.1 };
             let mut e: f64 = 0.0;
             for i in 0..2001 {
                 let t = 3.5 * i as f64 / 2000.0;

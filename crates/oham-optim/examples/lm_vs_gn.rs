@@ -9,7 +9,7 @@
 use argmin::core::{Error, Executor, Jacobian, Operator};
 use argmin::solver::gaussnewton::GaussNewton;
 use nalgebra::{DMatrix, DVector};
-use oham_ansatz::{Ansatz, Eq40, Start};
+use oham_ansatz::{Ansatz, Eq40, InitialState};
 use oham_model::Case;
 use oham_optim::*;
 
@@ -47,7 +47,7 @@ fn main() {
     let ansatz = Eq40::new(case.params().mu()).unwrap();
     let setup = SegmentSetup {
         params: *case.params(),
-        start: Start {
+        start: InitialState {
             x0: case.a(),
             v0: case.v0(),
         },

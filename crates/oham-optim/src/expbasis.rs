@@ -11,7 +11,7 @@
 //! Parameters: `[C_1..C_K, D_1..D_K, λ, ω]` (`λ`: [`ParamKind::Rate`], `ω`:
 //! [`ParamKind::Frequency`]).
 
-use oham_ansatz::{Ansatz, AnsatzError, ParamKind, Start};
+use oham_ansatz::{Ansatz, AnsatzError, ParamKind, InitialState};
 use oham_model::Jet;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -164,14 +164,14 @@ impl Ansatz for ExpBasis {
         Ok(())
     }
 
-    fn eval(&self, start: &Start, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
+    fn eval(&self, start: &InitialState, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
         self.validate(p)?;
         Ok(self.jet(start, p, s, None))
     }
 
     fn eval_grad(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: f64,
         grad: &mut [Jet],
@@ -188,7 +188,7 @@ impl Ansatz for ExpBasis {
 }
 
 impl ExpBasis {
-    fn jet(&self, start: &Start, p: &[f64], s: f64, mut grad: Option<&mut [Jet]>) -> Jet {
+    fn jet(&self, start: &InitialState, p: &[f64], s: f64, mut grad: Option<&mut [Jet]>) -> Jet {
         let k = self.k;
         let (lambda, omega) = (p[2 * k], p[2 * k + 1]);
         let mut j = Jet {
@@ -249,7 +249,7 @@ mod tests {
     #[test]
     fn initial_conditions_and_memory_are_exact() {
         let a = ExpBasis::new(2, 20.0).unwrap();
-        let st = Start { x0: 1.3, v0: -0.7 };
+        let st = InitialState { x0: 1.3, v0: -0.7 };
         let p = [0.3, -0.2, 0.5, 0.1, 0.4, 2.0];
         let j0 = a.eval(&st, &p, 0.0).unwrap();
         assert!(
@@ -273,7 +273,7 @@ mod tests {
     #[test]
     fn parameter_gradient_matches_central_differences() {
         let a = ExpBasis::new(2, 20.0).unwrap();
-        let st = Start { x0: 1.3, v0: -0.7 };
+        let st = InitialState { x0: 1.3, v0: -0.7 };
         let p = [0.3, -0.2, 0.5, 0.1, 0.4, 2.0];
         let mut g = vec![Jet::default(); 6];
         a.eval_grad(&st, &p, 1.1, &mut g).unwrap();

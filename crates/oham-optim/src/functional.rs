@@ -14,7 +14,7 @@
 
 use crate::error::OptimError;
 use crate::quadrature::Quadrature;
-use oham_ansatz::{Ansatz, ParamKind, Start};
+use oham_ansatz::{Ansatz, ParamKind, InitialState};
 use oham_model::{Candidate, DamperLaw, Jet, Params, SgnSeries};
 
 /// How `sgn(x̄')` enters the residual.
@@ -98,7 +98,7 @@ pub struct SegmentSetup<L = Params> {
     /// The damper law (for [`Params`]: eq. (29) and the built-in laws).
     pub params: L,
     /// `(x_k, v_k)` at the segment start.
-    pub start: Start,
+    pub start: InitialState,
     /// Memory `y_k` carried in from earlier segments (0 on the first).
     pub y0: f64,
     /// Segment length `L > 0`.

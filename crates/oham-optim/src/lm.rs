@@ -971,7 +971,7 @@ mod tests {
         let ansatz = oham_ansatz::Eq40::new(case.params().mu()).expect("valid μ");
         let setup = crate::SegmentSetup {
             params: *case.params(),
-            start: oham_ansatz::Start {
+            start: oham_ansatz::InitialState {
                 x0: case.a(),
                 v0: case.v0(),
             },

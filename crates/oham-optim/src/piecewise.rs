@@ -37,7 +37,7 @@ use crate::functional::{Criterion, SegmentProblem, SegmentSetup, SgnRule};
 use crate::lm::{FitStats, LmSettings, Termination};
 use crate::multistart::{Multistart, multistart_lazy};
 use crate::quadrature::Quadrature;
-use oham_ansatz::{Ansatz, ParamKind, Start};
+use oham_ansatz::{Ansatz, ParamKind, InitialState};
 use oham_model::system::{can_hold, mode_at_rest, slip_time};
 use oham_model::{Candidate, Case, DamperLaw, Event, EventKind, Jet, Mode, State, sgn};
 use std::ops::ControlFlow;
@@ -141,7 +141,7 @@ impl std::fmt::Debug for SegmentPlan {
 pub struct FittedSegment {
     t0: f64,
     t1: f64,
-    start: Start,
+    start: InitialState,
     y0: f64,
     params: Vec<f64>,
     names: Vec<String>,
@@ -175,7 +175,7 @@ impl FittedSegment {
         (self.t0, self.t1)
     }
     /// The segment's starting state `(x_k, v_k)` (local time 0).
-    pub fn start(&self) -> Start {
+    pub fn start(&self) -> InitialState {
         self.start
     }
     /// Memory carried in, `y_k`.
@@ -445,7 +445,7 @@ impl Candidate for PiecewiseSolution {
 pub fn base_point<L: DamperLaw + ?Sized>(
     kinds: &[ParamKind],
     p: &L,
-    start: &Start,
+    start: &InitialState,
     rate: f64,
 ) -> Vec<f64> {
     let omega = p.frequency_guess(start.x0, start.v0);
@@ -466,7 +466,7 @@ pub(crate) fn fit_segment<L: DamperLaw + Clone>(
     params: &L,
     t0: f64,
     t1: f64,
-    start: Start,
+    start: InitialState,
     y0: f64,
     ansatz: &Arc<dyn Ansatz>,
     extra: &[Vec<f64>],
@@ -578,7 +578,7 @@ pub(crate) fn fit_segment<L: DamperLaw + Clone>(
 /// The fitting problem of one segment under `settings`.
 fn segment_setup<L: Clone>(
     params: &L,
-    start: Start,
+    start: InitialState,
     y0: f64,
     length: f64,
     fourier_omega: Option<f64>,
@@ -598,7 +598,7 @@ fn segment_setup<L: Clone>(
 
 /// Does the ansatz at `p`, started from rest, first move in direction `d` (`x̄'` at 1%, 2%, 5%
 /// of the segment, the first nonzero value decides)?
-fn moves_towards(a: &dyn Ansatz, start: &Start, p: &[f64], d: f64, length: f64) -> bool {
+fn moves_towards(a: &dyn Ansatz, start: &InitialState, p: &[f64], d: f64, length: f64) -> bool {
     for f in [0.01, 0.02, 0.05] {
         match a.eval(start, p, f * length) {
             Ok(j) if j.dx != 0.0 => return j.dx.signum() == d.signum(),
@@ -871,7 +871,7 @@ pub fn fit_plan_from<L: DamperLaw + Clone>(
             let extra: &[Vec<f64>] = if first { &item.extra_starts } else { &[] };
             first = false;
             asm.fits += 1;
-            let start = Start { x0: st.x, v0: st.v };
+            let start = InitialState { x0: st.x, v0: st.v };
             let seg = fit_segment(
                 params,
                 t,
@@ -1374,7 +1374,7 @@ fn refine_into<L: DamperLaw + Clone>(
             l = t1 - t;
         }
         let mut stats = FitStats::default();
-        let start = Start { x0: st.x, v0: st.v };
+        let start = InitialState { x0: st.x, v0: st.v };
         let y0 = st.y;
         let max_fits = settings.max_fits;
         let fit = |l: f64, extra: &[Vec<f64>], fits: &mut usize| {

@@ -1,7 +1,7 @@
 //! Integration tests of the optimiser: Jacobian, solver, multistart determinism, drivers on
 //! the paper's case (measured against the DOP853 reference), and bad input.
 
-use oham_ansatz::{Ansatz, AnsatzError, Eq40, Start};
+use oham_ansatz::{Ansatz, AnsatzError, Eq40, InitialState};
 use oham_model::{Candidate, Case, DamperLaw, Jet, Params};
 
 mod common;
@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 fn setup<L>(
     params: L,
-    start: Start,
+    start: InitialState,
     y0: f64,
     length: f64,
     sgn: SgnRule,
@@ -100,7 +100,7 @@ fn check_jacobian<L: DamperLaw>(problem: &SegmentProblem<'_, L>, ansatz: &dyn An
 #[track_caller]
 fn check_eq40<L: DamperLaw>(
     law: L,
-    start: Start,
+    start: InitialState,
     y0: f64,
     length: f64,
     sgn: SgnRule,
@@ -134,7 +134,7 @@ proptest! {
     ) {
         let sgn = if fourier == 0 { SgnRule::Exact } else { SgnRule::Fourier(5) };
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
-        check_eq40(*Case::PAPER.params(), Start { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
+        check_eq40(*Case::PAPER.params(), InitialState { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
     }
 
     /// The Jacobian with the ∂R/∂x̄' term of a velocity-dependent law (viscous `c0`,
@@ -162,7 +162,7 @@ proptest! {
             .unwrap();
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
         let sgn = if fourier { SgnRule::Fourier(3) } else { SgnRule::Exact };
-        check_eq40(law, Start { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
+        check_eq40(law, InitialState { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
     }
 
     /// The Galerkin criterion's Jacobian (analytic, with central differences of `∂x̄/∂u`
@@ -186,7 +186,7 @@ proptest! {
             .with_viscous(c0)
             .and_then(|p| p.with_herschel_bulkley(k, m))
             .unwrap();
-        check_eq40(law, Start { x0, v0 }, y0, length, SgnRule::Fourier(3), Criterion::Galerkin, &c, lambda, omega);
+        check_eq40(law, InitialState { x0, v0 }, y0, length, SgnRule::Fourier(3), Criterion::Galerkin, &c, lambda, omega);
     }
 
     /// A law of the user's own type (not `Params`): its friction slope and mass enter the
@@ -206,7 +206,7 @@ proptest! {
         let law = common::Saturating::EXAMPLE;
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
         let sgn = if fourier { SgnRule::Fourier(3) } else { SgnRule::Exact };
-        check_eq40(law, Start { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
+        check_eq40(law, InitialState { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
     }
 
     #[test]
@@ -220,7 +220,7 @@ proptest! {
         let case = Case::PAPER;
         let a = ExpBasis::new(2, case.params().mu()).unwrap();
         let problem = SegmentProblem::new(
-            setup(*case.params(), Start { x0, v0 }, 0.3, 1.0, SgnRule::Fourier(3), Criterion::LeastSquares), &a).unwrap();
+            setup(*case.params(), InitialState { x0, v0 }, 0.3, 1.0, SgnRule::Fourier(3), Criterion::LeastSquares), &a).unwrap();
         let mut p = c.clone();
         p.push(lambda);
         p.push(omega);
@@ -244,7 +244,7 @@ proptest! {
         let a = Eq40::new(case.params().mu()).unwrap();
         let sgn = if fourier { SgnRule::Fourier(4) } else { SgnRule::Exact };
         let problem = SegmentProblem::new(
-            setup(*case.params(), Start { x0: 3.0, v0: -1.0 }, 0.5, 0.8, sgn, Criterion::LeastSquares), &a).unwrap();
+            setup(*case.params(), InitialState { x0: 3.0, v0: -1.0 }, 0.5, 0.8, sgn, Criterion::LeastSquares), &a).unwrap();
         let mut p = c.clone();
         p.push(lambda);
         p.push(omega);
@@ -277,7 +277,7 @@ fn paper_mode_with_the_fourier_rule_runs_for_both_variants() {
 fn residual_vector_norm_is_j_and_matches_cost_of_candidate() {
     let case = Case::PAPER;
     let a = Eq40::new(case.params().mu()).unwrap();
-    let st = Start {
+    let st = InitialState {
         x0: case.a(),
         v0: case.v0(),
     };
@@ -299,7 +299,7 @@ fn residual_vector_norm_is_j_and_matches_cost_of_candidate() {
     let mut r = vec![0.0; problem.n_residuals()];
     assert!(problem.residuals(&u, &mut r));
     let j: f64 = r.iter().map(|v| v * v).sum();
-    struct C(Eq40, Start);
+    struct C(Eq40, InitialState);
     impl Candidate for C {
         fn jet(&self, t: f64) -> Jet {
             self.0.eval(&self.1, &PRINTED_STEP1, t).unwrap()
@@ -321,7 +321,7 @@ fn residual_vector_norm_is_j_and_matches_cost_of_candidate() {
 fn lm_drives_j_to_zero_on_a_representable_solution_and_never_increases_it() {
     let params = Params::new(0.0, 20.0, 0.0, 0.0, 0.0).unwrap();
     let a = ExpBasis::new(1, 20.0).unwrap();
-    let st = Start { x0: 1.0, v0: 0.5 };
+    let st = InitialState { x0: 1.0, v0: 0.5 };
     let problem = SegmentProblem::new(
         setup(
             params,
@@ -400,7 +400,7 @@ fn non_finite_start_is_reported_not_hidden() {
     let problem = SegmentProblem::new(
         setup(
             *case.params(),
-            Start { x0: 1.0, v0: 0.0 },
+            InitialState { x0: 1.0, v0: 0.0 },
             0.0,
             1.0,
             SgnRule::Exact,
@@ -419,7 +419,7 @@ fn non_finite_start_is_reported_not_hidden() {
 fn multistart_is_bit_identical_on_one_and_two_threads() {
     let case = Case::PAPER;
     let a = Eq40::new(case.params().mu()).unwrap();
-    let st = Start {
+    let st = InitialState {
         x0: case.a(),
         v0: case.v0(),
     };
@@ -561,7 +561,7 @@ fn paper_mode_both_variants_finite_and_no_worse_than_the_printed_start() {
         quadrature: s.quadrature.clone(),
         ..setup(
             *case.params(),
-            Start { x0: 5.0, v0: 0.1 },
+            InitialState { x0: 5.0, v0: 0.1 },
             0.0,
             3.5,
             SgnRule::Exact,
@@ -809,7 +809,7 @@ fn bad_breakpoints_are_named_errors() {
 fn zero_length_segment_and_non_finite_state_are_named_errors() {
     let a = Eq40::new(20.0).unwrap();
     let p = *Case::PAPER.params();
-    let st = Start { x0: 1.0, v0: 0.0 };
+    let st = InitialState { x0: 1.0, v0: 0.0 };
     let e = SegmentProblem::new(
         setup(p, st, 0.0, 0.0, SgnRule::Exact, Criterion::LeastSquares),
         &a,
@@ -819,7 +819,7 @@ fn zero_length_segment_and_non_finite_state_are_named_errors() {
     let e = SegmentProblem::new(
         setup(
             p,
-            Start {
+            InitialState {
                 x0: f64::NAN,
                 v0: 0.0,
             },
@@ -879,7 +879,7 @@ fn starts_outside_the_domain_are_named_errors() {
     let problem = SegmentProblem::new(
         setup(
             p,
-            Start { x0: 1.0, v0: 0.0 },
+            InitialState { x0: 1.0, v0: 0.0 },
             0.0,
             1.0,
             SgnRule::Exact,
@@ -1015,7 +1015,7 @@ fn wrong_slice_lengths_are_refused() {
     let a = Eq40::new(case.params().mu()).unwrap();
     let s = setup(
         *case.params(),
-        Start { x0: 1.0, v0: 0.0 },
+        InitialState { x0: 1.0, v0: 0.0 },
         0.0,
         1.0,
         SgnRule::Exact,
@@ -1058,7 +1058,7 @@ fn solver_runs_in_a_user_executor_with_an_observer() {
     let a = Eq40::new(case.params().mu()).unwrap();
     let s = setup(
         *case.params(),
-        Start { x0: 5.0, v0: 0.1 },
+        InitialState { x0: 5.0, v0: 0.1 },
         0.0,
         0.5,
         SgnRule::Exact,

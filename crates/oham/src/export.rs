@@ -9,7 +9,7 @@
 
 use crate::error::Error;
 use oham_ansatz::print::{Format, expression};
-use oham_ansatz::{Eq40, Start};
+use oham_ansatz::{Eq40, InitialState};
 use serde::Deserialize;
 use std::fmt::Write as _;
 
@@ -116,7 +116,7 @@ fn pieces(
                 format!("{x:.digits$}")
             }
             "ansatz" => {
-                let start = Start {
+                let start = InitialState {
                     x0: s.start[0],
                     v0: s.start[1],
                 };

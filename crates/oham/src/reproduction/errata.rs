@@ -8,7 +8,7 @@
 //! - (42), (43) read in local time `t − t_k` instead of the printed absolute time.
 
 use super::published::{PrintedPiecewise, PrintedStep};
-use oham_ansatz::{Eq40, Start, TermSum};
+use oham_ansatz::{Eq40, InitialState, TermSum};
 use oham_model::{Candidate, Case, Jet};
 use oham_reference::Solution;
 use serde::Serialize;
@@ -159,7 +159,7 @@ pub fn compute(
             let t0 = s1.interval[0];
             let without = eq
                 .closed_form(
-                    &Start {
+                    &InitialState {
                         x0: case.a(),
                         v0: 0.0,
                     },
@@ -168,7 +168,7 @@ pub fn compute(
                 .map_err(|e| format!("Eq40: {e}"))?;
             let with = eq
                 .closed_form(
-                    &Start {
+                    &InitialState {
                         x0: case.a(),
                         v0: case.v0(),
                     },
