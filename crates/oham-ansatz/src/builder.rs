@@ -22,7 +22,7 @@
 //! `s e^{−3λs} sin 3ωs (C6)`, `e^{−3λs} (C7)`, with `cos ωs` and `s e^{−3λs} cos 3ωs` eliminated.
 
 use crate::complex::C64;
-use crate::contract::{Ansatz, ParamKind, InitialState, batch};
+use crate::ansatz::{Ansatz, ParamKind, InitialState, batch};
 use crate::eq40::{check_mu, check_positive, check_start};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};

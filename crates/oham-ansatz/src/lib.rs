@@ -59,7 +59,7 @@
 
 mod builder;
 mod complex;
-mod contract;
+mod ansatz;
 mod eq40;
 mod error;
 mod mono;
@@ -70,7 +70,7 @@ mod terms;
 
 pub use builder::{AnsatzBuilder, BuiltAnsatz, MAX_GROUPS, MAX_POWER, MAX_SHAPES, Shape, Trig};
 pub use complex::C64;
-pub use contract::{Ansatz, ParamKind, InitialState};
+pub use ansatz::{Ansatz, ParamKind, InitialState};
 pub use eq40::Eq40;
 pub use error::AnsatzError;
 pub use terms::{Term, TermSum};
