@@ -13,7 +13,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use oham_benches::{ArgminBaseline, PAPER_STEP1, paper_step1};
 use oham_optim::functional::to_internal;
-use oham_optim::{LmSettings, Multistart, SegmentProblem, fit_local, multistart};
+use oham_optim::{LocalSettings, Multistart, SegmentProblem, fit_local, multistart};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
         Ok(p) => p,
         Err(e) => unreachable!("the paper's step-1 problem is valid: {e}"),
     };
-    let lm = LmSettings::default();
+    let lm = LocalSettings::default();
     let max_iters = lm.max_iters;
     let kinds: Vec<_> = (0..9)
         .map(|i| oham_ansatz::Ansatz::param_kind(&ansatz, i))
@@ -90,7 +90,7 @@ fn bench(c: &mut Criterion) {
     ] {
         let mut fs = oham_optim::FitSettings::default();
         fs.multistart.count = 64;
-        fs.lm.method = method;
+        fs.local.method = method;
         g.bench_function(label, |b| {
             b.iter(|| {
                 oham_optim::fit_breakpoints(

@@ -39,7 +39,7 @@ use oham_benches::{ArgminBaseline, paper_step1};
 use oham_model::{Case, Params};
 use oham_optim::functional::to_internal;
 use oham_optim::{
-    Criterion, FitSettings, LmSettings, Method, Multistart, RefineSettings, SegmentProblem,
+    Criterion, FitSettings, LocalSettings, Method, Multistart, RefineSettings, SegmentProblem,
     base_point, fit_local, refine_from,
 };
 use oham_reference::{Dop853, Problem};
@@ -219,7 +219,7 @@ impl argmin::core::Jacobian for Clocked<'_, '_, '_> {
 fn sequential_breakdown(
     problem: &SegmentProblem<'_>,
     starts: &[Vec<f64>],
-    lm: &LmSettings,
+    lm: &LocalSettings,
 ) -> Result<(Breakdown, u64), String> {
     use argmin::core::{Jacobian as _, Operator as _};
     let (res, jac) = (
@@ -275,7 +275,7 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
     let scale = start.x0.abs().max(start.v0.abs()).max(1e-3);
     let starts = ms.starts_bounded(&kinds, &base, problem.upper(), scale);
     let internal: Vec<Vec<f64>> = starts.iter().map(|p| to_internal(&kinds, p)).collect();
-    let lm = LmSettings::default();
+    let lm = LocalSettings::default();
     let mut rows = Vec::new();
 
     // The job as a user runs it: `oham fit crates/oham/examples/step1_64.toml`, through the
@@ -304,7 +304,7 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
         ("oham LM (default)", Method::LevenbergMarquardt),
         ("oham Gauss-Newton", Method::GaussNewton),
     ] {
-        let s = LmSettings { method, ..lm };
+        let s = LocalSettings { method, ..lm };
         let (sec, fits) = time_it(|i| fit_local(&problem, &starts[i], &s));
         let fits: Vec<_> = fits.into_iter().filter_map(Result::ok).collect();
         if breakdown.is_none() {

@@ -6,7 +6,7 @@
 //! breakpoints per criterion), `refine`, `colloc`, `galerkin` (refined mode per criterion),
 //! `exp` (refined mode with `ExpBasis`), `printed` (J of the printed (41)), `local` (LM from the
 //! printed parameters), `crit1`, `galfromls` (criteria on short segments). Environment: `TOL`,
-//! `ITERS`, `MU0`, `GEO` (0/1), `WARM` (warm_accept), `MAXLEN`, `GROWTH`, `PASSES`, `QUAD=PxN` override refined settings; `SEED` turns on
+//! `ITERS`, `DAMPING0`, `GEO` (0/1), `WARM` (warm_accept), `MAXLEN`, `GROWTH`, `PASSES`, `QUAD=PxN` override refined settings; `SEED` turns on
 //! `seed_from_least_squares`.
 #![allow(clippy::print_stdout)]
 #![allow(missing_docs)]
@@ -95,9 +95,9 @@ fn main() {
             let f = fit_local(
                 &pr,
                 &PRINTED_STEP1,
-                &LmSettings {
+                &LocalSettings {
                     max_iters: 2000,
-                    ..LmSettings::default()
+                    ..LocalSettings::default()
                 },
             )
             .unwrap();
@@ -152,7 +152,7 @@ fn main() {
                     fourier_omega: None,
                 };
                 let pr = SegmentProblem::new(su, &a).unwrap();
-                let f = fit_local(&pr, seg.params(), &LmSettings::default()).unwrap();
+                let f = fit_local(&pr, seg.params(), &LocalSettings::default()).unwrap();
                 println!(
                     "{crit:?} from LS (J {:.3e}): crit {:.3e} -> {:.3e}, J -> {:.3e}, {:?}",
                     seg.cost(),
@@ -198,11 +198,11 @@ fn main() {
         "paper" | "paperfixed" => {
             let mut s = FitSettings::default();
             s.multistart.count = count;
-            if let Ok(v) = std::env::var("MU0") {
-                s.lm.mu0 = v.parse().unwrap();
+            if let Ok(v) = std::env::var("DAMPING0") {
+                s.local.damping0 = v.parse().unwrap();
             }
             if let Ok(v) = std::env::var("GEO") {
-                s.lm.geodesic = v == "1";
+                s.local.geodesic = v == "1";
             }
             let v = if mode == "paper" {
                 PaperVariant::OmegaFree
@@ -229,14 +229,14 @@ fn main() {
             if let Ok(v) = std::env::var("TOL") {
                 s.tol_per_length = v.parse().unwrap();
             }
-            if let Ok(v) = std::env::var("MU0") {
-                s.fit.lm.mu0 = v.parse().unwrap();
+            if let Ok(v) = std::env::var("DAMPING0") {
+                s.fit.local.damping0 = v.parse().unwrap();
             }
             if let Ok(v) = std::env::var("GEO") {
-                s.fit.lm.geodesic = v == "1";
+                s.fit.local.geodesic = v == "1";
             }
             if let Ok(v) = std::env::var("ITERS") {
-                s.fit.lm.max_iters = v.parse().unwrap();
+                s.fit.local.max_iters = v.parse().unwrap();
             }
             if let Ok(v) = std::env::var("MAXLEN") {
                 s.max_length = v.parse().unwrap();

@@ -59,12 +59,12 @@ fn main() {
         fourier_omega: None,
     };
     let problem = SegmentProblem::new(setup, &ansatz).unwrap();
-    let mut lm = LmSettings::default();
+    let mut lm = LocalSettings::default();
     if let Ok(v) = std::env::var("ITERS") {
         lm.max_iters = v.parse().unwrap();
     }
-    if let Ok(v) = std::env::var("MU0") {
-        lm.mu0 = v.parse().unwrap();
+    if let Ok(v) = std::env::var("DAMPING0") {
+        lm.damping0 = v.parse().unwrap();
     }
     if let Ok(v) = std::env::var("GEO") {
         lm.geodesic = v == "1";

@@ -9,7 +9,7 @@
 //! ## The line search
 //! Along `δ` the cost `f(t) = ‖r(u + tδ)‖²` has slope `f'(0) = 2 rᵀJδ`, which for the
 //! least-squares `δ` is `−2‖Jδ‖² ≤ 0`. The trial lengths are `t = 1, 1/2, 1/4, …`
-//! ([`LmSettings::line_search_steps`] of them); the first with a finite cost satisfying
+//! ([`LocalSettings::line_search_steps`] of them); the first with a finite cost satisfying
 //! Armijo's condition `f(t) ≤ f(0) − 2c₁ t ‖Jδ‖²` (`c₁ = 1e-4`) **and** `f(t) < f(0)` is
 //! accepted. If none is, the iteration ends the fit as [`Termination::Stalled`]: an undamped
 //! method has nothing else to try (the multistart is the globalisation, as for
@@ -27,7 +27,7 @@
 
 use crate::error::OptimError;
 use crate::lm::{
-    ColPivLstsq, FitStats, LeastSquaresProblem, LmSettings, LmState, Outcome, SolverOutcome,
+    ColPivLstsq, FitStats, LeastSquaresProblem, LocalSettings, LocalState, Outcome, SolverOutcome,
     Termination, converged_after_step, evaluate_start, gradient_converged, scaled_norm,
     termination_status, update_scaling,
 };
@@ -41,7 +41,7 @@ const ARMIJO_C1: f64 = 1e-4;
 /// The Gauss–Newton solver (see the module docs). Runs on any [`LeastSquaresProblem`].
 #[derive(Debug, Clone)]
 pub struct GaussNewtonQr {
-    settings: LmSettings,
+    settings: LocalSettings,
     d: Vec<f64>,
     r: DVector<f64>,
     jac: DMatrix<f64>,
@@ -55,8 +55,8 @@ impl GaussNewtonQr {
     /// A solver with the given settings (`ftol`, `xtol`, `gtol`, `line_search_steps` are used).
     ///
     /// # Errors
-    /// As [`LmSettings::validate`].
-    pub fn new(settings: LmSettings) -> Result<Self, OptimError> {
+    /// As [`LocalSettings::validate`].
+    pub fn new(settings: LocalSettings) -> Result<Self, OptimError> {
         settings.validate()?;
         Ok(Self {
             settings,
@@ -71,7 +71,7 @@ impl GaussNewtonQr {
     }
 }
 
-impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
+impl<O: LeastSquaresProblem> Solver<O, LocalState> for GaussNewtonQr {
     fn name(&self) -> &str {
         "Gauss-Newton (faer column-pivoted QR, backtracking line search)"
     }
@@ -79,8 +79,8 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
     fn init(
         &mut self,
         problem: &mut Problem<O>,
-        state: LmState,
-    ) -> Result<(LmState, Option<KV>), ArgminError> {
+        state: LocalState,
+    ) -> Result<(LocalState, Option<KV>), ArgminError> {
         let start = evaluate_start(problem, &state, "Gauss-Newton", &mut self.stats)?;
         self.start_cost = start.cost;
         self.r = start.r;
@@ -100,8 +100,8 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
     fn next_iter(
         &mut self,
         problem: &mut Problem<O>,
-        state: LmState,
-    ) -> Result<(LmState, Option<KV>), ArgminError> {
+        state: LocalState,
+    ) -> Result<(LocalState, Option<KV>), ArgminError> {
         self.stats.iterations += 1;
         let u = state
             .get_param()
@@ -162,7 +162,7 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
         Ok((state.param(u_new).cost(cost_new), None))
     }
 
-    fn terminate(&mut self, _state: &LmState) -> TerminationStatus {
+    fn terminate(&mut self, _state: &LocalState) -> TerminationStatus {
         termination_status(self.reason)
     }
 }

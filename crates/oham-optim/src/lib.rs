@@ -106,8 +106,8 @@ pub use functional::{
 };
 pub use gn::GaussNewtonQr;
 pub use lm::{
-    FitStats, LeastSquaresFit, LeastSquaresProblem, LevenbergMarquardt, LmProblem, LmSettings,
-    LmState, LocalFit, Method, Termination, fit_local, least_squares,
+    FitStats, LeastSquaresFit, LeastSquaresProblem, LevenbergMarquardt, LocalProblem, LocalSettings,
+    LocalState, LocalFit, Method, Termination, fit_local, least_squares,
 };
 pub use multistart::{MultiFit, Multistart, SplitMix64, multistart, multistart_lazy};
 pub use paper::{PAPER_BREAKPOINTS, PRINTED_STEP1, PaperVariant, paper_mode};

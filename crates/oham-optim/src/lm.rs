@@ -16,7 +16,7 @@
 //! the parameters.
 //!
 //! ## Geodesic acceleration (default on)
-//! The solution `v` above is the *velocity*; with [`LmSettings::geodesic`] the trial step is
+//! The solution `v` above is the *velocity*; with [`LocalSettings::geodesic`] the trial step is
 //! `δ = v + a/2`, where the *acceleration* `a` solves the same damped system with right-hand
 //! side `[−r_vv; 0]` and `r_vv ≈ (2/h)((r(u + h v) − r(u))/h − J v)` is the second
 //! directional derivative of the residual along `v` (one extra residual evaluation, same
@@ -130,7 +130,7 @@ impl std::ops::AddAssign for FitStats {
 
 /// Settings of the Levenberg–Marquardt solver. Defaults in brackets.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LmSettings {
+pub struct LocalSettings {
     /// Iteration (trial-step) limit (default: 300).
     pub max_iters: u64,
     /// Relative cost-decrease tolerance (default: 1e-13).
@@ -140,7 +140,7 @@ pub struct LmSettings {
     /// Scaled-gradient tolerance (default: 1e-12).
     pub gtol: f64,
     /// Initial damping `μ0` relative to `D²` (default: 1e-3).
-    pub mu0: f64,
+    pub damping0: f64,
     /// Rejections in a row before giving up (default: 40).
     pub max_rejections: u32,
     /// Add Transtrum–Sethna geodesic acceleration to every trial step (default: `true`).
@@ -163,7 +163,7 @@ pub struct LmSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
     /// [`LevenbergMarquardt`]: damped steps, geodesic acceleration per
-    /// [`LmSettings::geodesic`]. **Default.**
+    /// [`LocalSettings::geodesic`]. **Default.**
     #[default]
     LevenbergMarquardt,
     /// [`crate::GaussNewtonQr`]: the undamped Gauss–Newton step by column-pivoted QR and a
@@ -171,14 +171,14 @@ pub enum Method {
     GaussNewton,
 }
 
-impl Default for LmSettings {
+impl Default for LocalSettings {
     fn default() -> Self {
         Self {
             max_iters: 300,
             ftol: 1e-13,
             xtol: 1e-12,
             gtol: 1e-12,
-            mu0: 1e-3,
+            damping0: 1e-3,
             max_rejections: 40,
             geodesic: true,
             geodesic_alpha: 0.75,
@@ -189,12 +189,12 @@ impl Default for LmSettings {
     }
 }
 
-impl LmSettings {
+impl LocalSettings {
     /// Check every field.
     ///
     /// # Errors
     /// [`OptimError::ZeroCount`] for `max_iters` or `max_rejections` zero;
-    /// [`OptimError::InvalidSetting`] for a tolerance or `mu0` not finite and `≥ 0` (`mu0 > 0`),
+    /// [`OptimError::InvalidSetting`] for a tolerance or `damping0` not finite and `≥ 0` (`damping0 > 0`),
     /// or `geodesic_alpha`, `geodesic_h` not finite and `> 0` (checked also when `geodesic`
     /// is off).
     pub fn validate(&self) -> Result<(), OptimError> {
@@ -225,7 +225,7 @@ impl LmSettings {
             }
         }
         for (field, v) in [
-            ("mu0", self.mu0),
+            ("damping0", self.damping0),
             ("geodesic_alpha", self.geodesic_alpha),
             ("geodesic_h", self.geodesic_h),
         ] {
@@ -246,18 +246,18 @@ impl LmSettings {
 ///
 /// [`fit_local`] drives it for you; build one yourself to run [`LevenbergMarquardt`] through
 /// your own argmin `Executor`, with your own observers and limits.
-pub struct LmProblem<'p, 'a, L = Params> {
+pub struct LocalProblem<'p, 'a, L = Params> {
     inner: &'p SegmentProblem<'a, L>,
 }
 
-impl<'p, 'a, L: DamperLaw> LmProblem<'p, 'a, L> {
+impl<'p, 'a, L: DamperLaw> LocalProblem<'p, 'a, L> {
     /// Wrap a segment problem for argmin.
     pub fn new(inner: &'p SegmentProblem<'a, L>) -> Self {
         Self { inner }
     }
 }
 
-impl<L: DamperLaw> Operator for LmProblem<'_, '_, L> {
+impl<L: DamperLaw> Operator for LocalProblem<'_, '_, L> {
     type Param = DVector<f64>;
     type Output = DVector<f64>;
     fn apply(&self, u: &DVector<f64>) -> Result<DVector<f64>, ArgminError> {
@@ -268,7 +268,7 @@ impl<L: DamperLaw> Operator for LmProblem<'_, '_, L> {
     }
 }
 
-impl<L: DamperLaw> Jacobian for LmProblem<'_, '_, L> {
+impl<L: DamperLaw> Jacobian for LocalProblem<'_, '_, L> {
     type Param = DVector<f64>;
     type Jacobian = DMatrix<f64>;
     fn jacobian(&self, u: &DVector<f64>) -> Result<DMatrix<f64>, ArgminError> {
@@ -284,7 +284,7 @@ impl<L: DamperLaw> Jacobian for LmProblem<'_, '_, L> {
 /// The Levenberg–Marquardt solver (see the module docs).
 #[derive(Debug, Clone)]
 pub struct LevenbergMarquardt {
-    settings: LmSettings,
+    settings: LocalSettings,
     mu: f64,
     nu: f64,
     d: Vec<f64>,
@@ -302,12 +302,12 @@ impl LevenbergMarquardt {
     /// A solver with the given settings.
     ///
     /// # Errors
-    /// As [`LmSettings::validate`].
-    pub fn new(settings: LmSettings) -> Result<Self, OptimError> {
+    /// As [`LocalSettings::validate`].
+    pub fn new(settings: LocalSettings) -> Result<Self, OptimError> {
         settings.validate()?;
         Ok(Self {
             settings,
-            mu: settings.mu0,
+            mu: settings.damping0,
             nu: 2.0,
             d: Vec::new(),
             r: DVector::zeros(0),
@@ -342,7 +342,7 @@ impl LevenbergMarquardt {
 /// "Termination"), in order: cost (`new = 0` or relative decrease `≤ ftol`), step
 /// (`‖D δ‖ = dnorm ≤ xtol (‖D u‖ + xtol)`), gradient (at the new `J`, `r`). `None`: go on.
 pub(crate) fn converged_after_step(
-    s: &LmSettings,
+    s: &LocalSettings,
     old: f64,
     new: f64,
     dnorm: f64,
@@ -503,10 +503,10 @@ impl ColPivLstsq {
 }
 
 /// The argmin state the solver runs on (parameters and residual as nalgebra vectors).
-pub type LmState = IterState<DVector<f64>, (), (), (), (), f64>;
+pub type LocalState = IterState<DVector<f64>, (), (), (), (), f64>;
 
 /// The problems the solvers of this crate run on: any argmin residual map `u ↦ r(u)` with its
-/// Jacobian, on nalgebra vectors and matrices (`m × n`, `m ≥ 1`). [`LmProblem`] is the OHAM
+/// Jacobian, on nalgebra vectors and matrices (`m × n`, `m ≥ 1`). [`LocalProblem`] is the OHAM
 /// segment's; the tests run the same solvers on NIST's certified regression problems.
 pub trait LeastSquaresProblem:
     Operator<Param = DVector<f64>, Output = DVector<f64>>
@@ -520,7 +520,7 @@ impl<T> LeastSquaresProblem for T where
 {
 }
 
-impl<O: LeastSquaresProblem> Solver<O, LmState> for LevenbergMarquardt {
+impl<O: LeastSquaresProblem> Solver<O, LocalState> for LevenbergMarquardt {
     fn name(&self) -> &str {
         "Levenberg-Marquardt (faer column-pivoted QR)"
     }
@@ -528,8 +528,8 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for LevenbergMarquardt {
     fn init(
         &mut self,
         problem: &mut Problem<O>,
-        state: LmState,
-    ) -> Result<(LmState, Option<KV>), ArgminError> {
+        state: LocalState,
+    ) -> Result<(LocalState, Option<KV>), ArgminError> {
         let start = evaluate_start(problem, &state, "Levenberg-Marquardt", &mut self.stats)?;
         self.start_cost = start.cost;
         self.r = start.r;
@@ -549,8 +549,8 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for LevenbergMarquardt {
     fn next_iter(
         &mut self,
         problem: &mut Problem<O>,
-        state: LmState,
-    ) -> Result<(LmState, Option<KV>), ArgminError> {
+        state: LocalState,
+    ) -> Result<(LocalState, Option<KV>), ArgminError> {
         self.stats.iterations += 1;
         let u = state
             .get_param()
@@ -674,7 +674,7 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for LevenbergMarquardt {
         }
     }
 
-    fn terminate(&mut self, _state: &LmState) -> TerminationStatus {
+    fn terminate(&mut self, _state: &LocalState) -> TerminationStatus {
         termination_status(self.reason)
     }
 }
@@ -707,7 +707,7 @@ pub(crate) struct StartEval {
 /// Evaluate `r` and (if `r` is finite) `J` at the state's parameter.
 pub(crate) fn evaluate_start<O: LeastSquaresProblem>(
     problem: &mut Problem<O>,
-    state: &LmState,
+    state: &LocalState,
     name: &str,
     stats: &mut FitStats,
 ) -> Result<StartEval, ArgminError> {
@@ -763,7 +763,7 @@ fn run_solver<O, S>(
 ) -> Result<(Option<DVector<f64>>, SolverOutcome), OptimError>
 where
     O: LeastSquaresProblem,
-    S: Solver<O, LmState> + Outcome,
+    S: Solver<O, LocalState> + Outcome,
 {
     let res = Executor::new(problem, solver)
         .configure(|s| s.param(u0.clone()).max_iters(max_iters))
@@ -814,12 +814,12 @@ pub struct LeastSquaresFit {
 /// a non-finite residual or Jacobian returns [`Termination::NonFinite`] with `u = u0`.
 ///
 /// # Errors
-/// As [`LmSettings::validate`]; [`OptimError::Executor`] if argmin reports an error (the
+/// As [`LocalSettings::validate`]; [`OptimError::Executor`] if argmin reports an error (the
 /// problem's own `Err` from `apply` or `jacobian`).
 pub fn least_squares<O: LeastSquaresProblem>(
     problem: O,
     u0: &[f64],
-    settings: &LmSettings,
+    settings: &LocalSettings,
 ) -> Result<LeastSquaresFit, OptimError> {
     let u0 = DVector::from_column_slice(u0);
     let max_iters = settings.max_iters;
@@ -872,11 +872,11 @@ pub struct LocalFit {
 ///
 /// # Errors
 /// [`OptimError::InvalidStart`] (with `start = 0`) if the ansatz rejects `p0`; settings errors
-/// as [`LmSettings::validate`].
+/// as [`LocalSettings::validate`].
 pub fn fit_local<L: DamperLaw>(
     problem: &SegmentProblem<'_, L>,
     p0: &[f64],
-    settings: &LmSettings,
+    settings: &LocalSettings,
 ) -> Result<LocalFit, OptimError> {
     problem
         .ansatz
@@ -884,7 +884,7 @@ pub fn fit_local<L: DamperLaw>(
         .map_err(|source| OptimError::InvalidStart { start: 0, source })?;
     check_bounds(problem, p0, 0)?;
     let u0 = problem.to_internal(p0);
-    let fit = least_squares(LmProblem { inner: problem }, &u0, settings)?;
+    let fit = least_squares(LocalProblem { inner: problem }, &u0, settings)?;
     let params = if fit.termination == Termination::NonFinite {
         p0.to_vec()
     } else {
@@ -924,17 +924,17 @@ mod tests {
 
     #[test]
     fn invalid_settings_are_named() {
-        let s = LmSettings {
+        let s = LocalSettings {
             max_iters: 0,
-            ..LmSettings::default()
+            ..LocalSettings::default()
         };
         assert_eq!(
             s.validate(),
             Err(OptimError::ZeroCount { field: "max_iters" })
         );
-        let s = LmSettings {
+        let s = LocalSettings {
             ftol: -1.0,
-            ..LmSettings::default()
+            ..LocalSettings::default()
         };
         assert!(matches!(
             s.validate(),
@@ -946,10 +946,10 @@ mod tests {
             (0.75, -1.0),
             (0.75, f64::INFINITY),
         ] {
-            let s = LmSettings {
+            let s = LocalSettings {
                 geodesic_alpha: alpha,
                 geodesic_h: h,
-                ..LmSettings::default()
+                ..LocalSettings::default()
             };
             let field = if alpha.is_finite() && alpha > 0.0 {
                 "geodesic_h"
@@ -962,7 +962,7 @@ mod tests {
                 s.validate()
             );
         }
-        assert_eq!(LmSettings::default().validate(), Ok(()));
+        assert_eq!(LocalSettings::default().validate(), Ok(()));
     }
 
     /// The paper's step-1 least-squares problem (`[0, 3.5]`, eq. (40), ω free, 16 × 8 nodes).
@@ -993,7 +993,7 @@ mod tests {
         let (ansatz, setup) = step1();
         let problem = SegmentProblem::new(setup, &ansatz).expect("valid setup");
         let generic = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 2.0];
-        let f = fit_local(&problem, &generic, &LmSettings::default()).expect("valid start");
+        let f = fit_local(&problem, &generic, &LocalSettings::default()).expect("valid start");
         assert!(f.termination.converged(), "{:?}", f.termination);
         assert!(f.stats.iterations < 200, "{:?}", f.stats);
         assert!(f.criterion_cost < 135.29, "J = {}", f.criterion_cost);
@@ -1012,7 +1012,7 @@ mod tests {
         // J = 135.3 basin; it must end at a genuine stationary point of its own basin.
         let (ansatz, setup) = step1();
         let problem = SegmentProblem::new(setup, &ansatz).expect("valid setup");
-        let f = fit_local(&problem, &crate::PRINTED_STEP1, &LmSettings::default())
+        let f = fit_local(&problem, &crate::PRINTED_STEP1, &LocalSettings::default())
             .expect("valid start");
         assert!(f.termination.converged(), "{:?}", f.termination);
         assert!(f.criterion_cost < f.start_cost);

@@ -36,7 +36,7 @@
 
 use crate::error::OptimError;
 use crate::functional::{Criterion, SegmentProblem};
-use crate::lm::{FitStats, LmSettings, LocalFit, fit_local};
+use crate::lm::{FitStats, LocalSettings, LocalFit, fit_local};
 use oham_ansatz::ParamKind;
 use oham_model::DamperLaw;
 use rayon::prelude::*;
@@ -202,7 +202,7 @@ pub struct MultiFit {
 pub fn multistart<L: DamperLaw>(
     problem: &SegmentProblem<'_, L>,
     starts: &[Vec<f64>],
-    settings: &LmSettings,
+    settings: &LocalSettings,
 ) -> Result<MultiFit, OptimError> {
     multistart_lazy(problem, starts, 0, None, settings)
 }
@@ -221,7 +221,7 @@ pub fn multistart_lazy<L: DamperLaw>(
     starts: &[Vec<f64>],
     n_first: usize,
     good_enough: Option<f64>,
-    settings: &LmSettings,
+    settings: &LocalSettings,
 ) -> Result<MultiFit, OptimError> {
     if starts.is_empty() {
         return Err(OptimError::ZeroCount { field: "starts" });

@@ -34,7 +34,7 @@
 
 use crate::error::OptimError;
 use crate::functional::{Criterion, SegmentProblem, SegmentSetup, SgnRule};
-use crate::lm::{FitStats, LmSettings, Termination};
+use crate::lm::{FitStats, LocalSettings, Termination};
 use crate::multistart::{Multistart, multistart_lazy};
 use crate::quadrature::Quadrature;
 use oham_ansatz::{Ansatz, ParamKind, InitialState};
@@ -52,8 +52,8 @@ pub struct FitSettings {
     pub sgn: SgnRule,
     /// Criterion (default: [`Criterion::LeastSquares`]).
     pub criterion: Criterion,
-    /// Local solver settings (default: [`LmSettings::default`]).
-    pub lm: LmSettings,
+    /// Local solver settings (default: [`LocalSettings::default`]).
+    pub local: LocalSettings,
     /// Multistart settings (default: [`Multistart::default`]).
     pub multistart: Multistart,
     /// Base rate guess `λ` for the generated starts (default: 0.3).
@@ -77,7 +77,7 @@ impl Default for FitSettings {
             quadrature: Quadrature::default(),
             sgn: SgnRule::Exact,
             criterion: Criterion::LeastSquares,
-            lm: LmSettings::default(),
+            local: LocalSettings::default(),
             multistart: Multistart::default(),
             rate_guess: 0.3,
             seed_from_least_squares: false,
@@ -90,10 +90,10 @@ impl FitSettings {
     /// Check every field.
     ///
     /// # Errors
-    /// As [`LmSettings::validate`], [`Multistart::validate`]; [`OptimError::InvalidSetting`]
+    /// As [`LocalSettings::validate`], [`Multistart::validate`]; [`OptimError::InvalidSetting`]
     /// for `rate_guess` not finite and positive, or a NaN `good_enough`.
     pub fn validate(&self) -> Result<(), OptimError> {
-        self.lm.validate()?;
+        self.local.validate()?;
         self.multistart.validate()?;
         if !(self.rate_guess.is_finite() && self.rate_guess > 0.0) {
             return Err(OptimError::InvalidSetting {
@@ -544,7 +544,7 @@ pub(crate) fn fit_segment<L: DamperLaw + Clone>(
         &starts,
         n_first,
         settings.good_enough,
-        &settings.lm,
+        &settings.local,
     )
     .map_err(|e| match e {
         OptimError::NoFiniteStart { .. } => OptimError::NoFiniteStart { t0, t1 },
@@ -982,7 +982,7 @@ impl Default for RefineSettings {
     fn default() -> Self {
         let mut fit = FitSettings::default();
         fit.multistart.count = 4;
-        fit.lm.max_iters = 60;
+        fit.local.max_iters = 60;
         fit.quadrature = Quadrature::new(8, 8).unwrap_or_else(|_| unreachable!("8 x 8 is valid"));
         Self {
             fit,

@@ -15,7 +15,7 @@
 
 use argmin::core::{Error, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
-use oham_optim::{LmSettings, Method, Termination, least_squares};
+use oham_optim::{LocalSettings, Method, Termination, least_squares};
 
 /// A model `y ≈ f(x; b)` on data, as residuals `f(x_i; b) − y_i`.
 #[derive(Clone, Copy)]
@@ -132,10 +132,10 @@ fn check(
     sse: f64,
     method: Method,
 ) {
-    let settings = LmSettings {
+    let settings = LocalSettings {
         method,
         max_iters: 1000,
-        ..LmSettings::default()
+        ..LocalSettings::default()
     };
     let fit = least_squares(problem, start, &settings).unwrap();
     assert!(
@@ -213,9 +213,9 @@ fn a_non_finite_start_is_reported_not_solved() {
         let fit = least_squares(
             p,
             &[f64::NAN, 1e-4],
-            &LmSettings {
+            &LocalSettings {
                 method,
-                ..LmSettings::default()
+                ..LocalSettings::default()
             },
         )
         .unwrap();

@@ -248,7 +248,7 @@ proptest! {
         let mut p = c.clone();
         p.push(lambda);
         p.push(omega);
-        let f = fit_local(&problem, &p, &LmSettings { max_iters: 20, ..LmSettings::default() }).unwrap();
+        let f = fit_local(&problem, &p, &LocalSettings { max_iters: 20, ..LocalSettings::default() }).unwrap();
         prop_assert!(f.criterion_cost <= f.start_cost);
         if f.termination.converged() {
             prop_assert!(f.criterion_cost.is_finite());
@@ -265,7 +265,7 @@ fn paper_mode_with_the_fourier_rule_runs_for_both_variants() {
     let case = Case::PAPER;
     let mut s = FitSettings::default();
     s.multistart.count = 2;
-    s.lm.max_iters = 30;
+    s.local.max_iters = 30;
     s.sgn = SgnRule::Fourier(5);
     for v in [PaperVariant::OmegaFree, PaperVariant::OmegaFixedFirst(1.17)] {
         let sol = paper_mode(&case, v, &s).unwrap();
@@ -335,7 +335,7 @@ fn lm_drives_j_to_zero_on_a_representable_solution_and_never_increases_it() {
     )
     .unwrap();
     let p0 = [0.3, 0.1, 0.5, 0.8];
-    let fit = fit_local(&problem, &p0, &LmSettings::default()).unwrap();
+    let fit = fit_local(&problem, &p0, &LocalSettings::default()).unwrap();
     assert!(fit.criterion_cost <= fit.start_cost);
     assert!(
         fit.criterion_cost < 1e-10,
@@ -360,7 +360,7 @@ fn lm_drives_j_to_zero_on_a_representable_solution_and_never_increases_it() {
         &a,
     )
     .unwrap();
-    let f = fit_local(&pr, &p0, &LmSettings::default()).unwrap();
+    let f = fit_local(&pr, &p0, &LocalSettings::default()).unwrap();
     assert!(f.criterion_cost <= f.start_cost);
     assert!(
         pr.cost_at_params(&f.params) < 1e-6,
@@ -376,7 +376,7 @@ fn lm_drives_j_to_zero_on_a_representable_solution_and_never_increases_it() {
         &a,
     )
     .unwrap();
-    let f = fit_local(&pr, &p0, &LmSettings::default()).unwrap();
+    let f = fit_local(&pr, &p0, &LocalSettings::default()).unwrap();
     assert!(f.criterion_cost <= f.start_cost && f.criterion_cost < 1e-20);
     let q = Quadrature::new(4, 6).unwrap();
     let mut g = vec![Jet::default(); 4];
@@ -409,7 +409,7 @@ fn non_finite_start_is_reported_not_hidden() {
         &a,
     )
     .unwrap();
-    let fit = fit_local(&problem, &[1e300, 0.0, 0.5, 1.0], &LmSettings::default()).unwrap();
+    let fit = fit_local(&problem, &[1e300, 0.0, 0.5, 1.0], &LocalSettings::default()).unwrap();
     assert_eq!(fit.termination, Termination::NonFinite);
     assert!(!fit.termination.converged());
     assert_eq!(fit.params, vec![1e300, 0.0, 0.5, 1.0]);
@@ -446,9 +446,9 @@ fn multistart_is_bit_identical_on_one_and_two_threads() {
         problem.upper(),
         5.0,
     );
-    let lm = LmSettings {
+    let lm = LocalSettings {
         max_iters: 40,
-        ..LmSettings::default()
+        ..LocalSettings::default()
     };
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -532,7 +532,7 @@ fn paper_mode_both_variants_finite_and_no_worse_than_the_printed_start() {
     let case = Case::PAPER;
     let mut s = FitSettings::default();
     s.multistart.count = 3;
-    s.lm.max_iters = 60;
+    s.local.max_iters = 60;
     let free = paper_mode(&case, PaperVariant::OmegaFree, &s).unwrap();
     let fixed = paper_mode(&case, PaperVariant::OmegaFixedFirst(1.17), &s).unwrap();
     for sol in [&free, &fixed] {
@@ -624,7 +624,7 @@ fn refined_mode_is_bit_identical_on_one_and_two_threads() {
     let case = Case::PAPER;
     let mut s = RefineSettings::default();
     s.fit.multistart.count = 2;
-    s.fit.lm.max_iters = 25;
+    s.fit.local.max_iters = 25;
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -654,7 +654,7 @@ fn collocation_and_galerkin_drivers_run_on_the_paper_breakpoints() {
     for crit in [Criterion::Collocation, Criterion::Galerkin] {
         let mut s = FitSettings::default();
         s.multistart.count = 2;
-        s.lm.max_iters = 40;
+        s.local.max_iters = 40;
         s.criterion = crit;
         let sol = fit_breakpoints(&case, &[0.0, 0.5, 1.0], Arc::clone(&a), &s).unwrap();
         for seg in sol.segments() {
@@ -722,7 +722,7 @@ fn the_paper_steps_square_systems_are_labelled_by_what_was_solved() {
     for crit in [Criterion::Collocation, Criterion::Galerkin] {
         let mut s = FitSettings::default();
         s.multistart.count = 3;
-        s.lm.max_iters = 60;
+        s.local.max_iters = 60;
         s.criterion = crit;
         let sol = fit_breakpoints(&case, &[0.0, 3.5], Arc::clone(&a), &s).unwrap();
         for seg in sol.segments() {
@@ -742,7 +742,7 @@ fn square_criteria_seeded_from_least_squares_find_the_good_root() {
     let a: Arc<dyn Ansatz> = Arc::new(Eq40::new(case.params().mu()).unwrap());
     let mut s = FitSettings::default();
     s.multistart.count = 3;
-    s.lm.max_iters = 60;
+    s.local.max_iters = 60;
     let bps = [0.0, 0.00077, 0.2];
     let ls = fit_breakpoints(&case, &bps, Arc::clone(&a), &s).unwrap();
     for crit in [Criterion::Collocation, Criterion::Galerkin] {
@@ -890,7 +890,7 @@ fn starts_outside_the_domain_are_named_errors() {
     .unwrap();
     let mut bad = PRINTED_STEP1.to_vec();
     bad[7] = -0.4; // λ < 0
-    match fit_local(&problem, &bad, &LmSettings::default()).unwrap_err() {
+    match fit_local(&problem, &bad, &LocalSettings::default()).unwrap_err() {
         OptimError::InvalidStart {
             start: 0,
             source: AnsatzError::OutOfDomain { field, .. },
@@ -901,7 +901,7 @@ fn starts_outside_the_domain_are_named_errors() {
     let e = multistart(
         &problem,
         &[good.clone(), good[..8].to_vec()],
-        &LmSettings::default(),
+        &LocalSettings::default(),
     )
     .unwrap_err();
     assert!(matches!(
@@ -916,7 +916,7 @@ fn starts_outside_the_domain_are_named_errors() {
     ));
     let mut fast = good.clone();
     fast[8] = 1e4; // ω above the quadrature's resolution bound
-    let e = multistart(&problem, &[fast], &LmSettings::default()).unwrap_err();
+    let e = multistart(&problem, &[fast], &LocalSettings::default()).unwrap_err();
     assert!(
         matches!(e, OptimError::StartAboveResolution { start: 0, ref field, .. } if field == "omega")
     );
@@ -932,7 +932,7 @@ fn starts_outside_the_domain_are_named_errors() {
         OptimError::InvalidStart { start: 0, .. }
     ));
     assert_eq!(
-        multistart(&problem, &[], &LmSettings::default()).unwrap_err(),
+        multistart(&problem, &[], &LocalSettings::default()).unwrap_err(),
         OptimError::ZeroCount { field: "starts" }
     );
 }
@@ -958,7 +958,7 @@ fn bad_settings_are_named_errors() {
         }
     );
     let mut s = FitSettings::default();
-    s.lm.gtol = f64::NAN;
+    s.local.gtol = f64::NAN;
     assert!(matches!(
         fit_breakpoints(&case, &[0.0, 1.0], Arc::clone(&a), &s).unwrap_err(),
         OptimError::InvalidSetting { field: "gtol", .. }
@@ -1045,8 +1045,8 @@ fn solver_runs_in_a_user_executor_with_an_observer() {
     use std::sync::Mutex;
 
     struct Recorder(Arc<Mutex<Vec<(u64, f64)>>>);
-    impl Observe<LmState> for Recorder {
-        fn observe_iter(&mut self, state: &LmState, _kv: &KV) -> Result<(), Error> {
+    impl Observe<LocalState> for Recorder {
+        fn observe_iter(&mut self, state: &LocalState, _kv: &KV) -> Result<(), Error> {
             if let Ok(mut v) = self.0.lock() {
                 v.push((state.get_iter(), state.get_best_cost()));
             }
@@ -1069,8 +1069,8 @@ fn solver_runs_in_a_user_executor_with_an_observer() {
     let u0 = nalgebra::DVector::from_vec(problem.to_internal(&p0));
     let log = Arc::new(Mutex::new(Vec::new()));
     let res = Executor::new(
-        LmProblem::new(&problem),
-        LevenbergMarquardt::new(LmSettings::default()).unwrap(),
+        LocalProblem::new(&problem),
+        LevenbergMarquardt::new(LocalSettings::default()).unwrap(),
     )
     .configure(|st| st.param(u0).max_iters(25))
     .add_observer(Recorder(Arc::clone(&log)), ObserverMode::Always)

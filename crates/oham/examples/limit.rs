@@ -58,7 +58,7 @@ fn main() -> Result<(), String> {
         v.push(("quadrature 16 × 8 (default 8 × 8)", q));
         let mut it = base.clone();
         it.tol_per_length = 1e-12;
-        it.fit.lm.max_iters = 300;
+        it.fit.local.max_iters = 300;
         v.push(("LM ≤ 300 iterations (default 60)", it));
         let mut st = base.clone();
         st.tol_per_length = 1e-12;
@@ -68,7 +68,7 @@ fn main() -> Result<(), String> {
             let mut all = base.clone();
             all.tol_per_length = tol;
             all.fit.quadrature = Quadrature::new(16, 8).map_err(|e| e.to_string())?;
-            all.fit.lm.max_iters = 300;
+            all.fit.local.max_iters = 300;
             all.fit.multistart.count = 16;
             v.push(("all three: 16 × 8, ≤ 300 iterations, 16 starts", all));
         }

@@ -405,7 +405,7 @@ pub fn fit(
         criterion: cfg.fit.criterion,
         ..FitSettings::default()
     };
-    fs.lm.method = cfg.fit.method;
+    fs.local.method = cfg.fit.method;
     let (outcome, settings): (
         Result<PiecewiseSolution, (Option<PiecewiseSolution>, OptimError)>,
         _,
@@ -417,7 +417,7 @@ pub fn fit(
                 ..RefineSettings::default()
             };
             rs.fit.criterion = cfg.fit.criterion;
-            rs.fit.lm.method = cfg.fit.method;
+            rs.fit.local.method = cfg.fit.method;
             rs.fit.multistart.count = cfg.fit.starts;
             let out = refine_observed(&p, 0.0, state, cfg.t_end, ansatz, &rs, progress);
             let r = match (out.error, out.solution) {
