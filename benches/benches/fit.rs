@@ -12,7 +12,7 @@ use argmin::solver::gaussnewton::GaussNewton;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use oham_benches::{ArgminBaseline, PAPER_STEP1, paper_step1};
-use oham_optim::functional::to_internal;
+use oham_optim::to_internal;
 use oham_optim::{LocalSettings, Multistart, SegmentProblem, fit_local, multistart};
 use std::hint::black_box;
 use std::time::Duration;

@@ -14,7 +14,7 @@ use argmin::core::{Error, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
 use oham_ansatz::{Ansatz, Eq40, InitialState};
 use oham_model::Case;
-use oham_optim::functional::to_internal;
+use oham_optim::to_internal;
 use oham_optim::{Criterion, FitSettings, SegmentProblem, SegmentSetup, SgnRule};
 
 pub use oham_ansatz as ansatz;

@@ -37,7 +37,7 @@ use oham::config::{AnsatzChoice, Config, FitMode};
 use oham_ansatz::{Ansatz, Eq40, InitialState};
 use oham_benches::{ArgminBaseline, paper_step1};
 use oham_model::{Case, Params};
-use oham_optim::functional::to_internal;
+use oham_optim::to_internal;
 use oham_optim::{
     Criterion, FitSettings, LocalSettings, Method, Multistart, RefineSettings, SegmentProblem,
     base_point, fit_local, refine_from,
