@@ -423,7 +423,7 @@ pub fn fit(
             let r = match (out.error, out.solution) {
                 (None, Some(s)) => Ok(s),
                 (Some(e), s) => Err((s, e)),
-                (None, None) => Err((None, OptimError::Executor("no piece".into()))),
+                (None, None) => Err((None, OptimError::NoPiece)),
             };
             (
                 r,
