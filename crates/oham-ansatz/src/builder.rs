@@ -21,8 +21,8 @@
 //! `s e^{−λs} sin ωs (C3)`, `s² e^{−3λs} cos 3ωs (C4)`, `s² e^{−3λs} sin 3ωs (C5)`,
 //! `s e^{−3λs} sin 3ωs (C6)`, `e^{−3λs} (C7)`, with `cos ωs` and `s e^{−3λs} cos 3ωs` eliminated.
 
+use crate::ansatz::{Ansatz, InitialState, ParamKind, batch};
 use crate::complex::C64;
-use crate::ansatz::{Ansatz, ParamKind, InitialState, batch};
 use crate::eq40::{check_mu, check_positive, check_start};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
@@ -653,7 +653,13 @@ impl BuiltAnsatz {
         )
     }
 
-    fn compute(&self, start: &InitialState, r: &Resolved, s: f64, mut grad: Option<&mut [Jet]>) -> Jet {
+    fn compute(
+        &self,
+        start: &InitialState,
+        r: &Resolved,
+        s: f64,
+        mut grad: Option<&mut [Jet]>,
+    ) -> Jet {
         let (l, w) = (r.l, r.w);
         let x0c = C64::new(start.x0, start.x0 * w / l);
         let [e1, e2] = self.elim;

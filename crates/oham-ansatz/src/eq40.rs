@@ -1,7 +1,7 @@
 //! The paper's first-order approximation, eq. (40), in the local time of a segment.
 
+use crate::ansatz::{Ansatz, InitialState, ParamKind, batch};
 use crate::complex::C64;
-use crate::ansatz::{Ansatz, ParamKind, InitialState, batch};
 use crate::error::AnsatzError;
 use crate::mono::{CJet, add_re, mono_jets};
 use crate::phi::GroupExp;

@@ -57,9 +57,9 @@
 //! the same input gives bit-identical output, and `eval` and `eval_grad` return the same value.
 #![warn(missing_docs)]
 
+mod ansatz;
 mod builder;
 mod complex;
-mod ansatz;
 mod eq40;
 mod error;
 mod mono;
@@ -68,9 +68,9 @@ pub mod phi;
 pub mod print;
 mod terms;
 
+pub use ansatz::{Ansatz, InitialState, ParamKind};
 pub use builder::{AnsatzBuilder, BuiltAnsatz, MAX_GROUPS, MAX_POWER, MAX_SHAPES, Shape, Trig};
 pub use complex::C64;
-pub use ansatz::{Ansatz, ParamKind, InitialState};
 pub use eq40::Eq40;
 pub use error::AnsatzError;
 pub use terms::{Term, TermSum};

@@ -1,6 +1,6 @@
 //! The builder: eq. (40) as a configuration, exact initial conditions, gradients, errors.
 
-use oham_ansatz::{Ansatz, AnsatzBuilder, AnsatzError, Eq40, ParamKind, Shape, InitialState, Trig};
+use oham_ansatz::{Ansatz, AnsatzBuilder, AnsatzError, Eq40, InitialState, ParamKind, Shape, Trig};
 use oham_model::Jet;
 use proptest::prelude::*;
 

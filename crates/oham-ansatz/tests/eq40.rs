@@ -2,7 +2,7 @@
 
 mod common;
 
-use oham_ansatz::{Ansatz, AnsatzError, Eq40, ParamKind, InitialState};
+use oham_ansatz::{Ansatz, AnsatzError, Eq40, InitialState, ParamKind};
 use proptest::prelude::*;
 
 const MU: f64 = 20.0;

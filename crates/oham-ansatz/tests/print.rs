@@ -2,7 +2,7 @@
 //! step-1 parameters give back (41).
 
 use oham_ansatz::print::{Format, closed_form};
-use oham_ansatz::{AnsatzBuilder, Eq40, Shape, InitialState, TermSum, Trig};
+use oham_ansatz::{AnsatzBuilder, Eq40, InitialState, Shape, TermSum, Trig};
 use proptest::prelude::*;
 
 /// Evaluates the printed text at `t`.

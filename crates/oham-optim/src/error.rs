@@ -148,7 +148,27 @@ pub enum OptimError {
         /// How far the solution got.
         t_reached: f64,
     },
-    /// The argmin executor reported an error (should not happen; kept for completeness).
-    #[error("optim: argmin executor failed: {0}")]
-    Executor(String),
+    /// argmin's executor stopped a local solver with an error: the problem's own `Err` from
+    /// `apply` or `jacobian` (a [`crate::LeastSquaresProblem`] of the caller's; the crate's
+    /// own problems never return one), whose text is kept.
+    #[error("optim: the {method} local solver failed: {message}")]
+    LocalSolver {
+        /// The solver that was running.
+        method: crate::Method,
+        /// argmin's report of the problem's error.
+        message: String,
+    },
+    /// A name that names nothing (a criterion's or a method's, read by `FromStr`).
+    #[error("optim: `{field}` = \"{value}\" is unknown: must be {expected}")]
+    UnknownName {
+        /// What was being named (`criterion`, `method`).
+        field: &'static str,
+        /// The name given.
+        value: String,
+        /// The names that exist.
+        expected: &'static str,
+    },
+    /// A driver ended without producing a single piece (no solution and no error to report).
+    #[error("optim: the driver produced no piece")]
+    NoPiece,
 }

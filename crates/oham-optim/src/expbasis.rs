@@ -11,7 +11,7 @@
 //! Parameters: `[C_1..C_K, D_1..D_K, λ, ω]` (`λ`: [`ParamKind::Rate`], `ω`:
 //! [`ParamKind::Frequency`]).
 
-use oham_ansatz::{Ansatz, AnsatzError, ParamKind, InitialState};
+use oham_ansatz::{Ansatz, AnsatzError, InitialState, ParamKind};
 use oham_model::Jet;
 
 #[derive(Clone, Copy, Debug, PartialEq)]

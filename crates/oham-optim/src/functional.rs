@@ -14,7 +14,7 @@
 
 use crate::error::OptimError;
 use crate::quadrature::Quadrature;
-use oham_ansatz::{Ansatz, ParamKind, InitialState};
+use oham_ansatz::{Ansatz, InitialState, ParamKind};
 use oham_model::{Candidate, DamperLaw, Jet, Params, SgnSeries};
 
 /// How `sgn(x̄')` enters the residual.
@@ -55,6 +55,51 @@ pub enum Criterion {
     /// Galerkin: `∫ R · ∂x̄/∂u_j = 0` for every free parameter `u_j` (internal coordinates, see
     /// [`to_internal`]; for a rate or frequency this is `p_j ∂x̄/∂p_j`, which has the same zeros).
     Galerkin,
+}
+
+impl Criterion {
+    /// Every criterion, in the order of their names in messages.
+    pub const ALL: [Criterion; 3] = [
+        Criterion::LeastSquares,
+        Criterion::Collocation,
+        Criterion::Galerkin,
+    ];
+
+    /// The criterion's name, as the configuration spells it: `"least-squares"`,
+    /// `"collocation"`, `"galerkin"` (what [`Display`](std::fmt::Display) writes and
+    /// [`FromStr`](std::str::FromStr) reads).
+    pub fn name(self) -> &'static str {
+        match self {
+            Criterion::LeastSquares => "least-squares",
+            Criterion::Collocation => "collocation",
+            Criterion::Galerkin => "galerkin",
+        }
+    }
+}
+
+impl std::fmt::Display for Criterion {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Criterion {
+    type Err = OptimError;
+
+    /// The criterion named `s` ([`Criterion::name`]).
+    ///
+    /// # Errors
+    /// [`OptimError::UnknownName`] for any other string.
+    fn from_str(s: &str) -> Result<Self, OptimError> {
+        Criterion::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| OptimError::UnknownName {
+                field: "criterion",
+                value: s.to_owned(),
+                expected: "\"least-squares\", \"collocation\" or \"galerkin\"",
+            })
+    }
 }
 
 /// Relative size of the residual of a square criterion at which it counts as solved (see
@@ -115,7 +160,7 @@ pub struct SegmentSetup<L = Params> {
 }
 
 /// One segment's problem: residual vector and Jacobian as functions of the internal coordinates
-/// `u` (see [`to_internal`]). Implements argmin's `Operator` and `Jacobian` (in [`crate::lm`]).
+/// `u` (see [`to_internal`]). Implements argmin's `Operator` and `Jacobian` (through [`crate::LocalProblem`]).
 pub struct SegmentProblem<'a, L = Params> {
     pub(crate) setup: SegmentSetup<L>,
     pub(crate) ansatz: &'a dyn Ansatz,

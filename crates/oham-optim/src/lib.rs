@@ -88,32 +88,32 @@
 #![warn(missing_docs)]
 
 mod error;
-pub mod estimate;
-pub mod expbasis;
-pub mod functional;
-pub mod gn;
-pub mod lm;
-pub mod multistart;
-pub mod paper;
-pub mod piecewise;
-pub mod quadrature;
+mod estimate;
+mod expbasis;
+mod functional;
+mod local;
+mod multistart;
+mod paper;
+mod piecewise;
+mod quadrature;
 
 pub use error::OptimError;
 pub use estimate::{ErrorEstimate, defect_error_estimate};
 pub use expbasis::ExpBasis;
 pub use functional::{
-    Criterion, SegmentProblem, SegmentSetup, SgnRule, cost_of_candidate, cost_of_candidate_fourier,
+    Criterion, RESOLUTION_FACTOR, ROOT_REL, SegmentProblem, SegmentSetup, SgnRule,
+    cost_of_candidate, cost_of_candidate_fourier, to_internal, to_params,
 };
-pub use gn::GaussNewtonQr;
-pub use lm::{
-    FitStats, LeastSquaresFit, LeastSquaresProblem, LevenbergMarquardt, LocalProblem, LocalSettings,
-    LocalState, LocalFit, Method, Termination, fit_local, least_squares,
+pub use local::{
+    FitStats, GaussNewtonQr, LeastSquaresFit, LeastSquaresProblem, LevenbergMarquardt, LocalFit,
+    LocalProblem, LocalSettings, LocalState, Method, Termination, fit_local, least_squares,
 };
 pub use multistart::{MultiFit, Multistart, SplitMix64, multistart, multistart_lazy};
 pub use paper::{PAPER_BREAKPOINTS, PRINTED_STEP1, PaperVariant, paper_mode};
 pub use piecewise::{
-    FitSettings, FittedSegment, Piece, PiecewiseSolution, RefineOutcome, RefineProgress,
-    RefineSettings, SegmentPlan, StuckPiece, base_point, fit_breakpoints, fit_plan, fit_plan_from,
-    refine, refine_from, refine_observed, validate_breakpoints,
+    FitSettings, FittedSegment, Piece, PiecewiseSolution, REST_EXTRAPOLATION, RefineOutcome,
+    RefineProgress, RefineSettings, SNAP_EXTRAPOLATION, SNAP_MIN, SegmentPlan, StuckPiece,
+    base_point, fit_breakpoints, fit_plan, fit_plan_from, refine, refine_from, refine_observed,
+    validate_breakpoints,
 };
-pub use quadrature::Quadrature;
+pub use quadrature::{MAX_NODES, MAX_PANELS, Quadrature};

@@ -36,7 +36,7 @@
 
 use crate::error::OptimError;
 use crate::functional::{Criterion, SegmentProblem};
-use crate::lm::{FitStats, LocalSettings, LocalFit, fit_local};
+use crate::local::{FitStats, LocalFit, LocalSettings, fit_local};
 use oham_ansatz::ParamKind;
 use oham_model::DamperLaw;
 use rayon::prelude::*;
@@ -232,7 +232,7 @@ pub fn multistart_lazy<L: DamperLaw>(
             .ansatz
             .validate(s)
             .map_err(|source| OptimError::InvalidStart { start: i, source })?;
-        crate::lm::check_bounds(problem, s, i)?;
+        crate::local::check_bounds(problem, s, i)?;
     }
     let run = |s: &[Vec<f64>]| -> Vec<Result<LocalFit, OptimError>> {
         s.par_iter()

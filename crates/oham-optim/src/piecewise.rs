@@ -34,10 +34,10 @@
 
 use crate::error::OptimError;
 use crate::functional::{Criterion, SegmentProblem, SegmentSetup, SgnRule};
-use crate::lm::{FitStats, LocalSettings, Termination};
+use crate::local::{FitStats, LocalSettings, Termination};
 use crate::multistart::{Multistart, multistart_lazy};
 use crate::quadrature::Quadrature;
-use oham_ansatz::{Ansatz, ParamKind, InitialState};
+use oham_ansatz::{Ansatz, InitialState, ParamKind};
 use oham_model::system::{can_hold, mode_at_rest, slip_time};
 use oham_model::{Candidate, Case, DamperLaw, Event, EventKind, Jet, Mode, State, sgn};
 use std::ops::ControlFlow;
@@ -1179,7 +1179,7 @@ impl RefineOutcome {
         match (self.error, self.solution) {
             (None, Some(s)) => Ok(s),
             (Some(e), _) => Err(e),
-            (None, None) => Err(OptimError::Executor("refine produced no piece".into())),
+            (None, None) => Err(OptimError::NoPiece),
         }
     }
 }

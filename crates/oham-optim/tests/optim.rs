@@ -704,7 +704,7 @@ fn check_label(case: &Case, sol: &PiecewiseSolution, seg: &FittedSegment, crit: 
         s2 += terms * terms;
     }
     assert!(
-        r2.sqrt() <= (functional::ROOT_REL + 1e-14) * s2.sqrt(),
+        r2.sqrt() <= (oham_optim::ROOT_REL + 1e-14) * s2.sqrt(),
         "collocation labelled solved with ‖R‖ = {:e} against S = {:e}",
         r2.sqrt(),
         s2.sqrt()
