@@ -585,9 +585,17 @@ impl Config {
             }
             (Some(m), None) => (m.resolve(raw.field)?.to_case("model")?, None),
             (None, Some(d)) => {
-                let dim = Dimensional::new(
-                    d.m, d.c_bar, d.mu_bar, d.k, d.alpha, d.beta, d.f0, d.a, d.v0_bar,
-                )
+                let dim = Dimensional::new(oham_model::DimensionalSpec {
+                    m: d.m,
+                    c_bar: d.c_bar,
+                    mu_bar: d.mu_bar,
+                    k: d.k,
+                    alpha: d.alpha,
+                    beta: d.beta,
+                    f0: d.f0,
+                    a: d.a,
+                    x_dot0: d.v0_bar,
+                })
                 .map_err(|e| model_error("dimensional", &e))?;
                 let case = dim
                     .to_dimensionless()
