@@ -59,6 +59,7 @@
 
 mod ansatz;
 mod builder;
+mod built;
 mod complex;
 mod eq40;
 mod error;
@@ -66,11 +67,14 @@ mod mono;
 pub mod nz0;
 pub mod phi;
 pub mod print;
+mod shape;
 mod terms;
 
 pub use ansatz::{Ansatz, InitialState, ParamKind};
-pub use builder::{AnsatzBuilder, BuiltAnsatz, MAX_GROUPS, MAX_POWER, MAX_SHAPES, Shape, Trig};
+pub use builder::AnsatzBuilder;
+pub use built::BuiltAnsatz;
 pub use complex::C64;
 pub use eq40::Eq40;
 pub use error::AnsatzError;
+pub use shape::{MAX_GROUPS, MAX_POWER, MAX_SHAPES, Shape, Trig};
 pub use terms::{Term, TermSum};
