@@ -4,7 +4,7 @@ use oham_model::{DamperLaw, Mode};
 
 use crate::dop853_coefficients::{A, BHH, D, E5};
 use crate::error::{ReferenceError, finite};
-use crate::events::{Control, StepOut, Stepper, f_of, integrate};
+use crate::events::{Adaptive, Control, StepOut, Stepper, f_of, integrate};
 use crate::problem::Problem;
 use crate::solution::{Dense, Solution, Stats};
 
@@ -126,7 +126,7 @@ impl Dop853 {
         problem: &Problem,
         law: &L,
     ) -> Result<Solution, ReferenceError> {
-        let control = Control::Adaptive {
+        let control = Control::Adaptive(Adaptive {
             h0: self.h0,
             h_max: problem.t_end() - problem.t0(),
             safe: Self::SAFE,
@@ -134,7 +134,7 @@ impl Dop853 {
             fac_max: Self::FAC_MAX,
             rtol: self.rtol,
             atol: self.atol,
-        };
+        });
         integrate(
             problem,
             law,
@@ -300,47 +300,6 @@ impl Stepper for RawDop853 {
             f: dop853_dense(&mut rhs, y, &out.y, &out.k, h),
         }
     }
-}
-
-/// Hairer's `HINIT`: initial step from an explicit Euler step and the order 8.
-pub(crate) fn initial_step<L: DamperLaw + ?Sized>(
-    p: &L,
-    mode: Mode,
-    y: &[f64; 3],
-    f: &[f64; 3],
-    h_max: f64,
-    rtol: f64,
-    atol: f64,
-    stats: &mut Stats,
-) -> f64 {
-    let mut dnf = 0.0;
-    let mut dny = 0.0;
-    let sk: [f64; 3] = std::array::from_fn(|i| atol + rtol * y[i].abs());
-    for i in 0..3 {
-        dnf += (f[i] / sk[i]).powi(2);
-        dny += (y[i] / sk[i]).powi(2);
-    }
-    let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-        1e-6
-    } else {
-        (dny / dnf).sqrt() * 0.01
-    };
-    h = h.min(h_max);
-    let y1: [f64; 3] = std::array::from_fn(|i| y[i] + h * f[i]);
-    let f1 = f_of(p, mode, &y1);
-    stats.rhs_evals += 1;
-    let mut der2 = 0.0;
-    for i in 0..3 {
-        der2 += ((f1[i] - f[i]) / sk[i]).powi(2);
-    }
-    let der2 = der2.sqrt() / h;
-    let der12 = der2.abs().max(dnf.sqrt());
-    let h1 = if der12 <= 1e-15 {
-        (h * 1e-3).max(1e-6)
-    } else {
-        (0.01 / der12).powf(1.0 / 8.0)
-    };
-    (100.0 * h).min(h1).min(h_max)
 }
 
 #[cfg(test)]

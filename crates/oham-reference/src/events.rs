@@ -81,15 +81,68 @@ pub(crate) enum Control {
     /// Fixed step `h`: steps end on the grid `t0 + k h` and at events.
     Fixed { h: f64 },
     /// Hairer's error-per-step controller (see [`crate::Dop853`]).
-    Adaptive {
-        h0: Option<f64>,
-        h_max: f64,
-        safe: f64,
-        fac_min: f64,
-        fac_max: f64,
-        rtol: f64,
-        atol: f64,
-    },
+    Adaptive(Adaptive),
+}
+
+/// The settings of Hairer's error-per-step controller, for DOP853 (order 8).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Adaptive {
+    /// Initial step (`None`: Hairer's `HINIT`, [`Adaptive::initial_step`]).
+    pub(crate) h0: Option<f64>,
+    /// Largest step.
+    pub(crate) h_max: f64,
+    /// Safety factor.
+    pub(crate) safe: f64,
+    /// Smallest step ratio.
+    pub(crate) fac_min: f64,
+    /// Largest step ratio.
+    pub(crate) fac_max: f64,
+    /// Relative tolerance.
+    pub(crate) rtol: f64,
+    /// Absolute tolerance.
+    pub(crate) atol: f64,
+}
+
+impl Adaptive {
+    /// Hairer's `HINIT`: the initial step from an explicit Euler step and the order 8.
+    pub(crate) fn initial_step<L: DamperLaw + ?Sized>(
+        &self,
+        p: &L,
+        mode: Mode,
+        y: &[f64; 3],
+        f: &[f64; 3],
+        stats: &mut Stats,
+    ) -> f64 {
+        let (h_max, rtol, atol) = (self.h_max, self.rtol, self.atol);
+        let mut dnf = 0.0;
+        let mut dny = 0.0;
+        let sk: [f64; 3] = std::array::from_fn(|i| atol + rtol * y[i].abs());
+        for i in 0..3 {
+            dnf += (f[i] / sk[i]).powi(2);
+            dny += (y[i] / sk[i]).powi(2);
+        }
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
+        h = h.min(h_max);
+        let y1: [f64; 3] = std::array::from_fn(|i| y[i] + h * f[i]);
+        let f1 = f_of(p, mode, &y1);
+        stats.rhs_evals += 1;
+        let mut der2 = 0.0;
+        for i in 0..3 {
+            der2 += ((f1[i] - f[i]) / sk[i]).powi(2);
+        }
+        let der2 = der2.sqrt() / h;
+        let der12 = der2.abs().max(dnf.sqrt());
+        let h1 = if der12 <= 1e-15 {
+            (h * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(1.0 / 8.0)
+        };
+        (100.0 * h).min(h1).min(h_max)
+    }
 }
 
 /// The local system of eq. (29) in one mode, on arrays `[x, v, y]`.
@@ -134,16 +187,10 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
     let mut grid_next: u64 = 1;
     let mut h = match control {
         Control::Fixed { h } => h,
-        Control::Adaptive {
-            h0,
-            h_max,
-            rtol,
-            atol,
-            ..
-        } => match h0 {
-            Some(h0) => h0.min(h_max),
-            None if mode == Mode::Stick => (t_end - t0).min(h_max) * 1e-3,
-            None => crate::dop853::initial_step(p, mode, &y, &f, h_max, rtol, atol, &mut stats),
+        Control::Adaptive(a) => match a.h0 {
+            Some(h0) => h0.min(a.h_max),
+            None if mode == Mode::Stick => (t_end - t0).min(a.h_max) * 1e-3,
+            None => a.initial_step(p, mode, &y, &f, &mut stats),
         },
     };
     let mut last_rejected = false;
@@ -199,7 +246,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         // Where this attempt ends (grid points and t_end are hit exactly, not by summation).
         let t_target = match control {
             Control::Fixed { h } => (t0 + grid_next as f64 * h).min(t_end),
-            Control::Adaptive { .. } => {
+            Control::Adaptive(_) => {
                 if t + 1.01 * h >= t_end {
                     t_end
                 } else {
@@ -214,13 +261,13 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
 
         let mut out = stepper.step(p, mode, &y, &f, h_try, &mut stats);
         let mut h_next = h;
-        if let Control::Adaptive {
+        if let Control::Adaptive(Adaptive {
             h_max,
             safe,
             fac_min,
             fac_max,
             ..
-        } = control
+        }) = control
         {
             let err = out.err;
             if !err.is_finite() {
@@ -270,19 +317,15 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
                 let (lo, hi) = (th_lo * h_try, th_hi * h_try);
                 let retake_in =
                     |lo: f64, hi: f64, h_start: f64, lo_positive: bool, st: &mut Stats| {
-                        retake(
+                        StepStart {
                             stepper,
                             p,
                             mode,
-                            &y,
-                            &f,
+                            y: &y,
+                            f: &f,
                             t,
-                            lo,
-                            hi,
-                            h_start,
-                            lo_positive,
-                            st,
-                        )
+                        }
+                        .retake(lo, hi, h_start, lo_positive, st)
                     };
                 let mut r = retake_in(lo, hi, theta * h_try, false, &mut stats);
                 if matches!(r, Retake::Beyond) && s * out.y[1] <= 0.0 {
@@ -425,61 +468,78 @@ enum Retake {
     Before,
 }
 
-/// Retake the step from `(t, y)` so that it ends at a zero of its own end velocity
-/// `φ(h) = s·v(t + h)`: Newton's method on `φ`, safeguarded by bisection inside `[lo, hi]`
-/// (kept up to date with the sign of `φ`), starting from `h_start`, to machine precision.
-///
-/// The bracket comes from the interpolant of a longer step, which agrees with the retaken
-/// steps only to the error level; so neither end's sign is assumed (except `φ(lo) > 0` when
-/// the caller knows it, `lo_positive`). A collapsed bracket is a zero only if both signs were
-/// seen; otherwise the answer says on which side of the bracket the step's zero lies.
-fn retake<L: DamperLaw + ?Sized>(
-    stepper: &impl Stepper,
-    p: &L,
+/// The start of a step: the method, the law, the slip mode and the state `(t, y)`, with
+/// `f = rhs(y)`.
+struct StepStart<'a, S, L: ?Sized> {
+    stepper: &'a S,
+    p: &'a L,
     mode: Mode,
-    y: &[f64; 3],
-    f: &[f64; 3],
+    y: &'a [f64; 3],
+    f: &'a [f64; 3],
     t: f64,
-    mut lo: f64,
-    mut hi: f64,
-    h_start: f64,
-    lo_positive: bool,
-    stats: &mut Stats,
-) -> Retake {
-    let s = mode.sign();
-    let mut h = h_start;
-    let mut o = stepper.step(p, mode, y, f, h, stats);
-    stats.event_restarts += 1;
-    let (mut crossed, mut positive) = (false, lo_positive);
-    for _ in 0..200 {
-        if s * o.y[1] > 0.0 {
-            lo = h;
-            positive = true;
-        } else {
-            hi = h;
-            crossed = true;
-        }
-        let newton = h - o.y[1] / o.f[1];
-        let use_newton = newton > lo && newton < hi;
-        let h_new = if use_newton { newton } else { 0.5 * (lo + hi) };
-        if o.y[1] == 0.0 || (use_newton && (h_new - h).abs() <= 2.0 * f64::EPSILON * (t.abs() + h))
-        {
-            // A Newton step that no longer moves is a zero of φ (Newton may approach it
-            // from one side only).
-            return Retake::Found(h, o);
-        }
-        if hi - lo <= 2.0 * f64::EPSILON * (t.abs() + hi) {
-            // The bracket collapsed: a zero only if φ changes sign across it.
-            break;
-        }
-        h = h_new;
-        o = stepper.step(p, mode, y, f, h, stats);
+}
+
+impl<S: Stepper, L: DamperLaw + ?Sized> StepStart<'_, S, L> {
+    /// Retake the step from `(t, y)` so that it ends at a zero of its own end velocity
+    /// `φ(h) = s·v(t + h)`: Newton's method on `φ`, safeguarded by bisection inside `[lo, hi]`
+    /// (kept up to date with the sign of `φ`), starting from `h_start`, to machine precision.
+    ///
+    /// The bracket comes from the interpolant of a longer step, which agrees with the retaken
+    /// steps only to the error level; so neither end's sign is assumed (except `φ(lo) > 0` when
+    /// the caller knows it, `lo_positive`). A collapsed bracket is a zero only if both signs were
+    /// seen; otherwise the answer says on which side of the bracket the step's zero lies.
+    fn retake(
+        &self,
+        mut lo: f64,
+        mut hi: f64,
+        h_start: f64,
+        lo_positive: bool,
+        stats: &mut Stats,
+    ) -> Retake {
+        let Self {
+            stepper,
+            p,
+            mode,
+            y,
+            f,
+            t,
+        } = *self;
+        let s = mode.sign();
+        let mut h = h_start;
+        let mut o = stepper.step(p, mode, y, f, h, stats);
         stats.event_restarts += 1;
-    }
-    match (crossed, positive) {
-        (true, true) => Retake::Found(h, o),
-        (false, _) => Retake::Beyond,
-        (true, false) => Retake::Before,
+        let (mut crossed, mut positive) = (false, lo_positive);
+        for _ in 0..200 {
+            if s * o.y[1] > 0.0 {
+                lo = h;
+                positive = true;
+            } else {
+                hi = h;
+                crossed = true;
+            }
+            let newton = h - o.y[1] / o.f[1];
+            let use_newton = newton > lo && newton < hi;
+            let h_new = if use_newton { newton } else { 0.5 * (lo + hi) };
+            if o.y[1] == 0.0
+                || (use_newton && (h_new - h).abs() <= 2.0 * f64::EPSILON * (t.abs() + h))
+            {
+                // A Newton step that no longer moves is a zero of φ (Newton may approach it
+                // from one side only).
+                return Retake::Found(h, o);
+            }
+            if hi - lo <= 2.0 * f64::EPSILON * (t.abs() + hi) {
+                // The bracket collapsed: a zero only if φ changes sign across it.
+                break;
+            }
+            h = h_new;
+            o = stepper.step(p, mode, y, f, h, stats);
+            stats.event_restarts += 1;
+        }
+        match (crossed, positive) {
+            (true, true) => Retake::Found(h, o),
+            (false, _) => Retake::Beyond,
+            (true, false) => Retake::Before,
+        }
     }
 }
 

@@ -4,7 +4,7 @@ use oham_model::{Mode, State};
 
 use crate::error::ReferenceError;
 
-pub use oham_model::system::{Event, EventKind};
+pub use oham_model::{Event, EventKind};
 
 /// Work counters of a solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
