@@ -12,7 +12,7 @@
 //! of eq. (29), and an effective mass `m_e > 0`. [`DamperLaw`] is that form as a trait;
 //! everything else in the workspace — the residual, the local system's right-hand side, the
 //! stick test, the energy balance — is derived from its methods (module [`crate::system`],
-//! [`crate::operators`]).
+//! [`crate::residual`]).
 //!
 //! The built-in laws are carried by [`Params`](crate::Params), which implements the trait:
 //!
@@ -43,7 +43,7 @@
 //! `g(x, z)` — and the reference, the residual and the ansatz families would all carry `z`.
 //! They are not implemented, and nothing here pretends to.
 
-use crate::operators::Jet;
+use crate::jet::Jet;
 
 /// A damper law of the form `m_e x'' + 2c y + c0 x' + g(x) + φ(|x'|) sgn(x') = 0`,
 /// `y' = μ(x' − y)` (see the module docs). Implementors supply the forces; the residual, its
@@ -119,6 +119,21 @@ pub trait DamperLaw: Send + Sync {
         } else {
             self.viscous() + self.friction_slope(v.abs())
         }
+    }
+
+    /// The first variation of the residual (29) along a direction `d` of the candidate (e.g.
+    /// `∂x̄/∂p`: its `x`, `dx`, `ddx`, `memory` are the variations `δx, δx', δx'', δy`), at a
+    /// point where `g'(x) = x_slope` and `∂R/∂x' = v_slope`:
+    /// `δR = m_e δx'' + 2c δy + g'(x) δx + v_slope δx'`.
+    fn residual_variation(&self, x_slope: f64, v_slope: f64, d: &Jet) -> f64 {
+        general::residual_variation(self, x_slope, v_slope, d)
+    }
+
+    /// The linearised equation (29) solved for the second derivative of a perturbation `e`:
+    /// `m_e e'' = −r − 2c e_y − g'(x) e − v_slope e'`, with `d.x = e`, `d.dx = e'`,
+    /// `d.memory = e_y` (`d.ddx` is not read) and `r` the forcing (a defect `R`).
+    fn variation_acceleration(&self, r: f64, x_slope: f64, v_slope: f64, d: &Jet) -> f64 {
+        general::variation_acceleration(self, r, x_slope, v_slope, d)
     }
 
     /// `v' = −(2c y + c0 v + g(x) + φ(|v|) s) / m_e` in a slip mode with sign `s`.
@@ -199,6 +214,12 @@ macro_rules! forward_law {
             fn residual_velocity_slope(&self, v: f64) -> f64 {
                 (**self).residual_velocity_slope(v)
             }
+            fn residual_variation(&self, x_slope: f64, v_slope: f64, d: &Jet) -> f64 {
+                (**self).residual_variation(x_slope, v_slope, d)
+            }
+            fn variation_acceleration(&self, r: f64, x_slope: f64, v_slope: f64, d: &Jet) -> f64 {
+                (**self).variation_acceleration(r, x_slope, v_slope, d)
+            }
             fn acceleration(&self, x: f64, v: f64, y: f64, s: f64) -> f64 {
                 (**self).acceleration(x, v, y, s)
             }
@@ -215,7 +236,7 @@ forward_law!(&T, Box<T>, std::sync::Arc<T>);
 /// (as [`crate::Params`] does for the paper's law) falls back on them for everything else.
 pub mod general {
     use super::DamperLaw;
-    use crate::operators::Jet;
+    use crate::jet::Jet;
 
     /// `R = m_e x'' + 2c y + c0 x' + g(x) + φ(|x'|)·s`.
     pub fn residual_with_sign<L: DamperLaw + ?Sized>(law: &L, j: &Jet, s: f64) -> f64 {
@@ -223,6 +244,27 @@ pub mod general {
             + 2.0 * law.c() * j.memory
             + law.restoring(j.x)
             + law.dissipative_force(j.dx, s)
+    }
+
+    /// `δR = m_e δx'' + 2c δy + g'(x) δx + v_slope δx'`.
+    pub fn residual_variation<L: DamperLaw + ?Sized>(
+        law: &L,
+        x_slope: f64,
+        v_slope: f64,
+        d: &Jet,
+    ) -> f64 {
+        law.mass() * d.ddx + 2.0 * law.c() * d.memory + x_slope * d.x + v_slope * d.dx
+    }
+
+    /// `e'' = (−r − 2c e_y − g'(x) e − v_slope e') / m_e`.
+    pub fn variation_acceleration<L: DamperLaw + ?Sized>(
+        law: &L,
+        r: f64,
+        x_slope: f64,
+        v_slope: f64,
+        d: &Jet,
+    ) -> f64 {
+        (-r - 2.0 * law.c() * d.memory - x_slope * d.x - v_slope * d.dx) / law.mass()
     }
 
     /// `v' = −(g(x) + 2c y + c0 v + φ(|v|) s) / m_e`.

@@ -29,17 +29,18 @@
 #![warn(missing_docs)]
 
 mod error;
-pub mod law;
-pub mod operators;
+mod jet;
+mod law;
+mod motion;
+mod operators;
 mod params;
 mod sgn;
 pub mod system;
 
 pub use error::ModelError;
-pub use law::{DamperLaw, LawStructure, field_dependent};
-pub use operators::{
-    Candidate, Jet, ZForm, ZJet, linear_operator, residual, residual_with_sign, sgn,
-};
-pub use params::{Case, Dimensional, Params, Scaling};
+pub use jet::{Candidate, Jet};
+pub use law::{DamperLaw, LawStructure, field_dependent, general};
+pub use motion::{Event, EventKind, Mode, State};
+pub use operators::{ZForm, ZJet, linear_operator, residual, residual_with_sign, sgn};
+pub use params::{Case, Dimensional, DimensionalSpec, Params, Scaling};
 pub use sgn::SgnSeries;
-pub use system::{Event, EventKind, Mode, State};

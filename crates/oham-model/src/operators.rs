@@ -6,28 +6,9 @@
 //! z-form). The ansatz crate supplies closed-form candidates; tests supply numerical ones.
 
 use crate::error::ModelError;
+use crate::jet::Jet;
 use crate::law::DamperLaw;
 use crate::params::Case;
-
-/// A candidate `x(t)` at one time: value, derivatives and memory
-/// `y(t) = ∫0^t μ e^{−μ(t−τ)} x'(τ) dτ`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Jet {
-    /// `x(t)`.
-    pub x: f64,
-    /// `x'(t)`.
-    pub dx: f64,
-    /// `x''(t)`.
-    pub ddx: f64,
-    /// The memory value `y(t)` (history included).
-    pub memory: f64,
-}
-
-/// A candidate that can be evaluated at any time in its range.
-pub trait Candidate {
-    /// The candidate's [`Jet`] at `t`.
-    fn jet(&self, t: f64) -> Jet;
-}
 
 /// `sgn` with `sgn(0) = 0`, as used for the residual of a candidate (a smooth candidate crosses
 /// `x' = 0` on a null set, so the value there does not change `∫R²`).

@@ -1,8 +1,8 @@
 //! Parameters of the damper, in dimensionless (29)–(30) and dimensional (10)–(11) form.
 
 use crate::error::{ModelError, finite, non_negative, positive};
+use crate::jet::Jet;
 use crate::law::{DamperLaw, LawStructure, general};
-use crate::operators::Jet;
 
 /// Dimensionless damper parameters of eq. (29): `c`, `μ`, `α`, `β`, `f0`.
 ///
@@ -14,7 +14,7 @@ use crate::operators::Jet;
 /// `α` and `f0` may have either sign (a softening spring, an offset either way).
 ///
 /// The paper's law is what [`Params::new`] builds. The other built-in laws of
-/// [`crate::law`] add a viscous term ([`Params::with_viscous`]), a Herschel–Bulkley
+/// [`DamperLaw`](crate::DamperLaw) add a viscous term ([`Params::with_viscous`]), a Herschel–Bulkley
 /// post-yield branch ([`Params::with_herschel_bulkley`]) or an added fluid mass
 /// ([`Params::with_added_mass`]); `Params` implements [`DamperLaw`] for all of them.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -216,17 +216,17 @@ impl Case {
     pub fn to_dimensional(&self, m: f64, k: f64) -> Result<Dimensional, ModelError> {
         let scaling = Scaling::new(m, k)?;
         let p = &self.params;
-        Dimensional::new(
+        Dimensional::new(DimensionalSpec {
             m,
-            2.0 * p.c * (k * m).sqrt(),
-            p.mu * scaling.omega_n(),
+            c_bar: 2.0 * p.c * (k * m).sqrt(),
+            mu_bar: p.mu * scaling.omega_n(),
             k,
-            p.alpha,
-            p.beta,
-            p.f0,
-            self.a,
-            self.v0 * scaling.omega_n(),
-        )
+            alpha: p.alpha,
+            beta: p.beta,
+            f0: p.f0,
+            a: self.a,
+            x_dot0: self.v0 * scaling.omega_n(),
+        })
     }
 }
 
@@ -275,6 +275,29 @@ impl Scaling {
     }
 }
 
+/// The values of a [`Dimensional`] damper, unvalidated: what [`Dimensional::new`] checks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DimensionalSpec {
+    /// Mass `m > 0`.
+    pub m: f64,
+    /// Damping coefficient `c̄ ≥ 0` of the memory term.
+    pub c_bar: f64,
+    /// Relaxation rate `μ̄ > 0` (per unit dimensional time).
+    pub mu_bar: f64,
+    /// Linear stiffness `k > 0`.
+    pub k: f64,
+    /// Cubic stiffness coefficient `α` (the cubic stiffness is `α k`).
+    pub alpha: f64,
+    /// Friction level `β ≥ 0` (the friction force is `k β`).
+    pub beta: f64,
+    /// Offset `f0` (the offset force is `k f0`).
+    pub f0: f64,
+    /// Initial displacement `A`.
+    pub a: f64,
+    /// Initial physical velocity `ẋ(0)`.
+    pub x_dot0: f64,
+}
+
 /// Dimensional damper of eq. (10) with initial conditions (11):
 ///
 /// ```text
@@ -302,17 +325,18 @@ impl Dimensional {
     ///
     /// # Errors
     /// [`ModelError`] naming the first offending field.
-    pub fn new(
-        m: f64,
-        c_bar: f64,
-        mu_bar: f64,
-        k: f64,
-        alpha: f64,
-        beta: f64,
-        f0: f64,
-        a: f64,
-        x_dot0: f64,
-    ) -> Result<Self, ModelError> {
+    pub fn new(spec: DimensionalSpec) -> Result<Self, ModelError> {
+        let DimensionalSpec {
+            m,
+            c_bar,
+            mu_bar,
+            k,
+            alpha,
+            beta,
+            f0,
+            a,
+            x_dot0,
+        } = spec;
         Ok(Self {
             m: positive("m", m)?,
             c_bar: non_negative("c_bar", c_bar)?,
@@ -400,7 +424,7 @@ impl Dimensional {
     }
 }
 
-/// The built-in laws (see [`crate::law`]). For the paper's law every method evaluates the
+/// The built-in laws (see [`DamperLaw`](crate::DamperLaw)). For the paper's law every method evaluates the
 /// expression the code used before laws existed, operation for operation, so results are
 /// bit-identical; the other laws take the general form.
 impl DamperLaw for Params {
@@ -497,6 +521,24 @@ impl DamperLaw for Params {
                 + self.f0
         } else {
             general::residual_with_sign(self, j, s)
+        }
+    }
+    /// Without a velocity term and with unit mass (the paper's law, away from a viscous or
+    /// post-yield slope) the expression the optimiser used before laws existed.
+    fn residual_variation(&self, x_slope: f64, v_slope: f64, d: &Jet) -> f64 {
+        if v_slope == 0.0 && self.mass() == 1.0 {
+            d.ddx + 2.0 * self.c * d.memory + x_slope * d.x
+        } else {
+            general::residual_variation(self, x_slope, v_slope, d)
+        }
+    }
+    /// Without a velocity term and with unit mass the expression the error estimate used
+    /// before laws existed.
+    fn variation_acceleration(&self, r: f64, x_slope: f64, v_slope: f64, d: &Jet) -> f64 {
+        if v_slope == 0.0 && self.mass() == 1.0 {
+            -r - 2.0 * self.c * d.memory - x_slope * d.x
+        } else {
+            general::variation_acceleration(self, r, x_slope, v_slope, d)
         }
     }
     fn acceleration(&self, x: f64, v: f64, y: f64, s: f64) -> f64 {

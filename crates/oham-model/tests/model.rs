@@ -44,14 +44,34 @@ fn validation_names_field_and_value() {
         Err(ModelError::NotFinite { field: "A", .. })
     ));
     assert_eq!(
-        Dimensional::new(0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0),
+        Dimensional::new(DimensionalSpec {
+            m: 0.0,
+            c_bar: 1.0,
+            mu_bar: 1.0,
+            k: 1.0,
+            alpha: 0.0,
+            beta: 0.0,
+            f0: 0.0,
+            a: 1.0,
+            x_dot0: 0.0
+        }),
         Err(ModelError::NotPositive {
             field: "m",
             value: 0.0
         })
     );
     assert_eq!(
-        Dimensional::new(1.0, 1.0, 1.0, -2.0, 0.0, 0.0, 0.0, 1.0, 0.0),
+        Dimensional::new(DimensionalSpec {
+            m: 1.0,
+            c_bar: 1.0,
+            mu_bar: 1.0,
+            k: -2.0,
+            alpha: 0.0,
+            beta: 0.0,
+            f0: 0.0,
+            a: 1.0,
+            x_dot0: 0.0
+        }),
         Err(ModelError::NotPositive {
             field: "k",
             value: -2.0
@@ -91,7 +111,18 @@ fn paper_case_values() {
 #[test]
 fn scaling_round_trip_and_corrected_28() {
     // m = 4, k = 16: ω_n = √(k/m) = 2, so one dimensional second is two dimensionless units.
-    let d = Dimensional::new(4.0, 3.2, 10.0, 16.0, 0.5, 0.02, -0.01, 1.5, 0.4).unwrap();
+    let d = Dimensional::new(DimensionalSpec {
+        m: 4.0,
+        c_bar: 3.2,
+        mu_bar: 10.0,
+        k: 16.0,
+        alpha: 0.5,
+        beta: 0.02,
+        f0: -0.01,
+        a: 1.5,
+        x_dot0: 0.4,
+    })
+    .unwrap();
     let s = d.scaling();
     assert_eq!(s.omega_n(), 2.0);
     assert_eq!(s.to_dimensionless_time(1.0), 2.0);
@@ -118,7 +149,18 @@ fn scaling_round_trip_and_corrected_28() {
 fn dimensional_equation_scales_to_dimensionless() {
     // x(t̄) = cos(2 t̄) type candidate values: the dimensional residual (10) equals k times the
     // dimensionless residual (29) under the corrected scaling.
-    let d = Dimensional::new(4.0, 3.2, 10.0, 16.0, 0.5, 0.02, -0.01, 1.5, 0.4).unwrap();
+    let d = Dimensional::new(DimensionalSpec {
+        m: 4.0,
+        c_bar: 3.2,
+        mu_bar: 10.0,
+        k: 16.0,
+        alpha: 0.5,
+        beta: 0.02,
+        f0: -0.01,
+        a: 1.5,
+        x_dot0: 0.4,
+    })
+    .unwrap();
     let case = d.to_dimensionless().unwrap();
     let w = d.scaling().omega_n();
     let (x, v, acc, ybar) = (0.7, -0.3, 1.1, 0.25);
@@ -255,7 +297,7 @@ proptest! {
     ) {
         prop_assume!(x != 0.0 || v != 0.0);
         let p = Params::new(0.1, 20.0, alpha, 0.1, f0).unwrap();
-        let general = oham_model::law::general::frequency_guess(&p, x, v);
+        let general = oham_model::general::frequency_guess(&p, x, v);
         let closed = p.frequency_guess(x, v);
         prop_assert!((general - closed).abs() <= 1e-12 * closed, "{general} vs {closed}");
     }
@@ -268,6 +310,6 @@ proptest! {
         if !(c.is_finite() && mu.is_finite() && a.is_finite()) {
             prop_assert!(r.is_err());
         }
-        let _ = Dimensional::new(mu, c, a, mu, a, c, a, c, mu);
+        let _ = Dimensional::new(DimensionalSpec { m: mu, c_bar: c, mu_bar: a, k: mu, alpha: a, beta: c, f0: a, a: c, x_dot0: mu });
     }
 }
