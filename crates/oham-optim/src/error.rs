@@ -149,12 +149,12 @@ pub enum OptimError {
         t_reached: f64,
     },
     /// argmin's executor stopped a local solver with an error: the problem's own `Err` from
-    /// `apply` or `jacobian` (a [`crate::LeastSquaresProblem`] of the caller's; the crate's
+    /// `apply` or `jacobian` (a `LeastSquaresProblem` of the caller's; the crate's
     /// own problems never return one), whose text is kept.
     #[error("optim: the {method} local solver failed: {message}")]
     LocalSolver {
-        /// The solver that was running.
-        method: crate::Method,
+        /// The solver that was running (its `Method` name, e.g. `levenberg-marquardt`).
+        method: &'static str,
         /// argmin's report of the problem's error.
         message: String,
     },

@@ -19,7 +19,7 @@
 
 use crate::error::OptimError;
 use crate::piecewise::{Piece, PiecewiseSolution};
-use oham_model::{DamperLaw, residual_with_sign, sgn};
+use oham_model::{DamperLaw, Jet, residual_with_sign, sgn};
 
 /// The estimate on a grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,7 +54,7 @@ pub fn defect_error_estimate<L: DamperLaw + ?Sized>(
         });
     }
     let (t0, _) = sol.interval();
-    let (c, mu) = (p.c(), p.mu());
+    let mu = p.mu();
     let mut s = [0.0; 3];
     let mut out = ErrorEstimate {
         t: vec![t0],
@@ -96,12 +96,14 @@ pub fn defect_error_estimate<L: DamperLaw + ?Sized>(
                     let r = residual_with_sign(p, &j, sv);
                     let k = p.restoring_slope(j.x);
                     let kv = p.residual_velocity_slope(j.dx);
-                    if kv == 0.0 && p.mass() == 1.0 {
-                        // The paper's law: its pre-law expression, bit for bit.
-                        return Ok([s[1], -r - 2.0 * c * s[2] - k * s[0], mu * (s[1] - s[2])]);
-                    }
                     // m_e e'' = −R − 2c e_y − g'(x̄) e − (c0 + φ'(|x̄'|)) e'
-                    let acc = (-r - 2.0 * c * s[2] - k * s[0] - kv * s[1]) / p.mass();
+                    let e = Jet {
+                        x: s[0],
+                        dx: s[1],
+                        ddx: 0.0,
+                        memory: s[2],
+                    };
+                    let acc = p.variation_acceleration(r, k, kv, &e);
                     Ok([s[1], acc, mu * (s[1] - s[2])])
                 };
                 let add = |x: [f64; 3], d: [f64; 3], w: f64| {

@@ -458,9 +458,8 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
             out[i] = sw * r;
             if let Some(jac) = jac.as_deref_mut() {
                 let grad = &grads[i * n..(i + 1) * n];
-                // ∂R/∂p = m_e ∂x̄'' + 2c ∂m + g'(x̄) ∂x̄ + (c0 + φ'(|x̄'|)) ∂x̄' (the last term
-                // and m_e only where they are not 0 and 1, so that the paper's law keeps its
-                // pre-law expression bit for bit).
+                // ∂R/∂p = m_e ∂x̄'' + 2c ∂m + g'(x̄) ∂x̄ + (c0 + φ'(|x̄'|)) ∂x̄', the law's
+                // first variation of (29) (DamperLaw::residual_variation).
                 let dx_coef = pm.restoring_slope(j.x);
                 // With the exact sgn, ∂(φ(|x̄'|)σ)/∂x̄' = φ'; with a Fourier σ that does not
                 // follow x̄', it is φ'(|x̄'|) sgn(x̄') σ.
@@ -469,13 +468,8 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
                 } else {
                     pm.residual_velocity_slope(j.dx)
                 };
-                let paper = v_coef == 0.0 && pm.mass() == 1.0;
                 for (k, g) in grad.iter().enumerate() {
-                    let mut d = if paper {
-                        g.ddx + 2.0 * pm.c() * g.memory + dx_coef * g.x
-                    } else {
-                        pm.mass() * g.ddx + 2.0 * pm.c() * g.memory + dx_coef * g.x + v_coef * g.dx
-                    };
+                    let mut d = pm.residual_variation(dx_coef, v_coef, g);
                     if Some(k) == self.freq_index {
                         d += pm.friction(j.dx.abs()) * dsig;
                     }

@@ -1,86 +1,84 @@
-//! # oham-optim — convergence-control parameters by minimising the residual
+//! # oham-optim — OHAM's convergence-control parameters, by minimising the residual
 //!
 //! OHAM writes the approximation `x̄(t; p)` in closed form with free parameters `p`
 //! (`C1..C7, λ, ω` for eq. (40)) and chooses them by minimising the squared residual of the
-//! **original** equation (29) — eqs. (25)–(27). This crate does exactly that, segment by
-//! segment, and never looks at a numerical solution while fitting.
+//! **original** equation (29) — eqs. (25)–(27). This crate does that, segment by segment, for
+//! any ansatz ([`oham_ansatz::Ansatz`]) and any damper law ([`oham_model::DamperLaw`]), and never
+//! looks at a numerical solution while fitting.
 //!
-//! ## A short tour
-//! - [`functional`]: on a segment `[t_k, t_k + L]` (local time `s`),
-//!   `R(s) = x̄'' + 2c·y + x̄ + αx̄³ + β·sgn(x̄') + f0`, `y(s) = y_k e^{−μs} + m(s)` with `m` the
-//!   ansatz's exact in-segment memory (26). `J = ∫0^L R² ds` (25) by composite Gauss–Legendre
-//!   ([`Quadrature`], default 16 panels × 8 nodes); residual vector `r_i = √w_i R(s_i)`, so
-//!   `‖r‖² = J`. [`SgnRule::Exact`] (default) or the paper's Fourier route [`SgnRule::Fourier`]
-//!   (phase `−sgn(x_k)·S_n(ωs)`, documented there). Analytic Jacobian
-//!   `∂R/∂p = ∂x̄'' + 2c ∂m + (1 + 3αx̄²) ∂x̄` (the exact sgn contributes nothing away from
-//!   switches). The collocation and Galerkin criteria of §2 ([`Criterion`]) are square
-//!   systems built from the same pieces. [`cost_of_candidate`] scores any
-//!   [`oham_model::Candidate`] — e.g. the paper's printed (41)–(43) — with the same `J`.
-//! - [`lm`], [`gn`]: two local solvers, both [`argmin::core::Solver`]s generic over any
-//!   [`LeastSquaresProblem`] (argmin `Operator` + `Jacobian` on nalgebra; [`least_squares`]
-//!   runs either, [`Method`] chooses; tested on NIST's certified Misra1a and Thurber): the
-//!   default Levenberg–Marquardt, and Gauss–Newton with a QR step and a backtracking line
-//!   search that accepts only decreasing steps. LM's step
-//!   = least-squares solution of `[J; √μ D] δ = [−r; 0]` by faer's column-pivoted QR (`JᵀJ` is
-//!   never formed), Moré scaling `D`, Nielsen damping, only decreasing steps accepted, typed
-//!   [`Termination`], [`FitStats`]. `λ, ω > 0` by optimising `ln λ`, `ln ω`
-//!   ([`functional::to_internal`]); both are also kept below the quadrature's resolution
-//!   bound `κ N/L` ([`SegmentProblem::upper`]) — without it the fit hides boundary layers
-//!   between the nodes.
-//! - [`mod@multistart`]: deterministic starts (SplitMix64 seeded by the start index), run with
-//!   rayon, best by cost with ties to the lowest index: bit-identical on any thread count.
-//! - [`piecewise`]: the segment driver. Segment `k` starts from the previous approximation's
-//!   `(x, x', y)` at its end, so `x`, `x'` are continuous by construction;
-//!   [`PiecewiseSolution`] evaluates anywhere and implements `Candidate`. [`fit_plan`] /
-//!   [`fit_breakpoints`] for given breakpoints, [`paper_mode`] for the paper's three steps,
-//!   [`refine`] for automatic segmentation (breakpoints at the approximation's velocity
-//!   reversals, halving while `J/L` is above tolerance, warm starts).
-//! - [`ExpBasis`]: a small exponential-basis ansatz with exact memory, for tests.
+//! ## Public API
+//! - **Drivers** (a whole interval): [`refine`] / [`refine_from`] / [`refine_observed`]
+//!   (breakpoints found automatically, [`RefineSettings`], [`RefineOutcome`],
+//!   [`RefineProgress`]); [`fit_breakpoints`] / [`fit_plan`] / [`fit_plan_from`] (given
+//!   breakpoints, [`SegmentPlan`], [`validate_breakpoints`]); [`paper_mode`] ([`PaperVariant`]).
+//!   Per-segment settings: [`FitSettings`].
+//! - **The result**: [`PiecewiseSolution`] (evaluate anywhere; implements
+//!   [`oham_model::Candidate`]) made of [`Piece`]s — [`FittedSegment`], [`StuckPiece`] — with
+//!   events, [`Termination`] and [`FitStats`].
+//! - **One segment**: [`SegmentSetup`] → [`SegmentProblem`] (the criterion [`Criterion`], the
+//!   sign rule [`SgnRule`], the [`Quadrature`]); [`cost_of_candidate`],
+//!   [`cost_of_candidate_fourier`] score any candidate with the same `J`.
+//! - **Local solvers**: [`fit_local`] on a segment problem, [`least_squares`] on any
+//!   [`LeastSquaresProblem`]; settings [`LocalSettings`], [`Method`]; the argmin solvers
+//!   [`LevenbergMarquardt`] and [`GaussNewtonQr`] on [`LocalProblem`] / [`LocalState`];
+//!   outcomes [`LocalFit`], [`LeastSquaresFit`].
+//! - **Multistart**: [`multistart`], [`multistart_lazy`] ([`Multistart`], [`SplitMix64`],
+//!   [`MultiFit`]); [`base_point`] of the generated starts.
+//! - **After the fit**: [`defect_error_estimate`] ([`ErrorEstimate`]). Errors: [`OptimError`].
+//! - Also: [`ExpBasis`] (a small exact-memory ansatz for tests), [`to_internal`] / [`to_params`]
+//!   (the log coordinates of rates and frequencies) and the constants [`ROOT_REL`],
+//!   [`RESOLUTION_FACTOR`], [`SNAP_MIN`], [`SNAP_EXTRAPOLATION`], [`REST_EXTRAPOLATION`],
+//!   [`MAX_NODES`], [`MAX_PANELS`].
 //!
-//! ## What the fits show on the paper's case
-//! The numbers behind these statements are generated, not quoted here:
-//! `docs/reproduction/report.md` (by `cargo xtask reproduce`, checked in CI by
-//! `reproduce --check`) and `docs/performance/perf.md`; the `explore` example
-//! (`cargo run --release -p oham-optim --example explore -- MODE`) reruns each experiment.
-//! - On `[0, 3.5]` the eq. (40) family has many local minima of `J`. The paper's printed
-//!   step-1 parameters are **not** a stationary point of `J`: LM started there descends a
-//!   long way, and the multistart finds lower minima still — yet those fits are far from the
-//!   true solution (max errors of order one) while the printed (41), with the larger `J`,
-//!   stays closer. One segment of length 3.5 holds about 4.5 half-swings; nine parameters
-//!   cannot make `R` small there, and a least-squares residual that is not small does not
-//!   bound the error.
-//! - Collocation and Galerkin from generic starts find many spurious roots (criterion ≈ 0,
-//!   `∫R²` large); the multistart therefore ranks roots by `∫R²`. Whether a square system was
-//!   solved at all is tested against the size of its terms
-//!   ([`SegmentProblem::is_root`]) and reported ([`FittedSegment::solved`]); an unsolved one
-//!   is never labelled converged ([`Termination::Unsolved`]). In refined mode, Galerkin from
-//!   generic starts does not meet the tolerance: segments shrink until the driver stops with
-//!   [`OptimError::ToleranceNotMet`] near the first velocity reversal; started from the
-//!   least-squares fit ([`FitSettings::seed_from_least_squares`]) it proceeds (`explore
-//!   galerkin`, with `SEED=1`).
-//! - Refined mode with default settings puts breakpoints at velocity reversals — where the
-//!   true `x''` jumps by `2β` and no smooth ansatz can follow — and stays well inside
-//!   `max |x̄ − x_ref| ≤ 1e-3` on `[0, 10]`. Across tolerances, multistart counts and initial
-//!   dampings the refined error moves by about an order of magnitude: most short fits end on
-//!   the iteration cap in a flat valley with `J/L` far below tolerance, and which point of the
-//!   valley they stop at moves the transported error (next section).
+//! Every item has one path: the crate root.
 //!
-//! ## How the error grows along `[0, 10]`, and why
-//! In refined mode the maximum error on each unit interval `[k, k+1]` (printed by `TOL=…
-//! explore refine 4`) grows along the interval at every tolerance, roughly linearly after
-//! the first swings, and is not monotone at tight tolerances.
+//! ## Example
+//! Refined mode on the paper's case: segments are fitted left to right, each accepted once
+//! `J/L` meets the tolerance, so the whole solution meets it too.
 //!
-//! The error **accumulates**: each segment starts from the previous approximation's end
-//! state, so the state error it inherits is never corrected — the driver integrates the
-//! equation piecewise, like a one-step method, and the global error is the sum of the local
-//! defects, each transported by the dynamics to later times. The damper is weakly
-//! dissipative (`c = 0.1`, Coulomb friction `β = 0.1`), so transported errors are not damped
-//! away, and the cubic spring makes the frequency depend on the amplitude, so an amplitude
-//! error turns into a phase error that grows in proportion to the elapsed time. Hence the
-//! roughly linear growth, not exponential growth. The defects of different segments have
-//! different signs, so at tight tolerances they partly cancel and the growth is not
-//! monotone. In paper mode the same mechanism acts, but the first segment's error is already
-//! of order one.
+//! ```
+//! use oham_ansatz::{Ansatz, Eq40};
+//! use oham_model::{Candidate, Case};
+//! use oham_optim::{RefineSettings, refine};
+//! use std::sync::Arc;
+//!
+//! let case = Case::PAPER;
+//! let ansatz: Arc<dyn Ansatz> = Arc::new(Eq40::new(case.params().mu())?);
+//! let settings = RefineSettings::default();
+//! let solution = refine(&case, 0.0, 0.5, ansatz, &settings)?;
+//! assert_eq!(solution.interval(), (0.0, 0.5));
+//! // Σ J_k ≤ tol · Σ L_k (each segment met J_k ≤ tol · L_k; rounding of the sum aside).
+//! assert!(solution.total_cost() <= settings.tol_per_length * 0.5 * (1.0 + 1e-9));
+//! // The initial conditions hold by construction (eq. (40) eliminates them).
+//! let start = solution.jet(0.0);
+//! assert!((start.x - case.a()).abs() <= 1e-12 && (start.dx - case.v0()).abs() <= 1e-12);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! ## How it works
+//! - **The functional** (`functional.rs`): on a segment `[t_k, t_k + L]` (local time `s`),
+//!   `R(s) = x̄'' + 2c·y + x̄ + αx̄³ + β·sgn(x̄') + f0` (any law: its
+//!   [`DamperLaw::residual_with_sign`](oham_model::DamperLaw::residual_with_sign)),
+//!   `y(s) = y_k e^{−μs} + m(s)` with `m` the ansatz's exact in-segment memory (26).
+//!   `J = ∫0^L R² ds` (25) by composite Gauss–Legendre; residual vector `r_i = √w_i R(s_i)`, so
+//!   `‖r‖² = J`. The sign is exact ([`SgnRule::Exact`], default) or the paper's Fourier route
+//!   ([`SgnRule::Fourier`]). The Jacobian is analytic. Collocation and Galerkin
+//!   ([`Criterion`]) are square systems built from the same pieces. `λ, ω > 0` by optimising
+//!   `ln λ`, `ln ω` ([`to_internal`]), both kept below the quadrature's resolution bound
+//!   ([`SegmentProblem::upper`]).
+//! - **Local solvers** (`local/`): Levenberg–Marquardt (default) and Gauss–Newton, one file
+//!   each, both argmin [`Solver`](argmin::core::Solver)s taking their step by faer's
+//!   column-pivoted QR (never `JᵀJ`) and accepting only decreasing steps.
+//! - **Multistart** (`multistart.rs`): deterministic starts (SplitMix64 seeded by the start
+//!   index), run with rayon, best by cost with ties to the lowest index: bit-identical on any
+//!   thread count.
+//! - **Drivers** (`piecewise/`): segment `k` starts from the previous approximation's
+//!   `(x, x', y)` at its end, so `x`, `x'` are continuous by construction; where the
+//!   approximation comes to rest and friction holds it, the exact stuck motion follows.
+//!
+//! What the fits show on the paper's case, and why the error grows along `[0, 10]`, is in
+//! `docs/method.md` ("Notes on the fits"); the numbers are generated
+//! (`docs/reproduction/report.md`, `docs/performance/perf.md`).
 //!
 //! ## Invariants
 //! This crate never prints, never touches files, never uses a global RNG, and knows nothing of

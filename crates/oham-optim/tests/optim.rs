@@ -96,21 +96,10 @@ fn check_jacobian<L: DamperLaw>(problem: &SegmentProblem<'_, L>, ansatz: &dyn An
 }
 
 /// [`check_jacobian`] for eq. (40) with coefficients `c`, `λ`, `ω` on the given segment.
-#[allow(clippy::too_many_arguments)]
 #[track_caller]
-fn check_eq40<L: DamperLaw>(
-    law: L,
-    start: InitialState,
-    y0: f64,
-    length: f64,
-    sgn: SgnRule,
-    crit: Criterion,
-    c: &[f64],
-    lambda: f64,
-    omega: f64,
-) {
-    let a = Eq40::new(law.mu()).unwrap();
-    let problem = SegmentProblem::new(setup(law, start, y0, length, sgn, crit), &a).unwrap();
+fn check_eq40<L: DamperLaw>(setup: SegmentSetup<L>, c: &[f64], lambda: f64, omega: f64) {
+    let a = Eq40::new(setup.params.mu()).unwrap();
+    let problem = SegmentProblem::new(setup, &a).unwrap();
     let mut p = c.to_vec();
     p.push(lambda);
     p.push(omega);
@@ -134,7 +123,7 @@ proptest! {
     ) {
         let sgn = if fourier == 0 { SgnRule::Exact } else { SgnRule::Fourier(5) };
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
-        check_eq40(*Case::PAPER.params(), InitialState { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
+        check_eq40(setup(*Case::PAPER.params(), InitialState { x0, v0 }, y0, length, sgn, crit), &c, lambda, omega);
     }
 
     /// The Jacobian with the ∂R/∂x̄' term of a velocity-dependent law (viscous `c0`,
@@ -162,7 +151,7 @@ proptest! {
             .unwrap();
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
         let sgn = if fourier { SgnRule::Fourier(3) } else { SgnRule::Exact };
-        check_eq40(law, InitialState { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
+        check_eq40(setup(law, InitialState { x0, v0 }, y0, length, sgn, crit), &c, lambda, omega);
     }
 
     /// The Galerkin criterion's Jacobian (analytic, with central differences of `∂x̄/∂u`
@@ -186,7 +175,7 @@ proptest! {
             .with_viscous(c0)
             .and_then(|p| p.with_herschel_bulkley(k, m))
             .unwrap();
-        check_eq40(law, InitialState { x0, v0 }, y0, length, SgnRule::Fourier(3), Criterion::Galerkin, &c, lambda, omega);
+        check_eq40(setup(law, InitialState { x0, v0 }, y0, length, SgnRule::Fourier(3), Criterion::Galerkin), &c, lambda, omega);
     }
 
     /// A law of the user's own type (not `Params`): its friction slope and mass enter the
@@ -206,7 +195,7 @@ proptest! {
         let law = common::Saturating::EXAMPLE;
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
         let sgn = if fourier { SgnRule::Fourier(3) } else { SgnRule::Exact };
-        check_eq40(law, InitialState { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
+        check_eq40(setup(law, InitialState { x0, v0 }, y0, length, sgn, crit), &c, lambda, omega);
     }
 
     #[test]

@@ -54,7 +54,7 @@ where
         .configure(|s| s.param(u0.clone()).max_iters(settings.max_iters))
         .run()
         .map_err(|e| OptimError::LocalSolver {
-            method: settings.method,
+            method: settings.method.name(),
             message: e.to_string(),
         })?;
     let out = res.solver.outcome();
