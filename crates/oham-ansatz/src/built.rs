@@ -45,7 +45,7 @@ pub(crate) struct Group {
     pub(crate) members: Vec<usize>,
 }
 
-/// An ansatz configured by [`AnsatzBuilder`]; implements [`Ansatz`] (allocation-free
+/// An ansatz configured by [`AnsatzBuilder`](crate::AnsatzBuilder); implements [`Ansatz`] (allocation-free
 /// evaluation, exact initial conditions, closed-form memory, analytic gradient).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BuiltAnsatz {

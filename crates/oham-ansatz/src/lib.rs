@@ -7,6 +7,33 @@
 //! free constants `C1..C7, λ, ω` fixed by least squares. Everything here is exact algebra plus
 //! careful evaluation.
 //!
+//! ## Public API
+//! - The contract with the optimiser: the [`Ansatz`] trait (pointwise and batch evaluation of
+//!   `x̄, x̄', x̄''`, the in-segment memory and their parameter gradients), [`InitialState`]
+//!   (the segment's `(x_k, v_k)`), [`ParamKind`].
+//! - Families: [`Eq40`] (the paper's (40)); [`AnsatzBuilder`] → [`BuiltAnsatz`] from
+//!   [`Shape`]s (`s^n e^{−(rλ+f)s} {cos, sin}(hωs)`, [`Trig`]; limits [`MAX_SHAPES`],
+//!   [`MAX_GROUPS`], [`MAX_POWER`]).
+//! - Closed forms: [`Term`], [`TermSum`] (exact derivative, product, memory convolution),
+//!   [`C64`]; the modules [`nz0`] (`N(z0)` derived), [`phi`] (the memory kernel) and
+//!   [`mod@print`] (text, LaTeX, NumPy).
+//! - Errors: [`AnsatzError`].
+//!
+//! Every item has one path: the crate root, or one of the three public modules.
+//!
+//! ```
+//! use oham_ansatz::{Ansatz, Eq40, InitialState};
+//!
+//! let ansatz = Eq40::new(20.0)?; // memory rate μ = 20
+//! let start = InitialState { x0: 5.0, v0: 0.1 };
+//! let p = [0.1, -0.2, 0.3, 0.0, 0.05, -0.01, 0.02, 0.3, 1.2]; // C1..C7, λ, ω
+//! let j = ansatz.eval(&start, &p, 0.0)?;
+//! // The initial conditions hold for every parameter vector (eq. (40) eliminates them).
+//! assert!((j.x - 5.0).abs() <= 1e-12 && (j.dx - 0.1).abs() <= 1e-12);
+//! assert_eq!(j.memory, 0.0); // no memory accumulated at s = 0
+//! # Ok::<(), oham_ansatz::AnsatzError>(())
+//! ```
+//!
 //! ## A short tour
 //!
 //! - **Terms** ([`Term`], [`TermSum`]): finite sums `Re Σ c_j t^{n_j} e^{s_j t}` with complex

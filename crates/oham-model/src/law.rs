@@ -1,53 +1,54 @@
-//! Damper laws: the one place where the forces of the equation are written.
-//!
-//! The paper's §1 surveys the MR damper models its eq. (10) comes from. Every law here has the
-//! form
-//!
-//! ```text
-//! m_e x'' + 2c·y + c0·x' + g(x) + φ(|x'|)·sgn(x') = 0,      y' = μ (x' − y)
-//! ```
-//!
-//! with a restoring force `g` (spring and offset), a viscous coefficient `c0 ≥ 0`, a friction
-//! law `φ(|v|) ≥ 0` whose value at rest `φ(0)` is the yield force, the Maxwell memory `(c, μ)`
-//! of eq. (29), and an effective mass `m_e > 0`. [`DamperLaw`] is that form as a trait;
-//! everything else in the workspace — the residual, the local system's right-hand side, the
-//! stick test, the energy balance — is derived from its methods (module [`crate::system`],
-//! [`crate::residual`]).
-//!
-//! The built-in laws are carried by [`Params`](crate::Params), which implements the trait:
-//!
-//! | law | `g(x)` | `c0` | `φ(|v|)` | `m_e` | source |
-//! |:--|:--|:--|:--|:--|:--|
-//! | the paper's (29) (default) | `x + αx³ + f0` | 0 | `β` | 1 | (10), (29) |
-//! | Bingham with viscosity (Stanway) | same | `c0` | `β` | 1 | (2) |
-//! | Herschel–Bulkley | same | `c0` | `β + k|v|^{1/m}` | 1 | (3) |
-//! | Li's added fluid mass | same | any | any | `1 + m_a` | (7) |
-//!
-//! with [`Params::with_viscous`](crate::Params::with_viscous),
-//! [`Params::with_herschel_bulkley`](crate::Params::with_herschel_bulkley),
-//! [`Params::with_added_mass`](crate::Params::with_added_mass). The field dependence of eq.
-//! (4), `Y(B) = Y∞ + (Y0 − Y∞)(2e^{−Bα} − e^{−2Bα})`, maps a field density to any of these
-//! parameters ([`field_dependent`]).
-//!
-//! **Bit-identity.** A `Params` built by [`Params::new`](crate::Params::new) alone is the
-//! paper's law, and its trait methods evaluate the very expressions the code used before laws
-//! existed (same operations in the same order), so the paper's reproduction is unchanged bit
-//! for bit. A Herschel–Bulkley law with `k = 0` is the paper's law; one with index `m = 1` is
-//! stored as Bingham with viscosity `c0 + k` (the same law, and the same bits).
-//!
-//! **Laws with internal state.** The Bingham body (5) and Gamota–Filisko (6) put a spring and
-//! dashpot in series with the friction element, so the damper force depends on an internal
-//! displacement `z` with its own equation (`z' = …` when the element slips, `z' = 0` when it
-//! sticks). They do not fit this trait: it would need a state beyond `(x, v, y)` —
-//! `fn internal_dim(&self) -> usize`, `fn internal_rhs(&self, x, v, z, dz)` and a force
-//! `g(x, z)` — and the reference, the residual and the ansatz families would all carry `z`.
-//! They are not implemented, and nothing here pretends to.
+//! Damper laws: the [`DamperLaw`] trait (its docs carry the laws' table), its forwarding to
+//! references and smart pointers, and the general forms of its provided methods ([`general`]).
 
 use crate::jet::Jet;
 
-/// A damper law of the form `m_e x'' + 2c y + c0 x' + g(x) + φ(|x'|) sgn(x') = 0`,
-/// `y' = μ(x' − y)` (see the module docs). Implementors supply the forces; the residual, its
-/// partial derivatives, the stick test, the right-hand side and the energy follow.
+/// A damper law: the one place where the forces of the equation are written. Implementors
+/// supply the forces; the residual, its partial derivatives, the stick test, the right-hand
+/// side and the energy follow.
+///
+/// The paper's §1 surveys the MR damper models its eq. (10) comes from. Every law here has the
+/// form
+///
+/// ```text
+/// m_e x'' + 2c·y + c0·x' + g(x) + φ(|x'|)·sgn(x') = 0,      y' = μ (x' − y)
+/// ```
+///
+/// with a restoring force `g` (spring and offset), a viscous coefficient `c0 ≥ 0`, a friction
+/// law `φ(|v|) ≥ 0` whose value at rest `φ(0)` is the yield force, the Maxwell memory `(c, μ)`
+/// of eq. (29), and an effective mass `m_e > 0`. [`DamperLaw`] is that form as a trait;
+/// everything else in the workspace — the residual, the local system's right-hand side, the
+/// stick test, the energy balance — is derived from its methods (module [`crate::system`],
+/// [`crate::residual`]).
+///
+/// The built-in laws are carried by [`Params`](crate::Params), which implements the trait:
+///
+/// | law | `g(x)` | `c0` | `φ(|v|)` | `m_e` | source |
+/// |:--|:--|:--|:--|:--|:--|
+/// | the paper's (29) (default) | `x + αx³ + f0` | 0 | `β` | 1 | (10), (29) |
+/// | Bingham with viscosity (Stanway) | same | `c0` | `β` | 1 | (2) |
+/// | Herschel–Bulkley | same | `c0` | `β + k|v|^{1/m}` | 1 | (3) |
+/// | Li's added fluid mass | same | any | any | `1 + m_a` | (7) |
+///
+/// with [`Params::with_viscous`](crate::Params::with_viscous),
+/// [`Params::with_herschel_bulkley`](crate::Params::with_herschel_bulkley),
+/// [`Params::with_added_mass`](crate::Params::with_added_mass). The field dependence of eq.
+/// (4), `Y(B) = Y∞ + (Y0 − Y∞)(2e^{−Bα} − e^{−2Bα})`, maps a field density to any of these
+/// parameters ([`field_dependent`]).
+///
+/// **Bit-identity.** A `Params` built by [`Params::new`](crate::Params::new) alone is the
+/// paper's law, and its trait methods evaluate the very expressions the code used before laws
+/// existed (same operations in the same order), so the paper's reproduction is unchanged bit
+/// for bit. A Herschel–Bulkley law with `k = 0` is the paper's law; one with index `m = 1` is
+/// stored as Bingham with viscosity `c0 + k` (the same law, and the same bits).
+///
+/// **Laws with internal state.** The Bingham body (5) and Gamota–Filisko (6) put a spring and
+/// dashpot in series with the friction element, so the damper force depends on an internal
+/// displacement `z` with its own equation (`z' = …` when the element slips, `z' = 0` when it
+/// sticks). They do not fit this trait: it would need a state beyond `(x, v, y)` —
+/// `fn internal_dim(&self) -> usize`, `fn internal_rhs(&self, x, v, z, dz)` and a force
+/// `g(x, z)` — and the reference, the residual and the ansatz families would all carry `z`.
+/// They are not implemented, and nothing here pretends to.
 pub trait DamperLaw: Send + Sync {
     /// Memory (Maxwell) coefficient `c ≥ 0` of `2c·y`.
     fn c(&self) -> f64;

@@ -1,21 +1,4 @@
-//! An error estimate that needs no reference: the approximation's own defect `R` propagated by
-//! the equation linearised along it.
-//!
-//! With `x = x̄ + e` and `y = ȳ + e_y`, eq. (29) minus its defect `R(x̄)` gives, to first order
-//! in `e` and away from velocity zeros (where `sgn(x') = sgn(x̄')`),
-//!
-//! ```text
-//! e'' + 2c·e_y + (1 + 3α x̄²)·e = −R(t),    e_y' = μ (e' − e_y),    e(t0) = e'(t0) = e_y(t0) = 0
-//! ```
-//!
-//! integrated here by classical RK4, piece by piece (at least `steps_per_unit` steps per unit
-//! time, uniform on each piece, so that no step straddles a breakpoint where `x̄''` and `R`
-//! jump; `R` and `x̄` sampled from the piece at the stages). On a stuck piece the true motion
-//! is stuck too (friction absorbs the load), so `e` is held and `e'` set to 0 there while `e_y`
-//! relaxes with rate `μ`. What the estimate leaves out: the `sgn` mismatch near reversals
-//! (an impulse of `2β` times the offset of the reversal times, second order when the offset is
-//! small), stick times that move (`δt = δv/|x''|`, see `docs/method.md` §4a), and the
-//! quadratic terms, which matter only once `e` is no longer small.
+//! An error estimate that needs no reference: the approximation's own defect `R` propagated by (the method and its reasoning: [`defect_error_estimate`]).
 
 use crate::error::OptimError;
 use crate::piecewise::{Piece, PiecewiseSolution};
@@ -41,6 +24,24 @@ impl ErrorEstimate {
 ///
 /// # Errors
 /// [`OptimError::InvalidSetting`] for `steps_per_unit = 0`; evaluation errors of the solution.
+///
+/// the equation linearised along it.
+///
+/// With `x = x̄ + e` and `y = ȳ + e_y`, eq. (29) minus its defect `R(x̄)` gives, to first order
+/// in `e` and away from velocity zeros (where `sgn(x') = sgn(x̄')`),
+///
+/// ```text
+/// e'' + 2c·e_y + (1 + 3α x̄²)·e = −R(t),    e_y' = μ (e' − e_y),    e(t0) = e'(t0) = e_y(t0) = 0
+/// ```
+///
+/// integrated here by classical RK4, piece by piece (at least `steps_per_unit` steps per unit
+/// time, uniform on each piece, so that no step straddles a breakpoint where `x̄''` and `R`
+/// jump; `R` and `x̄` sampled from the piece at the stages). On a stuck piece the true motion
+/// is stuck too (friction absorbs the load), so `e` is held and `e'` set to 0 there while `e_y`
+/// relaxes with rate `μ`. What the estimate leaves out: the `sgn` mismatch near reversals
+/// (an impulse of `2β` times the offset of the reversal times, second order when the offset is
+/// small), stick times that move (`δt = δv/|x''|`, see `docs/method.md` §4a), and the
+/// quadratic terms, which matter only once `e` is no longer small.
 pub fn defect_error_estimate<L: DamperLaw + ?Sized>(
     sol: &PiecewiseSolution,
     p: &L,

@@ -1,15 +1,4 @@
-//! A small closed-form ansatz with exact memory, for tests and demonstrations.
-//!
-//! ```text
-//! x̄(s) = x_k + v_k s + Σ_{j=1}^{K} [ C_j Re φ(s; a_j) + D_j Im φ(s; a_j) ],
-//! φ(s; a) = e^{a s} − 1 − a s,   a_j = j(−λ + iω)
-//! ```
-//!
-//! `φ(0) = φ'(0) = 0`, so the initial conditions hold for every parameter vector. The
-//! in-segment memory is exact: for `g(s) = e^{as}`,
-//! `∫0^s μ e^{−μ(s−σ)} g'(σ) dσ = μa(e^{as} − e^{−μs})/(a + μ)`.
-//! Parameters: `[C_1..C_K, D_1..D_K, λ, ω]` (`λ`: [`ParamKind::Rate`], `ω`:
-//! [`ParamKind::Frequency`]).
+//! A small closed-form ansatz with exact memory, for tests and demonstrations. The method and its reasoning: [`ExpBasis`].
 
 use oham_ansatz::{Ansatz, AnsatzError, InitialState, ParamKind};
 use oham_model::Jet;
@@ -78,7 +67,18 @@ fn phi(a: Cx, s: f64, mu: f64) -> ([Cx; 4], [Cx; 4]) {
     ([f, df, ddf, mem], [f_a, df_a, ddf_a, mem_a])
 }
 
-/// The exponential-basis ansatz (see the module docs) with `K` complex modes.
+/// The exponential-basis ansatz with `K` complex modes.
+///
+/// ```text
+/// x̄(s) = x_k + v_k s + Σ_{j=1}^{K} [ C_j Re φ(s; a_j) + D_j Im φ(s; a_j) ],
+/// φ(s; a) = e^{a s} − 1 − a s,   a_j = j(−λ + iω)
+/// ```
+///
+/// `φ(0) = φ'(0) = 0`, so the initial conditions hold for every parameter vector. The
+/// in-segment memory is exact: for `g(s) = e^{as}`,
+/// `∫0^s μ e^{−μ(s−σ)} g'(σ) dσ = μa(e^{as} − e^{−μs})/(a + μ)`.
+/// Parameters: `[C_1..C_K, D_1..D_K, λ, ω]` (`λ`: [`ParamKind::Rate`], `ω`:
+/// [`ParamKind::Frequency`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExpBasis {
     k: usize,

@@ -1,16 +1,4 @@
-//! The functional of eqs. (25)–(27) on one segment, its residual vector and Jacobian, and the
-//! collocation and Galerkin criteria.
-//!
-//! On a segment `[t_k, t_k + L]`, in local time `s = t − t_k`, the ansatz supplies `x̄(s; p)`
-//! with `x̄(0) = x_k`, `x̄'(0) = v_k` and the in-segment memory `m(s) = ∫0^s μ e^{−μ(s−σ)} x̄'`.
-//! The memory of the whole piecewise approximation is `y(s) = y_k e^{−μ s} + m(s)`, and the
-//! residual of the original equation (29) is
-//!
-//! ```text
-//! R(s) = x̄'' + 2c·y + x̄ + α x̄³ + β·σ(s) + f0                                   (26), (29)
-//! ```
-//!
-//! with `σ = sgn(x̄')` ([`SgnRule::Exact`]) or its Fourier replacement ([`SgnRule::Fourier`]).
+//! The functional of eqs. (25)–(27) on one segment, its residual vector and Jacobian, and the (the method and its reasoning: [`SegmentProblem`]).
 
 use crate::error::OptimError;
 use crate::quadrature::Quadrature;
@@ -50,7 +38,7 @@ pub enum Criterion {
     /// Collocation: `R(s_i) = 0` at as many Chebyshev points (first kind, on the segment) as
     /// there are free parameters: `s_i = (L/2)(1 − cos((2i−1)π/(2n)))`, `i = 1..n`. Solved as a
     /// square nonlinear system by the same LM solver; the multistart ranks its roots by `∫R²`
-    /// (see [`mod@crate::multistart`]).
+    /// (see [`Multistart`](crate::Multistart)).
     Collocation,
     /// Galerkin: `∫ R · ∂x̄/∂u_j = 0` for every free parameter `u_j` (internal coordinates, see
     /// [`to_internal`]; for a rate or frequency this is `p_j ∂x̄/∂p_j`, which has the same zeros).
@@ -103,7 +91,7 @@ impl std::str::FromStr for Criterion {
 }
 
 /// Relative size of the residual of a square criterion at which it counts as solved (see
-/// [`SegmentProblem::is_root`]): `1e-10`, a million times the rounding level `ε ≈ 1.1e-16`.
+/// [`SegmentProblem::is_root`](crate::SegmentProblem::is_root)): `1e-10`, a million times the rounding level `ε ≈ 1.1e-16`.
 pub const ROOT_REL: f64 = 1e-10;
 
 /// Resolution factor `κ` of the upper bound on rates and frequencies (see
@@ -154,13 +142,26 @@ pub struct SegmentSetup<L = Params> {
     pub sgn: SgnRule,
     /// Which equations choose the parameters.
     pub criterion: Criterion,
-    /// Phase frequency for [`SgnRule::Fourier`] when the ansatz has no `Frequency` parameter
+    /// Phase frequency for [`SgnRule::Fourier`](crate::SgnRule::Fourier) when the ansatz has no `Frequency` parameter
     /// (e.g. `ω` fixed at 1.17). Ignored otherwise. Default `None`.
     pub fourier_omega: Option<f64>,
 }
 
 /// One segment's problem: residual vector and Jacobian as functions of the internal coordinates
 /// `u` (see [`to_internal`]). Implements argmin's `Operator` and `Jacobian` (through [`crate::LocalProblem`]).
+///
+/// collocation and Galerkin criteria.
+///
+/// On a segment `[t_k, t_k + L]`, in local time `s = t − t_k`, the ansatz supplies `x̄(s; p)`
+/// with `x̄(0) = x_k`, `x̄'(0) = v_k` and the in-segment memory `m(s) = ∫0^s μ e^{−μ(s−σ)} x̄'`.
+/// The memory of the whole piecewise approximation is `y(s) = y_k e^{−μ s} + m(s)`, and the
+/// residual of the original equation (29) is
+///
+/// ```text
+/// R(s) = x̄'' + 2c·y + x̄ + α x̄³ + β·σ(s) + f0                                   (26), (29)
+/// ```
+///
+/// with `σ = sgn(x̄')` ([`SgnRule::Exact`]) or its Fourier replacement ([`SgnRule::Fourier`](crate::SgnRule::Fourier)).
 pub struct SegmentProblem<'a, L = Params> {
     pub(crate) setup: SegmentSetup<L>,
     pub(crate) ansatz: &'a dyn Ansatz,
@@ -677,7 +678,7 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
 /// included), by the composite rule `quad`, with `sgn(x')` per `sgn`.
 ///
 /// Used to score the paper's printed formulas (41)–(43) with the same functional as our fits.
-/// With [`SgnRule::Fourier`] the phase `ω (t − a)` and sign `sgn(x(a))` of the rule need a
+/// With [`SgnRule::Fourier`](crate::SgnRule::Fourier) the phase `ω (t − a)` and sign `sgn(x(a))` of the rule need a
 /// frequency a bare candidate cannot supply: this function then returns `NaN`; use
 /// [`cost_of_candidate_fourier`]. For `b < a` the integral is oriented (negative weights).
 pub fn cost_of_candidate<L: DamperLaw + ?Sized>(
@@ -699,7 +700,7 @@ pub fn cost_of_candidate<L: DamperLaw + ?Sized>(
 
 /// As [`cost_of_candidate`] with the Fourier rule: `sgn(x')` replaced by
 /// `−sgn(x(a)) · S_n(ω (t − a))`, `S_n` the `n`-term series of `sgn(cos θ)` (see
-/// [`SgnRule::Fourier`]). `NaN` for `n = 0`.
+/// [`SgnRule::Fourier`](crate::SgnRule::Fourier)). `NaN` for `n = 0`.
 pub fn cost_of_candidate_fourier<L: DamperLaw + ?Sized>(
     params: &L,
     cand: &impl Candidate,

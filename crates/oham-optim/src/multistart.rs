@@ -1,38 +1,4 @@
-//! Deterministic multistart, run in parallel with rayon.
-//!
-//! ## The set of starts
-//! The list is `extra starts` (caller-supplied: the paper's printed values, a warm start from
-//! the neighbouring segment, …) followed by `count` generated starts. Generated start `i`
-//! (`i = 0..count`) is built from a *base* point `b` (coefficients 0, rate and frequency
-//! guesses — see [`crate::piecewise`]) and a SplitMix64 stream seeded by `seed` and `i` only:
-//!
-//! - `i = 0`: the base itself;
-//! - a rate or frequency `p_j = b_j · exp(log_spread · (2U − 1))` (log-uniform in
-//!   `[b_j e^{−log_spread}, b_j e^{log_spread}]`);
-//! - a coefficient: `b_j` for odd `i`; `b_j + coef_scale · (2U − 1)` for even `i ≥ 2`;
-//!
-//! with `U ∈ [0, 1)` the next number of the stream. No global RNG: the starts depend on the
-//! settings and the index only.
-//!
-//! ## Selection
-//! - Least squares: the lowest `J`, ties to the **lowest index**.
-//! - Collocation and Galerkin (square systems): every root has criterion cost ≈ 0, so the
-//!   criterion cost cannot rank them — and their roots differ wildly in quality (measured on
-//!   the paper's case: collocation roots with `∫R² ≈ 1e10`, Galerkin roots with `∫R² ≈ 30`
-//!   where least squares reaches `1e-6`). A start counts as **solved** if its residual is
-//!   small against the magnitudes of the terms it is made of
-//!   ([`SegmentProblem::is_root`](crate::SegmentProblem::is_root): `‖r‖ ≤ 1e-10 · S`);
-//!   among solved starts the lowest `J = ∫R²` wins, ties to the lowest index. If no start is
-//!   solved, the lowest criterion cost wins, and the result says so: [`MultiFit::solved`] is
-//!   false and a winner whose local solver reported convergence (to a local minimum of
-//!   `‖r‖²`, not a root) is relabelled [`crate::Termination::Unsolved`]. (An earlier rule,
-//!   "the cost fell to `1e-12` of its start", called minima of `‖r‖² ≈ 1e-2` solved when the
-//!   start was at `1e20`.)
-//!
-//! ## Determinism
-//! Every start is an independent sequential fit (faer at `Par::Seq`); rayon's ordered `collect`
-//! keeps results in start order and the selection is a sequential scan in start order. The
-//! result is therefore bit-identical for any number of threads.
+//! Deterministic multistart, run in parallel with rayon. The method and its reasoning: [`Multistart`].
 
 use crate::error::OptimError;
 use crate::functional::{Criterion, SegmentProblem};
@@ -42,6 +8,40 @@ use oham_model::DamperLaw;
 use rayon::prelude::*;
 
 /// Multistart settings. Defaults in brackets.
+///
+/// # The set of starts
+/// The list is `extra starts` (caller-supplied: the paper's printed values, a warm start from
+/// the neighbouring segment, …) followed by `count` generated starts. Generated start `i`
+/// (`i = 0..count`) is built from a *base* point `b` (coefficients 0, rate and frequency
+/// guesses — see [`base_point`](crate::base_point)) and a SplitMix64 stream seeded by `seed` and `i` only:
+///
+/// - `i = 0`: the base itself;
+/// - a rate or frequency `p_j = b_j · exp(log_spread · (2U − 1))` (log-uniform in
+///   `[b_j e^{−log_spread}, b_j e^{log_spread}]`);
+/// - a coefficient: `b_j` for odd `i`; `b_j + coef_scale · (2U − 1)` for even `i ≥ 2`;
+///
+/// with `U ∈ [0, 1)` the next number of the stream. No global RNG: the starts depend on the
+/// settings and the index only.
+///
+/// # Selection
+/// - Least squares: the lowest `J`, ties to the **lowest index**.
+/// - Collocation and Galerkin (square systems): every root has criterion cost ≈ 0, so the
+///   criterion cost cannot rank them — and their roots differ wildly in quality (measured on
+///   the paper's case: collocation roots with `∫R² ≈ 1e10`, Galerkin roots with `∫R² ≈ 30`
+///   where least squares reaches `1e-6`). A start counts as **solved** if its residual is
+///   small against the magnitudes of the terms it is made of
+///   ([`SegmentProblem::is_root`](crate::SegmentProblem::is_root): `‖r‖ ≤ 1e-10 · S`);
+///   among solved starts the lowest `J = ∫R²` wins, ties to the lowest index. If no start is
+///   solved, the lowest criterion cost wins, and the result says so: [`MultiFit::solved`] is
+///   false and a winner whose local solver reported convergence (to a local minimum of
+///   `‖r‖²`, not a root) is relabelled [`crate::Termination::Unsolved`]. (An earlier rule,
+///   "the cost fell to `1e-12` of its start", called minima of `‖r‖² ≈ 1e-2` solved when the
+///   start was at `1e20`.)
+///
+/// # Determinism
+/// Every start is an independent sequential fit (faer at `Par::Seq`); rayon's ordered `collect`
+/// keeps results in start order and the selection is a sequential scan in start order. The
+/// result is therefore bit-identical for any number of threads.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Multistart {
     /// Number of generated starts (`≥ 1`) (default: 16).

@@ -3,6 +3,15 @@
 //! Every OHAM approximation of the damper is judged against the solutions of this crate, so
 //! they are computed with a method whose accuracy is *shown* (see `tests/`), not assumed.
 //!
+//! ## Public API
+//! - [`Problem`]: the damper's local system with its initial state on `[t0, t_end]`
+//!   ([`Problem::new`] from a `Case`).
+//! - Methods: [`Dop853`] (adaptive, the reference) and [`Rk4`] (fixed step, as in the paper's
+//!   §4); `solve` (the paper's law) or `solve_with_law` (any `oham_model::DamperLaw`).
+//! - [`Solution`]: dense output (`state_at`, `mode_at`, `final_state`), the switching
+//!   [`Event`]s of kind [`EventKind`], work counters [`Stats`].
+//! - Errors: [`ReferenceError`]. A runnable example is at the end of this page.
+//!
 //! ## The equation as a local system
 //! The dimensionless damper (29)–(30),
 //!

@@ -29,7 +29,7 @@ pub enum Termination {
     NonFinite,
     /// A square system (collocation, Galerkin) whose residual stopped decreasing at a value that
     /// is not zero: the solver found a local minimum of `‖r‖²`, not a root — the system is
-    /// **not solved** (set by the multistart, see [`mod@crate::multistart`], from a
+    /// **not solved** (set by the multistart, see [`Multistart`](crate::Multistart), from a
     /// cost, step or gradient convergence of the local solver).
     Unsolved,
 }
@@ -99,10 +99,10 @@ pub struct LocalSettings {
     pub line_search_steps: u32,
 }
 
-/// Which local solver [`fit_local`] and [`least_squares`] run.
+/// Which local solver [`fit_local`](crate::fit_local) and [`least_squares`](crate::least_squares) run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
-    /// [`LevenbergMarquardt`]: damped steps, geodesic acceleration per
+    /// [`LevenbergMarquardt`](crate::LevenbergMarquardt): damped steps, geodesic acceleration per
     /// [`LocalSettings::geodesic`]. **Default.**
     #[default]
     LevenbergMarquardt,
@@ -224,7 +224,7 @@ impl LocalSettings {
 /// The argmin problem wrapper around a [`SegmentProblem`]: residuals and Jacobian in the
 /// internal coordinates (`ln λ`, `ln ω` for rates and frequencies).
 ///
-/// [`fit_local`] drives it for you; build one yourself to run [`LevenbergMarquardt`] through
+/// [`fit_local`](crate::fit_local) drives it for you; build one yourself to run [`LevenbergMarquardt`](crate::LevenbergMarquardt) through
 /// your own argmin `Executor`, with your own observers and limits.
 pub struct LocalProblem<'p, 'a, L = Params> {
     inner: &'p SegmentProblem<'a, L>,
@@ -407,7 +407,7 @@ pub(crate) fn evaluate_start<O: LeastSquaresProblem>(
 }
 
 /// What a local solver leaves behind: its last accepted cost, its start cost, why it stopped
-/// and its work (read by [`least_squares`]).
+/// and its work (read by [`least_squares`](crate::least_squares)).
 pub(crate) trait Outcome {
     fn outcome(&self) -> SolverOutcome;
 }

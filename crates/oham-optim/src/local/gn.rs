@@ -1,29 +1,4 @@
-//! Gauss–Newton with a QR step and a backtracking line search, for argmin.
-//!
-//! ## The step
-//! At `u` with residual `r` and Jacobian `J` (`m × n`), the Gauss–Newton direction `δ` is the
-//! least-squares solution of `J δ ≈ −r`, by faer's column-pivoted Householder QR (sequential):
-//! `JᵀJ` is never formed, so the conditioning is that of `J`. (argmin's own `GaussNewton`
-//! inverts `JᵀJ`, squaring the condition number, and accepts every step.)
-//!
-//! ## The line search
-//! Along `δ` the cost `f(t) = ‖r(u + tδ)‖²` has slope `f'(0) = 2 rᵀJδ`, which for the
-//! least-squares `δ` is `−2‖Jδ‖² ≤ 0`. The trial lengths are `t = 1, 1/2, 1/4, …`
-//! ([`LocalSettings::line_search_steps`] of them); the first with a finite cost satisfying
-//! Armijo's condition `f(t) ≤ f(0) − 2c₁ t ‖Jδ‖²` (`c₁ = 1e-4`) **and** `f(t) < f(0)` is
-//! accepted. If none is, the iteration ends the fit as [`Termination::Stalled`]: an undamped
-//! method has nothing else to try (the multistart is the globalisation, as for
-//! Levenberg–Marquardt).
-//!
-//! ## Termination
-//! The tests of [`crate::local`](super) after every accepted step: cost converged (relative decrease
-//! `≤ ftol`), step converged (`‖D tδ‖ ≤ xtol (‖D u‖ + xtol)`, Moré's scaling `D`), gradient
-//! converged (MINPACK's scaled gradient `≤ gtol`). A start with a non-finite residual or
-//! Jacobian: [`Termination::NonFinite`].
-//!
-//! Near-singular `J` (the OHAM bases: the published coefficients cancel at 70:1) is where the
-//! undamped step is long and the line search does the work; Levenberg–Marquardt stays the
-//! default ([`crate::Method`]), and the benchmarks compare both.
+//! Gauss–Newton with a QR step and a backtracking line search, for argmin. The method and its reasoning: [`GaussNewtonQr`].
 
 use super::common::{
     FitStats, LeastSquaresProblem, LocalSettings, LocalState, Outcome, SolverOutcome, Termination,
@@ -39,7 +14,32 @@ use nalgebra::{DMatrix, DVector};
 /// Armijo's sufficient-decrease constant.
 const ARMIJO_C1: f64 = 1e-4;
 
-/// The Gauss–Newton solver (see the module docs). Runs on any [`LeastSquaresProblem`].
+/// The Gauss–Newton solver. Runs on any [`LeastSquaresProblem`].
+///
+/// # The step
+/// At `u` with residual `r` and Jacobian `J` (`m × n`), the Gauss–Newton direction `δ` is the
+/// least-squares solution of `J δ ≈ −r`, by faer's column-pivoted Householder QR (sequential):
+/// `JᵀJ` is never formed, so the conditioning is that of `J`. (argmin's own `GaussNewton`
+/// inverts `JᵀJ`, squaring the condition number, and accepts every step.)
+///
+/// # The line search
+/// Along `δ` the cost `f(t) = ‖r(u + tδ)‖²` has slope `f'(0) = 2 rᵀJδ`, which for the
+/// least-squares `δ` is `−2‖Jδ‖² ≤ 0`. The trial lengths are `t = 1, 1/2, 1/4, …`
+/// ([`LocalSettings::line_search_steps`] of them); the first with a finite cost satisfying
+/// Armijo's condition `f(t) ≤ f(0) − 2c₁ t ‖Jδ‖²` (`c₁ = 1e-4`) **and** `f(t) < f(0)` is
+/// accepted. If none is, the iteration ends the fit as [`Termination::Stalled`]: an undamped
+/// method has nothing else to try (the multistart is the globalisation, as for
+/// Levenberg–Marquardt).
+///
+/// # Termination
+/// The tests shared with [`LevenbergMarquardt`](crate::LevenbergMarquardt) after every accepted step: cost converged (relative decrease
+/// `≤ ftol`), step converged (`‖D tδ‖ ≤ xtol (‖D u‖ + xtol)`, Moré's scaling `D`), gradient
+/// converged (MINPACK's scaled gradient `≤ gtol`). A start with a non-finite residual or
+/// Jacobian: [`Termination::NonFinite`].
+///
+/// Near-singular `J` (the OHAM bases: the published coefficients cancel at 70:1) is where the
+/// undamped step is long and the line search does the work; Levenberg–Marquardt stays the
+/// default ([`crate::Method`]), and the benchmarks compare both.
 #[derive(Debug, Clone)]
 pub struct GaussNewtonQr {
     settings: LocalSettings,

@@ -1,63 +1,4 @@
-//! A Levenberg–Marquardt (damped Gauss–Newton) solver for argmin.
-//!
-//! ## The step
-//! At the current point `u` with residual `r` and Jacobian `J` (`m × n`), the step `δ` is the
-//! least-squares solution of the damped system
-//!
-//! ```text
-//! [   J   ] δ ≈ [ −r ]
-//! [ √η·D  ]     [  0 ]
-//! ```
-//!
-//! computed by faer's column-pivoted Householder QR (sequential, `Par::Seq`) — the normal
-//! matrix `JᵀJ` is never formed, so the conditioning is that of `J`, not its square. `D` is
-//! Moré's column scaling: `D_j = max(D_j, ‖J_{:,j}‖)` over all Jacobians seen so far (a column
-//! that is zero everywhere gets `D_j = 1`), which makes the method invariant to rescaling of
-//! the parameters.
-//!
-//! ## Geodesic acceleration (default on)
-//! The solution `v` above is the *velocity*; with [`LocalSettings::geodesic`] the trial step is
-//! `δ = v + a/2`, where the *acceleration* `a` solves the same damped system with right-hand
-//! side `[−r_vv; 0]` and `r_vv ≈ (2/h)((r(u + h v) − r(u))/h − J v)` is the second
-//! directional derivative of the residual along `v` (one extra residual evaluation, same
-//! matrix). The trial is refused like a cost increase when `2‖D a‖ > α‖D v‖` (the path is too
-//! curved for its quadratic model). This is Transtrum & Sethna's correction for narrow curved
-//! valleys, where plain LM steps are short and the damping never falls: on the paper's step 1
-//! from a generic start (all C's 0, λ = 0.3, ω = 2), plain LM with `η0 = 1e-3` was still
-//! creeping at `J = 225.3` after 300 trial steps; with the correction it reaches `J = 129.7` in
-//! about 100.
-//!
-//! ## Acceptance and damping
-//! The trial point is accepted **only if its cost `‖r‖²` is finite and strictly lower** than
-//! the last accepted cost (kept by the solver itself: argmin's `IterState` shifts `cost` into
-//! `prev_cost` on every iteration, including rejected ones). With the gain ratio
-//! `ρ = (actual decrease)/(decrease predicted by the linear model for v)`, an accepted step
-//! updates `η ← η·max(1/3, 1 − (2ρ − 1)³)`, `ν ← 2` (Nielsen's rule); a rejected one
-//! `η ← η·ν`, `ν ← 2ν`. One argmin iteration is one trial step (accepted or not).
-//!
-//! A descent method stays in the basin of its start: from the paper's printed parameters it
-//! ends at a stationary point with `J = 156.4` (scaled gradient ~1e-8), while undamped
-//! Gauss–Newton, which accepts cost increases (up to `J ≈ 8e10` on the way), happens to land
-//! at `J = 135.3`. The multistart, not the local solver, is the globalisation.
-//!
-//! ## Termination ([`Termination`])
-//! After an accepted step: cost converged if the relative decrease is `≤ ftol`; step converged
-//! if `‖D δ‖ ≤ xtol (‖D u‖ + xtol)` and the damping of that step was `η ≤ 1` (a tiny step
-//! forced by heavy damping is reported as stalled instead: the cost is then typically
-//! discontinuous there, e.g. where `sgn(x̄')` flips at a quadrature node); gradient converged
-//! if the scaled gradient `max_j |J_{:,j}·r| / (‖J_{:,j}‖ ‖r‖) ≤ gtol` (MINPACK's measure; also
-//! when `r = 0`). Stalled: `max_rejections` rejections in a row or `η > 1e20`. Non-finite: the
-//! start has a non-finite residual. Max iterations: argmin's iteration limit.
-//!
-//! ## Requirements on the problem
-//! A residual map `u ↦ r(u) ∈ ℝ^m` and its Jacobian ([`crate::SegmentProblem`] supplies both);
-//! any `m ≥ 1` (square systems — collocation, Galerkin — are solved the same way).
-//!
-//! ## References
-//! J. J. Moré, *The Levenberg–Marquardt algorithm: implementation and theory*, LNM 630 (1978);
-//! H. B. Nielsen, *Damping parameter in Marquardt's method*, IMM-REP-1999-05;
-//! M. K. Transtrum, J. P. Sethna, *Improvements to the Levenberg–Marquardt algorithm for
-//! nonlinear least-squares minimization*, arXiv:1201.5885 (2012).
+//! A Levenberg–Marquardt (damped Gauss–Newton) solver for argmin. The method and its reasoning: [`LevenbergMarquardt`].
 
 use super::common::{
     FitStats, LeastSquaresProblem, LocalSettings, LocalState, Outcome, SolverOutcome, Termination,
@@ -70,7 +11,66 @@ use argmin::core::{Error as ArgminError, KV, Problem, Solver, State, Termination
 use faer::Mat;
 use nalgebra::{DMatrix, DVector};
 
-/// The Levenberg–Marquardt solver (see the module docs).
+/// The Levenberg–Marquardt solver.
+///
+/// # The step
+/// At the current point `u` with residual `r` and Jacobian `J` (`m × n`), the step `δ` is the
+/// least-squares solution of the damped system
+///
+/// ```text
+/// [   J   ] δ ≈ [ −r ]
+/// [ √η·D  ]     [  0 ]
+/// ```
+///
+/// computed by faer's column-pivoted Householder QR (sequential, `Par::Seq`) — the normal
+/// matrix `JᵀJ` is never formed, so the conditioning is that of `J`, not its square. `D` is
+/// Moré's column scaling: `D_j = max(D_j, ‖J_{:,j}‖)` over all Jacobians seen so far (a column
+/// that is zero everywhere gets `D_j = 1`), which makes the method invariant to rescaling of
+/// the parameters.
+///
+/// # Geodesic acceleration (default on)
+/// The solution `v` above is the *velocity*; with [`LocalSettings::geodesic`] the trial step is
+/// `δ = v + a/2`, where the *acceleration* `a` solves the same damped system with right-hand
+/// side `[−r_vv; 0]` and `r_vv ≈ (2/h)((r(u + h v) − r(u))/h − J v)` is the second
+/// directional derivative of the residual along `v` (one extra residual evaluation, same
+/// matrix). The trial is refused like a cost increase when `2‖D a‖ > α‖D v‖` (the path is too
+/// curved for its quadratic model). This is Transtrum & Sethna's correction for narrow curved
+/// valleys, where plain LM steps are short and the damping never falls: on the paper's step 1
+/// from a generic start (all C's 0, λ = 0.3, ω = 2), plain LM with `η0 = 1e-3` was still
+/// creeping at `J = 225.3` after 300 trial steps; with the correction it reaches `J = 129.7` in
+/// about 100.
+///
+/// # Acceptance and damping
+/// The trial point is accepted **only if its cost `‖r‖²` is finite and strictly lower** than
+/// the last accepted cost (kept by the solver itself: argmin's `IterState` shifts `cost` into
+/// `prev_cost` on every iteration, including rejected ones). With the gain ratio
+/// `ρ = (actual decrease)/(decrease predicted by the linear model for v)`, an accepted step
+/// updates `η ← η·max(1/3, 1 − (2ρ − 1)³)`, `ν ← 2` (Nielsen's rule); a rejected one
+/// `η ← η·ν`, `ν ← 2ν`. One argmin iteration is one trial step (accepted or not).
+///
+/// A descent method stays in the basin of its start: from the paper's printed parameters it
+/// ends at a stationary point with `J = 156.4` (scaled gradient ~1e-8), while undamped
+/// Gauss–Newton, which accepts cost increases (up to `J ≈ 8e10` on the way), happens to land
+/// at `J = 135.3`. The multistart, not the local solver, is the globalisation.
+///
+/// # Termination ([`Termination`])
+/// After an accepted step: cost converged if the relative decrease is `≤ ftol`; step converged
+/// if `‖D δ‖ ≤ xtol (‖D u‖ + xtol)` and the damping of that step was `η ≤ 1` (a tiny step
+/// forced by heavy damping is reported as stalled instead: the cost is then typically
+/// discontinuous there, e.g. where `sgn(x̄')` flips at a quadrature node); gradient converged
+/// if the scaled gradient `max_j |J_{:,j}·r| / (‖J_{:,j}‖ ‖r‖) ≤ gtol` (MINPACK's measure; also
+/// when `r = 0`). Stalled: `max_rejections` rejections in a row or `η > 1e20`. Non-finite: the
+/// start has a non-finite residual. Max iterations: argmin's iteration limit.
+///
+/// # Requirements on the problem
+/// A residual map `u ↦ r(u) ∈ ℝ^m` and its Jacobian ([`crate::SegmentProblem`] supplies both);
+/// any `m ≥ 1` (square systems — collocation, Galerkin — are solved the same way).
+///
+/// # References
+/// J. J. Moré, *The Levenberg–Marquardt algorithm: implementation and theory*, LNM 630 (1978);
+/// H. B. Nielsen, *Damping parameter in Marquardt's method*, IMM-REP-1999-05;
+/// M. K. Transtrum, J. P. Sethna, *Improvements to the Levenberg–Marquardt algorithm for
+/// nonlinear least-squares minimization*, arXiv:1201.5885 (2012).
 #[derive(Debug, Clone)]
 pub struct LevenbergMarquardt {
     settings: LocalSettings,

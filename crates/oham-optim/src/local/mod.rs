@@ -1,25 +1,4 @@
-//! Local solvers: one least-squares minimisation from one start.
-//!
-//! Two [`argmin::core::Solver`]s, one file each, both generic over any
-//! [`LeastSquaresProblem`] (an argmin `Operator + Jacobian` on nalgebra), both taking their step
-//! by the same column-pivoted QR (never `JᵀJ`) and accepting only decreasing steps:
-//! - [`LevenbergMarquardt`] (`lm.rs`, the default): damped steps with Moré scaling, Nielsen's
-//!   damping rule and Transtrum–Sethna geodesic acceleration;
-//! - [`GaussNewtonQr`] (`gn.rs`): the undamped step with a backtracking line search.
-//!
-//! What they share lives in `common.rs` (settings [`LocalSettings`] and [`Method`], the problem
-//! [`LocalProblem`] / [`LocalState`], the outcome [`Termination`] / [`FitStats`], the convergence
-//! tests) and `qr.rs` (the step). This file runs them: [`least_squares`] on any problem through
-//! argmin's [`Executor`], [`fit_local`] on a [`SegmentProblem`] in ansatz parameters.
-//!
-//! ## Termination ([`Termination`])
-//! Both solvers apply the same tests after an accepted step from cost `old` to `new`: cost
-//! converged if `new = 0` or the relative decrease is `≤ ftol`; step converged if
-//! `‖D δ‖ ≤ xtol (‖D u‖ + xtol)` (`D` Moré's column scaling); gradient converged if MINPACK's
-//! scaled gradient `max_j |J_{:,j}·r| / (‖J_{:,j}‖ ‖r‖) ≤ gtol` (also when `r = 0`). A start with
-//! a non-finite residual or Jacobian: [`Termination::NonFinite`]; argmin's iteration limit:
-//! [`Termination::MaxIterations`]. The solvers' own reasons to stop early
-//! ([`Termination::Stalled`]) are in their files.
+//! Local solvers: one least-squares minimisation from one start. The method and its reasoning: [`least_squares`].
 
 mod common;
 mod gn;
@@ -104,6 +83,27 @@ pub struct LeastSquaresFit {
 /// # Errors
 /// As [`LocalSettings::validate`]; [`OptimError::LocalSolver`] if argmin reports an error (the
 /// problem's own `Err` from `apply` or `jacobian`).
+///
+/// Two [`argmin::core::Solver`]s, one file each, both generic over any
+/// [`LeastSquaresProblem`] (an argmin `Operator + Jacobian` on nalgebra), both taking their step
+/// by the same column-pivoted QR (never `JᵀJ`) and accepting only decreasing steps:
+/// - [`LevenbergMarquardt`] (`lm.rs`, the default): damped steps with Moré scaling, Nielsen's
+///   damping rule and Transtrum–Sethna geodesic acceleration;
+/// - [`GaussNewtonQr`] (`gn.rs`): the undamped step with a backtracking line search.
+///
+/// What they share lives in `common.rs` (settings [`LocalSettings`] and [`Method`], the problem
+/// [`LocalProblem`] / [`LocalState`], the outcome [`Termination`] / [`FitStats`], the convergence
+/// tests) and `qr.rs` (the step). This file runs them: [`least_squares`] on any problem through
+/// argmin's [`Executor`], [`fit_local`] on a [`SegmentProblem`] in ansatz parameters.
+///
+/// # Termination ([`Termination`])
+/// Both solvers apply the same tests after an accepted step from cost `old` to `new`: cost
+/// converged if `new = 0` or the relative decrease is `≤ ftol`; step converged if
+/// `‖D δ‖ ≤ xtol (‖D u‖ + xtol)` (`D` Moré's column scaling); gradient converged if MINPACK's
+/// scaled gradient `max_j |J_{:,j}·r| / (‖J_{:,j}‖ ‖r‖) ≤ gtol` (also when `r = 0`). A start with
+/// a non-finite residual or Jacobian: [`Termination::NonFinite`]; argmin's iteration limit:
+/// [`Termination::MaxIterations`]. The solvers' own reasons to stop early
+/// ([`Termination::Stalled`]) are in their files.
 pub fn least_squares<O: LeastSquaresProblem>(
     problem: O,
     u0: &[f64],

@@ -19,7 +19,7 @@ pub struct SegmentPlan {
     pub ansatz: Arc<dyn Ansatz>,
     /// Extra starts, tried before the generated ones (ansatz parameters).
     pub extra_starts: Vec<Vec<f64>>,
-    /// Phase frequency for [`SgnRule::Fourier`] when the ansatz has no `Frequency` parameter.
+    /// Phase frequency for [`SgnRule::Fourier`](crate::SgnRule::Fourier) when the ansatz has no `Frequency` parameter.
     pub fourier_omega: Option<f64>,
 }
 

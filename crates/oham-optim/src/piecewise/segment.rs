@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 /// Base point of the generated starts (see the module docs): coefficients 0, every rate
 /// `rate`, every frequency the undamped Duffing frequency at the start's energy amplitude.
-/// With [`Multistart::starts_bounded`] and the scale `max(|x_k|, |v_k|, 1e-3)` this gives the
+/// With [`Multistart::starts_bounded`](crate::Multistart::starts_bounded) and the scale `max(|x_k|, |v_k|, 1e-3)` this gives the
 /// very starts a segment fit generates (benchmarks use it to run other solvers from them).
 pub fn base_point<L: DamperLaw + ?Sized>(
     kinds: &[ParamKind],

@@ -24,7 +24,7 @@ pub struct FitSettings {
     /// For collocation and Galerkin only: first fit the segment by least squares (same starts)
     /// and add that solution as an extra start of the square system (default: false). From
     /// generic starts most roots of the square systems are spurious (see
-    /// [`mod@crate::multistart`]); this option asks for the root next to the least-squares
+    /// [`Multistart`](crate::Multistart)); this option asks for the root next to the least-squares
     /// fit instead. The segment's stats then include the least-squares work.
     pub seed_from_least_squares: bool,
     /// Run the generated starts only if the caller's extra starts and the warm starts do not

@@ -84,7 +84,7 @@ impl FittedSegment {
     /// ([`MultiFit::solved`](crate::MultiFit::solved)). A piece cut short at a reversal or stick
     /// keeps its fit's parameters; for a square system it counts as solved only if its
     /// residual on the shortened segment is still a root
-    /// ([`SegmentProblem::is_root`]), for least squares it keeps its fit's verdict.
+    /// ([`SegmentProblem::is_root`](crate::SegmentProblem::is_root)), for least squares it keeps its fit's verdict.
     pub fn solved(&self) -> bool {
         self.solved
     }
@@ -115,7 +115,7 @@ impl FittedSegment {
 }
 
 /// A piece of exact stuck motion: `x = x_s`, `x' = 0`, `y = y_s e^{−μ(t−t_s)}` on
-/// `[t_s, t_e]` (see the module docs). Its residual is zero in Filippov's sense, its `J` is 0.
+/// `[t_s, t_e]` (see [`PiecewiseSolution`]). Its residual is zero in Filippov's sense, its `J` is 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StuckPiece {
     pub(crate) t0: f64,
@@ -197,6 +197,38 @@ impl PieceSlot {
 
 /// A piecewise closed-form approximation on `[t_0, t_n]`: fitted ansatz segments and, where
 /// the approximation sticks, exact stuck pieces.
+///
+/// Segment `k` covers `[t_k, t_{k+1}]` and is fitted in local time `s = t − t_k`. It starts
+/// from the state of the **previous segment's approximation** at its end —
+/// `x_k = x̄_{k−1}(L_{k−1})`, `v_k = x̄'_{k−1}(L_{k−1})`, `y_k = y_{k−1}(L_{k−1})` — never from a
+/// numerical solution. The ansatz satisfies `x̄(0) = x_k`, `x̄'(0) = v_k` exactly, so `x` and
+/// `x'` are continuous at every breakpoint by construction, and the memory is carried as
+/// `y(s) = y_k e^{−μ s} + m(s)`.
+///
+/// # Stick and slip
+/// A Bingham damper stops and holds: once the approximation's own velocity reaches zero at a
+/// state `(x_s, y_s)` where friction can hold it — the Filippov test
+/// `|x_s + αx_s³ + f0 + 2c·y_s| ≤ β` of [`oham_model::system::can_hold`], applied to the
+/// approximation, never to a numerical solution — the next piece is the exact stuck motion
+/// ([`StuckPiece`]): `x = x_s`, `x' = 0`, `y = y_s e^{−μ(t−t_s)}`, up to the closed-form slip
+/// time of [`oham_model::system::slip_time`] (the formula the reference solver uses) or the end
+/// of the interval. On a stuck piece the residual of (29) is zero in Filippov's sense: at
+/// `x' = 0` the sign is set-valued, `sgn(0) ∈ [−1, 1]`, and the value `−F/β` makes `R = 0`; so
+/// `J` counts the piece as 0. After a slip, and at every reversal, the next segment starts
+/// from rest; a start at rest slips in the direction `−sgn F` of the net force (the
+/// reference's rule, [`oham_model::system::mode_at_rest`]), and only starts whose motion leaves
+/// rest in that direction are tried (all of them if none does). Where a fitted segment from rest
+/// first creeps the other way (right after a slip, where `x''(0) = 0`, by amounts at the fit's
+/// resolution), that creep is not a reversal: neither the driver's snapping nor
+/// [`PiecewiseSolution::events`] counts it.
+///
+/// # Default starting point
+/// The base of the generated starts ([`Multistart`](crate::Multistart)) is: coefficients 0; rate
+/// `λ = FitSettings::rate_guess` (default 0.3); frequency from first-order harmonic balance of
+/// the undamped Duffing oscillator at the segment's energy amplitude `a`:
+/// `ω = √(1 + ¾ α a²)`, `a` solving `a²/2 + α a⁴/4 = v_k²/2 + x_k²/2 + α x_k⁴/4` (for `α ≤ 0`
+/// or a non-positive radicand, `ω = 1`). A warm start — the previous segment's parameters,
+/// when its ansatz has the same parameter kinds — is added as an extra start.
 #[derive(Clone, Debug)]
 pub struct PiecewiseSolution {
     segments: Vec<FittedSegment>,
