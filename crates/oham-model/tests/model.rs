@@ -108,10 +108,9 @@ fn paper_case_values() {
     assert_eq!(Params::new(0.1, 20.0, 1.0, 0.1, 0.1).as_ref(), Ok(p));
 }
 
-#[test]
-fn scaling_round_trip_and_corrected_28() {
-    // m = 4, k = 16: ω_n = √(k/m) = 2, so one dimensional second is two dimensionless units.
-    let d = Dimensional::new(DimensionalSpec {
+/// The dimensional damper of the scaling tests: `m = 4`, `k = 16` (so `ω_n = 2`).
+fn example_dimensional() -> Dimensional {
+    Dimensional::new(DimensionalSpec {
         m: 4.0,
         c_bar: 3.2,
         mu_bar: 10.0,
@@ -122,7 +121,13 @@ fn scaling_round_trip_and_corrected_28() {
         a: 1.5,
         x_dot0: 0.4,
     })
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn scaling_round_trip_and_corrected_28() {
+    // m = 4, k = 16: ω_n = √(k/m) = 2, so one dimensional second is two dimensionless units.
+    let d = example_dimensional();
     let s = d.scaling();
     assert_eq!(s.omega_n(), 2.0);
     assert_eq!(s.to_dimensionless_time(1.0), 2.0);
@@ -149,18 +154,7 @@ fn scaling_round_trip_and_corrected_28() {
 fn dimensional_equation_scales_to_dimensionless() {
     // x(t̄) = cos(2 t̄) type candidate values: the dimensional residual (10) equals k times the
     // dimensionless residual (29) under the corrected scaling.
-    let d = Dimensional::new(DimensionalSpec {
-        m: 4.0,
-        c_bar: 3.2,
-        mu_bar: 10.0,
-        k: 16.0,
-        alpha: 0.5,
-        beta: 0.02,
-        f0: -0.01,
-        a: 1.5,
-        x_dot0: 0.4,
-    })
-    .unwrap();
+    let d = example_dimensional();
     let case = d.to_dimensionless().unwrap();
     let w = d.scaling().omega_n();
     let (x, v, acc, ybar) = (0.7, -0.3, 1.1, 0.25);

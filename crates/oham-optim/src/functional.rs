@@ -1,6 +1,7 @@
 //! The functional of eqs. (25)–(27) on one segment, its residual vector and Jacobian, and the (the method and its reasoning: [`SegmentProblem`]).
 
 use crate::error::OptimError;
+use crate::names::from_name;
 use crate::quadrature::Quadrature;
 use oham_ansatz::{Ansatz, InitialState, ParamKind};
 use oham_model::{Candidate, DamperLaw, Jet, Params, SgnSeries};
@@ -79,14 +80,13 @@ impl std::str::FromStr for Criterion {
     /// # Errors
     /// [`OptimError::UnknownName`] for any other string.
     fn from_str(s: &str) -> Result<Self, OptimError> {
-        Criterion::ALL
-            .into_iter()
-            .find(|c| c.name() == s)
-            .ok_or_else(|| OptimError::UnknownName {
-                field: "criterion",
-                value: s.to_owned(),
-                expected: "\"least-squares\", \"collocation\" or \"galerkin\"",
-            })
+        from_name(
+            &Criterion::ALL,
+            Criterion::name,
+            s,
+            "criterion",
+            "\"least-squares\", \"collocation\" or \"galerkin\"",
+        )
     }
 }
 

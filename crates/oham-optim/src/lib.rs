@@ -91,6 +91,7 @@ mod expbasis;
 mod functional;
 mod local;
 mod multistart;
+mod names;
 mod paper;
 mod piecewise;
 mod quadrature;

@@ -1077,3 +1077,30 @@ fn solver_runs_in_a_user_executor_with_an_observer() {
         res.state.get_best_cost()
     );
 }
+
+#[test]
+fn criterion_and_method_names_round_trip_and_unknown_names_are_typed() {
+    for (c, name) in [
+        (Criterion::LeastSquares, "least-squares"),
+        (Criterion::Collocation, "collocation"),
+        (Criterion::Galerkin, "galerkin"),
+    ] {
+        assert_eq!(c.to_string(), name);
+        assert_eq!(name.parse::<Criterion>(), Ok(c));
+    }
+    for (m, name) in [
+        (Method::LevenbergMarquardt, "levenberg-marquardt"),
+        (Method::GaussNewton, "gauss-newton"),
+    ] {
+        assert_eq!(m.to_string(), name);
+        assert_eq!(name.parse::<Method>(), Ok(m));
+    }
+    assert!(matches!(
+        "least squares".parse::<Criterion>(),
+        Err(OptimError::UnknownName { field: "criterion", ref value, .. }) if value == "least squares"
+    ));
+    assert!(matches!(
+        "lm".parse::<Method>(),
+        Err(OptimError::UnknownName { field: "method", ref value, .. }) if value == "lm"
+    ));
+}

@@ -4,6 +4,7 @@
 
 use crate::error::OptimError;
 use crate::functional::SegmentProblem;
+use crate::names::from_name;
 use argmin::core::{
     Error as ArgminError, IterState, Jacobian, Operator, Problem, State, TerminationReason,
     TerminationStatus,
@@ -140,14 +141,13 @@ impl std::str::FromStr for Method {
     /// # Errors
     /// [`OptimError::UnknownName`] for any other string.
     fn from_str(s: &str) -> Result<Self, OptimError> {
-        Method::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| OptimError::UnknownName {
-                field: "method",
-                value: s.to_owned(),
-                expected: "\"levenberg-marquardt\" or \"gauss-newton\"",
-            })
+        from_name(
+            &Method::ALL,
+            Method::name,
+            s,
+            "method",
+            "\"levenberg-marquardt\" or \"gauss-newton\"",
+        )
     }
 }
 
