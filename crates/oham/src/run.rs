@@ -519,7 +519,7 @@ pub fn fit(
                 j: s.cost(),
                 max_abs_error: err,
                 params: s.named_params(),
-                start: [s.start().x0, s.start().v0],
+                start: [s.initial_state().x0, s.initial_state().v0],
                 termination: Some(format!("{:?}", s.termination())),
                 criterion_cost: Some(s.criterion_cost()),
                 solved: s.solved(),
