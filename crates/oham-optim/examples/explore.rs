@@ -143,7 +143,7 @@ fn main() {
             for crit in [Criterion::Galerkin, Criterion::Collocation] {
                 let su = SegmentSetup {
                     params: *case.params(),
-                    start: seg.start(),
+                    start: seg.initial_state(),
                     y0: seg.y0(),
                     length: 0.2 - 0.00077,
                     quadrature: Quadrature::default(),

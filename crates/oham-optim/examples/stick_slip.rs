@@ -34,7 +34,7 @@ fn main() {
             match pc {
                 Piece::Ansatz(s) => {
                     let (a, b) = s.interval();
-                    let st = s.start();
+                    let st = s.initial_state();
                     println!(
                         "A [{a:.6}, {b:.6}] J/L {:.2e} start ({:.4e}, {:.4e}) end v {:.3e}",
                         s.cost() / (b - a),

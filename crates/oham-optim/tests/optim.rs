@@ -502,7 +502,7 @@ fn check_continuity(sol: &PiecewiseSolution) {
         let (_, t) = w[0].interval();
         let left = w[0]
             .ansatz()
-            .eval(&w[0].start(), w[0].params(), t - w[0].interval().0)
+            .eval(&w[0].initial_state(), w[0].params(), t - w[0].interval().0)
             .unwrap();
         let right = sol.eval(t).unwrap();
         assert!(

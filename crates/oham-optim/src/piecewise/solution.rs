@@ -48,7 +48,7 @@ impl FittedSegment {
         (self.t0, self.t1)
     }
     /// The segment's starting state `(x_k, v_k)` (local time 0).
-    pub fn start(&self) -> InitialState {
+    pub fn initial_state(&self) -> InitialState {
         self.start
     }
     /// Memory carried in, `y_k`.
