@@ -1,4 +1,4 @@
-//! The reference solver per damper law (`oham_model::law`): the special cases that must be the
+//! The reference solver per damper law (`oham_model::DamperLaw`): the special cases that must be the
 //! paper's law or viscous Bingham bit for bit, the energy balance of every law, tolerance
 //! proportionality, and a Herschel–Bulkley stick–slip case against an independent method.
 
