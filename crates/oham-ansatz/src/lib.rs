@@ -7,6 +7,33 @@
 //! free constants `C1..C7, λ, ω` fixed by least squares. Everything here is exact algebra plus
 //! careful evaluation.
 //!
+//! ## Public API
+//! - The contract with the optimiser: the [`Ansatz`] trait (pointwise and batch evaluation of
+//!   `x̄, x̄', x̄''`, the in-segment memory and their parameter gradients), [`InitialState`]
+//!   (the segment's `(x_k, v_k)`), [`ParamKind`].
+//! - Families: [`Eq40`] (the paper's (40)); [`AnsatzBuilder`] → [`BuiltAnsatz`] from
+//!   [`Shape`]s (`s^n e^{−(rλ+f)s} {cos, sin}(hωs)`, [`Trig`]; limits [`MAX_SHAPES`],
+//!   [`MAX_GROUPS`], [`MAX_POWER`]).
+//! - Closed forms: [`Term`], [`TermSum`] (exact derivative, product, memory convolution),
+//!   [`C64`]; the modules [`nz0`] (`N(z0)` derived), [`phi`] (the memory kernel) and
+//!   [`mod@print`] (text, LaTeX, NumPy).
+//! - Errors: [`AnsatzError`].
+//!
+//! Every item has one path: the crate root, or one of the three public modules.
+//!
+//! ```
+//! use oham_ansatz::{Ansatz, Eq40, InitialState};
+//!
+//! let ansatz = Eq40::new(20.0)?; // memory rate μ = 20
+//! let start = InitialState { x0: 5.0, v0: 0.1 };
+//! let p = [0.1, -0.2, 0.3, 0.0, 0.05, -0.01, 0.02, 0.3, 1.2]; // C1..C7, λ, ω
+//! let j = ansatz.eval(&start, &p, 0.0)?;
+//! // The initial conditions hold for every parameter vector (eq. (40) eliminates them).
+//! assert!((j.x - 5.0).abs() <= 1e-12 && (j.dx - 0.1).abs() <= 1e-12);
+//! assert_eq!(j.memory, 0.0); // no memory accumulated at s = 0
+//! # Ok::<(), oham_ansatz::AnsatzError>(())
+//! ```
+//!
 //! ## A short tour
 //!
 //! - **Terms** ([`Term`], [`TermSum`]): finite sums `Re Σ c_j t^{n_j} e^{s_j t}` with complex
@@ -31,7 +58,7 @@
 //!   `docs/errata.md`). Its shapes are all of polynomial degree 0: `e^{0}{cos, sin} ωt`,
 //!   `e^{(λ−μ)t}`, `e^{λt}` times `1` and `cos (2k+1)ωt`, `e^{−2λt}{cos, sin}{ω, 3ω}t`.
 //! - **Eq. (40)** ([`Eq40`]): in the local time `s` of a segment starting in `(x_k, v_k)`
-//!   ([`Start`]),
+//!   ([`InitialState`]),
 //!
 //!   ```text
 //!   x̄(s) = [(C1 s² + A) cos ωs + (C2 s² + C3 s − (ω/λ)A) sin ωs] e^{−λs}
@@ -57,20 +84,24 @@
 //! the same input gives bit-identical output, and `eval` and `eval_grad` return the same value.
 #![warn(missing_docs)]
 
+mod ansatz;
 mod builder;
+mod built;
 mod complex;
-mod contract;
 mod eq40;
 mod error;
 mod mono;
 pub mod nz0;
 pub mod phi;
 pub mod print;
+mod shape;
 mod terms;
 
-pub use builder::{AnsatzBuilder, BuiltAnsatz, MAX_GROUPS, MAX_POWER, MAX_SHAPES, Shape, Trig};
+pub use ansatz::{Ansatz, InitialState, ParamKind};
+pub use builder::AnsatzBuilder;
+pub use built::BuiltAnsatz;
 pub use complex::C64;
-pub use contract::{Ansatz, ParamKind, Start};
 pub use eq40::Eq40;
 pub use error::AnsatzError;
+pub use shape::{MAX_GROUPS, MAX_POWER, MAX_SHAPES, Shape, Trig};
 pub use terms::{Term, TermSum};

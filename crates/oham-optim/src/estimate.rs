@@ -1,25 +1,8 @@
-//! An error estimate that needs no reference: the approximation's own defect `R` propagated by
-//! the equation linearised along it.
-//!
-//! With `x = x̄ + e` and `y = ȳ + e_y`, eq. (29) minus its defect `R(x̄)` gives, to first order
-//! in `e` and away from velocity zeros (where `sgn(x') = sgn(x̄')`),
-//!
-//! ```text
-//! e'' + 2c·e_y + (1 + 3α x̄²)·e = −R(t),    e_y' = μ (e' − e_y),    e(t0) = e'(t0) = e_y(t0) = 0
-//! ```
-//!
-//! integrated here by classical RK4, piece by piece (at least `steps_per_unit` steps per unit
-//! time, uniform on each piece, so that no step straddles a breakpoint where `x̄''` and `R`
-//! jump; `R` and `x̄` sampled from the piece at the stages). On a stuck piece the true motion
-//! is stuck too (friction absorbs the load), so `e` is held and `e'` set to 0 there while `e_y`
-//! relaxes with rate `μ`. What the estimate leaves out: the `sgn` mismatch near reversals
-//! (an impulse of `2β` times the offset of the reversal times, second order when the offset is
-//! small), stick times that move (`δt = δv/|x''|`, see `docs/method.md` §4a), and the
-//! quadratic terms, which matter only once `e` is no longer small.
+//! An error estimate that needs no reference: the approximation's own defect `R` propagated by (the method and its reasoning: [`defect_error_estimate`]).
 
 use crate::error::OptimError;
 use crate::piecewise::{Piece, PiecewiseSolution};
-use oham_model::{DamperLaw, residual_with_sign, sgn};
+use oham_model::{DamperLaw, Jet, residual_with_sign, sgn};
 
 /// The estimate on a grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,6 +24,24 @@ impl ErrorEstimate {
 ///
 /// # Errors
 /// [`OptimError::InvalidSetting`] for `steps_per_unit = 0`; evaluation errors of the solution.
+///
+/// the equation linearised along it.
+///
+/// With `x = x̄ + e` and `y = ȳ + e_y`, eq. (29) minus its defect `R(x̄)` gives, to first order
+/// in `e` and away from velocity zeros (where `sgn(x') = sgn(x̄')`),
+///
+/// ```text
+/// e'' + 2c·e_y + (1 + 3α x̄²)·e = −R(t),    e_y' = μ (e' − e_y),    e(t0) = e'(t0) = e_y(t0) = 0
+/// ```
+///
+/// integrated here by classical RK4, piece by piece (at least `steps_per_unit` steps per unit
+/// time, uniform on each piece, so that no step straddles a breakpoint where `x̄''` and `R`
+/// jump; `R` and `x̄` sampled from the piece at the stages). On a stuck piece the true motion
+/// is stuck too (friction absorbs the load), so `e` is held and `e'` set to 0 there while `e_y`
+/// relaxes with rate `μ`. What the estimate leaves out: the `sgn` mismatch near reversals
+/// (an impulse of `2β` times the offset of the reversal times, second order when the offset is
+/// small), stick times that move (`δt = δv/|x''|`, see `docs/method.md` §4a), and the
+/// quadratic terms, which matter only once `e` is no longer small.
 pub fn defect_error_estimate<L: DamperLaw + ?Sized>(
     sol: &PiecewiseSolution,
     p: &L,
@@ -54,7 +55,7 @@ pub fn defect_error_estimate<L: DamperLaw + ?Sized>(
         });
     }
     let (t0, _) = sol.interval();
-    let (c, mu) = (p.c(), p.mu());
+    let mu = p.mu();
     let mut s = [0.0; 3];
     let mut out = ErrorEstimate {
         t: vec![t0],
@@ -96,12 +97,14 @@ pub fn defect_error_estimate<L: DamperLaw + ?Sized>(
                     let r = residual_with_sign(p, &j, sv);
                     let k = p.restoring_slope(j.x);
                     let kv = p.residual_velocity_slope(j.dx);
-                    if kv == 0.0 && p.mass() == 1.0 {
-                        // The paper's law: its pre-law expression, bit for bit.
-                        return Ok([s[1], -r - 2.0 * c * s[2] - k * s[0], mu * (s[1] - s[2])]);
-                    }
                     // m_e e'' = −R − 2c e_y − g'(x̄) e − (c0 + φ'(|x̄'|)) e'
-                    let acc = (-r - 2.0 * c * s[2] - k * s[0] - kv * s[1]) / p.mass();
+                    let e = Jet {
+                        x: s[0],
+                        dx: s[1],
+                        ddx: 0.0,
+                        memory: s[2],
+                    };
+                    let acc = p.variation_acceleration(r, k, kv, &e);
                     Ok([s[1], acc, mu * (s[1] - s[2])])
                 };
                 let add = |x: [f64; 3], d: [f64; 3], w: f64| {

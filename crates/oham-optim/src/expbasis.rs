@@ -1,17 +1,6 @@
-//! A small closed-form ansatz with exact memory, for tests and demonstrations.
-//!
-//! ```text
-//! x̄(s) = x_k + v_k s + Σ_{j=1}^{K} [ C_j Re φ(s; a_j) + D_j Im φ(s; a_j) ],
-//! φ(s; a) = e^{a s} − 1 − a s,   a_j = j(−λ + iω)
-//! ```
-//!
-//! `φ(0) = φ'(0) = 0`, so the initial conditions hold for every parameter vector. The
-//! in-segment memory is exact: for `g(s) = e^{as}`,
-//! `∫0^s μ e^{−μ(s−σ)} g'(σ) dσ = μa(e^{as} − e^{−μs})/(a + μ)`.
-//! Parameters: `[C_1..C_K, D_1..D_K, λ, ω]` (`λ`: [`ParamKind::Rate`], `ω`:
-//! [`ParamKind::Frequency`]).
+//! A small closed-form ansatz with exact memory, for tests and demonstrations. The method and its reasoning: [`ExpBasis`].
 
-use oham_ansatz::{Ansatz, AnsatzError, ParamKind, Start};
+use oham_ansatz::{Ansatz, AnsatzError, InitialState, ParamKind};
 use oham_model::Jet;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,7 +67,18 @@ fn phi(a: Cx, s: f64, mu: f64) -> ([Cx; 4], [Cx; 4]) {
     ([f, df, ddf, mem], [f_a, df_a, ddf_a, mem_a])
 }
 
-/// The exponential-basis ansatz (see the module docs) with `K` complex modes.
+/// The exponential-basis ansatz with `K` complex modes.
+///
+/// ```text
+/// x̄(s) = x_k + v_k s + Σ_{j=1}^{K} [ C_j Re φ(s; a_j) + D_j Im φ(s; a_j) ],
+/// φ(s; a) = e^{a s} − 1 − a s,   a_j = j(−λ + iω)
+/// ```
+///
+/// `φ(0) = φ'(0) = 0`, so the initial conditions hold for every parameter vector. The
+/// in-segment memory is exact: for `g(s) = e^{as}`,
+/// `∫0^s μ e^{−μ(s−σ)} g'(σ) dσ = μa(e^{as} − e^{−μs})/(a + μ)`.
+/// Parameters: `[C_1..C_K, D_1..D_K, λ, ω]` (`λ`: [`ParamKind::Rate`], `ω`:
+/// [`ParamKind::Frequency`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExpBasis {
     k: usize,
@@ -164,14 +164,14 @@ impl Ansatz for ExpBasis {
         Ok(())
     }
 
-    fn eval(&self, start: &Start, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
+    fn eval(&self, start: &InitialState, p: &[f64], s: f64) -> Result<Jet, AnsatzError> {
         self.validate(p)?;
         Ok(self.jet(start, p, s, None))
     }
 
     fn eval_grad(
         &self,
-        start: &Start,
+        start: &InitialState,
         p: &[f64],
         s: f64,
         grad: &mut [Jet],
@@ -188,7 +188,7 @@ impl Ansatz for ExpBasis {
 }
 
 impl ExpBasis {
-    fn jet(&self, start: &Start, p: &[f64], s: f64, mut grad: Option<&mut [Jet]>) -> Jet {
+    fn jet(&self, start: &InitialState, p: &[f64], s: f64, mut grad: Option<&mut [Jet]>) -> Jet {
         let k = self.k;
         let (lambda, omega) = (p[2 * k], p[2 * k + 1]);
         let mut j = Jet {
@@ -249,7 +249,7 @@ mod tests {
     #[test]
     fn initial_conditions_and_memory_are_exact() {
         let a = ExpBasis::new(2, 20.0).unwrap();
-        let st = Start { x0: 1.3, v0: -0.7 };
+        let st = InitialState { x0: 1.3, v0: -0.7 };
         let p = [0.3, -0.2, 0.5, 0.1, 0.4, 2.0];
         let j0 = a.eval(&st, &p, 0.0).unwrap();
         assert!(
@@ -273,7 +273,7 @@ mod tests {
     #[test]
     fn parameter_gradient_matches_central_differences() {
         let a = ExpBasis::new(2, 20.0).unwrap();
-        let st = Start { x0: 1.3, v0: -0.7 };
+        let st = InitialState { x0: 1.3, v0: -0.7 };
         let p = [0.3, -0.2, 0.5, 0.1, 0.4, 2.0];
         let mut g = vec![Jet::default(); 6];
         a.eval_grad(&st, &p, 1.1, &mut g).unwrap();

@@ -1,20 +1,9 @@
-//! The functional of eqs. (25)–(27) on one segment, its residual vector and Jacobian, and the
-//! collocation and Galerkin criteria.
-//!
-//! On a segment `[t_k, t_k + L]`, in local time `s = t − t_k`, the ansatz supplies `x̄(s; p)`
-//! with `x̄(0) = x_k`, `x̄'(0) = v_k` and the in-segment memory `m(s) = ∫0^s μ e^{−μ(s−σ)} x̄'`.
-//! The memory of the whole piecewise approximation is `y(s) = y_k e^{−μ s} + m(s)`, and the
-//! residual of the original equation (29) is
-//!
-//! ```text
-//! R(s) = x̄'' + 2c·y + x̄ + α x̄³ + β·σ(s) + f0                                   (26), (29)
-//! ```
-//!
-//! with `σ = sgn(x̄')` ([`SgnRule::Exact`]) or its Fourier replacement ([`SgnRule::Fourier`]).
+//! The functional of eqs. (25)–(27) on one segment, its residual vector and Jacobian, and the (the method and its reasoning: [`SegmentProblem`]).
 
 use crate::error::OptimError;
+use crate::names::from_name;
 use crate::quadrature::Quadrature;
-use oham_ansatz::{Ansatz, ParamKind, Start};
+use oham_ansatz::{Ansatz, InitialState, ParamKind};
 use oham_model::{Candidate, DamperLaw, Jet, Params, SgnSeries};
 
 /// How `sgn(x̄')` enters the residual.
@@ -50,46 +39,59 @@ pub enum Criterion {
     /// Collocation: `R(s_i) = 0` at as many Chebyshev points (first kind, on the segment) as
     /// there are free parameters: `s_i = (L/2)(1 − cos((2i−1)π/(2n)))`, `i = 1..n`. Solved as a
     /// square nonlinear system by the same LM solver; the multistart ranks its roots by `∫R²`
-    /// (see [`mod@crate::multistart`]).
+    /// (see [`Multistart`](crate::Multistart)).
     Collocation,
     /// Galerkin: `∫ R · ∂x̄/∂u_j = 0` for every free parameter `u_j` (internal coordinates, see
     /// [`to_internal`]; for a rate or frequency this is `p_j ∂x̄/∂p_j`, which has the same zeros).
     Galerkin,
 }
 
-/// The name the configuration and the reports use: `least-squares`, `collocation`, `galerkin`.
-impl std::fmt::Display for Criterion {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+impl Criterion {
+    /// Every criterion, in the order of their names in messages.
+    pub const ALL: [Criterion; 3] = [
+        Criterion::LeastSquares,
+        Criterion::Collocation,
+        Criterion::Galerkin,
+    ];
+
+    /// The criterion's name, as the configuration spells it: `"least-squares"`,
+    /// `"collocation"`, `"galerkin"` (what [`Display`](std::fmt::Display) writes and
+    /// [`FromStr`](std::str::FromStr) reads).
+    pub fn name(self) -> &'static str {
+        match self {
             Criterion::LeastSquares => "least-squares",
             Criterion::Collocation => "collocation",
             Criterion::Galerkin => "galerkin",
-        })
+        }
     }
 }
 
-/// The inverse of `Display`.
-impl std::str::FromStr for Criterion {
-    type Err = crate::OptimError;
+impl std::fmt::Display for Criterion {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        [
-            Criterion::LeastSquares,
-            Criterion::Collocation,
-            Criterion::Galerkin,
-        ]
-        .into_iter()
-        .find(|c| c.to_string() == s)
-        .ok_or(crate::OptimError::InvalidSetting {
-            field: "criterion",
-            value: f64::NAN,
-            reason: "must be least-squares, collocation or galerkin",
-        })
+impl std::str::FromStr for Criterion {
+    type Err = OptimError;
+
+    /// The criterion named `s` ([`Criterion::name`]).
+    ///
+    /// # Errors
+    /// [`OptimError::UnknownName`] for any other string.
+    fn from_str(s: &str) -> Result<Self, OptimError> {
+        from_name(
+            &Criterion::ALL,
+            Criterion::name,
+            s,
+            "criterion",
+            "\"least-squares\", \"collocation\" or \"galerkin\"",
+        )
     }
 }
 
 /// Relative size of the residual of a square criterion at which it counts as solved (see
-/// [`SegmentProblem::is_root`]): `1e-10`, a million times the rounding level `ε ≈ 1.1e-16`.
+/// [`SegmentProblem::is_root`](crate::SegmentProblem::is_root)): `1e-10`, a million times the rounding level `ε ≈ 1.1e-16`.
 pub const ROOT_REL: f64 = 1e-10;
 
 /// Resolution factor `κ` of the upper bound on rates and frequencies (see
@@ -129,7 +131,7 @@ pub struct SegmentSetup<L = Params> {
     /// The damper law (for [`Params`]: eq. (29) and the built-in laws).
     pub params: L,
     /// `(x_k, v_k)` at the segment start.
-    pub start: Start,
+    pub start: InitialState,
     /// Memory `y_k` carried in from earlier segments (0 on the first).
     pub y0: f64,
     /// Segment length `L > 0`.
@@ -140,13 +142,26 @@ pub struct SegmentSetup<L = Params> {
     pub sgn: SgnRule,
     /// Which equations choose the parameters.
     pub criterion: Criterion,
-    /// Phase frequency for [`SgnRule::Fourier`] when the ansatz has no `Frequency` parameter
+    /// Phase frequency for [`SgnRule::Fourier`](crate::SgnRule::Fourier) when the ansatz has no `Frequency` parameter
     /// (e.g. `ω` fixed at 1.17). Ignored otherwise. Default `None`.
     pub fourier_omega: Option<f64>,
 }
 
 /// One segment's problem: residual vector and Jacobian as functions of the internal coordinates
-/// `u` (see [`to_internal`]). Implements argmin's `Operator` and `Jacobian` (in [`crate::lm`]).
+/// `u` (see [`to_internal`]). Implements argmin's `Operator` and `Jacobian` (through [`crate::LocalProblem`]).
+///
+/// collocation and Galerkin criteria.
+///
+/// On a segment `[t_k, t_k + L]`, in local time `s = t − t_k`, the ansatz supplies `x̄(s; p)`
+/// with `x̄(0) = x_k`, `x̄'(0) = v_k` and the in-segment memory `m(s) = ∫0^s μ e^{−μ(s−σ)} x̄'`.
+/// The memory of the whole piecewise approximation is `y(s) = y_k e^{−μ s} + m(s)`, and the
+/// residual of the original equation (29) is
+///
+/// ```text
+/// R(s) = x̄'' + 2c·y + x̄ + α x̄³ + β·σ(s) + f0                                   (26), (29)
+/// ```
+///
+/// with `σ = sgn(x̄')` ([`SgnRule::Exact`]) or its Fourier replacement ([`SgnRule::Fourier`](crate::SgnRule::Fourier)).
 pub struct SegmentProblem<'a, L = Params> {
     pub(crate) setup: SegmentSetup<L>,
     pub(crate) ansatz: &'a dyn Ansatz,
@@ -444,9 +459,8 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
             out[i] = sw * r;
             if let Some(jac) = jac.as_deref_mut() {
                 let grad = &grads[i * n..(i + 1) * n];
-                // ∂R/∂p = m_e ∂x̄'' + 2c ∂m + g'(x̄) ∂x̄ + (c0 + φ'(|x̄'|)) ∂x̄' (the last term
-                // and m_e only where they are not 0 and 1, so that the paper's law keeps its
-                // pre-law expression bit for bit).
+                // ∂R/∂p = m_e ∂x̄'' + 2c ∂m + g'(x̄) ∂x̄ + (c0 + φ'(|x̄'|)) ∂x̄', the law's
+                // first variation of (29) (DamperLaw::residual_variation).
                 let dx_coef = pm.restoring_slope(j.x);
                 // With the exact sgn, ∂(φ(|x̄'|)σ)/∂x̄' = φ'; with a Fourier σ that does not
                 // follow x̄', it is φ'(|x̄'|) sgn(x̄') σ.
@@ -455,13 +469,8 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
                 } else {
                     pm.residual_velocity_slope(j.dx)
                 };
-                let paper = v_coef == 0.0 && pm.mass() == 1.0;
                 for (k, g) in grad.iter().enumerate() {
-                    let mut d = if paper {
-                        g.ddx + 2.0 * pm.c() * g.memory + dx_coef * g.x
-                    } else {
-                        pm.mass() * g.ddx + 2.0 * pm.c() * g.memory + dx_coef * g.x + v_coef * g.dx
-                    };
+                    let mut d = pm.residual_variation(dx_coef, v_coef, g);
                     if Some(k) == self.freq_index {
                         d += pm.friction(j.dx.abs()) * dsig;
                     }
@@ -669,7 +678,7 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
 /// included), by the composite rule `quad`, with `sgn(x')` per `sgn`.
 ///
 /// Used to score the paper's printed formulas (41)–(43) with the same functional as our fits.
-/// With [`SgnRule::Fourier`] the phase `ω (t − a)` and sign `sgn(x(a))` of the rule need a
+/// With [`SgnRule::Fourier`](crate::SgnRule::Fourier) the phase `ω (t − a)` and sign `sgn(x(a))` of the rule need a
 /// frequency a bare candidate cannot supply: this function then returns `NaN`; use
 /// [`cost_of_candidate_fourier`]. For `b < a` the integral is oriented (negative weights).
 pub fn cost_of_candidate<L: DamperLaw + ?Sized>(
@@ -691,7 +700,7 @@ pub fn cost_of_candidate<L: DamperLaw + ?Sized>(
 
 /// As [`cost_of_candidate`] with the Fourier rule: `sgn(x')` replaced by
 /// `−sgn(x(a)) · S_n(ω (t − a))`, `S_n` the `n`-term series of `sgn(cos θ)` (see
-/// [`SgnRule::Fourier`]). `NaN` for `n = 0`.
+/// [`SgnRule::Fourier`](crate::SgnRule::Fourier)). `NaN` for `n = 0`.
 pub fn cost_of_candidate_fourier<L: DamperLaw + ?Sized>(
     params: &L,
     cand: &impl Candidate,

@@ -1,7 +1,7 @@
 //! Integration tests of the optimiser: Jacobian, solver, multistart determinism, drivers on
 //! the paper's case (measured against the DOP853 reference), and bad input.
 
-use oham_ansatz::{Ansatz, AnsatzError, Eq40, Start};
+use oham_ansatz::{Ansatz, AnsatzError, Eq40, InitialState};
 use oham_model::{Candidate, Case, DamperLaw, Jet, Params};
 
 mod common;
@@ -24,7 +24,7 @@ fn printed_step1() -> Vec<f64> {
 
 fn setup<L>(
     params: L,
-    start: Start,
+    start: InitialState,
     y0: f64,
     length: f64,
     sgn: SgnRule,
@@ -109,21 +109,10 @@ fn check_jacobian<L: DamperLaw>(problem: &SegmentProblem<'_, L>, ansatz: &dyn An
 }
 
 /// [`check_jacobian`] for eq. (40) with coefficients `c`, `λ`, `ω` on the given segment.
-#[allow(clippy::too_many_arguments)]
 #[track_caller]
-fn check_eq40<L: DamperLaw>(
-    law: L,
-    start: Start,
-    y0: f64,
-    length: f64,
-    sgn: SgnRule,
-    crit: Criterion,
-    c: &[f64],
-    lambda: f64,
-    omega: f64,
-) {
-    let a = Eq40::new(law.mu()).unwrap();
-    let problem = SegmentProblem::new(setup(law, start, y0, length, sgn, crit), &a).unwrap();
+fn check_eq40<L: DamperLaw>(setup: SegmentSetup<L>, c: &[f64], lambda: f64, omega: f64) {
+    let a = Eq40::new(setup.params.mu()).unwrap();
+    let problem = SegmentProblem::new(setup, &a).unwrap();
     let mut p = c.to_vec();
     p.push(lambda);
     p.push(omega);
@@ -147,7 +136,7 @@ proptest! {
     ) {
         let sgn = if fourier == 0 { SgnRule::Exact } else { SgnRule::Fourier(5) };
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
-        check_eq40(*Case::PAPER.params(), Start { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
+        check_eq40(setup(*Case::PAPER.params(), InitialState { x0, v0 }, y0, length, sgn, crit), &c, lambda, omega);
     }
 
     /// The Jacobian with the ∂R/∂x̄' term of a velocity-dependent law (viscous `c0`,
@@ -175,7 +164,7 @@ proptest! {
             .unwrap();
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
         let sgn = if fourier { SgnRule::Fourier(3) } else { SgnRule::Exact };
-        check_eq40(law, Start { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
+        check_eq40(setup(law, InitialState { x0, v0 }, y0, length, sgn, crit), &c, lambda, omega);
     }
 
     /// The Galerkin criterion's Jacobian (analytic, with central differences of `∂x̄/∂u`
@@ -199,7 +188,7 @@ proptest! {
             .with_viscous(c0)
             .and_then(|p| p.with_herschel_bulkley(k, m))
             .unwrap();
-        check_eq40(law, Start { x0, v0 }, y0, length, SgnRule::Fourier(3), Criterion::Galerkin, &c, lambda, omega);
+        check_eq40(setup(law, InitialState { x0, v0 }, y0, length, SgnRule::Fourier(3), Criterion::Galerkin), &c, lambda, omega);
     }
 
     /// A law of the user's own type (not `Params`): its friction slope and mass enter the
@@ -219,7 +208,7 @@ proptest! {
         let law = common::Saturating::EXAMPLE;
         let crit = if colloc { Criterion::Collocation } else { Criterion::LeastSquares };
         let sgn = if fourier { SgnRule::Fourier(3) } else { SgnRule::Exact };
-        check_eq40(law, Start { x0, v0 }, y0, length, sgn, crit, &c, lambda, omega);
+        check_eq40(setup(law, InitialState { x0, v0 }, y0, length, sgn, crit), &c, lambda, omega);
     }
 
     #[test]
@@ -233,7 +222,7 @@ proptest! {
         let case = Case::PAPER;
         let a = ExpBasis::new(2, case.params().mu()).unwrap();
         let problem = SegmentProblem::new(
-            setup(*case.params(), Start { x0, v0 }, 0.3, 1.0, SgnRule::Fourier(3), Criterion::LeastSquares), &a).unwrap();
+            setup(*case.params(), InitialState { x0, v0 }, 0.3, 1.0, SgnRule::Fourier(3), Criterion::LeastSquares), &a).unwrap();
         let mut p = c.clone();
         p.push(lambda);
         p.push(omega);
@@ -257,11 +246,11 @@ proptest! {
         let a = Eq40::new(case.params().mu()).unwrap();
         let sgn = if fourier { SgnRule::Fourier(4) } else { SgnRule::Exact };
         let problem = SegmentProblem::new(
-            setup(*case.params(), Start { x0: 3.0, v0: -1.0 }, 0.5, 0.8, sgn, Criterion::LeastSquares), &a).unwrap();
+            setup(*case.params(), InitialState { x0: 3.0, v0: -1.0 }, 0.5, 0.8, sgn, Criterion::LeastSquares), &a).unwrap();
         let mut p = c.clone();
         p.push(lambda);
         p.push(omega);
-        let f = fit_local(&problem, &p, &LmSettings { max_iters: 20, ..LmSettings::default() }).unwrap();
+        let f = fit_local(&problem, &p, &LocalSettings { max_iters: 20, ..LocalSettings::default() }).unwrap();
         prop_assert!(f.criterion_cost <= f.start_cost);
         if f.termination.converged() {
             prop_assert!(f.criterion_cost.is_finite());
@@ -277,7 +266,7 @@ proptest! {
 fn residual_vector_norm_is_j_and_matches_cost_of_candidate() {
     let case = Case::PAPER;
     let a = Eq40::new(case.params().mu()).unwrap();
-    let st = Start {
+    let st = InitialState {
         x0: case.a(),
         v0: case.v0(),
     };
@@ -299,7 +288,7 @@ fn residual_vector_norm_is_j_and_matches_cost_of_candidate() {
     let mut r = vec![0.0; problem.n_residuals()];
     assert!(problem.residuals(&u, &mut r));
     let j: f64 = r.iter().map(|v| v * v).sum();
-    struct C(Eq40, Start, Vec<f64>);
+    struct C(Eq40, InitialState, Vec<f64>);
     impl Candidate for C {
         fn jet(&self, t: f64) -> Jet {
             self.0.eval(&self.1, &self.2, t).unwrap()
@@ -320,7 +309,7 @@ fn residual_vector_norm_is_j_and_matches_cost_of_candidate() {
 fn lm_drives_j_to_zero_on_a_representable_solution_and_never_increases_it() {
     let params = Params::new(0.0, 20.0, 0.0, 0.0, 0.0).unwrap();
     let a = ExpBasis::new(1, 20.0).unwrap();
-    let st = Start { x0: 1.0, v0: 0.5 };
+    let st = InitialState { x0: 1.0, v0: 0.5 };
     let problem = SegmentProblem::new(
         setup(
             params,
@@ -334,7 +323,7 @@ fn lm_drives_j_to_zero_on_a_representable_solution_and_never_increases_it() {
     )
     .unwrap();
     let p0 = [0.3, 0.1, 0.5, 0.8];
-    let fit = fit_local(&problem, &p0, &LmSettings::default()).unwrap();
+    let fit = fit_local(&problem, &p0, &LocalSettings::default()).unwrap();
     assert!(fit.criterion_cost <= fit.start_cost);
     assert!(
         fit.criterion_cost < 1e-10,
@@ -359,7 +348,7 @@ fn lm_drives_j_to_zero_on_a_representable_solution_and_never_increases_it() {
         &a,
     )
     .unwrap();
-    let f = fit_local(&pr, &p0, &LmSettings::default()).unwrap();
+    let f = fit_local(&pr, &p0, &LocalSettings::default()).unwrap();
     assert!(f.criterion_cost <= f.start_cost);
     assert!(
         pr.cost_at_params(&f.params) < 1e-6,
@@ -375,7 +364,7 @@ fn lm_drives_j_to_zero_on_a_representable_solution_and_never_increases_it() {
         &a,
     )
     .unwrap();
-    let f = fit_local(&pr, &p0, &LmSettings::default()).unwrap();
+    let f = fit_local(&pr, &p0, &LocalSettings::default()).unwrap();
     assert!(f.criterion_cost <= f.start_cost && f.criterion_cost < 1e-20);
     let q = Quadrature::new(4, 6).unwrap();
     let mut g = vec![Jet::default(); 4];
@@ -399,7 +388,7 @@ fn non_finite_start_is_reported_not_hidden() {
     let problem = SegmentProblem::new(
         setup(
             *case.params(),
-            Start { x0: 1.0, v0: 0.0 },
+            InitialState { x0: 1.0, v0: 0.0 },
             0.0,
             1.0,
             SgnRule::Exact,
@@ -408,7 +397,7 @@ fn non_finite_start_is_reported_not_hidden() {
         &a,
     )
     .unwrap();
-    let fit = fit_local(&problem, &[1e300, 0.0, 0.5, 1.0], &LmSettings::default()).unwrap();
+    let fit = fit_local(&problem, &[1e300, 0.0, 0.5, 1.0], &LocalSettings::default()).unwrap();
     assert_eq!(fit.termination, Termination::NonFinite);
     assert!(!fit.termination.converged());
     assert_eq!(fit.params, vec![1e300, 0.0, 0.5, 1.0]);
@@ -418,7 +407,7 @@ fn non_finite_start_is_reported_not_hidden() {
 fn multistart_is_bit_identical_on_one_and_two_threads() {
     let case = Case::PAPER;
     let a = Eq40::new(case.params().mu()).unwrap();
-    let st = Start {
+    let st = InitialState {
         x0: case.a(),
         v0: case.v0(),
     };
@@ -445,9 +434,9 @@ fn multistart_is_bit_identical_on_one_and_two_threads() {
         problem.upper(),
         5.0,
     );
-    let lm = LmSettings {
+    let lm = LocalSettings {
         max_iters: 40,
-        ..LmSettings::default()
+        ..LocalSettings::default()
     };
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -512,7 +501,7 @@ fn check_continuity(sol: &PiecewiseSolution) {
         let (_, t) = w[0].interval();
         let left = w[0]
             .ansatz()
-            .eval(&w[0].start(), w[0].params(), t - w[0].interval().0)
+            .eval(&w[0].initial_state(), w[0].params(), t - w[0].interval().0)
             .unwrap();
         let right = sol.eval(t).unwrap();
         assert!(
@@ -554,7 +543,7 @@ fn refined_mode_is_bit_identical_on_one_and_two_threads() {
     let case = Case::PAPER;
     let mut s = RefineSettings::default();
     s.fit.multistart.count = 2;
-    s.fit.lm.max_iters = 25;
+    s.fit.local.max_iters = 25;
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -584,7 +573,7 @@ fn collocation_and_galerkin_drivers_run_on_the_paper_breakpoints() {
     for crit in [Criterion::Collocation, Criterion::Galerkin] {
         let mut s = FitSettings::default();
         s.multistart.count = 2;
-        s.lm.max_iters = 40;
+        s.local.max_iters = 40;
         s.criterion = crit;
         let sol = fit_breakpoints(&case, &[0.0, 0.5, 1.0], Arc::clone(&a), &s).unwrap();
         for seg in sol.segments() {
@@ -634,7 +623,7 @@ fn check_label(case: &Case, sol: &PiecewiseSolution, seg: &FittedSegment, crit: 
         s2 += terms * terms;
     }
     assert!(
-        r2.sqrt() <= (functional::ROOT_REL + 1e-14) * s2.sqrt(),
+        r2.sqrt() <= (oham_optim::ROOT_REL + 1e-14) * s2.sqrt(),
         "collocation labelled solved with ‖R‖ = {:e} against S = {:e}",
         r2.sqrt(),
         s2.sqrt()
@@ -652,7 +641,7 @@ fn the_paper_steps_square_systems_are_labelled_by_what_was_solved() {
     for crit in [Criterion::Collocation, Criterion::Galerkin] {
         let mut s = FitSettings::default();
         s.multistart.count = 3;
-        s.lm.max_iters = 60;
+        s.local.max_iters = 60;
         s.criterion = crit;
         let sol = fit_breakpoints(&case, &[0.0, 3.5], Arc::clone(&a), &s).unwrap();
         for seg in sol.segments() {
@@ -672,7 +661,7 @@ fn square_criteria_seeded_from_least_squares_find_the_good_root() {
     let a: Arc<dyn Ansatz> = Arc::new(Eq40::new(case.params().mu()).unwrap());
     let mut s = FitSettings::default();
     s.multistart.count = 3;
-    s.lm.max_iters = 60;
+    s.local.max_iters = 60;
     let bps = [0.0, 0.00077, 0.2];
     let ls = fit_breakpoints(&case, &bps, Arc::clone(&a), &s).unwrap();
     for crit in [Criterion::Collocation, Criterion::Galerkin] {
@@ -739,7 +728,7 @@ fn bad_breakpoints_are_named_errors() {
 fn zero_length_segment_and_non_finite_state_are_named_errors() {
     let a = Eq40::new(20.0).unwrap();
     let p = *Case::PAPER.params();
-    let st = Start { x0: 1.0, v0: 0.0 };
+    let st = InitialState { x0: 1.0, v0: 0.0 };
     let e = SegmentProblem::new(
         setup(p, st, 0.0, 0.0, SgnRule::Exact, Criterion::LeastSquares),
         &a,
@@ -749,7 +738,7 @@ fn zero_length_segment_and_non_finite_state_are_named_errors() {
     let e = SegmentProblem::new(
         setup(
             p,
-            Start {
+            InitialState {
                 x0: f64::NAN,
                 v0: 0.0,
             },
@@ -809,7 +798,7 @@ fn starts_outside_the_domain_are_named_errors() {
     let problem = SegmentProblem::new(
         setup(
             p,
-            Start { x0: 1.0, v0: 0.0 },
+            InitialState { x0: 1.0, v0: 0.0 },
             0.0,
             1.0,
             SgnRule::Exact,
@@ -820,7 +809,7 @@ fn starts_outside_the_domain_are_named_errors() {
     .unwrap();
     let mut bad = printed_step1();
     bad[7] = -0.4; // λ < 0
-    match fit_local(&problem, &bad, &LmSettings::default()).unwrap_err() {
+    match fit_local(&problem, &bad, &LocalSettings::default()).unwrap_err() {
         OptimError::InvalidStart {
             start: 0,
             source: AnsatzError::OutOfDomain { field, .. },
@@ -831,7 +820,7 @@ fn starts_outside_the_domain_are_named_errors() {
     let e = multistart(
         &problem,
         &[good.clone(), good[..8].to_vec()],
-        &LmSettings::default(),
+        &LocalSettings::default(),
     )
     .unwrap_err();
     assert!(matches!(
@@ -846,7 +835,7 @@ fn starts_outside_the_domain_are_named_errors() {
     ));
     let mut fast = good.clone();
     fast[8] = 1e4; // ω above the quadrature's resolution bound
-    let e = multistart(&problem, &[fast], &LmSettings::default()).unwrap_err();
+    let e = multistart(&problem, &[fast], &LocalSettings::default()).unwrap_err();
     assert!(
         matches!(e, OptimError::StartAboveResolution { start: 0, ref field, .. } if field == "omega")
     );
@@ -862,7 +851,7 @@ fn starts_outside_the_domain_are_named_errors() {
         OptimError::InvalidStart { start: 0, .. }
     ));
     assert_eq!(
-        multistart(&problem, &[], &LmSettings::default()).unwrap_err(),
+        multistart(&problem, &[], &LocalSettings::default()).unwrap_err(),
         OptimError::ZeroCount { field: "starts" }
     );
 }
@@ -888,7 +877,7 @@ fn bad_settings_are_named_errors() {
         }
     );
     let mut s = FitSettings::default();
-    s.lm.gtol = f64::NAN;
+    s.local.gtol = f64::NAN;
     assert!(matches!(
         fit_breakpoints(&case, &[0.0, 1.0], Arc::clone(&a), &s).unwrap_err(),
         OptimError::InvalidSetting { field: "gtol", .. }
@@ -945,7 +934,7 @@ fn wrong_slice_lengths_are_refused() {
     let a = Eq40::new(case.params().mu()).unwrap();
     let s = setup(
         *case.params(),
-        Start { x0: 1.0, v0: 0.0 },
+        InitialState { x0: 1.0, v0: 0.0 },
         0.0,
         1.0,
         SgnRule::Exact,
@@ -975,8 +964,8 @@ fn solver_runs_in_a_user_executor_with_an_observer() {
     use std::sync::Mutex;
 
     struct Recorder(Arc<Mutex<Vec<(u64, f64)>>>);
-    impl Observe<LmState> for Recorder {
-        fn observe_iter(&mut self, state: &LmState, _kv: &KV) -> Result<(), Error> {
+    impl Observe<LocalState> for Recorder {
+        fn observe_iter(&mut self, state: &LocalState, _kv: &KV) -> Result<(), Error> {
             if let Ok(mut v) = self.0.lock() {
                 v.push((state.get_iter(), state.get_best_cost()));
             }
@@ -988,7 +977,7 @@ fn solver_runs_in_a_user_executor_with_an_observer() {
     let a = Eq40::new(case.params().mu()).unwrap();
     let s = setup(
         *case.params(),
-        Start { x0: 5.0, v0: 0.1 },
+        InitialState { x0: 5.0, v0: 0.1 },
         0.0,
         0.5,
         SgnRule::Exact,
@@ -999,8 +988,8 @@ fn solver_runs_in_a_user_executor_with_an_observer() {
     let u0 = nalgebra::DVector::from_vec(problem.to_internal(&p0));
     let log = Arc::new(Mutex::new(Vec::new()));
     let res = Executor::new(
-        LmProblem::new(&problem),
-        LevenbergMarquardt::new(LmSettings::default()).unwrap(),
+        LocalProblem::new(&problem),
+        LevenbergMarquardt::new(LocalSettings::default()).unwrap(),
     )
     .configure(|st| st.param(u0).max_iters(25))
     .add_observer(Recorder(Arc::clone(&log)), ObserverMode::Always)
@@ -1017,4 +1006,31 @@ fn solver_runs_in_a_user_executor_with_an_observer() {
         "{} vs {start}",
         res.state.get_best_cost()
     );
+}
+
+#[test]
+fn criterion_and_method_names_round_trip_and_unknown_names_are_typed() {
+    for (c, name) in [
+        (Criterion::LeastSquares, "least-squares"),
+        (Criterion::Collocation, "collocation"),
+        (Criterion::Galerkin, "galerkin"),
+    ] {
+        assert_eq!(c.to_string(), name);
+        assert_eq!(name.parse::<Criterion>(), Ok(c));
+    }
+    for (m, name) in [
+        (Method::LevenbergMarquardt, "levenberg-marquardt"),
+        (Method::GaussNewton, "gauss-newton"),
+    ] {
+        assert_eq!(m.to_string(), name);
+        assert_eq!(name.parse::<Method>(), Ok(m));
+    }
+    assert!(matches!(
+        "least squares".parse::<Criterion>(),
+        Err(OptimError::UnknownName { field: "criterion", ref value, .. }) if value == "least squares"
+    ));
+    assert!(matches!(
+        "lm".parse::<Method>(),
+        Err(OptimError::UnknownName { field: "method", ref value, .. }) if value == "lm"
+    ));
 }

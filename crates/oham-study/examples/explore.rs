@@ -6,7 +6,7 @@
 //! breakpoints per criterion), `refine`, `colloc`, `galerkin` (refined mode per criterion),
 //! `exp` (refined mode with `ExpBasis`), `printed` (J of the printed (41)), `local` (LM from the
 //! printed parameters), `crit1`, `galfromls` (criteria on short segments). Environment: `TOL`,
-//! `ITERS`, `MU0`, `GEO` (0/1), `WARM` (warm_accept), `MAXLEN`, `GROWTH`, `PASSES`, `QUAD=PxN` override refined settings; `SEED` turns on
+//! `ITERS`, `DAMPING0`, `GEO` (0/1), `WARM` (warm_accept), `MAXLEN`, `GROWTH`, `PASSES`, `QUAD=PxN` override refined settings; `SEED` turns on
 //! `seed_from_least_squares`.
 #![allow(clippy::print_stdout)]
 #![allow(missing_docs)]
@@ -52,7 +52,7 @@ fn main() {
     if mode == "printed" {
         struct Printed {
             a: Eq40,
-            st: oham_ansatz::Start,
+            st: oham_ansatz::InitialState,
         }
         impl Candidate for Printed {
             fn jet(&self, t: f64) -> oham_model::Jet {
@@ -63,7 +63,7 @@ fn main() {
         for v in [0.0, 0.1] {
             let c = Printed {
                 a,
-                st: oham_ansatz::Start { x0: 5.0, v0: v },
+                st: oham_ansatz::InitialState { x0: 5.0, v0: v },
             };
             for (pn, nn) in [(16, 8), (64, 16), (256, 16)] {
                 let q = Quadrature::new(pn, nn).unwrap();
@@ -90,7 +90,7 @@ fn main() {
         for sgn in [SgnRule::Exact, SgnRule::Fourier(5), SgnRule::Fourier(20)] {
             let su = SegmentSetup {
                 params: *case.params(),
-                start: oham_ansatz::Start { x0: 5.0, v0: 0.1 },
+                start: oham_ansatz::InitialState { x0: 5.0, v0: 0.1 },
                 y0: 0.0,
                 length: 3.5,
                 quadrature: Quadrature::default(),
@@ -102,13 +102,13 @@ fn main() {
             let f = fit_local(
                 &pr,
                 &PRINTED_STEP1,
-                &LmSettings {
+                &LocalSettings {
                     max_iters: 2000,
-                    ..LmSettings::default()
+                    ..LocalSettings::default()
                 },
             )
             .unwrap();
-            let st = oham_ansatz::Start { x0: 5.0, v0: 0.1 };
+            let st = oham_ansatz::InitialState { x0: 5.0, v0: 0.1 };
             let mut e: f64 = 0.0;
             for i in 0..2001 {
                 let t = 3.5 * i as f64 / 2000.0;
@@ -150,7 +150,7 @@ fn main() {
             for crit in [Criterion::Galerkin, Criterion::Collocation] {
                 let su = SegmentSetup {
                     params: *case.params(),
-                    start: seg.start(),
+                    start: seg.initial_state(),
                     y0: seg.y0(),
                     length: 0.2 - 0.00077,
                     quadrature: Quadrature::default(),
@@ -159,7 +159,7 @@ fn main() {
                     fourier_omega: None,
                 };
                 let pr = SegmentProblem::new(su, &a).unwrap();
-                let f = fit_local(&pr, seg.params(), &LmSettings::default()).unwrap();
+                let f = fit_local(&pr, seg.params(), &LocalSettings::default()).unwrap();
                 println!(
                     "{crit:?} from LS (J {:.3e}): crit {:.3e} -> {:.3e}, J -> {:.3e}, {:?}",
                     seg.cost(),
@@ -205,11 +205,11 @@ fn main() {
         "paper" | "paperfixed" => {
             let mut s = FitSettings::default();
             s.multistart.count = count;
-            if let Ok(v) = std::env::var("MU0") {
-                s.lm.mu0 = v.parse().unwrap();
+            if let Ok(v) = std::env::var("DAMPING0") {
+                s.local.damping0 = v.parse().unwrap();
             }
             if let Ok(v) = std::env::var("GEO") {
-                s.lm.geodesic = v == "1";
+                s.local.geodesic = v == "1";
             }
             let v = if mode == "paper" {
                 PaperVariant::OmegaFree
@@ -236,14 +236,14 @@ fn main() {
             if let Ok(v) = std::env::var("TOL") {
                 s.tol_per_length = v.parse().unwrap();
             }
-            if let Ok(v) = std::env::var("MU0") {
-                s.fit.lm.mu0 = v.parse().unwrap();
+            if let Ok(v) = std::env::var("DAMPING0") {
+                s.fit.local.damping0 = v.parse().unwrap();
             }
             if let Ok(v) = std::env::var("GEO") {
-                s.fit.lm.geodesic = v == "1";
+                s.fit.local.geodesic = v == "1";
             }
             if let Ok(v) = std::env::var("ITERS") {
-                s.fit.lm.max_iters = v.parse().unwrap();
+                s.fit.local.max_iters = v.parse().unwrap();
             }
             if let Ok(v) = std::env::var("MAXLEN") {
                 s.max_length = v.parse().unwrap();

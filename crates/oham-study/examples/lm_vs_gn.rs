@@ -50,12 +50,12 @@ fn main() {
     let (ansatz, setup) =
         oham_study::paper::step1_setup(&case, &paper, FitSettings::default().quadrature).unwrap();
     let problem = SegmentProblem::new(setup, &ansatz).unwrap();
-    let mut lm = LmSettings::default();
+    let mut lm = LocalSettings::default();
     if let Ok(v) = std::env::var("ITERS") {
         lm.max_iters = v.parse().unwrap();
     }
-    if let Ok(v) = std::env::var("MU0") {
-        lm.mu0 = v.parse().unwrap();
+    if let Ok(v) = std::env::var("DAMPING0") {
+        lm.damping0 = v.parse().unwrap();
     }
     if let Ok(v) = std::env::var("GEO") {
         lm.geodesic = v == "1";

@@ -30,7 +30,7 @@
 //! let case = paper.parameters.to_case("parameters").map_err(|e| e.to_string())?;
 //! let mut settings = oham::optim::FitSettings::default();
 //! settings.multistart.count = 2;
-//! settings.lm.max_iters = 30;
+//! settings.local.max_iters = 30;
 //! let sol = paper_mode(&case, &paper, PaperVariant::OmegaFree, &settings)?;
 //! assert_eq!(sol.breakpoints(), [0.0, 3.5, 7.0, 10.0]);
 //! # Ok::<(), Box<dyn std::error::Error>>(())

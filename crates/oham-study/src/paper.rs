@@ -4,7 +4,7 @@
 
 use crate::StudyError;
 use crate::published::Published;
-use oham_ansatz::{Ansatz, Eq40, Start};
+use oham_ansatz::{Ansatz, Eq40, InitialState};
 use oham_model::Case;
 use oham_optim::{
     Criterion, FitSettings, PiecewiseSolution, Quadrature, SegmentPlan, SegmentSetup, SgnRule,
@@ -82,7 +82,7 @@ pub fn step1_setup(
     let [a, b] = published.steps[0].interval;
     let setup = SegmentSetup {
         params: *case.params(),
-        start: Start {
+        start: InitialState {
             x0: case.a(),
             v0: case.v0(),
         },

@@ -4,7 +4,7 @@
 use oham_ansatz::Eq40;
 use oham_model::Case;
 use oham_optim::{
-    FitSettings, LmSettings, PiecewiseSolution, Quadrature, SegmentProblem, SegmentSetup, SgnRule,
+    FitSettings, LocalSettings, PiecewiseSolution, Quadrature, SegmentProblem, SegmentSetup, SgnRule,
     cost_of_candidate, fit_local,
 };
 use oham_study::paper::{PaperVariant, paper_mode, step1_setup};
@@ -29,7 +29,7 @@ fn step1(quadrature: Quadrature) -> (Eq40, SegmentSetup) {
 fn assert_continuous(sol: &PiecewiseSolution) {
     for w in sol.segments().windows(2) {
         let (a, t) = w[0].interval();
-        let end = w[0].ansatz().eval(&w[0].start(), w[0].params(), t - a);
+        let end = w[0].ansatz().eval(&w[0].initial_state(), w[0].params(), t - a);
         let (end, next) = (end.unwrap(), sol.eval(t).unwrap());
         for (u, v, rel) in [(end.x, next.x, 1e-12), (end.dx, next.dx, 1e-11)] {
             assert!(
@@ -45,7 +45,7 @@ fn paper_mode_with_the_fourier_rule_runs_for_both_variants() {
     let case = Case::PAPER;
     let mut s = FitSettings::default();
     s.multistart.count = 2;
-    s.lm.max_iters = 30;
+    s.local.max_iters = 30;
     s.sgn = SgnRule::Fourier(5);
     for v in [PaperVariant::OmegaFree, PaperVariant::OmegaFixedFirst(1.17)] {
         let sol = paper_mode(&case, &paper(), v, &s).unwrap();
@@ -59,7 +59,7 @@ fn paper_mode_both_variants_finite_and_no_worse_than_the_printed_start() {
     let published = paper();
     let mut s = FitSettings::default();
     s.multistart.count = 3;
-    s.lm.max_iters = 60;
+    s.local.max_iters = 60;
     let free = paper_mode(&case, &published, PaperVariant::OmegaFree, &s).unwrap();
     let fixed = paper_mode(&case, &published, PaperVariant::OmegaFixedFirst(1.17), &s).unwrap();
     for sol in [&free, &fixed] {
@@ -118,7 +118,7 @@ fn from_the_printed_start_lm_ends_at_a_stationary_point() {
     // J = 135.3 basin; it must end at a genuine stationary point of its own basin.
     let (ansatz, setup) = step1(Quadrature::default());
     let problem = SegmentProblem::new(setup, &ansatz).expect("valid setup");
-    let f = fit_local(&problem, &printed_step1(), &LmSettings::default()).expect("valid start");
+    let f = fit_local(&problem, &printed_step1(), &LocalSettings::default()).expect("valid start");
     assert!(f.termination.converged(), "{:?}", f.termination);
     assert!(f.criterion_cost < f.start_cost);
     let u = problem.to_internal(&f.params);

@@ -392,7 +392,7 @@ pub fn fit(
         criterion: cfg.fit.criterion,
         ..FitSettings::default()
     };
-    fs.lm.method = cfg.fit.method;
+    fs.local.method = cfg.fit.method;
     let refine_tol = match &cfg.fit.mode {
         FitMode::Refine { tol } => Some(*tol),
         FitMode::Breakpoints(_) => None,
@@ -426,13 +426,13 @@ pub fn fit(
                     ..RefineSettings::default()
                 };
                 rs.fit.criterion = cfg.fit.criterion;
-                rs.fit.lm.method = cfg.fit.method;
+                rs.fit.local.method = cfg.fit.method;
                 rs.fit.multistart.count = cfg.fit.starts;
                 let out = refine_observed(&p, 0.0, state, cfg.t_end, ansatz, &rs, progress);
                 match (out.error, out.solution) {
                     (None, Some(s)) => Ok(s),
                     (Some(e), s) => Err((s, e)),
-                    (None, None) => Err((None, OptimError::Executor("no piece".into()))),
+                    (None, None) => Err((None, OptimError::NoPiece)),
                 }
             }
             FitMode::Breakpoints(b) => {
@@ -480,7 +480,7 @@ pub fn fit(
                 j: s.cost(),
                 max_abs_error: err,
                 params: s.named_params(),
-                start: [s.start().x0, s.start().v0],
+                start: [s.initial_state().x0, s.initial_state().v0],
                 termination: Some(format!("{:?}", s.termination())),
                 criterion_cost: Some(s.criterion_cost()),
                 solved: s.solved(),

@@ -10,7 +10,7 @@
 use crate::StudyError;
 use crate::published::{PrintedPiecewise, PrintedStep};
 use oham::score::Score;
-use oham_ansatz::{Eq40, Start, TermSum};
+use oham_ansatz::{Eq40, InitialState, TermSum};
 use oham_model::{Candidate, Case, Jet};
 use oham_reference::Solution;
 use serde::Serialize;
@@ -162,7 +162,7 @@ pub fn compute(
             let t0 = s1.interval[0];
             let without = eq
                 .closed_form(
-                    &Start {
+                    &InitialState {
                         x0: case.a(),
                         v0: 0.0,
                     },
@@ -171,7 +171,7 @@ pub fn compute(
                 .map_err(StudyError::ansatz("Eq40"))?;
             let with = eq
                 .closed_form(
-                    &Start {
+                    &InitialState {
                         x0: case.a(),
                         v0: case.v0(),
                     },

@@ -1,36 +1,12 @@
-//! Gauss–Newton with a QR step and a backtracking line search, for argmin.
-//!
-//! ## The step
-//! At `u` with residual `r` and Jacobian `J` (`m × n`), the Gauss–Newton direction `δ` is the
-//! least-squares solution of `J δ ≈ −r`, by faer's column-pivoted Householder QR (sequential):
-//! `JᵀJ` is never formed, so the conditioning is that of `J`. (argmin's own `GaussNewton`
-//! inverts `JᵀJ`, squaring the condition number, and accepts every step.)
-//!
-//! ## The line search
-//! Along `δ` the cost `f(t) = ‖r(u + tδ)‖²` has slope `f'(0) = 2 rᵀJδ`, which for the
-//! least-squares `δ` is `−2‖Jδ‖² ≤ 0`. The trial lengths are `t = 1, 1/2, 1/4, …`
-//! ([`LmSettings::line_search_steps`] of them); the first with a finite cost satisfying
-//! Armijo's condition `f(t) ≤ f(0) − 2c₁ t ‖Jδ‖²` (`c₁ = 1e-4`) **and** `f(t) < f(0)` is
-//! accepted. If none is, the iteration ends the fit as [`Termination::Stalled`]: an undamped
-//! method has nothing else to try (the multistart is the globalisation, as for
-//! Levenberg–Marquardt).
-//!
-//! ## Termination
-//! The tests of [`crate::lm`] after every accepted step: cost converged (relative decrease
-//! `≤ ftol`), step converged (`‖D tδ‖ ≤ xtol (‖D u‖ + xtol)`, Moré's scaling `D`), gradient
-//! converged (MINPACK's scaled gradient `≤ gtol`). A start with a non-finite residual or
-//! Jacobian: [`Termination::NonFinite`].
-//!
-//! Near-singular `J` (the OHAM bases: the published coefficients cancel at 70:1) is where the
-//! undamped step is long and the line search does the work; Levenberg–Marquardt stays the
-//! default ([`crate::Method`]), and the benchmarks compare both.
+//! Gauss–Newton with a QR step and a backtracking line search, for argmin. The method and its reasoning: [`GaussNewtonQr`].
 
-use crate::error::OptimError;
-use crate::lm::{
-    ColPivLstsq, FitStats, LeastSquaresProblem, LmSettings, LmState, Outcome, SolverOutcome,
-    Termination, converged_after_step, evaluate_start, gradient_converged, scaled_norm,
-    termination_status, update_scaling,
+use super::common::{
+    FitStats, LeastSquaresProblem, LocalSettings, LocalState, Outcome, SolverOutcome, Termination,
+    converged_after_step, evaluate_start, gradient_converged, scaled_norm, termination_status,
+    update_scaling,
 };
+use super::qr::ColPivLstsq;
+use crate::error::OptimError;
 use argmin::core::{Error as ArgminError, KV, Problem, Solver, State, TerminationStatus};
 use faer::MatRef;
 use nalgebra::{DMatrix, DVector};
@@ -38,10 +14,35 @@ use nalgebra::{DMatrix, DVector};
 /// Armijo's sufficient-decrease constant.
 const ARMIJO_C1: f64 = 1e-4;
 
-/// The Gauss–Newton solver (see the module docs). Runs on any [`LeastSquaresProblem`].
+/// The Gauss–Newton solver. Runs on any [`LeastSquaresProblem`].
+///
+/// # The step
+/// At `u` with residual `r` and Jacobian `J` (`m × n`), the Gauss–Newton direction `δ` is the
+/// least-squares solution of `J δ ≈ −r`, by faer's column-pivoted Householder QR (sequential):
+/// `JᵀJ` is never formed, so the conditioning is that of `J`. (argmin's own `GaussNewton`
+/// inverts `JᵀJ`, squaring the condition number, and accepts every step.)
+///
+/// # The line search
+/// Along `δ` the cost `f(t) = ‖r(u + tδ)‖²` has slope `f'(0) = 2 rᵀJδ`, which for the
+/// least-squares `δ` is `−2‖Jδ‖² ≤ 0`. The trial lengths are `t = 1, 1/2, 1/4, …`
+/// ([`LocalSettings::line_search_steps`] of them); the first with a finite cost satisfying
+/// Armijo's condition `f(t) ≤ f(0) − 2c₁ t ‖Jδ‖²` (`c₁ = 1e-4`) **and** `f(t) < f(0)` is
+/// accepted. If none is, the iteration ends the fit as [`Termination::Stalled`]: an undamped
+/// method has nothing else to try (the multistart is the globalisation, as for
+/// Levenberg–Marquardt).
+///
+/// # Termination
+/// The tests shared with [`LevenbergMarquardt`](crate::LevenbergMarquardt) after every accepted step: cost converged (relative decrease
+/// `≤ ftol`), step converged (`‖D tδ‖ ≤ xtol (‖D u‖ + xtol)`, Moré's scaling `D`), gradient
+/// converged (MINPACK's scaled gradient `≤ gtol`). A start with a non-finite residual or
+/// Jacobian: [`Termination::NonFinite`].
+///
+/// Near-singular `J` (the OHAM bases: the published coefficients cancel at 70:1) is where the
+/// undamped step is long and the line search does the work; Levenberg–Marquardt stays the
+/// default ([`crate::Method`]), and the benchmarks compare both.
 #[derive(Debug, Clone)]
 pub struct GaussNewtonQr {
-    settings: LmSettings,
+    settings: LocalSettings,
     d: Vec<f64>,
     r: DVector<f64>,
     jac: DMatrix<f64>,
@@ -55,8 +56,8 @@ impl GaussNewtonQr {
     /// A solver with the given settings (`ftol`, `xtol`, `gtol`, `line_search_steps` are used).
     ///
     /// # Errors
-    /// As [`LmSettings::validate`].
-    pub fn new(settings: LmSettings) -> Result<Self, OptimError> {
+    /// As [`LocalSettings::validate`].
+    pub fn new(settings: LocalSettings) -> Result<Self, OptimError> {
         settings.validate()?;
         Ok(Self {
             settings,
@@ -71,7 +72,7 @@ impl GaussNewtonQr {
     }
 }
 
-impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
+impl<O: LeastSquaresProblem> Solver<O, LocalState> for GaussNewtonQr {
     fn name(&self) -> &str {
         "Gauss-Newton (faer column-pivoted QR, backtracking line search)"
     }
@@ -79,8 +80,8 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
     fn init(
         &mut self,
         problem: &mut Problem<O>,
-        state: LmState,
-    ) -> Result<(LmState, Option<KV>), ArgminError> {
+        state: LocalState,
+    ) -> Result<(LocalState, Option<KV>), ArgminError> {
         let start = evaluate_start(problem, &state, "Gauss-Newton", &mut self.stats)?;
         self.start_cost = start.cost;
         self.r = start.r;
@@ -100,8 +101,8 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
     fn next_iter(
         &mut self,
         problem: &mut Problem<O>,
-        state: LmState,
-    ) -> Result<(LmState, Option<KV>), ArgminError> {
+        state: LocalState,
+    ) -> Result<(LocalState, Option<KV>), ArgminError> {
         self.stats.iterations += 1;
         let u = state
             .get_param()
@@ -162,7 +163,7 @@ impl<O: LeastSquaresProblem> Solver<O, LmState> for GaussNewtonQr {
         Ok((state.param(u_new).cost(cost_new), None))
     }
 
-    fn terminate(&mut self, _state: &LmState) -> TerminationStatus {
+    fn terminate(&mut self, _state: &LocalState) -> TerminationStatus {
         termination_status(self.reason)
     }
 }
