@@ -175,13 +175,4 @@ mod tests {
         assert_eq!(e(1.234e-4), "1.23e-4");
         assert_eq!(e(f64::NAN), "NaN");
     }
-
-    /// The committed page is what its committed data gives.
-    #[test]
-    fn the_committed_page_follows_from_the_committed_data() {
-        let json = include_str!("../../../docs/performance/perf.json");
-        let md = include_str!("../../../docs/performance/perf.md");
-        let r: Value = serde_json::from_str(json).unwrap();
-        assert_eq!(markdown(&r), md);
-    }
 }

@@ -1,5 +1,7 @@
-//! The studies against their committed results: one convergence cell and the sweep's first
-//! cases give the committed JSON lines bit for bit (wall times aside).
+//! The studies against their committed results in `docs/`: one convergence cell and the
+//! sweep's first cases give the committed JSON lines bit for bit (wall times aside), and the
+//! committed performance page is what its committed data gives. (Not shipped with the
+//! package: it reads the repository's `docs/`.)
 
 use oham_study::convergence::{Run, run_cell};
 use oham_study::sweep::{CaseResult, SweepLaw, run_case};
@@ -49,4 +51,13 @@ fn the_sweep_s_first_cases_give_their_committed_lines() {
         }
         assert_eq!(now, without_seconds(committed), "case {i}");
     }
+}
+
+/// The committed page is what its committed data gives.
+#[test]
+fn the_committed_perf_page_follows_from_the_committed_data() {
+    let json = include_str!("../../../docs/performance/perf.json");
+    let md = include_str!("../../../docs/performance/perf.md");
+    let r: Value = serde_json::from_str(json).unwrap();
+    assert_eq!(oham_study::perf::markdown(&r), md);
 }
