@@ -6,7 +6,7 @@ use crate::error::OptimError;
 use crate::functional::SegmentProblem;
 use crate::names::from_name;
 use argmin::core::{
-    Error as ArgminError, IterState, Jacobian, Operator, Problem, State, TerminationReason,
+    Error as ArgminError, IterState, Jacobian, KV, Operator, Problem, State, TerminationReason,
     TerminationStatus,
 };
 use nalgebra::{DMatrix, DVector};
@@ -404,6 +404,67 @@ pub(crate) fn evaluate_start<O: LeastSquaresProblem>(
         state_cost: cost,
         reason,
     })
+}
+
+/// What both local solvers keep between iterations: the last accepted point's residual and
+/// Jacobian, Moré's scaling `D`, the accepted and the start cost, why the solver stopped and its
+/// work.
+#[derive(Debug, Clone)]
+pub(crate) struct Progress {
+    pub(crate) d: Vec<f64>,
+    pub(crate) r: DVector<f64>,
+    pub(crate) jac: DMatrix<f64>,
+    /// Cost of the last accepted point (argmin's `IterState` also shifts rejected costs).
+    pub(crate) accepted_cost: f64,
+    pub(crate) start_cost: f64,
+    pub(crate) reason: Option<Termination>,
+    pub(crate) stats: FitStats,
+}
+
+impl Default for Progress {
+    fn default() -> Self {
+        Self {
+            d: Vec::new(),
+            r: DVector::zeros(0),
+            jac: DMatrix::zeros(0, 0),
+            accepted_cost: f64::INFINITY,
+            start_cost: f64::INFINITY,
+            reason: None,
+            stats: FitStats::default(),
+        }
+    }
+}
+
+impl Progress {
+    /// The solvers' common `init`: `r`, `J` at the start ([`Termination::NonFinite`] if either
+    /// is not finite), the scaling, and the gradient test at the start.
+    pub(crate) fn start<O: LeastSquaresProblem>(
+        &mut self,
+        problem: &mut Problem<O>,
+        state: LocalState,
+        name: &str,
+        gtol: f64,
+    ) -> Result<(LocalState, Option<KV>), ArgminError> {
+        let start = evaluate_start(problem, &state, name, &mut self.stats)?;
+        self.start_cost = start.cost;
+        self.r = start.r;
+        self.jac = start.jac;
+        if start.reason.is_some() {
+            self.reason = start.reason;
+            return Ok((state.cost(start.state_cost), None));
+        }
+        self.accepted_cost = start.cost;
+        update_scaling(&mut self.d, &self.jac);
+        if gradient_converged(&self.jac, &self.r, gtol) {
+            self.reason = Some(Termination::GradientConverged);
+        }
+        Ok((state.cost(start.cost), None))
+    }
+
+    /// `(last accepted cost, start cost, termination, work)`.
+    pub(crate) fn outcome(&self) -> SolverOutcome {
+        (self.accepted_cost, self.start_cost, self.reason, self.stats)
+    }
 }
 
 /// What a local solver leaves behind: its last accepted cost, its start cost, why it stopped

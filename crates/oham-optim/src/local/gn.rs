@@ -1,15 +1,14 @@
 //! Gauss–Newton with a QR step and a backtracking line search, for argmin. The method and its reasoning: [`GaussNewtonQr`].
 
 use super::common::{
-    FitStats, LeastSquaresProblem, LocalSettings, LocalState, Outcome, SolverOutcome, Termination,
-    converged_after_step, evaluate_start, gradient_converged, scaled_norm, termination_status,
-    update_scaling,
+    LeastSquaresProblem, LocalSettings, LocalState, Outcome, Progress, SolverOutcome, Termination,
+    converged_after_step, scaled_norm, termination_status, update_scaling,
 };
 use super::qr::ColPivLstsq;
 use crate::error::OptimError;
 use argmin::core::{Error as ArgminError, KV, Problem, Solver, State, TerminationStatus};
 use faer::MatRef;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// Armijo's sufficient-decrease constant.
 const ARMIJO_C1: f64 = 1e-4;
@@ -43,13 +42,8 @@ const ARMIJO_C1: f64 = 1e-4;
 #[derive(Debug, Clone)]
 pub struct GaussNewtonQr {
     settings: LocalSettings,
-    d: Vec<f64>,
-    r: DVector<f64>,
-    jac: DMatrix<f64>,
-    accepted_cost: f64,
-    start_cost: f64,
-    reason: Option<Termination>,
-    stats: FitStats,
+    /// The last accepted point, its cost, why it stopped, the work.
+    progress: Progress,
 }
 
 impl GaussNewtonQr {
@@ -61,13 +55,7 @@ impl GaussNewtonQr {
         settings.validate()?;
         Ok(Self {
             settings,
-            d: Vec::new(),
-            r: DVector::zeros(0),
-            jac: DMatrix::zeros(0, 0),
-            accepted_cost: f64::INFINITY,
-            start_cost: f64::INFINITY,
-            reason: None,
-            stats: FitStats::default(),
+            progress: Progress::default(),
         })
     }
 }
@@ -82,20 +70,8 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for GaussNewtonQr {
         problem: &mut Problem<O>,
         state: LocalState,
     ) -> Result<(LocalState, Option<KV>), ArgminError> {
-        let start = evaluate_start(problem, &state, "Gauss-Newton", &mut self.stats)?;
-        self.start_cost = start.cost;
-        self.r = start.r;
-        self.jac = start.jac;
-        if start.reason.is_some() {
-            self.reason = start.reason;
-            return Ok((state.cost(start.state_cost), None));
-        }
-        self.accepted_cost = start.cost;
-        update_scaling(&mut self.d, &self.jac);
-        if gradient_converged(&self.jac, &self.r, self.settings.gtol) {
-            self.reason = Some(Termination::GradientConverged);
-        }
-        Ok((state.cost(start.cost), None))
+        self.progress
+            .start(problem, state, "Gauss-Newton", self.settings.gtol)
     }
 
     fn next_iter(
@@ -103,28 +79,28 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for GaussNewtonQr {
         problem: &mut Problem<O>,
         state: LocalState,
     ) -> Result<(LocalState, Option<KV>), ArgminError> {
-        self.stats.iterations += 1;
+        self.progress.stats.iterations += 1;
         let u = state
             .get_param()
             .cloned()
             .ok_or_else(|| ArgminError::msg("Gauss-Newton: parameter not set"))?;
-        let (m, n) = (self.jac.nrows(), self.jac.ncols());
-        let a = MatRef::from_column_major_slice(self.jac.as_slice(), m, n);
-        let b: Vec<f64> = self.r.iter().map(|v| -v).collect();
+        let (m, n) = (self.progress.jac.nrows(), self.progress.jac.ncols());
+        let a = MatRef::from_column_major_slice(self.progress.jac.as_slice(), m, n);
+        let b: Vec<f64> = self.progress.r.iter().map(|v| -v).collect();
         let delta = DVector::from_vec(ColPivLstsq::new(a).solve(&b));
         if !delta.iter().all(|v| v.is_finite()) {
-            self.reason = Some(Termination::Stalled);
-            let c = self.accepted_cost;
+            self.progress.reason = Some(Termination::Stalled);
+            let c = self.progress.accepted_cost;
             return Ok((state.cost(c), None));
         }
-        let slope = (&self.jac * &delta).norm_squared();
-        let f0 = self.accepted_cost;
+        let slope = (&self.progress.jac * &delta).norm_squared();
+        let f0 = self.progress.accepted_cost;
         let mut t = 1.0;
         let mut found = None;
         for _ in 0..self.settings.line_search_steps {
             let u_t = &u + &delta * t;
             let r_t = problem.apply(&u_t)?;
-            self.stats.residual_evals += 1;
+            self.progress.stats.residual_evals += 1;
             let c = r_t.norm_squared();
             if c.is_finite() && c < f0 && c <= f0 - 2.0 * ARMIJO_C1 * t * slope {
                 found = Some((u_t, r_t, c));
@@ -133,43 +109,43 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for GaussNewtonQr {
             t *= 0.5;
         }
         let Some((u_new, r_new, cost_new)) = found else {
-            self.reason = Some(Termination::Stalled);
+            self.progress.reason = Some(Termination::Stalled);
             return Ok((state.cost(f0), None));
         };
-        self.stats.accepted += 1;
-        let dnorm = t * scaled_norm(&self.d, &delta);
-        let unorm = scaled_norm(&self.d, &u_new);
-        self.accepted_cost = cost_new;
-        self.r = r_new;
+        self.progress.stats.accepted += 1;
+        let dnorm = t * scaled_norm(&self.progress.d, &delta);
+        let unorm = scaled_norm(&self.progress.d, &u_new);
+        self.progress.accepted_cost = cost_new;
+        self.progress.r = r_new;
         let jac = problem.jacobian(&u_new)?;
-        self.stats.jacobian_evals += 1;
+        self.progress.stats.jacobian_evals += 1;
         if jac.iter().all(|v| v.is_finite()) {
-            self.jac = jac;
-            update_scaling(&mut self.d, &self.jac);
+            self.progress.jac = jac;
+            update_scaling(&mut self.progress.d, &self.progress.jac);
         } else {
-            self.reason = Some(Termination::Stalled);
+            self.progress.reason = Some(Termination::Stalled);
         }
-        if self.reason.is_none() {
-            self.reason = converged_after_step(
+        if self.progress.reason.is_none() {
+            self.progress.reason = converged_after_step(
                 &self.settings,
                 f0,
                 cost_new,
                 dnorm,
                 unorm,
-                &self.jac,
-                &self.r,
+                &self.progress.jac,
+                &self.progress.r,
             );
         }
         Ok((state.param(u_new).cost(cost_new), None))
     }
 
     fn terminate(&mut self, _state: &LocalState) -> TerminationStatus {
-        termination_status(self.reason)
+        termination_status(self.progress.reason)
     }
 }
 
 impl Outcome for GaussNewtonQr {
     fn outcome(&self) -> SolverOutcome {
-        (self.accepted_cost, self.start_cost, self.reason, self.stats)
+        self.progress.outcome()
     }
 }

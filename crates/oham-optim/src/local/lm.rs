@@ -1,15 +1,14 @@
 //! A Levenberg–Marquardt (damped Gauss–Newton) solver for argmin. The method and its reasoning: [`LevenbergMarquardt`].
 
 use super::common::{
-    FitStats, LeastSquaresProblem, LocalSettings, LocalState, Outcome, SolverOutcome, Termination,
-    converged_after_step, evaluate_start, gradient_converged, scale, scaled_norm,
-    termination_status, update_scaling,
+    LeastSquaresProblem, LocalSettings, LocalState, Outcome, Progress, SolverOutcome, Termination,
+    converged_after_step, scale, scaled_norm, termination_status, update_scaling,
 };
 use super::qr::ColPivLstsq;
 use crate::error::OptimError;
 use argmin::core::{Error as ArgminError, KV, Problem, Solver, State, TerminationStatus};
 use faer::Mat;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// The Levenberg–Marquardt solver.
 ///
@@ -76,15 +75,9 @@ pub struct LevenbergMarquardt {
     settings: LocalSettings,
     damping: f64,
     nu: f64,
-    d: Vec<f64>,
-    r: DVector<f64>,
-    jac: DMatrix<f64>,
-    /// Cost of the last accepted point (our own record; see module docs).
-    accepted_cost: f64,
-    start_cost: f64,
     rejections: u32,
-    reason: Option<Termination>,
-    stats: FitStats,
+    /// The last accepted point, its cost (our own record, see above), why it stopped, the work.
+    progress: Progress,
 }
 
 impl LevenbergMarquardt {
@@ -98,32 +91,22 @@ impl LevenbergMarquardt {
             settings,
             damping: settings.damping0,
             nu: 2.0,
-            d: Vec::new(),
-            r: DVector::zeros(0),
-            jac: DMatrix::zeros(0, 0),
-            accepted_cost: f64::INFINITY,
-            start_cost: f64::INFINITY,
             rejections: 0,
-            reason: None,
-            stats: FitStats::default(),
+            progress: Progress::default(),
         })
     }
 
     fn update_scaling(&mut self) {
-        update_scaling(&mut self.d, &self.jac);
+        update_scaling(&mut self.progress.d, &self.progress.jac);
     }
 
     fn scale(&self, j: usize) -> f64 {
-        scale(&self.d, j)
+        scale(&self.progress.d, j)
     }
 
     /// `‖D x‖`.
     fn scaled_norm(&self, x: &DVector<f64>) -> f64 {
-        scaled_norm(&self.d, x)
-    }
-
-    fn gradient_converged(&self) -> bool {
-        gradient_converged(&self.jac, &self.r, self.settings.gtol)
+        scaled_norm(&self.progress.d, x)
     }
 }
 
@@ -137,20 +120,8 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for LevenbergMarquardt {
         problem: &mut Problem<O>,
         state: LocalState,
     ) -> Result<(LocalState, Option<KV>), ArgminError> {
-        let start = evaluate_start(problem, &state, "Levenberg-Marquardt", &mut self.stats)?;
-        self.start_cost = start.cost;
-        self.r = start.r;
-        self.jac = start.jac;
-        if start.reason.is_some() {
-            self.reason = start.reason;
-            return Ok((state.cost(start.state_cost), None));
-        }
-        self.accepted_cost = start.cost;
-        self.update_scaling();
-        if self.gradient_converged() {
-            self.reason = Some(Termination::GradientConverged);
-        }
-        Ok((state.cost(start.cost), None))
+        self.progress
+            .start(problem, state, "Levenberg-Marquardt", self.settings.gtol)
     }
 
     fn next_iter(
@@ -158,17 +129,17 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for LevenbergMarquardt {
         problem: &mut Problem<O>,
         state: LocalState,
     ) -> Result<(LocalState, Option<KV>), ArgminError> {
-        self.stats.iterations += 1;
+        self.progress.stats.iterations += 1;
         let u = state
             .get_param()
             .cloned()
             .ok_or_else(|| ArgminError::msg("Levenberg-Marquardt: parameter not set"))?;
-        let (m, n) = (self.jac.nrows(), self.jac.ncols());
+        let (m, n) = (self.progress.jac.nrows(), self.progress.jac.ncols());
         // Augmented system [J; √η D] δ = [−r; 0].
         let sq = self.damping.sqrt();
         let a = Mat::<f64>::from_fn(m + n, n, |i, j| {
             if i < m {
-                self.jac[(i, j)]
+                self.progress.jac[(i, j)]
             } else if i - m == j {
                 sq * self.scale(j)
             } else {
@@ -176,7 +147,7 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for LevenbergMarquardt {
             }
         });
         let mut b = vec![0.0; m + n];
-        for (bi, ri) in b.iter_mut().zip(self.r.iter()) {
+        for (bi, ri) in b.iter_mut().zip(self.progress.r.iter()) {
             *bi = -ri;
         }
         // The Gauss–Newton-like velocity v of the damped linear model.
@@ -191,9 +162,9 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for LevenbergMarquardt {
         if self.settings.geodesic && trusted {
             let h = self.settings.geodesic_h;
             let rh = problem.apply(&(&u + &v * h))?;
-            self.stats.residual_evals += 1;
+            self.progress.stats.residual_evals += 1;
             if rh.iter().all(|x| x.is_finite()) {
-                let rvv = ((&rh - &self.r) / h - &self.jac * &v) * (2.0 / h);
+                let rvv = ((&rh - &self.progress.r) / h - &self.progress.jac * &v) * (2.0 / h);
                 let mut b2 = vec![0.0; m + n];
                 for (bi, ri) in b2.iter_mut().zip(rvv.iter()) {
                     *bi = -ri;
@@ -212,19 +183,19 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for LevenbergMarquardt {
         }
         let u_new = &u + &delta;
         let r_new = if trusted {
-            self.stats.residual_evals += 1;
+            self.progress.stats.residual_evals += 1;
             problem.apply(&u_new)?
         } else {
             DVector::from_element(m, f64::NAN)
         };
         let cost_new = r_new.norm_squared();
         // The linear model's decrease for the velocity (the part the gain ratio judges).
-        let lin = &self.r + &self.jac * &v;
-        let predicted = self.accepted_cost - lin.norm_squared();
-        let actual = self.accepted_cost - cost_new;
+        let lin = &self.progress.r + &self.progress.jac * &v;
+        let predicted = self.progress.accepted_cost - lin.norm_squared();
+        let actual = self.progress.accepted_cost - cost_new;
         if trusted
             && cost_new.is_finite()
-            && cost_new < self.accepted_cost
+            && cost_new < self.progress.accepted_cost
             && delta.iter().all(|v| v.is_finite())
         {
             let rho = if predicted > 0.0 {
@@ -235,31 +206,31 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for LevenbergMarquardt {
             self.damping *= (1.0 / 3.0f64).max(1.0 - (2.0 * rho - 1.0).powi(3));
             self.nu = 2.0;
             self.rejections = 0;
-            self.stats.accepted += 1;
+            self.progress.stats.accepted += 1;
             let dnorm = self.scaled_norm(&delta);
             let unorm = self.scaled_norm(&u_new);
             let damping_used = self.damping;
-            let old = self.accepted_cost;
-            self.accepted_cost = cost_new;
-            self.r = r_new;
+            let old = self.progress.accepted_cost;
+            self.progress.accepted_cost = cost_new;
+            self.progress.r = r_new;
             let jac = problem.jacobian(&u_new)?;
-            self.stats.jacobian_evals += 1;
+            self.progress.stats.jacobian_evals += 1;
             if jac.iter().all(|v| v.is_finite()) {
-                self.jac = jac;
+                self.progress.jac = jac;
                 self.update_scaling();
             } else {
                 // Keep the old Jacobian: the point is accepted, the model is stale.
-                self.reason = Some(Termination::Stalled);
+                self.progress.reason = Some(Termination::Stalled);
             }
-            if self.reason.is_none() {
-                self.reason = converged_after_step(
+            if self.progress.reason.is_none() {
+                self.progress.reason = converged_after_step(
                     &self.settings,
                     old,
                     cost_new,
                     dnorm,
                     unorm,
-                    &self.jac,
-                    &self.r,
+                    &self.progress.jac,
+                    &self.progress.r,
                 )
                 // A tiny step under heavy damping is not convergence: the model has no
                 // usable descent left (e.g. the cost jumps where a node's sgn(x') flips).
@@ -274,20 +245,20 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for LevenbergMarquardt {
             self.nu *= 2.0;
             self.rejections += 1;
             if self.rejections >= self.settings.max_rejections || self.damping > 1e20 {
-                self.reason = Some(Termination::Stalled);
+                self.progress.reason = Some(Termination::Stalled);
             }
-            let c = self.accepted_cost;
+            let c = self.progress.accepted_cost;
             Ok((state.cost(c), None))
         }
     }
 
     fn terminate(&mut self, _state: &LocalState) -> TerminationStatus {
-        termination_status(self.reason)
+        termination_status(self.progress.reason)
     }
 }
 
 impl Outcome for LevenbergMarquardt {
     fn outcome(&self) -> SolverOutcome {
-        (self.accepted_cost, self.start_cost, self.reason, self.stats)
+        self.progress.outcome()
     }
 }
