@@ -403,7 +403,7 @@ fn page(runs: &[Run], tols: &[f64]) -> String {
     let _ = writeln!(
         s,
         "## The reference-free estimate\n\nThe approximation's own defect `R` propagated by \
-         the equation linearised along it (module docs of `oham_optim::estimate`), against the \
+         the equation linearised along it (the docs of `oham_optim::defect_error_estimate`), against the \
          true max error, over every covered run of a case:\n\n| case | estimate / true: min | max |\n|---|---|---|"
     );
     for (name, _, _) in CASES {

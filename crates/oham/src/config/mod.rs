@@ -11,7 +11,7 @@
 //! v0 = 0.1
 //! # law = "paper"  # the default (eq. (29)); or "bingham" with c0 = …, or "herschel-bulkley"
 //! #                # with consistency = …, flow_index = … (and optionally c0); added_mass = …
-//! #                # adds Li's fluid mass to any law (see oham_model::law)
+//! #                # adds Li's fluid mass to any law (see oham_model::DamperLaw)
 //! # … or instead a [dimensional] table: m, c_bar, mu_bar, k, alpha, beta, f0, A, v0_bar
 //! # (eq. (10)–(11); scaled by the corrected eq. (28), t = t̄·√(k/m))
 //! [time]
