@@ -136,6 +136,31 @@ pub trait DamperLaw: Send + Sync {
     fn dissipation(&self, v: f64, y: f64) -> f64 {
         general::dissipation(self, v, y)
     }
+
+    /// The damper's own force along a motion: the force the damper exerts, as a test rig
+    /// measures it, at acceleration `a`, velocity `v`, memory state `y` (the full
+    /// `∫ μ e^{−μ(t−τ)} v dτ`) and a value `s` of `sgn(v)`:
+    ///
+    /// ```text
+    /// F_d = m_f a + 2c y + c0 v + φ(|v|) s + f_d        (eqs. (2), (3), (7), (8), (10))
+    /// ```
+    ///
+    /// with the fluid mass `m_f = m_e − 1` (the effective mass beyond the unit body mass) and
+    /// the damper's force offset `f_d` ([`DamperLaw::damper_offset`]). The law's equation is
+    /// then `x'' + (g(x) − f_d) + F_d = 0`: the body's unit mass and spring on one side, the
+    /// damper on the other. Nothing in the solvers calls it (their residual and right-hand
+    /// side are unchanged, bit for bit); it is the definition `oham identify` fits to
+    /// measured forces, so that an identified law is the law `simulate` and `fit` run.
+    fn damper_force(&self, a: f64, v: f64, y: f64, s: f64) -> f64 {
+        (self.mass() - 1.0) * a + 2.0 * self.c() * y + self.dissipative_force(v, s)
+            + self.damper_offset()
+    }
+
+    /// The part of the restoring force `g(x)` that is the damper's own force offset `f_d`
+    /// (its `f0`, eq. (10)), not the spring's (default 0).
+    fn damper_offset(&self) -> f64 {
+        0.0
+    }
 }
 
 /// The algebraic structure of a law whose forces are sums of powers:
@@ -204,6 +229,10 @@ macro_rules! forward_law {
             }
             fn energy(&self, x: f64, v: f64, y: f64) -> f64 { (**self).energy(x, v, y) }
             fn dissipation(&self, v: f64, y: f64) -> f64 { (**self).dissipation(v, y) }
+            fn damper_force(&self, a: f64, v: f64, y: f64, s: f64) -> f64 {
+                (**self).damper_force(a, v, y, s)
+            }
+            fn damper_offset(&self) -> f64 { (**self).damper_offset() }
         }
     )*};
 }

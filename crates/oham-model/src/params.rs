@@ -416,6 +416,10 @@ impl DamperLaw for Params {
     fn viscous(&self) -> f64 {
         self.c0
     }
+    /// The damper's offset is `f0` (eq. (10)): [`DamperLaw::damper_force`] includes it.
+    fn damper_offset(&self) -> f64 {
+        self.f0
+    }
     fn restoring(&self, x: f64) -> f64 {
         x + self.alpha * x * x * x + self.f0
     }

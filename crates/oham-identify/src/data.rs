@@ -1,0 +1,639 @@
+//! Reading rig measurements: text columns, units, the scored window, derived velocity and
+//! acceleration, per-file conditions.
+//!
+//! A data file is text: one sample per line, fields separated by commas (if the line has one)
+//! or by white space, `#` starts a comment, blank lines are ignored. The first non-comment line
+//! is a header (and skipped) when none of its fields is a number. Every other rule is strict:
+//! a field that is not a number, NaN or an infinity, a row with another column count than the
+//! first data row, time that does not increase — each is an [`IdentifyError`] naming the file,
+//! the line and the column (field number, 1-based). Nothing is dropped or repaired.
+//!
+//! Values are converted to SI on reading (s, m, m/s, N); [`Units`] keeps the data's own units
+//! for the report.
+
+use crate::error::IdentifyError;
+use regex::Regex;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// What a column of a data file holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Column {
+    /// Time.
+    T,
+    /// Piston displacement.
+    X,
+    /// Piston velocity.
+    V,
+    /// Damper force.
+    F,
+    /// Ignored (`"_"`).
+    Skip,
+}
+
+/// A unit: its name as written and its value in SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unit {
+    /// The name, e.g. `"mm"`.
+    pub name: String,
+    /// SI value of one unit, e.g. `1e-3`.
+    pub si: f64,
+}
+
+/// The data's units. Velocity must be given in a unit of its own (`m/s` or `mm/s`); the
+/// parameters' data units are built from the force, displacement and time units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Units {
+    /// Time (`s`, `ms`).
+    pub t: Unit,
+    /// Displacement (`m`, `mm`).
+    pub x: Unit,
+    /// Velocity (`m/s`, `mm/s`).
+    pub v: Unit,
+    /// Force (`N`, `kN`).
+    pub f: Unit,
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        let u = |n: &str, si: f64| Unit {
+            name: n.to_string(),
+            si,
+        };
+        Units {
+            t: u("s", 1.0),
+            x: u("m", 1.0),
+            v: u("m/s", 1.0),
+            f: u("N", 1.0),
+        }
+    }
+}
+
+/// The known units of a quantity (`t`, `x`, `v`, `F`): `Some(SI value)` or `None`.
+pub fn unit_value(quantity: &str, name: &str) -> Option<f64> {
+    match (quantity, name) {
+        ("t", "s") | ("x", "m") | ("v", "m/s") | ("F", "N") => Some(1.0),
+        ("t", "ms") | ("x", "mm") | ("v", "mm/s") => Some(1e-3),
+        ("F", "kN") => Some(1e3),
+        _ => None,
+    }
+}
+
+/// How much of the record's start is left out of the score (the states are integrated
+/// through it all the same).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Skip {
+    /// This many excitation cycles.
+    Cycles(f64),
+    /// This many seconds.
+    Seconds(f64),
+}
+
+/// The local-polynomial (Savitzky–Golay) derivative: a least-squares polynomial of degree 2
+/// through the `2h + 1` samples around each one (shifted inwards at the ends of the record,
+/// on the actual sample times, so uneven sampling is handled), differentiated at the sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Differentiator {
+    /// Half-width `h` in samples; `None`: `max(2, ⌊samples per cycle / 40⌋)`.
+    pub half_width: Option<usize>,
+}
+
+impl Default for Differentiator {
+    fn default() -> Self {
+        Differentiator { half_width: None }
+    }
+}
+
+/// Everything the `[data]` table says about reading one file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataSpec {
+    /// Column meanings in order.
+    pub columns: Vec<Column>,
+    /// Units.
+    pub units: Units,
+    /// The start-up part left out of the score.
+    pub skip: Skip,
+    /// The derivative used where `v` (or the acceleration) is not measured.
+    pub differentiator: Differentiator,
+    /// Conditions from the file name.
+    pub from_name: Option<NamePattern>,
+    /// Conditions from the configuration, by file name (they win over the name pattern).
+    pub table: BTreeMap<String, BTreeMap<String, f64>>,
+}
+
+/// Conditions from a file name: a regex with named groups and the character that stands for
+/// the decimal point.
+#[derive(Debug, Clone)]
+pub struct NamePattern {
+    /// The pattern (searched in the file name without its directory).
+    pub regex: Regex,
+    /// The decimal-point stand-in (e.g. `'x'` in `0x25Hz`), if any.
+    pub decimal: Option<char>,
+}
+
+impl PartialEq for NamePattern {
+    fn eq(&self, o: &Self) -> bool {
+        self.regex.as_str() == o.regex.as_str() && self.decimal == o.decimal
+    }
+}
+
+/// One file's measurement in SI, with what was done to it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measurement {
+    /// The file.
+    pub path: PathBuf,
+    /// Time (s).
+    pub t: Vec<f64>,
+    /// Displacement (m).
+    pub x: Vec<f64>,
+    /// Velocity (m/s), measured or derived.
+    pub v: Vec<f64>,
+    /// Acceleration (m/s²), derived (when a law needs it), else empty.
+    pub a: Vec<f64>,
+    /// Force (N).
+    pub f: Vec<f64>,
+    /// The first scored sample.
+    pub scored_from: usize,
+    /// The excitation frequency (Hz) used for cycles and starts.
+    pub frequency: f64,
+    /// Conditions (`current`, `field`, `amplitude`, `frequency`, …) as given.
+    pub conditions: BTreeMap<String, f64>,
+    /// The steps taken on the data, in words (for the report).
+    pub notes: Vec<String>,
+    /// The data's units.
+    pub units: Units,
+}
+
+impl Measurement {
+    /// Samples in the scored window.
+    pub fn scored(&self) -> usize {
+        self.t.len() - self.scored_from
+    }
+}
+
+fn parse_fields(line: &str) -> Vec<&str> {
+    if line.contains(',') {
+        line.split(',').map(str::trim).collect()
+    } else {
+        line.split_whitespace().collect()
+    }
+}
+
+/// The numeric table of a data file: `(line number, fields)` per data row, header skipped.
+///
+/// # Errors
+/// [`IdentifyError::NotANumber`], [`IdentifyError::NotFinite`],
+/// [`IdentifyError::ColumnCount`] naming file, line and column.
+pub fn parse_table(path: &Path, text: &str) -> Result<Vec<(usize, Vec<f64>)>, IdentifyError> {
+    let mut rows: Vec<(usize, Vec<f64>)> = Vec::new();
+    let mut seen_first = false;
+    for (i, raw) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let fields = parse_fields(line);
+        if !seen_first {
+            seen_first = true;
+            if fields.iter().all(|f| f.parse::<f64>().is_err()) {
+                continue; // header line
+            }
+        }
+        if let Some((_, first)) = rows.first()
+            && first.len() != fields.len()
+        {
+            return Err(IdentifyError::ColumnCount {
+                path: path.to_path_buf(),
+                line: line_no,
+                column: first.len().min(fields.len()) + 1,
+                expected: first.len(),
+                found: fields.len(),
+            });
+        }
+        let mut values = Vec::with_capacity(fields.len());
+        for (j, f) in fields.iter().enumerate() {
+            let value: f64 = f.parse().map_err(|_| IdentifyError::NotANumber {
+                path: path.to_path_buf(),
+                line: line_no,
+                column: j + 1,
+                text: (*f).to_string(),
+            })?;
+            if !value.is_finite() {
+                return Err(IdentifyError::NotFinite {
+                    path: path.to_path_buf(),
+                    line: line_no,
+                    column: j + 1,
+                    value,
+                });
+            }
+            values.push(value);
+        }
+        rows.push((line_no, values));
+    }
+    Ok(rows)
+}
+
+/// Read and check one file (see the module docs); `need_acceleration` derives `a` from `v`.
+///
+/// # Errors
+/// Every bad-data rule of the module docs, plus [`IdentifyError::TooFewCycles`] and
+/// [`IdentifyError::NoFrequency`].
+pub fn read_measurement(
+    path: &Path,
+    spec: &DataSpec,
+    need_acceleration: bool,
+) -> Result<Measurement, IdentifyError> {
+    let text = std::fs::read_to_string(path).map_err(|source| IdentifyError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    measurement_from_text(path, &text, spec, need_acceleration)
+}
+
+/// [`read_measurement`] on a text already read.
+///
+/// # Errors
+/// As [`read_measurement`].
+pub fn measurement_from_text(
+    path: &Path,
+    text: &str,
+    spec: &DataSpec,
+    need_acceleration: bool,
+) -> Result<Measurement, IdentifyError> {
+    let rows = parse_table(path, text)?;
+    let first_line = rows.first().map_or(1, |r| r.0);
+    let ncols = rows.first().map_or(0, |r| r.1.len());
+    if ncols != spec.columns.len() {
+        return Err(IdentifyError::ColumnsConfig {
+            path: path.to_path_buf(),
+            line: first_line,
+            expected: spec.columns.len(),
+            found: ncols,
+        });
+    }
+    let idx = |c: Column| spec.columns.iter().position(|&k| k == c);
+    let (it, ix, iv, i_f) = (idx(Column::T), idx(Column::X), idx(Column::V), idx(Column::F));
+    let (Some(it), Some(ix), Some(i_f)) = (it, ix, i_f) else {
+        // The configuration's check guarantees t, x and F; keep the library total anyway.
+        return Err(IdentifyError::ColumnsConfig {
+            path: path.to_path_buf(),
+            line: first_line,
+            expected: spec.columns.len(),
+            found: ncols,
+        });
+    };
+    let u = &spec.units;
+    let mut t = Vec::with_capacity(rows.len());
+    let mut x = Vec::with_capacity(rows.len());
+    let mut f = Vec::with_capacity(rows.len());
+    let mut v = Vec::with_capacity(if iv.is_some() { rows.len() } else { 0 });
+    for (k, (line, r)) in rows.iter().enumerate() {
+        let tk = r[it] * u.t.si;
+        if k > 0 && tk <= t[k - 1] {
+            return Err(IdentifyError::TimeNotIncreasing {
+                path: path.to_path_buf(),
+                line: *line,
+                column: it + 1,
+                previous: rows[k - 1].1[it],
+                value: r[it],
+            });
+        }
+        t.push(tk);
+        x.push(r[ix] * u.x.si);
+        f.push(r[i_f] * u.f.si);
+        if let Some(iv) = iv {
+            v.push(r[iv] * u.v.si);
+        }
+    }
+    let mut notes = Vec::new();
+    let mut conditions = conditions_for(path, spec)?;
+    let (frequency, how) = match conditions.get("frequency") {
+        Some(&fr) if fr > 0.0 && fr.is_finite() => (fr, "given"),
+        _ => (
+            estimate_frequency(&t, &x).ok_or_else(|| IdentifyError::NoFrequency {
+                path: path.to_path_buf(),
+            })?,
+            "estimated from the mean-level crossings of x",
+        ),
+    };
+    notes.push(format!("excitation frequency {frequency:.6} Hz ({how})"));
+    let n = t.len();
+    let per_cycle = if n > 1 {
+        (n - 1) as f64 / ((t[n - 1] - t[0]) * frequency)
+    } else {
+        0.0
+    };
+    let h = spec
+        .differentiator
+        .half_width
+        .unwrap_or_else(|| ((per_cycle / 40.0).floor() as usize).max(2));
+    if iv.is_none() {
+        v = local_derivatives(&t, &x, h).0;
+        notes.push(format!(
+            "velocity derived from x: local quadratic least squares (Savitzky–Golay) over {} samples",
+            2 * h + 1
+        ));
+    }
+    let a = if need_acceleration {
+        notes.push(format!(
+            "acceleration derived from v: local quadratic least squares (Savitzky–Golay) over {} samples",
+            2 * h + 1
+        ));
+        local_derivatives(&t, &v, h).0
+    } else {
+        Vec::new()
+    };
+    let skip_s = match spec.skip {
+        Skip::Cycles(c) => c / frequency,
+        Skip::Seconds(s) => s,
+    };
+    let t_skip = t.first().copied().unwrap_or(0.0) + skip_s;
+    let scored_from = t.partition_point(|&tk| tk < t_skip);
+    let dt_mean = if n > 1 {
+        (t[n - 1] - t[0]) / (n - 1) as f64
+    } else {
+        0.0
+    };
+    let cycles = if scored_from < n {
+        (t[n - 1] - t[scored_from] + dt_mean) * frequency
+    } else {
+        0.0
+    };
+    if cycles < 1.0 - 1e-9 {
+        return Err(IdentifyError::TooFewCycles {
+            path: path.to_path_buf(),
+            cycles,
+        });
+    }
+    if scored_from > 0 {
+        notes.push(format!(
+            "samples before t = {:.6} s ({} samples) integrated but not scored",
+            t[scored_from], scored_from
+        ));
+    }
+    conditions.entry("frequency".into()).or_insert(frequency);
+    Ok(Measurement {
+        path: path.to_path_buf(),
+        t,
+        x,
+        v,
+        a,
+        f,
+        scored_from,
+        frequency,
+        conditions,
+        notes,
+        units: spec.units.clone(),
+    })
+}
+
+/// The conditions of a file: the name pattern's groups, overridden by the config's table.
+///
+/// # Errors
+/// [`IdentifyError::BadCondition`] for a captured text that is no number.
+pub fn conditions_for(path: &Path, spec: &DataSpec) -> Result<BTreeMap<String, f64>, IdentifyError> {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let mut out = BTreeMap::new();
+    if let Some(p) = &spec.from_name
+        && let Some(caps) = p.regex.captures(&name)
+    {
+        for g in p.regex.capture_names().flatten() {
+            if let Some(m) = caps.name(g) {
+                let text = match p.decimal {
+                    Some(d) => m.as_str().replace(d, "."),
+                    None => m.as_str().to_string(),
+                };
+                let value: f64 = text.parse().map_err(|_| IdentifyError::BadCondition {
+                    path: path.to_path_buf(),
+                    name: g.to_string(),
+                    text: m.as_str().to_string(),
+                })?;
+                out.insert(g.to_string(), value);
+            }
+        }
+    }
+    if let Some(table) = spec.table.get(&name) {
+        for (k, v) in table {
+            out.insert(k.clone(), *v);
+        }
+    }
+    Ok(out)
+}
+
+/// The excitation frequency from the upward crossings of `x`'s mean level (linear
+/// interpolation between samples): `(crossings − 1) / (last − first)`; `None` with fewer than
+/// two crossings.
+pub fn estimate_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
+    if x.len() < 3 {
+        return None;
+    }
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let mid = 0.5 * (lo + hi);
+    // Hysteresis of 10 % of the range keeps noise from adding crossings.
+    let band = 0.1 * (hi - lo);
+    let mut armed = false;
+    let mut crossings = Vec::new();
+    for k in 1..x.len() {
+        if x[k - 1] < mid - band {
+            armed = true;
+        }
+        if armed && x[k - 1] < mid && x[k] >= mid {
+            let s = (mid - x[k - 1]) / (x[k] - x[k - 1]);
+            crossings.push(t[k - 1] + s * (t[k] - t[k - 1]));
+            armed = false;
+        }
+    }
+    if crossings.len() < 2 {
+        return None;
+    }
+    let span = crossings[crossings.len() - 1] - crossings[0];
+    (span > 0.0).then(|| (crossings.len() - 1) as f64 / span)
+}
+
+/// First and second derivatives of `y(t)` by the local quadratic least-squares fit over the
+/// `2h + 1` samples around each sample (the window is shifted inwards at the record's ends;
+/// `h` is reduced to fit a record shorter than `2h + 1`). Returns `(y', y'')`.
+///
+/// On even sampling `dt` the derivative of a sinusoid `sin ωt` is `ω cos ωt` times
+/// [`sg_gain`]`(ωdt, h)` (a symmetric window), and white noise of standard deviation `σ` on `y`
+/// gives a derivative noise of standard deviation [`sg_noise_gain`]`(h)·σ/dt`: the noise is
+/// averaged down, not amplified as by a difference quotient (`σ/dt·√2/2`).
+pub fn local_derivatives(t: &[f64], y: &[f64], h: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = t.len();
+    let mut d1 = vec![0.0; n];
+    let mut d2 = vec![0.0; n];
+    if n < 3 {
+        if n == 2 {
+            let s = (y[1] - y[0]) / (t[1] - t[0]);
+            d1 = vec![s, s];
+        }
+        return (d1, d2);
+    }
+    let h = h.min((n - 1) / 2).max(1);
+    let w = 2 * h + 1;
+    for i in 0..n {
+        let lo = i.saturating_sub(h).min(n - w);
+        let hi = lo + w;
+        let scale = (t[hi - 1] - t[lo]).max(f64::MIN_POSITIVE);
+        // Normal equations of y ≈ b0 + b1 τ + b2 τ², τ = (t_j − t_i)/scale.
+        let mut m = [[0.0f64; 3]; 3];
+        let mut r = [0.0f64; 3];
+        for j in lo..hi {
+            let tau = (t[j] - t[i]) / scale;
+            let p = [1.0, tau, tau * tau];
+            for a in 0..3 {
+                r[a] += p[a] * y[j];
+                for b in 0..3 {
+                    m[a][b] += p[a] * p[b];
+                }
+            }
+        }
+        let b = solve3(m, r);
+        d1[i] = b[1] / scale;
+        d2[i] = 2.0 * b[2] / (scale * scale);
+    }
+    (d1, d2)
+}
+
+/// Gaussian elimination with partial pivoting for a 3×3 system.
+fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
+    for c in 0..3 {
+        let p = (c..3)
+            .max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))
+            .unwrap_or(c);
+        m.swap(c, p);
+        r.swap(c, p);
+        let d = m[c][c];
+        if d == 0.0 {
+            continue;
+        }
+        for k in c + 1..3 {
+            let f = m[k][c] / d;
+            for j in c..3 {
+                m[k][j] -= f * m[c][j];
+            }
+            r[k] -= f * r[c];
+        }
+    }
+    let mut x = [0.0; 3];
+    for c in (0..3).rev() {
+        let s: f64 = (c + 1..3).map(|j| m[c][j] * x[j]).sum();
+        x[c] = if m[c][c] == 0.0 { 0.0 } else { (r[c] - s) / m[c][c] };
+    }
+    x
+}
+
+/// The gain of the symmetric local-quadratic derivative on `sin(ωt)` sampled at `θ = ω dt`:
+/// `Σ_j j sin(jθ) / (θ Σ_j j²)`, `j = −h..h` (1 for `θ → 0`).
+pub fn sg_gain(theta: f64, h: usize) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for j in 1..=h {
+        let j = j as f64;
+        num += 2.0 * j * (j * theta).sin();
+        den += 2.0 * j * j;
+    }
+    num / (theta * den)
+}
+
+/// The noise gain of the symmetric local-quadratic derivative: white noise `σ` on `y` gives
+/// derivative noise `σ/dt · (Σ_j j²)^{−1/2}`, `j = −h..h`.
+pub fn sg_noise_gain(h: usize) -> f64 {
+    let s: f64 = (1..=h).map(|j| 2.0 * (j * j) as f64).sum();
+    1.0 / s.sqrt()
+}
+
+/// The files a glob names, relative to `base`: `*` and `?` match within one path component;
+/// sorted, without duplicates.
+///
+/// # Errors
+/// [`IdentifyError::NoFiles`] if nothing matches.
+pub fn expand_glob(base: &Path, pattern: &str) -> Result<Vec<PathBuf>, IdentifyError> {
+    let pat = Path::new(pattern);
+    let mut current: Vec<PathBuf> = vec![if pat.is_absolute() {
+        PathBuf::from("/")
+    } else {
+        base.to_path_buf()
+    }];
+    for comp in pat.components() {
+        use std::path::Component;
+        let part = match comp {
+            Component::Normal(p) => p.to_string_lossy().into_owned(),
+            Component::ParentDir => "..".into(),
+            Component::CurDir | Component::RootDir | Component::Prefix(_) => continue,
+        };
+        let mut next = Vec::new();
+        for dir in &current {
+            if part.contains(['*', '?']) {
+                let Ok(entries) = std::fs::read_dir(dir) else {
+                    continue;
+                };
+                let mut names: Vec<String> = entries
+                    .filter_map(Result::ok)
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .filter(|n| !n.starts_with('.') && wildcard(&part, n))
+                    .collect();
+                names.sort();
+                next.extend(names.into_iter().map(|n| dir.join(n)));
+            } else {
+                let p = dir.join(&part);
+                if p.exists() {
+                    next.push(p);
+                }
+            }
+        }
+        current = next;
+    }
+    current.retain(|p| p.is_file());
+    current.sort();
+    current.dedup();
+    if current.is_empty() {
+        return Err(IdentifyError::NoFiles {
+            pattern: pattern.to_string(),
+        });
+    }
+    Ok(current)
+}
+
+/// `*` (any run) and `?` (one character) wildcard match of a whole name.
+fn wildcard(pattern: &str, name: &str) -> bool {
+    let p: Vec<char> = pattern.chars().collect();
+    let s: Vec<char> = name.chars().collect();
+    let (mut i, mut j, mut star, mut mark) = (0usize, 0usize, None::<usize>, 0usize);
+    while j < s.len() {
+        if i < p.len() && (p[i] == '?' || p[i] == s[j]) {
+            i += 1;
+            j += 1;
+        } else if i < p.len() && p[i] == '*' {
+            star = Some(i);
+            mark = j;
+            i += 1;
+        } else if let Some(st) = star {
+            i = st + 1;
+            mark += 1;
+            j = mark;
+        } else {
+            return false;
+        }
+    }
+    while i < p.len() && p[i] == '*' {
+        i += 1;
+    }
+    i == p.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wildcard;
+
+    #[test]
+    fn wildcards_match_whole_names() {
+        assert!(wildcard("*.txt", "25mm0x25Hz1A.txt"));
+        assert!(wildcard("*Hz?A.txt", "25mm0x25Hz1A.txt"));
+        assert!(!wildcard("*.csv", "a.txt"));
+        assert!(!wildcard("a?", "a"));
+        assert!(wildcard("*", ""));
+    }
+}

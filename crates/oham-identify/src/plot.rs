@@ -1,0 +1,297 @@
+//! SVG figures (plotters, SVG backend): per file the measured and model force against
+//! displacement, velocity and time, and the residual; a summary of NRMSE per law and file;
+//! the field dependence with error bars. Figures are returned as SVG text; the caller writes
+//! them.
+
+use crate::data::Measurement;
+use crate::error::IdentifyError;
+use crate::field::FieldFit;
+use crate::fit::LawFit;
+use crate::report::FileReport;
+use oham_model::field_dependent;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = 0.05 * (hi - lo).max(1e-12 * hi.abs().max(1.0));
+    (lo - pad, hi + pad)
+}
+
+/// One curve of a panel.
+struct Curve<'a> {
+    xs: &'a [f64],
+    ys: &'a [f64],
+    color: RGBColor,
+    label: String,
+}
+
+fn panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    caption: &str,
+    (xd, yd): (&str, &str),
+    curves: &[Curve<'_>],
+    name: &Path,
+) -> Result<(), IdentifyError> {
+    let e = |x: &dyn std::fmt::Display| IdentifyError::Plot {
+        path: name.to_path_buf(),
+        message: x.to_string(),
+    };
+    let (x0, x1) = range(curves.iter().flat_map(|c| c.xs.iter().copied()));
+    let (y0, y1) = range(curves.iter().flat_map(|c| c.ys.iter().copied()));
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 15))
+        .margin(8)
+        .x_label_area_size(32)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc(xd)
+        .y_desc(yd)
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(|x| e(&x))?;
+    for c in curves {
+        let color = c.color;
+        chart
+            .draw_series(LineSeries::new(
+                c.xs.iter().copied().zip(c.ys.iter().copied()),
+                color.stroke_width(1),
+            ))
+            .map_err(|x| e(&x))?
+            .label(c.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+    }
+    if curves.len() > 1 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|x| e(&x))?;
+    }
+    Ok(())
+}
+
+/// The four panels of one file with the law `fit` (typically the best by BIC), over the
+/// scored window, in the data's units.
+///
+/// # Errors
+/// [`IdentifyError::Plot`] if drawing fails.
+pub fn file_figure(m: &Measurement, fit: &LawFit, name: &Path) -> Result<String, IdentifyError> {
+    let mut svg = String::new();
+    {
+        let e = |x: &dyn std::fmt::Display| IdentifyError::Plot {
+            path: name.to_path_buf(),
+            message: x.to_string(),
+        };
+        let root = SVGBackend::with_string(&mut svg, (1100, 800)).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(&x))?;
+        let title = format!(
+            "{} — {} (NRMSE {:.4})",
+            m.path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+            fit.spec.label(),
+            fit.nrmse
+        );
+        let root = root.titled(&title, ("sans-serif", 18)).map_err(|x| e(&x))?;
+        let areas = root.split_evenly((2, 2));
+        let r = m.scored_from..m.t.len();
+        let u = &m.units;
+        let sc = |v: &[f64], k: f64| -> Vec<f64> { v[r.clone()].iter().map(|a| a / k).collect() };
+        let (t, x, v, f, g) = (
+            sc(&m.t, u.t.si),
+            sc(&m.x, u.x.si),
+            sc(&m.v, u.v.si),
+            sc(&m.f, u.f.si),
+            sc(&fit.model, u.f.si),
+        );
+        let res: Vec<f64> = f.iter().zip(&g).map(|(a, b)| a - b).collect();
+        let fl = format!("F [{}]", u.f.name);
+        let grey = RGBColor(150, 150, 150);
+        let red = RGBColor(200, 30, 30);
+        let two = |xs: &[f64]| {
+            vec![
+                (xs.to_vec(), f.clone(), grey, "measured".to_string()),
+                (xs.to_vec(), g.clone(), red, fit.spec.label()),
+            ]
+        };
+        for (area, caption, xd, data) in [
+            (&areas[0], "force against displacement", format!("x [{}]", u.x.name), two(&x)),
+            (&areas[1], "force against velocity", format!("v [{}]", u.v.name), two(&v)),
+            (&areas[2], "force against time", format!("t [{}]", u.t.name), two(&t)),
+            (
+                &areas[3],
+                "residual (measured − model)",
+                format!("t [{}]", u.t.name),
+                vec![(t.clone(), res.clone(), BLACK, "residual".to_string())],
+            ),
+        ] {
+            let curves: Vec<Curve<'_>> = data
+                .iter()
+                .map(|(xs, ys, c, l)| Curve {
+                    xs,
+                    ys,
+                    color: *c,
+                    label: l.clone(),
+                })
+                .collect();
+            panel(area, caption, (&xd, &fl), &curves, name)?;
+        }
+        root.present().map_err(|x| e(&x))?;
+    }
+    Ok(svg)
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+/// NRMSE per law (one line each) across files (x axis: file index, in report order).
+///
+/// # Errors
+/// [`IdentifyError::Plot`] if drawing fails.
+pub fn summary_figure(files: &[FileReport], name: &Path) -> Result<String, IdentifyError> {
+    let mut svg = String::new();
+    {
+        let e = |x: &dyn std::fmt::Display| IdentifyError::Plot {
+            path: name.to_path_buf(),
+            message: x.to_string(),
+        };
+        let root = SVGBackend::with_string(&mut svg, (900, 550)).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(&x))?;
+        let mut laws: Vec<String> = Vec::new();
+        for f in files {
+            for fit in &f.fits {
+                if !laws.contains(&fit.law) {
+                    laws.push(fit.law.clone());
+                }
+            }
+        }
+        let ymax = files
+            .iter()
+            .flat_map(|f| f.fits.iter().map(|x| x.nrmse))
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, f64::max)
+            .max(1e-6);
+        let n = files.len().max(1);
+        let mut chart = ChartBuilder::on(&root)
+            .caption("NRMSE per law and file (lower is better)", ("sans-serif", 17))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), 0.0f64..ymax * 1.1)
+            .map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .x_desc("file (report order)")
+            .y_desc("NRMSE")
+            .x_labels(n.min(20))
+            .x_label_formatter(&|v| format!("{}", v.round() as i64))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(|x| e(&x))?;
+        for (li, law) in laws.iter().enumerate() {
+            let color = PALETTE[li % PALETTE.len()];
+            let pts: Vec<(f64, f64)> = files
+                .iter()
+                .enumerate()
+                .filter_map(|(i, f)| {
+                    f.fits
+                        .iter()
+                        .find(|x| &x.law == law)
+                        .map(|x| (i as f64, x.nrmse))
+                })
+                .collect();
+            chart
+                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+                .map_err(|x| e(&x))?
+                .label(law.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                .map_err(|x| e(&x))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|x| e(&x))?;
+        root.present().map_err(|x| e(&x))?;
+    }
+    Ok(svg)
+}
+
+/// Each file's value with its error bar (±1 standard error) and the fitted eq. (4).
+///
+/// # Errors
+/// [`IdentifyError::Plot`] if drawing fails.
+pub fn field_figure(f: &FieldFit, name: &Path) -> Result<String, IdentifyError> {
+    let mut svg = String::new();
+    {
+        let e = |x: &dyn std::fmt::Display| IdentifyError::Plot {
+            path: name.to_path_buf(),
+            message: x.to_string(),
+        };
+        let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(&x))?;
+        let bmax = f.points.iter().map(|p| p.b).fold(0.0f64, f64::max).max(1e-9) * 1.1;
+        let (y0, y1) = range(f.points.iter().flat_map(|p| {
+            [p.value - p.std_error, p.value + p.std_error]
+        }).chain([f.zero, f.saturated]));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("{} of {}: eq. (4) against {}", f.parameter, f.law, f.variable),
+                ("sans-serif", 17),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0f64..bmax, y0..y1)
+            .map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .x_desc(if f.variable == "current" { "current I [A]" } else { "field B" })
+            .y_desc(format!("{} [{}]", f.parameter, f.unit))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(|x| e(&x))?;
+        let curve: Vec<(f64, f64)> = (0..=200)
+            .map(|i| {
+                let b = bmax * i as f64 / 200.0;
+                (b, field_dependent(b, f.rate, f.zero, f.saturated))
+            })
+            .collect();
+        chart
+            .draw_series(LineSeries::new(curve, RGBColor(200, 30, 30).stroke_width(2)))
+            .map_err(|x| e(&x))?;
+        for p in &f.points {
+            chart
+                .draw_series(LineSeries::new(
+                    [(p.b, p.value - p.std_error), (p.b, p.value + p.std_error)],
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(|x| e(&x))?;
+            chart
+                .draw_series([Circle::new((p.b, p.value), 4, BLACK.filled())])
+                .map_err(|x| e(&x))?;
+        }
+        root.present().map_err(|x| e(&x))?;
+    }
+    Ok(svg)
+}

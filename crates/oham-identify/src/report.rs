@@ -1,0 +1,256 @@
+//! The report: JSON for machines (keys as in issue 20's interface), Markdown for people.
+
+use crate::data::{Measurement, Units};
+use crate::field::FieldFit;
+use crate::fit::LawFit;
+use crate::laws::Dims;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The statement every report carries about its standard errors.
+pub const ASSUMPTION: &str = "standard errors from the Jacobian at the optimum and the residual variance \
+(cov = s² (JᵀJ)⁻¹, s² = SSR/(N − k)): they assume independent, equal-variance errors in F only; \
+a large lag-1 autocorrelation of the residual means the law misses structure and the errors are too small; \
+errors in x and v (errors in variables) are not covered";
+
+/// One parameter in the report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParamReport {
+    /// Value in the data's units.
+    pub value: f64,
+    /// Standard error in the data's units (`null` at a bound).
+    pub std_error: Option<f64>,
+    /// The data unit.
+    pub unit: String,
+    /// Value in SI.
+    pub value_si: f64,
+    /// Standard error in SI.
+    pub std_error_si: Option<f64>,
+    /// The SI unit.
+    pub unit_si: String,
+}
+
+/// One law's fit in the report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitReport {
+    /// The law's label (`"bingham+memory"`).
+    pub law: String,
+    /// Parameters by name.
+    pub parameters: BTreeMap<String, ParamReport>,
+    /// RMSE / max|F| over the scored window.
+    pub nrmse: f64,
+    /// R² over the scored window.
+    pub r2: f64,
+    /// Akaike's criterion.
+    pub aic: f64,
+    /// Schwarz's criterion.
+    pub bic: f64,
+    /// Lag-1 autocorrelation of the residual.
+    pub lag1_autocorrelation: f64,
+    /// The solver's own criterion met.
+    pub converged: bool,
+    /// Trial steps of the best start.
+    pub iterations: u64,
+    /// Starts.
+    pub starts: usize,
+    /// Residual evaluations, all starts.
+    pub evaluations: u64,
+    /// Parameters on their bound (no standard error).
+    pub at_bound: Vec<String>,
+    /// Whether `oham simulate` can run this law (no internal state).
+    pub simulable: bool,
+}
+
+/// One file in the report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FileReport {
+    /// The file as found by the glob.
+    pub file: String,
+    /// Conditions (current, frequency, …).
+    pub conditions: BTreeMap<String, f64>,
+    /// Samples read.
+    pub samples: usize,
+    /// The first scored sample (0-based).
+    pub scored_from: usize,
+    /// The steps taken on the data.
+    pub notes: Vec<String>,
+    /// One entry per law.
+    pub fits: Vec<FitReport>,
+    /// The best law by BIC.
+    pub best: String,
+}
+
+/// The whole report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// Per file.
+    pub files: Vec<FileReport>,
+    /// Eq. (4) fits.
+    pub field: Vec<FieldFit>,
+    /// What the standard errors assume.
+    pub assumption: String,
+}
+
+/// The unit string of `dims` from base names, e.g. `N s/mm`, `N (s/mm)^0.5`.
+pub fn unit_string(d: &Dims, f: &str, l: &str, t: &str) -> String {
+    let mut num = Vec::new();
+    let mut den = Vec::new();
+    for (name, e) in [(f, d.f), (l, d.l), (t, d.t)] {
+        if e == 0.0 {
+            continue;
+        }
+        let a = e.abs();
+        let s = if a == 1.0 {
+            name.to_string()
+        } else if a.fract() == 0.0 {
+            format!("{name}^{a}")
+        } else {
+            format!("{name}^{a:.4}")
+        };
+        if e > 0.0 { num.push(s) } else { den.push(s) }
+    }
+    match (num.is_empty(), den.is_empty()) {
+        (true, true) => "1".into(),
+        (false, true) => num.join(" "),
+        (true, false) => format!("1/({})", den.join(" ")),
+        (false, false) => {
+            if den.len() == 1 {
+                format!("{}/{}", num.join(" "), den[0])
+            } else {
+                format!("{}/({})", num.join(" "), den.join(" "))
+            }
+        }
+    }
+}
+
+/// SI per data unit of a parameter of dimension `d`.
+pub fn data_factor(d: &Dims, u: &Units) -> f64 {
+    u.f.si.powf(d.f) * u.x.si.powf(d.l) * u.t.si.powf(d.t)
+}
+
+/// A law fit in the report's terms.
+pub fn fit_report(fit: &LawFit, units: &Units) -> FitReport {
+    let mut parameters = BTreeMap::new();
+    let mut at_bound = Vec::new();
+    for e in &fit.estimates {
+        let d = fit.spec.dims(e.name, &fit.theta);
+        let k = data_factor(&d, units);
+        parameters.insert(
+            e.name.to_string(),
+            ParamReport {
+                value: e.value / k,
+                std_error: e.std_error.map(|s| s / k),
+                unit: unit_string(&d, &units.f.name, &units.x.name, &units.t.name),
+                value_si: e.value,
+                std_error_si: e.std_error,
+                unit_si: unit_string(&d, "N", "m", "s"),
+            },
+        );
+        if e.at_bound {
+            at_bound.push(e.name.to_string());
+        }
+    }
+    FitReport {
+        law: fit.spec.label(),
+        parameters,
+        nrmse: fit.nrmse,
+        r2: fit.r2,
+        aic: fit.aic,
+        bic: fit.bic,
+        lag1_autocorrelation: fit.lag1,
+        converged: fit.converged,
+        iterations: fit.iterations,
+        starts: fit.starts,
+        evaluations: fit.evaluations,
+        at_bound,
+        simulable: !fit.spec.kind.has_internal_state(),
+    }
+}
+
+/// A file's report from its fits (the best by BIC; ties to the first).
+pub fn file_report(m: &Measurement, fits: &[LawFit]) -> FileReport {
+    let reports: Vec<FitReport> = fits.iter().map(|f| fit_report(f, &m.units)).collect();
+    let best = reports
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.bic.is_finite())
+        .min_by(|a, b| a.1.bic.total_cmp(&b.1.bic).then(a.0.cmp(&b.0)))
+        .map(|(_, r)| r.law.clone())
+        .unwrap_or_default();
+    FileReport {
+        file: m.path.display().to_string(),
+        conditions: m.conditions.clone(),
+        samples: m.t.len(),
+        scored_from: m.scored_from,
+        notes: m.notes.clone(),
+        fits: reports,
+        best,
+    }
+}
+
+fn fmt_se(v: f64, se: Option<f64>) -> String {
+    match se {
+        Some(s) => format!("{v:.5} ± {s:.2e}"),
+        None => format!("{v:.5} (at bound or no s.e.)"),
+    }
+}
+
+/// The Markdown report.
+pub fn markdown(r: &Report) -> String {
+    let mut s = String::from("# Damper identification\n\n");
+    s.push_str(&format!("_{}._\n\n", r.assumption));
+    for f in &r.files {
+        s.push_str(&format!("## {}\n\n", f.file));
+        let cond: Vec<String> = f.conditions.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        s.push_str(&format!(
+            "{} samples, scored from sample {}; conditions: {}.\n\n",
+            f.samples,
+            f.scored_from,
+            if cond.is_empty() { "none".into() } else { cond.join(", ") }
+        ));
+        for n in &f.notes {
+            s.push_str(&format!("- {n}\n"));
+        }
+        s.push_str("\n| law | NRMSE | R² | AIC | BIC | lag-1 | converged | parameters (data units) |\n");
+        s.push_str("|:--|--:|--:|--:|--:|--:|:--|:--|\n");
+        for fit in &f.fits {
+            let params: Vec<String> = fit
+                .parameters
+                .iter()
+                .map(|(k, p)| format!("{k} = {} {}", fmt_se(p.value, p.std_error), p.unit))
+                .collect();
+            let name = if fit.law == f.best {
+                format!("**{}** (best by BIC)", fit.law)
+            } else {
+                fit.law.clone()
+            };
+            s.push_str(&format!(
+                "| {name} | {:.5} | {:.5} | {:.1} | {:.1} | {:.3} | {} | {} |\n",
+                fit.nrmse,
+                fit.r2,
+                fit.aic,
+                fit.bic,
+                fit.lag1_autocorrelation,
+                if fit.converged { "yes" } else { "no" },
+                params.join("; ")
+            ));
+        }
+        s.push('\n');
+    }
+    if !r.field.is_empty() {
+        s.push_str("## Field dependence, eq. (4)\n\n| law | parameter | zero | saturated | rate | variable | converged |\n|:--|:--|--:|--:|--:|:--|:--|\n");
+        for f in &r.field {
+            s.push_str(&format!(
+                "| {} | {} | {} | {} | {} | {} | {} |\n",
+                f.law,
+                f.parameter,
+                fmt_se(f.zero, f.zero_std_error),
+                fmt_se(f.saturated, f.saturated_std_error),
+                fmt_se(f.rate, f.rate_std_error),
+                f.variable,
+                if f.converged { "yes" } else { "no" }
+            ));
+        }
+    }
+    s
+}

@@ -1,0 +1,243 @@
+//! What `oham identify` does, as a library call: read the config and the files, fit every
+//! law to every file, the field dependence across files, the figures and the emitted config;
+//! return it all for the caller to write.
+
+use crate::config::{Config, FieldSpec};
+use crate::data::{Measurement, read_measurement};
+use crate::emit::{EmitOptions, emit_config};
+use crate::error::IdentifyError;
+use crate::field::{FieldFit, FieldPoint, fit_field};
+use crate::fit::{FitSettings, LawFit, fit_law};
+use crate::laws::LawSpec;
+use crate::report::{ASSUMPTION, FileReport, Report, data_factor, file_report, markdown, unit_string};
+use std::path::{Path, PathBuf};
+
+/// `--emit-config`'s request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmitRequest {
+    /// The user's mass, spring and initial state.
+    pub options: EmitOptions,
+    /// The coil current to emit at: the file with the nearest current is used, and the
+    /// field-dependent parameters (if `[identify] field` names this law) are evaluated by
+    /// eq. (4) at it. `None`: the first file.
+    pub current: Option<f64>,
+    /// The law's label; `None`: the best simulable law by BIC on that file.
+    pub law: Option<String>,
+}
+
+/// Options of a run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct IdentifyOptions {
+    /// Replace the config's laws (`--law`).
+    pub laws: Option<Vec<LawSpec>>,
+    /// Draw the figures (`--plot`).
+    pub plot: bool,
+    /// Emit a simulation config (`--emit-config`).
+    pub emit: Option<EmitRequest>,
+    /// Fit settings.
+    pub settings: FitSettings,
+}
+
+/// Everything a run produced, for the caller to write.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The report (JSON via serde).
+    pub report: Report,
+    /// The same as Markdown.
+    pub markdown: String,
+    /// `(file name, SVG)` of every figure (empty without `plot`).
+    pub figures: Vec<(String, String)>,
+    /// The emitted TOML, if asked.
+    pub emitted: Option<String>,
+    /// The measurements as read (SI).
+    pub measurements: Vec<Measurement>,
+    /// The fits, per file, in law order.
+    pub fits: Vec<Vec<LawFit>>,
+}
+
+/// Run the identification of the config at `config_path` (see the module docs).
+///
+/// # Errors
+/// Any [`IdentifyError`]: input errors name file, line and column.
+pub fn identify(config_path: &Path, opts: &IdentifyOptions) -> Result<Outcome, IdentifyError> {
+    let mut config = Config::from_file(config_path)?;
+    if let Some(l) = &opts.laws {
+        config.laws = l.clone();
+        if let Some(f) = &config.field
+            && !config.laws.contains(&f.law)
+        {
+            config.field = None;
+        }
+    }
+    identify_config(&config, opts)
+}
+
+/// [`identify`] on a parsed config.
+///
+/// # Errors
+/// As [`identify`].
+pub fn identify_config(config: &Config, opts: &IdentifyOptions) -> Result<Outcome, IdentifyError> {
+    let need_a = config.laws.iter().any(|l| l.inertia);
+    let mut measurements = Vec::new();
+    for f in &config.files {
+        measurements.push(read_measurement(f, &config.data, need_a)?);
+    }
+    let mut fits = Vec::new();
+    let mut files: Vec<FileReport> = Vec::new();
+    for m in &measurements {
+        let mut per = Vec::new();
+        for law in &config.laws {
+            per.push(fit_law(m, law, &opts.settings)?);
+        }
+        files.push(file_report(m, &per));
+        fits.push(per);
+    }
+    let field = match &config.field {
+        Some(spec) => field_fits(spec, &measurements, &fits)?,
+        None => Vec::new(),
+    };
+    let report = Report {
+        files,
+        field,
+        assumption: ASSUMPTION.to_string(),
+    };
+    let mut figures = Vec::new();
+    if opts.plot {
+        for (i, (m, per)) in measurements.iter().zip(&fits).enumerate() {
+            let best = &report.files[i].best;
+            if let Some(fit) = per.iter().find(|f| &f.spec.label() == best) {
+                let stem = m
+                    .path
+                    .file_stem()
+                    .map_or_else(|| format!("file{i}"), |s| s.to_string_lossy().into_owned());
+                let name = format!("{stem}.svg");
+                let svg = crate::plot::file_figure(m, fit, Path::new(&name))?;
+                figures.push((name, svg));
+            }
+        }
+        let name = "nrmse.svg".to_string();
+        figures.push((
+            name.clone(),
+            crate::plot::summary_figure(&report.files, Path::new(&name))?,
+        ));
+        for f in &report.field {
+            let name = format!("field-{}-{}.svg", f.law, f.parameter);
+            figures.push((name.clone(), crate::plot::field_figure(f, Path::new(&name))?));
+        }
+    }
+    let emitted = match &opts.emit {
+        Some(req) => Some(emit(req, config, &measurements, &fits, &report)?),
+        None => None,
+    };
+    Ok(Outcome {
+        markdown: markdown(&report),
+        report,
+        figures,
+        emitted,
+        measurements,
+        fits,
+    })
+}
+
+/// Eq. (4) for each named parameter across the files.
+fn field_fits(
+    spec: &FieldSpec,
+    ms: &[Measurement],
+    fits: &[Vec<LawFit>],
+) -> Result<Vec<FieldFit>, IdentifyError> {
+    let use_field = ms.iter().all(|m| m.conditions.contains_key("field"));
+    let variable = if use_field { "field" } else { "current" };
+    let mut out = Vec::new();
+    for name in &spec.parameters {
+        let mut pts = Vec::new();
+        let mut unit = String::new();
+        for (m, per) in ms.iter().zip(fits) {
+            let b = *m
+                .conditions
+                .get(variable)
+                .ok_or_else(|| IdentifyError::NoCurrent {
+                    path: m.path.clone(),
+                })?;
+            let Some(fit) = per.iter().find(|f| f.spec == spec.law) else {
+                continue;
+            };
+            let Some(e) = fit.estimates.iter().find(|e| e.name == name) else {
+                return Err(IdentifyError::UnknownParameter {
+                    law: spec.law.label(),
+                    name: name.clone(),
+                });
+            };
+            let d = fit.spec.dims(name, &fit.theta);
+            let k = data_factor(&d, &m.units);
+            unit = unit_string(&d, &m.units.f.name, &m.units.x.name, &m.units.t.name);
+            pts.push(FieldPoint {
+                b,
+                value: e.value / k,
+                std_error: e.std_error.map_or(f64::NAN, |s| s / k),
+            });
+        }
+        out.push(fit_field(&spec.law.label(), name, variable, &unit, &pts)?);
+    }
+    Ok(out)
+}
+
+fn emit(
+    req: &EmitRequest,
+    config: &Config,
+    ms: &[Measurement],
+    fits: &[Vec<LawFit>],
+    report: &Report,
+) -> Result<String, IdentifyError> {
+    let i = match req.current {
+        Some(c) => ms
+            .iter()
+            .enumerate()
+            .filter_map(|(i, m)| m.conditions.get("current").map(|&x| (i, (x - c).abs())))
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+            .map_or(0, |(i, _)| i),
+        None => 0,
+    };
+    let per = &fits[i];
+    let fit = match &req.law {
+        Some(l) => per
+            .iter()
+            .find(|f| &f.spec.label() == l)
+            .ok_or_else(|| IdentifyError::UnknownLaw { name: l.clone() })?,
+        None => per
+            .iter()
+            .filter(|f| !f.spec.kind.has_internal_state())
+            .min_by(|a, b| a.bic.total_cmp(&b.bic))
+            .ok_or_else(|| IdentifyError::NotSimulable {
+                law: report.files[i].best.clone(),
+                reason: "is the only kind fitted, and no fitted law can be simulated (paper, bingham, herschel-bulkley)",
+            })?,
+    };
+    let mut fit = fit.clone();
+    let mut source = ms[i].path.display().to_string();
+    if let (Some(c), Some(spec)) = (req.current, &config.field)
+        && spec.law == fit.spec
+    {
+        // Field-dependent parameters at the chosen current, eq. (4), back in SI.
+        for ff in &report.field {
+            let nl = fit.theta.len();
+            if let Some(j) = fit.estimates.iter().position(|e| e.name == ff.parameter) {
+                let d = fit.spec.dims(&ff.parameter, &fit.theta);
+                let k = data_factor(&d, &ms[i].units);
+                let v = oham_model::field_dependent(c, ff.rate, ff.zero, ff.saturated) * k;
+                if j < nl {
+                    fit.theta[j] = v;
+                } else {
+                    let nonneg = fit.spec.linear()[j - nl].nonneg;
+                    fit.lin[j - nl] = if nonneg { v.max(0.0) } else { v };
+                }
+            }
+        }
+        source = format!("eq. (4) at current {c} A ({} files)", ms.len());
+    }
+    emit_config(&fit, &req.options, &source)
+}
+
+/// The figures' directory paths: `dir/name`.
+pub fn figure_paths(dir: &Path, figures: &[(String, String)]) -> Vec<PathBuf> {
+    figures.iter().map(|(n, _)| dir.join(n)).collect()
+}
