@@ -165,6 +165,34 @@ pub struct Measurement {
 }
 
 impl Measurement {
+    /// A measurement from arrays in SI (for synthesis and tests): `v` given, `a` derived
+    /// from it by [`local_derivatives`] with half-width 2, the first `scored_from` samples
+    /// not scored, units SI.
+    pub fn from_si(
+        path: &Path,
+        t: Vec<f64>,
+        x: Vec<f64>,
+        v: Vec<f64>,
+        f: Vec<f64>,
+        frequency: f64,
+        scored_from: usize,
+    ) -> Self {
+        let a = local_derivatives(&t, &v, 2).0;
+        Measurement {
+            path: path.to_path_buf(),
+            t,
+            x,
+            v,
+            a,
+            f,
+            scored_from,
+            frequency,
+            conditions: BTreeMap::new(),
+            notes: Vec::new(),
+            units: Units::default(),
+        }
+    }
+
     /// Samples in the scored window.
     pub fn scored(&self) -> usize {
         self.t.len() - self.scored_from

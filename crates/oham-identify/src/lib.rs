@@ -24,6 +24,7 @@ pub mod linear;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod synth;
 
 pub use error::IdentifyError;
 pub use fit::{Estimate, FitSettings, LawFit, fit_law};

@@ -112,6 +112,7 @@ pub fn unit_string(d: &Dims, f: &str, l: &str, t: &str) -> String {
     match (num.is_empty(), den.is_empty()) {
         (true, true) => "1".into(),
         (false, true) => num.join(" "),
+        (true, false) if den.len() == 1 => format!("1/{}", den[0]),
         (true, false) => format!("1/({})", den.join(" ")),
         (false, false) => {
             if den.len() == 1 {

@@ -40,6 +40,8 @@ enum Format {
 
 #[derive(Subcommand)]
 enum Command {
+    /// A damper's law and parameters from test-rig measurements (oham::identify).
+    Identify(IdentifyArgs),
     /// Validate a configuration and print the dimensionless parameters (and the scaling).
     Check {
         /// The TOML configuration.
@@ -196,6 +198,7 @@ fn check(cfg: &Config) {
 
 fn run(cli: Cli) -> Result<(), oham::Error> {
     match cli.command {
+        Command::Identify(_) => unreachable!("main runs identify before run"),
         Command::Export {
             report,
             format,
@@ -346,6 +349,110 @@ fn run(cli: Cli) -> Result<(), oham::Error> {
     }
 }
 
+/// `oham identify`'s flags.
+#[derive(clap::Args)]
+struct IdentifyArgs {
+    /// The identification config (TOML, see docs/identify.md).
+    config: PathBuf,
+    /// Laws: a name (`bingham+memory`, …) or `all`; replaces the config's list.
+    #[arg(long)]
+    law: Option<String>,
+    /// The JSON report (the Markdown beside it, `.md`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Directory for the SVG figures.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Write an `oham simulate`/`fit` config of a mass on a spring with the identified damper.
+    #[arg(long, requires_all = ["mass", "stiffness"])]
+    emit_config: Option<PathBuf>,
+    /// --emit-config: mass m [kg].
+    #[arg(long)]
+    mass: Option<f64>,
+    /// --emit-config: spring stiffness k [N/m].
+    #[arg(long)]
+    stiffness: Option<f64>,
+    /// --emit-config: cubic coefficient α of eq. (10) [1/m²].
+    #[arg(long, default_value_t = 0.0)]
+    cubic: f64,
+    /// --emit-config: initial displacement [m].
+    #[arg(long, default_value_t = 0.0)]
+    x0: f64,
+    /// --emit-config: initial velocity [m/s].
+    #[arg(long, default_value_t = 0.0)]
+    v0: f64,
+    /// --emit-config: dimensionless end time.
+    #[arg(long, default_value_t = 10.0)]
+    t_end: f64,
+    /// --emit-config: coil current [A] (nearest file; eq. (4) where fitted).
+    #[arg(long)]
+    current: Option<f64>,
+    /// --emit-config: the law's label (default: the best simulable law by BIC).
+    #[arg(long)]
+    emit_law: Option<String>,
+}
+
+fn identify(a: IdentifyArgs) -> ExitCode {
+    use oham::identify::{IdentifyError, emit::EmitOptions, run};
+    let go = || -> Result<(), IdentifyError> {
+        let emit = a.emit_config.as_ref().map(|_| run::EmitRequest {
+            options: EmitOptions {
+                mass: a.mass.unwrap_or(f64::NAN),
+                stiffness: a.stiffness.unwrap_or(f64::NAN),
+                alpha: a.cubic,
+                x0: a.x0,
+                v0: a.v0,
+                t_end: a.t_end,
+            },
+            current: a.current,
+            law: a.emit_law.clone(),
+        });
+        let opts = run::IdentifyOptions {
+            laws: a.law.as_deref().map(oham::identify::config::parse_law_option).transpose()?,
+            plot: a.plot.is_some(),
+            emit,
+            ..Default::default()
+        };
+        let out = run::identify(&a.config, &opts)?;
+        let write = |p: &Path, text: &str| {
+            std::fs::write(p, text).map_err(|source| IdentifyError::Io { path: p.into(), source })
+        };
+        if let Some(p) = &a.out {
+            if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)
+                    .map_err(|source| IdentifyError::Io { path: dir.into(), source })?;
+            }
+            let json = serde_json::to_string_pretty(&out.report)
+                .map_err(|source| IdentifyError::Json { source })?;
+            write(p, &json)?;
+            write(&p.with_extension("md"), &out.markdown)?;
+        } else {
+            println!("{}", out.markdown);
+        }
+        if let Some(dir) = &a.plot {
+            std::fs::create_dir_all(dir)
+                .map_err(|source| IdentifyError::Io { path: dir.clone(), source })?;
+            for (name, svg) in &out.figures {
+                write(&dir.join(name), svg)?;
+            }
+        }
+        if let (Some(p), Some(text)) = (&a.emit_config, &out.emitted) {
+            write(p, text)?;
+        }
+        for f in &out.report.files {
+            println!("{}: best by BIC {}", f.file, f.best);
+        }
+        Ok(())
+    };
+    match go() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("oham identify: {e}");
+            ExitCode::from(if e.is_input() { 2 } else { 1 })
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -376,6 +483,9 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if let Command::Identify(args) = cli.command {
+        return identify(args);
+    }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
