@@ -449,9 +449,10 @@ pub fn conditions_for(path: &Path, spec: &DataSpec) -> Result<BTreeMap<String, f
     Ok(out)
 }
 
-/// The excitation frequency from the upward crossings of `x`'s mean level (linear
-/// interpolation between samples): `(crossings − 1) / (last − first)`; `None` with fewer than
-/// two crossings.
+/// The excitation frequency from the crossings of `x`'s mid level (linear interpolation
+/// between samples; a crossing counts only after `x` has been beyond a band of 10 % of its
+/// range on the other side, so noise adds none): half a period between consecutive
+/// crossings, `f = (crossings − 1) / (2 (last − first))`; `None` with fewer than two.
 pub fn estimate_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
     if x.len() < 3 {
         return None;
@@ -460,25 +461,31 @@ pub fn estimate_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
     let mid = 0.5 * (lo + hi);
-    // Hysteresis of 10 % of the range keeps noise from adding crossings.
     let band = 0.1 * (hi - lo);
-    let mut armed = false;
+    // side: +1 after being above mid + band, −1 after being below mid − band.
+    let mut side = 0i8;
     let mut crossings = Vec::new();
-    for k in 1..x.len() {
-        if x[k - 1] < mid - band {
-            armed = true;
+    for k in 0..x.len() {
+        if k > 0 && side != 0 {
+            let (a, b) = (x[k - 1] - mid, x[k] - mid);
+            let crossed = if side > 0 { a > 0.0 && b <= 0.0 } else { a < 0.0 && b >= 0.0 };
+            if crossed {
+                let s = a / (a - b);
+                crossings.push(t[k - 1] + s * (t[k] - t[k - 1]));
+                side = 0;
+            }
         }
-        if armed && x[k - 1] < mid && x[k] >= mid {
-            let s = (mid - x[k - 1]) / (x[k] - x[k - 1]);
-            crossings.push(t[k - 1] + s * (t[k] - t[k - 1]));
-            armed = false;
+        if x[k] > mid + band {
+            side = 1;
+        } else if x[k] < mid - band {
+            side = -1;
         }
     }
     if crossings.len() < 2 {
         return None;
     }
     let span = crossings[crossings.len() - 1] - crossings[0];
-    (span > 0.0).then(|| (crossings.len() - 1) as f64 / span)
+    (span > 0.0).then(|| (crossings.len() - 1) as f64 / (2.0 * span))
 }
 
 /// First and second derivatives of `y(t)` by the local quadratic least-squares fit over the

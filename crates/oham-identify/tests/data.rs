@@ -1,0 +1,214 @@
+//! Reading measurements: every bad-data rule is a typed error naming file, line and column;
+//! the derivative's error on a noisy sinusoid is within its stated bound.
+
+use oham_identify::IdentifyError;
+use oham_identify::config::Config;
+use oham_identify::data::{
+    Column, DataSpec, Differentiator, Skip, Units, local_derivatives, measurement_from_text,
+    sg_gain, sg_noise_gain,
+};
+use oham_identify::fit::{FitSettings, fit_law};
+use oham_identify::laws::{LawKind, LawSpec};
+use oham_identify::synth::Gaussian;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+fn spec(columns: &[Column], skip: Skip) -> DataSpec {
+    DataSpec {
+        columns: columns.to_vec(),
+        units: Units::default(),
+        skip,
+        differentiator: Differentiator::default(),
+        from_name: None,
+        table: BTreeMap::new(),
+    }
+}
+
+const TXFV: [Column; 4] = [Column::T, Column::X, Column::V, Column::F];
+
+/// `cycles` cycles of a 1 Hz sinusoid, `per` samples per cycle, as text.
+fn sine_text(cycles: usize, per: usize, sep: &str) -> String {
+    let mut s = String::new();
+    for i in 0..=cycles * per {
+        let t = i as f64 / per as f64;
+        let w = 2.0 * std::f64::consts::PI;
+        s.push_str(&format!(
+            "{t}{sep}{}{sep}{}{sep}{}\n",
+            (w * t).sin(),
+            w * (w * t).cos(),
+            (w * t).cos().signum()
+        ));
+    }
+    s
+}
+
+fn read(text: &str, s: &DataSpec) -> Result<oham_identify::data::Measurement, IdentifyError> {
+    measurement_from_text(Path::new("rig.txt"), text, s, false)
+}
+
+#[test]
+fn header_comments_and_csv_are_read() {
+    let s = spec(&TXFV, Skip::Cycles(0.0));
+    let text = format!("# a comment\ntime x v F\n{}", sine_text(2, 50, " "));
+    let m = read(&text, &s).unwrap();
+    assert_eq!(m.t.len(), 101);
+    let csv = format!("t,x,v,F # header\n{}", sine_text(2, 50, ","));
+    let m2 = read(&csv, &s).unwrap();
+    assert_eq!(m.x, m2.x);
+}
+
+#[test]
+fn a_non_number_names_line_and_column() {
+    let s = spec(&TXFV, Skip::Cycles(0.0));
+    let mut text = sine_text(2, 50, " ");
+    text = text.replacen("\n", "\n0.005 0.1 abc 1\n", 1);
+    match read(&text, &s) {
+        Err(IdentifyError::NotANumber { line, column, text, .. }) => {
+            assert_eq!((line, column, text.as_str()), (2, 3, "abc"));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn nan_names_line_and_column() {
+    let s = spec(&TXFV, Skip::Cycles(0.0));
+    let text = format!("0 0 0 0\n0.01 NaN 0 0\n{}", "");
+    match read(&text, &s) {
+        Err(IdentifyError::NotFinite { line, column, .. }) => assert_eq!((line, column), (2, 2)),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn time_that_does_not_increase_names_line_and_column() {
+    let s = spec(&TXFV, Skip::Cycles(0.0));
+    let text = "0 0 0 0\n0.1 0 0 0\n0.1 0 0 0\n";
+    match read(text, &s) {
+        Err(IdentifyError::TimeNotIncreasing { line, column, .. }) => {
+            assert_eq!((line, column), (3, 1));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_row_with_another_column_count_names_line_and_column() {
+    let s = spec(&TXFV, Skip::Cycles(0.0));
+    let text = "0 0 0 0\n0.1 0 0\n";
+    match read(text, &s) {
+        Err(IdentifyError::ColumnCount { line, column, expected, found, .. }) => {
+            assert_eq!((line, column, expected, found), (2, 4, 4, 3));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn less_than_one_cycle_after_the_skip_is_an_error() {
+    let text = sine_text(2, 50, " ");
+    assert!(read(&text, &spec(&TXFV, Skip::Cycles(1.0))).is_ok());
+    match read(&text, &spec(&TXFV, Skip::Cycles(1.5))) {
+        Err(IdentifyError::TooFewCycles { cycles, .. }) => assert!((cycles - 0.51).abs() < 0.02),
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        read(&text, &spec(&TXFV, Skip::Seconds(1.5))),
+        Err(IdentifyError::TooFewCycles { .. })
+    ));
+}
+
+#[test]
+fn fewer_than_twenty_samples_per_parameter_is_an_error() {
+    // 2 cycles × 30 samples = 61 samples: 3 parameters need 60 (passes), 4 need 80 (fails).
+    let m = read(&sine_text(2, 30, " "), &spec(&TXFV, Skip::Cycles(0.0))).unwrap();
+    let st = FitSettings::default();
+    assert!(fit_law(&m, &LawSpec::new(LawKind::Bingham), &st).is_ok());
+    match fit_law(&m, &LawSpec::new(LawKind::Paper), &st) {
+        Err(IdentifyError::TooFewSamples { samples, parameters, needed, .. }) => {
+            assert_eq!((samples, parameters, needed), (61, 4, 80));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+fn config_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/rig.toml")
+}
+
+const GOOD: &str = r#"[data]
+files = ["rig/*.txt"]
+columns = ["t", "x", "v", "F"]
+units = { t = "s", x = "mm", v = "mm/s", F = "N" }
+skip_cycles = 1
+"#;
+
+#[test]
+fn an_unknown_unit_names_line_and_column() {
+    let c = Config::from_toml(&config_dir(), GOOD).unwrap();
+    assert_eq!(c.files.len(), 5);
+    let bad = GOOD.replace("x = \"mm\"", "x = \"inch\"");
+    match Config::from_toml(&config_dir(), &bad) {
+        Err(IdentifyError::ConfigValue { line, column, field, value, .. }) => {
+            assert_eq!((line, field.as_str(), value.as_str()), (4, "data.units.x", "inch"));
+            assert_eq!(column, bad.lines().nth(3).unwrap().find("\"inch\"").unwrap() + 1);
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn config_errors_name_line_and_column() {
+    let bad = GOOD.replace("skip_cycles = 1", "skip_cycles = 1\ncolour = 3");
+    assert!(matches!(
+        Config::from_toml(&config_dir(), &bad),
+        Err(IdentifyError::ConfigSyntax { line: 6, .. })
+    ));
+    let bad = GOOD.replace("\"F\"]", "\"G\"]");
+    assert!(matches!(
+        Config::from_toml(&config_dir(), &bad),
+        Err(IdentifyError::ConfigValue { line: 3, .. })
+    ));
+    let bad = GOOD.replace("rig/*.txt", "rig/*.dat");
+    assert!(matches!(
+        Config::from_toml(&config_dir(), &bad),
+        Err(IdentifyError::NoFiles { .. })
+    ));
+}
+
+#[test]
+fn conditions_come_from_the_file_name() {
+    let text = format!(
+        "{GOOD}conditions = {{ from_name = \"(?P<amplitude>[0-9x]+)mm(?P<frequency>[0-9x]+)Hz(?P<current>[0-9x]+)A\", decimal = \"x\" }}\n"
+    );
+    let c = Config::from_toml(&config_dir(), &text).unwrap();
+    let f = c.files.iter().find(|f| f.ends_with("10mm1Hz0x25A.txt")).unwrap();
+    let cond = oham_identify::data::conditions_for(f, &c.data).unwrap();
+    assert_eq!(cond["current"], 0.25);
+    assert_eq!(cond["amplitude"], 10.0);
+    assert_eq!(cond["frequency"], 1.0);
+}
+
+/// The local-quadratic derivative of `A sin ωt + noise` (σ, even sampling `dt`) has, at the
+/// interior samples, the error `(gain − 1)·Aω cos ωt` (its exact bias, [`sg_gain`]) plus noise
+/// of standard deviation `noise_gain·σ/dt` ([`sg_noise_gain`]). The RMS error is checked
+/// against `√(bias² + noise²)` with a 25 % allowance for the sampling spread of an RMS over
+/// ~2000 samples (its relative standard deviation is ≈ 1/√(2N) ≈ 1.6 %); and the noise is
+/// below a central difference's `σ/(√2 dt)`.
+#[test]
+fn derivative_error_on_a_noisy_sinusoid_is_within_its_bound() {
+    let (a, w, dt, sigma, h) = (2.0, 2.0 * std::f64::consts::PI, 1e-3, 1e-4, 20usize);
+    let mut g = Gaussian::new(7);
+    let t: Vec<f64> = (0..2001).map(|i| i as f64 * dt).collect();
+    let y: Vec<f64> = t.iter().map(|&t| a * (w * t).sin() + sigma * g.draw()).collect();
+    let (d1, _) = local_derivatives(&t, &y, h);
+    let inner = h..t.len() - h;
+    let n = inner.len() as f64;
+    let rms = (inner.clone().map(|i| (d1[i] - a * w * (w * t[i]).cos()).powi(2)).sum::<f64>() / n).sqrt();
+    let bias = (1.0 - sg_gain(w * dt, h)).abs() * a * w / 2f64.sqrt();
+    let noise = sg_noise_gain(h) * sigma / dt;
+    let bound = (bias * bias + noise * noise).sqrt();
+    assert!(rms <= 1.25 * bound, "rms {rms} bound {bound}");
+    assert!(rms >= 0.75 * bound, "rms {rms} bound {bound}: the bound is not tight");
+    assert!(noise < sigma / dt / 2f64.sqrt() / 10.0);
+}
