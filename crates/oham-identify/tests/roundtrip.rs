@@ -1,0 +1,211 @@
+//! Round trips: synthesise a law's force along a sinusoidal drive, add noise, identify.
+
+use oham_identify::data::Measurement;
+use oham_identify::fit::{FitSettings, LawFit, fit_law};
+use oham_identify::laws::{LawKind, LawSpec};
+use oham_identify::synth::{Gaussian, drive, record};
+use proptest::prelude::*;
+
+/// Truth per law (SI): nonlinear, then linear values, in `LawSpec::names` order.
+fn truth(kind: LawKind) -> (LawSpec, Vec<f64>, Vec<f64>) {
+    let spec = LawSpec::new(kind);
+    let (theta, lin) = match kind {
+        LawKind::Bingham => (vec![], vec![300.0, 2000.0, 10.0]),
+        LawKind::Paper => (vec![30.0], vec![300.0, 10.0, 3000.0]),
+        LawKind::HerschelBulkley => (vec![2.0], vec![200.0, 1500.0, 10.0]),
+        LawKind::BinghamBody => (vec![5e5, 300.0, 2000.0], vec![10.0]),
+        LawKind::GamotaFilisko => (vec![8e5, 5e5, 3000.0, 2000.0, 300.0], vec![10.0]),
+        LawKind::BoucWen => (vec![3e5, 7e5, 2.0], vec![1000.0, 2000.0, 4e5, 10.0]),
+    };
+    (spec, theta, lin)
+}
+
+/// 10 mm at 1 Hz, 200 samples per cycle, 4 cycles with a start-up ramp, the first unscored.
+fn clean(spec: &LawSpec, theta: &[f64], lin: &[f64]) -> Measurement {
+    record(spec, theta, lin, drive(0.010, 1.0, 4.0, 200, 0.3), 1.0, 1.0).unwrap()
+}
+
+fn noisy(m: &Measurement, sigma: f64, seed: u64) -> Measurement {
+    let mut g = Gaussian::new(seed);
+    let mut m = m.clone();
+    for f in &mut m.f {
+        *f += sigma * g.draw();
+    }
+    m
+}
+
+fn fit(m: &Measurement, spec: &LawSpec) -> LawFit {
+    fit_law(m, spec, &FitSettings::default()).unwrap()
+}
+
+fn values(f: &LawFit) -> Vec<f64> {
+    f.estimates.iter().map(|e| e.value).collect()
+}
+
+const SIGMA: f64 = 5.0; // N, about 1 % of the force amplitude
+
+fn within_three_se(kind: LawKind, scale: f64, seed: u64) -> Result<(), TestCaseError> {
+    let (spec, mut theta, mut lin) = truth(kind);
+    for v in theta.iter_mut().chain(lin.iter_mut()) {
+        if *v != 10.0 && !(kind == LawKind::BoucWen && *v == 2.0) {
+            *v *= scale;
+        }
+    }
+    let m = noisy(&clean(&spec, &theta, &lin), SIGMA, seed);
+    let f = fit(&m, &spec);
+    prop_assert!(f.converged, "{kind:?} did not converge");
+    let truth: Vec<f64> = theta.iter().chain(lin.iter()).copied().collect();
+    for (e, t) in f.estimates.iter().zip(&truth) {
+        prop_assert!(!e.at_bound, "{kind:?} {} at its bound", e.name);
+        let se = e.std_error.ok_or_else(|| TestCaseError::fail(format!("{} has no s.e.", e.name)))?;
+        prop_assert!((e.value - t).abs() <= 3.0 * se, "{kind:?} {} = {} ± {se}, truth {t}", e.name, e.value);
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(oham_testkit::config(3, 50))]
+
+    #[test]
+    fn bingham_round_trip(scale in 0.7f64..1.3, seed in any::<u64>()) {
+        within_three_se(LawKind::Bingham, scale, seed)?;
+    }
+    #[test]
+    fn paper_round_trip(scale in 0.7f64..1.3, seed in any::<u64>()) {
+        within_three_se(LawKind::Paper, scale, seed)?;
+    }
+    #[test]
+    fn herschel_bulkley_round_trip(scale in 0.7f64..1.3, seed in any::<u64>()) {
+        within_three_se(LawKind::HerschelBulkley, scale, seed)?;
+    }
+    #[test]
+    fn bingham_body_round_trip(scale in 0.7f64..1.3, seed in any::<u64>()) {
+        within_three_se(LawKind::BinghamBody, scale, seed)?;
+    }
+    #[test]
+    fn bouc_wen_round_trip(scale in 0.7f64..1.3, seed in any::<u64>()) {
+        within_three_se(LawKind::BoucWen, scale, seed)?;
+    }
+}
+
+/// The standard errors agree with the spread of the estimates over 16 noise draws within a
+/// factor of 2 (the sample standard deviation of 16 draws has a relative spread of about
+/// 1/√30 ≈ 18 %, so a factor 2 is a test that can fail only for wrong standard errors).
+fn se_matches_spread(kind: LawKind) {
+    let (spec, theta, lin) = truth(kind);
+    let m0 = clean(&spec, &theta, &lin);
+    let fits: Vec<LawFit> = (0..16).map(|s| fit(&noisy(&m0, SIGMA, 100 + s), &spec)).collect();
+    let k = fits[0].estimates.len();
+    for j in 0..k {
+        let vals: Vec<f64> = fits.iter().map(|f| f.estimates[j].value).collect();
+        let mean = vals.iter().sum::<f64>() / 16.0;
+        let sd = (vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 15.0).sqrt();
+        let se = fits.iter().map(|f| f.estimates[j].std_error.unwrap()).sum::<f64>() / 16.0;
+        let name = fits[0].estimates[j].name;
+        assert!(sd / se > 0.5 && sd / se < 2.0, "{kind:?} {name}: spread {sd}, s.e. {se}");
+    }
+}
+
+#[test]
+fn bingham_standard_errors_match_the_spread() {
+    se_matches_spread(LawKind::Bingham);
+}
+#[test]
+fn paper_standard_errors_match_the_spread() {
+    se_matches_spread(LawKind::Paper);
+}
+#[test]
+fn herschel_bulkley_standard_errors_match_the_spread() {
+    se_matches_spread(LawKind::HerschelBulkley);
+}
+#[test]
+fn bingham_body_standard_errors_match_the_spread() {
+    se_matches_spread(LawKind::BinghamBody);
+}
+#[test]
+fn bouc_wen_standard_errors_match_the_spread() {
+    se_matches_spread(LawKind::BoucWen);
+}
+
+/// Without noise, the laws whose states are integrated exactly (memory, Bingham body) and
+/// the laws with no state are recovered to the solver's tolerance (relative 1e-6; the
+/// projected LM stops at `ftol = 1e-12` of the cost, i.e. ~1e-6 in the parameters).
+#[test]
+fn noise_free_recovery_of_the_exactly_integrated_laws() {
+    for kind in [LawKind::Bingham, LawKind::Paper, LawKind::HerschelBulkley, LawKind::BinghamBody] {
+        let (spec, theta, lin) = truth(kind);
+        let f = fit(&clean(&spec, &theta, &lin), &spec);
+        let t: Vec<f64> = theta.iter().chain(lin.iter()).copied().collect();
+        for (v, t) in values(&f).iter().zip(&t) {
+            assert!((v - t).abs() <= 1e-6 * t.abs(), "{kind:?}: {v} vs {t}");
+        }
+        assert!(f.nrmse < 1e-7, "{kind:?} nrmse {}", f.nrmse);
+    }
+}
+
+/// The memory state is exact for v linear between samples: for `v = t` on any grid,
+/// `y(t) = t − (1 − e^{−μt})/μ`.
+#[test]
+fn memory_is_exact_for_piecewise_linear_velocity() {
+    let t: Vec<f64> = (0..50).map(|i| (i as f64 * 0.037).powf(1.3)).collect();
+    let y = oham_identify::laws::memory_state(&t, &t, 7.0);
+    for (ti, yi) in t.iter().zip(&y) {
+        let exact = ti + (-7.0 * ti).exp_m1() / 7.0;
+        assert!((yi - exact).abs() <= 1e-14 * (1.0 + ti), "{yi} vs {exact}");
+    }
+}
+
+/// Bouc–Wen's RK4 is fourth order: halving the sub-step divides the error by about 16.
+/// (Checked on a monotone stroke, where the right-hand side is smooth, at sample spacings
+/// where the sub-step rule gives one sub-step; at a zero of `z` with a reversal the
+/// right-hand side is only C¹ in `z` and the local order drops there.)
+#[test]
+fn bouc_wen_integration_is_fourth_order() {
+    let x = |n: usize| -> Vec<f64> {
+        (0..=n).map(|i| 0.5e-3 * (i as f64 / n as f64 * std::f64::consts::FRAC_PI_2).sin()).collect()
+    };
+    let z = |n: usize| *oham_identify::laws::bouc_wen_state(&x(n), 3e5, 7e5, 2.0).last().unwrap();
+    let (a, b, c) = (z(40), z(80), z(160));
+    let ratio = (a - b) / (b - c);
+    assert!(ratio > 12.0 && ratio < 20.0, "ratio {ratio}");
+}
+
+/// Model selection: data of the Bingham body and of Bouc–Wen, fitted by `bingham`, lose by
+/// BIC to their own law; `paper` data fitted by `bingham+memory` (the paper's law plus
+/// `c0 v`: nested, one more parameter) does not win by BIC.
+#[test]
+fn bic_selects_the_generating_law() {
+    for kind in [LawKind::BinghamBody, LawKind::BoucWen] {
+        let (spec, theta, lin) = truth(kind);
+        let m = noisy(&clean(&spec, &theta, &lin), SIGMA, 5);
+        let own = fit(&m, &spec);
+        let bingham = fit(&m, &LawSpec::new(LawKind::Bingham));
+        assert!(own.bic < bingham.bic, "{kind:?}: own {} bingham {}", own.bic, bingham.bic);
+    }
+    let (spec, theta, lin) = truth(LawKind::Paper);
+    let m = noisy(&clean(&spec, &theta, &lin), SIGMA, 6);
+    let own = fit(&m, &spec);
+    let nested = fit(&m, &LawSpec { memory: true, ..LawSpec::new(LawKind::Bingham) });
+    assert!(own.bic < nested.bic, "paper {} bingham+memory {}", own.bic, nested.bic);
+}
+
+/// The identified laws without internal state are evaluated through the model's
+/// `DamperLaw::damper_force`: it equals the variable-projection columns' combination.
+#[test]
+fn damper_force_is_the_fitted_combination() {
+    for kind in [LawKind::Bingham, LawKind::Paper, LawKind::HerschelBulkley] {
+        for inertia in [false, true] {
+            let (mut spec, theta, mut lin) = truth(kind);
+            spec.inertia = inertia;
+            if inertia {
+                lin.push(0.7);
+            }
+            let m = clean(&spec, &theta, &lin);
+            let via_model = spec.force(&m, &theta, &lin).unwrap();
+            let via_cols = oham_identify::laws::combine(&spec.basis(&m, &theta), &lin);
+            for (a, b) in via_model.iter().zip(&via_cols) {
+                assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{kind:?}: {a} vs {b}");
+            }
+        }
+    }
+}
