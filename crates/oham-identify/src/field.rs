@@ -13,15 +13,16 @@
 //! coil current `I` (condition `current`) stands in for it and `rate` is per ampere (the
 //! report says which). At least four distinct currents are needed (three parameters and one
 //! degree of freedom). The standard errors are `s² (JᵀJ)⁻¹` of the weighted problem with
-//! `s² = χ²/(n − 3)` (so they do not rely on the files' standard errors being right in scale,
-//! only in proportion).
+//! `s² = max(1, χ²/(n − 3))` (the Birge ratio: the files' standard errors as given, inflated
+//! when the scatter about eq. (4) shows them too small, never deflated on a few degrees of
+//! freedom).
 
 use crate::error::IdentifyError;
 use crate::linear::bounded_ls;
 use argmin::core::{Error as ArgminError, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
 use oham_model::field_dependent;
-use oham_optim::{LmSettings, least_squares};
+use oham_optim::least_squares;
 use serde::Serialize;
 
 /// One point of a field-dependence fit.
@@ -151,10 +152,7 @@ pub fn fit_field(
         .collect();
     let problem = RateProblem { pts: &pts };
     let median = distinct[distinct.len() / 2].abs().max(f64::MIN_POSITIVE);
-    let settings = LmSettings {
-        geodesic: false,
-        ..LmSettings::default()
-    };
+    let settings = crate::fit::FitSettings::default().lm;
     let mut best: Option<(f64, f64, bool)> = None;
     for f in [0.3, 1.0, 3.0] {
         let fit = least_squares(problem, &[(f / median).ln()], &settings).map_err(|source| {
@@ -189,7 +187,9 @@ pub fn fit_field(
         };
         d / p.std_error
     });
-    let s2 = chi2 / (n - 3).max(1) as f64;
+    // Birge ratio: the files' standard errors as given, inflated where the scatter about
+    // eq. (4) says they are too small (never deflated on a few degrees of freedom).
+    let s2 = (chi2 / (n - 3).max(1) as f64).max(1.0);
     let mut se = [None; 3];
     if let Some(inv) = (jac.transpose() * &jac).try_inverse() {
         for (j, s) in se.iter_mut().enumerate() {
