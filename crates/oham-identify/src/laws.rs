@@ -564,7 +564,9 @@ pub fn gamota_filisko_force(
         let h = t[i] - t[i - 1];
         let vb = (x[i] - x[i - 1]) / h;
         let (el, pl) = match cache {
-            Some((hc, e, p)) if hc == h => (e, p),
+            // Sample intervals read from text differ in the last bits; intervals equal to
+            // 1e-12 relative share one exponential (an error far below the data's digits).
+            Some((hc, e, p)) if (hc - h).abs() <= 1e-12 * hc => (e, p),
             _ => {
                 // Augmented generator: exp([[M h, e1 h], [0, 0]]) holds e^{Mh} and, in its
                 // third column, ∫0^h e^{Mτ} dτ e1 (the response to the forcing (b0, 0)).
