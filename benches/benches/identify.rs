@@ -15,7 +15,12 @@ fn bench(c: &mut Criterion) {
     let u = |n: &str, si: f64| Unit { name: n.into(), si };
     let spec = DataSpec {
         columns: vec![Column::T, Column::X, Column::V, Column::F],
-        units: Units { t: u("s", 1.0), x: u("mm", 1e-3), v: u("mm/s", 1e-3), f: u("N", 1.0) },
+        units: Units {
+            t: u("s", 1.0),
+            x: u("mm", 1e-3),
+            v: u("mm/s", 1e-3),
+            f: u("N", 1.0),
+        },
         skip: Skip::Cycles(0.0),
         differentiator: Differentiator::default(),
         from_name: None,

@@ -24,13 +24,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (i, &current) in currents.iter().enumerate() {
         let fc = field_dependent(current, 1.2, 50.0, 800.0);
         let c0 = field_dependent(current, 1.2, 800.0, 6000.0);
-        let m = record(&law, &[5e5, fc, c0], &[10.0], drive(amp, freq, 5.0, 200, 0.3), freq, 0.0)?;
+        let m = record(
+            &law,
+            &[5e5, fc, c0],
+            &[10.0],
+            drive(amp, freq, 5.0, 200, 0.3),
+            freq,
+            0.0,
+        )?;
         let mut g = Gaussian::new(0x5eed_0000 + i as u64);
         let cur = format!("{current}").replace('.', "x");
         let csv = i == 4;
         let name = format!("10mm1Hz{cur}A.{}", if csv { "csv" } else { "txt" });
         let mut text = String::new();
-        writeln!(text, "# synthetic rig record (make_rig): Bingham body, I = {current} A")?;
+        writeln!(
+            text,
+            "# synthetic rig record (make_rig): Bingham body, I = {current} A"
+        )?;
         if i == 2 {
             writeln!(text, "time_s  disp_mm  vel_mm_s  force_N")?;
         }

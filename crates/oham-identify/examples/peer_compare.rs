@@ -33,7 +33,8 @@ const LAWS: [(&str, LawKind, bool); 5] = [
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let (mut python, mut out, mut repeat, mut files) = (None, PathBuf::from("."), 5usize, Vec::new());
+    let (mut python, mut out, mut repeat, mut files) =
+        (None, PathBuf::from("."), 5usize, Vec::new());
     while let Some(a) = args.next() {
         match a.as_str() {
             "--python" => python = args.next(),
@@ -47,7 +48,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mm = |n: &str, si: f64| Unit { name: n.into(), si };
     let spec = DataSpec {
         columns: vec![Column::T, Column::X, Column::V, Column::F],
-        units: Units { t: mm("s", 1.0), x: mm("mm", 1e-3), v: mm("mm/s", 1e-3), f: mm("N", 1.0) },
+        units: Units {
+            t: mm("s", 1.0),
+            x: mm("mm", 1e-3),
+            v: mm("mm/s", 1e-3),
+            f: mm("N", 1.0),
+        },
         skip: Skip::Cycles(0.0),
         differentiator: Differentiator::default(),
         from_name: None,
@@ -106,25 +112,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             writeln!(
                 md,
                 "| {} | {name} | {:.5} | {:.5} | {:.2} | {:.1} | {:.0}× | {target:.0}× | {} |",
-                file.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+                file.file_name()
+                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
                 fit.nrmse,
                 pn,
                 t * 1e3,
                 pt * 1e3,
                 speedup,
-                if pn.is_nan() { "no peer run" } else if met { "yes" } else { "no" }
+                if pn.is_nan() {
+                    "no peer run"
+                } else if met {
+                    "yes"
+                } else {
+                    "no"
+                }
             )?;
             json.push(serde_json::json!({
                 "file": key.0, "law": name, "nrmse": fit.nrmse, "peer_nrmse": pn,
                 "seconds": t, "peer_seconds": pt, "speedup": speedup, "target": target,
                 "converged": fit.converged, "met": met,
             }));
-            eprintln!("{} {name}: {:.5} vs {:.5}, {:.2} ms vs {:.1} ms", key.0, fit.nrmse, pn, t * 1e3, pt * 1e3);
+            eprintln!(
+                "{} {name}: {:.5} vs {:.5}, {:.2} ms vs {:.1} ms",
+                key.0,
+                fit.nrmse,
+                pn,
+                t * 1e3,
+                pt * 1e3
+            );
         }
     }
     std::fs::create_dir_all(&out)?;
     std::fs::write(out.join("identify.md"), md)?;
-    std::fs::write(out.join("identify.json"), serde_json::to_string_pretty(&json)? + "\n")?;
+    std::fs::write(
+        out.join("identify.json"),
+        serde_json::to_string_pretty(&json)? + "\n",
+    )?;
     println!("wrote {}", out.join("identify.md").display());
     Ok(())
 }

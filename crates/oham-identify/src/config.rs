@@ -214,7 +214,12 @@ impl Config {
                 "F" => Column::F,
                 "_" => Column::Skip,
                 other => {
-                    return Err(ctx.err(c.span(), "data.columns", other, "a column is t, x, v, F or _"));
+                    return Err(ctx.err(
+                        c.span(),
+                        "data.columns",
+                        other,
+                        "a column is t, x, v, F or _",
+                    ));
                 }
             });
         }
@@ -230,7 +235,12 @@ impl Config {
             }
         }
         if columns.iter().filter(|&&c| c == Column::V).count() > 1 {
-            return Err(ctx.err(d.columns.span(), "data.columns", "v", "v may appear at most once"));
+            return Err(ctx.err(
+                d.columns.span(),
+                "data.columns",
+                "v",
+                "v may appear at most once",
+            ));
         }
         // Units.
         let mut units = Units::default();
@@ -260,7 +270,12 @@ impl Config {
             (Some(c), None) => {
                 let v = *c.get_ref();
                 if !(v.is_finite() && v >= 0.0) {
-                    return Err(ctx.err(c.span(), "data.skip_cycles", v, "must be finite and >= 0"));
+                    return Err(ctx.err(
+                        c.span(),
+                        "data.skip_cycles",
+                        v,
+                        "must be finite and >= 0",
+                    ));
                 }
                 Skip::Cycles(v)
             }
@@ -273,7 +288,12 @@ impl Config {
             }
             (None, None) => Skip::Cycles(0.0),
             (Some(c), Some(_)) => {
-                return Err(ctx.err(c.span(), "data.skip_cycles", c.get_ref(), "give skip_cycles or skip, not both"));
+                return Err(ctx.err(
+                    c.span(),
+                    "data.skip_cycles",
+                    c.get_ref(),
+                    "give skip_cycles or skip, not both",
+                ));
             }
         };
         // Conditions.
@@ -286,7 +306,12 @@ impl Config {
                     match (ch.next(), ch.next()) {
                         (Some(x), None) => Some(x),
                         _ => {
-                            return Err(ctx.err(s.span(), "data.conditions.decimal", s.get_ref(), "must be one character"));
+                            return Err(ctx.err(
+                                s.span(),
+                                "data.conditions.decimal",
+                                s.get_ref(),
+                                "must be one character",
+                            ));
                         }
                     }
                 }
@@ -294,7 +319,12 @@ impl Config {
             };
             if let Some(p) = &c.from_name {
                 let regex = Regex::new(p.get_ref()).map_err(|_| {
-                    ctx.err(p.span(), "data.conditions.from_name", p.get_ref(), "not a valid regular expression")
+                    ctx.err(
+                        p.span(),
+                        "data.conditions.from_name",
+                        p.get_ref(),
+                        "not a valid regular expression",
+                    )
                 })?;
                 from_name = Some(NamePattern { regex, decimal });
             }
@@ -304,7 +334,12 @@ impl Config {
             Some(RawDerivative { half_width }) => {
                 let h = *half_width.get_ref();
                 if !(1..=10_000).contains(&h) {
-                    return Err(ctx.err(half_width.span(), "data.derivative.half_width", h, "must be in 1..=10000"));
+                    return Err(ctx.err(
+                        half_width.span(),
+                        "data.derivative.half_width",
+                        h,
+                        "must be in 1..=10000",
+                    ));
                 }
                 Differentiator {
                     half_width: Some(h as usize),
@@ -318,7 +353,12 @@ impl Config {
             files.extend(crate::data::expand_glob(base, g)?);
         }
         if d.files.get_ref().is_empty() {
-            return Err(ctx.err(d.files.span(), "data.files", "[]", "name at least one file or glob"));
+            return Err(ctx.err(
+                d.files.span(),
+                "data.files",
+                "[]",
+                "name at least one file or glob",
+            ));
         }
         files.dedup();
         // Laws.
@@ -345,7 +385,12 @@ impl Config {
                 let names = law.names();
                 for p in f.parameters.get_ref() {
                     if !names.contains(&p.as_str()) {
-                        return Err(ctx.err(f.parameters.span(), "identify.field.parameters", p, "not a parameter of that law"));
+                        return Err(ctx.err(
+                            f.parameters.span(),
+                            "identify.field.parameters",
+                            p,
+                            "not a parameter of that law",
+                        ));
                     }
                 }
                 field = Some(FieldSpec {
@@ -398,12 +443,15 @@ pub fn parse_law_option(s: &str) -> Result<Vec<LawSpec>, IdentifyError> {
     if s == "all" {
         return Ok(default_laws());
     }
-    let unknown = || IdentifyError::UnknownLaw { name: s.to_string() };
+    let unknown = || IdentifyError::UnknownLaw {
+        name: s.to_string(),
+    };
     let mut rest = s;
     let mut opts = Vec::new();
-    while let Some(i) = rest.rfind(['+', '-']).filter(|&i| {
-        matches!(&rest[i + 1..], "memory" | "inertia")
-    }) {
+    while let Some(i) = rest
+        .rfind(['+', '-'])
+        .filter(|&i| matches!(&rest[i + 1..], "memory" | "inertia"))
+    {
         opts.push((&rest[i..i + 1] == "+", rest[i + 1..].to_string()));
         rest = &rest[..i];
     }

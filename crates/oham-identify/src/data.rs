@@ -92,17 +92,12 @@ pub enum Skip {
 /// The local-polynomial (Savitzky–Golay) derivative: a least-squares polynomial of degree 2
 /// through the `2h + 1` samples around each one (shifted inwards at the ends of the record,
 /// on the actual sample times, so uneven sampling is handled), differentiated at the sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Differentiator {
     /// Half-width `h` in samples; `None`: `max(2, ⌊samples per cycle / 40⌋)`.
     pub half_width: Option<usize>,
 }
 
-impl Default for Differentiator {
-    fn default() -> Self {
-        Differentiator { half_width: None }
-    }
-}
 
 /// Everything the `[data]` table says about reading one file.
 #[derive(Debug, Clone, PartialEq)]
@@ -301,7 +296,12 @@ pub fn measurement_from_text(
         });
     }
     let idx = |c: Column| spec.columns.iter().position(|&k| k == c);
-    let (it, ix, iv, i_f) = (idx(Column::T), idx(Column::X), idx(Column::V), idx(Column::F));
+    let (it, ix, iv, i_f) = (
+        idx(Column::T),
+        idx(Column::X),
+        idx(Column::V),
+        idx(Column::F),
+    );
     let (Some(it), Some(ix), Some(i_f)) = (it, ix, i_f) else {
         // The configuration's check guarantees t, x and F; keep the library total anyway.
         return Err(IdentifyError::ColumnsConfig {
@@ -420,8 +420,14 @@ pub fn measurement_from_text(
 ///
 /// # Errors
 /// [`IdentifyError::BadCondition`] for a captured text that is no number.
-pub fn conditions_for(path: &Path, spec: &DataSpec) -> Result<BTreeMap<String, f64>, IdentifyError> {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+pub fn conditions_for(
+    path: &Path,
+    spec: &DataSpec,
+) -> Result<BTreeMap<String, f64>, IdentifyError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let mut out = BTreeMap::new();
     if let Some(p) = &spec.from_name
         && let Some(caps) = p.regex.captures(&name)
@@ -459,7 +465,9 @@ pub fn estimate_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
     }
     let (lo, hi) = x
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
     let mid = 0.5 * (lo + hi);
     let band = 0.1 * (hi - lo);
     // side: +1 after being above mid + band, −1 after being below mid − band.
@@ -468,7 +476,11 @@ pub fn estimate_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
     for k in 0..x.len() {
         if k > 0 && side != 0 {
             let (a, b) = (x[k - 1] - mid, x[k] - mid);
-            let crossed = if side > 0 { a > 0.0 && b <= 0.0 } else { a < 0.0 && b >= 0.0 };
+            let crossed = if side > 0 {
+                a > 0.0 && b <= 0.0
+            } else {
+                a < 0.0 && b >= 0.0
+            };
             if crossed {
                 let s = a / (a - b);
                 crossings.push(t[k - 1] + s * (t[k] - t[k - 1]));
@@ -545,10 +557,11 @@ fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
         if d == 0.0 {
             continue;
         }
+        let pivot_row = m[c];
         for k in c + 1..3 {
             let f = m[k][c] / d;
-            for j in c..3 {
-                m[k][j] -= f * m[c][j];
+            for (v, p) in m[k].iter_mut().zip(pivot_row).skip(c) {
+                *v -= f * p;
             }
             r[k] -= f * r[c];
         }
@@ -556,7 +569,11 @@ fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
     let mut x = [0.0; 3];
     for c in (0..3).rev() {
         let s: f64 = (c + 1..3).map(|j| m[c][j] * x[j]).sum();
-        x[c] = if m[c][c] == 0.0 { 0.0 } else { (r[c] - s) / m[c][c] };
+        x[c] = if m[c][c] == 0.0 {
+            0.0
+        } else {
+            (r[c] - s) / m[c][c]
+        };
     }
     x
 }

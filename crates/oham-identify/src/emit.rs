@@ -106,13 +106,13 @@ pub fn emit_config(fit: &LawFit, o: &EmitOptions, source: &str) -> Result<String
             reason: "has an internal state: simulating a mass with it is not implemented yet (only paper, bingham, herschel-bulkley)",
         });
     }
-    let damper = fit
-        .spec
-        .params(&fit.theta, &fit.lin)?
-        .ok_or_else(|| IdentifyError::NotSimulable {
-            law: label.clone(),
-            reason: "has no DamperLaw form",
-        })?;
+    let damper =
+        fit.spec
+            .params(&fit.theta, &fit.lin)?
+            .ok_or_else(|| IdentifyError::NotSimulable {
+                law: label.clone(),
+                reason: "has no DamperLaw form",
+            })?;
     emit_params(&damper, fit.spec.kind, o, &label, source)
 }
 
@@ -152,13 +152,33 @@ pub fn emit_params(
     ));
     t.push_str("[model]\n");
     t.push_str(&format!("law = \"{law}\"\n"));
-    t.push_str(&format!("c = {:e}    # c̄ = {:e} N s/m\n", p.c(), 2.0 * damper.c()));
-    t.push_str(&format!("mu = {:e}    # μ̄ = {:e} 1/s\n", p.mu(), damper.mu()));
+    t.push_str(&format!(
+        "c = {:e}    # c̄ = {:e} N s/m\n",
+        p.c(),
+        2.0 * damper.c()
+    ));
+    t.push_str(&format!(
+        "mu = {:e}    # μ̄ = {:e} 1/s\n",
+        p.mu(),
+        damper.mu()
+    ));
     t.push_str(&format!("alpha = {:e}\n", p.alpha()));
-    t.push_str(&format!("beta = {:e}    # fc = {:e} N\n", p.beta(), damper.yield_force()));
-    t.push_str(&format!("f0 = {:e}    # f̄0 = {:e} N\n", p.f0(), damper.damper_offset()));
+    t.push_str(&format!(
+        "beta = {:e}    # fc = {:e} N\n",
+        p.beta(),
+        damper.yield_force()
+    ));
+    t.push_str(&format!(
+        "f0 = {:e}    # f̄0 = {:e} N\n",
+        p.f0(),
+        damper.damper_offset()
+    ));
     if p.c0() != 0.0 {
-        t.push_str(&format!("c0 = {:e}    # c̄0 = {:e} N s/m\n", p.c0(), damper.c0()));
+        t.push_str(&format!(
+            "c0 = {:e}    # c̄0 = {:e} N s/m\n",
+            p.c0(),
+            damper.c0()
+        ));
     }
     if p.consistency() != 0.0 {
         t.push_str(&format!(
@@ -176,7 +196,11 @@ pub fn emit_params(
         ));
     }
     t.push_str(&format!("A = {:e}    # m\n", o.x0));
-    t.push_str(&format!("v0 = {:e}    # ẋ(0) = {:e} m/s\n", o.v0 / wn, o.v0));
+    t.push_str(&format!(
+        "v0 = {:e}    # ẋ(0) = {:e} m/s\n",
+        o.v0 / wn,
+        o.v0
+    ));
     t.push_str(&format!(
         "\n[time]\nt_end = {:e}    # t̄_end = {:e} s\n",
         o.t_end,

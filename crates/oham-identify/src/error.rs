@@ -123,7 +123,9 @@ pub enum IdentifyError {
         cycles: f64,
     },
     /// Fewer than 20 scored samples per fitted parameter.
-    #[error("{path}: {samples} scored samples for {parameters} parameters of {law} (at least {needed})")]
+    #[error(
+        "{path}: {samples} scored samples for {parameters} parameters of {law} (at least {needed})"
+    )]
     TooFewSamples {
         /// The data file.
         path: PathBuf,
@@ -154,7 +156,9 @@ pub enum IdentifyError {
         text: String,
     },
     /// A law name that is not known.
-    #[error("law {name:?} is not known (bingham, paper, herschel-bulkley, bingham-body, gamota-filisko, bouc-wen)")]
+    #[error(
+        "law {name:?} is not known (bingham, paper, herschel-bulkley, bingham-body, gamota-filisko, bouc-wen)"
+    )]
     UnknownLaw {
         /// The name as given.
         name: String,
@@ -168,7 +172,9 @@ pub enum IdentifyError {
         name: String,
     },
     /// Eq. (4) needs at least four distinct currents (or fields).
-    #[error("field dependence of {parameter}: {distinct} distinct currents/fields, at least {needed} needed")]
+    #[error(
+        "field dependence of {parameter}: {distinct} distinct currents/fields, at least {needed} needed"
+    )]
     TooFewCurrents {
         /// The parameter.
         parameter: String,

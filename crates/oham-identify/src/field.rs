@@ -78,8 +78,18 @@ struct RateProblem<'a> {
 impl RateProblem<'_> {
     fn linear(&self, rate: f64) -> (f64, f64) {
         let w: Vec<f64> = self.pts.iter().map(|p| 1.0 / p.std_error).collect();
-        let c0: Vec<f64> = self.pts.iter().zip(&w).map(|(p, w)| g(p.b, rate) * w).collect();
-        let c1: Vec<f64> = self.pts.iter().zip(&w).map(|(p, w)| (1.0 - g(p.b, rate)) * w).collect();
+        let c0: Vec<f64> = self
+            .pts
+            .iter()
+            .zip(&w)
+            .map(|(p, w)| g(p.b, rate) * w)
+            .collect();
+        let c1: Vec<f64> = self
+            .pts
+            .iter()
+            .zip(&w)
+            .map(|(p, w)| (1.0 - g(p.b, rate)) * w)
+            .collect();
         let b: Vec<f64> = self.pts.iter().zip(&w).map(|(p, w)| p.value * w).collect();
         let s = bounded_ls(&[&c0, &c1], &b, 0..b.len(), &[false, false]);
         (s.p[0], s.p[1])
@@ -108,7 +118,9 @@ impl Jacobian for RateProblem<'_> {
     fn jacobian(&self, u: &DVector<f64>) -> Result<DMatrix<f64>, ArgminError> {
         let h = 1e-6;
         let (a, b) = (self.residual(u[0] + h), self.residual(u[0] - h));
-        Ok(DMatrix::from_fn(a.len(), 1, |i, _| (a[i] - b[i]) / (2.0 * h)))
+        Ok(DMatrix::from_fn(a.len(), 1, |i, _| {
+            (a[i] - b[i]) / (2.0 * h)
+        }))
     }
 }
 
@@ -146,7 +158,11 @@ pub fn fit_field(
     let pts: Vec<FieldPoint> = points
         .iter()
         .map(|p| FieldPoint {
-            std_error: if p.std_error.is_finite() && p.std_error > 0.0 { p.std_error } else { floor },
+            std_error: if p.std_error.is_finite() && p.std_error > 0.0 {
+                p.std_error
+            } else {
+                floor
+            },
             ..*p
         })
         .collect();

@@ -7,8 +7,10 @@
 //! `min_{p ≥ bounds} ‖F − F_fixed(θ) − A(θ) p‖` over the scored samples; the residual is
 //! `r(θ) = (F − F_fixed(θ) − A(θ) p*(θ)) / max|F|`. Nonlinear parameters are positive and
 //! optimised as `ln θ`; a floor `θ ≥ 10⁻¹² θ_start` stands for the bound 0 (a parameter on
-//! the floor is reported at its bound). The Jacobian of `r` is by central differences in
-//! `ln θ` (step `10⁻⁶`), since `p*` is only piecewise smooth where a sign bound switches.
+//! the floor is reported at its bound). The Jacobian of `r` is by forward differences in
+//! `ln θ` (step `10⁻⁷`), since `p*` is only piecewise smooth where a sign bound switches.
+//! **Starts:** every start runs [`FitSettings::screen_iters`] iterations; the best of them
+//! (lowest cost, ties to the first) continues to convergence or the iteration limit.
 //!
 //! **Standard errors** are those of the full nonlinear least-squares problem at the optimum:
 //! `cov = s² (JᵀJ)⁻¹`, `s² = SSR/(N − k)`, with `J` the Jacobian of the model force with
@@ -64,7 +66,7 @@ pub struct LawFit {
     /// Whether the best start met the solver's own criterion (and the inner bounded least
     /// squares its Kuhn–Tucker test).
     pub converged: bool,
-    /// Trial steps of the best start.
+    /// Trial steps of the best start (screening and continuation).
     pub iterations: u64,
     /// Residual evaluations over all starts.
     pub evaluations: u64,
@@ -77,8 +79,10 @@ pub struct LawFit {
 /// Settings of a law fit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FitSettings {
-    /// Levenberg–Marquardt settings per start.
+    /// Levenberg–Marquardt settings of the final run (`max_iters` its limit).
     pub lm: LmSettings,
+    /// Iterations every start runs before the best one continues (default 12).
+    pub screen_iters: u64,
 }
 
 impl Default for FitSettings {
@@ -91,7 +95,10 @@ impl Default for FitSettings {
             geodesic: false,
             ..LmSettings::default()
         };
-        FitSettings { lm }
+        FitSettings {
+            lm,
+            screen_iters: 12,
+        }
     }
 }
 
@@ -150,18 +157,18 @@ impl Jacobian for Projected<'_> {
     type Param = DVector<f64>;
     type Jacobian = DMatrix<f64>;
     fn jacobian(&self, u: &DVector<f64>) -> Result<DMatrix<f64>, ArgminError> {
+        // Forward differences (n + 1 evaluations), step 1e-7 in ln θ (relative 1e-7).
         let n = u.len();
         let rows = self.m.scored();
         let mut jac = DMatrix::zeros(rows, n);
-        let h = 1e-6;
+        let h = 1e-7;
+        let r0 = self.residual(u.as_slice());
         for j in 0..n {
             let mut up = u.as_slice().to_vec();
-            let mut dn = up.clone();
             up[j] += h;
-            dn[j] -= h;
-            let (rp, rm) = (self.residual(&up), self.residual(&dn));
+            let rp = self.residual(&up);
             for i in 0..rows {
-                jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
+                jac[(i, j)] = (rp[i] - r0[i]) / h;
             }
         }
         Ok(jac)
@@ -174,7 +181,9 @@ fn scales(m: &Measurement) -> (f64, f64, f64, f64) {
     let fmax = m.f[r.clone()].iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let (lo, hi) = m.x[r.clone()]
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
     let vmax = m.v[r].iter().fold(0.0f64, |a, v| a.max(v.abs()));
     (
         fmax.max(f64::MIN_POSITIVE),
@@ -193,9 +202,11 @@ pub fn starts(spec: &LawSpec, m: &Measurement) -> Vec<Vec<f64>> {
         LawKind::HerschelBulkley => vec![vec![0.7], vec![2.0], vec![6.0]],
         LawKind::BinghamBody => {
             let mut v = Vec::new();
-            for k in [3.0, 30.0] {
+            for k in [3.0, 30.0, 300.0] {
                 for c0 in [0.05, 0.3] {
-                    v.push(vec![k * fmax / xa, 0.6 * fmax, c0 * fmax / vmax]);
+                    for fc in [0.3, 0.8] {
+                        v.push(vec![k * fmax / xa, fc * fmax, c0 * fmax / vmax]);
+                    }
                 }
             }
             v
@@ -205,14 +216,20 @@ pub fn starts(spec: &LawSpec, m: &Measurement) -> Vec<Vec<f64>> {
             for k in [3.0, 30.0] {
                 for c0 in [0.05, 0.3] {
                     let kk = k * fmax / xa;
-                    v.push(vec![kk, kk, 0.1 * fmax / vmax, c0 * fmax / vmax, 0.6 * fmax]);
+                    v.push(vec![
+                        kk,
+                        kk,
+                        0.1 * fmax / vmax,
+                        c0 * fmax / vmax,
+                        0.6 * fmax,
+                    ]);
                 }
             }
             v
         }
         LawKind::BoucWen => {
             let mut v = Vec::new();
-            for n in [1.0, 2.0] {
+            for n in [0.5, 1.0, 2.0] {
                 for zs in [0.05, 0.3] {
                     let b = 0.5 / (zs * xa).powf(n);
                     v.push(vec![b, b, n]);
@@ -279,25 +296,41 @@ pub fn fit_law(
     if nl.is_empty() {
         best = Some((0.0, vec![], true, 0));
     } else {
+        let run = |u0: &[f64], max_iters: u64| {
+            let lm = LmSettings {
+                max_iters,
+                ..settings.lm
+            };
+            least_squares(problem, u0, &lm).map_err(|source| IdentifyError::Optim {
+                law: spec.label(),
+                source,
+            })
+        };
+        let mut screened: Option<(f64, Vec<f64>, bool, u64)> = None;
         for s in &all_starts {
             let u0: Vec<f64> = s.iter().map(|v| v.ln()).collect();
-            let fit = least_squares(problem, &u0, &settings.lm).map_err(|source| {
-                IdentifyError::Optim {
-                    law: spec.label(),
-                    source,
-                }
-            })?;
-            if !fit.cost.is_finite() {
-                continue;
-            }
-            if best.as_ref().is_none_or(|b| fit.cost < b.0) {
-                best = Some((
+            let fit = run(&u0, settings.screen_iters.max(1))?;
+            if fit.cost.is_finite() && screened.as_ref().is_none_or(|b| fit.cost < b.0) {
+                screened = Some((
                     fit.cost,
                     fit.u,
                     fit.termination.converged(),
                     fit.stats.iterations,
                 ));
             }
+        }
+        if let Some((cost, u, conv, its)) = screened {
+            best = if conv {
+                Some((cost, u, conv, its))
+            } else {
+                let fit = run(&u, settings.lm.max_iters)?;
+                Some((
+                    fit.cost,
+                    fit.u,
+                    fit.termination.converged(),
+                    its + fit.stats.iterations,
+                ))
+            };
         }
     }
     let Some((_, u, lm_converged, iterations)) = best else {
@@ -311,7 +344,7 @@ pub fn fit_law(
     let (basis, inner) = problem.solve(&theta);
     let evaluations = evals.load(Ordering::Relaxed);
     let lin = inner.p.clone();
-    let model = spec.force(m, &theta, &lin)?;
+    let model = spec.force_with(m, &theta, &lin, &basis)?;
     if model.iter().any(|v| !v.is_finite()) {
         return Err(IdentifyError::NonFinite {
             path: m.path.clone(),

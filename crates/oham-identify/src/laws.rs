@@ -326,11 +326,16 @@ impl LawSpec {
             LawKind::Paper => vec![sg, one],
             LawKind::HerschelBulkley => {
                 let e = 1.0 / theta[0];
-                let hb = m
-                    .v
-                    .iter()
-                    .map(|&v| if v == 0.0 { 0.0 } else { v.abs().powf(e) * sgn(v) })
-                    .collect();
+                let hb =
+                    m.v.iter()
+                        .map(|&v| {
+                            if v == 0.0 {
+                                0.0
+                            } else {
+                                v.abs().powf(e) * sgn(v)
+                            }
+                        })
+                        .collect();
                 vec![sg, hb, one]
             }
             LawKind::BinghamBody => {
@@ -353,7 +358,11 @@ impl LawSpec {
                 cols.push(memory.clone());
             }
             if self.inertia {
-                cols.push(if m.a.len() == n { m.a.clone() } else { vec![0.0; n] });
+                cols.push(if m.a.len() == n {
+                    m.a.clone()
+                } else {
+                    vec![0.0; n]
+                });
             }
         }
         Basis {
@@ -383,7 +392,11 @@ impl LawSpec {
             law: self.label(),
             source: e,
         };
-        let mu = if self.memory { get(&nl, theta, "mu") } else { 1.0 };
+        let mu = if self.memory {
+            get(&nl, theta, "mu")
+        } else {
+            1.0
+        };
         let c = get(&li, lin, "c");
         let mut params = Params::new(0.5 * c, mu, 0.0, get(&li, lin, "fc"), get(&li, lin, "f0"))
             .map_err(model)?;
@@ -415,18 +428,35 @@ impl LawSpec {
         theta: &[f64],
         lin: &[f64],
     ) -> Result<Vec<f64>, IdentifyError> {
-        let b = self.basis(m, theta);
+        self.force_with(m, theta, lin, &self.basis(m, theta))
+    }
+
+    /// [`LawSpec::force`] with the basis of `theta` already evaluated.
+    ///
+    /// # Errors
+    /// As [`LawSpec::params`].
+    pub fn force_with(
+        &self,
+        m: &Measurement,
+        theta: &[f64],
+        lin: &[f64],
+        b: &Basis,
+    ) -> Result<Vec<f64>, IdentifyError> {
         if let Some(params) = self.params(theta, lin)? {
             let n = m.t.len();
             return Ok((0..n)
                 .map(|i| {
-                    let a = if self.inertia { m.a.get(i).copied().unwrap_or(0.0) } else { 0.0 };
+                    let a = if self.inertia {
+                        m.a.get(i).copied().unwrap_or(0.0)
+                    } else {
+                        0.0
+                    };
                     let y = if self.memory { b.memory[i] } else { 0.0 };
                     params.damper_force(a, m.v[i], y, sgn(m.v[i]))
                 })
                 .collect());
         }
-        Ok(combine(&b, lin))
+        Ok(combine(b, lin))
     }
 }
 
@@ -453,19 +483,25 @@ pub fn combine(b: &Basis, lin: &[f64]) -> Vec<f64> {
 /// ```
 pub fn memory_state(t: &[f64], v: &[f64], mu: f64) -> Vec<f64> {
     let mut y = vec![0.0; t.len()];
+    // (h, e, 1 − e, h − (1 − e)/μ) of the last interval: intervals read from text differ in
+    // the last bits, and those equal to 1e-12 relative share the coefficients.
+    let mut cache = (f64::NAN, 0.0, 0.0, 0.0);
     for i in 1..t.len() {
         let h = t[i] - t[i - 1];
-        let e = (-mu * h).exp();
-        // (1 − e)/μ computed without cancellation for small μh.
-        let one_minus_e = -(-mu * h).exp_m1();
+        if (cache.0 - h).abs() > 1e-12 * h || cache.0.is_nan() {
+            // 1 − e without cancellation for small μh.
+            let one_minus_e = -(-mu * h).exp_m1();
+            let tail = if mu * h < 1e-3 {
+                // h − (1 − e)/μ = μh²/2 − μ²h³/6 + …
+                let q = mu * h;
+                h * q * (0.5 - q / 6.0 + q * q / 24.0)
+            } else {
+                h - one_minus_e / mu
+            };
+            cache = (h, 1.0 - one_minus_e, one_minus_e, tail);
+        }
+        let (_, e, one_minus_e, tail) = cache;
         let s = (v[i] - v[i - 1]) / h;
-        let tail = if mu * h < 1e-3 {
-            // h − (1 − e)/μ = μh²/2 − μ²h³/6 + …
-            let q = mu * h;
-            h * q * (0.5 - q / 6.0 + q * q / 24.0)
-        } else {
-            h - one_minus_e / mu
-        };
         y[i] = e * y[i - 1] + one_minus_e * v[i - 1] + s * tail;
     }
     y
@@ -495,8 +531,7 @@ pub fn bingham_body_force(t: &[f64], x: &[f64], k: f64, fc: f64, c0: f64) -> Vec
                 break;
             }
             let outward = u * vb > 0.0;
-            if u.abs() < fc || (u.abs() == fc && !outward) || (fc == 0.0 && u == 0.0 && vb == 0.0)
-            {
+            if u.abs() < fc || (u.abs() == fc && !outward) || (fc == 0.0 && u == 0.0 && vb == 0.0) {
                 // Elastic.
                 if vb == 0.0 {
                     break;
@@ -559,7 +594,8 @@ pub fn gamota_filisko_force(
 ) -> Vec<f64> {
     let mut out = vec![0.0; t.len()];
     let (mut u, mut w) = (0.0f64, 0.0f64);
-    let mut cache: Option<(f64, [[f64; 3]; 3], [[f64; 3]; 3])> = None;
+    type Phases = (f64, [[f64; 3]; 3], [[f64; 3]; 3]);
+    let mut cache: Option<Phases> = None;
     for i in 1..t.len() {
         let h = t[i] - t[i - 1];
         let vb = (x[i] - x[i - 1]) / h;

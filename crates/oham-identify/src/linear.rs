@@ -24,7 +24,12 @@ pub struct BoundedLs {
 
 /// Solve `min ‖A p − b‖`, `p_j ≥ 0` where `nonneg[j]`, for the columns `cols` (each of length
 /// `rows.len()` after restriction to `rows`) and right-hand side `b` on the rows `rows`.
-pub fn bounded_ls(cols: &[&[f64]], b: &[f64], rows: std::ops::Range<usize>, nonneg: &[bool]) -> BoundedLs {
+pub fn bounded_ls(
+    cols: &[&[f64]],
+    b: &[f64],
+    rows: std::ops::Range<usize>,
+    nonneg: &[bool],
+) -> BoundedLs {
     let n = cols.len();
     let m = rows.len();
     if n == 0 {

@@ -16,7 +16,9 @@ use std::path::Path;
 fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = v
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
@@ -97,7 +99,9 @@ pub fn file_figure(m: &Measurement, fit: &LawFit, name: &Path) -> Result<String,
         root.fill(&WHITE).map_err(|x| e(&x))?;
         let title = format!(
             "{} — {} (NRMSE {:.4})",
-            m.path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+            m.path
+                .file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
             fit.spec.label(),
             fit.nrmse
         );
@@ -124,9 +128,24 @@ pub fn file_figure(m: &Measurement, fit: &LawFit, name: &Path) -> Result<String,
             ]
         };
         for (area, caption, xd, data) in [
-            (&areas[0], "force against displacement", format!("x [{}]", u.x.name), two(&x)),
-            (&areas[1], "force against velocity", format!("v [{}]", u.v.name), two(&v)),
-            (&areas[2], "force against time", format!("t [{}]", u.t.name), two(&t)),
+            (
+                &areas[0],
+                "force against displacement",
+                format!("x [{}]", u.x.name),
+                two(&x),
+            ),
+            (
+                &areas[1],
+                "force against velocity",
+                format!("v [{}]", u.v.name),
+                two(&v),
+            ),
+            (
+                &areas[2],
+                "force against time",
+                format!("t [{}]", u.t.name),
+                two(&t),
+            ),
             (
                 &areas[3],
                 "residual (measured − model)",
@@ -190,7 +209,10 @@ pub fn summary_figure(files: &[FileReport], name: &Path) -> Result<String, Ident
             .max(1e-6);
         let n = files.len().max(1);
         let mut chart = ChartBuilder::on(&root)
-            .caption("NRMSE per law and file (lower is better)", ("sans-serif", 17))
+            .caption(
+                "NRMSE per law and file (lower is better)",
+                ("sans-serif", 17),
+            )
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
@@ -250,13 +272,25 @@ pub fn field_figure(f: &FieldFit, name: &Path) -> Result<String, IdentifyError> 
         };
         let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
         root.fill(&WHITE).map_err(|x| e(&x))?;
-        let bmax = f.points.iter().map(|p| p.b).fold(0.0f64, f64::max).max(1e-9) * 1.1;
-        let (y0, y1) = range(f.points.iter().flat_map(|p| {
-            [p.value - p.std_error, p.value + p.std_error]
-        }).chain([f.zero, f.saturated]));
+        let bmax = f
+            .points
+            .iter()
+            .map(|p| p.b)
+            .fold(0.0f64, f64::max)
+            .max(1e-9)
+            * 1.1;
+        let (y0, y1) = range(
+            f.points
+                .iter()
+                .flat_map(|p| [p.value - p.std_error, p.value + p.std_error])
+                .chain([f.zero, f.saturated]),
+        );
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!("{} of {}: eq. (4) against {}", f.parameter, f.law, f.variable),
+                format!(
+                    "{} of {}: eq. (4) against {}",
+                    f.parameter, f.law, f.variable
+                ),
                 ("sans-serif", 17),
             )
             .margin(12)
@@ -266,7 +300,11 @@ pub fn field_figure(f: &FieldFit, name: &Path) -> Result<String, IdentifyError> 
             .map_err(|x| e(&x))?;
         chart
             .configure_mesh()
-            .x_desc(if f.variable == "current" { "current I [A]" } else { "field B" })
+            .x_desc(if f.variable == "current" {
+                "current I [A]"
+            } else {
+                "field B"
+            })
             .y_desc(format!("{} [{}]", f.parameter, f.unit))
             .light_line_style(WHITE.mix(0.0))
             .draw()
@@ -278,7 +316,10 @@ pub fn field_figure(f: &FieldFit, name: &Path) -> Result<String, IdentifyError> 
             })
             .collect();
         chart
-            .draw_series(LineSeries::new(curve, RGBColor(200, 30, 30).stroke_width(2)))
+            .draw_series(LineSeries::new(
+                curve,
+                RGBColor(200, 30, 30).stroke_width(2),
+            ))
             .map_err(|x| e(&x))?;
         for p in &f.points {
             chart

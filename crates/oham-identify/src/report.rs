@@ -202,17 +202,27 @@ pub fn markdown(r: &Report) -> String {
     s.push_str(&format!("_{}._\n\n", r.assumption));
     for f in &r.files {
         s.push_str(&format!("## {}\n\n", f.file));
-        let cond: Vec<String> = f.conditions.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        let cond: Vec<String> = f
+            .conditions
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
         s.push_str(&format!(
             "{} samples, scored from sample {}; conditions: {}.\n\n",
             f.samples,
             f.scored_from,
-            if cond.is_empty() { "none".into() } else { cond.join(", ") }
+            if cond.is_empty() {
+                "none".into()
+            } else {
+                cond.join(", ")
+            }
         ));
         for n in &f.notes {
             s.push_str(&format!("- {n}\n"));
         }
-        s.push_str("\n| law | NRMSE | R² | AIC | BIC | lag-1 | converged | parameters (data units) |\n");
+        s.push_str(
+            "\n| law | NRMSE | R² | AIC | BIC | lag-1 | converged | parameters (data units) |\n",
+        );
         s.push_str("|:--|--:|--:|--:|--:|--:|:--|:--|\n");
         for fit in &f.fits {
             let params: Vec<String> = fit

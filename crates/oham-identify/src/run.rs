@@ -9,7 +9,9 @@ use crate::error::IdentifyError;
 use crate::field::{FieldFit, FieldPoint, fit_field};
 use crate::fit::{FitSettings, LawFit, fit_law};
 use crate::laws::LawSpec;
-use crate::report::{ASSUMPTION, FileReport, Report, data_factor, file_report, markdown, unit_string};
+use crate::report::{
+    ASSUMPTION, FileReport, Report, data_factor, file_report, markdown, unit_string,
+};
 use std::path::{Path, PathBuf};
 
 /// `--emit-config`'s request.
@@ -122,7 +124,10 @@ pub fn identify_config(config: &Config, opts: &IdentifyOptions) -> Result<Outcom
         ));
         for f in &report.field {
             let name = format!("field-{}-{}.svg", f.law, f.parameter);
-            figures.push((name.clone(), crate::plot::field_figure(f, Path::new(&name))?));
+            figures.push((
+                name.clone(),
+                crate::plot::field_figure(f, Path::new(&name))?,
+            ));
         }
     }
     let emitted = match &opts.emit {

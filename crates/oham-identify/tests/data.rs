@@ -63,7 +63,9 @@ fn a_non_number_names_line_and_column() {
     let mut text = sine_text(2, 50, " ");
     text = text.replacen("\n", "\n0.005 0.1 abc 1\n", 1);
     match read(&text, &s) {
-        Err(IdentifyError::NotANumber { line, column, text, .. }) => {
+        Err(IdentifyError::NotANumber {
+            line, column, text, ..
+        }) => {
             assert_eq!((line, column, text.as_str()), (2, 3, "abc"));
         }
         other => panic!("{other:?}"),
@@ -97,7 +99,13 @@ fn a_row_with_another_column_count_names_line_and_column() {
     let s = spec(&TXFV, Skip::Cycles(0.0));
     let text = "0 0 0 0\n0.1 0 0\n";
     match read(text, &s) {
-        Err(IdentifyError::ColumnCount { line, column, expected, found, .. }) => {
+        Err(IdentifyError::ColumnCount {
+            line,
+            column,
+            expected,
+            found,
+            ..
+        }) => {
             assert_eq!((line, column, expected, found), (2, 4, 4, 3));
         }
         other => panic!("{other:?}"),
@@ -125,7 +133,12 @@ fn fewer_than_twenty_samples_per_parameter_is_an_error() {
     let st = FitSettings::default();
     assert!(fit_law(&m, &LawSpec::new(LawKind::Bingham), &st).is_ok());
     match fit_law(&m, &LawSpec::new(LawKind::Paper), &st) {
-        Err(IdentifyError::TooFewSamples { samples, parameters, needed, .. }) => {
+        Err(IdentifyError::TooFewSamples {
+            samples,
+            parameters,
+            needed,
+            ..
+        }) => {
             assert_eq!((samples, parameters, needed), (61, 4, 80));
         }
         other => panic!("{other:?}"),
@@ -149,9 +162,21 @@ fn an_unknown_unit_names_line_and_column() {
     assert_eq!(c.files.len(), 5);
     let bad = GOOD.replace("x = \"mm\"", "x = \"inch\"");
     match Config::from_toml(&config_dir(), &bad) {
-        Err(IdentifyError::ConfigValue { line, column, field, value, .. }) => {
-            assert_eq!((line, field.as_str(), value.as_str()), (4, "data.units.x", "inch"));
-            assert_eq!(column, bad.lines().nth(3).unwrap().find("\"inch\"").unwrap() + 1);
+        Err(IdentifyError::ConfigValue {
+            line,
+            column,
+            field,
+            value,
+            ..
+        }) => {
+            assert_eq!(
+                (line, field.as_str(), value.as_str()),
+                (4, "data.units.x", "inch")
+            );
+            assert_eq!(
+                column,
+                bad.lines().nth(3).unwrap().find("\"inch\"").unwrap() + 1
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -182,7 +207,11 @@ fn conditions_come_from_the_file_name() {
         "{GOOD}conditions = {{ from_name = \"(?P<amplitude>[0-9x]+)mm(?P<frequency>[0-9x]+)Hz(?P<current>[0-9x]+)A\", decimal = \"x\" }}\n"
     );
     let c = Config::from_toml(&config_dir(), &text).unwrap();
-    let f = c.files.iter().find(|f| f.ends_with("10mm1Hz0x25A.txt")).unwrap();
+    let f = c
+        .files
+        .iter()
+        .find(|f| f.ends_with("10mm1Hz0x25A.txt"))
+        .unwrap();
     let cond = oham_identify::data::conditions_for(f, &c.data).unwrap();
     assert_eq!(cond["current"], 0.25);
     assert_eq!(cond["amplitude"], 10.0);
@@ -200,15 +229,26 @@ fn derivative_error_on_a_noisy_sinusoid_is_within_its_bound() {
     let (a, w, dt, sigma, h) = (2.0, 2.0 * std::f64::consts::PI, 1e-3, 1e-4, 20usize);
     let mut g = Gaussian::new(7);
     let t: Vec<f64> = (0..2001).map(|i| i as f64 * dt).collect();
-    let y: Vec<f64> = t.iter().map(|&t| a * (w * t).sin() + sigma * g.draw()).collect();
+    let y: Vec<f64> = t
+        .iter()
+        .map(|&t| a * (w * t).sin() + sigma * g.draw())
+        .collect();
     let (d1, _) = local_derivatives(&t, &y, h);
     let inner = h..t.len() - h;
     let n = inner.len() as f64;
-    let rms = (inner.clone().map(|i| (d1[i] - a * w * (w * t[i]).cos()).powi(2)).sum::<f64>() / n).sqrt();
+    let rms = (inner
+        .clone()
+        .map(|i| (d1[i] - a * w * (w * t[i]).cos()).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
     let bias = (1.0 - sg_gain(w * dt, h)).abs() * a * w / 2f64.sqrt();
     let noise = sg_noise_gain(h) * sigma / dt;
     let bound = (bias * bias + noise * noise).sqrt();
     assert!(rms <= 1.25 * bound, "rms {rms} bound {bound}");
-    assert!(rms >= 0.75 * bound, "rms {rms} bound {bound}: the bound is not tight");
+    assert!(
+        rms >= 0.75 * bound,
+        "rms {rms} bound {bound}: the bound is not tight"
+    );
     assert!(noise < sigma / dt / 2f64.sqrt() / 10.0);
 }

@@ -15,8 +15,15 @@ fn field_dependence_recovers_zero_saturated_rate_from_five_currents() {
     for (i, &current) in [0.0, 0.3, 0.7, 1.2, 2.0].iter().enumerate() {
         let fc = field_dependent(current, rate, fc0, fci);
         let c0 = field_dependent(current, rate, c00, c0i);
-        let mut m = record(&spec, &[], &[fc, c0, 10.0], drive(0.010, 1.0, 4.0, 200, 0.3), 1.0, 1.0)
-            .unwrap();
+        let mut m = record(
+            &spec,
+            &[],
+            &[fc, c0, 10.0],
+            drive(0.010, 1.0, 4.0, 200, 0.3),
+            1.0,
+            1.0,
+        )
+        .unwrap();
         let mut g = Gaussian::new(40 + i as u64);
         for f in &mut m.f {
             *f += 5.0 * g.draw();
@@ -24,8 +31,16 @@ fn field_dependence_recovers_zero_saturated_rate_from_five_currents() {
         let fit = fit_law(&m, &spec, &FitSettings::default()).unwrap();
         let get = |n: &str| fit.estimates.iter().find(|e| e.name == n).unwrap().clone();
         let (a, b) = (get("fc"), get("c0"));
-        fc_pts.push(FieldPoint { b: current, value: a.value, std_error: a.std_error.unwrap() });
-        c0_pts.push(FieldPoint { b: current, value: b.value, std_error: b.std_error.unwrap() });
+        fc_pts.push(FieldPoint {
+            b: current,
+            value: a.value,
+            std_error: a.std_error.unwrap(),
+        });
+        c0_pts.push(FieldPoint {
+            b: current,
+            value: b.value,
+            std_error: b.std_error.unwrap(),
+        });
     }
     for (pts, zero, sat, name) in [(&fc_pts, fc0, fci, "fc"), (&c0_pts, c00, c0i, "c0")] {
         let f = fit_field("bingham", name, "current", "N", pts).unwrap();
@@ -36,8 +51,14 @@ fn field_dependence_recovers_zero_saturated_rate_from_five_currents() {
             (f.rate, f.rate_std_error, rate, "rate"),
         ] {
             let se = se.unwrap();
-            assert!((v - t).abs() <= 3.0 * se, "{name}.{what} = {v} ± {se}, truth {t}");
-            assert!(se < 0.1 * t.abs(), "{name}.{what}: s.e. {se} is not informative");
+            assert!(
+                (v - t).abs() <= 3.0 * se,
+                "{name}.{what} = {v} ± {se}, truth {t}"
+            );
+            assert!(
+                se < 0.1 * t.abs(),
+                "{name}.{what}: s.e. {se} is not informative"
+            );
         }
     }
 }
@@ -46,10 +67,18 @@ fn field_dependence_recovers_zero_saturated_rate_from_five_currents() {
 fn field_dependence_needs_four_currents() {
     let pts: Vec<FieldPoint> = [0.0, 1.0, 2.0, 2.0]
         .iter()
-        .map(|&b| FieldPoint { b, value: field_dependent(b, 1.0, 1.0, 2.0), std_error: 0.1 })
+        .map(|&b| FieldPoint {
+            b,
+            value: field_dependent(b, 1.0, 1.0, 2.0),
+            std_error: 0.1,
+        })
         .collect();
     assert!(matches!(
         fit_field("bingham", "fc", "current", "N", &pts),
-        Err(oham_identify::IdentifyError::TooFewCurrents { distinct: 3, needed: 4, .. })
+        Err(oham_identify::IdentifyError::TooFewCurrents {
+            distinct: 3,
+            needed: 4,
+            ..
+        })
     ));
 }

@@ -57,8 +57,15 @@ fn within_three_se(kind: LawKind, scale: f64, seed: u64) -> Result<(), TestCaseE
     let truth: Vec<f64> = theta.iter().chain(lin.iter()).copied().collect();
     for (e, t) in f.estimates.iter().zip(&truth) {
         prop_assert!(!e.at_bound, "{kind:?} {} at its bound", e.name);
-        let se = e.std_error.ok_or_else(|| TestCaseError::fail(format!("{} has no s.e.", e.name)))?;
-        prop_assert!((e.value - t).abs() <= 3.0 * se, "{kind:?} {} = {} ± {se}, truth {t}", e.name, e.value);
+        let se = e
+            .std_error
+            .ok_or_else(|| TestCaseError::fail(format!("{} has no s.e.", e.name)))?;
+        prop_assert!(
+            (e.value - t).abs() <= 3.0 * se,
+            "{kind:?} {} = {} ± {se}, truth {t}",
+            e.name,
+            e.value
+        );
     }
     Ok(())
 }
@@ -94,15 +101,24 @@ proptest! {
 fn se_matches_spread(kind: LawKind) {
     let (spec, theta, lin) = truth(kind);
     let m0 = clean(&spec, &theta, &lin);
-    let fits: Vec<LawFit> = (0..16).map(|s| fit(&noisy(&m0, SIGMA, 100 + s), &spec)).collect();
+    let fits: Vec<LawFit> = (0..16)
+        .map(|s| fit(&noisy(&m0, SIGMA, 100 + s), &spec))
+        .collect();
     let k = fits[0].estimates.len();
     for j in 0..k {
         let vals: Vec<f64> = fits.iter().map(|f| f.estimates[j].value).collect();
         let mean = vals.iter().sum::<f64>() / 16.0;
         let sd = (vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 15.0).sqrt();
-        let se = fits.iter().map(|f| f.estimates[j].std_error.unwrap()).sum::<f64>() / 16.0;
+        let se = fits
+            .iter()
+            .map(|f| f.estimates[j].std_error.unwrap())
+            .sum::<f64>()
+            / 16.0;
         let name = fits[0].estimates[j].name;
-        assert!(sd / se > 0.5 && sd / se < 2.0, "{kind:?} {name}: spread {sd}, s.e. {se}");
+        assert!(
+            sd / se > 0.5 && sd / se < 2.0,
+            "{kind:?} {name}: spread {sd}, s.e. {se}"
+        );
     }
 }
 
@@ -132,7 +148,12 @@ fn bouc_wen_standard_errors_match_the_spread() {
 /// projected LM stops at `ftol = 1e-12` of the cost, i.e. ~1e-6 in the parameters).
 #[test]
 fn noise_free_recovery_of_the_exactly_integrated_laws() {
-    for kind in [LawKind::Bingham, LawKind::Paper, LawKind::HerschelBulkley, LawKind::BinghamBody] {
+    for kind in [
+        LawKind::Bingham,
+        LawKind::Paper,
+        LawKind::HerschelBulkley,
+        LawKind::BinghamBody,
+    ] {
         let (spec, theta, lin) = truth(kind);
         let f = fit(&clean(&spec, &theta, &lin), &spec);
         let t: Vec<f64> = theta.iter().chain(lin.iter()).copied().collect();
@@ -162,9 +183,15 @@ fn memory_is_exact_for_piecewise_linear_velocity() {
 #[test]
 fn bouc_wen_integration_is_fourth_order() {
     let x = |n: usize| -> Vec<f64> {
-        (0..=n).map(|i| 0.5e-3 * (i as f64 / n as f64 * std::f64::consts::FRAC_PI_2).sin()).collect()
+        (0..=n)
+            .map(|i| 0.5e-3 * (i as f64 / n as f64 * std::f64::consts::FRAC_PI_2).sin())
+            .collect()
     };
-    let z = |n: usize| *oham_identify::laws::bouc_wen_state(&x(n), 3e5, 7e5, 2.0).last().unwrap();
+    let z = |n: usize| {
+        *oham_identify::laws::bouc_wen_state(&x(n), 3e5, 7e5, 2.0)
+            .last()
+            .unwrap()
+    };
     let (a, b, c) = (z(40), z(80), z(160));
     let ratio = (a - b) / (b - c);
     assert!(ratio > 12.0 && ratio < 20.0, "ratio {ratio}");
@@ -180,13 +207,29 @@ fn bic_selects_the_generating_law() {
         let m = noisy(&clean(&spec, &theta, &lin), SIGMA, 5);
         let own = fit(&m, &spec);
         let bingham = fit(&m, &LawSpec::new(LawKind::Bingham));
-        assert!(own.bic < bingham.bic, "{kind:?}: own {} bingham {}", own.bic, bingham.bic);
+        assert!(
+            own.bic < bingham.bic,
+            "{kind:?}: own {} bingham {}",
+            own.bic,
+            bingham.bic
+        );
     }
     let (spec, theta, lin) = truth(LawKind::Paper);
     let m = noisy(&clean(&spec, &theta, &lin), SIGMA, 6);
     let own = fit(&m, &spec);
-    let nested = fit(&m, &LawSpec { memory: true, ..LawSpec::new(LawKind::Bingham) });
-    assert!(own.bic < nested.bic, "paper {} bingham+memory {}", own.bic, nested.bic);
+    let nested = fit(
+        &m,
+        &LawSpec {
+            memory: true,
+            ..LawSpec::new(LawKind::Bingham)
+        },
+    );
+    assert!(
+        own.bic < nested.bic,
+        "paper {} bingham+memory {}",
+        own.bic,
+        nested.bic
+    );
 }
 
 /// The identified laws without internal state are evaluated through the model's
@@ -204,7 +247,10 @@ fn damper_force_is_the_fitted_combination() {
             let via_model = spec.force(&m, &theta, &lin).unwrap();
             let via_cols = oham_identify::laws::combine(&spec.basis(&m, &theta), &lin);
             for (a, b) in via_model.iter().zip(&via_cols) {
-                assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{kind:?}: {a} vs {b}");
+                assert!(
+                    (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                    "{kind:?}: {a} vs {b}"
+                );
             }
         }
     }

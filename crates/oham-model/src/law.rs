@@ -152,7 +152,9 @@ pub trait DamperLaw: Send + Sync {
     /// side are unchanged, bit for bit); it is the definition `oham identify` fits to
     /// measured forces, so that an identified law is the law `simulate` and `fit` run.
     fn damper_force(&self, a: f64, v: f64, y: f64, s: f64) -> f64 {
-        (self.mass() - 1.0) * a + 2.0 * self.c() * y + self.dissipative_force(v, s)
+        (self.mass() - 1.0) * a
+            + 2.0 * self.c() * y
+            + self.dissipative_force(v, s)
             + self.damper_offset()
     }
 

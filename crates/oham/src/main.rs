@@ -408,19 +408,28 @@ fn identify(a: IdentifyArgs) -> ExitCode {
             law: a.emit_law.clone(),
         });
         let opts = run::IdentifyOptions {
-            laws: a.law.as_deref().map(oham::identify::config::parse_law_option).transpose()?,
+            laws: a
+                .law
+                .as_deref()
+                .map(oham::identify::config::parse_law_option)
+                .transpose()?,
             plot: a.plot.is_some(),
             emit,
             ..Default::default()
         };
         let out = run::identify(&a.config, &opts)?;
         let write = |p: &Path, text: &str| {
-            std::fs::write(p, text).map_err(|source| IdentifyError::Io { path: p.into(), source })
+            std::fs::write(p, text).map_err(|source| IdentifyError::Io {
+                path: p.into(),
+                source,
+            })
         };
         if let Some(p) = &a.out {
             if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir)
-                    .map_err(|source| IdentifyError::Io { path: dir.into(), source })?;
+                std::fs::create_dir_all(dir).map_err(|source| IdentifyError::Io {
+                    path: dir.into(),
+                    source,
+                })?;
             }
             let json = serde_json::to_string_pretty(&out.report)
                 .map_err(|source| IdentifyError::Json { source })?;
@@ -430,8 +439,10 @@ fn identify(a: IdentifyArgs) -> ExitCode {
             println!("{}", out.markdown);
         }
         if let Some(dir) = &a.plot {
-            std::fs::create_dir_all(dir)
-                .map_err(|source| IdentifyError::Io { path: dir.clone(), source })?;
+            std::fs::create_dir_all(dir).map_err(|source| IdentifyError::Io {
+                path: dir.clone(),
+                source,
+            })?;
             for (name, svg) in &out.figures {
                 write(&dir.join(name), svg)?;
             }

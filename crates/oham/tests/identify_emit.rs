@@ -10,19 +10,50 @@ use oham::model::{DamperLaw, Scaling, sgn};
 
 #[test]
 fn emitted_config_is_accepted_and_gives_the_identified_damper_force() {
-    let opts = EmitOptions { mass: 12.0, stiffness: 3e4, alpha: 50.0, x0: 0.01, v0: 0.0, t_end: 20.0 };
+    let opts = EmitOptions {
+        mass: 12.0,
+        stiffness: 3e4,
+        alpha: 50.0,
+        x0: 0.01,
+        v0: 0.0,
+        t_end: 20.0,
+    };
     let cases = [
-        (LawSpec::new(LawKind::Paper), vec![30.0], vec![300.0, 10.0, 3000.0]),
-        (LawSpec::new(LawKind::Bingham), vec![], vec![300.0, 2000.0, 10.0]),
-        (LawSpec::new(LawKind::HerschelBulkley), vec![2.0], vec![200.0, 1500.0, 10.0]),
         (
-            LawSpec { memory: true, inertia: true, ..LawSpec::new(LawKind::Bingham) },
+            LawSpec::new(LawKind::Paper),
+            vec![30.0],
+            vec![300.0, 10.0, 3000.0],
+        ),
+        (
+            LawSpec::new(LawKind::Bingham),
+            vec![],
+            vec![300.0, 2000.0, 10.0],
+        ),
+        (
+            LawSpec::new(LawKind::HerschelBulkley),
+            vec![2.0],
+            vec![200.0, 1500.0, 10.0],
+        ),
+        (
+            LawSpec {
+                memory: true,
+                inertia: true,
+                ..LawSpec::new(LawKind::Bingham)
+            },
             vec![25.0],
             vec![300.0, 800.0, 10.0, 2000.0, 0.8],
         ),
     ];
     for (spec, theta, lin) in cases {
-        let mut m = record(&spec, &theta, &lin, drive(0.010, 1.0, 4.0, 200, 0.3), 1.0, 1.0).unwrap();
+        let mut m = record(
+            &spec,
+            &theta,
+            &lin,
+            drive(0.010, 1.0, 4.0, 200, 0.3),
+            1.0,
+            1.0,
+        )
+        .unwrap();
         let mut g = Gaussian::new(3);
         for f in &mut m.f {
             *f += 2.0 * g.draw();
@@ -40,7 +71,11 @@ fn emitted_config_is_accepted_and_gives_the_identified_damper_force() {
             let yi = if spec.memory { y[i] } else { 0.0 };
             let si = identified.damper_force(a, v, yi, sgn(v));
             let dl = opts.stiffness * p.damper_force(a / (wn * wn), v / wn, yi / wn, sgn(v));
-            assert!((si - dl).abs() <= 1e-9 * (1.0 + si.abs()), "{}: {si} vs {dl}", spec.label());
+            assert!(
+                (si - dl).abs() <= 1e-9 * (1.0 + si.abs()),
+                "{}: {si} vs {dl}",
+                spec.label()
+            );
         }
         assert_eq!(cfg.case.a(), opts.x0);
     }
@@ -49,10 +84,24 @@ fn emitted_config_is_accepted_and_gives_the_identified_damper_force() {
 #[test]
 fn laws_with_an_internal_state_cannot_be_emitted() {
     let spec = LawSpec::new(LawKind::BinghamBody);
-    let m = record(&spec, &[5e5, 300.0, 2000.0], &[10.0], drive(0.010, 1.0, 4.0, 200, 0.3), 1.0, 1.0)
-        .unwrap();
+    let m = record(
+        &spec,
+        &[5e5, 300.0, 2000.0],
+        &[10.0],
+        drive(0.010, 1.0, 4.0, 200, 0.3),
+        1.0,
+        1.0,
+    )
+    .unwrap();
     let fit = fit_law(&m, &spec, &FitSettings::default()).unwrap();
-    let opts = EmitOptions { mass: 1.0, stiffness: 1.0, alpha: 0.0, x0: 0.0, v0: 0.0, t_end: 1.0 };
+    let opts = EmitOptions {
+        mass: 1.0,
+        stiffness: 1.0,
+        alpha: 0.0,
+        x0: 0.0,
+        v0: 0.0,
+        t_end: 1.0,
+    };
     assert!(matches!(
         emit_config(&fit, &opts, "test"),
         Err(oham::identify::IdentifyError::NotSimulable { .. })
