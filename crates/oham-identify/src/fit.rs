@@ -7,8 +7,8 @@
 //! `min_{p ≥ bounds} ‖F − F_fixed(θ) − A(θ) p‖` over the scored samples; the residual is
 //! `r(θ) = (F − F_fixed(θ) − A(θ) p*(θ)) / max|F|`. Nonlinear parameters are positive and
 //! optimised as `ln θ`; a floor `θ ≥ 10⁻¹² θ_start` stands for the bound 0 (a parameter on
-//! the floor is reported at its bound). The Jacobian of `r` is by forward differences in
-//! `ln θ` (step `10⁻⁷`), since `p*` is only piecewise smooth where a sign bound switches.
+//! the floor is reported at its bound). The Jacobian of `r` is by central differences in
+//! `ln θ` (step `10⁻⁶`), since `p*` is only piecewise smooth where a sign bound switches.
 //! **Starts:** every start runs [`FitSettings::screen_iters`] iterations; the best of them
 //! (lowest cost, ties to the first) continues to convergence or the iteration limit.
 //!
@@ -157,18 +157,20 @@ impl Jacobian for Projected<'_> {
     type Param = DVector<f64>;
     type Jacobian = DMatrix<f64>;
     fn jacobian(&self, u: &DVector<f64>) -> Result<DMatrix<f64>, ArgminError> {
-        // Forward differences (n + 1 evaluations), step 1e-7 in ln θ (relative 1e-7).
+        // Central differences, step 1e-6 in ln θ (forward ones stall LM near the optimum of
+        // the piecewise-smooth projected residual).
         let n = u.len();
         let rows = self.m.scored();
         let mut jac = DMatrix::zeros(rows, n);
-        let h = 1e-7;
-        let r0 = self.residual(u.as_slice());
+        let h = 1e-6;
         for j in 0..n {
             let mut up = u.as_slice().to_vec();
+            let mut dn = up.clone();
             up[j] += h;
-            let rp = self.residual(&up);
+            dn[j] -= h;
+            let (rp, rm) = (self.residual(&up), self.residual(&dn));
             for i in 0..rows {
-                jac[(i, j)] = (rp[i] - r0[i]) / h;
+                jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
             }
         }
         Ok(jac)
