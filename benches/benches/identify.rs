@@ -2,30 +2,16 @@
 //! record scored), per law. The side-by-side comparison with the SciPy peer is the example
 //! `oham-identify/examples/peer_compare.rs` (docs/performance/identify.md).
 use criterion::{Criterion, criterion_group, criterion_main};
-use oham::identify::data::{Column, DataSpec, Differentiator, Skip, Unit, Units, read_measurement};
+use oham::identify::data::{DataSpec, read_measurement};
 use oham::identify::fit::{FitSettings, fit_law};
 use oham::identify::laws::{LawKind, LawSpec};
-use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Duration;
 
 fn bench(c: &mut Criterion) {
     let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/mr-rig/5mm3Hz1A.txt");
-    let u = |n: &str, si: f64| Unit { name: n.into(), si };
-    let spec = DataSpec {
-        columns: vec![Column::T, Column::X, Column::V, Column::F],
-        units: Units {
-            t: u("s", 1.0),
-            x: u("mm", 1e-3),
-            v: u("mm/s", 1e-3),
-            f: u("N", 1.0),
-        },
-        skip: Skip::Cycles(0.0),
-        differentiator: Differentiator::default(),
-        from_name: None,
-        table: BTreeMap::new(),
-    };
+    let spec = DataSpec::rig_mm();
     let Ok(m) = read_measurement(&file, &spec, false) else {
         return;
     };

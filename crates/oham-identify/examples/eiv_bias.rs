@@ -12,7 +12,7 @@
 
 use oham_identify::fit::{FitSettings, fit_law};
 use oham_identify::laws::{LawKind, LawSpec};
-use oham_identify::synth::{Gaussian, drive, record};
+use oham_identify::synth::{add_noise, drive, record};
 use std::fmt::Write as _;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -53,16 +53,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut names = Vec::new();
         for d in 0..16u64 {
             for (eiv, acc) in [(false, &mut rows), (true, &mut rows_eiv)] {
-                let mut g = Gaussian::new(1000 + d);
                 let mut m = clean.clone();
-                for i in 0..m.t.len() {
-                    m.f[i] += 5.0 * g.draw();
-                    let (dx, dv) = (1e-5 * g.draw(), 5e-4 * g.draw());
-                    if eiv {
-                        m.x[i] += dx;
-                        m.v[i] += dv;
-                    }
-                }
+                let (sx, sv) = if eiv { (1e-5, 5e-4) } else { (0.0, 0.0) };
+                add_noise(&mut m, 1000 + d, 5.0, sx, sv);
                 let f = fit_law(&m, &spec, &FitSettings::default())?;
                 names = f.estimates.iter().map(|e| e.name).collect();
                 for (j, e) in f.estimates.iter().enumerate() {

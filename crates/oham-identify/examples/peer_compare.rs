@@ -14,7 +14,7 @@
 //! `identify.json` to `--out`.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
-use oham_identify::data::{Column, DataSpec, Differentiator, Skip, Unit, Units, read_measurement};
+use oham_identify::data::{DataSpec, read_measurement};
 use oham_identify::fit::{FitSettings, fit_law};
 use oham_identify::laws::{LawKind, LawSpec};
 use std::collections::BTreeMap;
@@ -45,20 +45,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let peer = root.join("benches/peer/scipy_identify_baseline.py");
-    let mm = |n: &str, si: f64| Unit { name: n.into(), si };
-    let spec = DataSpec {
-        columns: vec![Column::T, Column::X, Column::V, Column::F],
-        units: Units {
-            t: mm("s", 1.0),
-            x: mm("mm", 1e-3),
-            v: mm("mm/s", 1e-3),
-            f: mm("N", 1.0),
-        },
-        skip: Skip::Cycles(0.0),
-        differentiator: Differentiator::default(),
-        from_name: None,
-        table: BTreeMap::new(),
-    };
+    let spec = DataSpec::rig_mm();
     // The peer's lines: file \t law \t nrmse X \t T s \t params.
     let mut peer_rows: BTreeMap<(String, String), (f64, f64)> = BTreeMap::new();
     if let Some(py) = &python {

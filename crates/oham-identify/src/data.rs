@@ -98,7 +98,6 @@ pub struct Differentiator {
     pub half_width: Option<usize>,
 }
 
-
 /// Everything the `[data]` table says about reading one file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DataSpec {
@@ -114,6 +113,27 @@ pub struct DataSpec {
     pub from_name: Option<NamePattern>,
     /// Conditions from the configuration, by file name (they win over the name pattern).
     pub table: BTreeMap<String, BTreeMap<String, f64>>,
+}
+
+impl DataSpec {
+    /// The layout of `data/mr-rig` and the SciPy peer: columns `t` [s], `x` [mm], `v` [mm/s],
+    /// `F` [N], the whole record scored, no conditions.
+    pub fn rig_mm() -> Self {
+        let u = |n: &str, si: f64| Unit { name: n.into(), si };
+        DataSpec {
+            columns: vec![Column::T, Column::X, Column::V, Column::F],
+            units: Units {
+                t: u("s", 1.0),
+                x: u("mm", 1e-3),
+                v: u("mm/s", 1e-3),
+                f: u("N", 1.0),
+            },
+            skip: Skip::Cycles(0.0),
+            differentiator: Differentiator::default(),
+            from_name: None,
+            table: BTreeMap::new(),
+        }
+    }
 }
 
 /// Conditions from a file name: a regex with named groups and the character that stands for

@@ -13,6 +13,14 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// The error of a drawing step of figure `name`.
+fn plot_error(name: &Path) -> impl Fn(&dyn std::fmt::Display) -> IdentifyError + '_ {
+    move |x| IdentifyError::Plot {
+        path: name.to_path_buf(),
+        message: x.to_string(),
+    }
+}
+
 fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = v
         .filter(|v| v.is_finite())
@@ -41,10 +49,7 @@ fn panel(
     curves: &[Curve<'_>],
     name: &Path,
 ) -> Result<(), IdentifyError> {
-    let e = |x: &dyn std::fmt::Display| IdentifyError::Plot {
-        path: name.to_path_buf(),
-        message: x.to_string(),
-    };
+    let e = plot_error(name);
     let (x0, x1) = range(curves.iter().flat_map(|c| c.xs.iter().copied()));
     let (y0, y1) = range(curves.iter().flat_map(|c| c.ys.iter().copied()));
     let mut chart = ChartBuilder::on(area)
@@ -91,10 +96,7 @@ fn panel(
 pub fn file_figure(m: &Measurement, fit: &LawFit, name: &Path) -> Result<String, IdentifyError> {
     let mut svg = String::new();
     {
-        let e = |x: &dyn std::fmt::Display| IdentifyError::Plot {
-            path: name.to_path_buf(),
-            message: x.to_string(),
-        };
+        let e = plot_error(name);
         let root = SVGBackend::with_string(&mut svg, (1100, 800)).into_drawing_area();
         root.fill(&WHITE).map_err(|x| e(&x))?;
         let title = format!(
@@ -187,10 +189,7 @@ const PALETTE: [RGBColor; 8] = [
 pub fn summary_figure(files: &[FileReport], name: &Path) -> Result<String, IdentifyError> {
     let mut svg = String::new();
     {
-        let e = |x: &dyn std::fmt::Display| IdentifyError::Plot {
-            path: name.to_path_buf(),
-            message: x.to_string(),
-        };
+        let e = plot_error(name);
         let root = SVGBackend::with_string(&mut svg, (900, 550)).into_drawing_area();
         root.fill(&WHITE).map_err(|x| e(&x))?;
         let mut laws: Vec<String> = Vec::new();
@@ -266,10 +265,7 @@ pub fn summary_figure(files: &[FileReport], name: &Path) -> Result<String, Ident
 pub fn field_figure(f: &FieldFit, name: &Path) -> Result<String, IdentifyError> {
     let mut svg = String::new();
     {
-        let e = |x: &dyn std::fmt::Display| IdentifyError::Plot {
-            path: name.to_path_buf(),
-            message: x.to_string(),
-        };
+        let e = plot_error(name);
         let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
         root.fill(&WHITE).map_err(|x| e(&x))?;
         let bmax = f

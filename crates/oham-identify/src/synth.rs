@@ -85,3 +85,15 @@ pub fn record(
     m.f = law.force(&m, theta, lin)?;
     Ok(m)
 }
+
+/// Add independent Gaussian noise of standard deviations `sf` (N), `sx` (m), `sv` (m/s) to
+/// `F`, `x`, `v` of every sample (drawn in that order per sample from one seeded stream).
+pub fn add_noise(m: &mut Measurement, seed: u64, sf: f64, sx: f64, sv: f64) {
+    let mut g = Gaussian::new(seed);
+    for i in 0..m.t.len() {
+        m.f[i] += sf * g.draw();
+        let (dx, dv) = (sx * g.draw(), sv * g.draw());
+        m.x[i] += dx;
+        m.v[i] += dv;
+    }
+}

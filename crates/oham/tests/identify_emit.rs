@@ -5,7 +5,7 @@ use oham::config::Config;
 use oham::identify::emit::{EmitOptions, emit_config};
 use oham::identify::fit::{FitSettings, fit_law};
 use oham::identify::laws::{LawKind, LawSpec, memory_state};
-use oham::identify::synth::{Gaussian, drive, record};
+use oham::identify::synth::{add_noise, drive, record};
 use oham::model::{DamperLaw, Scaling, sgn};
 
 #[test]
@@ -54,10 +54,7 @@ fn emitted_config_is_accepted_and_gives_the_identified_damper_force() {
             1.0,
         )
         .unwrap();
-        let mut g = Gaussian::new(3);
-        for f in &mut m.f {
-            *f += 2.0 * g.draw();
-        }
+        add_noise(&mut m, 3, 2.0, 0.0, 0.0);
         let fit = fit_law(&m, &spec, &FitSettings::default()).unwrap();
         let text = emit_config(&fit, &opts, "test").unwrap();
         let cfg = Config::from_toml(&text, "emitted").unwrap_or_else(|e| panic!("{e}\n{text}"));
