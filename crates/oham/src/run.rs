@@ -371,6 +371,19 @@ pub fn fit(
     cfg: &Config,
     progress: &mut dyn FnMut(&RefineProgress) -> ControlFlow<()>,
 ) -> Result<FitReport, Error> {
+    fit_with_solution(cfg, progress).map(|(report, _)| report)
+}
+
+/// [`fit`], also handing back the approximation itself (complete or, with
+/// `report.complete == false`, as far as it got): what a caller that evaluates `x̄` at its own
+/// times needs (the Python package's `Fit.eval`), bit for bit the function the report sampled.
+///
+/// # Errors
+/// As [`fit`].
+pub fn fit_with_solution(
+    cfg: &Config,
+    progress: &mut dyn FnMut(&RefineProgress) -> ControlFlow<()>,
+) -> Result<(FitReport, PiecewiseSolution), Error> {
     let (reference, _) = reference_solution(
         cfg,
         Method::Dop853 {
@@ -541,7 +554,7 @@ pub fn fit(
         .into_iter()
         .filter(|e| e.t <= t_reached)
         .collect();
-    Ok(FitReport {
+    let report = FitReport {
         model: ModelOut {
             case: CaseValues::from(&cfg.case),
             t_end: cfg.t_end,
@@ -560,5 +573,6 @@ pub fn fit(
         segments,
         fits: sol.fits(),
         settings,
-    })
+    };
+    Ok((report, sol))
 }
