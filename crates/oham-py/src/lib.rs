@@ -62,13 +62,18 @@ enum Naming {
 
 /// The keyword argument an error's dotted key or CLI flag stands for (`model.mu` → `mu`,
 /// `fit.ansatz.degree` → `ansatz.degree`, `--dt` → `dt`).
+/// A list of keys (`fit.refine, fit.breakpoints`) maps key by key.
 fn keyword_name(field: &str) -> String {
-    for prefix in ["model.", "dimensional.", "time.", "fit.", "--"] {
-        if let Some(rest) = field.strip_prefix(prefix) {
-            return rest.to_string();
-        }
-    }
-    field.to_string()
+    field
+        .split(", ")
+        .map(|f| {
+            ["model.", "dimensional.", "time.", "fit.", "--"]
+                .iter()
+                .find_map(|p| f.strip_prefix(p))
+                .unwrap_or(f)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn input_error(
@@ -129,7 +134,13 @@ fn to_py_err(py: Python<'_>, e: oham::Error, naming: Naming) -> PyErr {
         }
         oham::Error::Parse { path, message } => {
             let field = name(&path);
-            input_error(py, format!("{field}: {message}"), Some(field), None, message)
+            input_error(
+                py,
+                format!("{field}: {message}"),
+                Some(field),
+                None,
+                message,
+            )
         }
         oham::Error::Read { path, message } => input_error(
             py,
@@ -173,10 +184,7 @@ fn compute<T: Send>(
 fn to_python_json<T: serde::Serialize>(py: Python<'_>, value: &T) -> PyResult<Py<PyAny>> {
     let text = serde_json::to_string(value)
         .map_err(|e| computation_error(py, format!("serialising: {e}"), None, None))?;
-    Ok(py
-        .import("json")?
-        .call_method1("loads", (text,))?
-        .unbind())
+    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
 }
 
 fn array(py: Python<'_>, v: &[f64]) -> Py<PyArray1<f64>> {
@@ -560,7 +568,7 @@ impl Model {
     fn __repr__(&self) -> String {
         let v = self.values();
         let mut s = format!(
-            "Model(c={}, mu={}, alpha={}, beta={}, f0={}, A={}, v0={}, law={:?}",
+            "Model(c={}, mu={}, alpha={}, beta={}, f0={}, A={}, v0={}, law='{}'",
             py_float(v.c),
             py_float(v.mu),
             py_float(v.alpha),
@@ -611,7 +619,7 @@ pub struct Event {
 impl Event {
     fn __repr__(&self) -> String {
         format!(
-            "Event(t={}, kind={:?}, x={})",
+            "Event(t={}, kind='{}', x={})",
             py_float(self.t),
             self.kind,
             py_float(self.x)
@@ -692,7 +700,7 @@ impl Simulation {
         let n = self.inner.t.len();
         format!(
             "Simulation(t=array(<{n} points on [0, {}]>), x=…, v=…, y=…, events=<{} events>, \
-             method={:?})",
+             method='{}')",
             py_float(self.inner.t[n - 1]),
             self.inner.events.len(),
             self.inner.stats.method
@@ -748,7 +756,6 @@ fn simulate(
         inner: sim,
     })
 }
-
 
 // ---------------------------------------------------------------------------------------------
 // fit.
@@ -820,7 +827,7 @@ impl Piece {
     fn __repr__(&self) -> String {
         let (a, b) = self.inner.interval;
         format!(
-            "Piece(interval=({}, {}), kind={:?}, J={}, solved={}, max_error={}, parameters=<{}>)",
+            "Piece(interval=({}, {}), kind='{}', J={}, solved={}, max_error={}, parameters=<{}>)",
             py_float(a),
             py_float(b),
             self.inner.kind,
@@ -926,7 +933,11 @@ impl Fit {
     /// bit, that ``x`` samples. The GIL is released while it evaluates.
     fn eval<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let np = py.import("numpy")?;
-        let arr = np.call_method1("ascontiguousarray", (t, "float64"))?;
+        // A C-contiguous float64 copy of any array-like (a 0-d array for a number).
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("dtype", "float64")?;
+        kwargs.set_item("order", "C")?;
+        let arr = np.call_method("array", (t,), Some(&kwargs))?;
         let arr = arr.cast_into::<PyArrayDyn<f64>>()?;
         let shape = arr.shape().to_vec();
         let times: Vec<f64> = arr.readonly().as_slice()?.to_vec();
@@ -943,7 +954,12 @@ impl Fit {
             Err(oham::Error::Optim(oham::optim::OptimError::OutOfRange { t, t0, t1 })) => {
                 return Err(input_error(
                     py,
-                    format!("t = {}: must lie in [{}, {}]", py_float(t), py_float(t0), py_float(t1)),
+                    format!(
+                        "t = {}: must lie in [{}, {}]",
+                        py_float(t),
+                        py_float(t0),
+                        py_float(t1)
+                    ),
                     Some("t".into()),
                     Some(py_float(t)),
                     format!("must lie in [{}, {}]", py_float(t0), py_float(t1)),
@@ -951,6 +967,10 @@ impl Fit {
             }
             Err(e) => return Err(to_py_err(py, e, Naming::Keywords)),
         };
+        if shape.is_empty() {
+            // A number in, a number out.
+            return Ok(out[0].into_pyobject(py)?.into_any());
+        }
         let flat = PyArray1::from_vec(py, out);
         let shaped = flat.reshape(shape)?;
         Ok(shaped.into_any())
@@ -995,7 +1015,11 @@ impl Fit {
     fn __repr__(&self) -> String {
         format!(
             "Fit(complete={}, t_reached={}, pieces=<{}>, max_error={}, estimate={}, J={}, fits={})",
-            if self.report.complete { "True" } else { "False" },
+            if self.report.complete {
+                "True"
+            } else {
+                "False"
+            },
             py_float(self.report.t_reached),
             self.report.segments.len(),
             py_float(self.report.max_abs_error),
@@ -1159,7 +1183,12 @@ fn fit(
         ),
     };
     let partial = Py::new(py, result)?.into_any();
-    Err(computation_error(py, message, Some(t_reached), Some(partial)))
+    Err(computation_error(
+        py,
+        message,
+        Some(t_reached),
+        Some(partial),
+    ))
 }
 
 // ---------------------------------------------------------------------------------------------
