@@ -255,3 +255,26 @@ fn damper_force_is_the_fitted_combination() {
         }
     }
 }
+
+/// Gamota–Filisko with a rigid Kelvin–Voigt element (`k1 → ∞`) is the Bingham body with the
+/// spring `k2`: the exponential integrator (phase fixed per sample interval, first order at
+/// the switches) stays within a few per cent of the yield force of the exact Bingham body,
+/// and the gap halves when the sampling is refined twice (first order).
+#[test]
+fn gamota_filisko_with_a_rigid_kelvin_voigt_element_is_the_bingham_body() {
+    let gap = |per: usize| {
+        let (t, x, _) = drive(0.010, 1.0, 3.0, per, 0.3);
+        let gf = oham_identify::laws::gamota_filisko_force(&t, &x, 1e12, 5e5, 1e3, 2000.0, 300.0);
+        let bb = oham_identify::laws::bingham_body_force(&t, &x, 5e5, 300.0, 2000.0);
+        gf.iter()
+            .zip(&bb)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let (g1, g2) = (gap(400), gap(800));
+    assert!(g1 < 0.05 * 300.0, "gap {g1}");
+    assert!(
+        g2 < 0.7 * g1,
+        "gap {g1} -> {g2}: not converging at first order"
+    );
+}
