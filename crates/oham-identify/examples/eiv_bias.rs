@@ -12,7 +12,7 @@
 
 use oham_identify::fit::{FitSettings, fit_law};
 use oham_identify::laws::{LawKind, LawSpec};
-use oham_identify::synth::{add_noise, drive, record};
+use oham_identify::synth::{add_noise, standard_record};
 use std::fmt::Write as _;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -39,14 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     for (kind, theta, lin) in cases {
         let spec = LawSpec::new(kind);
-        let clean = record(
-            &spec,
-            &theta,
-            &lin,
-            drive(0.010, 1.0, 4.0, 200, 0.3),
-            1.0,
-            1.0,
-        )?;
+        let clean = standard_record(&spec, &theta, &lin)?;
         let truth: Vec<f64> = theta.iter().chain(&lin).copied().collect();
         let mut rows = vec![(0.0, 0.0); truth.len()];
         let mut rows_eiv = vec![(0.0, 0.0); truth.len()];

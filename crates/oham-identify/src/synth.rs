@@ -97,3 +97,16 @@ pub fn add_noise(m: &mut Measurement, seed: u64, sf: f64, sx: f64, sv: f64) {
         m.v[i] += dv;
     }
 }
+
+/// The tests' and examples' standard record of `law`: 10 mm at 1 Hz, 200 samples per cycle,
+/// 4 cycles with a start-up ramp (τ = 0.3 cycles), the first cycle unscored, noise-free.
+///
+/// # Errors
+/// As [`record`].
+pub fn standard_record(
+    law: &LawSpec,
+    theta: &[f64],
+    lin: &[f64],
+) -> Result<Measurement, IdentifyError> {
+    record(law, theta, lin, drive(0.010, 1.0, 4.0, 200, 0.3), 1.0, 1.0)
+}

@@ -3,7 +3,7 @@
 use oham_identify::data::Measurement;
 use oham_identify::fit::{FitSettings, LawFit, fit_law};
 use oham_identify::laws::{LawKind, LawSpec};
-use oham_identify::synth::{Gaussian, drive, record};
+use oham_identify::synth::{Gaussian, drive, standard_record};
 use proptest::prelude::*;
 
 /// Truth per law (SI): nonlinear, then linear values, in `LawSpec::names` order.
@@ -22,7 +22,7 @@ fn truth(kind: LawKind) -> (LawSpec, Vec<f64>, Vec<f64>) {
 
 /// 10 mm at 1 Hz, 200 samples per cycle, 4 cycles with a start-up ramp, the first unscored.
 fn clean(spec: &LawSpec, theta: &[f64], lin: &[f64]) -> Measurement {
-    record(spec, theta, lin, drive(0.010, 1.0, 4.0, 200, 0.3), 1.0, 1.0).unwrap()
+    standard_record(spec, theta, lin).unwrap()
 }
 
 fn noisy(m: &Measurement, sigma: f64, seed: u64) -> Measurement {

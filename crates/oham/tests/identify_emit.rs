@@ -5,7 +5,7 @@ use oham::config::Config;
 use oham::identify::emit::{EmitOptions, emit_config};
 use oham::identify::fit::{FitSettings, fit_law};
 use oham::identify::laws::{LawKind, LawSpec, memory_state};
-use oham::identify::synth::{add_noise, drive, record};
+use oham::identify::synth::{add_noise, standard_record};
 use oham::model::{DamperLaw, Scaling, sgn};
 
 #[test]
@@ -45,15 +45,7 @@ fn emitted_config_is_accepted_and_gives_the_identified_damper_force() {
         ),
     ];
     for (spec, theta, lin) in cases {
-        let mut m = record(
-            &spec,
-            &theta,
-            &lin,
-            drive(0.010, 1.0, 4.0, 200, 0.3),
-            1.0,
-            1.0,
-        )
-        .unwrap();
+        let mut m = standard_record(&spec, &theta, &lin).unwrap();
         add_noise(&mut m, 3, 2.0, 0.0, 0.0);
         let fit = fit_law(&m, &spec, &FitSettings::default()).unwrap();
         let text = emit_config(&fit, &opts, "test").unwrap();
@@ -81,15 +73,7 @@ fn emitted_config_is_accepted_and_gives_the_identified_damper_force() {
 #[test]
 fn laws_with_an_internal_state_cannot_be_emitted() {
     let spec = LawSpec::new(LawKind::BinghamBody);
-    let m = record(
-        &spec,
-        &[5e5, 300.0, 2000.0],
-        &[10.0],
-        drive(0.010, 1.0, 4.0, 200, 0.3),
-        1.0,
-        1.0,
-    )
-    .unwrap();
+    let m = standard_record(&spec, &[5e5, 300.0, 2000.0], &[10.0]).unwrap();
     let fit = fit_law(&m, &spec, &FitSettings::default()).unwrap();
     let opts = EmitOptions {
         mass: 1.0,
