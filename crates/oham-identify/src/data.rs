@@ -116,8 +116,8 @@ pub struct DataSpec {
 }
 
 impl DataSpec {
-    /// The layout of `data/mr-rig` and the SciPy peer: columns `t` [s], `x` [mm], `v` [mm/s],
-    /// `F` [N], the whole record scored, no conditions.
+    /// The layout of `data/mr-rig` and the SciPy peer: columns `t` (s), `x` (mm), `v` (mm/s),
+    /// `F` (N), the whole record scored, no conditions.
     pub fn rig_mm() -> Self {
         let u = |n: &str, si: f64| Unit { name: n.into(), si };
         DataSpec {
