@@ -1,0 +1,126 @@
+//! `oham identify` end to end on the committed example rig data: report, figures, emitted
+//! config; bad input gives exit code 2 with a one-line message naming file, line and column.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn oham(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_oham"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn rig_config() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../oham-identify/examples/rig.toml")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("oham-identify-cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn identify_writes_report_figures_and_a_simulation_config() {
+    let out = tmp("report.json");
+    let plots = tmp("plots");
+    let emitted = tmp("damper.toml");
+    let cfg = rig_config();
+    let o = oham(&[
+        "identify",
+        cfg.to_str().unwrap(),
+        "--law",
+        "bingham+memory",
+        "--out",
+        out.to_str().unwrap(),
+        "--plot",
+        plots.to_str().unwrap(),
+        "--emit-config",
+        emitted.to_str().unwrap(),
+        "--mass",
+        "20",
+        "--stiffness",
+        "4e4",
+        "--x0",
+        "0.01",
+        "--current",
+        "1.0",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let files = report["files"].as_array().unwrap();
+    assert_eq!(files.len(), 6);
+    for f in files {
+        for key in [
+            "file",
+            "conditions",
+            "samples",
+            "scored_from",
+            "fits",
+            "best",
+        ] {
+            assert!(f.get(key).is_some(), "missing {key}");
+        }
+        let fit = &f["fits"][0];
+        assert_eq!(fit["law"], "bingham+memory");
+        for key in [
+            "parameters",
+            "nrmse",
+            "r2",
+            "aic",
+            "bic",
+            "lag1_autocorrelation",
+            "converged",
+            "at_bound",
+        ] {
+            assert!(fit.get(key).is_some(), "missing {key}");
+        }
+        for p in fit["parameters"].as_object().unwrap().values() {
+            for key in ["value", "std_error", "unit"] {
+                assert!(p.get(key).is_some(), "missing {key}");
+            }
+        }
+    }
+    assert!(out.with_extension("md").exists());
+    assert!(plots.join("nrmse.svg").exists() && plots.join("10mm1Hz1A.svg").exists());
+    let text = std::fs::read_to_string(&emitted).unwrap();
+    let sim = oham(&["check", emitted.to_str().unwrap()]);
+    assert!(
+        sim.status.success(),
+        "{}\n{text}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+}
+
+#[test]
+fn identify_bad_input_exits_2_naming_file_line_and_column() {
+    let bad = tmp("bad.toml");
+    let text = std::fs::read_to_string(rig_config())
+        .unwrap()
+        .replace("x = \"mm\"", "x = \"inch\"")
+        .replace(
+            "files = [\"rig/*.txt\", \"rig/*.csv\"]",
+            &format!(
+                "files = [\"{}/rig/*.txt\"]",
+                rig_config().parent().unwrap().display()
+            ),
+        );
+    std::fs::write(&bad, text).unwrap();
+    let o = oham(&["identify", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(msg.trim().lines().count(), 1, "{msg}");
+    assert!(
+        msg.contains("bad.toml:6:") && msg.contains("data.units.x"),
+        "{msg}"
+    );
+    let o = oham(&[
+        "identify",
+        rig_config().to_str().unwrap(),
+        "--law",
+        "newton",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}
