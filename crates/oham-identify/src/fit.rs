@@ -26,7 +26,7 @@ use crate::laws::{Basis, LawKind, LawSpec, ParamInfo, combine};
 use crate::linear::{BoundedLs, bounded_ls};
 use argmin::core::{Error as ArgminError, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
-use oham_optim::{LmSettings, least_squares};
+use oham_optim::{LocalSettings, least_squares};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// One estimated parameter.
@@ -80,20 +80,20 @@ pub struct LawFit {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FitSettings {
     /// Levenberg–Marquardt settings of the final run (`max_iters` its limit).
-    pub lm: LmSettings,
+    pub lm: LocalSettings,
     /// Iterations every start runs before the best one continues (default 12).
     pub screen_iters: u64,
 }
 
 impl Default for FitSettings {
     fn default() -> Self {
-        let lm = LmSettings {
+        let lm = LocalSettings {
             max_iters: 200,
             ftol: 1e-12,
             xtol: 1e-10,
             gtol: 1e-10,
             geodesic: false,
-            ..LmSettings::default()
+            ..LocalSettings::default()
         };
         FitSettings {
             lm,
@@ -299,7 +299,7 @@ pub fn fit_law(
         best = Some((0.0, vec![], true, 0));
     } else {
         let run = |u0: &[f64], max_iters: u64| {
-            let lm = LmSettings {
+            let lm = LocalSettings {
                 max_iters,
                 ..settings.lm
             };
@@ -374,7 +374,14 @@ pub fn fit_law(
         .map(|(v, fl)| *v <= fl + 1e-9)
         .collect();
     at_bound.extend(inner.at_bound.iter().copied());
-    let std_errors = standard_errors(m, spec, &theta, &lin, &basis, &at_bound, ssr, k);
+    let optimum = Optimum {
+        theta: &theta,
+        lin: &lin,
+        basis: &basis,
+        at_bound: &at_bound,
+        ssr,
+    };
+    let std_errors = standard_errors(m, spec, &optimum, k);
     let estimates = nl
         .iter()
         .chain(li.iter())
@@ -409,17 +416,29 @@ pub fn fit_law(
     })
 }
 
-/// `sqrt(diag(s² (JᵀJ)⁻¹))` over the parameters not at a bound (module docs).
-fn standard_errors(
-    m: &Measurement,
-    spec: &LawSpec,
-    theta: &[f64],
-    lin: &[f64],
-    basis: &Basis,
-    at_bound: &[bool],
+/// What the standard errors need of a fit's optimum.
+struct Optimum<'a> {
+    /// The nonlinear parameters.
+    theta: &'a [f64],
+    /// The linear coefficients.
+    lin: &'a [f64],
+    /// The basis at `theta`.
+    basis: &'a Basis,
+    /// Which of the `k` parameters sit at a bound.
+    at_bound: &'a [bool],
+    /// The residual sum of squares over the scored window.
     ssr: f64,
-    k: usize,
-) -> Vec<Option<f64>> {
+}
+
+/// `sqrt(diag(s² (JᵀJ)⁻¹))` over the parameters not at a bound (module docs).
+fn standard_errors(m: &Measurement, spec: &LawSpec, o: &Optimum<'_>, k: usize) -> Vec<Option<f64>> {
+    let Optimum {
+        theta,
+        lin,
+        basis,
+        at_bound,
+        ssr,
+    } = *o;
     let rows = m.scored_from..m.t.len();
     let nr = rows.len();
     let free: Vec<usize> = (0..k).filter(|&j| !at_bound[j]).collect();

@@ -4,8 +4,8 @@
 use oham_ansatz::Eq40;
 use oham_model::Case;
 use oham_optim::{
-    FitSettings, LocalSettings, PiecewiseSolution, Quadrature, SegmentProblem, SegmentSetup, SgnRule,
-    cost_of_candidate, fit_local,
+    FitSettings, LocalSettings, PiecewiseSolution, Quadrature, SegmentProblem, SegmentSetup,
+    SgnRule, cost_of_candidate, fit_local,
 };
 use oham_study::paper::{PaperVariant, paper_mode, step1_setup};
 use oham_study::published::Published;
@@ -29,7 +29,9 @@ fn step1(quadrature: Quadrature) -> (Eq40, SegmentSetup) {
 fn assert_continuous(sol: &PiecewiseSolution) {
     for w in sol.segments().windows(2) {
         let (a, t) = w[0].interval();
-        let end = w[0].ansatz().eval(&w[0].initial_state(), w[0].params(), t - a);
+        let end = w[0]
+            .ansatz()
+            .eval(&w[0].initial_state(), w[0].params(), t - a);
         let (end, next) = (end.unwrap(), sol.eval(t).unwrap());
         for (u, v, rel) in [(end.x, next.x, 1e-12), (end.dx, next.dx, 1e-11)] {
             assert!(
