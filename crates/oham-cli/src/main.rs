@@ -227,7 +227,7 @@ fn check(cfg: &Config) {
         FitMode::Breakpoints(b) => println!("fit: breakpoints {b:?}"),
     }
     println!(
-        "  starts = {}, criterion = {:?}, method = {:?}, ansatz = {}",
+        "  starts = {}, criterion = {}, method = {}, ansatz = {}",
         cfg.fit.starts, cfg.fit.criterion, cfg.fit.method, cfg.fit.ansatz
     );
 }

@@ -47,7 +47,7 @@ fn check_prints_the_dimensionless_case_and_the_scaling() {
     let out = String::from_utf8(o.stdout).unwrap();
     assert!(
         out.contains("breakpoints [0.0, 3.5]")
-            && out.contains("starts = 64, criterion = LeastSquares")
+            && out.contains("starts = 64, criterion = least-squares")
             && out.contains("ansatz = eq40"),
         "{out}"
     );

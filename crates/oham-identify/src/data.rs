@@ -639,7 +639,13 @@ pub fn expand_glob(base: &Path, pattern: &str) -> Result<Vec<PathBuf>, IdentifyE
         let mut next = Vec::new();
         for dir in &current {
             if part.contains(['*', '?']) {
-                let Ok(entries) = std::fs::read_dir(dir) else {
+                // A config named without a directory (`id.toml`) has the empty path as its base.
+                let listed = if dir.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    dir.as_path()
+                };
+                let Ok(entries) = std::fs::read_dir(listed) else {
                     continue;
                 };
                 let mut names: Vec<String> = entries
@@ -698,7 +704,16 @@ fn wildcard(pattern: &str, name: &str) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::wildcard;
+    use super::{expand_glob, wildcard};
+    use std::path::{Path, PathBuf};
+
+    #[test]
+    fn a_glob_relative_to_the_empty_base_lists_the_current_directory() {
+        // `oham identify id.toml` run beside its data: the config's directory is "".
+        // Tests run in the package's directory, which holds Cargo.toml.
+        let found = expand_glob(Path::new(""), "Cargo.tom?").unwrap();
+        assert_eq!(found, vec![PathBuf::from("Cargo.toml")]);
+    }
 
     #[test]
     fn wildcards_match_whole_names() {
