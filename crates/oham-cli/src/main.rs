@@ -122,6 +122,11 @@ enum Command {
 enum Failure {
     Oham(oham::Error),
     Study(&'static str, oham_study::StudyError),
+    /// `oham fit` wrote its report but stopped before `t_end` (the report's `error` says why).
+    FitStopped {
+        t_reached: f64,
+        reason: String,
+    },
 }
 
 impl From<oham::Error> for Failure {
@@ -139,6 +144,7 @@ impl Failure {
         match self {
             Failure::Oham(e) => e.is_input(),
             Failure::Study(_, e) => e.is_input(),
+            Failure::FitStopped { .. } => false,
         }
     }
 }
@@ -148,6 +154,10 @@ impl std::fmt::Display for Failure {
         match self {
             Failure::Oham(e) => write!(f, "{e}"),
             Failure::Study(task, e) => write!(f, "{task}: {e}"),
+            Failure::FitStopped { t_reached, reason } => write!(
+                f,
+                "fit: stopped at t = {t_reached}: {reason} (the report holds the pieces up to there)"
+            ),
         }
     }
 }
@@ -383,14 +393,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 oham::plot::fit(path, &rep, &title(&cfg))?;
             }
             match rep.error {
-                Some(e) => Err(oham::Error::Task {
-                    task: "fit",
-                    message: format!(
-                        "stopped at t = {}: {e} (the report holds the pieces up to there)",
-                        rep.t_reached
-                    ),
-                }
-                .into()),
+                Some(reason) => Err(Failure::FitStopped {
+                    t_reached: rep.t_reached,
+                    reason,
+                }),
                 None => Ok(()),
             }
         }

@@ -44,14 +44,6 @@ pub enum Error {
     /// A fit failed.
     #[error("{0}")]
     Optim(#[from] OptimError),
-    /// A task (the reproduction, the sweep) failed; the message says where.
-    #[error("{task}: {message}")]
-    Task {
-        /// The task.
-        task: &'static str,
-        /// What failed, on one line.
-        message: String,
-    },
     /// An output could not be written or drawn.
     #[error("{path}: cannot write: {message}")]
     Write {
