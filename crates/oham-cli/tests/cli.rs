@@ -153,7 +153,7 @@ fn fit_reports_pieces_events_and_errors_against_the_reference() {
         v["x"].as_array().unwrap(),
         v["reference_x"].as_array().unwrap(),
     );
-    let max = oham::score::Score::of_pairs(
+    let max = oham::reference::Score::of_pairs(
         x.iter()
             .zip(r)
             .map(|(a, b)| (a.as_f64().unwrap(), b.as_f64().unwrap())),

@@ -486,13 +486,15 @@ fn reference() -> oham_reference::Solution {
         .unwrap()
 }
 
+/// max |x̄ − x| on 2001 points of [a, b], by the project's one scoring rule.
 fn max_error(sol: &PiecewiseSolution, r: &oham_reference::Solution, a: f64, b: f64) -> f64 {
-    (0..=2000)
-        .map(|i| {
-            let t = a + (b - a) * i as f64 / 2000.0;
-            (sol.eval(t).unwrap().x - r.state_at(t).unwrap().x).abs()
-        })
-        .fold(0.0, f64::max)
+    oham_reference::Score::against(
+        |t| Ok::<_, Box<dyn std::error::Error>>(sol.eval(t)?.x),
+        r,
+        oham_reference::uniform_grid(a, b, 2000),
+    )
+    .unwrap()
+    .max_abs
 }
 
 #[track_caller]

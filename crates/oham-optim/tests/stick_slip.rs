@@ -47,12 +47,12 @@ fn refine_case(
 
 /// max |x̄ − x| on `n + 1` points of [a, b].
 fn max_error(sol: &PiecewiseSolution, exact: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
-    (0..=n)
-        .map(|i| {
-            let t = a + (b - a) * i as f64 / n as f64;
-            (sol.eval(t).unwrap().x - exact(t)).abs()
-        })
-        .fold(0.0, f64::max)
+    oham_reference::Score::of_pairs(
+        oham_reference::uniform_grid(a, b, n)
+            .into_iter()
+            .map(|t| (sol.eval(t).unwrap().x, exact(t))),
+    )
+    .max_abs
 }
 
 /// The Coulomb oscillator x'' + x + 0.3 sgn(x') = 0, x(0) = 1, x'(0) = 0, exactly: slides

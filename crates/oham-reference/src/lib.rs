@@ -10,6 +10,8 @@
 //!   §4); `solve` (the paper's law) or `solve_with_law` (any `oham_model::DamperLaw`).
 //! - [`Solution`]: dense output (`state_at`, `mode_at`, `final_state`), the switching
 //!   [`Event`]s of kind [`EventKind`], work counters [`Stats`].
+//! - [`Score`], [`uniform_grid`]: the one scoring rule every command, study, benchmark and
+//!   test uses — max and RMS error of an approximation against a solution on a grid.
 //! - Errors: [`ReferenceError`]. A runnable example is at the end of this page.
 //!
 //! ## The equation as a local system
@@ -106,10 +108,12 @@ mod error;
 mod events;
 mod problem;
 mod rk4;
+mod score;
 mod solution;
 
 pub use dop853::Dop853;
 pub use error::ReferenceError;
 pub use problem::Problem;
 pub use rk4::Rk4;
+pub use score::{Score, uniform_grid};
 pub use solution::{Event, EventKind, Solution, Stats};

@@ -10,7 +10,7 @@ use crate::StudyError;
 use crate::args::{CONVERGENCE_OUT, or_default};
 use crate::error::{create_dir, write_file};
 use oham::config::AnsatzChoice;
-use oham::score::{Score, uniform_grid};
+use oham::reference::{Score, uniform_grid};
 use oham_model::{Case, Params, State};
 use oham_optim::{RefineSettings, refine_observed};
 use oham_reference::{Dop853, Problem, Solution};
@@ -193,7 +193,7 @@ fn run_one(
     if let Some(sol) = &out.solution {
         let reach = sol.interval().1;
         score = Score::against(
-            |t| sol.eval(t).map(|j| j.x),
+            |t| Ok::<_, oham::Error>(sol.eval(t)?.x),
             reference,
             uniform_grid(0.0, t_end, crate::sweep::ERROR_POINTS - 1)
                 .into_iter()

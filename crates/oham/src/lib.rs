@@ -6,7 +6,7 @@
 //! | [`config::Config`] | a validated TOML configuration (`Config::load`, `Config::from_toml`): the case, the interval, the `[fit]` settings ([`config::FitConfig`], [`config::AnsatzChoice`]) |
 //! | [`run::simulate`], [`run::Simulation`] | the reference solution on a grid |
 //! | [`run::fit`], [`run::FitReport`] | the OHAM approximation through stick and slip, compared with the reference |
-//! | [`score::Score`], [`score::uniform_grid`] | the one scoring rule: max and RMS error against the reference on a grid |
+//! | [`reference::Score`], [`reference::uniform_grid`] | the one scoring rule: max and RMS error against the reference on a grid |
 //! | [`plot`] | the figures of a simulation or a fit (SVG) |
 //! | [`export::export`] | a fit report's closed forms in text, LaTeX, Python or Mathematica |
 //! | [`Error`] | the crate's one error type ([`Error::is_input`]: bad input or a failed computation) |
@@ -63,10 +63,10 @@
 //! // The reference with the same law (the problem supplies the initial state and interval).
 //! let problem = Problem::new(Case::new(*Case::PAPER.params(), 2.0, 0.0)?, 0.0, 5.0)?;
 //! let reference = Dop853::new(1e-12, 1e-12)?.solve_with_law(&problem, &law)?;
-//! let score = oham::score::Score::against(
-//!     |t| oham.eval(t).map(|j| j.x),
+//! let score = oham::reference::Score::against(
+//!     |t| Ok::<_, Box<dyn std::error::Error>>(oham.eval(t)?.x),
 //!     &reference,
-//!     oham::score::uniform_grid(0.0, 5.0, 100),
+//!     oham::reference::uniform_grid(0.0, 5.0, 100),
 //! )?;
 //! assert!(score.max_abs < 1e-4, "{}", score.max_abs);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -85,6 +85,5 @@ mod error;
 pub mod export;
 pub mod plot;
 pub mod run;
-pub mod score;
 
 pub use error::Error;

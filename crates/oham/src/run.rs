@@ -3,14 +3,13 @@
 
 use crate::config::{AnsatzChoice, CaseValues, Config, FitMode};
 use crate::error::Error;
-use crate::score::{Score, uniform_grid};
 use oham_ansatz::Ansatz;
 use oham_model::{Event, EventKind, State};
 use oham_optim::{
     FitSettings, OptimError, Piece, PiecewiseSolution, RefineProgress, RefineSettings,
     fit_plan_from, refine_observed,
 };
-use oham_reference::{Dop853, Problem, Rk4, Solution};
+use oham_reference::{Dop853, Problem, Rk4, Score, Solution, uniform_grid};
 use serde::Serialize;
 use std::ops::ControlFlow;
 use std::sync::Arc;
@@ -481,7 +480,7 @@ pub fn fit_with_solution(
     for piece in sol.pieces() {
         let (a, b) = piece.interval();
         let err = Score::against(
-            |t| sol.eval(t).map(|j| j.x),
+            |t| Ok::<_, Error>(sol.eval(t)?.x),
             &reference,
             uniform_grid(a, b, 20),
         )?

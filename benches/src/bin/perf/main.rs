@@ -585,10 +585,10 @@ fn refine_rows() -> Result<Vec<Value>, String> {
             let sol = refine_from(case.params(), 0.0, state, t1, Arc::clone(&ansatz), &s)
                 .map_err(|e| e.to_string())?;
             let secs = t.elapsed().as_secs_f64();
-            let err = oham::score::Score::against(
-                |t| sol.eval(t).map(|j| j.x),
+            let err = oham::reference::Score::against(
+                |t| Ok::<_, oham::Error>(sol.eval(t)?.x),
                 &reference,
-                oham::score::uniform_grid(0.0, t1, 4000),
+                oham::reference::uniform_grid(0.0, t1, 4000),
             )
             .map_err(|e| e.to_string())?
             .max_abs;

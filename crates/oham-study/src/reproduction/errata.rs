@@ -9,7 +9,7 @@
 
 use crate::StudyError;
 use crate::published::{PrintedPiecewise, PrintedStep};
-use oham::score::Score;
+use oham::reference::Score;
 use oham_ansatz::{Eq40, InitialState, TermSum};
 use oham_model::{Candidate, Case, Jet};
 use oham_reference::Solution;

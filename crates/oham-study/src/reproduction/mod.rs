@@ -25,7 +25,7 @@ use crate::StudyError;
 use crate::args::{COMMITTED_FIG5, REPRODUCE_OUT, or_default};
 use crate::error::{create_dir, write_file};
 use crate::published::{PUBLISHED_ORIGIN, PrintedPiecewise, Published, StepCandidate};
-use oham::score::{Score, uniform_grid};
+use oham::reference::{Score, uniform_grid};
 use oham_model::Params;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

@@ -11,7 +11,7 @@ use crate::StudyError;
 use crate::args::{self, SWEEP_OUT, or_default};
 use crate::error::{create_dir, write_file};
 use oham::config::AnsatzChoice;
-use oham::score::{Score, uniform_grid};
+use oham::reference::{Score, uniform_grid};
 use oham_model::{Case, EventKind, Params, State};
 use oham_optim::{Piece, RefineSettings, SplitMix64, refine_observed};
 use oham_reference::{Dop853, Problem};
@@ -336,7 +336,7 @@ pub fn run_case(
         oham_events = Counts::of(&after);
         let points = uniform_grid(0.0, t_end, ERROR_POINTS - 1);
         max_error = Score::against(
-            |t| sol.eval(t).map(|j| j.x),
+            |t| Ok::<_, oham::Error>(sol.eval(t)?.x),
             &reference,
             points.into_iter().take_while(|&t| t <= t_reached),
         )

@@ -2,15 +2,14 @@
 //! one scoring rule every command, study, benchmark and test uses.
 //!
 //! ```
-//! use oham::score::{Score, uniform_grid};
+//! use oham_reference::{Score, uniform_grid};
 //! let t = uniform_grid(0.0, 1.0, 4);
 //! assert_eq!(t, [0.0, 0.25, 0.5, 0.75, 1.0]);
 //! let s = Score::of_pairs(t.iter().map(|&t| (t, 0.0)));
 //! assert_eq!((s.max_abs, s.points), (1.0, 5));
 //! ```
 
-use crate::Error;
-use oham_reference::Solution;
+use crate::{ReferenceError, Solution};
 
 /// `n + 1` equally spaced points `t0 + (t1 − t0)·k/n`, `k = 0, …, n`; the last one is `t1`
 /// itself, not a product that may round past it (outside the reference's interval). `n = 0`
@@ -73,19 +72,20 @@ impl Score {
     /// `approx` against `reference`'s displacement at each of `points`.
     ///
     /// # Errors
-    /// The first error of `approx` or of the reference (a point outside its interval).
+    /// The first error of `approx` or of the reference (a point outside its interval), in the
+    /// caller's error type `E`, which must hold a [`ReferenceError`].
     pub fn against<E>(
         mut approx: impl FnMut(f64) -> Result<f64, E>,
         reference: &Solution,
         points: impl IntoIterator<Item = f64>,
-    ) -> Result<Self, Error>
+    ) -> Result<Self, E>
     where
-        Error: From<E>,
+        E: From<ReferenceError>,
     {
         let pairs = points
             .into_iter()
             .map(|t| Ok((approx(t)?, reference.state_at(t)?.x)))
-            .collect::<Result<Vec<_>, Error>>()?;
+            .collect::<Result<Vec<_>, E>>()?;
         Ok(Self::of_pairs(pairs))
     }
 }
