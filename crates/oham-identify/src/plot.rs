@@ -9,6 +9,7 @@ use crate::field::FieldFit;
 use crate::fit::LawFit;
 use crate::report::FileReport;
 use oham_model::field_dependent;
+use oham_plot::{Curve, line_panel, range};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -21,71 +22,29 @@ fn plot_error(name: &Path) -> impl Fn(&dyn std::fmt::Display) -> IdentifyError +
     }
 }
 
-fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = v
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if !lo.is_finite() {
-        return (-1.0, 1.0);
-    }
-    let pad = 0.05 * (hi - lo).max(1e-12 * hi.abs().max(1.0));
-    (lo - pad, hi + pad)
-}
+/// A curve's data: `(xs, ys, colour, legend label)`.
+type Series = (Vec<f64>, Vec<f64>, RGBColor, Option<String>);
 
-/// One curve of a panel.
-struct Curve<'a> {
-    xs: &'a [f64],
-    ys: &'a [f64],
-    color: RGBColor,
-    label: String,
-}
-
+/// One panel of [`Series`], drawn by the toolkit's one panel
+/// ([`oham_plot::line_panel`]), thin lines.
 fn panel(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     caption: &str,
-    (xd, yd): (&str, &str),
-    curves: &[Curve<'_>],
+    descs: (&str, &str),
+    data: &[Series],
     name: &Path,
 ) -> Result<(), IdentifyError> {
-    let e = plot_error(name);
-    let (x0, x1) = range(curves.iter().flat_map(|c| c.xs.iter().copied()));
-    let (y0, y1) = range(curves.iter().flat_map(|c| c.ys.iter().copied()));
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 15))
-        .margin(8)
-        .x_label_area_size(32)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|x| e(&x))?;
-    chart
-        .configure_mesh()
-        .x_desc(xd)
-        .y_desc(yd)
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(|x| e(&x))?;
-    for c in curves {
-        let color = c.color;
-        chart
-            .draw_series(LineSeries::new(
-                c.xs.iter().copied().zip(c.ys.iter().copied()),
-                color.stroke_width(1),
-            ))
-            .map_err(|x| e(&x))?
-            .label(c.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
-    }
-    if curves.len() > 1 {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|x| e(&x))?;
-    }
-    Ok(())
+    let curves: Vec<Curve<'_>> = data
+        .iter()
+        .map(|(xs, ys, c, l)| {
+            let curve = Curve::new(xs, ys).styled(*c, 1);
+            match l {
+                Some(l) => curve.labelled(l.clone()),
+                None => curve,
+            }
+        })
+        .collect();
+    line_panel(area, caption, descs, &curves).map_err(|x| plot_error(name)(&x.message))
 }
 
 /// The four panels of one file with the law `fit` (typically the best by BIC), over the
@@ -125,8 +84,8 @@ pub fn file_figure(m: &Measurement, fit: &LawFit, name: &Path) -> Result<String,
         let red = RGBColor(200, 30, 30);
         let two = |xs: &[f64]| {
             vec![
-                (xs.to_vec(), f.clone(), grey, "measured".to_string()),
-                (xs.to_vec(), g.clone(), red, fit.spec.label()),
+                (xs.to_vec(), f.clone(), grey, Some("measured".to_string())),
+                (xs.to_vec(), g.clone(), red, Some(fit.spec.label())),
             ]
         };
         for (area, caption, xd, data) in [
@@ -152,19 +111,10 @@ pub fn file_figure(m: &Measurement, fit: &LawFit, name: &Path) -> Result<String,
                 &areas[3],
                 "residual (measured − model)",
                 format!("t [{}]", u.t.name),
-                vec![(t.clone(), res.clone(), BLACK, "residual".to_string())],
+                vec![(t.clone(), res.clone(), BLACK, None)],
             ),
         ] {
-            let curves: Vec<Curve<'_>> = data
-                .iter()
-                .map(|(xs, ys, c, l)| Curve {
-                    xs,
-                    ys,
-                    color: *c,
-                    label: l.clone(),
-                })
-                .collect();
-            panel(area, caption, (&xd, &fl), &curves, name)?;
+            panel(area, caption, (&xd, &fl), &data, name)?;
         }
         root.present().map_err(|x| e(&x))?;
     }

@@ -10,6 +10,7 @@ use crate::error::Error;
 use crate::run::{FitReport, Simulation};
 use oham_model::DamperLaw;
 use oham_model::Params;
+use oham_plot::{Curve, line_panel, range};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -21,52 +22,16 @@ fn err(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> Error + '_ {
     }
 }
 
-fn range(v: &[f64]) -> (f64, f64) {
-    let (lo, hi) = v
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    if !lo.is_finite() {
-        return (-1.0, 1.0);
-    }
-    let pad = 0.05 * (hi - lo).max(1e-9);
-    (lo - pad, hi + pad)
-}
-
+/// One black curve on a panel, drawn by the toolkit's one panel ([`oham_plot::line_panel`]).
 fn panel(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     caption: &str,
     xs: &[f64],
     ys: &[f64],
-    (xd, yd): (&str, &str),
+    descs: (&str, &str),
     path: &Path,
 ) -> Result<(), Error> {
-    let e = err(path);
-    let (x0, x1) = range(xs);
-    let (y0, y1) = range(ys);
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 16))
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(55)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|x| e(&x))?;
-    chart
-        .configure_mesh()
-        .x_desc(xd)
-        .y_desc(yd)
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(|x| e(&x))?;
-    chart
-        .draw_series(LineSeries::new(
-            xs.iter().copied().zip(ys.iter().copied()),
-            BLACK.stroke_width(2),
-        ))
-        .map_err(|x| e(&x))?;
-    Ok(())
+    line_panel(area, caption, descs, &[Curve::new(xs, ys)]).map_err(|x| err(path)(&x.message))
 }
 
 /// The damper force at a sample, per the law: `2c·y + c0·v + φ(|v|)·sgn(v)` (`2c·y + β·sgn(v)`
@@ -142,7 +107,7 @@ pub fn fit(path: &Path, rep: &FitReport, title: &str) -> Result<(), Error> {
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let (top, bottom) = root.split_vertically(440);
     let t1 = rep.t_reached.max(f64::MIN_POSITIVE);
-    let (y0, y1) = range(&[rep.x.as_slice(), rep.reference_x.as_slice()].concat());
+    let (y0, y1) = range(rep.x.iter().chain(&rep.reference_x).copied());
     let mut chart = ChartBuilder::on(&top)
         .caption(title, ("sans-serif", 17))
         .margin(10)
