@@ -105,7 +105,8 @@ pub use functional::{
 };
 pub use local::{
     FitStats, GaussNewtonQr, LeastSquaresFit, LeastSquaresProblem, LevenbergMarquardt, LocalFit,
-    LocalProblem, LocalSettings, LocalState, Method, Termination, fit_local, least_squares,
+    LocalProblem, LocalSettings, LocalState, Method, Termination, TrustRegionLm, fit_local,
+    least_squares,
 };
 pub use multistart::{MultiFit, Multistart, SplitMix64, multistart, multistart_lazy};
 pub use piecewise::{

@@ -1,4 +1,4 @@
-//! Both local solvers on NIST StRD nonlinear regression problems with certified values
+//! Every local solver on NIST StRD nonlinear regression problems with certified values
 //! (<https://www.itl.nist.gov/div898/strd/nls/nls_main.shtml>): Misra1a (lower difficulty,
 //! 2 parameters) and Thurber (higher difficulty, 7 parameters, a rational model), from both of
 //! NIST's starting points. The solvers are the ones the OHAM fits use, run here through the
@@ -172,8 +172,8 @@ fn check(
 }
 
 #[test]
-fn misra1a_is_solved_to_certified_values_by_both_methods() {
-    for method in [Method::LevenbergMarquardt, Method::GaussNewton] {
+fn misra1a_is_solved_to_certified_values_by_every_method() {
+    for method in Method::ALL {
         for start in &MISRA1A_STARTS {
             let p = Regression {
                 x: &MISRA1A_X,
@@ -187,8 +187,8 @@ fn misra1a_is_solved_to_certified_values_by_both_methods() {
 }
 
 #[test]
-fn thurber_is_solved_to_certified_values_by_both_methods() {
-    for method in [Method::LevenbergMarquardt, Method::GaussNewton] {
+fn thurber_is_solved_to_certified_values_by_every_method() {
+    for method in Method::ALL {
         for start in &THURBER_STARTS {
             let p = Regression {
                 x: &THURBER_X,
@@ -203,7 +203,7 @@ fn thurber_is_solved_to_certified_values_by_both_methods() {
 
 #[test]
 fn a_non_finite_start_is_reported_not_solved() {
-    for method in [Method::LevenbergMarquardt, Method::GaussNewton] {
+    for method in Method::ALL {
         let p = Regression {
             x: &MISRA1A_X,
             y: &MISRA1A_Y,

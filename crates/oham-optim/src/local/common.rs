@@ -33,6 +33,11 @@ pub enum Termination {
     /// **not solved** (set by the multistart, see [`Multistart`](crate::Multistart), from a
     /// cost, step or gradient convergence of the local solver).
     Unsolved,
+    /// The accepted cost fell to [`LocalSettings::target_cost`] or below: the fit is good
+    /// enough for its caller (refined mode: `J/L` below the tolerance with a margin), so the
+    /// solver stopped there. Not a convergence to a minimum ([`Termination::converged`] is
+    /// false), but the caller's acceptance test holds ([`Termination::target_reached`]).
+    TargetReached,
 }
 
 impl Termination {
@@ -44,6 +49,11 @@ impl Termination {
                 | Termination::StepConverged
                 | Termination::GradientConverged
         )
+    }
+
+    /// Whether the fit stopped because its cost reached [`LocalSettings::target_cost`].
+    pub fn target_reached(self) -> bool {
+        self == Termination::TargetReached
     }
 }
 
@@ -98,6 +108,14 @@ pub struct LocalSettings {
     /// Gauss–Newton only: trial lengths `1, 1/2, 1/4, …` the backtracking line search tries
     /// before the fit ends as [`Termination::Stalled`] (default: 30).
     pub line_search_steps: u32,
+    /// Trust-region LM only: the initial trust radius is `step_bound · ‖D u0‖` (or
+    /// `step_bound` when that is zero), MINPACK's `factor` (default: 100).
+    pub step_bound: f64,
+    /// Stop as soon as an accepted cost `‖r‖²` is `≤ target_cost`, with
+    /// [`Termination::TargetReached`]; `0` never stops early (default: 0). Every method
+    /// applies it. Refined mode sets it from its `J/L` tolerance
+    /// ([`RefineSettings::target_margin`](crate::RefineSettings::target_margin)).
+    pub target_cost: f64,
 }
 
 /// Which local solver [`fit_local`](crate::fit_local) and [`least_squares`](crate::least_squares) run.
@@ -110,19 +128,27 @@ pub enum Method {
     /// [`crate::GaussNewtonQr`]: the undamped Gauss–Newton step by column-pivoted QR and a
     /// backtracking line search that accepts only decreasing steps (the design's method).
     GaussNewton,
+    /// [`crate::TrustRegionLm`]: Moré's trust-region Levenberg–Marquardt (MINPACK's `lmder`),
+    /// one QR per Jacobian and every damped trial step from its triangular factor.
+    TrustRegion,
 }
 
 impl Method {
     /// Every method, in the order of their names in messages.
-    pub const ALL: [Method; 2] = [Method::LevenbergMarquardt, Method::GaussNewton];
+    pub const ALL: [Method; 3] = [
+        Method::LevenbergMarquardt,
+        Method::GaussNewton,
+        Method::TrustRegion,
+    ];
 
     /// The method's name, as the configuration spells it: `"levenberg-marquardt"`,
-    /// `"gauss-newton"` (what [`Display`](std::fmt::Display) writes and
+    /// `"gauss-newton"`, `"trust-region"` (what [`Display`](std::fmt::Display) writes and
     /// [`FromStr`](std::str::FromStr) reads).
     pub fn name(self) -> &'static str {
         match self {
             Method::LevenbergMarquardt => "levenberg-marquardt",
             Method::GaussNewton => "gauss-newton",
+            Method::TrustRegion => "trust-region",
         }
     }
 }
@@ -146,7 +172,7 @@ impl std::str::FromStr for Method {
             Method::name,
             s,
             "method",
-            "\"levenberg-marquardt\" or \"gauss-newton\"",
+            "\"levenberg-marquardt\", \"gauss-newton\" or \"trust-region\"",
         )
     }
 }
@@ -165,6 +191,8 @@ impl Default for LocalSettings {
             geodesic_h: 0.1,
             method: Method::LevenbergMarquardt,
             line_search_steps: 30,
+            step_bound: 100.0,
+            target_cost: 0.0,
         }
     }
 }
@@ -195,6 +223,7 @@ impl LocalSettings {
             ("ftol", self.ftol),
             ("xtol", self.xtol),
             ("gtol", self.gtol),
+            ("target_cost", self.target_cost),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(OptimError::InvalidSetting {
@@ -208,6 +237,7 @@ impl LocalSettings {
             ("damping0", self.damping0),
             ("geodesic_alpha", self.geodesic_alpha),
             ("geodesic_h", self.geodesic_h),
+            ("step_bound", self.step_bound),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(OptimError::InvalidSetting {
@@ -263,7 +293,8 @@ impl<L: DamperLaw> Jacobian for LocalProblem<'_, '_, L> {
 
 /// The convergence tests after an accepted step from cost `old` to `new` (module docs,
 /// "Termination"), in order: cost (`new = 0` or relative decrease `≤ ftol`), step
-/// (`‖D δ‖ = dnorm ≤ xtol (‖D u‖ + xtol)`), gradient (at the new `J`, `r`). `None`: go on.
+/// (`‖D δ‖ = dnorm ≤ xtol (‖D u‖ + xtol)`), gradient (at the new `J`, `r`) — and before them
+/// the caller's target ([`LocalSettings::target_cost`]). `None`: go on.
 pub(crate) fn converged_after_step(
     s: &LocalSettings,
     old: f64,
@@ -273,7 +304,9 @@ pub(crate) fn converged_after_step(
     jac: &DMatrix<f64>,
     r: &DVector<f64>,
 ) -> Option<Termination> {
-    if new == 0.0 || old - new <= s.ftol * old {
+    if s.target_cost > 0.0 && new <= s.target_cost {
+        Some(Termination::TargetReached)
+    } else if new == 0.0 || old - new <= s.ftol * old {
         Some(Termination::CostConverged)
     } else if dnorm <= s.xtol * (unorm + s.xtol) {
         Some(Termination::StepConverged)
@@ -437,13 +470,13 @@ impl Default for Progress {
 
 impl Progress {
     /// The solvers' common `init`: `r`, `J` at the start ([`Termination::NonFinite`] if either
-    /// is not finite), the scaling, and the gradient test at the start.
+    /// is not finite), the scaling, and the target and gradient tests at the start.
     pub(crate) fn start<O: LeastSquaresProblem>(
         &mut self,
         problem: &mut Problem<O>,
         state: LocalState,
         name: &str,
-        gtol: f64,
+        settings: &LocalSettings,
     ) -> Result<(LocalState, Option<KV>), ArgminError> {
         let start = evaluate_start(problem, &state, name, &mut self.stats)?;
         self.start_cost = start.cost;
@@ -455,7 +488,9 @@ impl Progress {
         }
         self.accepted_cost = start.cost;
         update_scaling(&mut self.d, &self.jac);
-        if gradient_converged(&self.jac, &self.r, gtol) {
+        if settings.target_cost > 0.0 && start.cost <= settings.target_cost {
+            self.reason = Some(Termination::TargetReached);
+        } else if gradient_converged(&self.jac, &self.r, settings.gtol) {
             self.reason = Some(Termination::GradientConverged);
         }
         Ok((state.cost(start.cost), None))

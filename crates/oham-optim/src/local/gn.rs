@@ -71,7 +71,7 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for GaussNewtonQr {
         state: LocalState,
     ) -> Result<(LocalState, Option<KV>), ArgminError> {
         self.progress
-            .start(problem, state, "Gauss-Newton", self.settings.gtol)
+            .start(problem, state, "Gauss-Newton", &self.settings)
     }
 
     fn next_iter(

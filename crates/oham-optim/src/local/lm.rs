@@ -121,7 +121,7 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for LevenbergMarquardt {
         state: LocalState,
     ) -> Result<(LocalState, Option<KV>), ArgminError> {
         self.progress
-            .start(problem, state, "Levenberg-Marquardt", self.settings.gtol)
+            .start(problem, state, "Levenberg-Marquardt", &self.settings)
     }
 
     fn next_iter(

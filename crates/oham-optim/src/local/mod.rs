@@ -3,13 +3,16 @@
 mod common;
 mod gn;
 mod lm;
+mod lmpar;
 mod qr;
+mod trust;
 
 pub use common::{
     FitStats, LeastSquaresProblem, LocalProblem, LocalSettings, LocalState, Method, Termination,
 };
 pub use gn::GaussNewtonQr;
 pub use lm::LevenbergMarquardt;
+pub use trust::TrustRegionLm;
 
 use crate::error::OptimError;
 use crate::functional::SegmentProblem;
@@ -84,12 +87,15 @@ pub struct LeastSquaresFit {
 /// As [`LocalSettings::validate`]; [`OptimError::LocalSolver`] if argmin reports an error (the
 /// problem's own `Err` from `apply` or `jacobian`).
 ///
-/// Two [`argmin::core::Solver`]s, one file each, both generic over any
-/// [`LeastSquaresProblem`] (an argmin `Operator + Jacobian` on nalgebra), both taking their step
-/// by the same column-pivoted QR (never `JᵀJ`) and accepting only decreasing steps:
+/// Three [`argmin::core::Solver`]s, one file each, all generic over any
+/// [`LeastSquaresProblem`] (an argmin `Operator + Jacobian` on nalgebra), all taking their step
+/// by a column-pivoted QR (never `JᵀJ`) and accepting only decreasing steps:
 /// - [`LevenbergMarquardt`] (`lm.rs`, the default): damped steps with Moré scaling, Nielsen's
 ///   damping rule and Transtrum–Sethna geodesic acceleration;
-/// - [`GaussNewtonQr`] (`gn.rs`): the undamped step with a backtracking line search.
+/// - [`GaussNewtonQr`] (`gn.rs`): the undamped step with a backtracking line search;
+/// - [`TrustRegionLm`] (`trust.rs`, with its linear algebra in `lmpar.rs`): Moré's
+///   trust-region LM as MINPACK's `lmder` runs it — one QR per Jacobian, every damped trial
+///   step from the triangular factor by Givens rotations.
 ///
 /// What they share lives in `common.rs` (settings [`LocalSettings`] and [`Method`], the problem
 /// [`LocalProblem`] / [`LocalState`], the outcome [`Termination`] / [`FitStats`], the convergence
@@ -115,6 +121,7 @@ pub fn least_squares<O: LeastSquaresProblem>(
             run_solver(problem, LevenbergMarquardt::new(*settings)?, &u0, settings)?
         }
         Method::GaussNewton => run_solver(problem, GaussNewtonQr::new(*settings)?, &u0, settings)?,
+        Method::TrustRegion => run_solver(problem, TrustRegionLm::new(*settings)?, &u0, settings)?,
     };
     let termination = reason.unwrap_or(Termination::MaxIterations);
     let (u, cost) = if accepted.is_finite() {
