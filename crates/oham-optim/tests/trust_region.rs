@@ -71,3 +71,64 @@ fn the_target_cost_stops_every_method_and_says_so() {
         assert!(!seg.termination().converged() || seg.cost() > 130.0);
     }
 }
+
+/// Refined mode on the paper's case, `[0, 2]`, with the early stop at half the tolerance.
+fn refined_with_margin(threads: usize, margin: f64) -> PiecewiseSolution {
+    let case = Case::PAPER;
+    let mut s = RefineSettings {
+        target_margin: margin,
+        ..RefineSettings::default()
+    };
+    s.fit.multistart.count = 2;
+    s.fit.local.max_iters = 25;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let a: Arc<dyn oham_ansatz::Ansatz> =
+        Arc::new(oham_ansatz::Eq40::new(case.params().mu()).unwrap());
+    pool.install(|| refine(&case, 0.0, 2.0, a, &s).unwrap())
+}
+
+#[test]
+fn refined_mode_stops_at_the_target_labels_it_and_is_thread_independent() {
+    let (a1, a2) = (refined_with_margin(1, 0.5), refined_with_margin(2, 0.5));
+    let bits = |s: &PiecewiseSolution| -> Vec<u64> {
+        s.breakpoints().iter().map(|v| v.to_bits()).collect()
+    };
+    assert_eq!(bits(&a1), bits(&a2));
+    assert_eq!(a1.total_cost().to_bits(), a2.total_cost().to_bits());
+    let tol = RefineSettings::default().tol_per_length;
+    let mut stopped = 0;
+    for seg in a1.segments() {
+        let (t0, t1) = seg.interval();
+        let l = t1 - t0;
+        // Every piece meets the tolerance; a piece labelled as stopped at the target is below
+        // its target at the length it was fitted on, so within tol on any length it kept.
+        assert!(
+            seg.cost() / l <= tol,
+            "J/L = {} on [{}, {}]",
+            seg.cost() / l,
+            t0,
+            t1
+        );
+        if seg.termination() == Termination::TargetReached {
+            stopped += 1;
+        }
+    }
+    assert!(stopped > 0, "no segment stopped at its target");
+    // The margin is checked: outside [0, 1] is an error naming the field.
+    let bad = RefineSettings {
+        target_margin: 1.5,
+        ..RefineSettings::default()
+    };
+    let a: Arc<dyn oham_ansatz::Ansatz> =
+        Arc::new(oham_ansatz::Eq40::new(Case::PAPER.params().mu()).unwrap());
+    assert!(matches!(
+        refine(&Case::PAPER, 0.0, 1.0, a, &bad).unwrap_err(),
+        OptimError::InvalidSetting {
+            field: "target_margin",
+            ..
+        }
+    ));
+}

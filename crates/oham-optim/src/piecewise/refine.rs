@@ -3,7 +3,7 @@
 use super::plan::validate_breakpoints;
 use super::scan::SNAP_MIN;
 use super::segment::{SegmentFit, with_length};
-use super::settings::{FitSettings, RefineSettings};
+use super::settings::RefineSettings;
 use super::solution::{Assembly, FittedSegment, PiecewiseSolution, check_state, end_state};
 use crate::error::OptimError;
 use crate::local::{FitStats, Termination};
@@ -176,6 +176,13 @@ fn check_refine(
             });
         }
     }
+    if !(settings.target_margin.is_finite() && (0.0..=1.0).contains(&settings.target_margin)) {
+        return Err(OptimError::InvalidSetting {
+            field: "target_margin",
+            value: settings.target_margin,
+            reason: "must be in [0, 1]",
+        });
+    }
     if !(settings.warm_accept.is_finite() && settings.warm_accept >= 0.0) {
         return Err(OptimError::InvalidSetting {
             field: "warm_accept",
@@ -271,13 +278,17 @@ fn refine_into<L: DamperLaw + Clone>(
             } else {
                 t + l
             };
-            let lazy;
-            let fs = if settings.warm_accept > 0.0 {
-                lazy = FitSettings {
-                    good_enough: Some(settings.warm_accept * settings.tol_per_length * (te - t)),
-                    ..settings.fit.clone()
-                };
-                &lazy
+            let own;
+            let target = settings.target_cost(te - t);
+            let fs = if settings.warm_accept > 0.0 || target > 0.0 {
+                let mut fs = settings.fit.clone();
+                if settings.warm_accept > 0.0 {
+                    fs.good_enough =
+                        Some(settings.warm_accept * settings.tol_per_length * (te - t));
+                }
+                fs.local.target_cost = target;
+                own = fs;
+                &own
             } else {
                 &settings.fit
             };

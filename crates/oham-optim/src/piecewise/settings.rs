@@ -112,6 +112,27 @@ pub struct RefineSettings {
     /// generated start would have found a lower `J`). Measured in
     /// `docs/performance/perf.md` §5 (`cargo run --release -p oham-benches --bin perf`).
     pub warm_accept: f64,
+    /// Stop a trial segment's local solves as soon as `J ≤ target_margin · tol_per_length · L`
+    /// ([`LocalSettings::target_cost`]; least squares only, where the criterion's cost is `J`):
+    /// the segment then meets the tolerance with the factor `target_margin` to spare, and the
+    /// winning start is labelled [`Termination::TargetReached`](crate::Termination::TargetReached).
+    /// Unlike `warm_accept` every start still runs (each just stops when its work is done), so
+    /// the results do not depend on which start finishes first and stay identical on any
+    /// thread count. In `[0, 1]`; 0 is off (default: 0). Measured in
+    /// `docs/performance/perf.md` §5.
+    pub target_margin: f64,
+}
+
+impl RefineSettings {
+    /// The local solvers' [`LocalSettings::target_cost`] for a trial segment of length `l`:
+    /// `target_margin · tol_per_length · l` for least squares, else 0 (off).
+    pub(crate) fn target_cost(&self, l: f64) -> f64 {
+        if self.fit.criterion == Criterion::LeastSquares {
+            self.target_margin * self.tol_per_length * l
+        } else {
+            0.0
+        }
+    }
 }
 
 impl Default for RefineSettings {
@@ -131,6 +152,7 @@ impl Default for RefineSettings {
             snap_to_reversals: true,
             snap_passes: 3,
             warm_accept: 0.0,
+            target_margin: 0.0,
         }
     }
 }
