@@ -43,15 +43,9 @@ pub fn markdown(r: &Value) -> String {
     );
     match sc {
         Some(Ok((t, j))) => {
-            let ratio = t / driver_s;
             let _ = writeln!(
                 s,
-                "SciPy peer (`benches/peer/scipy_fit_baseline.py 513 64`): {t:.2} s, best J = {j:.4}. **Ratio: {ratio:.1}×** (target ≥ 100×: {}).\n",
-                if ratio >= 100.0 {
-                    "met".to_string()
-                } else {
-                    format!("missed by a factor {:.1}", 100.0 / ratio)
-                }
+                "SciPy peer (`benches/peer/scipy_fit_baseline.py 513 64`), one process: {t:.2} s, best J = {j:.4}.\n"
             );
         }
         Some(Err(e)) => {
@@ -60,6 +54,62 @@ pub fn markdown(r: &Value) -> String {
         None => {
             s += "SciPy peer: not run (pass `--python` with a Python that has NumPy and SciPy).\n\n"
         }
+    }
+    let pool = &fit64["scipy_pool"];
+    let peer_at = |threads: f64| -> Option<f64> {
+        if threads == 1.0 {
+            sc.as_ref().and_then(|r| r.as_ref().ok()).map(|p| p.0)
+        } else if pool["run"] == Value::Bool(true) && num(&pool["processes"]) == threads {
+            Some(num(&pool["seconds"]))
+        } else {
+            None
+        }
+    };
+    if pool["run"] == Value::Bool(true) {
+        let _ = writeln!(
+            s,
+            "SciPy peer in a `multiprocessing.Pool` of {} (`… 513 64 {}`, the same starts, pool start-up included): {:.2} s, best J = {:.4}.\n",
+            pool["processes"],
+            pool["processes"],
+            num(&pool["seconds"]),
+            num(&pool["best_J"])
+        );
+    }
+    if let Some(rows) = fit64["process"].as_array() {
+        s += "**Timed as a user times it**: the whole release `oham fit FILE --quiet --out …` process (median of 3), `RAYON_NUM_THREADS` set; the method put into the file's `[fit]` table. The ratio is the SciPy peer's time on the same number of processes over ours (like for like); targets: step1_64 ≥ 100×, paper.toml (the tool's defaults) ≥ 26× with max error ≤ 2e-7.\n\n";
+        s += "| job | method | threads | time | J | max error | SciPy peer, same count | ratio | target |\n|:--|:--|--:|--:|--:|--:|--:|--:|:--|\n";
+        for row in rows {
+            let threads = num(&row["threads"]);
+            let t = num(&row["seconds"]);
+            let job = row["job"].as_str().unwrap_or("?");
+            let goal = if job.starts_with("step1") {
+                100.0
+            } else {
+                26.0
+            };
+            let (peer, ratio, verdict) = match peer_at(threads) {
+                Some(p) => {
+                    let ratio = p / t;
+                    let v = if ratio >= goal {
+                        "met".to_string()
+                    } else {
+                        format!("missed by {:.1}×", goal / ratio)
+                    };
+                    (format!("{p:.2} s"), format!("{ratio:.1}×"), v)
+                }
+                None => ("not run".into(), "–".into(), "–".into()),
+            };
+            let _ = writeln!(
+                s,
+                "| {job} | {} | {threads} | {t:.3} s | {:.4} | {} | {peer} | {ratio} | ≥ {goal}×: {verdict} |",
+                row["method"].as_str().unwrap_or("?"),
+                num(&row["J"]),
+                e(num(&row["max_error"])),
+            );
+        }
+        s += "\n";
+    } else if let Some(err) = fit64["process"]["error"].as_str() {
+        let _ = writeln!(s, "`oham fit` as a process: not run ({err}).\n");
     }
     s += "The same 64 starts, each solver on the same residual vector and analytic Jacobian (internal coordinates `C1..C7, ln λ, ln ω`), starts in parallel:\n\n";
     s += "| solver | time | best J | starts converged (own criterion) | notes |\n|:--|--:|--:|--:|:--|\n";
@@ -75,31 +125,34 @@ pub fn markdown(r: &Value) -> String {
             row["note"].as_str().unwrap_or("")
         );
     }
-    let b = &r["fit64"]["lm_breakdown"];
-    let g = |k: &str| b[k].as_f64().unwrap_or(f64::NAN);
-    let eval_s = g("residual_seconds") + g("jacobian_seconds");
-    let cpu = g("lm_sequential_seconds");
-    let _ = writeln!(
-        s,
-        "\n**Where the default LM's time goes.** Its 64 starts, run again one after another on one thread (the same iterations), take {cpu:.3} s. They make {} residual passes ({:.1} µs each on average: {} nodes, ansatz and law; about two per iteration, because each trial step's geodesic correction needs a residual of its own beside the trial's) and {} Jacobian passes ({:.1} µs each), {eval_s:.3} s together, clocked inside the passes: **{:.0} %** of the time; the rest ({:.0} %) is the solver itself (the QR of the damped {}×9 system per trial step, the geodesic correction, bookkeeping).",
-        g("residual_evals"),
-        g("residual_seconds") / g("residual_evals") * 1e6,
-        g("nodes"),
-        g("jacobian_evals"),
-        g("jacobian_seconds") / g("jacobian_evals") * 1e6,
-        100.0 * eval_s / cpu,
-        100.0 * (1.0 - eval_s / cpu),
-        g("nodes"),
-    );
-    if let Some(Ok((t, _))) = sc {
-        let budget = t / 100.0;
-        let threads = r["threads"].as_f64().unwrap_or(1.0);
+    let breakdowns: Vec<&Value> = match fit64["breakdowns"].as_array() {
+        Some(v) => v.iter().collect(),
+        None => vec![&fit64["lm_breakdown"]],
+    };
+    for b in breakdowns {
+        let g = |k: &str| b[k].as_f64().unwrap_or(f64::NAN);
+        let eval_s = g("residual_seconds") + g("jacobian_seconds");
+        let cpu = g("lm_sequential_seconds");
         let _ = writeln!(
             s,
-            "The 100× target leaves {budget:.3} s of wall time; on {threads} threads the residual and Jacobian passes alone need {:.3} s, so at this many passes the target needs evaluations {:.1}× cheaper even with a free solver.",
-            eval_s / threads,
-            (eval_s / threads) / budget
+            "\n**Where the time goes, {}.** Its 64 starts, run again one after another on one thread (the same iterations), take {cpu:.3} s. They make {} residual passes ({:.1} µs each on average, {} nodes) and {} Jacobian passes ({:.1} µs each), {eval_s:.3} s together, clocked inside the passes: **{:.0} %** of the time; the rest ({:.0} %) is the solver itself (its QR and steps, bookkeeping).",
+            b["method"].as_str().unwrap_or("levenberg-marquardt"),
+            g("residual_evals"),
+            g("residual_seconds") / g("residual_evals") * 1e6,
+            g("nodes"),
+            g("jacobian_evals"),
+            g("jacobian_seconds") / g("jacobian_evals") * 1e6,
+            100.0 * eval_s / cpu,
+            100.0 * (1.0 - eval_s / cpu),
         );
+        if let Some(Ok((t, _))) = sc {
+            let budget = t / 100.0;
+            let _ = writeln!(
+                s,
+                "The 100× target on one thread leaves {budget:.4} s; the passes alone take {eval_s:.3} s, so at this many passes it needs evaluations {:.1}× cheaper even with a free solver.",
+                eval_s / budget
+            );
+        }
     }
     s += "\n## 2. The reproduction (`cargo xtask reproduce`)\n\n";
     let _ = writeln!(
@@ -148,13 +201,15 @@ pub fn markdown(r: &Value) -> String {
         r["ansatz_ns"]["eval"].as_f64().unwrap_or(f64::NAN),
         r["ansatz_ns"]["eval_grad"].as_f64().unwrap_or(f64::NAN)
     );
-    s += "\n## 5. Refined mode with and without `warm_accept`\n\nThe paper's case on [0, 10]; `warm_accept = 1` runs a trial segment's generated starts only where its warm starts miss `J ≤ tol · L` (`RefineSettings::warm_accept`, off by default). Max error against DOP853 at 1e-12 on 4001 points.\n\n| setting | warm_accept | time | pieces | fits | max error |\n|:--|--:|--:|--:|--:|--:|\n";
+    s += "\n## 5. Refined mode: `warm_accept`, the early stop `target_margin`, the local method\n\nThe paper's case on [0, 10], in-process on all threads; `warm_accept = 1` runs a trial segment's generated starts only where its warm starts miss `J ≤ tol · L` (`RefineSettings::warm_accept`); `target_margin = m > 0` stops every local solve of a trial segment of length `L` at `J ≤ m · tol · L` (`RefineSettings::target_margin`); both off by default. Max error against DOP853 at 1e-12 on 4001 points.\n\n| setting | method | warm_accept | target_margin | time | pieces | fits | max error |\n|:--|:--|--:|--:|--:|--:|--:|--:|\n";
     for row in r["refine_warm_accept"].as_array().into_iter().flatten() {
         let _ = writeln!(
             s,
-            "| {} | {} | {:.2} s | {} | {} | {} |",
+            "| {} | {} | {} | {} | {:.2} s | {} | {} | {} |",
             row["setting"].as_str().unwrap_or("?"),
+            row["method"].as_str().unwrap_or("levenberg-marquardt"),
             row["warm_accept"],
+            row["target_margin"].as_f64().unwrap_or(0.0),
             row["seconds"].as_f64().unwrap_or(f64::NAN),
             row["pieces"],
             row["fits"],

@@ -5,20 +5,26 @@
 //!
 //! 1. **The 64-start fit of the paper's step 1** `[0, 3.5]` (eq. (40), `J = ∫R²`, the
 //!    optimiser's default quadrature), from the very starts `oham fit` generates: the project's
-//!    Levenberg–Marquardt (the default), the project's Gauss–Newton, argmin's `GaussNewton` and
+//!    Levenberg–Marquardt (the default, and without geodesic acceleration), the project's
+//!    trust-region LM (Moré, `Method::TrustRegion`), the project's Gauss–Newton, argmin's `GaussNewton` and
 //!    `GaussNewtonLS` (backtracking, Armijo), and the `levenberg-marquardt` crate (MINPACK's
 //!    algorithm), each on the same residual vector and analytic Jacobian, starts in parallel with
 //!    rayon. Reported: wall time, best `J`, share of starts whose solver reports convergence
 //!    by its own criterion. Beside them the SciPy peer (`benches/peer/scipy_fit_baseline.py`,
 //!    513 Simpson points, `least_squares(method="lm")`), run with `--python` (a Python with
 //!    NumPy and SciPy; without it the row says "not run").
+//!    Then the same job **as a user times it**: the whole release `oham fit FILE --quiet` process
+//!    (the `oham` binary beside this one; `cargo build --release -p oham-cli` first) for
+//!    `step1_64.toml` and `paper.toml`, each with the default and the trust-region method, on
+//!    one thread (`RAYON_NUM_THREADS=1`) and on all, against the SciPy peer in one process and
+//!    in a `multiprocessing.Pool` of as many workers (the peer's third argument).
 //! 2. **`cargo xtask reproduce`**: the reproduction run in-process into a scratch directory,
 //!    its per-stage timing.
 //! 3. **The reference against `ode_solvers`' `Dop853`** (sparse output, `sgn` inline, same
 //!    `rtol = atol`): error of `x(10)` against our DOP853 at `1e-14`, median time of `--reps`
 //!    runs, on the paper's case and on its smooth `β = 0` variant.
 //! 4. **The ansatz**: ns per `eval` / `eval_grad` of eq. (40).
-//! 5. **Refined mode with and without `warm_accept`** (the generated starts only where the warm
+//! 5. **Refined mode with and without `warm_accept`, `target_margin = 0.5`, and the trust-region method** (the generated starts only where the warm
 //!    starts miss the tolerance): the reproduction's refined run (eq. (40), `J/L ≤ 1e-7`) and
 //!    the `oham` tool's defaults (the builder's grid, `J/L ≤ 1e-11`) on the paper's case: time,
 //!    pieces, fits and max error against DOP853 at 1e-12.
@@ -255,7 +261,9 @@ fn sequential_breakdown(
     ))
 }
 
-fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
+type FitRows = (Vec<Row>, f64, f64, Vec<(&'static str, Breakdown)>);
+
+fn fit_rows(case: &Case) -> Result<FitRows, String> {
     let (ansatz, setup) = paper_step1();
     let problem = SegmentProblem::new(setup, &ansatz).map_err(|e| e.to_string())?;
     let kinds: Vec<_> = (0..ansatz.n_params())
@@ -298,15 +306,41 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
     let driver_s = t.elapsed().as_secs_f64();
     let driver_j = report.j;
 
-    let mut breakdown = None;
-    for (name, method) in [
-        ("oham LM (default)", Method::LevenbergMarquardt),
-        ("oham Gauss-Newton", Method::GaussNewton),
+    let mut breakdowns = Vec::new();
+    for (name, s, note) in [
+        (
+            "oham LM (default)",
+            lm,
+            "faer QR of the damped system per trial, geodesic acceleration",
+        ),
+        (
+            "oham LM, geodesic off",
+            LocalSettings {
+                geodesic: false,
+                ..lm
+            },
+            "faer QR of the damped system per trial",
+        ),
+        (
+            "oham trust-region (Moré)",
+            LocalSettings {
+                method: Method::TrustRegion,
+                ..lm
+            },
+            "one pivoted QR per Jacobian, damped trials by Givens rotations on R",
+        ),
+        (
+            "oham Gauss-Newton",
+            LocalSettings {
+                method: Method::GaussNewton,
+                ..lm
+            },
+            "faer QR steps, backtracking",
+        ),
     ] {
-        let s = LocalSettings { method, ..lm };
         let (sec, fits) = time_it(|i| fit_local(&problem, &starts[i], &s));
         let fits: Vec<_> = fits.into_iter().filter_map(Result::ok).collect();
-        if breakdown.is_none() {
+        if s.method != Method::GaussNewton && s.geodesic == lm.geodesic {
             let (b, iterations) = sequential_breakdown(&problem, &internal, &s)?;
             let want: u64 = fits.iter().map(|f| f.stats.iterations).sum();
             if iterations != want {
@@ -314,7 +348,7 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
                     "the clocked sequential run made {iterations} iterations, the fits {want}"
                 ));
             }
-            breakdown = Some(b);
+            breakdowns.push((s.method.name(), b));
         }
         rows.push(Row {
             solver: name,
@@ -322,8 +356,10 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
             best_j: best(fits.iter().map(|f| f.criterion_cost)),
             converged: fits.iter().filter(|f| f.termination.converged()).count(),
             note: format!(
-                "{} iterations in all, faer QR steps, only decreasing steps",
-                fits.iter().map(|f| f.stats.iterations).sum::<u64>()
+                "{} iterations, {} residual and {} Jacobian passes in all; {note}; only decreasing steps",
+                fits.iter().map(|f| f.stats.iterations).sum::<u64>(),
+                fits.iter().map(|f| f.stats.residual_evals).sum::<u64>(),
+                fits.iter().map(|f| f.stats.jacobian_evals).sum::<u64>(),
             ),
         });
     }
@@ -382,8 +418,7 @@ fn fit_rows(case: &Case) -> Result<(Vec<Row>, f64, f64, Breakdown), String> {
         converged: out.iter().filter(|o| o.1.was_successful()).count(),
         note: "MINPACK's lmder port, default tolerances".into(),
     });
-    let breakdown = breakdown.ok_or("no LM row")?;
-    Ok((rows, driver_s, driver_j, breakdown))
+    Ok((rows, driver_s, driver_j, breakdowns))
 }
 
 fn argmin_row(
@@ -404,10 +439,10 @@ fn argmin_row(
 }
 
 /// The SciPy peer: `(seconds, best J)` parsed from its one summary line.
-fn scipy(python: &str) -> Result<(f64, f64), String> {
+fn scipy(python: &str, processes: usize) -> Result<(f64, f64), String> {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/peer/scipy_fit_baseline.py");
     let out = std::process::Command::new(python)
-        .args([script, "513", &STARTS.to_string()])
+        .args([script, "513", &STARTS.to_string(), &processes.to_string()])
         .output()
         .map_err(|e| format!("{python}: {e}"))?;
     if !out.status.success() {
@@ -426,6 +461,87 @@ fn scipy(python: &str) -> Result<(f64, f64), String> {
         (Some(t), Some(j)) => Ok((t, j)),
         _ => Err(format!("unexpected output: {text}")),
     }
+}
+
+/// One `oham fit` job timed as a user times it: the whole process of the release `oham`
+/// binary (found beside this one), median of three runs.
+struct ProcessRow {
+    job: &'static str,
+    method: &'static str,
+    threads: usize,
+    seconds: f64,
+    j: f64,
+    max_error: f64,
+}
+
+/// `config` with `method = "<method>"` in its `[fit]` table (added if absent).
+fn with_method(config: &str, method: Method) -> String {
+    let line = format!("method = \"{}\"", method.name());
+    match config.find("[fit]") {
+        Some(i) => format!("{}[fit]\n{line}{}", &config[..i], &config[i + 5..]),
+        None => format!("{config}\n[fit]\n{line}\n"),
+    }
+}
+
+fn process_rows(scratch: &std::path::Path, threads: usize) -> Result<Vec<ProcessRow>, String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let oham = exe.with_file_name(format!("oham{}", std::env::consts::EXE_SUFFIX));
+    if !oham.exists() {
+        return Err(format!(
+            "{} not found (cargo build --release -p oham-cli)",
+            oham.display()
+        ));
+    }
+    std::fs::create_dir_all(scratch).map_err(|e| e.to_string())?;
+    let examples = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../crates/oham/examples");
+    let mut rows = Vec::new();
+    for (job, file) in [
+        ("step1_64.toml", "step1_64.toml"),
+        ("paper.toml", "paper.toml"),
+    ] {
+        let text =
+            std::fs::read_to_string(examples.join(file)).map_err(|e| format!("{file}: {e}"))?;
+        for method in [Method::LevenbergMarquardt, Method::TrustRegion] {
+            let cfg = scratch.join(format!("{}-{file}", method.name()));
+            std::fs::write(&cfg, with_method(&text, method)).map_err(|e| e.to_string())?;
+            let report = scratch.join("report.json");
+            let mut counts = vec![1];
+            if threads > 1 {
+                counts.push(threads);
+            }
+            for n in counts {
+                let mut times = Vec::new();
+                for _ in 0..3 {
+                    let t = Instant::now();
+                    let st = std::process::Command::new(&oham)
+                        .arg("fit")
+                        .arg(&cfg)
+                        .arg("--quiet")
+                        .arg("--out")
+                        .arg(&report)
+                        .env("RAYON_NUM_THREADS", n.to_string())
+                        .status()
+                        .map_err(|e| format!("{}: {e}", oham.display()))?;
+                    times.push(t.elapsed().as_secs_f64());
+                    if !st.success() {
+                        return Err(format!("oham fit {file} ({method}): {st}"));
+                    }
+                }
+                let r: Value = std::fs::read_to_string(&report)
+                    .map_err(|e| e.to_string())
+                    .and_then(|s| serde_json::from_str(&s).map_err(|e| e.to_string()))?;
+                rows.push(ProcessRow {
+                    job,
+                    method: method.name(),
+                    threads: n,
+                    seconds: median(times),
+                    j: r["J"].as_f64().unwrap_or(f64::NAN),
+                    max_error: r["max_abs_error"].as_f64().unwrap_or(f64::NAN),
+                });
+            }
+        }
+    }
+    Ok(rows)
 }
 
 /// `ode_solvers`' view of the system (x, v, y), sgn inline.
@@ -574,12 +690,20 @@ fn refine_rows() -> Result<Vec<Value>, String> {
             1e-11,
         ),
     ] {
-        for warm in [0.0, 1.0] {
-            let s = RefineSettings {
+        for (warm, margin, method) in [
+            (0.0, 0.0, Method::LevenbergMarquardt),
+            (1.0, 0.0, Method::LevenbergMarquardt),
+            (0.0, 0.5, Method::LevenbergMarquardt),
+            (0.0, 0.0, Method::TrustRegion),
+            (0.0, 0.5, Method::TrustRegion),
+        ] {
+            let mut s = RefineSettings {
                 tol_per_length: tol,
                 warm_accept: warm,
+                target_margin: margin,
                 ..RefineSettings::default()
             };
+            s.fit.local.method = method;
             let t = Instant::now();
             let state = oham_model::State::new(case.a(), case.v0(), 0.0);
             let sol = refine_from(case.params(), 0.0, state, t1, Arc::clone(&ansatz), &s)
@@ -593,7 +717,8 @@ fn refine_rows() -> Result<Vec<Value>, String> {
             .map_err(|e| e.to_string())?
             .max_abs;
             rows.push(json!({
-                "setting": label, "warm_accept": warm, "seconds": secs,
+                "setting": label, "warm_accept": warm, "target_margin": margin,
+                "method": method.name(), "seconds": secs,
                 "pieces": sol.pieces().len(), "fits": sol.fits(), "max_error": err,
             }));
         }
@@ -604,13 +729,36 @@ fn refine_rows() -> Result<Vec<Value>, String> {
 fn run(args: &Args) -> Result<(), String> {
     let case = Case::PAPER;
     eprintln!("perf: the 64-start fit, five solvers …");
-    let (rows, driver_s, driver_j, breakdown) = fit_rows(&case)?;
+    let (rows, driver_s, driver_j, breakdowns) = fit_rows(&case)?;
+    let threads = rayon::current_num_threads();
     let sc = match &args.python {
         Some(py) => {
-            eprintln!("perf: the SciPy peer ({py}) …");
-            Some(scipy(py))
+            eprintln!("perf: the SciPy peer ({py}), one process …");
+            Some(scipy(py, 1))
         }
         None => None,
+    };
+    let sc_pool = match &args.python {
+        Some(py) if threads > 1 => {
+            eprintln!("perf: the SciPy peer ({py}), a Pool of {threads} …");
+            Some(scipy(py, threads))
+        }
+        _ => None,
+    };
+    eprintln!("perf: `oham fit` as a process …");
+    let pscratch = std::env::temp_dir().join(format!("oham-perf-fit-{}", std::process::id()));
+    let procs = process_rows(&pscratch, threads);
+    let _ = std::fs::remove_dir_all(&pscratch);
+    let procs_json = match &procs {
+        Ok(rows) => json!(
+            rows.iter()
+                .map(|r| json!({
+                    "job": r.job, "method": r.method, "threads": r.threads,
+                    "seconds": r.seconds, "J": r.j, "max_error": r.max_error,
+                }))
+                .collect::<Vec<_>>()
+        ),
+        Err(e) => json!({"error": e}),
     };
     eprintln!("perf: the reproduction …");
     let scratch = std::env::temp_dir().join(format!("oham-perf-{}", std::process::id()));
@@ -635,19 +783,30 @@ fn run(args: &Args) -> Result<(), String> {
     eprintln!("perf: refined mode with and without warm_accept …");
     let refine = refine_rows()?;
 
-    let scipy_json = match &sc {
-        None => json!({"run": false}),
-        Some(Ok((t, j))) => json!({"run": true, "seconds": t, "best_J": j}),
-        Some(Err(e)) => json!({"run": false, "error": e}),
+    let peer_json = |sc: &Option<Result<(f64, f64), String>>, processes: usize| match sc {
+        None => json!({"run": false, "processes": processes}),
+        Some(Ok((t, j))) => {
+            json!({"run": true, "seconds": t, "best_J": j, "processes": processes})
+        }
+        Some(Err(e)) => json!({"run": false, "error": e, "processes": processes}),
     };
-    let threads = rayon::current_num_threads();
+    let scipy_json = peer_json(&sc, 1);
+    let scipy_pool_json = peer_json(&sc_pool, threads);
     let report = json!({
         "threads": threads,
         "fit64": {
             "driver_seconds": driver_s, "driver_J": driver_j,
             "solvers": rows.iter().map(row_json).collect::<Vec<_>>(),
-            "lm_breakdown": breakdown_json(&breakdown),
+            "lm_breakdown": breakdowns.iter().find(|b| b.0 == Method::LevenbergMarquardt.name())
+                .map_or(Value::Null, |b| breakdown_json(&b.1)),
+            "breakdowns": breakdowns.iter().map(|(m, b)| {
+                let mut v = breakdown_json(b);
+                v["method"] = json!(m);
+                v
+            }).collect::<Vec<_>>(),
             "scipy": scipy_json,
+            "scipy_pool": scipy_pool_json,
+            "process": procs_json,
         },
         "reproduce": {"seconds": repro_s, "timing_s": timing},
         "reference": refs,

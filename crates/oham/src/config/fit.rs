@@ -123,7 +123,7 @@ pub(super) fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
     let method = named(
         f.method.as_deref(),
         "fit.method",
-        "must be \"levenberg-marquardt\" or \"gauss-newton\"",
+        "must be \"levenberg-marquardt\", \"gauss-newton\" or \"trust-region\"",
     )?;
     let ansatz = match f.ansatz {
         None => AnsatzChoice::recommended(),
