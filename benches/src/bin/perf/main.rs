@@ -199,10 +199,14 @@ impl argmin::core::Operator for Clocked<'_, '_, '_> {
     type Output = DVector<f64>;
     fn apply(&self, u: &DVector<f64>) -> Result<DVector<f64>, argmin::core::Error> {
         let t = Instant::now();
-        let r = self.inner.apply(u);
+        // A refused point is a NaN residual, as `oham_optim::LocalProblem` makes it.
+        let r = self
+            .inner
+            .apply(u)
+            .unwrap_or_else(|_| DVector::from_element(self.inner.inner.n_residuals(), f64::NAN));
         let (n, s) = self.residual.get();
         self.residual.set((n + 1, s + t.elapsed().as_secs_f64()));
-        r
+        Ok(r)
     }
 }
 
@@ -211,10 +215,14 @@ impl argmin::core::Jacobian for Clocked<'_, '_, '_> {
     type Jacobian = DMatrix<f64>;
     fn jacobian(&self, u: &DVector<f64>) -> Result<DMatrix<f64>, argmin::core::Error> {
         let t = Instant::now();
-        let j = self.inner.jacobian(u);
+        let p = self.inner.inner;
+        let j = self
+            .inner
+            .jacobian(u)
+            .unwrap_or_else(|_| DMatrix::from_element(p.n_residuals(), p.n_params(), f64::NAN));
         let (n, s) = self.jacobian.get();
         self.jacobian.set((n + 1, s + t.elapsed().as_secs_f64()));
-        j
+        Ok(j)
     }
 }
 
