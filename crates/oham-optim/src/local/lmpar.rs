@@ -27,6 +27,10 @@
 //! J. J. Moré, *The Levenberg–Marquardt algorithm: implementation and theory*, LNM 630 (1978);
 //! J. J. Moré, B. S. Garbow, K. E. Hillstrom, *User guide for MINPACK-1*, ANL-80-74 (1980).
 
+// MINPACK's loops index several arrays (R's columns, the permutation, the scaling) by the same
+// counter; written as in the reference so that a reader can check them line by line.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::DMatrix;
 
 /// `‖x‖₂`.
