@@ -1023,6 +1023,7 @@ fn criterion_and_method_names_round_trip_and_unknown_names_are_typed() {
     for (m, name) in [
         (Method::LevenbergMarquardt, "levenberg-marquardt"),
         (Method::GaussNewton, "gauss-newton"),
+        (Method::TrustRegion, "trust-region"),
     ] {
         assert_eq!(m.to_string(), name);
         assert_eq!(name.parse::<Method>(), Ok(m));
