@@ -217,6 +217,29 @@ pub enum IdentifyError {
         /// Where.
         stage: &'static str,
     },
+    /// A free-decay record does not move (every displacement equal).
+    #[error("{path}: the displacement is constant: a free-decay record must move")]
+    NoMotion {
+        /// The record.
+        path: PathBuf,
+    },
+    /// The reference solver failed where it must not (a free-decay fit's optimum, a
+    /// synthetic record).
+    #[error("{path}: the reference solution failed ({stage}): {source}")]
+    Reference {
+        /// The record.
+        path: PathBuf,
+        /// Where.
+        stage: &'static str,
+        /// The solver's error.
+        source: oham_reference::ReferenceError,
+    },
+    /// A command-line option that a free-decay config does not take.
+    #[error("{option} does not apply to a [free_decay] config (it fits eq. (29) only)")]
+    NotForDecay {
+        /// The option.
+        option: &'static str,
+    },
     /// The project's Levenberg–Marquardt reported an error.
     #[error("{law}: {source}")]
     Optim {
@@ -257,6 +280,7 @@ impl IdentifyError {
             IdentifyError::NonFinite { .. }
                 | IdentifyError::Optim { .. }
                 | IdentifyError::Model { .. }
+                | IdentifyError::Reference { .. }
                 | IdentifyError::Plot { .. }
                 | IdentifyError::Json { .. }
         )

@@ -492,3 +492,35 @@ fn standard_errors(m: &Measurement, spec: &LawSpec, o: &Optimum<'_>, k: usize) -
     }
     out
 }
+
+/// `sqrt(diag(s² (JᵀJ)⁻¹))` of a Jacobian `jac` (rows: samples, columns: free parameters)
+/// by a column-scaled SVD (the scaling keeps the rank decision relative); `None` when a
+/// singular value is below `10⁻¹²` of the largest (rank deficient). Used by the free-decay
+/// fit ([`crate::decay`]); the same computation as [`standard_errors`]' last step.
+pub(crate) fn std_errors_from_jacobian(mut jac: DMatrix<f64>, s2: f64) -> Option<Vec<f64>> {
+    let mut sc = vec![1.0; jac.ncols()];
+    for (c, s) in sc.iter_mut().enumerate() {
+        let nrm = jac.column(c).norm();
+        if nrm > 0.0 {
+            *s = 1.0 / nrm;
+            jac.column_mut(c).scale_mut(*s);
+        }
+    }
+    let svd = jac.svd(false, true);
+    let vt = svd.v_t?;
+    let smax = svd.singular_values.max();
+    if svd.singular_values.iter().any(|&s| !(s > 1e-12 * smax)) {
+        return None;
+    }
+    Some(
+        sc.iter()
+            .enumerate()
+            .map(|(c, scale)| {
+                let var: f64 = (0..svd.singular_values.len())
+                    .map(|q| (vt[(q, c)] / svd.singular_values[q]).powi(2))
+                    .sum();
+                (s2 * var).sqrt() * scale
+            })
+            .collect(),
+    )
+}

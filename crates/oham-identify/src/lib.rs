@@ -8,6 +8,9 @@
 //! parameters by variable projection ([`fit`], [`linear`]), reports standard errors and scores
 //! ([`report`]), fits the field dependence of eq. (4) across currents ([`field`]), draws the
 //! figures ([`plot`]) and writes a simulation config for the identified damper ([`emit`]).
+//! A second entry, [`decay`], identifies eq. (29) itself from a free-decay record `x(t)` (no
+//! force sensor) by fitting the reference solution (`oham_reference::Dop853`, exact
+//! stick–slip) to it.
 //! [`run::identify`] is what `oham identify` calls. The method is in `docs/identify.md`.
 //!
 //! Library code never prints; it reads and writes only the files its caller names.
@@ -15,6 +18,7 @@
 
 pub mod config;
 pub mod data;
+pub mod decay;
 pub mod emit;
 mod error;
 pub mod field;
@@ -26,6 +30,7 @@ pub mod report;
 pub mod run;
 pub mod synth;
 
+pub use decay::{DecayConfig, DecayFit, DecayParams, DecaySettings, TimeScale, fit_decay};
 pub use error::IdentifyError;
 pub use fit::{Estimate, FitSettings, LawFit, fit_law};
 pub use laws::{LawKind, LawSpec};

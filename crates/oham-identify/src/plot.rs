@@ -332,3 +332,73 @@ pub fn field_figure(f: &FieldFit, name: &Path) -> Result<String, IdentifyError> 
     }
     Ok(svg)
 }
+
+/// A free-decay record ([`crate::decay`]): the measured and the fitted displacement against
+/// time, and the residual, in the data's units.
+///
+/// # Errors
+/// [`IdentifyError::Plot`] if drawing fails.
+pub fn decay_figure(
+    rec: &crate::decay::DecayRecord,
+    fit: &crate::decay::DecayFit,
+    name: &Path,
+) -> Result<String, IdentifyError> {
+    let mut svg = String::new();
+    {
+        let e = plot_error(name);
+        let root = SVGBackend::with_string(&mut svg, (1100, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(&x))?;
+        let title = format!(
+            "{} — {} (NRMSE {:.4})",
+            rec.path
+                .file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+            crate::decay::LAW,
+            fit.nrmse
+        );
+        let root = root.titled(&title, ("sans-serif", 18)).map_err(|x| e(&x))?;
+        let areas = root.split_evenly((2, 1));
+        let u = &rec.units;
+        let t: Vec<f64> = rec.t.iter().map(|v| v / u.t.si).collect();
+        let x: Vec<f64> = rec.x.iter().map(|v| v / u.x.si).collect();
+        let g: Vec<f64> = fit.model.iter().map(|v| v / u.x.si).collect();
+        let res: Vec<f64> = x.iter().zip(&g).map(|(a, b)| a - b).collect();
+        let (td, xd) = (format!("t [{}]", u.t.name), format!("x [{}]", u.x.name));
+        let grey = RGBColor(150, 150, 150);
+        let red = RGBColor(200, 30, 30);
+        panel(
+            &areas[0],
+            "displacement against time",
+            (&td, &xd),
+            &[
+                Curve {
+                    xs: &t,
+                    ys: &x,
+                    color: grey,
+                    label: "measured".into(),
+                },
+                Curve {
+                    xs: &t,
+                    ys: &g,
+                    color: red,
+                    label: "eq. (29), reference solution".into(),
+                },
+            ],
+            name,
+        )?;
+        panel(
+            &areas[1],
+            "residual",
+            (&td, &xd),
+            &[Curve {
+                xs: &t,
+                ys: &res,
+                color: grey,
+                label: "measured − model".into(),
+            }],
+            name,
+        )?;
+        root.present().map_err(|x| e(&x))?;
+    }
+    Ok(svg)
+}

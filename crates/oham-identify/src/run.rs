@@ -4,6 +4,7 @@
 
 use crate::config::{Config, FieldSpec};
 use crate::data::{Measurement, read_measurement};
+use crate::decay::{DecayConfig, DecayResult, identify_decay, is_decay_config};
 use crate::emit::{EmitOptions, emit_config};
 use crate::error::IdentifyError;
 use crate::field::{FieldFit, FieldPoint, fit_field};
@@ -55,14 +56,37 @@ pub struct Outcome {
     pub measurements: Vec<Measurement>,
     /// The fits, per file, in law order.
     pub fits: Vec<Vec<LawFit>>,
+    /// A `[free_decay]` config's records and fits (then `measurements` and `fits` are empty).
+    pub decay: Vec<DecayResult>,
 }
 
-/// Run the identification of the config at `config_path` (see the module docs).
+/// Run the identification of the config at `config_path` (see the module docs): a rig config
+/// (`[data]`, `[identify]`) or a free-decay config (`[free_decay]`, [`crate::decay`]).
 ///
 /// # Errors
 /// Any [`IdentifyError`]: input errors name file, line and column.
 pub fn identify(config_path: &Path, opts: &IdentifyOptions) -> Result<Outcome, IdentifyError> {
-    let mut config = Config::from_file(config_path)?;
+    let text = std::fs::read_to_string(config_path).map_err(|source| IdentifyError::Io {
+        path: config_path.to_path_buf(),
+        source,
+    })?;
+    identify_text(config_path, &text, opts)
+}
+
+/// [`identify`] on a config text that lives at `config_path` (for relative globs and
+/// messages).
+///
+/// # Errors
+/// As [`identify`].
+pub fn identify_text(
+    config_path: &Path,
+    text: &str,
+    opts: &IdentifyOptions,
+) -> Result<Outcome, IdentifyError> {
+    if is_decay_config(text) {
+        return identify_decay_config(&DecayConfig::from_toml(config_path, text)?, opts);
+    }
+    let mut config = Config::from_toml(config_path, text)?;
     if let Some(l) = &opts.laws {
         config.laws = l.clone();
         if let Some(f) = &config.field
@@ -141,6 +165,51 @@ pub fn identify_config(config: &Config, opts: &IdentifyOptions) -> Result<Outcom
         emitted,
         measurements,
         fits,
+        decay: Vec::new(),
+    })
+}
+
+/// [`identify`] on a parsed free-decay config: `opts.settings.lm` replaces the config's
+/// Levenberg–Marquardt settings; `--law` and `--emit-config` do not apply.
+///
+/// # Errors
+/// [`IdentifyError::NotForDecay`] for those options, else as [`identify_decay`].
+pub fn identify_decay_config(
+    config: &DecayConfig,
+    opts: &IdentifyOptions,
+) -> Result<Outcome, IdentifyError> {
+    if opts.laws.is_some() {
+        return Err(IdentifyError::NotForDecay { option: "--law" });
+    }
+    if opts.emit.is_some() {
+        return Err(IdentifyError::NotForDecay {
+            option: "--emit-config",
+        });
+    }
+    let mut config = config.clone();
+    config.settings.lm = opts.settings.lm;
+    let (report, decay) = identify_decay(&config)?;
+    let mut figures = Vec::new();
+    if opts.plot {
+        for (i, r) in decay.iter().enumerate() {
+            let stem = r
+                .record
+                .path
+                .file_stem()
+                .map_or_else(|| format!("file{i}"), |s| s.to_string_lossy().into_owned());
+            let name = format!("{stem}.svg");
+            let svg = crate::plot::decay_figure(&r.record, &r.fit, Path::new(&name))?;
+            figures.push((name, svg));
+        }
+    }
+    Ok(Outcome {
+        markdown: markdown(&report),
+        report,
+        figures,
+        emitted: None,
+        measurements: Vec::new(),
+        fits: Vec::new(),
+        decay,
     })
 }
 
