@@ -658,7 +658,7 @@ impl Jacobian for DecayProblem<'_> {
 }
 
 /// What the half-cycle analysis of a record gives (internal units, time in s).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Analysis {
     /// Centre of the oscillation.
     centre: f64,
@@ -670,6 +670,8 @@ struct Analysis {
     beta: f64,
     /// Equivalent damping ratio.
     zeta: f64,
+    /// The level crossings (s).
+    crossings: Vec<f64>,
 }
 
 /// Least-squares line `y = a + b x`; `None` with fewer than 3 points or no spread.
@@ -737,8 +739,15 @@ fn analyse(t: &[f64], x: &[f64]) -> Analysis {
             side = -1;
         }
     }
-    let centre = if peaks.len() >= 2 {
-        level + median(peaks.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect())
+    // (p_{k−1} + 2p_k + p_{k+1})/4 cancels a decrement that is linear in k.
+    let centre = if peaks.len() >= 3 {
+        level
+            + median(
+                peaks
+                    .windows(3)
+                    .map(|w| 0.25 * (w[0] + 2.0 * w[1] + w[2]))
+                    .collect(),
+            )
     } else {
         level
     };
@@ -775,6 +784,7 @@ fn analyse(t: &[f64], x: &[f64]) -> Analysis {
         alpha,
         beta,
         zeta,
+        crossings,
     }
 }
 
@@ -865,58 +875,79 @@ pub fn fit_decay(
         }
     }
     let evals = AtomicU64::new(0);
-    let problem = DecayProblem {
-        t: &rec.t,
-        x_hat: &x_hat,
+    // Continuation in the record's length: every start is fitted to the first third and the
+    // first two thirds of the oscillation (by level crossings) before the whole record, so
+    // that a start with a slightly wrong frequency or decay is not caught by the local minima
+    // of a long oscillating record (a phase off by a cycle, a stick one half cycle early).
+    let mut windows: Vec<usize> = Vec::new();
+    let nc = an.crossings.len();
+    if nc >= 6 {
+        for q in [nc / 3, 2 * nc / 3] {
+            let m = rec.t.partition_point(|&t| t <= an.crossings[q]);
+            if m >= 20 * k && m < n {
+                windows.push(m);
+            }
+        }
+    }
+    windows.push(n);
+    let problem_on = |m: usize| DecayProblem {
+        t: &rec.t[..m],
+        x_hat: &x_hat[..m],
         fitted: &fitted,
         floors: &floors,
         omega_given,
         settings,
         evals: &evals,
     };
+    let problem = problem_on(n);
     let to_u = |v: &[f64; 8]| -> Vec<f64> {
         fitted
             .iter()
             .map(|&j| if IS_LOG[j] { v[j].ln() } else { v[j] })
             .collect()
     };
-    let run = |u0: &[f64], max_iters: u64| {
+    let run = |m: usize, u0: &[f64], max_iters: u64| {
         let lm = LocalSettings {
             max_iters,
             ..settings.lm
         };
-        least_squares(problem, u0, &lm).map_err(|source| IdentifyError::Optim {
+        least_squares(problem_on(m), u0, &lm).map_err(|source| IdentifyError::Optim {
             law: LAW.into(),
             source,
         })
     };
     let mut screened: Option<(f64, Vec<f64>, bool, u64)> = None;
     for s in &starts {
-        let fit = run(&to_u(s), settings.screen_iters.max(1))?;
+        let mut u0 = to_u(s);
+        let mut its = 0;
+        let mut last = None;
+        for &m in &windows {
+            let fit = run(m, &u0, settings.screen_iters.max(1))?;
+            its += fit.stats.iterations;
+            u0.clone_from(&fit.u);
+            last = Some(fit);
+        }
+        let Some(fit) = last else { continue };
         if fit.cost.is_finite() && screened.as_ref().is_none_or(|b| fit.cost < b.0) {
-            screened = Some((
-                fit.cost,
-                fit.u,
-                fit.termination.converged(),
-                fit.stats.iterations,
-            ));
+            screened = Some((fit.cost, fit.u, fit.termination.converged(), its));
         }
     }
-    let Some((_, u, converged, iterations)) = screened.map(|(cost, u, conv, its)| {
-        if conv {
-            Ok((cost, u, conv, its))
-        } else {
-            run(&u, settings.lm.max_iters).map(|fit| {
-                (
-                    fit.cost,
-                    fit.u,
-                    fit.termination.converged(),
-                    its + fit.stats.iterations,
-                )
-            })
-        }
-    })
-    .transpose()?
+    let Some((_, u, converged, iterations)) = screened
+        .map(|(cost, u, conv, its)| {
+            if conv {
+                Ok((cost, u, conv, its))
+            } else {
+                run(n, &u, settings.lm.max_iters).map(|fit| {
+                    (
+                        fit.cost,
+                        fit.u,
+                        fit.termination.converged(),
+                        its + fit.stats.iterations,
+                    )
+                })
+            }
+        })
+        .transpose()?
     else {
         return Err(IdentifyError::NonFinite {
             path: rec.path.clone(),

@@ -75,7 +75,13 @@ fn a_given_time_scale_is_not_fitted() {
     let want = truth.values();
     for (j, e) in fit.estimates.iter().enumerate() {
         let se = e.std_error.unwrap();
-        assert!((e.value - want[j]).abs() <= 3.0 * se, "{}", e.name);
+        assert!(
+            (e.value - want[j]).abs() <= 3.0 * se,
+            "{}: {} vs truth {} (se {se}); {fit:?}",
+            e.name,
+            e.value,
+            want[j]
+        );
     }
 }
 
@@ -179,4 +185,33 @@ fn rig_options_are_refused_for_a_decay_config() {
     };
     let e = identify_text(&dir, &text, &opts).unwrap_err();
     assert!(matches!(e, IdentifyError::NotForDecay { option: "--law" }) && e.is_input());
+}
+
+#[test]
+fn finite_differences_match_the_exact_time_scale_sensitivity() {
+    // ∂x(ω_n τ)/∂ln ω_n = t·x'(t) exactly; the central difference of the reference at the
+    // fit's step h = 1e-5 (relative) and tolerance ε = 1e-12 has error O(h² + ε_g/h), ε_g the
+    // global error of the solution (≲ 1e-10 of the amplitude over this record): ≲ 1e-5 of the
+    // sensitivity's scale.
+    let truth = sticking();
+    let s = DecaySettings::default();
+    let t: Vec<f64> = (0..801).map(|i| i as f64 * 0.005).collect();
+    let (sol, _) = trajectory(&truth, &t, &s).unwrap();
+    let step = |f: f64| {
+        let mut p = truth;
+        p.omega_n *= f;
+        trajectory(&p, &t, &s).unwrap().1
+    };
+    let h = s.fd_step;
+    let (up, dn) = (step(h.exp()), step((-h).exp()));
+    let mut worst = 0.0f64;
+    let mut scale = 0.0f64;
+    for (i, &ti) in t.iter().enumerate() {
+        let tt = truth.omega_n * ti;
+        let exact = tt * sol.state_at(tt.min(sol.t_end())).unwrap().v;
+        let fd = (up[i] - dn[i]) / (2.0 * h);
+        worst = worst.max((fd - exact).abs());
+        scale = scale.max(exact.abs());
+    }
+    assert!(worst <= 1e-5 * scale, "worst {worst:e} of {scale:e}");
 }
