@@ -493,8 +493,9 @@ pub fn record_from_text(
     })
 }
 
-/// The reference solution of `params` (SI) over the record's times `t` (s, from `t[0]`), and
-/// the displacement at every sample (m).
+/// The reference solution of `params` (SI) over the record's times `t` (s, from `t[0]`):
+/// the solution of the scaled problem (dimensionless time, `x̂ = x/L`), the length `L` (m)
+/// and the displacement at every sample (m).
 ///
 /// # Errors
 /// [`ReferenceError`] from the problem or the solver.
@@ -502,7 +503,7 @@ pub fn trajectory(
     params: &DecayParams,
     t: &[f64],
     settings: &DecaySettings,
-) -> Result<(Solution, Vec<f64>), ReferenceError> {
+) -> Result<(Solution, f64, Vec<f64>), ReferenceError> {
     let p = params.case.params();
     let len = params
         .case
@@ -516,7 +517,7 @@ pub fn trajectory(
         value: f64::NAN,
     })?;
     let (sol, xs) = solve_hat(&hat, params.omega_n, t, settings)?;
-    Ok((sol, xs.into_iter().map(|v| v * len).collect()))
+    Ok((sol, len, xs.into_iter().map(|v| v * len).collect()))
 }
 
 /// The length unit of the internal variables.
@@ -1212,7 +1213,7 @@ pub fn synthetic_record(
 ) -> Result<DecayRecord, IdentifyError> {
     let t: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
     let settings = DecaySettings::default();
-    let (_, mut x) =
+    let (_, _, mut x) =
         trajectory(params, &t, &settings).map_err(|source| IdentifyError::Reference {
             path: PathBuf::from("synthetic"),
             stage: "synthesis",

@@ -33,7 +33,7 @@ fn a_noisy_sticking_record_gives_its_parameters_within_three_standard_errors() {
     let settings = DecaySettings::default();
     // The record does stick: the true motion ends in stick well before the record does.
     let rec = synthetic_record(&truth, 0.005, 1601, 0.02 * MM, 11).unwrap();
-    let (sol, _) = trajectory(&truth, &rec.t, &settings).unwrap();
+    let (sol, ..) = trajectory(&truth, &rec.t, &settings).unwrap();
     let last = sol.events().last().unwrap();
     assert_eq!(last.kind, EventKind::Stick);
     assert!(last.t < 0.6 * sol.t_end(), "sticks at {} of {}", last.t, sol.t_end());
@@ -196,11 +196,11 @@ fn finite_differences_match_the_exact_time_scale_sensitivity() {
     let truth = sticking();
     let s = DecaySettings::default();
     let t: Vec<f64> = (0..801).map(|i| i as f64 * 0.005).collect();
-    let (sol, _) = trajectory(&truth, &t, &s).unwrap();
+    let (sol, len, _) = trajectory(&truth, &t, &s).unwrap();
     let step = |f: f64| {
         let mut p = truth;
         p.omega_n *= f;
-        trajectory(&p, &t, &s).unwrap().1
+        trajectory(&p, &t, &s).unwrap().2
     };
     let h = s.fd_step;
     let (up, dn) = (step(h.exp()), step((-h).exp()));
@@ -208,7 +208,7 @@ fn finite_differences_match_the_exact_time_scale_sensitivity() {
     let mut scale = 0.0f64;
     for (i, &ti) in t.iter().enumerate() {
         let tt = truth.omega_n * ti;
-        let exact = tt * sol.state_at(tt.min(sol.t_end())).unwrap().v;
+        let exact = tt * sol.state_at(tt.min(sol.t_end())).unwrap().v * len;
         let fd = (up[i] - dn[i]) / (2.0 * h);
         worst = worst.max((fd - exact).abs());
         scale = scale.max(exact.abs());
