@@ -124,3 +124,31 @@ fn identify_bad_input_exits_2_naming_file_line_and_column() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn identify_fits_a_free_decay_record() {
+    let cfg =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../oham-identify/examples/decay.toml");
+    let out = tmp("decay.json");
+    let o = oham(&[
+        "identify",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let fit = &report["files"][0]["fits"][0];
+    assert_eq!(fit["law"], "free-decay");
+    assert_eq!(fit["converged"], true);
+    let params = fit["parameters"].as_object().unwrap();
+    for name in ["c", "mu", "alpha", "beta", "f0", "A", "v0", "omega_n"] {
+        assert!(params[name]["std_error"].is_number(), "{name}");
+    }
+    // The rig's options do not apply: bad input, exit 2, one line.
+    let o = oham(&["identify", cfg.to_str().unwrap(), "--law", "bingham"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--law") && err.lines().count() == 1, "{err}");
+}

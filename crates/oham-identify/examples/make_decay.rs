@@ -11,6 +11,9 @@
 //! 5 ms for 8 s (1601 samples), with Gaussian noise of 0.02 mm (seed 7) on `x`. The mass comes
 //! to rest inside the friction band after a few cycles and stays (the last 4 s are stick).
 
+// An example: it reports the file it wrote.
+#![allow(clippy::print_stdout)]
+
 use oham_identify::decay::{DecayParams, synthetic_record};
 use oham_model::{Case, Params};
 use std::fmt::Write as _;

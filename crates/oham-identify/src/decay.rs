@@ -377,12 +377,9 @@ impl DecayConfig {
         }
         let positive = |v: &Option<Spanned<f64>>, field: &str| -> Result<Option<f64>, _> {
             match v {
-                Some(s) if !(s.get_ref().is_finite() && *s.get_ref() > 0.0) => Err(err(
-                    s.span(),
-                    field,
-                    s.get_ref(),
-                    "must be finite and > 0",
-                )),
+                Some(s) if !(s.get_ref().is_finite() && *s.get_ref() > 0.0) => {
+                    Err(err(s.span(), field, s.get_ref(), "must be finite and > 0"))
+                }
                 Some(s) => Ok(Some(*s.get_ref())),
                 None => Ok(None),
             }
@@ -410,7 +407,12 @@ impl DecayConfig {
         if let Some(r) = &d.rtol {
             let v = *r.get_ref();
             if !(1e-14..=1e-6).contains(&v) {
-                return Err(err(r.span(), "free_decay.rtol", &v, "must be in 1e-14..=1e-6"));
+                return Err(err(
+                    r.span(),
+                    "free_decay.rtol",
+                    &v,
+                    "must be in 1e-14..=1e-6",
+                ));
             }
             settings.rtol = v;
         }
@@ -512,10 +514,12 @@ pub fn trajectory(
         .max(p.beta().abs() + p.f0().abs())
         .max(f64::MIN_POSITIVE);
     let scaled = Scaled { len };
-    let hat = scaled.to_internal_case(&params.case).map_err(|_| ReferenceError::NotFinite {
-        field: "params",
-        value: f64::NAN,
-    })?;
+    let hat = scaled
+        .internal_case(&params.case)
+        .map_err(|_| ReferenceError::NotFinite {
+            field: "params",
+            value: f64::NAN,
+        })?;
     let (sol, xs) = solve_hat(&hat, params.omega_n, t, settings)?;
     Ok((sol, len, xs.into_iter().map(|v| v * len).collect()))
 }
@@ -528,7 +532,7 @@ struct Scaled {
 
 impl Scaled {
     /// `x̂ = x/L`: `α̂ = αL²`, `β̂ = β/L`, `f̂0 = f0/L`, `Â = A/L`, `v̂0 = v0/L`.
-    fn to_internal_case(&self, c: &Case) -> Result<Case, oham_model::ModelError> {
+    fn internal_case(self, c: &Case) -> Result<Case, oham_model::ModelError> {
         let p = c.params();
         let l = self.len;
         Case::new(
@@ -842,8 +846,8 @@ pub fn fit_decay(
         }
     };
     // v0 from a Savitzky–Golay derivative at the first sample (h from the samples per cycle).
-    let per_cycle = 2.0 * std::f64::consts::PI / omega_d * (n - 1) as f64
-        / (rec.t[n - 1] - rec.t[0]);
+    let per_cycle =
+        2.0 * std::f64::consts::PI / omega_d * (n - 1) as f64 / (rec.t[n - 1] - rec.t[0]);
     let h = ((per_cycle / 40.0).floor() as usize).max(2);
     let xdot0 = local_derivatives(&rec.t, &x_hat, h).0[0];
     let a0 = x_hat[0];

@@ -509,7 +509,11 @@ pub(crate) fn std_errors_from_jacobian(mut jac: DMatrix<f64>, s2: f64) -> Option
     let svd = jac.svd(false, true);
     let vt = svd.v_t?;
     let smax = svd.singular_values.max();
-    if svd.singular_values.iter().any(|&s| !(s > 1e-12 * smax)) {
+    if svd
+        .singular_values
+        .iter()
+        .any(|&s| s.is_nan() || s <= 1e-12 * smax)
+    {
         return None;
     }
     Some(

@@ -36,14 +36,21 @@ fn a_noisy_sticking_record_gives_its_parameters_within_three_standard_errors() {
     let (sol, ..) = trajectory(&truth, &rec.t, &settings).unwrap();
     let last = sol.events().last().unwrap();
     assert_eq!(last.kind, EventKind::Stick);
-    assert!(last.t < 0.6 * sol.t_end(), "sticks at {} of {}", last.t, sol.t_end());
+    assert!(
+        last.t < 0.6 * sol.t_end(),
+        "sticks at {} of {}",
+        last.t,
+        sol.t_end()
+    );
     let fit = fit_decay(&rec, TimeScale::Fitted, &settings).unwrap();
     assert!(fit.converged);
     assert!(fit.events.iter().any(|e| e.1 == EventKind::Stick));
     let want = truth.values();
     for e in &fit.estimates {
         let j = NAMES.iter().position(|n| *n == e.name).unwrap();
-        let se = e.std_error.unwrap_or_else(|| panic!("{} has no standard error", e.name));
+        let se = e
+            .std_error
+            .unwrap_or_else(|| panic!("{} has no standard error", e.name));
         assert!(
             (e.value - want[j]).abs() <= 3.0 * se,
             "{}: {} vs truth {} (se {se})",
@@ -124,10 +131,7 @@ fn bad_configs_name_their_field() {
         "free_decay.mass",
     );
     check_field(&format!("{ok}rtol = 0.1\n"), "free_decay.rtol");
-    check_field(
-        &format!("{ok}[data]\nfiles = []\n"),
-        "data",
-    );
+    check_field(&format!("{ok}[data]\nfiles = []\n"), "data");
     check_field(
         "[free_decay]\nfiles = []\ncolumns = [\"t\", \"x\"]\n",
         "free_decay.files",
