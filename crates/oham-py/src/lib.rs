@@ -51,11 +51,13 @@ create_exception!(
 
 mod boundary;
 mod fit;
+mod identify;
 mod model;
 mod simulation;
 
 pub(crate) use boundary::*;
 pub use fit::{Fit, Piece};
+pub use identify::IdentifyReport;
 pub use model::Model;
 pub(crate) use simulation::events;
 pub use simulation::{Event, Simulation};
@@ -75,7 +77,9 @@ fn _oham(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Simulation>()?;
     m.add_class::<Piece>()?;
     m.add_class::<Fit>()?;
+    m.add_class::<IdentifyReport>()?;
     m.add_function(wrap_pyfunction!(simulation::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::identify, m)?)?;
     Ok(())
 }

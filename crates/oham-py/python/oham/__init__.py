@@ -12,7 +12,8 @@ A Rust core with NumPy in and out. The damper, eq. (29)–(30) of the paper::
 
 :class:`Model` (also :meth:`Model.from_toml`, :meth:`Model.from_dimensional`),
 :func:`simulate` -> :class:`Simulation`, :func:`fit` -> :class:`Fit` with :class:`Piece` s and
-:class:`Event` s. Bad input raises :class:`InputError` (a ``ValueError``), a failed computation
+:class:`Event` s; :func:`identify` -> :class:`IdentifyReport` (``oham identify``: rig tests
+or a free-decay record). Bad input raises :class:`InputError` (a ``ValueError``), a failed computation
 :class:`ComputationError` (a ``RuntimeError``) with ``t_reached`` and the ``partial`` fit.
 Every computation releases the GIL.
 """
@@ -21,12 +22,14 @@ from ._oham import (
     ComputationError,
     Event,
     Fit,
+    IdentifyReport,
     InputError,
     Model,
     Piece,
     Simulation,
     __version__,
     fit,
+    identify,
     simulate,
 )
 
@@ -34,11 +37,13 @@ __all__ = [
     "ComputationError",
     "Event",
     "Fit",
+    "IdentifyReport",
     "InputError",
     "Model",
     "Piece",
     "Simulation",
     "__version__",
     "fit",
+    "identify",
     "simulate",
 ]

@@ -215,3 +215,32 @@ def fit(
     warm_accept: Optional[float] = None,
     max_pieces: Optional[int] = None,
 ) -> Fit: ...
+
+class IdentifyReport:
+    """The report of :func:`identify`; ``to_dict()`` is the CLI's JSON bit for bit."""
+
+    markdown: str
+    """The report as Markdown."""
+    @property
+    def files(self) -> list[dict[str, Any]]:
+        """Per file: ``file``, ``conditions``, ``samples``, ``scored_from``, ``notes``, ``fits``, ``best``."""
+    @property
+    def field(self) -> list[dict[str, Any]]:
+        """The eq. (4) fits across currents (empty if none was asked)."""
+    @property
+    def assumption(self) -> str:
+        """What the standard errors assume."""
+    @property
+    def best(self) -> list[str]:
+        """The best law by BIC of each file."""
+    def to_dict(self) -> dict[str, Any]:
+        """The whole report as the CLI's JSON (``oham identify CONFIG --out``)."""
+
+def identify(
+    path: Optional[Union[str, PathLike[str]]] = None,
+    *,
+    toml: Optional[str] = None,
+    base_dir: Optional[Union[str, PathLike[str]]] = None,
+    laws: Optional[str] = None,
+) -> IdentifyReport:
+    """``oham identify``: a config file, or ``toml=`` text with globs relative to ``base_dir``."""
