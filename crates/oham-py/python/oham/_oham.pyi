@@ -219,8 +219,9 @@ def fit(
 class IdentifyReport:
     """The report of :func:`identify`; ``to_dict()`` is the CLI's JSON bit for bit."""
 
-    markdown: str
-    """The report as Markdown."""
+    @property
+    def markdown(self) -> str:
+        """The report as Markdown."""
     @property
     def files(self) -> list[dict[str, Any]]:
         """Per file: ``file``, ``conditions``, ``samples``, ``scored_from``, ``notes``, ``fits``, ``best``."""
