@@ -58,3 +58,12 @@ def test_bad_input_is_an_input_error_naming_the_field():
         oham.identify()
     with pytest.raises(oham.InputError):
         oham.identify(REPO / "no-such-config.toml")
+
+
+def test_threads_give_the_sequential_reports():
+    from concurrent.futures import ThreadPoolExecutor
+
+    sequential = [oham.identify(DECAY).to_dict() for _ in range(2)]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        parallel = [r.to_dict() for r in pool.map(lambda _: oham.identify(DECAY), range(2))]
+    assert parallel == sequential
