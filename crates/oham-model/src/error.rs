@@ -43,6 +43,42 @@ pub enum ModelError {
         /// The number of terms asked for.
         n: usize,
     },
+    /// A sum of harmonics was given no terms.
+    #[error("model: the forcing `{what}` needs at least one term")]
+    EmptyForcing {
+        /// The forcing kind.
+        what: &'static str,
+    },
+    /// A sampled record's times and values differ in length, or it has fewer than 2 samples.
+    #[error(
+        "model: a forcing record needs >= 2 samples and as many values as times, got {times} times and {values} values"
+    )]
+    RecordLength {
+        /// Number of sample times.
+        times: usize,
+        /// Number of values.
+        values: usize,
+    },
+    /// A sampled record's times are not strictly increasing.
+    #[error("model: forcing record time {index} must be > the previous one, got {value}")]
+    NotIncreasing {
+        /// The index of the offending sample.
+        index: usize,
+        /// Its time.
+        value: f64,
+    },
+    /// The break-away search of a stick phase used up its work bound.
+    #[error(
+        "model: break-away search from t = {t_stick} stopped at t = {t_reached} after {evaluations} evaluations"
+    )]
+    BreakAwayUnbounded {
+        /// Start of the stick phase.
+        t_stick: f64,
+        /// How far the search got.
+        t_reached: f64,
+        /// Evaluations of the net force spent.
+        evaluations: usize,
+    },
 }
 
 pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, ModelError> {

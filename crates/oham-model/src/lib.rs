@@ -31,6 +31,10 @@
 //!   f0`, `y' = μ(v − y)` ([`system::rhs`]), the stick test ([`system::can_hold`],
 //!   [`system::mode_at_rest`]), the closed-form slip time ([`system::slip_time`]), the energy
 //!   `E = v²/2 + x²/2 + αx⁴/4 + f0 x + (c/μ) y²` and its dissipation rate `β|v| + 2cy²`.
+//! - **Forcing**: [`Forcing`] (none, [`Harmonic`] sums `Σ F_k cos(Ω_k t + φ_k)`, a sampled
+//!   force record, a ground acceleration entering as `−m a_g(t)`), with the stick test under
+//!   forcing [`system::mode_at_rest_forced`] and the one break-away root finder
+//!   [`system::break_away`] (the closed-form [`system::slip_time`] when there is no forcing).
 //! - Errors: [`ModelError`].
 //!
 //! Every item has one path: the crate root, or [`system`] for the local system's functions.
@@ -55,6 +59,7 @@
 #![warn(missing_docs)]
 
 mod error;
+mod forcing;
 mod jet;
 mod law;
 mod motion;
@@ -64,6 +69,7 @@ mod sgn;
 pub mod system;
 
 pub use error::ModelError;
+pub use forcing::{Forcing, Harmonic};
 pub use jet::{Candidate, Jet};
 pub use law::{DamperLaw, LawStructure, field_dependent, general};
 pub use motion::{Event, EventKind, Mode, State};

@@ -28,7 +28,7 @@
 //! and the mass slips in the direction `−sgn G`. No steps are taken in stick, so there is no
 //! chattering and the step count does not depend on how long the mass is stuck.
 
-use oham_model::system::{mode_at_rest, rhs, slip_time};
+use oham_model::system::{brent, mode_at_rest, rhs, slip_time};
 use oham_model::{DamperLaw, Mode, State};
 
 use crate::error::ReferenceError;
@@ -610,67 +610,4 @@ fn find_zero(seg: &Segment, s: f64, v_start: f64, v_end: f64) -> Option<(f64, f6
         g_left = gk;
     }
     None
-}
-
-/// Brent's method (`zeroin`) for a zero of `g` in `[a, b]`, `g(a) > 0 ≥ g(b)`, to machine
-/// precision.
-pub(crate) fn brent(g: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) -> f64 {
-    let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
-    let (mut c, mut fc) = (a, fa);
-    let mut d = b - a;
-    let mut e = d;
-    for _ in 0..200 {
-        if (fb > 0.0 && fc > 0.0) || (fb < 0.0 && fc < 0.0) {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
-        }
-        if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
-        }
-        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * f64::MIN_POSITIVE;
-        let xm = 0.5 * (c - b);
-        if xm.abs() <= tol1 || fb == 0.0 {
-            return b;
-        }
-        if e.abs() >= tol1 && fa.abs() > fb.abs() {
-            let s = fb / fa;
-            let (mut p, mut q);
-            if a == c {
-                p = 2.0 * xm * s;
-                q = 1.0 - s;
-            } else {
-                let qq = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
-                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if p > 0.0 {
-                q = -q;
-            } else {
-                p = -p;
-            }
-            if 2.0 * p < (3.0 * xm * q - (tol1 * q).abs()).min((e * q).abs()) {
-                e = d;
-                d = p / q;
-            } else {
-                d = xm;
-                e = d;
-            }
-        } else {
-            d = xm;
-            e = d;
-        }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
-        fb = g(b);
-    }
-    b
 }
