@@ -137,9 +137,14 @@ impl Forcing {
         }))
     }
 
-    /// Whether this is the zero forcing ([`Forcing::none`]).
-    pub fn is_none(&self) -> bool {
-        matches!(self.0, Kind::None)
+    /// Whether `F ≡ 0`: [`Forcing::none`], harmonics whose amplitudes are all 0, or a record
+    /// whose values are all 0. Solvers then run their unforced code, bit for bit.
+    pub fn is_zero(&self) -> bool {
+        match &self.0 {
+            Kind::None => true,
+            Kind::Harmonics(h) => h.iter().all(|h| h.amplitude == 0.0),
+            Kind::Record { values, .. } => values.iter().all(|&v| v == 0.0),
+        }
     }
 
     /// The harmonics of a harmonic forcing (empty for none and for records).

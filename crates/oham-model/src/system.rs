@@ -89,7 +89,7 @@ pub fn slip_time<L: DamperLaw + ?Sized>(
 /// The net non-friction force on the mass at rest under a forcing `F(t)`:
 /// `F_net = g(x) + 2c y − F(t)` (friction must balance it to hold the mass).
 pub fn net_force<L: DamperLaw + ?Sized>(p: &L, forcing: &Forcing, t: f64, x: f64, y: f64) -> f64 {
-    if forcing.is_none() {
+    if forcing.is_zero() {
         holding_force(p, x, y)
     } else {
         holding_force(p, x, y) - forcing.eval(t)
@@ -106,7 +106,7 @@ pub fn mode_at_rest_forced<L: DamperLaw + ?Sized>(
     x: f64,
     y: f64,
 ) -> Mode {
-    if forcing.is_none() {
+    if forcing.is_zero() {
         return mode_at_rest(p, x, y);
     }
     let f = net_force(p, forcing, t, x, y);
@@ -153,7 +153,7 @@ pub fn break_away<L: DamperLaw + ?Sized>(
     t_max: f64,
     margin: f64,
 ) -> Result<Option<(f64, Mode)>, ModelError> {
-    if forcing.is_none() {
+    if forcing.is_zero() {
         return Ok(slip_time(p, t_s, x_s, y_s, margin));
     }
     let level = p.yield_force() + margin;
@@ -313,7 +313,7 @@ pub fn rhs_forced<L: DamperLaw + ?Sized>(
     s: &State,
 ) -> State {
     let mut r = rhs(p, mode, s);
-    if mode != Mode::Stick && !forcing.is_none() {
+    if mode != Mode::Stick && !forcing.is_zero() {
         r.v += forcing.eval(t) / p.mass();
     }
     r

@@ -126,6 +126,18 @@ impl Dop853 {
         problem: &Problem,
         law: &L,
     ) -> Result<Solution, ReferenceError> {
+        if !problem.forcing().is_zero() {
+            return crate::forced::integrate(
+                problem,
+                law,
+                crate::forced::Settings {
+                    rtol: self.rtol,
+                    atol: self.atol,
+                    max_steps: self.max_steps,
+                    h0: self.h0,
+                },
+            );
+        }
         let control = Control::Adaptive(Adaptive {
             h0: self.h0,
             h_max: problem.t_end() - problem.t0(),

@@ -62,6 +62,24 @@ pub enum ReferenceError {
         /// The time at which a non-finite value appeared.
         t: f64,
     },
+    /// A method that does not handle forcing was given a forced problem.
+    #[error("reference: {method} does not handle {what}; use Dop853")]
+    Unsupported {
+        /// The method's name.
+        method: &'static str,
+        /// What it does not handle.
+        what: &'static str,
+    },
+    /// The break-away search of a stick phase under forcing used up its work bound.
+    #[error(
+        "reference: break-away search of the stick phase from t = {t_stick} stopped at t = {t_reached}"
+    )]
+    BreakAway {
+        /// Start of the stick phase.
+        t_stick: f64,
+        /// How far the search got.
+        t_reached: f64,
+    },
     /// A dense-output query outside the solved interval.
     #[error("reference: t = {t} is outside the solved interval [{t0}, {t_end}]")]
     OutOfRange {

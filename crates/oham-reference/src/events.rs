@@ -557,7 +557,12 @@ fn next_grid_index(t0: f64, h: f64, t: f64) -> u64 {
 /// step itself); the first sample with `g ≤ 0` closes a bracket whose left end has `g > 0`.
 /// If the step starts at `g = 0` (just after an event) and the first sample is already
 /// `≤ 0`, the bracket's left end is searched by halving towards the start.
-fn find_zero(seg: &Segment, s: f64, v_start: f64, v_end: f64) -> Option<(f64, f64, f64)> {
+pub(crate) fn find_zero(
+    seg: &Segment,
+    s: f64,
+    v_start: f64,
+    v_end: f64,
+) -> Option<(f64, f64, f64)> {
     const N: usize = 16;
     // A cheap certificate that no sample can reach g ≤ 0: in Hairer's nested form every factor
     // θ, 1 − θ lies in [0, 1], so |v(θ) − v0| ≤ Σ_j |F_j[1]| on the whole step, and the nested

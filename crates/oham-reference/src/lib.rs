@@ -5,7 +5,11 @@
 //!
 //! ## Public API
 //! - [`Problem`]: the damper's local system with its initial state on `[t0, t_end]`
-//!   ([`Problem::new`] from a `Case`).
+//!   ([`Problem::new`] from a `Case`), optionally under an external force
+//!   ([`Problem::with_forcing`], an `oham_model::Forcing`: harmonics, a force record, a ground
+//!   acceleration). [`Dop853`] solves forced problems (non-autonomous, with break-away events
+//!   from `oham_model::system::break_away` and steps ending on a record's sample times);
+//!   [`Rk4`] refuses them ([`ReferenceError::Unsupported`]).
 //! - Methods: [`Dop853`] (adaptive, the reference) and [`Rk4`] (fixed step, as in the paper's
 //!   §4); `solve` (the paper's law) or `solve_with_law` (any `oham_model::DamperLaw`).
 //! - [`Solution`]: dense output (`state_at`, `mode_at`, `final_state`), the switching
@@ -106,6 +110,7 @@ mod dop853;
 mod dop853_coefficients;
 mod error;
 mod events;
+mod forced;
 mod problem;
 mod rk4;
 mod score;

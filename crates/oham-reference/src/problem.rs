@@ -1,6 +1,6 @@
 //! The initial-value problem: what is solved, independent of how.
 
-use oham_model::{Case, Params, State};
+use oham_model::{Case, Forcing, Params, State};
 
 use crate::error::{ReferenceError, finite};
 
@@ -19,12 +19,20 @@ use crate::error::{ReferenceError, finite};
 /// A start at rest (`v0 = 0`) is decided by `oham_model::system::mode_at_rest`: if friction
 /// can hold the mass the solution begins in stick (a [`crate::EventKind::Stick`] event at `t0`),
 /// otherwise it slips in the direction of the net force (no event).
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// **Forcing.** [`Problem::with_forcing`] adds an external force `F(t)` on the right-hand side
+/// (`oham_model::Forcing`): `v' = (F(t) − 2c y − g(x) − …)/m_e`, and the stick test and
+/// break-away take the time (`oham_model::system::{mode_at_rest_forced, break_away}`). The
+/// system is then non-autonomous: a problem on `[t0, t_end]` sees `F` at the absolute times
+/// `t ∈ [t0, t_end]`. Without forcing (the default) every method runs its unforced code, bit
+/// for bit.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
     params: Params,
     initial: State,
     t0: f64,
     t_end: f64,
+    forcing: Forcing,
 }
 
 impl Problem {
@@ -66,7 +74,20 @@ impl Problem {
             initial,
             t0,
             t_end,
+            forcing: Forcing::none(),
         })
+    }
+
+    /// The same problem under an external force `F(t)` (replacing any forcing set before).
+    #[must_use]
+    pub fn with_forcing(mut self, forcing: Forcing) -> Self {
+        self.forcing = forcing;
+        self
+    }
+
+    /// The external force (`Forcing::none()` unless set by [`Problem::with_forcing`]).
+    pub const fn forcing(&self) -> &Forcing {
+        &self.forcing
     }
 
     /// The damper parameters.

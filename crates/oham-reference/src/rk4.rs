@@ -91,6 +91,12 @@ impl Rk4 {
         problem: &Problem,
         law: &L,
     ) -> Result<Solution, ReferenceError> {
+        if !problem.forcing().is_zero() {
+            return Err(ReferenceError::Unsupported {
+                method: "rk4",
+                what: "a non-zero forcing",
+            });
+        }
         if self.switch_aware {
             integrate(
                 problem,
