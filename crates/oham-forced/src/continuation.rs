@@ -189,7 +189,7 @@ pub fn continue_response(
         let mut v = pred;
         let mut ok = None;
         for it in 0..8 {
-            if !(v[0] > 0.0) {
+            if v[0].is_nan() || v[0] <= 0.0 {
                 break;
             }
             let (g, j, m) = residual_and_jacobian(sys, &v, st.fd_step)?;

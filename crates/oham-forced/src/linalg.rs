@@ -5,7 +5,7 @@
 pub(crate) fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
     for col in 0..N {
         let piv = (col..N).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if !(a[piv][col].abs() > 0.0) || !a[piv][col].is_finite() {
+        if a[piv][col] == 0.0 || !a[piv][col].is_finite() {
             return None;
         }
         a.swap(col, piv);
