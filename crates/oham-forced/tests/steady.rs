@@ -3,6 +3,8 @@
 //! period-to-period steady state against shooting, a stick–slip orbit, and a fold passed by
 //! continuation.
 
+#![allow(clippy::needless_range_loop, reason = "3 × 3 matrices read as M[i][j]")]
+
 use std::f64::consts::PI;
 
 use oham_forced::{
