@@ -164,8 +164,7 @@ impl ForcedSystem {
         let stuck: f64 = bp
             .windows(2)
             .filter(|w| w[1] > w[0] && sol.mode_at(0.5 * (w[0] + w[1])) == Ok(Mode::Stick))
-            .map(|w| w[1] - w[0])
-            .sum();
+            .fold(0.0, |acc, w| acc + (w[1] - w[0]));
         Ok(Measures {
             amplitude: 0.5 * (hi - lo),
             phase: (self.phase - c1.1.atan2(c1.0)).rem_euclid(2.0 * PI),
