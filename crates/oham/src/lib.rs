@@ -75,6 +75,7 @@
 //! Library code never prints; the binary does.
 
 pub use oham_ansatz as ansatz;
+pub use oham_forced as forced;
 pub use oham_identify as identify;
 pub use oham_model as model;
 pub use oham_optim as optim;
