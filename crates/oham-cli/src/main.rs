@@ -76,6 +76,22 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
+    /// The frequency response of a harmonic \[forcing\]: amplitude, phase, stuck fraction,
+    /// peak force and stability against the forcing frequency, by pseudo-arclength
+    /// continuation through folds (points in arclength order; JSON).
+    Response {
+        /// The TOML configuration (with a `[forcing]` table of kind "harmonic").
+        config: PathBuf,
+        /// FROM:TO:N — the frequency range and the density N (`W:W:1` is one frequency).
+        #[arg(long)]
+        omega: String,
+        /// Write the JSON here (otherwise to standard output).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar on standard error.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// The OHAM approximation per \[fit\] (through stick and slip), compared with the reference.
     Fit {
         /// The TOML configuration.
@@ -228,6 +244,30 @@ fn check(cfg: &Config) {
         );
     }
     println!("interval: [0, {}]", cfg.t_end);
+    if let Some(f) = &cfg.forcing {
+        println!("forcing: {}", f.kind);
+        for (h, g) in f.forcing.harmonic_terms().iter().zip(&f.given) {
+            if cfg.dimensional.is_some() {
+                println!(
+                    "  F = {:?} (given {:?} N), Omega = {:?} (given {:?} Hz), phase = {:?}",
+                    h.amplitude, g.amplitude, h.frequency, g.frequency, h.phase
+                );
+            } else {
+                println!(
+                    "  F = {:?}, Omega = {:?}, phase = {:?}",
+                    h.amplitude, h.frequency, h.phase
+                );
+            }
+        }
+        if !f.forcing.breaks().is_empty() {
+            println!(
+                "  {} samples on [{:?}, {:?}]",
+                f.forcing.breaks().len(),
+                f.forcing.breaks()[0],
+                f.forcing.breaks()[f.forcing.breaks().len() - 1]
+            );
+        }
+    }
     match &cfg.fit.mode {
         FitMode::Refine { tol } if cfg.fit.warm_accept > 0.0 => println!(
             "fit: refined mode, J/L <= {tol:e}, warm_accept = {}",
@@ -311,6 +351,64 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Check { config } => {
             check(&Config::load(&config)?);
+            Ok(())
+        }
+        Command::Response {
+            config,
+            omega,
+            out,
+            quiet,
+        } => {
+            let cfg = Config::load(&config)?;
+            let parts: Vec<&str> = omega.split(':').collect();
+            let bad = || oham::Error::Invalid {
+                field: "--omega".into(),
+                value: omega.clone(),
+                rule: "must be FROM:TO:N (numbers, N a positive integer)".into(),
+            };
+            let [from, to, n] = parts[..] else {
+                return Err(bad().into());
+            };
+            let from: f64 = from.parse().map_err(|_| bad())?;
+            let to: f64 = to.parse().map_err(|_| bad())?;
+            let n: usize = n.parse().map_err(|_| bad())?;
+            let bar = if !quiet && std::io::stderr().is_terminal() {
+                let bar = indicatif::ProgressBar::new(1);
+                bar.set_style(
+                    indicatif::ProgressStyle::with_template(
+                        "response [{bar:40}] {pos} points ({elapsed})",
+                    )
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                    .progress_chars("=> "),
+                );
+                bar
+            } else {
+                indicatif::ProgressBar::hidden()
+            };
+            let rep = oham::response::response(&cfg, from, to, n, &mut |done, max| {
+                bar.set_length(max as u64);
+                bar.set_position(done as u64);
+            });
+            bar.finish_and_clear();
+            let rep = rep?;
+            let text = serde_json::to_string_pretty(&rep).unwrap_or_default() + "\n";
+            match &out {
+                Some(path) => {
+                    write(path, &text)?;
+                    println!(
+                        "response: {} points, {} turning points{}; wrote {}",
+                        rep.points.len(),
+                        rep.points.iter().filter(|p| p.turning_point).count(),
+                        if rep.complete {
+                            ""
+                        } else {
+                            " (incomplete: the work bound ended it)"
+                        },
+                        path.display()
+                    );
+                }
+                None => print!("{text}"),
+            }
             Ok(())
         }
         Command::Simulate {

@@ -44,6 +44,9 @@ pub enum Error {
     /// A fit failed.
     #[error("{0}")]
     Optim(#[from] OptimError),
+    /// A forced steady state or response curve failed (`oham response`).
+    #[error("{0}")]
+    Forced(#[from] oham_forced::ForcedError),
     /// An output could not be written or drawn.
     #[error("{path}: cannot write: {message}")]
     Write {
@@ -60,7 +63,10 @@ impl Error {
     pub fn is_input(&self) -> bool {
         matches!(
             self,
-            Error::Read { .. } | Error::Parse { .. } | Error::Invalid { .. }
+            Error::Read { .. }
+                | Error::Parse { .. }
+                | Error::Invalid { .. }
+                | Error::Forced(oham_forced::ForcedError::InvalidSetting { .. })
         )
     }
 

@@ -85,6 +85,7 @@ pub mod config;
 mod error;
 pub mod export;
 pub mod plot;
+pub mod response;
 pub mod run;
 
 pub use error::Error;

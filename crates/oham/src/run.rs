@@ -131,7 +131,10 @@ pub fn sample_grid(t_end: f64, dt: f64) -> Result<Vec<f64>, Error> {
 }
 
 fn reference_solution(cfg: &Config, method: Method) -> Result<(Solution, SimStats), Error> {
-    let problem = Problem::new(cfg.case, 0.0, cfg.t_end)?;
+    let mut problem = Problem::new(cfg.case, 0.0, cfg.t_end)?;
+    if let Some(f) = &cfg.forcing {
+        problem = problem.with_forcing(f.forcing.clone());
+    }
     let (sol, name, tol) = match method {
         Method::Dop853 { rtol } => {
             if !(rtol.is_finite() && rtol > 0.0) {
@@ -370,6 +373,13 @@ pub fn fit_with_solution(
     cfg: &Config,
     progress: &mut dyn FnMut(&RefineProgress) -> ControlFlow<()>,
 ) -> Result<(FitReport, PiecewiseSolution), Error> {
+    if let Some(f) = &cfg.forcing {
+        return Err(Error::invalid(
+            "forcing",
+            &f.kind,
+            "OHAM under forcing is not implemented yet; `oham simulate` solves forced motions",
+        ));
+    }
     let (reference, _) = reference_solution(
         cfg,
         Method::Dop853 {

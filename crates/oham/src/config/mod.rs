@@ -23,6 +23,10 @@
 //! method = "levenberg-marquardt" # the local solver; or "gauss-newton"
 //! ansatz = { degree = 2, rates = [1.0], harmonics = [1, 2, 3] }   # the default; or "eq40" (the paper's), "law"
 //! warm_accept = 1.0  # refined mode: skip generated starts where the warm start already meets tol (default 0: off)
+//! [forcing]          # optional: an external force F(t) (see ForcingConfig)
+//! kind = "harmonic"  # or "harmonics", "force-record", "ground-acceleration"
+//! amplitude = 0.5    # F ([dimensional] configs: newtons)
+//! frequency = 1.3    # Ω ([dimensional] configs: hertz)
 //! [field]            # optional, eq. (4): parameters as functions of a field density B
 //! B = 0.8            # >= 0
 //! rate = 1.5         # α of eq. (4), > 0
@@ -43,14 +47,17 @@
 mod ansatz;
 mod case;
 mod fit;
+mod forcing;
 
 pub use ansatz::AnsatzChoice;
 pub use case::CaseValues;
 pub use fit::{DEFAULT_TOL, FitConfig, FitMode, MAX_STARTS};
+pub use forcing::ForcingConfig;
 
 use crate::error::Error;
 use case::{RawDimensional, RawField, RawModel, model_error};
 use fit::{RawFit, fit_config};
+use forcing::{RawForcing, forcing_config};
 use oham_model::{Case, Dimensional};
 use serde::Deserialize;
 use std::path::Path;
@@ -66,6 +73,8 @@ pub struct Config {
     pub t_end: f64,
     /// How to fit.
     pub fit: FitConfig,
+    /// The `[forcing]` table, if given (`None`: the free vibration of (29)).
+    pub forcing: Option<ForcingConfig>,
 }
 
 #[derive(Deserialize)]
@@ -77,6 +86,7 @@ struct Raw {
     time: RawTime,
     #[serde(default)]
     fit: RawFit,
+    forcing: Option<RawForcing>,
 }
 
 #[derive(Deserialize)]
@@ -169,11 +179,16 @@ impl Config {
                 )
             })?;
         }
+        let forcing = raw
+            .forcing
+            .map(|f| forcing_config(f, dimensional.as_ref()))
+            .transpose()?;
         Ok(Self {
             case,
             dimensional,
             t_end,
             fit,
+            forcing,
         })
     }
 }
