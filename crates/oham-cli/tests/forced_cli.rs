@@ -1,0 +1,89 @@
+//! `oham response`, `oham simulate` and `oham check` with a `[forcing]` table, end to end.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn oham(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_oham"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn example(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../oham/examples")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("oham-cli-forced");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn response_writes_the_curve_as_json() {
+    let out = tmp("response.json");
+    let o = oham(&[
+        "response",
+        &example("forced_stick_slip.toml"),
+        "--omega",
+        "0.5:1.0:8",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let pts = v["points"].as_array().unwrap();
+    assert!(pts.len() >= 8);
+    for key in [
+        "omega",
+        "amplitude",
+        "phase",
+        "stuck_fraction",
+        "peak_force",
+        "periodic",
+        "stable",
+        "multipliers",
+        "oham_error",
+        "branch",
+        "turning_point",
+    ] {
+        assert!(pts[0].get(key).is_some(), "missing {key}");
+    }
+    assert!(pts[0]["stuck_fraction"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn check_and_simulate_with_forcing_and_bad_input_exit_2() {
+    let o = oham(&["check", &example("forced_ground_record.toml")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("forcing: ground-acceleration"));
+    let o = oham(&[
+        "simulate",
+        &example("forced_stick_slip.toml"),
+        "--dt",
+        "1.0",
+    ]);
+    assert!(o.status.success());
+    let bad = tmp("bad.toml");
+    let text = std::fs::read_to_string(example("forced_stick_slip.toml"))
+        .unwrap()
+        .replace("frequency = 0.6", "frequency = -0.6");
+    std::fs::write(&bad, text).unwrap();
+    let o = oham(&["check", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("forcing."));
+    let o = oham(&[
+        "response",
+        &example("forced_stick_slip.toml"),
+        "--omega",
+        "1:2",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--omega"));
+}
