@@ -75,6 +75,7 @@
 //! Library code never prints; the binary does.
 
 pub use oham_ansatz as ansatz;
+pub use oham_forced as forced;
 pub use oham_identify as identify;
 pub use oham_model as model;
 pub use oham_optim as optim;
@@ -84,6 +85,7 @@ pub mod config;
 mod error;
 pub mod export;
 pub mod plot;
+pub mod response;
 pub mod run;
 
 pub use error::Error;
