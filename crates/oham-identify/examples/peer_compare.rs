@@ -7,11 +7,16 @@
 //!     --python target/peer-venv/bin/python --out docs/performance data/mr-rig/*.txt
 //! ```
 //!
-//! Both score the whole record (the peer has no skipped window), NRMSE = RMSE/max|F|. The
-//! project's time is the median of `--repeat` (default 5) fits of a law to a file, wall clock
-//! on one thread; the peer's is its own process-CPU time per law and file (its one NumPy
-//! thread: `OPENBLAS_NUM_THREADS=1`, `OMP_NUM_THREADS=1`). Writes `identify.md` and
-//! `identify.json` to `--out`.
+//! Both score the whole record (the peer has no skipped window), NRMSE = RMSE/max|F|. Both
+//! sides are timed by repetition, in CPU time of their one thread: one fit of a law to a file
+//! calibrates, then a block of `max(3, ⌈--min-seconds / that⌉)` fits (default 0.3 s) is timed
+//! as a whole and the time per fit is the block's over the count — so that a fit of
+//! microseconds is timed as precisely as one of seconds (the calibration by the wall clock).
+//! `--law NAME` runs one law only. The project's clock is the thread's
+//! `/proc/thread-self/schedstat` run time (nanoseconds; wall clock where unreadable), the
+//! peer's `time.process_time` (its one NumPy thread: `OPENBLAS_NUM_THREADS=1`,
+//! `OMP_NUM_THREADS=1`), the peer run by a driver that imports its script unchanged and
+//! repeats its `LAWS[law]` calls. Writes `identify.md` and `identify.json` to `--out`.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use oham_identify::data::{DataSpec, read_measurement};
@@ -31,26 +36,63 @@ const LAWS: [(&str, LawKind, bool); 5] = [
     ("bouc-wen", LawKind::BoucWen, true),
 ];
 
+/// The peer's driver: imports the peer script unchanged and times each law on each file by
+/// repetition (process CPU time): `file \t law \t nrmse X \t T s \t reps`.
+const PEER_DRIVER: &str = r#"
+import sys, time, importlib.util
+spec = importlib.util.spec_from_file_location("peer", sys.argv[1])
+peer = importlib.util.module_from_spec(spec); spec.loader.exec_module(peer)
+min_s = float(sys.argv[2])
+for path in sys.argv[3:]:
+    t, x, v, F = peer.load(path)[:4]
+    for law in peer.LAWS:
+        c0 = time.process_time(); e, p = peer.LAWS[law](t, x, v, F)
+        once = max(time.process_time() - c0, 1e-9)
+        reps = max(3, int(-(-min_s // once)))
+        c0 = time.process_time()
+        for _ in range(reps):
+            e, p = peer.LAWS[law](t, x, v, F)
+        total = time.process_time() - c0
+        print(f"{path}\t{law}\tnrmse {e:.8f}\t{total / reps:.9f} s\t{reps}", flush=True)
+"#;
+
+/// CPU time of this thread (s): the scheduler's run time, else the wall clock.
+fn cpu_seconds(origin: Instant) -> (f64, &'static str) {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<u64>().ok())
+        .filter(|&ns| ns > 0)
+        .map_or_else(
+            || (origin.elapsed().as_secs_f64(), "wall clock"),
+            |ns| (ns as f64 * 1e-9, "thread CPU time"),
+        )
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let (mut python, mut out, mut repeat, mut files) =
-        (None, PathBuf::from("."), 5usize, Vec::new());
+    let (mut python, mut out, mut min_seconds, mut files) =
+        (None, PathBuf::from("."), 0.3f64, Vec::new());
+    let mut only: Option<String> = None;
     while let Some(a) = args.next() {
         match a.as_str() {
             "--python" => python = args.next(),
             "--out" => out = PathBuf::from(args.next().ok_or("--out DIR")?),
-            "--repeat" => repeat = args.next().ok_or("--repeat N")?.parse()?,
+            "--min-seconds" => min_seconds = args.next().ok_or("--min-seconds S")?.parse()?,
+            "--law" => only = args.next(),
             _ => files.push(PathBuf::from(a)),
         }
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let peer = root.join("benches/peer/scipy_identify_baseline.py");
     let spec = DataSpec::rig_mm();
-    // The peer's lines: file \t law \t nrmse X \t T s \t params.
-    let mut peer_rows: BTreeMap<(String, String), (f64, f64)> = BTreeMap::new();
+    // The peer's lines: file \t law \t nrmse X \t T s \t reps.
+    let mut peer_rows: BTreeMap<(String, String), (f64, f64, u64)> = BTreeMap::new();
     if let Some(py) = &python {
         let o = Command::new(py)
+            .arg("-c")
+            .arg(PEER_DRIVER)
             .arg(&peer)
+            .arg(min_seconds.to_string())
             .args(&files)
             .env("OPENBLAS_NUM_THREADS", "1")
             .env("OMP_NUM_THREADS", "1")
@@ -61,44 +103,61 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         for line in String::from_utf8_lossy(&o.stdout).lines() {
             let f: Vec<&str> = line.split('\t').collect();
-            if f.len() >= 4 {
+            if f.len() >= 5 {
                 let nrmse: f64 = f[2].trim_start_matches("nrmse ").parse()?;
                 let secs: f64 = f[3].trim_end_matches(" s").parse()?;
-                peer_rows.insert((f[0].to_string(), f[1].to_string()), (nrmse, secs));
+                let reps: u64 = f[4].parse()?;
+                peer_rows.insert((f[0].to_string(), f[1].to_string()), (nrmse, secs, reps));
             }
         }
     }
-    let mut md = String::from(
+    let origin = Instant::now();
+    let clock = cpu_seconds(origin).1;
+    let mut md = format!(
         "# `oham identify` against the SciPy peer\n\nGenerated by `cargo run --release -p oham-identify --example peer_compare` (see its docs);\n\
          one thread each, the same files, the whole record scored (NRMSE = RMSE/max|F|).\n\
-         Targets: ≥ 10× the peer for the linear law (`bingham`), ≥ 100× for the laws with memory or an internal state,\n\
-         NRMSE no worse than the peer's.\n\n\
-         | file | law | project NRMSE | peer NRMSE | project time [ms] | peer time [ms] | speed-up | target | met |\n|:--|:--|--:|--:|--:|--:|--:|--:|:--|\n",
+         Times per fit by repetition: each side times a block of max(3, ⌈{min_seconds} s / one fit⌉) fits of a law to a file\n\
+         as a whole (the project's clock: {clock}; the peer's: `time.process_time`).\n\
+         Targets: ≥ 10× the peer for the laws without memory or internal state (`bingham` and\n\
+         `herschel-bulkley`: issue 20's \"linear laws\", read as the memory-free, state-free ones —\n\
+         Herschel–Bulkley's flow index is the one nonlinear parameter of a memoryless law), ≥ 100× for\n\
+         the laws with memory (`paper`) or an internal state (`bingham-body`, `bouc-wen`), NRMSE no\n\
+         worse than the peer's (to 1e-6 relative: both print it rounded).\n\n\
+         | file | law | project NRMSE | peer NRMSE | project time [ms] | fits | peer time [ms] | fits | speed-up | target | met |\n\
+         |:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|:--|\n",
     );
     let mut json = Vec::new();
     for file in &files {
         let m = read_measurement(file, &spec, false)?;
         for (name, kind, stateful) in LAWS {
-            let law = LawSpec::new(kind);
-            let mut times = Vec::new();
-            let mut fit = None;
-            for _ in 0..repeat.max(1) {
-                let t0 = Instant::now();
-                let f = fit_law(&m, &law, &FitSettings::default())?;
-                times.push(t0.elapsed().as_secs_f64());
-                fit = Some(f);
+            if only.as_deref().is_some_and(|o| o != name) {
+                continue;
             }
-            times.sort_by(f64::total_cmp);
-            let t = times[times.len() / 2];
-            let fit = fit.ok_or("no fit")?;
+            let law = LawSpec::new(kind);
+            // One fit to calibrate, then one timed block of enough fits (the clock is read
+            // twice per block, not per fit).
+            // (The calibration by the wall clock: the scheduler's run time of a running
+            // thread advances at its ticks only, fine over a block, not over one fit.)
+            let t0 = Instant::now();
+            let mut fit = fit_law(&m, &law, &FitSettings::default())?;
+            let once = t0.elapsed().as_secs_f64().max(1e-7);
+            let reps = ((min_seconds / once).ceil() as u64).max(3);
+            let t0 = cpu_seconds(origin).0;
+            for _ in 0..reps {
+                fit = fit_law(&m, &law, &FitSettings::default())?;
+            }
+            let t = (cpu_seconds(origin).0 - t0) / reps as f64;
             let key = (file.display().to_string(), name.to_string());
             let target = if stateful { 100.0 } else { 10.0 };
-            let (pn, pt) = peer_rows.get(&key).copied().unwrap_or((f64::NAN, f64::NAN));
+            let (pn, pt, preps) = peer_rows
+                .get(&key)
+                .copied()
+                .unwrap_or((f64::NAN, f64::NAN, 0));
             let speedup = pt / t;
-            let met = speedup >= target && fit.nrmse <= pn * (1.0 + 1e-9);
+            let met = speedup >= target && fit.nrmse <= pn * (1.0 + 1e-6);
             writeln!(
                 md,
-                "| {} | {name} | {:.5} | {:.5} | {:.2} | {:.1} | {:.0}× | {target:.0}× | {} |",
+                "| {} | {name} | {:.5} | {:.5} | {:.4} | {reps} | {:.3} | {preps} | {:.1}× | {target:.0}× | {} |",
                 file.file_name()
                     .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
                 fit.nrmse,
@@ -116,16 +175,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             )?;
             json.push(serde_json::json!({
                 "file": key.0, "law": name, "nrmse": fit.nrmse, "peer_nrmse": pn,
-                "seconds": t, "peer_seconds": pt, "speedup": speedup, "target": target,
-                "converged": fit.converged, "met": met,
+                "seconds": t, "fits": reps, "peer_seconds": pt, "peer_fits": preps,
+                "speedup": speedup, "target": target, "clock": clock,
+                "converged": fit.converged, "iterations": fit.iterations,
+                "evaluations": fit.evaluations, "met": met,
             }));
             eprintln!(
-                "{} {name}: {:.5} vs {:.5}, {:.2} ms vs {:.1} ms",
+                "{} {name}: {:.5} vs {:.5}, {:.4} ms vs {:.3} ms ({:.1}x)",
                 key.0,
                 fit.nrmse,
                 pn,
                 t * 1e3,
-                pt * 1e3
+                pt * 1e3,
+                speedup
             );
         }
     }

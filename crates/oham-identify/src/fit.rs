@@ -21,9 +21,10 @@
 //! law that misses structure leaves correlated residuals, and then the errors are too small.
 
 use crate::data::Measurement;
+use crate::dual::{Dual, Real};
 use crate::error::IdentifyError;
-use crate::laws::{Basis, LawKind, LawSpec, ParamInfo, combine};
-use crate::linear::{BoundedLs, bounded_ls};
+use crate::laws::{Col, Columns, LawKind, LawSpec, ParamInfo, Pre};
+use crate::linear::{BoundedLs, ThinQr, bounded_ls_qr, thin_qr};
 use argmin::core::{Error as ArgminError, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
 use oham_optim::{LocalSettings, least_squares};
@@ -40,6 +41,14 @@ pub struct Estimate {
     pub std_error: Option<f64>,
     /// Whether the value sits on its bound.
     pub at_bound: bool,
+}
+
+impl Estimate {
+    /// Whether the data do not determine this parameter: no standard error although it is
+    /// not at a bound (the rule of the module docs, *Standard errors*).
+    pub fn unidentifiable(&self) -> bool {
+        self.std_error.is_none() && !self.at_bound
+    }
 }
 
 /// The fit of one law to one measurement.
@@ -81,7 +90,7 @@ pub struct LawFit {
 pub struct FitSettings {
     /// Levenberg–Marquardt settings of the final run (`max_iters` its limit).
     pub lm: LocalSettings,
-    /// Iterations every start runs before the best one continues (default 12).
+    /// Iterations every start runs before the best one continues (default 2).
     pub screen_iters: u64,
 }
 
@@ -97,7 +106,7 @@ impl Default for FitSettings {
         };
         FitSettings {
             lm,
-            screen_iters: 12,
+            screen_iters: 2,
         }
     }
 }
@@ -111,9 +120,13 @@ struct Projected<'a> {
     nonneg: &'a [bool],
     scale: f64,
     evals: &'a AtomicU64,
+    pre: &'a Pre,
 }
 
-impl Projected<'_> {
+/// One evaluation's linear solve: the solution, the passive columns and their QR.
+type Solve = (BoundedLs, Vec<usize>, Option<ThinQr>);
+
+impl<'a> Projected<'a> {
     fn theta(&self, u: &[f64]) -> Vec<f64> {
         u.iter()
             .zip(self.floors)
@@ -121,27 +134,165 @@ impl Projected<'_> {
             .collect()
     }
 
-    fn solve(&self, theta: &[f64]) -> (Basis, BoundedLs) {
-        self.evals.fetch_add(1, Ordering::Relaxed);
-        let b = self.spec.basis(self.m, theta);
-        let rows = self.m.scored_from..self.m.t.len();
-        let target: Vec<f64> = if b.fixed.is_empty() {
-            self.m.f.clone()
+    /// The scored rows.
+    fn rows(&self) -> std::ops::Range<usize> {
+        self.m.scored_from..self.m.t.len()
+    }
+
+    /// `F − F_fixed` over the scored rows.
+    fn target<T: Real>(&self, c: &Columns<'_, T>) -> Vec<f64> {
+        let rows = self.rows();
+        if c.fixed.is_empty() {
+            self.m.f[rows].to_vec()
         } else {
-            self.m.f.iter().zip(&b.fixed).map(|(f, u)| f - u).collect()
-        };
-        let cols: Vec<&[f64]> = b.cols.iter().map(Vec::as_slice).collect();
-        let s = bounded_ls(&cols, &target, rows, self.nonneg);
-        (b, s)
+            rows.map(|i| self.m.f[i] - c.fixed[i].val()).collect()
+        }
+    }
+
+    /// The bounded linear solve on the scored rows of `c`'s values; the residual
+    /// `F − F_fixed − A p` (unscaled) beside it.
+    fn project<T: Real>(&self, c: &Columns<'_, T>) -> (Solve, Vec<f64>) {
+        let rows = self.rows();
+        let owned: Vec<Option<Vec<f64>>> = c
+            .cols
+            .iter()
+            .map(|col| match col {
+                Col::Param(p) => Some(p[rows.clone()].iter().map(|d| d.val()).collect()),
+                Col::Data(_) => None,
+            })
+            .collect();
+        let cols: Vec<&[f64]> = c
+            .cols
+            .iter()
+            .zip(&owned)
+            .map(|(col, o)| match (col, o) {
+                (_, Some(v)) => v.as_slice(),
+                (Col::Data(d), None) => &d[rows.clone()],
+                (Col::Param(_), None) => &[],
+            })
+            .collect();
+        let target = self.target(c);
+        let solve = bounded_ls_qr(&cols, &target, self.nonneg);
+        let mut r = target;
+        for (col, &p) in cols.iter().zip(&solve.0.p) {
+            if p != 0.0 {
+                for (ri, a) in r.iter_mut().zip(col.iter()) {
+                    *ri -= p * a;
+                }
+            }
+        }
+        (solve, r)
+    }
+
+    /// The columns and the linear solution at `theta`.
+    fn solve(&self, theta: &[f64]) -> (Columns<'a, f64>, BoundedLs) {
+        self.evals.fetch_add(1, Ordering::Relaxed);
+        let c = self.spec.columns(self.m, theta, self.pre);
+        let ((s, ..), _) = self.project(&c);
+        (c, s)
     }
 
     fn residual(&self, u: &[f64]) -> Vec<f64> {
+        self.evals.fetch_add(1, Ordering::Relaxed);
         let theta = self.theta(u);
-        let (b, s) = self.solve(&theta);
-        let model = combine(&b, &s.p);
-        (self.m.scored_from..self.m.t.len())
-            .map(|i| (self.m.f[i] - model[i]) / self.scale)
-            .collect()
+        let c = self.spec.columns(self.m, &theta, self.pre);
+        let (_, mut r) = self.project(&c);
+        let inv = 1.0 / self.scale;
+        for v in &mut r {
+            *v *= inv;
+        }
+        r
+    }
+
+    /// The Jacobian of the projected residual in `u = ln θ` from the states' exact
+    /// sensitivities (duals, [`crate::dual`]) and the derivative of the projection
+    /// (Golub–Pereyra): with `b = F − F_fixed`, `p = A⁺ b`, `r = b − A p`,
+    ///
+    /// ```text
+    /// ∂r/∂u_k = −P⊥ (∂F_fixed/∂u_k + ∂A/∂u_k p) − (A⁺)ᵀ (∂A/∂u_k)ᵀ r,
+    /// ```
+    ///
+    /// `P⊥ = I − QQᵀ` and `(A⁺)ᵀ = Q R⁻ᵀ` from the thin QR of the passive columns (the
+    /// columns at a bound are fixed at 0: the derivative of the locally active problem).
+    /// Kaufman's approximation drops the second term; it is kept here, at the cost of one
+    /// triangular solve. `None` where the columns are nearly dependent (then the caller
+    /// differentiates numerically).
+    fn jacobian_exact<const N: usize>(&self, u: &[f64]) -> Option<DMatrix<f64>> {
+        self.evals.fetch_add(1, Ordering::Relaxed);
+        let theta: Vec<Dual<N>> = u
+            .iter()
+            .zip(self.floors)
+            .enumerate()
+            .map(|(k, (&v, &fl))| {
+                let th = v.max(fl).exp();
+                Dual::var(th, k, if v >= fl { th } else { 0.0 })
+            })
+            .collect();
+        let c = self.spec.columns(self.m, &theta, self.pre);
+        let ((s, passive, qr), r) = self.project(&c);
+        let qr = qr?;
+        let rows = self.rows();
+        let nr = rows.len();
+        let mut jac = DMatrix::zeros(nr, N);
+        let mut g = vec![0.0; nr];
+        let has_param = passive.iter().any(|&j| matches!(c.cols[j], Col::Param(_)));
+        for k in 0..N {
+            for (gi, i) in g.iter_mut().zip(rows.clone()) {
+                let mut v = c.fixed.get(i).map_or(0.0, |f| f.d[k]);
+                for &j in &passive {
+                    if let Col::Param(p) = &c.cols[j] {
+                        v += s.p[j] * p[i].d[k];
+                    }
+                }
+                *gi = v;
+            }
+            qr.project_out(&mut g);
+            if has_param {
+                let cv: Vec<f64> = passive
+                    .iter()
+                    .enumerate()
+                    .map(|(pos, &j)| match &c.cols[j] {
+                        Col::Param(p) => {
+                            qr.scale[pos]
+                                * rows
+                                    .clone()
+                                    .zip(&r)
+                                    .map(|(i, ri)| p[i].d[k] * ri)
+                                    .sum::<f64>()
+                        }
+                        Col::Data(_) => 0.0,
+                    })
+                    .collect();
+                let w = qr.solve_rt(&cv);
+                qr.add_q_times(&w, &mut g);
+            }
+            let inv = -1.0 / self.scale;
+            for (row, gi) in g.iter().enumerate() {
+                jac[(row, k)] = gi * inv;
+            }
+        }
+        Some(jac)
+    }
+
+    /// Central differences, step 1e-6 in ln θ (forward ones stall LM near the optimum of
+    /// the piecewise-smooth projected residual): the fallback where the columns are nearly
+    /// dependent.
+    fn jacobian_fd(&self, u: &[f64]) -> DMatrix<f64> {
+        let n = u.len();
+        let rows = self.m.scored();
+        let mut jac = DMatrix::zeros(rows, n);
+        let h = 1e-6;
+        for j in 0..n {
+            let mut up = u.to_vec();
+            let mut dn = up.clone();
+            up[j] += h;
+            dn[j] -= h;
+            let (rp, rm) = (self.residual(&up), self.residual(&dn));
+            for i in 0..rows {
+                jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
+            }
+        }
+        jac
     }
 }
 
@@ -157,23 +308,17 @@ impl Jacobian for Projected<'_> {
     type Param = DVector<f64>;
     type Jacobian = DMatrix<f64>;
     fn jacobian(&self, u: &DVector<f64>) -> Result<DMatrix<f64>, ArgminError> {
-        // Central differences, step 1e-6 in ln θ (forward ones stall LM near the optimum of
-        // the piecewise-smooth projected residual).
-        let n = u.len();
-        let rows = self.m.scored();
-        let mut jac = DMatrix::zeros(rows, n);
-        let h = 1e-6;
-        for j in 0..n {
-            let mut up = u.as_slice().to_vec();
-            let mut dn = up.clone();
-            up[j] += h;
-            dn[j] -= h;
-            let (rp, rm) = (self.residual(&up), self.residual(&dn));
-            for i in 0..rows {
-                jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
-            }
-        }
-        Ok(jac)
+        let u = u.as_slice();
+        let exact = match u.len() {
+            1 => self.jacobian_exact::<1>(u),
+            2 => self.jacobian_exact::<2>(u),
+            3 => self.jacobian_exact::<3>(u),
+            4 => self.jacobian_exact::<4>(u),
+            5 => self.jacobian_exact::<5>(u),
+            6 => self.jacobian_exact::<6>(u),
+            _ => None,
+        };
+        Ok(exact.unwrap_or_else(|| self.jacobian_fd(u)))
     }
 }
 
@@ -286,6 +431,7 @@ pub fn fit_law(
         .collect();
     let nonneg: Vec<bool> = li.iter().map(|p| p.nonneg).collect();
     let evals = AtomicU64::new(0);
+    let pre = Pre::new(m, spec);
     let problem = Projected {
         m,
         spec: *spec,
@@ -293,6 +439,7 @@ pub fn fit_law(
         nonneg: &nonneg,
         scale: fmax,
         evals: &evals,
+        pre: &pre,
     };
     let mut best: Option<(f64, Vec<f64>, bool, u64)> = None;
     if nl.is_empty() {
@@ -343,7 +490,8 @@ pub fn fit_law(
         });
     };
     let theta = problem.theta(&u);
-    let (basis, inner) = problem.solve(&theta);
+    let (columns, inner) = problem.solve(&theta);
+    let basis = columns.to_basis();
     let evaluations = evals.load(Ordering::Relaxed);
     let lin = inner.p.clone();
     let model = spec.force_with(m, &theta, &lin, &basis)?;
@@ -381,7 +529,7 @@ pub fn fit_law(
         at_bound: &at_bound,
         ssr,
     };
-    let std_errors = standard_errors(m, spec, &optimum, k);
+    let std_errors = standard_errors(m, spec, &pre, &optimum, k);
     let estimates = nl
         .iter()
         .chain(li.iter())
@@ -423,15 +571,67 @@ struct Optimum<'a> {
     /// The linear coefficients.
     lin: &'a [f64],
     /// The basis at `theta`.
-    basis: &'a Basis,
+    basis: &'a crate::laws::Basis,
     /// Which of the `k` parameters sit at a bound.
     at_bound: &'a [bool],
     /// The residual sum of squares over the scored window.
     ssr: f64,
 }
 
-/// `sqrt(diag(s² (JᵀJ)⁻¹))` over the parameters not at a bound (module docs).
-fn standard_errors(m: &Measurement, spec: &LawSpec, o: &Optimum<'_>, k: usize) -> Vec<Option<f64>> {
+/// `∂F/∂θ_k` over the scored rows at the optimum (natural units), from the states' exact
+/// sensitivities: `∂F_fixed/∂θ_k + Σ_j p_j ∂A_j/∂θ_k`.
+fn sensitivities<const N: usize>(
+    m: &Measurement,
+    spec: &LawSpec,
+    pre: &Pre,
+    theta: &[f64],
+    lin: &[f64],
+) -> Vec<Vec<f64>> {
+    let th: Vec<Dual<N>> = theta
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| Dual::var(v, k, 1.0))
+        .collect();
+    let c = spec.columns(m, &th, pre);
+    let rows = m.scored_from..m.t.len();
+    (0..N)
+        .map(|k| {
+            rows.clone()
+                .map(|i| {
+                    let mut v = c.fixed.get(i).map_or(0.0, |f| f.d[k]);
+                    for (col, &p) in c.cols.iter().zip(lin) {
+                        if let Col::Param(q) = col {
+                            v += p * q[i].d[k];
+                        }
+                    }
+                    v
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Relative singular value (of the column-scaled Jacobian) at or below which a direction
+/// counts as not determined by the data.
+pub const RANK_TOL: f64 = 1e-10;
+
+/// Weight (squared norm of a parameter's row of `V` in the numerical null space) above which
+/// a parameter is unidentifiable.
+pub const NULL_WEIGHT: f64 = 1e-6;
+
+/// `sqrt(diag(s² (JᵀJ)⁺))` over the parameters not at a bound (module docs), with the
+/// identifiability rule: `J D = U Σ Vᵀ` (`D` the unit-norm column scaling); the singular
+/// values `σ_q ≤ RANK_TOL · σ_max` span the numerical null space `V₀`; parameter `j` is
+/// *unidentifiable* (no standard error) when `‖V₀ᵀ e_j‖² > NULL_WEIGHT`, i.e. when moving
+/// along an undetermined direction moves it; the others — the estimable ones — get
+/// `s² Σ_{σ_q > tol} (V_jq/σ_q)² D_j²`. With full rank this is `s² (JᵀJ)⁻¹`.
+fn standard_errors(
+    m: &Measurement,
+    spec: &LawSpec,
+    pre: &Pre,
+    o: &Optimum<'_>,
+    k: usize,
+) -> Vec<Option<f64>> {
     let Optimum {
         theta,
         lin,
@@ -446,49 +646,106 @@ fn standard_errors(m: &Measurement, spec: &LawSpec, o: &Optimum<'_>, k: usize) -
     if free.is_empty() || nr <= k {
         return out;
     }
-    let mut jac = DMatrix::<f64>::zeros(nr, free.len());
-    for (c, &j) in free.iter().enumerate() {
-        if j < theta.len() {
-            let h = 1e-6 * theta[j];
-            let mut tp = theta.to_vec();
-            let mut tm = theta.to_vec();
-            tp[j] += h;
-            tm[j] -= h;
-            let fp = combine(&spec.basis(m, &tp), lin);
-            let fm = combine(&spec.basis(m, &tm), lin);
-            for (r, i) in rows.clone().enumerate() {
-                jac[(r, c)] = (fp[i] - fm[i]) / (2.0 * h);
+    let sens = match theta.len() {
+        0 => Vec::new(),
+        1 => sensitivities::<1>(m, spec, pre, theta, lin),
+        2 => sensitivities::<2>(m, spec, pre, theta, lin),
+        3 => sensitivities::<3>(m, spec, pre, theta, lin),
+        4 => sensitivities::<4>(m, spec, pre, theta, lin),
+        5 => sensitivities::<5>(m, spec, pre, theta, lin),
+        6 => sensitivities::<6>(m, spec, pre, theta, lin),
+        _ => return out,
+    };
+    let cols: Vec<&[f64]> = free
+        .iter()
+        .map(|&j| {
+            if j < theta.len() {
+                sens[j].as_slice()
+            } else {
+                &basis.cols[j - theta.len()][rows.clone()]
             }
-        } else {
-            let col = &basis.cols[j - theta.len()];
-            for (r, i) in rows.clone().enumerate() {
-                jac[(r, c)] = col[i];
-            }
-        }
-    }
-    // Column scaling keeps the SVD's rank decision relative.
-    let mut sc = vec![1.0; free.len()];
-    for (c, s) in sc.iter_mut().enumerate() {
-        let nrm = jac.column(c).norm();
-        if nrm > 0.0 {
-            *s = 1.0 / nrm;
-            jac.column_mut(c).scale_mut(*s);
-        }
-    }
+        })
+        .collect();
     let s2 = ssr / (nr - k) as f64;
-    let svd = jac.svd(false, true);
+    for (c, se) in free.iter().zip(estimable_errors(&cols, s2)) {
+        out[*c] = se;
+    }
+    out
+}
+
+/// The standard errors `sqrt(s² ((JᵀJ)⁺)_jj)` of the columns `cols` of `J`, `None` for the
+/// unidentifiable ones, by the rule of [`standard_errors`]: `J D = Q R` (thin QR of the
+/// unit-norm columns), `R = U Σ Vᵀ` (so `J D = (QU) Σ Vᵀ`), null space `σ_q ≤ RANK_TOL σ_max`,
+/// parameter `j` unidentifiable when `Σ_{q null} V_jq² > NULL_WEIGHT`.
+fn estimable_errors(cols: &[&[f64]], s2: f64) -> Vec<Option<f64>> {
+    let nf = cols.len();
+    let mut out = vec![None; nf];
+    let qr = thin_qr(cols);
+    let r = DMatrix::from_fn(nf, nf, |i, j| qr.r(i, j));
+    let svd = r.svd(false, true);
     let Some(vt) = svd.v_t else {
         return out;
     };
-    let smax = svd.singular_values.max();
-    if svd.singular_values.iter().any(|&s| s <= 1e-12 * smax) {
+    let sv = &svd.singular_values;
+    let smax = sv.max();
+    if !smax.is_finite() || smax <= 0.0 {
         return out;
     }
-    for (c, &j) in free.iter().enumerate() {
-        let var: f64 = (0..svd.singular_values.len())
-            .map(|q| (vt[(q, c)] / svd.singular_values[q]).powi(2))
+    let null: Vec<bool> = sv.iter().map(|&s| s <= RANK_TOL * smax).collect();
+    for (c, o) in out.iter_mut().enumerate() {
+        let weight: f64 = (0..sv.len())
+            .filter(|&q| null[q])
+            .map(|q| vt[(q, c)].powi(2))
             .sum();
-        out[j] = Some((s2 * var).sqrt() * sc[c]);
+        if weight > NULL_WEIGHT {
+            continue;
+        }
+        let var: f64 = (0..sv.len())
+            .filter(|&q| !null[q])
+            .map(|q| (vt[(q, c)] / sv[q]).powi(2))
+            .sum();
+        *o = Some((s2 * var).sqrt() * qr.scale[c]);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Full rank: the rule gives `s² (JᵀJ)⁻¹` — for orthogonal columns `s²/‖a_j‖²`.
+    #[test]
+    fn full_rank_errors_are_the_inverse_normal_matrix() {
+        let a = [1.0, 1.0, 1.0, 1.0];
+        let b = [2.0, -2.0, 2.0, -2.0];
+        let e = estimable_errors(&[&a, &b], 4.0);
+        let sa = e[0].unwrap();
+        let sb = e[1].unwrap();
+        assert!((sa - (4.0f64 / 4.0).sqrt()).abs() < 1e-14, "{sa}");
+        assert!((sb - (4.0f64 / 16.0).sqrt()).abs() < 1e-14, "{sb}");
+    }
+
+    /// A zero column (a parameter the force does not depend on) and an exactly dependent
+    /// pair: only the parameters that move along the null space lose their error; the one
+    /// orthogonal to it keeps the error it has without them.
+    #[test]
+    fn only_the_unidentifiable_parameters_lose_their_errors() {
+        let a = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+        let b = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
+        let z = [0.0; 6];
+        let c = [1.0, 2.0, -1.0, 0.5, 0.0, -2.5]; // orthogonal to a and b
+        let e = estimable_errors(&[&a, &z, &b], 1.0);
+        assert!(e[0].is_some() && e[2].is_some() && e[1].is_none(), "{e:?}");
+        assert!((e[0].unwrap() - (1.0f64 / 6.0).sqrt()).abs() < 1e-14);
+        // b2 = 2b: (b, b2) dependent; a and c (orthogonal to both) keep theirs.
+        let b2: Vec<f64> = b.iter().map(|v| 2.0 * v).collect();
+        let e = estimable_errors(&[&a, &b, &c, &b2], 1.0);
+        assert!(e[1].is_none() && e[3].is_none(), "{e:?}");
+        let cc: f64 = c.iter().map(|v| v * v).sum();
+        assert!(
+            (e[0].unwrap() - (1.0f64 / 6.0).sqrt()).abs() < 1e-12,
+            "{e:?}"
+        );
+        assert!((e[2].unwrap() - (1.0 / cc).sqrt()).abs() < 1e-12, "{e:?}");
+    }
 }

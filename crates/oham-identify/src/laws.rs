@@ -26,6 +26,7 @@
 //! the definition `simulate` and `fit` run.
 
 use crate::data::Measurement;
+use crate::dual::Real;
 use crate::error::IdentifyError;
 use oham_model::{DamperLaw, Params, sgn};
 
@@ -312,63 +313,72 @@ impl LawSpec {
     /// The columns along the whole record for the nonlinear values `theta` (natural units,
     /// SI).
     pub fn basis(&self, m: &Measurement, theta: &[f64]) -> Basis {
-        let n = m.t.len();
-        let one = vec![1.0; n];
-        let sg: Vec<f64> = m.v.iter().map(|&v| sgn(v)).collect();
-        let memory = if self.memory && self.has_options() {
-            memory_state(&m.t, &m.v, theta[theta.len() - 1])
-        } else {
-            Vec::new()
-        };
+        let pre = Pre::new(m, self);
+        self.columns(m, theta, &pre).to_basis()
+    }
+
+    /// [`LawSpec::basis`] at any [`Real`] scalars (values, or duals carrying the
+    /// sensitivities to `theta`): the columns that do not depend on `theta` are borrowed from
+    /// the record or from `pre`.
+    pub(crate) fn columns<'a, T: Real>(
+        &self,
+        m: &'a Measurement,
+        theta: &[T],
+        pre: &'a Pre,
+    ) -> Columns<'a, T> {
+        let memory = (self.memory && self.has_options())
+            .then(|| memory_state(&m.t, &m.v, theta[theta.len() - 1]));
         let mut fixed = Vec::new();
+        let data = Col::Data;
         let mut cols = match self.kind {
-            LawKind::Bingham => vec![sg, m.v.clone(), one],
-            LawKind::Paper => vec![sg, one],
+            LawKind::Bingham => vec![data(&pre.sg), data(&m.v), data(&pre.one)],
+            LawKind::Paper => vec![data(&pre.sg), data(&pre.one)],
             LawKind::HerschelBulkley => {
-                let e = 1.0 / theta[0];
-                let hb =
-                    m.v.iter()
-                        .map(|&v| {
-                            if v == 0.0 {
-                                0.0
-                            } else {
-                                v.abs().powf(e) * sgn(v)
-                            }
-                        })
-                        .collect();
-                vec![sg, hb, one]
+                // sgn(v)|v|^{1/m} = sgn(v) e^{ln|v|/m}, ln|v| once per record.
+                let e = T::cst(1.0) / theta[0];
+                let hb = pre
+                    .lnv
+                    .iter()
+                    .zip(&pre.sg)
+                    .map(|(&l, &s)| {
+                        if s == 0.0 {
+                            T::cst(0.0)
+                        } else {
+                            (e * l).exp() * s
+                        }
+                    })
+                    .collect();
+                vec![data(&pre.sg), Col::Param(hb), data(&pre.one)]
             }
             LawKind::BinghamBody => {
                 fixed = bingham_body_force(&m.t, &m.x, theta[0], theta[1], theta[2]);
-                vec![one]
+                vec![data(&pre.one)]
             }
             LawKind::GamotaFilisko => {
                 fixed = gamota_filisko_force(
                     &m.t, &m.x, theta[0], theta[1], theta[2], theta[3], theta[4],
                 );
-                vec![one]
+                vec![data(&pre.one)]
             }
             LawKind::BoucWen => {
                 let z = bouc_wen_state(&m.x, theta[0], theta[1], theta[2]);
-                vec![m.v.clone(), m.x.clone(), z, one]
+                vec![data(&m.v), data(&m.x), Col::Param(z), data(&pre.one)]
             }
         };
+        let mut memory_col = None;
         if self.has_options() {
-            if self.memory {
-                cols.push(memory.clone());
+            if let Some(y) = memory {
+                memory_col = Some(cols.len());
+                cols.push(Col::Param(y));
             }
             if self.inertia {
-                cols.push(if m.a.len() == n {
-                    m.a.clone()
-                } else {
-                    vec![0.0; n]
-                });
+                cols.push(data(&pre.a));
             }
         }
-        Basis {
+        Columns {
             fixed,
             cols,
-            memory,
+            memory: memory_col,
         }
     }
 
@@ -474,6 +484,83 @@ pub fn combine(b: &Basis, lin: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// What the columns read from a record and never change: `sgn v`, ones, `ln|v|` (0 where
+/// `v = 0`), the acceleration (zeros where none was derived).
+#[derive(Debug, Clone)]
+pub(crate) struct Pre {
+    pub(crate) sg: Vec<f64>,
+    pub(crate) one: Vec<f64>,
+    pub(crate) lnv: Vec<f64>,
+    pub(crate) a: Vec<f64>,
+}
+
+impl Pre {
+    /// What `spec`'s columns need of `m` (`ln|v|` only for Herschel–Bulkley).
+    pub(crate) fn new(m: &Measurement, spec: &LawSpec) -> Self {
+        let n = m.t.len();
+        Pre {
+            sg: m.v.iter().map(|&v| sgn(v)).collect(),
+            one: vec![1.0; n],
+            lnv: if spec.kind == LawKind::HerschelBulkley {
+                m.v.iter()
+                    .map(|&v| if v == 0.0 { 0.0 } else { v.abs().ln() })
+                    .collect()
+            } else {
+                Vec::new()
+            },
+            a: if m.a.len() == n {
+                m.a.clone()
+            } else {
+                vec![0.0; n]
+            },
+        }
+    }
+}
+
+/// A column of [`Columns`]: data (no dependence on the nonlinear parameters) or a function
+/// of them.
+#[derive(Debug, Clone)]
+pub(crate) enum Col<'a, T> {
+    /// Independent of `theta`.
+    Data(&'a [f64]),
+    /// Depends on `theta` (memory, Herschel–Bulkley's power, Bouc–Wen's `z`).
+    Param(Vec<T>),
+}
+
+impl Col<'_, f64> {
+    /// The values.
+    pub(crate) fn values(&self) -> &[f64] {
+        match self {
+            Col::Data(d) => d,
+            Col::Param(p) => p,
+        }
+    }
+}
+
+impl Columns<'_, f64> {
+    /// The owned [`Basis`].
+    pub(crate) fn to_basis(&self) -> Basis {
+        Basis {
+            fixed: self.fixed.clone(),
+            cols: self.cols.iter().map(|c| c.values().to_vec()).collect(),
+            memory: self
+                .memory
+                .map_or_else(Vec::new, |j| self.cols[j].values().to_vec()),
+        }
+    }
+}
+
+/// The columns of one evaluation at scalars `T`: `F = fixed + Σ p_j cols[j]`.
+#[derive(Debug, Clone)]
+pub(crate) struct Columns<'a, T> {
+    /// The part with no linear coefficient, or empty.
+    pub(crate) fixed: Vec<T>,
+    /// One column per linear parameter.
+    pub(crate) cols: Vec<Col<'a, T>>,
+    /// Which column is the memory state.
+    pub(crate) memory: Option<usize>,
+}
+
 /// The memory state `y(t) = ∫0^t μ e^{−μ(t−τ)} v(τ) dτ` (eqs. (8), (10)), `y(t0) = 0`,
 /// exactly for `v` linear between samples: with `h = t_i − t_{i−1}`, `e = e^{−μh}`, slope
 /// `s = (v_i − v_{i−1})/h`,
@@ -481,28 +568,35 @@ pub fn combine(b: &Basis, lin: &[f64]) -> Vec<f64> {
 /// ```text
 /// y_i = e y_{i−1} + (1 − e) v_{i−1} + s (h − (1 − e)/μ).
 /// ```
-pub fn memory_state(t: &[f64], v: &[f64], mu: f64) -> Vec<f64> {
-    let mut y = vec![0.0; t.len()];
+///
+/// Generic over [`Real`]: on duals it carries `∂y/∂μ` by the derivative of the same
+/// recursion (exact for the same piecewise-linear `v`).
+pub fn memory_state<T: Real>(t: &[f64], v: &[f64], mu: T) -> Vec<T> {
+    let mut y = vec![T::cst(0.0); t.len()];
     // (h, e, 1 − e, h − (1 − e)/μ) of the last interval: intervals read from text differ in
     // the last bits, and those equal to 1e-12 relative share the coefficients.
-    let mut cache = (f64::NAN, 0.0, 0.0, 0.0);
+    let mut cache: Option<(f64, T, T, T)> = None;
     for i in 1..t.len() {
         let h = t[i] - t[i - 1];
-        if (cache.0 - h).abs() > 1e-12 * h || cache.0.is_nan() {
-            // 1 − e without cancellation for small μh.
-            let one_minus_e = -(-mu * h).exp_m1();
-            let tail = if mu * h < 1e-3 {
-                // h − (1 − e)/μ = μh²/2 − μ²h³/6 + …
+        let (e, one_minus_e, tail) = match cache {
+            Some((hc, e, o, tl)) if (hc - h).abs() <= 1e-12 * h => (e, o, tl),
+            _ => {
+                // 1 − e without cancellation for small μh.
                 let q = mu * h;
-                h * q * (0.5 - q / 6.0 + q * q / 24.0)
-            } else {
-                h - one_minus_e / mu
-            };
-            cache = (h, 1.0 - one_minus_e, one_minus_e, tail);
-        }
-        let (_, e, one_minus_e, tail) = cache;
+                let one_minus_e = -((-q).exp_m1());
+                let tail = if q.val() < 1e-3 {
+                    // h − (1 − e)/μ = μh²/2 − μ²h³/6 + …
+                    q * h * (T::cst(0.5) - q / 6.0 + q * q / 24.0)
+                } else {
+                    T::cst(h) - one_minus_e / mu
+                };
+                let e = T::cst(1.0) - one_minus_e;
+                cache = Some((h, e, one_minus_e, tail));
+                (e, one_minus_e, tail)
+            }
+        };
         let s = (v[i] - v[i - 1]) / h;
-        y[i] = e * y[i - 1] + one_minus_e * v[i - 1] + s * tail;
+        y[i] = e * y[i - 1] + one_minus_e * v[i - 1] + tail * s;
     }
     y
 }
@@ -518,50 +612,59 @@ pub fn memory_state(t: &[f64], v: &[f64], mu: f64) -> Vec<f64> {
 /// integrated exactly for `x` linear between samples (`v` constant on each interval): the
 /// elastic phase is linear, the plastic phase relaxes exponentially towards `±fc + c0 v`, and
 /// the instants of entering and leaving the yield surface are solved in closed form. `u(t0) = 0`.
-pub fn bingham_body_force(t: &[f64], x: &[f64], k: f64, fc: f64, c0: f64) -> Vec<f64> {
-    let mut out = vec![0.0; t.len()];
-    let mut u = 0.0f64;
+///
+/// Generic over [`Real`]: on duals it carries `∂u/∂(k, fc, c0)`, the derivative of the same
+/// closed forms (switch instants included).
+pub fn bingham_body_force<T: Real>(t: &[f64], x: &[f64], k: T, fc: T, c0: T) -> Vec<T> {
+    let zero = T::cst(0.0);
+    let mut out = vec![zero; t.len()];
+    let mut u = zero;
+    let r = k / c0;
+    let fcv = fc.val();
     for i in 1..t.len() {
         let h = t[i] - t[i - 1];
         let vb = (x[i] - x[i - 1]) / h;
-        let mut tau = h;
+        let mut tau = T::cst(h);
         // At most: elastic → plastic → elastic → plastic within one interval.
         for _ in 0..4 {
-            if tau <= 0.0 {
+            if tau.val() <= 0.0 {
                 break;
             }
-            let outward = u * vb > 0.0;
-            if u.abs() < fc || (u.abs() == fc && !outward) || (fc == 0.0 && u == 0.0 && vb == 0.0) {
+            let uv = u.val();
+            let outward = uv * vb > 0.0;
+            if uv.abs() < fcv
+                || (uv.abs() == fcv && !outward)
+                || (fcv == 0.0 && uv == 0.0 && vb == 0.0)
+            {
                 // Elastic.
                 if vb == 0.0 {
                     break;
                 }
                 let target = fc * vb.signum();
                 let ts = (target - u) / (k * vb);
-                if ts >= tau {
-                    u += k * vb * tau;
+                if ts.val() >= tau.val() {
+                    u = u + k * vb * tau;
                     break;
                 }
                 u = target;
-                tau -= ts.max(0.0);
+                tau = tau - ts.max0();
             } else {
                 // Plastic on side s: w = u − s fc obeys w' = k v − (k/c0) w.
-                let s = u.signum();
-                let w = u - s * fc;
+                let s = uv.signum();
+                let w = u - fc * s;
                 let ws = c0 * vb;
-                let r = k / c0;
-                if s * ws >= 0.0 {
-                    u = s * fc + ws + (w - ws) * (-r * tau).exp();
+                if s * ws.val() >= 0.0 {
+                    u = fc * s + ws + (w - ws) * (-(r * tau)).exp();
                     break;
                 }
                 // w decays towards ws of the other sign: it reaches 0 at ts.
                 let ts = ((w - ws) / (-ws)).ln() / r;
-                if ts >= tau {
-                    u = s * fc + ws + (w - ws) * (-r * tau).exp();
+                if ts.val() >= tau.val() {
+                    u = fc * s + ws + (w - ws) * (-(r * tau)).exp();
                     break;
                 }
-                u = s * fc;
-                tau -= ts.max(0.0);
+                u = fc * s;
+                tau = tau - ts.max0();
                 // Now moving inward: the next pass is elastic (|u| = fc, not outward).
             }
         }
@@ -582,20 +685,24 @@ pub fn bingham_body_force(t: &[f64], x: &[f64], k: f64, fc: f64, c0: f64) -> Vec
 ///
 /// Each phase is affine in `(u, w)`; over a sample interval (constant `v`) it is integrated
 /// exactly by the exponential of the augmented 3×3 matrix, with the phase chosen by the
-/// state at the interval's start. `u(t0) = w(t0) = 0`.
-pub fn gamota_filisko_force(
+/// state at the interval's start. `u(t0) = w(t0) = 0`. Generic over [`Real`] (on duals: the
+/// sensitivities by the derivative of the same exponentials).
+pub fn gamota_filisko_force<T: Real>(
     t: &[f64],
     x: &[f64],
-    k1: f64,
-    k2: f64,
-    c1: f64,
-    c0: f64,
-    fc: f64,
-) -> Vec<f64> {
-    let mut out = vec![0.0; t.len()];
-    let (mut u, mut w) = (0.0f64, 0.0f64);
-    type Phases = (f64, [[f64; 3]; 3], [[f64; 3]; 3]);
-    let mut cache: Option<Phases> = None;
+    k1: T,
+    k2: T,
+    c1: T,
+    c0: T,
+    fc: T,
+) -> Vec<T> {
+    let zero = T::cst(0.0);
+    let mut out = vec![zero; t.len()];
+    let (mut u, mut w) = (zero, zero);
+    type Phases<T> = (f64, [[T; 3]; 3], [[T; 3]; 3]);
+    let mut cache: Option<Phases<T>> = None;
+    let fcv = fc.val();
+    let k2c0 = k2 / c0;
     for i in 1..t.len() {
         let h = t[i] - t[i - 1];
         let vb = (x[i] - x[i - 1]) / h;
@@ -607,22 +714,25 @@ pub fn gamota_filisko_force(
                 // Augmented generator: exp([[M h, e1 h], [0, 0]]) holds e^{Mh} and, in its
                 // third column, ∫0^h e^{Mτ} dτ e1 (the response to the forcing (b0, 0)).
                 let ge = [
-                    [-k2 / c1 * h, k2 * k1 / c1 * h, h],
-                    [h / c1, -k1 / c1 * h, 0.0],
-                    [0.0, 0.0, 0.0],
+                    [-(k2 / c1) * h, k2 * k1 / c1 * h, T::cst(h)],
+                    [T::cst(h) / c1, -(k1 / c1) * h, zero],
+                    [zero, zero, zero],
                 ];
                 let mut gp = ge;
-                gp[0][0] -= k2 / c0 * h;
+                gp[0][0] = gp[0][0] - k2c0 * h;
                 let e = expm3(ge);
                 let p = expm3(gp);
                 cache = Some((h, e, p));
                 (e, p)
             }
         };
-        let plastic = u.abs() > fc || (u.abs() == fc && u * vb > 0.0);
-        let s = if plastic { u.signum() } else { 0.0 };
-        let b0 = k2 * vb + if plastic { k2 / c0 * s * fc } else { 0.0 };
-        let e = if plastic { pl } else { el };
+        let uv = u.val();
+        let plastic = uv.abs() > fcv || (uv.abs() == fcv && uv * vb > 0.0);
+        let (e, b0) = if plastic {
+            (pl, k2 * vb + k2c0 * fc * uv.signum())
+        } else {
+            (el, k2 * vb)
+        };
         let un = e[0][0] * u + e[0][1] * w + e[0][2] * b0;
         let wn = e[1][0] * u + e[1][1] * w + e[1][2] * b0;
         u = un;
@@ -632,11 +742,11 @@ pub fn gamota_filisko_force(
     out
 }
 
-fn mat3_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    let mut c = [[0.0; 3]; 3];
+fn mat3_mul<T: Real>(a: &[[T; 3]; 3], b: &[[T; 3]; 3]) -> [[T; 3]; 3] {
+    let mut c = [[T::cst(0.0); 3]; 3];
     for i in 0..3 {
         for j in 0..3 {
-            c[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+            c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
         }
     }
     c
@@ -644,13 +754,14 @@ fn mat3_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 
 /// `e^G` of a 3×3 matrix by scaling and squaring with an 18-term Taylor series (the scaled
 /// matrix has norm ≤ 1/2, so the series' truncation error is below 2^{−18}/18! relative).
-pub fn expm3(g: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
+/// Generic over [`Real`]: the number of squarings is chosen from the values.
+pub fn expm3<T: Real>(g: [[T; 3]; 3]) -> [[T; 3]; 3] {
     let norm = g
         .iter()
-        .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+        .map(|r| r.iter().map(|v| v.val().abs()).sum::<f64>())
         .fold(0.0f64, f64::max);
     if !norm.is_finite() {
-        return [[f64::NAN; 3]; 3];
+        return [[T::cst(f64::NAN); 3]; 3];
     }
     let mut squarings = 0u32;
     let mut scale = 1.0;
@@ -658,20 +769,21 @@ pub fn expm3(g: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
         scale *= 0.5;
         squarings += 1;
     }
-    let a: [[f64; 3]; 3] = g.map(|r| r.map(|v| v * scale));
-    let mut result = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let a: [[T; 3]; 3] = g.map(|r| r.map(|v| v * scale));
+    let (zero, one) = (T::cst(0.0), T::cst(1.0));
+    let mut result = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];
     let mut term = result;
     for k in 1..=18 {
         term = mat3_mul(&term, &a);
         let inv = 1.0 / k as f64;
         for row in &mut term {
             for v in row.iter_mut() {
-                *v *= inv;
+                *v = *v * inv;
             }
         }
         for i in 0..3 {
             for j in 0..3 {
-                result[i][j] += term[i][j];
+                result[i][j] = result[i][j] + term[i][j];
             }
         }
     }
@@ -685,10 +797,14 @@ pub fn expm3(g: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
 /// `z' = −γ |v| z |z|^{n−1} − β v |z|^n + v`, i.e. `dz/dx = 1 − (β + γ sgn(v z)) |z|^n` along
 /// the displacement, by classical RK4 in `x` with `⌈4|Δx|/z_s⌉` sub-steps per sample
 /// interval, `z_s = (β + γ)^{−1/n}` the saturation level (at most 64).
-pub fn bouc_wen_state(x: &[f64], gamma: f64, beta: f64, n: f64) -> Vec<f64> {
-    let mut out = vec![0.0; x.len()];
-    let zs = (beta + gamma).powf(-1.0 / n);
-    let mut z = 0.0f64;
+///
+/// Generic over [`Real`]: on duals the stages carry `∂z/∂(γ, β, n)`, i.e. the sensitivity
+/// equations integrated by the same RK4 steps (internal differentiation).
+pub fn bouc_wen_state<T: Real>(x: &[f64], gamma: T, beta: T, n: T) -> Vec<T> {
+    let mut out = vec![T::cst(0.0); x.len()];
+    let zs = (beta.val() + gamma.val()).powf(-1.0 / n.val());
+    let (plus, minus) = (beta + gamma, beta - gamma);
+    let mut z = T::cst(0.0);
     for i in 1..x.len() {
         let dx = x[i] - x[i - 1];
         if dx == 0.0 {
@@ -696,7 +812,14 @@ pub fn bouc_wen_state(x: &[f64], gamma: f64, beta: f64, n: f64) -> Vec<f64> {
             continue;
         }
         let s = dx.signum();
-        let f = |z: f64| 1.0 - (beta + gamma * sgn(s * z)) * z.abs().powf(n);
+        let f = |z: T| {
+            let c = match sgn(s * z.val()) {
+                q if q > 0.0 => plus,
+                q if q < 0.0 => minus,
+                _ => beta,
+            };
+            T::cst(1.0) - c * z.abs_pow(n)
+        };
         let subs = if zs.is_finite() && zs > 0.0 {
             ((4.0 * dx.abs() / zs).ceil() as usize).clamp(1, 64)
         } else {
@@ -705,10 +828,10 @@ pub fn bouc_wen_state(x: &[f64], gamma: f64, beta: f64, n: f64) -> Vec<f64> {
         let hh = dx / subs as f64;
         for _ in 0..subs {
             let k1 = f(z);
-            let k2 = f(z + 0.5 * hh * k1);
-            let k3 = f(z + 0.5 * hh * k2);
-            let k4 = f(z + hh * k3);
-            z += hh * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0;
+            let k2 = f(z + k1 * (0.5 * hh));
+            let k3 = f(z + k2 * (0.5 * hh));
+            let k4 = f(z + k3 * hh);
+            z = z + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0);
         }
         out[i] = z;
     }

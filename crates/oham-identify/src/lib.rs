@@ -15,6 +15,7 @@
 
 pub mod config;
 pub mod data;
+pub mod dual;
 pub mod emit;
 mod error;
 pub mod field;

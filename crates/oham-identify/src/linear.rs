@@ -71,6 +71,226 @@ pub fn bounded_ls(
     }
 }
 
+/// A thin QR factorisation `A S = Q R` of column-scaled columns (`S` the unit-norm
+/// scaling), by classical Gram–Schmidt with a reorthogonalisation where the first pass lost
+/// more than half the norm (CGS2 with Kahan–Parlett's test: orthogonal to working precision,
+/// Giraud et al. 2005).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ThinQr {
+    /// `Q`, column-major, `rows × n`.
+    pub(crate) q: Vec<f64>,
+    /// `R`, column-major, `n × n`, upper triangular.
+    pub(crate) r: Vec<f64>,
+    /// The scaling `S` (`1/‖a_j‖`, 1 for a zero column).
+    pub(crate) scale: Vec<f64>,
+    /// Rows.
+    pub(crate) rows: usize,
+    /// Columns.
+    pub(crate) n: usize,
+    /// The smallest `|r_jj|` (the columns have unit norm: below ~1e-10 they are dependent to
+    /// the data's precision).
+    pub(crate) min_diag: f64,
+}
+
+impl ThinQr {
+    /// Column `j` of `Q`.
+    pub(crate) fn qcol(&self, j: usize) -> &[f64] {
+        &self.q[j * self.rows..(j + 1) * self.rows]
+    }
+
+    /// `r_ij`.
+    pub(crate) fn r(&self, i: usize, j: usize) -> f64 {
+        self.r[j * self.n + i]
+    }
+
+    /// Solve `R x = c` (back substitution).
+    pub(crate) fn solve_r(&self, c: &[f64]) -> Vec<f64> {
+        let n = self.n;
+        let mut x = c.to_vec();
+        for i in (0..n).rev() {
+            let mut s = x[i];
+            for j in i + 1..n {
+                s -= self.r(i, j) * x[j];
+            }
+            x[i] = s / self.r(i, i);
+        }
+        x
+    }
+
+    /// Solve `Rᵀ x = c` (forward substitution).
+    pub(crate) fn solve_rt(&self, c: &[f64]) -> Vec<f64> {
+        let n = self.n;
+        let mut x = c.to_vec();
+        for i in 0..n {
+            let mut s = x[i];
+            for j in 0..i {
+                s -= self.r(j, i) * x[j];
+            }
+            x[i] = s / self.r(i, i);
+        }
+        x
+    }
+
+    /// `Qᵀ b`.
+    pub(crate) fn qt(&self, b: &[f64]) -> Vec<f64> {
+        (0..self.n).map(|j| dot(self.qcol(j), b)).collect()
+    }
+
+    /// `b − Q Qᵀ b` in place (the projection onto the orthogonal complement of the columns).
+    pub(crate) fn project_out(&self, b: &mut [f64]) {
+        for j in 0..self.n {
+            let qj = self.qcol(j);
+            let c = dot(qj, b);
+            for (bi, qi) in b.iter_mut().zip(qj) {
+                *bi -= c * qi;
+            }
+        }
+    }
+
+    /// `Q w`, added to `out`.
+    pub(crate) fn add_q_times(&self, w: &[f64], out: &mut [f64]) {
+        for (j, &wj) in w.iter().enumerate() {
+            for (o, qi) in out.iter_mut().zip(self.qcol(j)) {
+                *o += wj * qi;
+            }
+        }
+    }
+}
+
+#[inline]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    // Four partial sums: vectorisable, and a fixed order (deterministic).
+    let (mut s0, mut s1, mut s2, mut s3) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let n = a.len().min(b.len());
+    let (ca, ra) = a[..n].split_at(n - n % 4);
+    let (cb, rb) = b[..n].split_at(ca.len());
+    for (x, y) in ca.chunks_exact(4).zip(cb.chunks_exact(4)) {
+        if let (&[x0, x1, x2, x3], &[y0, y1, y2, y3]) = (x, y) {
+            s0 += x0 * y0;
+            s1 += x1 * y1;
+            s2 += x2 * y2;
+            s3 += x3 * y3;
+        }
+    }
+    let mut t = (s0 + s1) + (s2 + s3);
+    for (x, y) in ra.iter().zip(rb) {
+        t += x * y;
+    }
+    t
+}
+
+/// The thin QR of the columns `cols` (each a function `i ↦ a_j[i]` over `rows` samples),
+/// scaled to unit norm. A column whose remainder vanishes gets a zero column of `Q` and
+/// `r_jj = 0` (then `A S = Q R` still holds).
+pub(crate) fn thin_qr(cols: &[&[f64]]) -> ThinQr {
+    let n = cols.len();
+    let rows = cols.first().map_or(0, |c| c.len());
+    let mut q = vec![0.0; rows * n];
+    let mut r = vec![0.0; n * n];
+    let mut scale = vec![1.0; n];
+    let mut min_diag = f64::INFINITY;
+    for (j, c) in cols.iter().enumerate() {
+        let nrm = dot(c, c).sqrt();
+        scale[j] = if nrm > 0.0 { 1.0 / nrm } else { 1.0 };
+        let (done, rest) = q.split_at_mut(j * rows);
+        let qj = &mut rest[..rows];
+        for (o, v) in qj.iter_mut().zip(c.iter()) {
+            *o = v * scale[j];
+        }
+        // The second pass only where the first lost more than half the norm ("twice is
+        // enough", Kahan–Parlett): then the result is orthogonal to working precision.
+        for pass in 0..2 {
+            if pass == 1 && dot(qj, qj) > 0.25 {
+                break;
+            }
+            for i in 0..j {
+                let qi = &done[i * rows..(i + 1) * rows];
+                let cij = dot(qi, qj);
+                r[j * n + i] += cij;
+                for (o, v) in qj.iter_mut().zip(qi) {
+                    *o -= cij * v;
+                }
+            }
+        }
+        let rem = dot(qj, qj).sqrt();
+        min_diag = min_diag.min(rem);
+        r[j * n + j] = rem;
+        if rem > 0.0 {
+            let inv = 1.0 / rem;
+            for o in qj.iter_mut() {
+                *o *= inv;
+            }
+        } else {
+            qj.fill(0.0);
+        }
+    }
+    ThinQr {
+        q,
+        r,
+        scale,
+        rows,
+        n,
+        min_diag: if n == 0 { 1.0 } else { min_diag },
+    }
+}
+
+/// Below this `|r_jj|` (unit-norm columns) the columns count as dependent: the fast path of
+/// [`bounded_ls_qr`] is left for the rank-revealing one of [`bounded_ls`].
+pub(crate) const DEPENDENT: f64 = 1e-10;
+
+/// [`bounded_ls`] on columns already restricted to the scored rows, with the thin QR of the
+/// columns that are free at the solution (the passive set, in column order) for the
+/// projected Jacobian: `(solution, passive columns, their QR)`. The QR is `None` where the
+/// columns are (nearly) dependent; the solution is then [`bounded_ls`]'s.
+///
+/// Fast path: when the unconstrained solution (back substitution in `R`) satisfies the
+/// bounds, it is the bounded solution (the Kuhn–Tucker conditions hold with zero
+/// multipliers); otherwise Lawson–Hanson on the small system.
+pub(crate) fn bounded_ls_qr(
+    cols: &[&[f64]],
+    b: &[f64],
+    nonneg: &[bool],
+) -> (BoundedLs, Vec<usize>, Option<ThinQr>) {
+    let n = cols.len();
+    let all: Vec<usize> = (0..n).collect();
+    let qr = thin_qr(cols);
+    if n == 0 || qr.min_diag <= DEPENDENT {
+        let s = bounded_ls(cols, b, 0..b.len(), nonneg);
+        let passive = (0..n).filter(|&j| !s.at_bound[j]).collect();
+        return (s, passive, None);
+    }
+    let c = qr.qt(b);
+    let btb = dot(b, b);
+    let outside = (btb - c.iter().map(|v| v * v).sum::<f64>()).max(0.0);
+    let x = qr.solve_r(&c);
+    if x.iter().zip(nonneg).all(|(&v, &nn)| !nn || v > 0.0) {
+        let p = x.iter().zip(&qr.scale).map(|(v, s)| v * s).collect();
+        let s = BoundedLs {
+            p,
+            ssr: outside,
+            at_bound: vec![false; n],
+            converged: true,
+        };
+        return (s, all, Some(qr));
+    }
+    let rr = DMatrix::from_fn(n, n, |i, j| qr.r(i, j));
+    let (x, converged) = nnls_small(&rr, &c, nonneg);
+    let fit = &rr * DVector::from_column_slice(&x);
+    let res: f64 = (0..n).map(|i| (fit[i] - c[i]).powi(2)).sum();
+    let at_bound: Vec<bool> = (0..n).map(|j| nonneg[j] && x[j] == 0.0).collect();
+    let s = BoundedLs {
+        p: x.iter().zip(&qr.scale).map(|(v, s)| v * s).collect(),
+        ssr: res + outside,
+        at_bound: at_bound.clone(),
+        converged,
+    };
+    let passive: Vec<usize> = (0..n).filter(|&j| !at_bound[j]).collect();
+    let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
+    let q2 = thin_qr(&sub);
+    let q2 = (q2.min_diag > DEPENDENT).then_some(q2);
+    (s, passive, q2)
+}
+
 /// Unconstrained least squares on the passive set `passive` (others zero), by QR of the
 /// passive columns.
 fn ls_on(r: &DMatrix<f64>, c: &[f64], passive: &[bool]) -> Vec<f64> {

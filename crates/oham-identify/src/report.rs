@@ -221,14 +221,28 @@ pub fn markdown(r: &Report) -> String {
             s.push_str(&format!("- {n}\n"));
         }
         s.push_str(
-            "\n| law | NRMSE | R² | AIC | BIC | lag-1 | converged | parameters (data units) |\n",
+            "\n| law | NRMSE | R² | AIC | BIC | ΔBIC | lag-1 | converged | parameters (data units) |\n",
         );
-        s.push_str("|:--|--:|--:|--:|--:|--:|:--|:--|\n");
+        s.push_str("|:--|--:|--:|--:|--:|--:|--:|:--|:--|\n");
+        // ΔBIC against the best law of the file (0 for the best).
+        let best_bic = f
+            .fits
+            .iter()
+            .map(|r| r.bic)
+            .filter(|b| b.is_finite())
+            .fold(f64::INFINITY, f64::min);
         for fit in &f.fits {
             let params: Vec<String> = fit
                 .parameters
                 .iter()
-                .map(|(k, p)| format!("{k} = {} {}", fmt_se(p.value, p.std_error), p.unit))
+                .map(|(k, p)| {
+                    let v = match p.std_error {
+                        None if fit.at_bound.contains(k) => format!("{:.5} (at bound)", p.value),
+                        None => format!("{:.5} (not identifiable)", p.value),
+                        se => fmt_se(p.value, se),
+                    };
+                    format!("{k} = {v} {}", p.unit)
+                })
                 .collect();
             let name = if fit.law == f.best {
                 format!("**{}** (best by BIC)", fit.law)
@@ -236,11 +250,12 @@ pub fn markdown(r: &Report) -> String {
                 fit.law.clone()
             };
             s.push_str(&format!(
-                "| {name} | {:.5} | {:.5} | {:.1} | {:.1} | {:.3} | {} | {} |\n",
+                "| {name} | {:.5} | {:.5} | {:.1} | {:.1} | {:.1} | {:.3} | {} | {} |\n",
                 fit.nrmse,
                 fit.r2,
                 fit.aic,
                 fit.bic,
+                fit.bic - best_bic,
                 fit.lag1_autocorrelation,
                 if fit.converged { "yes" } else { "no" },
                 params.join("; ")

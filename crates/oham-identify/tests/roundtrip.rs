@@ -143,6 +143,34 @@ fn bouc_wen_standard_errors_match_the_spread() {
     se_matches_spread(LawKind::BoucWen);
 }
 
+/// A near-rigid Bingham body: with `k = 10¹¹` N/m the elastic phase after a reversal lasts
+/// far less than a sample and the plastic relaxation (rate `k/c0`) completes within one, so
+/// the force does not depend on `k` to double precision and no data can determine it. The
+/// identifiable parameters (`fc`, `c0`, `f0`) keep their standard errors and lie within
+/// 3 of them of the truth; `k` is not reported at a bound (where its direction is
+/// undetermined it alone has no standard error: the rule of `fit`'s module docs, tested on
+/// constructed Jacobians in `fit::tests`).
+#[test]
+fn near_rigid_bingham_body_keeps_the_identifiable_standard_errors() {
+    let spec = LawSpec::new(LawKind::BinghamBody);
+    let (theta, lin) = (vec![1e11, 300.0, 2000.0], vec![10.0]);
+    let m = noisy(&clean(&spec, &theta, &lin), SIGMA, 7);
+    let f = fit(&m, &spec);
+    let truth = [theta[1], theta[2], lin[0]];
+    for (e, t) in f.estimates[1..].iter().zip(truth) {
+        let se = e
+            .std_error
+            .unwrap_or_else(|| panic!("{} has no s.e.", e.name));
+        assert!(
+            (e.value - t).abs() <= 3.0 * se,
+            "{} = {} ± {se}, truth {t}",
+            e.name,
+            e.value
+        );
+    }
+    assert!(!f.estimates[0].at_bound, "k at its bound");
+}
+
 /// Without noise, the laws whose states are integrated exactly (memory, Bingham body) and
 /// the laws with no state are recovered to the solver's tolerance (relative 1e-6; the
 /// projected LM stops at `ftol = 1e-12` of the cost, i.e. ~1e-6 in the parameters).
