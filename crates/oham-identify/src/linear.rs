@@ -109,8 +109,8 @@ impl ThinQr {
         let mut x = c.to_vec();
         for i in (0..n).rev() {
             let mut s = x[i];
-            for j in i + 1..n {
-                s -= self.r(i, j) * x[j];
+            for (j, xj) in x.iter().enumerate().skip(i + 1) {
+                s -= self.r(i, j) * xj;
             }
             x[i] = s / self.r(i, i);
         }
@@ -123,8 +123,8 @@ impl ThinQr {
         let mut x = c.to_vec();
         for i in 0..n {
             let mut s = x[i];
-            for j in 0..i {
-                s -= self.r(j, i) * x[j];
+            for (j, xj) in x.iter().enumerate().take(i) {
+                s -= self.r(j, i) * xj;
             }
             x[i] = s / self.r(i, i);
         }
