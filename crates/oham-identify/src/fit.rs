@@ -9,7 +9,8 @@
 //! optimised as `ln θ`; a floor `θ ≥ 10⁻¹² θ_start` stands for the bound 0 (a parameter on
 //! the floor is reported at its bound). The Jacobian of `r` is by central differences in
 //! `ln θ` (step `10⁻⁶`), since `p*` is only piecewise smooth where a sign bound switches.
-//! **Starts:** every start runs [`FitSettings::screen_iters`] iterations; the best of them
+//! **Starts:** every start runs [`FitSettings::screen_iters`] iterations
+//! ([`FitSettings::screen_iters_wide`] for more than three nonlinear parameters); the best of them
 //! (lowest cost, ties to the first) continues to convergence or the iteration limit.
 //!
 //! **Standard errors** are those of the full nonlinear least-squares problem at the optimum:
@@ -90,8 +91,12 @@ pub struct LawFit {
 pub struct FitSettings {
     /// Levenberg–Marquardt settings of the final run (`max_iters` its limit).
     pub lm: LocalSettings,
-    /// Iterations every start runs before the best one continues (default 2).
+    /// Iterations every start runs before the best one continues (default 2), for laws with
+    /// up to three nonlinear parameters.
     pub screen_iters: u64,
+    /// The same for laws with more (default 12: Gamota–Filisko's five are weakly determined,
+    /// and two iterations pick a worse start on `data/mr-rig`).
+    pub screen_iters_wide: u64,
 }
 
 impl Default for FitSettings {
@@ -107,6 +112,7 @@ impl Default for FitSettings {
         FitSettings {
             lm,
             screen_iters: 2,
+            screen_iters_wide: 12,
         }
     }
 }
@@ -458,7 +464,12 @@ pub fn fit_law(
         let mut screened: Option<(f64, Vec<f64>, bool, u64)> = None;
         for s in &all_starts {
             let u0: Vec<f64> = s.iter().map(|v| v.ln()).collect();
-            let fit = run(&u0, settings.screen_iters.max(1))?;
+            let screen = if nl.len() > 3 {
+                settings.screen_iters_wide
+            } else {
+                settings.screen_iters
+            };
+            let fit = run(&u0, screen.max(1))?;
             if fit.cost.is_finite() && screened.as_ref().is_none_or(|b| fit.cost < b.0) {
                 screened = Some((
                     fit.cost,
