@@ -69,7 +69,7 @@ use crate::data::{
     unit_value,
 };
 use crate::error::{IdentifyError, line_column};
-use crate::fit::{Estimate, FitSettings, std_errors_from_jacobian};
+use crate::fit::{Estimate, FitSettings, estimable_errors};
 use crate::laws::Dims;
 use crate::report::{FileReport, FitReport, ParamReport, Report, data_factor, unit_string};
 use argmin::core::{Error as ArgminError, Jacobian, Operator};
@@ -995,11 +995,13 @@ pub fn fit_decay(
     let mut se_u = vec![None; k];
     if !free.is_empty() && n > k {
         let jac = problem.jacobian_at(&u);
-        let sub = DMatrix::from_fn(n, free.len(), |i, c| jac[(i, free[c])]);
-        if let Some(se) = std_errors_from_jacobian(sub, ssr_hat / (n - k) as f64) {
-            for (c, s) in free.iter().zip(se) {
-                se_u[*c] = Some(s);
-            }
+        let rows = jac.nrows();
+        let cols: Vec<&[f64]> = free
+            .iter()
+            .map(|&j| &jac.as_slice()[j * rows..(j + 1) * rows])
+            .collect();
+        for (c, s) in free.iter().zip(estimable_errors(&cols, ssr_hat / (n - k) as f64)) {
+            se_u[*c] = s;
         }
     }
     // Internal to SI: a parameter of length exponent e is its internal value times L^e.

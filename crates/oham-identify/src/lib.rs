@@ -19,6 +19,7 @@
 pub mod config;
 pub mod data;
 pub mod decay;
+pub mod dual;
 pub mod emit;
 mod error;
 pub mod field;
