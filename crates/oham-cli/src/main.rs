@@ -515,8 +515,10 @@ struct IdentifyArgs {
     /// Directory for the SVG figures.
     #[arg(long)]
     plot: Option<PathBuf>,
-    /// Write an `oham simulate`/`fit` config of a mass on a spring with the identified damper.
-    #[arg(long, requires_all = ["mass", "stiffness"])]
+    /// Write an `oham simulate`/`fit` config: a mass on a spring with the identified damper
+    /// (a rig config; needs --mass and --stiffness), or the identified case of eq. (29)
+    /// (a [free_decay] config).
+    #[arg(long)]
     emit_config: Option<PathBuf>,
     /// --emit-config: mass m [kg].
     #[arg(long)]
@@ -533,9 +535,9 @@ struct IdentifyArgs {
     /// --emit-config: initial velocity [m/s].
     #[arg(long, default_value_t = 0.0)]
     v0: f64,
-    /// --emit-config: dimensionless end time.
-    #[arg(long, default_value_t = 10.0)]
-    t_end: f64,
+    /// --emit-config: dimensionless end time [default: 10; a free decay: the record's length].
+    #[arg(long)]
+    t_end: Option<f64>,
     /// --emit-config: coil current [A] (nearest file; eq. (4) where fitted).
     #[arg(long)]
     current: Option<f64>,
@@ -549,8 +551,8 @@ fn identify(a: IdentifyArgs) -> ExitCode {
     let go = || -> Result<(), IdentifyError> {
         let emit = a.emit_config.as_ref().map(|_| run::EmitRequest {
             options: EmitOptions {
-                mass: a.mass.unwrap_or(f64::NAN),
-                stiffness: a.stiffness.unwrap_or(f64::NAN),
+                mass: a.mass,
+                stiffness: a.stiffness,
                 alpha: a.cubic,
                 x0: a.x0,
                 v0: a.v0,

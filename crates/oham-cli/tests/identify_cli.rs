@@ -130,11 +130,14 @@ fn identify_fits_a_free_decay_record() {
     let cfg =
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../oham-identify/examples/decay.toml");
     let out = tmp("decay.json");
+    let emitted = tmp("decay_case.toml");
     let o = oham(&[
         "identify",
         cfg.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
+        "--emit-config",
+        emitted.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report: serde_json::Value =
@@ -146,9 +149,49 @@ fn identify_fits_a_free_decay_record() {
     for name in ["c", "mu", "alpha", "beta", "f0", "A", "v0", "omega_n"] {
         assert!(params[name]["std_error"].is_number(), "{name}");
     }
-    // The rig's options do not apply: bad input, exit 2, one line.
-    let o = oham(&["identify", cfg.to_str().unwrap(), "--law", "bingham"]);
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("--law") && err.lines().count() == 1, "{err}");
+    // The emitted config is the identified case of (29) itself, value for value (the report
+    // and the TOML both print the shortest round-trip decimal), and `oham check` takes it.
+    let text = std::fs::read_to_string(&emitted).unwrap();
+    let case = oham::config::Config::from_toml(&text, "emitted")
+        .unwrap()
+        .case;
+    let value = |name: &str| params[name]["value_si"].as_f64().unwrap();
+    let p = case.params();
+    let got = [
+        p.c(),
+        p.mu(),
+        p.alpha(),
+        p.beta(),
+        p.f0(),
+        case.a(),
+        case.v0(),
+    ];
+    for (name, g) in ["c", "mu", "alpha", "beta", "f0", "A", "v0"]
+        .iter()
+        .zip(got)
+    {
+        assert_eq!(g, value(name), "{name}\n{text}");
+    }
+    let check = oham(&["check", emitted.to_str().unwrap()]);
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    // The rig's options do not apply: bad input, exit 2, one line, before any fit runs.
+    for args in [
+        &["--law", "bingham"][..],
+        &["--emit-config", "x.toml", "--mass", "2"][..],
+        &["--emit-config", "x.toml", "--current", "1"][..],
+    ] {
+        let mut all = vec!["identify", cfg.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let o = oham(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(args[args.len() - 2]) && err.lines().count() == 1,
+            "{err}"
+        );
+    }
 }

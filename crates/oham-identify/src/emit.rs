@@ -19,31 +19,72 @@ use crate::fit::LawFit;
 use crate::laws::LawKind;
 use oham_model::{DamperLaw, Params, Scaling};
 
+/// The end time an emitted config runs to when none is asked for (dimensionless; a free-decay
+/// config runs to the record's length instead).
+pub const DEFAULT_T_END: f64 = 10.0;
+
 /// The user's side of the emitted system.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EmitOptions {
-    /// Mass `m` (kg), `> 0`.
-    pub mass: f64,
-    /// Spring stiffness `k` (N/m), `> 0`.
-    pub stiffness: f64,
+    /// Mass `m` (kg), `> 0`: required for a rig config (`--mass`); a free-decay config
+    /// identifies `ω_n` (or is given `m` and `k` in its own table) and refuses it.
+    pub mass: Option<f64>,
+    /// Spring stiffness `k` (N/m), `> 0`: as `mass` (`--stiffness`).
+    pub stiffness: Option<f64>,
     /// Cubic coefficient `α` of eq. (10) (1/m²), default 0.
     pub alpha: f64,
     /// Initial displacement `A` (m).
     pub x0: f64,
     /// Initial velocity (m/s).
     pub v0: f64,
-    /// Dimensionless end time of the simulation.
-    pub t_end: f64,
+    /// Dimensionless end time of the simulation; `None`: [`DEFAULT_T_END`] (rig), the
+    /// record's length (free decay).
+    pub t_end: Option<f64>,
+}
+
+impl EmitOptions {
+    /// The mass and stiffness, required here.
+    ///
+    /// # Errors
+    /// [`IdentifyError::EmitMissing`] naming the missing option.
+    pub fn mass_and_stiffness(&self) -> Result<(f64, f64), IdentifyError> {
+        let mass = self
+            .mass
+            .ok_or(IdentifyError::EmitMissing { option: "--mass" })?;
+        let k = self.stiffness.ok_or(IdentifyError::EmitMissing {
+            option: "--stiffness",
+        })?;
+        Ok((mass, k))
+    }
+}
+
+/// `t_end` as asked for (or `default`), checked finite and `> 0`.
+///
+/// # Errors
+/// [`IdentifyError::EmitValue`] naming `t_end`.
+pub fn checked_t_end(o: &EmitOptions, default: f64) -> Result<f64, IdentifyError> {
+    let v = o.t_end.unwrap_or(default);
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(IdentifyError::EmitValue {
+            field: "t_end",
+            value: v,
+            rule: "must be finite and > 0",
+        })
+    }
 }
 
 /// The dimensionless [`Params`] of the emitted system for an identified law's SI [`Params`]
 /// (the damper) on the user's spring.
 ///
 /// # Errors
-/// [`IdentifyError::EmitValue`] for a mass or stiffness not finite and positive, or a
-/// non-finite `α`, `A`, `v0`; [`IdentifyError::Model`] if the model rejects a value.
+/// [`IdentifyError::EmitMissing`] without a mass or stiffness; [`IdentifyError::EmitValue`]
+/// for a mass, stiffness or `t_end` not finite and positive, or a non-finite `α`, `A`, `v0`;
+/// [`IdentifyError::Model`] if the model rejects a value.
 pub fn dimensionless(damper: &Params, o: &EmitOptions, law: &str) -> Result<Params, IdentifyError> {
-    for (field, v) in [("mass", o.mass), ("k", o.stiffness), ("t_end", o.t_end)] {
+    let (m, k) = o.mass_and_stiffness()?;
+    for (field, v) in [("mass", m), ("k", k)] {
         if !(v.is_finite() && v > 0.0) {
             return Err(IdentifyError::EmitValue {
                 field,
@@ -52,6 +93,7 @@ pub fn dimensionless(damper: &Params, o: &EmitOptions, law: &str) -> Result<Para
             });
         }
     }
+    checked_t_end(o, DEFAULT_T_END)?;
     for (field, v) in [("alpha", o.alpha), ("x0", o.x0), ("v0", o.v0)] {
         if !v.is_finite() {
             return Err(IdentifyError::EmitValue {
@@ -65,7 +107,6 @@ pub fn dimensionless(damper: &Params, o: &EmitOptions, law: &str) -> Result<Para
         law: law.to_string(),
         source: e,
     };
-    let (m, k) = (o.mass, o.stiffness);
     let s = Scaling::new(m, k).map_err(model)?;
     let wn = s.omega_n();
     let km = (k * m).sqrt();
@@ -128,7 +169,9 @@ pub fn emit_params(
     source: &str,
 ) -> Result<String, IdentifyError> {
     let p = dimensionless(damper, o, label)?;
-    let s = Scaling::new(o.mass, o.stiffness).map_err(|e| IdentifyError::Model {
+    let (mass, stiffness) = o.mass_and_stiffness()?;
+    let t_end = checked_t_end(o, DEFAULT_T_END)?;
+    let s = Scaling::new(mass, stiffness).map_err(|e| IdentifyError::Model {
         law: label.to_string(),
         source: e,
     })?;
@@ -146,8 +189,8 @@ pub fn emit_params(
          # t = ω_n t̄, ω_n = √(k/m) = {wn} rad/s; forces divided by k (β = fc/k, f0 = f̄0/k),\n\
          # c = c̄/(2√(km)), μ = μ̄/ω_n, c0 = c̄0/√(km), consistency = k_HB ω_n^(1/m)/k,\n\
          # added_mass = m_f/m, v0 = ẋ(0)/ω_n; x stays in metres.\n",
-        m = o.mass,
-        k = o.stiffness,
+        m = mass,
+        k = stiffness,
         a = o.alpha,
     ));
     t.push_str("[model]\n");
@@ -203,8 +246,79 @@ pub fn emit_params(
     ));
     t.push_str(&format!(
         "\n[time]\nt_end = {:e}    # t̄_end = {:e} s\n",
-        o.t_end,
-        o.t_end / wn
+        t_end,
+        t_end / wn
     ));
     Ok(t)
+}
+
+/// The `--emit-config` options a free-decay config refuses: a free-decay record fixes the
+/// spring (`α`), the initial state and the time scale, so `--mass`, `--stiffness`, `--cubic`,
+/// `--x0` and `--v0` do not apply (checked before any fit runs).
+///
+/// # Errors
+/// [`IdentifyError::NotForDecay`] naming the first such option given.
+pub fn refuse_for_decay(o: &EmitOptions) -> Result<(), IdentifyError> {
+    let given = [
+        ("--mass", o.mass.is_some()),
+        ("--stiffness", o.stiffness.is_some()),
+        ("--cubic", o.alpha != 0.0),
+        ("--x0", o.x0 != 0.0),
+        ("--v0", o.v0 != 0.0),
+    ];
+    match given.iter().find(|(_, g)| *g) {
+        Some(&(option, _)) => Err(IdentifyError::NotForDecay { option }),
+        None => Ok(()),
+    }
+}
+
+/// The TOML text of the `oham simulate` / `oham fit` config of a free-decay fit: the
+/// identified case of eqs. (29)–(30) itself (the `paper` law; `x` in metres, so `α` is in
+/// 1/m² and `β`, `f0`, `A`, `v0` in m), with `ω_n` — identified or given — printed beside it.
+/// `t_end` defaults to the record's length `ω_n (t_last − t_0)`.
+///
+/// # Errors
+/// As [`refuse_for_decay`]; [`IdentifyError::EmitValue`] for a bad `t_end`.
+pub fn emit_decay(
+    result: &crate::decay::DecayResult,
+    o: &EmitOptions,
+) -> Result<String, IdentifyError> {
+    refuse_for_decay(o)?;
+    let (fit, t) = (&result.fit, &result.record.t);
+    let wn = fit.params.omega_n;
+    let seconds = match (t.first(), t.last()) {
+        (Some(a), Some(b)) => b - a,
+        _ => f64::NAN,
+    };
+    let t_end = checked_t_end(o, wn * seconds)?;
+    let identified = fit.estimates.iter().any(|e| e.name == "omega_n");
+    let (case, p) = (fit.params.case, fit.params.case.params());
+    let mut s = format!(
+        "# Emitted by `oham identify --emit-config` from the free-decay fit of {}.\n\
+         # Eq. (29) as identified: t = ω_n t̄ with ω_n = {wn} rad/s ({}); x in metres, so\n\
+         # α is in 1/m², β, f0 and A in m, and v0 = ẋ(0)/ω_n in m.\n\
+         [model]\nlaw = \"paper\"\n",
+        result.record.path.display(),
+        if identified { "identified" } else { "given" },
+    );
+    s.push_str(&format!("c = {:e}\n", p.c()));
+    s.push_str(&format!(
+        "mu = {:e}    # μ̄ = {:e} 1/s\n",
+        p.mu(),
+        p.mu() * wn
+    ));
+    s.push_str(&format!("alpha = {:e}\n", p.alpha()));
+    s.push_str(&format!("beta = {:e}\n", p.beta()));
+    s.push_str(&format!("f0 = {:e}\n", p.f0()));
+    s.push_str(&format!("A = {:e}    # m\n", case.a()));
+    s.push_str(&format!(
+        "v0 = {:e}    # ẋ(0) = {:e} m/s\n",
+        case.v0(),
+        case.v0() * wn
+    ));
+    s.push_str(&format!(
+        "\n[time]\nt_end = {t_end:e}    # t̄_end = {:e} s\n",
+        t_end / wn
+    ));
+    Ok(s)
 }

@@ -197,6 +197,12 @@ pub enum IdentifyError {
         /// Why.
         reason: &'static str,
     },
+    /// An `--emit-config` input that this config needs was not given.
+    #[error("--emit-config: {option} is required for a rig config")]
+    EmitMissing {
+        /// The option.
+        option: &'static str,
+    },
     /// An `--emit-config` input is out of range.
     #[error("--emit-config: {field} = {value}: {rule}")]
     EmitValue {

@@ -5,7 +5,7 @@
 use crate::config::{Config, FieldSpec};
 use crate::data::{Measurement, read_measurement};
 use crate::decay::{DecayConfig, DecayResult, identify_decay, is_decay_config};
-use crate::emit::{EmitOptions, emit_config};
+use crate::emit::{EmitOptions, emit_config, emit_decay, refuse_for_decay};
 use crate::error::IdentifyError;
 use crate::field::{FieldFit, FieldPoint, fit_field};
 use crate::fit::{FitSettings, LawFit, fit_law};
@@ -170,10 +170,12 @@ pub fn identify_config(config: &Config, opts: &IdentifyOptions) -> Result<Outcom
 }
 
 /// [`identify`] on a parsed free-decay config: `opts.settings.lm` replaces the config's
-/// Levenberg–Marquardt settings; `--law` and `--emit-config` do not apply.
+/// Levenberg–Marquardt settings; `--law` does not apply; `--emit-config` writes the first
+/// record's identified case ([`emit_decay`]; `--current` and `--emit-law` do not apply).
 ///
 /// # Errors
-/// [`IdentifyError::NotForDecay`] for those options, else as [`identify_decay`].
+/// [`IdentifyError::NotForDecay`] for those options, else as [`identify_decay`] and
+/// [`emit_decay`].
 pub fn identify_decay_config(
     config: &DecayConfig,
     opts: &IdentifyOptions,
@@ -181,10 +183,18 @@ pub fn identify_decay_config(
     if opts.laws.is_some() {
         return Err(IdentifyError::NotForDecay { option: "--law" });
     }
-    if opts.emit.is_some() {
-        return Err(IdentifyError::NotForDecay {
-            option: "--emit-config",
-        });
+    if let Some(req) = &opts.emit {
+        if req.current.is_some() {
+            return Err(IdentifyError::NotForDecay {
+                option: "--current",
+            });
+        }
+        if req.law.is_some() {
+            return Err(IdentifyError::NotForDecay {
+                option: "--emit-law",
+            });
+        }
+        refuse_for_decay(&req.options)?;
     }
     let mut config = config.clone();
     config.settings.lm = opts.settings.lm;
@@ -202,11 +212,16 @@ pub fn identify_decay_config(
             figures.push((name, svg));
         }
     }
+    // The first record's case, as for a rig config without `--current`.
+    let emitted = match (&opts.emit, decay.first()) {
+        (Some(req), Some(first)) => Some(emit_decay(first, &req.options)?),
+        _ => None,
+    };
     Ok(Outcome {
         markdown: markdown(&report),
         report,
         figures,
-        emitted: None,
+        emitted,
         measurements: Vec::new(),
         fits: Vec::new(),
         decay,

@@ -11,12 +11,12 @@ use oham::model::{DamperLaw, Scaling, sgn};
 #[test]
 fn emitted_config_is_accepted_and_gives_the_identified_damper_force() {
     let opts = EmitOptions {
-        mass: 12.0,
-        stiffness: 3e4,
+        mass: Some(12.0),
+        stiffness: Some(3e4),
         alpha: 50.0,
         x0: 0.01,
         v0: 0.0,
-        t_end: 20.0,
+        t_end: Some(20.0),
     };
     let cases = [
         (
@@ -52,14 +52,17 @@ fn emitted_config_is_accepted_and_gives_the_identified_damper_force() {
         let cfg = Config::from_toml(&text, "emitted").unwrap_or_else(|e| panic!("{e}\n{text}"));
         let p = cfg.case.params();
         let identified = spec.params(&fit.theta, &fit.lin).unwrap().unwrap();
-        let wn = Scaling::new(opts.mass, opts.stiffness).unwrap().omega_n();
+        let wn = Scaling::new(opts.mass.unwrap(), opts.stiffness.unwrap())
+            .unwrap()
+            .omega_n();
         let y = memory_state(&m.t, &m.v, identified.mu());
         // F_d (SI) = k · F_d(dimensionless) at x' = ẋ/ω_n, y = ȳ/ω_n, x'' = ẍ/ω_n².
         for i in (m.scored_from..m.t.len()).step_by(37) {
             let (v, a) = (m.v[i], m.a[i]);
             let yi = if spec.memory { y[i] } else { 0.0 };
             let si = identified.damper_force(a, v, yi, sgn(v));
-            let dl = opts.stiffness * p.damper_force(a / (wn * wn), v / wn, yi / wn, sgn(v));
+            let dl =
+                opts.stiffness.unwrap() * p.damper_force(a / (wn * wn), v / wn, yi / wn, sgn(v));
             assert!(
                 (si - dl).abs() <= 1e-9 * (1.0 + si.abs()),
                 "{}: {si} vs {dl}",
@@ -76,12 +79,12 @@ fn laws_with_an_internal_state_cannot_be_emitted() {
     let m = standard_record(&spec, &[5e5, 300.0, 2000.0], &[10.0]).unwrap();
     let fit = fit_law(&m, &spec, &FitSettings::default()).unwrap();
     let opts = EmitOptions {
-        mass: 1.0,
-        stiffness: 1.0,
+        mass: Some(1.0),
+        stiffness: Some(1.0),
         alpha: 0.0,
         x0: 0.0,
         v0: 0.0,
-        t_end: 1.0,
+        t_end: Some(1.0),
     };
     assert!(matches!(
         emit_config(&fit, &opts, "test"),
