@@ -245,14 +245,17 @@ impl Config {
         // Units.
         let mut units = Units::default();
         for (q, name) in d.units.iter().flatten() {
-            let si = unit_value(q, name.get_ref()).ok_or_else(|| {
-                ctx.err(
-                    name.span(),
-                    &format!("data.units.{q}"),
-                    name.get_ref(),
-                    "unknown unit (t: s, ms; x: m, mm; v: m/s, mm/s; F: N, kN)",
-                )
-            })?;
+            let rig_quantity = matches!(q.as_str(), "t" | "x" | "v" | "F");
+            let si = unit_value(q, name.get_ref())
+                .filter(|_| rig_quantity)
+                .ok_or_else(|| {
+                    ctx.err(
+                        name.span(),
+                        &format!("data.units.{q}"),
+                        name.get_ref(),
+                        "unknown unit (t: s, ms; x: m, mm; v: m/s, mm/s; F: N, kN)",
+                    )
+                })?;
             let u = Unit {
                 name: name.get_ref().clone(),
                 si,
@@ -262,7 +265,7 @@ impl Config {
                 "x" => units.x = u,
                 "v" => units.v = u,
                 "F" => units.f = u,
-                _ => unreachable!("unit_value knows only t, x, v, F"),
+                _ => unreachable!("rig_quantity admits only t, x, v, F"),
             }
         }
         // Skip.

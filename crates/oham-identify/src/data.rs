@@ -69,12 +69,14 @@ impl Default for Units {
     }
 }
 
-/// The known units of a quantity (`t`, `x`, `v`, `F`): `Some(SI value)` or `None`.
+/// The known units of a quantity (`t`, `x`, `v`, `F`, and an acceleration `a`): `Some(SI
+/// value)` or `None`. `g` is the standard gravity 9.806 65 m/s² (CGPM 1901).
 pub fn unit_value(quantity: &str, name: &str) -> Option<f64> {
     match (quantity, name) {
-        ("t", "s") | ("x", "m") | ("v", "m/s") | ("F", "N") => Some(1.0),
-        ("t", "ms") | ("x", "mm") | ("v", "mm/s") => Some(1e-3),
+        ("t", "s") | ("x", "m") | ("v", "m/s") | ("F", "N") | ("a", "m/s^2") => Some(1.0),
+        ("t", "ms") | ("x", "mm") | ("v", "mm/s") | ("a", "mm/s^2") => Some(1e-3),
         ("F", "kN") => Some(1e3),
+        ("a", "g") => Some(9.806_65),
         _ => None,
     }
 }

@@ -182,6 +182,21 @@ fn an_unknown_unit_names_line_and_column() {
     }
 }
 
+/// Units of quantities a rig file does not hold (an acceleration, which the forcing records
+/// read) are errors naming the key, not accepted nor a panic.
+#[test]
+fn a_unit_of_a_quantity_rig_files_lack_is_an_error() {
+    for (q, unit) in [("a", "g"), ("a", "m/s^2"), ("y", "m")] {
+        let bad = GOOD.replace("F = \"N\" }", &format!("F = \"N\", {q} = \"{unit}\" }}"));
+        match Config::from_toml(&config_dir(), &bad) {
+            Err(IdentifyError::ConfigValue { field, .. }) => {
+                assert_eq!(field, format!("data.units.{q}"));
+            }
+            other => panic!("{q} = {unit}: {other:?}"),
+        }
+    }
+}
+
 #[test]
 fn config_errors_name_line_and_column() {
     let bad = GOOD.replace("skip_cycles = 1", "skip_cycles = 1\ncolour = 3");

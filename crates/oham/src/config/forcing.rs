@@ -3,7 +3,8 @@
 //! ```toml
 //! [forcing]
 //! kind = "harmonic"      # or "harmonics" (amplitudes, frequencies, phases = [...]),
-//!                        # "force-record", "ground-acceleration" (times, values = [...])
+//!                        # "force-record", "ground-acceleration" (times, values = [...],
+//!                        # or file = "record.csv": columns t, value)
 //! amplitude = 0.5        # F, in (29)'s scaling ([dimensional] configs: newtons)
 //! frequency = 1.3        # Ω, in (29)'s time ([dimensional] configs: hertz)
 //! phase = 0.0            # radians (default 0)
@@ -13,10 +14,20 @@
 //! (29)'s scaling (the friction force is `kβ`, the offset `k f0`), a frequency `f` in hertz
 //! is `Ω = 2π f / ω_n` (`t = ω_n t̄`), record times in seconds are `ω_n t̄`, and a ground
 //! acceleration `ā_g` in m/s² is `ā_g/ω_n²` (acting as `−m a_g` with the structural mass
-//! `m = 1` of (29)'s scaling). Record files are not read yet: give `times` and `values`.
+//! `m = 1` of (29)'s scaling).
+//!
+//! A record is given inline (`times`, `values`) or as a file (`file`, relative to the config
+//! file's directory): two columns `t, value`, comma- or whitespace-separated, an optional
+//! header line and `#` comments, read by the rig files' reader (every bad field an error naming
+//! the file, line and column; time strictly increasing). A `[dimensional]` config may give
+//! `units = { t = "s" | "ms", value = ... }` — a force in `"N"` or `"kN"`, a ground
+//! acceleration in `"m/s^2"`, `"mm/s^2"` or `"g"` (9.806 65 m/s²) — defaults s, N, m/s².
 
+use oham_identify::data::{parse_table, unit_value};
 use oham_model::{Dimensional, Forcing, Harmonic};
 use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::Path;
 
 use crate::error::Error;
 
@@ -34,6 +45,7 @@ pub(crate) struct RawForcing {
     times: Option<Vec<f64>>,
     values: Option<Vec<f64>>,
     file: Option<String>,
+    units: Option<BTreeMap<String, String>>,
 }
 
 /// A validated `[forcing]` table: the forcing in (29)'s scaling and how it was given.
@@ -70,10 +82,12 @@ fn unused<T>(v: &Option<T>, field: &str, kind: &str) -> Result<(), Error> {
     }
 }
 
-/// Validate a `[forcing]` table (scaled by `dim` for a `[dimensional]` config).
+/// Validate a `[forcing]` table (scaled by `dim` for a `[dimensional]` config; a record
+/// `file` relative to `base`).
 pub(crate) fn forcing_config(
     raw: RawForcing,
     dim: Option<&Dimensional>,
+    base: &Path,
 ) -> Result<ForcingConfig, Error> {
     let kind = raw.kind.as_str();
     let omega_n = dim.map_or(1.0, |d| d.scaling().omega_n());
@@ -82,15 +96,10 @@ pub(crate) fn forcing_config(
     let model = |field: &str, e: oham_model::ModelError| {
         Error::invalid(format!("forcing.{field}"), &e, "is rejected by the model")
     };
-    if let Some(f) = &raw.file {
-        return Err(Error::invalid(
-            "forcing.file",
-            f,
-            "record files are not read yet: give times = [...] and values = [...]",
-        ));
-    }
     let (forcing, given) = match kind {
         "harmonic" | "harmonics" => {
+            unused(&raw.file, "forcing.file", kind)?;
+            unused(&raw.units, "forcing.units", kind)?;
             unused(&raw.times, "forcing.times", kind)?;
             unused(&raw.values, "forcing.values", kind)?;
             let given: Vec<Harmonic> = if kind == "harmonic" {
@@ -156,14 +165,24 @@ pub(crate) fn forcing_config(
             ] {
                 unused(v, f, kind)?;
             }
-            let t = required(raw.times, "forcing.times", kind)?;
-            let v = required(raw.values, "forcing.values", kind)?;
-            let t: Vec<f64> = t.iter().map(|t| t * omega_n).collect();
+            let (t, v) = match raw.file {
+                Some(file) => {
+                    unused(&raw.times, "forcing.times", kind)?;
+                    unused(&raw.values, "forcing.values", kind)?;
+                    read_record(&base.join(file))?
+                }
+                None => (
+                    required(raw.times, "forcing.times", kind)?,
+                    required(raw.values, "forcing.values", kind)?,
+                ),
+            };
+            let (t_si, v_si) = record_units(raw.units.as_ref(), kind, dim.is_some())?;
+            let t: Vec<f64> = t.iter().map(|t| t * t_si * omega_n).collect();
             let forcing = if kind == "force-record" {
-                let v: Vec<f64> = v.iter().map(|v| v * force_scale).collect();
+                let v: Vec<f64> = v.iter().map(|v| v * v_si * force_scale).collect();
                 Forcing::force_record(&t, &v)
             } else {
-                let v: Vec<f64> = v.iter().map(|v| v / (omega_n * omega_n)).collect();
+                let v: Vec<f64> = v.iter().map(|v| v * v_si / (omega_n * omega_n)).collect();
                 Forcing::ground_acceleration(&t, &v, 1.0)
             }
             .map_err(|e| model("times/values", e))?;
@@ -182,6 +201,93 @@ pub(crate) fn forcing_config(
         kind: kind.to_string(),
         given,
     })
+}
+
+/// The two columns `t, value` of a record file.
+fn read_record(path: &Path) -> Result<(Vec<f64>, Vec<f64>), Error> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Read {
+        path: shown.clone(),
+        message: e.to_string(),
+    })?;
+    let parse = |message: String| Error::Parse {
+        path: shown.clone(),
+        message,
+    };
+    let rows = parse_table(path, &text).map_err(|e| parse(format!("forcing.file: {e}")))?;
+    let mut t = Vec::with_capacity(rows.len());
+    let mut v = Vec::with_capacity(rows.len());
+    for (line, fields) in &rows {
+        if fields.len() != 2 {
+            return Err(parse(format!(
+                "forcing.file: line {line}: {} columns: a record has two, t and value",
+                fields.len()
+            )));
+        }
+        if let Some(&prev) = t.last()
+            && fields[0] <= prev
+        {
+            return Err(parse(format!(
+                "forcing.file: line {line}, column 1: time {} does not increase (previous {prev})",
+                fields[0]
+            )));
+        }
+        t.push(fields[0]);
+        v.push(fields[1]);
+    }
+    if t.len() < 2 {
+        return Err(parse(format!(
+            "forcing.file: {} samples: a record needs at least two",
+            t.len()
+        )));
+    }
+    Ok((t, v))
+}
+
+/// The SI values of a record's time and value units (`forcing.units`; a `[dimensional]`
+/// config only).
+fn record_units(
+    units: Option<&BTreeMap<String, String>>,
+    kind: &str,
+    dimensional: bool,
+) -> Result<(f64, f64), Error> {
+    let Some(units) = units else {
+        return Ok((1.0, 1.0));
+    };
+    if !dimensional {
+        return Err(Error::invalid(
+            "forcing.units",
+            "given",
+            "needs a [dimensional] config (a [model] config's record is in (29)'s scaling)",
+        ));
+    }
+    let (quantity, known) = if kind == "force-record" {
+        ("F", "N, kN")
+    } else {
+        ("a", "m/s^2, mm/s^2, g")
+    };
+    let (mut t_si, mut v_si) = (1.0, 1.0);
+    for (key, name) in units {
+        let (q, slot, list) = match key.as_str() {
+            "t" => ("t", &mut t_si, "s, ms"),
+            "value" => (quantity, &mut v_si, known),
+            other => {
+                return Err(Error::invalid(
+                    format!("forcing.units.{other}"),
+                    name,
+                    "unknown key (t, value)",
+                ));
+            }
+        };
+        *slot = unit_value(q, name).ok_or_else(|| {
+            Error::invalid(
+                format!("forcing.units.{key}"),
+                name,
+                &format!("unknown unit (one of {list})"),
+            )
+        })?;
+    }
+    Ok((t_si, v_si))
 }
 
 #[cfg(test)]
@@ -271,22 +377,106 @@ mod tests {
 
     #[test]
     fn example_configs_parse() {
-        for (name, text) in [
-            (
-                "forced_stick_slip",
-                include_str!("../../examples/forced_stick_slip.toml"),
-            ),
-            (
-                "forced_stiff_cubic",
-                include_str!("../../examples/forced_stiff_cubic.toml"),
-            ),
-            (
-                "forced_ground_record",
-                include_str!("../../examples/forced_ground_record.toml"),
-            ),
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+        for name in [
+            "forced_stick_slip",
+            "forced_stiff_cubic",
+            "forced_ground_record",
         ] {
-            let cfg = Config::from_toml(text, name).unwrap();
+            let cfg = Config::load(&dir.join(format!("{name}.toml"))).unwrap();
             assert!(cfg.forcing.is_some(), "{name}");
+        }
+    }
+
+    /// A scratch directory of this test's own.
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("oham-forcing-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    const DIM: &str = "[dimensional]\nm = 2.0\nc_bar = 0.0\nmu_bar = 1.0\nk = 8.0\nalpha = 0.0\nbeta = 0.1\nf0 = 0.0\nA = 0.0\nv0_bar = 0.0\n[time]\nt_end = 5.0\n";
+
+    /// A record file (header, comments, odd spacing, units) is the inline record in other
+    /// units: the same forcing at every time, to rounding of the unit conversion.
+    #[test]
+    fn a_record_file_is_the_inline_record_in_its_units() {
+        let d = scratch("file");
+        std::fs::write(
+            d.join("rec 1.csv"),
+            "# a rig log\ntime [ms],  a [g]\n0, 0.0\n250,0.5  # mid\n\n500 , -0.25\n1000, 0.1\n",
+        )
+        .unwrap();
+        let inline = Config::from_toml(
+            &format!("{DIM}[forcing]\nkind = \"ground-acceleration\"\ntimes = [0.0, 0.25, 0.5, 1.0]\nvalues = [0.0, 4.903325, -2.4516625, 0.980665]\n"),
+            "inline",
+        )
+        .unwrap();
+        let filed = Config::from_toml_in(
+            &format!("{DIM}[forcing]\nkind = \"ground-acceleration\"\nfile = \"rec 1.csv\"\nunits = {{ t = \"ms\", value = \"g\" }}\n"),
+            "filed",
+            &d,
+        )
+        .unwrap();
+        let (a, b) = (
+            inline.forcing.unwrap().forcing,
+            filed.forcing.unwrap().forcing,
+        );
+        // ω_n = 2: the record spans (29)'s time [0, 2].
+        for i in 0..=40 {
+            let t = 0.05 * f64::from(i);
+            let (fa, fb) = (a.eval(t), b.eval(t));
+            assert!(
+                (fa - fb).abs() <= 4.0 * f64::EPSILON * fa.abs().max(1.0),
+                "{t}: {fa} vs {fb}"
+            );
+        }
+    }
+
+    #[test]
+    fn bad_record_files_name_file_line_and_column() {
+        let d = scratch("bad");
+        let check = |body: &str, units: &str, expect: &[&str]| {
+            std::fs::write(d.join("r.csv"), body).unwrap();
+            let text =
+                format!("{DIM}[forcing]\nkind = \"force-record\"\nfile = \"r.csv\"\n{units}");
+            let e = Config::from_toml_in(&text, "c", &d).unwrap_err();
+            let m = e.to_string();
+            assert!(e.is_input(), "{m}");
+            for w in expect {
+                assert!(m.contains(w), "{m} lacks {w}");
+            }
+        };
+        check("0, 1\n1, abc\n", "", &["r.csv", "2", "abc"]);
+        check("0, 1\n1, NaN\n", "", &["r.csv", "2"]);
+        check("0, 1\n1, 2\n1, 3\n", "", &["line 3", "does not increase"]);
+        check("0, 1, 2\n1, 2, 3\n", "", &["line 1", "3 columns"]);
+        check("0, 1\n", "", &["1 samples"]);
+        check(
+            "0, 1\n1, 2\n",
+            "units = { value = \"g\" }\n",
+            &["forcing.units.value", "N, kN"],
+        );
+        check(
+            "0, 1\n1, 2\n",
+            "units = { x = \"m\" }\n",
+            &["forcing.units.x"],
+        );
+        check("0, 1\n1, 2\n", "times = [0.0, 1.0]\n", &["forcing.times"]);
+        // A missing file is a read error naming it.
+        let text = format!("{DIM}[forcing]\nkind = \"force-record\"\nfile = \"none.csv\"\n");
+        let e = Config::from_toml_in(&text, "c", &d).unwrap_err();
+        assert!(
+            matches!(e, Error::Read { .. }) && e.to_string().contains("none.csv"),
+            "{e}"
+        );
+        // Units need physical units to convert from.
+        let text = format!(
+            "{MODEL}[forcing]\nkind = \"force-record\"\ntimes = [0.0, 1.0]\nvalues = [1.0, 2.0]\nunits = {{ t = \"s\" }}\n"
+        );
+        match Config::from_toml(&text, "c") {
+            Err(Error::Invalid { field, .. }) => assert_eq!(field, "forcing.units"),
+            other => panic!("{other:?}"),
         }
     }
 }

@@ -105,15 +105,28 @@ impl Config {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Self::from_toml(&text, &path.display().to_string())
+        let base = path.parent().unwrap_or(Path::new(""));
+        Self::from_toml_in(&text, &path.display().to_string(), base)
     }
 
-    /// Parse and validate a configuration; `origin` names it in messages.
+    /// Parse and validate a configuration whose files (a forcing record's `file`) are
+    /// relative to the current directory; `origin` names it in messages.
     ///
     /// # Errors
-    /// [`Error::Parse`] for invalid TOML, unknown keys, missing keys or wrong types;
-    /// [`Error::Invalid`] naming the field, the value and the rule for a value out of range.
+    /// As [`Config::from_toml_in`].
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, Error> {
+        Self::from_toml_in(text, origin, Path::new(""))
+    }
+
+    /// Parse and validate a configuration whose files are relative to `base`; `origin` names
+    /// it in messages.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] for invalid TOML, unknown keys, missing keys or wrong types, and a
+    /// record file's bad field (file, line, column); [`Error::Read`] for a record file that
+    /// cannot be read; [`Error::Invalid`] naming the field, the value and the rule for a value
+    /// out of range.
+    pub fn from_toml_in(text: &str, origin: &str, base: &Path) -> Result<Self, Error> {
         let raw: Raw = toml::from_str(text).map_err(|e| Error::Parse {
             path: origin.to_string(),
             message: one_line(&e.to_string()),
@@ -181,7 +194,7 @@ impl Config {
         }
         let forcing = raw
             .forcing
-            .map(|f| forcing_config(f, dimensional.as_ref()))
+            .map(|f| forcing_config(f, dimensional.as_ref(), base))
             .transpose()?;
         Ok(Self {
             case,
