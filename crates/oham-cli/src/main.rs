@@ -88,6 +88,14 @@ enum Command {
         /// Write the JSON here (otherwise to standard output).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Draw the response curve into this SVG (amplitude, phase, stuck fraction and peak
+        /// force against Ω; stable and unstable parts; turning points).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// W1,W2,…: also draw the steady force–displacement and force–velocity loops at these
+        /// frequencies into `<plot>_loops.svg` (needs --plot).
+        #[arg(long, requires = "plot", value_delimiter = ',')]
+        loops: Vec<f64>,
         /// No progress bar on standard error.
         #[arg(long)]
         quiet: bool,
@@ -357,6 +365,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             config,
             omega,
             out,
+            plot,
+            loops,
             quiet,
         } => {
             let cfg = Config::load(&config)?;
@@ -409,6 +419,23 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 }
                 None => print!("{text}"),
             }
+            if let Some(path) = &plot {
+                oham::plot::response(path, &rep.points, &title(&cfg))?;
+                eprintln!("response: drew {}", path.display());
+                if !loops.is_empty() {
+                    let steady = loops
+                        .iter()
+                        .map(|&w| oham::response::steady_loop(&cfg, w, 600))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    let stem = path.file_stem().map_or_else(
+                        || "response".to_string(),
+                        |s| s.to_string_lossy().into_owned(),
+                    );
+                    let lp = path.with_file_name(format!("{stem}_loops.svg"));
+                    oham::plot::loops(&lp, &steady, &title(&cfg))?;
+                    eprintln!("response: drew {}", lp.display());
+                }
+            }
             Ok(())
         }
         Command::Simulate {
@@ -436,7 +463,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 None => print!("{text}"),
             }
             if let Some(path) = &plot {
-                oham::plot::simulation(path, &sim, cfg.case.params(), &title(&cfg))?;
+                let none = oham::model::Forcing::default();
+                let forcing = cfg.forcing.as_ref().map_or(&none, |f| &f.forcing);
+                oham::plot::simulation(path, &sim, cfg.case.params(), forcing, &title(&cfg))?;
             }
             Ok(())
         }

@@ -34,8 +34,31 @@ fn response_writes_the_curve_as_json() {
         "0.5:1.0:8",
         "--out",
         out.to_str().unwrap(),
+        "--plot",
+        tmp("response.svg").to_str().unwrap(),
+        "--loops",
+        "0.6,0.9",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let curve = std::fs::read_to_string(tmp("response.svg")).unwrap();
+    assert!(
+        curve.contains("<svg") && curve.contains("stable") && curve.contains("peak damper force")
+    );
+    let loops = std::fs::read_to_string(tmp("response_loops.svg")).unwrap();
+    assert!(
+        loops.contains("Ω = 0.6") && loops.contains("Ω = 0.9"),
+        "{loops}"
+    );
+    // --loops needs --plot: bad input.
+    let o = oham(&[
+        "response",
+        &example("forced_stick_slip.toml"),
+        "--omega",
+        "0.5:1.0:8",
+        "--loops",
+        "0.6",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let pts = v["points"].as_array().unwrap();

@@ -2,7 +2,7 @@
 
 use std::f64::consts::PI;
 
-use oham_model::{DamperLaw, Forcing, Mode, Params, State};
+use oham_model::{Forcing, Mode, Params, State, system};
 use oham_reference::{Dop853, Problem, Solution};
 
 use crate::error::ForcedError;
@@ -147,12 +147,7 @@ impl ForcedSystem {
             hi = hi.max(st.x);
             re += st.x * (omega * t).cos();
             im -= st.x * (omega * t).sin();
-            let mode = sol.mode_at(t).unwrap_or(Mode::Stick);
-            let force = if mode == Mode::Stick && st.v == 0.0 {
-                forcing.eval(t) - p.restoring(st.x)
-            } else {
-                2.0 * p.c() * st.y + p.dissipative_force(st.v, mode.sign())
-            };
+            let force = system::resisting_force(p, &forcing, t, &st);
             peak = peak.max(force.abs());
         }
         for e in sol.events() {

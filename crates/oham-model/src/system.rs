@@ -96,6 +96,21 @@ pub fn net_force<L: DamperLaw + ?Sized>(p: &L, forcing: &Forcing, t: f64, x: f64
     }
 }
 
+/// The damper's resisting force on the mass at a sample `(t, s)` — memory, viscous and
+/// friction, `2c y + c0 v + φ(|v|) sgn v` — the ordinate of the force–velocity and
+/// force–displacement loops. Moving (`v ≠ 0`) it is the law's; at rest it is the memory plus
+/// the friction that holds the mass, `−F_net` ([`net_force`]) clamped to `±φ(0)` (Filippov):
+/// while stuck, `F(t) − g(x)`, the load friction balances.
+pub fn resisting_force<L: DamperLaw + ?Sized>(p: &L, forcing: &Forcing, t: f64, s: &State) -> f64 {
+    let memory = 2.0 * p.c() * s.y;
+    if s.v != 0.0 {
+        memory + p.dissipative_force(s.v, s.v.signum())
+    } else {
+        let level = p.yield_force();
+        memory + (-net_force(p, forcing, t, s.x, s.y)).clamp(-level, level)
+    }
+}
+
 /// The stick test under forcing: at `v = 0` and time `t` the mass sticks while
 /// `|g(x) + 2c y − F(t)| ≤ φ(0)`, otherwise it slips in the direction `−sgn F_net`. With no
 /// forcing this is [`mode_at_rest`] itself.

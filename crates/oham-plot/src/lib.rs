@@ -59,8 +59,9 @@ pub fn range(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// One curve of a panel: points `(xs[i], ys[i])`, a colour, a stroke width and an optional
-/// legend label (a legend is drawn when any curve of the panel has one).
+/// One curve of a panel: points `(xs[i], ys[i])`, a colour, a stroke width, an optional
+/// legend label (a legend is drawn when any curve of the panel has one), drawn as a line or
+/// as markers (circles of radius `width + 2`).
 #[derive(Debug, Clone)]
 pub struct Curve<'a> {
     /// Abscissae.
@@ -73,6 +74,8 @@ pub struct Curve<'a> {
     pub width: u32,
     /// Legend label.
     pub label: Option<String>,
+    /// Markers at the points instead of a line.
+    pub markers: bool,
 }
 
 impl<'a> Curve<'a> {
@@ -84,6 +87,7 @@ impl<'a> Curve<'a> {
             color: BLACK,
             width: 2,
             label: None,
+            markers: false,
         }
     }
 
@@ -93,6 +97,15 @@ impl<'a> Curve<'a> {
         Self {
             color,
             width,
+            ..self
+        }
+    }
+
+    /// The same points drawn as markers.
+    #[must_use]
+    pub fn as_markers(self) -> Self {
+        Self {
+            markers: true,
             ..self
         }
     }
@@ -137,12 +150,14 @@ pub fn line_panel(
         .map_err(|x| e(&x))?;
     for c in curves {
         let color = c.color;
-        let series = chart
-            .draw_series(LineSeries::new(
-                c.xs.iter().copied().zip(c.ys.iter().copied()),
-                color.stroke_width(c.width),
-            ))
-            .map_err(|x| e(&x))?;
+        let points = c.xs.iter().copied().zip(c.ys.iter().copied());
+        let series = if c.markers {
+            let r = c.width + 2;
+            chart.draw_series(points.map(|p| Circle::new(p, r, color.filled())))
+        } else {
+            chart.draw_series(LineSeries::new(points, color.stroke_width(c.width)))
+        }
+        .map_err(|x| e(&x))?;
         if let Some(label) = &c.label {
             series
                 .label(label.clone())

@@ -2,14 +2,18 @@
 //!
 //! [`simulation`]: x(t), the phase portrait (x, x') and the damper force
 //! `2c·y + c0·x' + φ(|x'|)·sgn(x')` of the law (`2c·y + β·sgn(x')` for the paper's) against x'
-//! and against x (the holding force `−g(x)` while stuck, where friction balances the load) — the force–velocity and force–displacement loops
+//! and against x (while stuck, the load friction balances, `F(t) − g(x)`:
+//! [`oham_model::system::resisting_force`]) — the force–velocity and force–displacement loops
 //! of MR damper papers. [`fit`]: x(t) of the approximation over the reference (piece ends as
-//! thin lines, stuck pieces shaded), and `|x̄ − x_ref|` on a log scale.
+//! thin lines, stuck pieces shaded), and `|x̄ − x_ref|` on a log scale. [`response`]: the
+//! frequency response (amplitude, phase, stuck fraction, peak force against Ω; stable and
+//! unstable parts, turning points); [`loops`]: steady force–displacement and force–velocity
+//! loops at chosen frequencies.
 
 use crate::error::Error;
+use crate::response::{ResponsePoint, SteadyLoop};
 use crate::run::{FitReport, Simulation};
-use oham_model::DamperLaw;
-use oham_model::Params;
+use oham_model::{Forcing, Params, State, system};
 use oham_plot::{Curve, line_panel, range};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -34,25 +38,18 @@ fn panel(
     line_panel(area, caption, descs, &[Curve::new(xs, ys)]).map_err(|x| err(path)(&x.message))
 }
 
-/// The damper force at a sample, per the law: `2c·y + c0·v + φ(|v|)·sgn(v)` (`2c·y + β·sgn(v)`
-/// for the paper's law); at rest, the force friction must hold, clamped to the yield force
-/// `[−φ(0), φ(0)]` (Filippov: the holding force `−g(x)` less the memory part).
-pub fn damper_force(p: &Params, x: f64, v: f64, y: f64) -> f64 {
-    let memory = 2.0 * p.c() * y;
-    if v != 0.0 {
-        memory + p.dissipative_force(v, v.signum())
-    } else {
-        let friction = -(p.restoring(x) + memory);
-        let level = p.yield_force();
-        memory + friction.clamp(-level, level)
-    }
-}
-
-/// Four panels of a reference run: x(t), phase portrait, force–velocity, force–displacement.
+/// Four panels of a reference run under `forcing` ([`Forcing::default`]: none): x(t), phase
+/// portrait, force–velocity, force–displacement.
 ///
 /// # Errors
 /// [`Error::Write`] if the file cannot be written.
-pub fn simulation(path: &Path, sim: &Simulation, p: &Params, title: &str) -> Result<(), Error> {
+pub fn simulation(
+    path: &Path,
+    sim: &Simulation,
+    p: &Params,
+    forcing: &Forcing,
+    title: &str,
+) -> Result<(), Error> {
     let e = err(path);
     let root = SVGBackend::new(path, (1100, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
@@ -66,7 +63,10 @@ pub fn simulation(path: &Path, sim: &Simulation, p: &Params, title: &str) -> Res
         "2c·y + c0·x' + β·sgn(x')"
     };
     let force: Vec<f64> = (0..sim.t.len())
-        .map(|i| damper_force(p, sim.x[i], sim.v[i], sim.y[i]))
+        .map(|i| {
+            let s = State::new(sim.x[i], sim.v[i], sim.y[i]);
+            system::resisting_force(p, forcing, sim.t[i], &s)
+        })
         .collect();
     panel(&areas[0], "displacement", &sim.t, &sim.x, ("t", "x"), path)?;
     panel(
@@ -206,4 +206,172 @@ pub fn fit(path: &Path, rep: &FitReport, title: &str) -> Result<(), Error> {
         .map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))?;
     Ok(())
+}
+
+/// Runs of consecutive points with the same stability, each sharing its first point with the
+/// run before so that the curve is unbroken: `(stable, first index, last index)`.
+fn stability_runs(points: &[ResponsePoint]) -> Vec<(bool, usize, usize)> {
+    let mut runs: Vec<(bool, usize, usize)> = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        match runs.last_mut() {
+            Some(r) if r.0 == p.stable => r.2 = i,
+            Some(r) => {
+                let start = r.2;
+                runs.push((p.stable, start, i));
+            }
+            None => runs.push((p.stable, i, i)),
+        }
+    }
+    runs
+}
+
+/// The response curve: amplitude, phase, stuck fraction and peak damper force against Ω in
+/// arclength order, stable parts blue, unstable parts red, turning points marked.
+///
+/// # Errors
+/// [`Error::Write`] if the file cannot be written.
+pub fn response(path: &Path, points: &[ResponsePoint], title: &str) -> Result<(), Error> {
+    let e = err(path);
+    let root = SVGBackend::new(path, (1100, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let root = root.titled(title, ("sans-serif", 18)).map_err(|x| e(&x))?;
+    let areas = root.split_evenly((2, 2));
+    let omega: Vec<f64> = points.iter().map(|p| p.omega).collect();
+    let runs = stability_runs(points);
+    let (blue, red) = (RGBColor(31, 119, 180), RGBColor(214, 39, 40));
+    let turning: Vec<usize> = (0..points.len())
+        .filter(|&i| points[i].turning_point)
+        .collect();
+    let quantities: [(&str, &str, fn(&ResponsePoint) -> f64); 4] = [
+        ("amplitude", "amplitude", |p| p.amplitude),
+        ("phase behind the forcing", "phase [rad]", |p| p.phase),
+        ("fraction of the period stuck", "stuck fraction", |p| {
+            p.stuck_fraction
+        }),
+        ("peak damper force", "peak force", |p| p.peak_force),
+    ];
+    for (area, (caption, y_desc, f)) in areas.iter().zip(quantities) {
+        let ys: Vec<f64> = points.iter().map(f).collect();
+        let (tx, ty): (Vec<f64>, Vec<f64>) = turning.iter().map(|&i| (omega[i], ys[i])).unzip();
+        let mut curves = Vec::new();
+        let (mut said_stable, mut said_unstable) = (false, false);
+        for &(stable, a, b) in &runs {
+            let c = Curve::new(&omega[a..=b], &ys[a..=b]);
+            let c = if stable {
+                c.styled(blue, 2)
+            } else {
+                c.styled(red, 1)
+            };
+            let said = if stable {
+                &mut said_stable
+            } else {
+                &mut said_unstable
+            };
+            curves.push(if *said {
+                c
+            } else {
+                *said = true;
+                c.labelled(if stable { "stable" } else { "unstable" })
+            });
+        }
+        if !tx.is_empty() {
+            curves.push(
+                Curve::new(&tx, &ty)
+                    .styled(BLACK, 1)
+                    .as_markers()
+                    .labelled("turning point"),
+            );
+        }
+        line_panel(area, caption, ("Ω", y_desc), &curves).map_err(|x| e(&x.message))?;
+    }
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}
+
+/// Steady force–displacement and force–velocity loops, one colour per frequency.
+///
+/// # Errors
+/// [`Error::Write`] if the file cannot be written.
+pub fn loops(path: &Path, loops: &[SteadyLoop], title: &str) -> Result<(), Error> {
+    let e = err(path);
+    let root = SVGBackend::new(path, (1100, 460)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let root = root.titled(title, ("sans-serif", 18)).map_err(|x| e(&x))?;
+    let areas = root.split_evenly((1, 2));
+    let palette = [
+        RGBColor(31, 119, 180),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+        RGBColor(23, 190, 207),
+    ];
+    let label = |l: &SteadyLoop| match &l.note {
+        None if l.stable => format!("Ω = {}", l.omega),
+        None => format!("Ω = {} (unstable)", l.omega),
+        Some(n) => format!("Ω = {} ({n})", l.omega),
+    };
+    for (area, (caption, x_desc, xs)) in areas.iter().zip([
+        (
+            "damper force against displacement",
+            "x",
+            loops.iter().map(|l| l.x.as_slice()).collect::<Vec<_>>(),
+        ),
+        (
+            "damper force against velocity",
+            "x'",
+            loops.iter().map(|l| l.v.as_slice()).collect::<Vec<_>>(),
+        ),
+    ]) {
+        let curves: Vec<Curve<'_>> = loops
+            .iter()
+            .zip(xs)
+            .enumerate()
+            .map(|(i, (l, xs))| {
+                Curve::new(xs, &l.force)
+                    .styled(palette[i % palette.len()], 2)
+                    .labelled(label(l))
+            })
+            .collect();
+        line_panel(area, caption, (x_desc, "damper force"), &curves).map_err(|x| e(&x.message))?;
+    }
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pt(stable: bool) -> ResponsePoint {
+        ResponsePoint {
+            omega: 1.0,
+            amplitude: 1.0,
+            phase: 0.0,
+            stuck_fraction: 0.0,
+            peak_force: 0.0,
+            periodic: true,
+            stable,
+            multipliers: Vec::new(),
+            oham_error: None,
+            branch: 0,
+            turning_point: false,
+            note: None,
+        }
+    }
+
+    /// Runs cover every point, change exactly where the stability does, and join.
+    #[test]
+    fn stability_runs_join_and_cover() {
+        let pts: Vec<ResponsePoint> = [true, true, false, false, false, true]
+            .into_iter()
+            .map(pt)
+            .collect();
+        assert_eq!(
+            stability_runs(&pts),
+            vec![(true, 0, 1), (false, 1, 4), (true, 4, 5)]
+        );
+        assert!(stability_runs(&[]).is_empty());
+        assert_eq!(stability_runs(&pts[..1]), vec![(true, 0, 0)]);
+    }
 }

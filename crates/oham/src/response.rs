@@ -128,21 +128,12 @@ pub fn response(
     let start = State::new(cfg.case.a(), cfg.case.v0(), 0.0);
     let tr = settle(&sys, from, start, 400, 1e-8)?;
     if from == to || n == 1 {
-        let note = match tr.response {
-            Response::Periodic => None,
-            Response::Subharmonic { order } => Some(format!("subharmonic-{order}")),
-            Response::NotPeriodic => Some("not-periodic".to_string()),
-        };
-        let settings = ShootSettings {
-            tol: PERIODICITY_TOL,
-            ..ShootSettings::default()
-        };
-        let pt = match (note, shoot(&sys, from, tr.state, &settings)) {
-            (None, Ok(sh)) => point(&sys, from, sh.state, &sh.multipliers, sh.stable)?,
-            (note, _) => {
-                let mut p = point(&sys, from, tr.state, &[], false)?;
+        let pt = match steady_from(&sys, from, tr) {
+            Steady::Periodic(sh) => point(&sys, from, sh.state, &sh.multipliers, sh.stable)?,
+            Steady::Not { state, note } => {
+                let mut p = point(&sys, from, state, &[], false)?;
                 p.periodic = false;
-                p.note = note.or(Some("not-periodic".to_string()));
+                p.note = Some(note);
                 p
             }
         };
@@ -171,6 +162,108 @@ pub fn response(
     })
 }
 
+/// What the transient settled into at one frequency: a period-`T` state polished by
+/// shooting, or the last state with what it is (`"subharmonic-2"`, `"not-periodic"`).
+enum Steady {
+    Periodic(oham_forced::Shooting),
+    Not { state: State, note: String },
+}
+
+fn steady_from(sys: &ForcedSystem, omega: f64, tr: oham_forced::Transient) -> Steady {
+    let note = match tr.response {
+        Response::Periodic => None,
+        Response::Subharmonic { order } => Some(format!("subharmonic-{order}")),
+        Response::NotPeriodic => Some("not-periodic".to_string()),
+    };
+    let settings = ShootSettings {
+        tol: PERIODICITY_TOL,
+        ..ShootSettings::default()
+    };
+    match (note, shoot(sys, omega, tr.state, &settings)) {
+        (None, Ok(sh)) => Steady::Periodic(sh),
+        (note, _) => Steady::Not {
+            state: tr.state,
+            note: note.unwrap_or_else(|| "not-periodic".to_string()),
+        },
+    }
+}
+
+/// One steady period at a forcing frequency, sampled: the force–displacement and
+/// force–velocity loops.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SteadyLoop {
+    /// Forcing frequency `Ω`.
+    pub omega: f64,
+    /// `None` for a period-`T` steady state (shooting converged), else what the transient
+    /// settled into (the loop is then its last period).
+    pub note: Option<String>,
+    /// Every Floquet multiplier inside the unit circle (`false` when not periodic).
+    pub stable: bool,
+    /// Times over one period `[0, 2π/Ω]`.
+    pub t: Vec<f64>,
+    /// Displacement.
+    pub x: Vec<f64>,
+    /// Velocity.
+    pub v: Vec<f64>,
+    /// The damper's resisting force ([`oham_model::system::resisting_force`]).
+    pub force: Vec<f64>,
+}
+
+/// The steady period at `omega` reached from the config's initial state (as
+/// [`response`] with `FROM = TO`), sampled at `samples + 1` times.
+///
+/// # Errors
+/// [`Error::Invalid`] without a harmonic `[forcing]` table, for `omega` not finite and `> 0`
+/// or `samples < 2`; [`Error::Forced`] when a period solve fails.
+pub fn steady_loop(cfg: &Config, omega: f64, samples: usize) -> Result<SteadyLoop, Error> {
+    let sys = system(cfg)?;
+    if !(omega.is_finite() && omega > 0.0) || samples < 2 {
+        return Err(Error::invalid(
+            "--loops",
+            format!("{omega} ({samples} samples)"),
+            "needs a frequency finite and > 0 and at least 2 samples",
+        ));
+    }
+    let start = State::new(cfg.case.a(), cfg.case.v0(), 0.0);
+    let tr = settle(&sys, omega, start, 400, 1e-8)?;
+    let (state, note, stable) = match steady_from(&sys, omega, tr) {
+        Steady::Periodic(sh) => (sh.state, None, sh.stable),
+        Steady::Not { state, note } => (state, Some(note), false),
+    };
+    let sol = sys.solve_periods(omega, state, 1)?;
+    let forcing = sys.forcing(omega)?;
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let mut out = SteadyLoop {
+        omega,
+        note,
+        stable,
+        t: Vec::with_capacity(samples + 1),
+        x: Vec::with_capacity(samples + 1),
+        v: Vec::with_capacity(samples + 1),
+        force: Vec::with_capacity(samples + 1),
+    };
+    for k in 0..=samples {
+        let t = (period * k as f64 / samples as f64).min(sol.t_end());
+        let st = sol
+            .state_at(t)
+            .map_err(|source| oham_forced::ForcedError::Reference {
+                stage: "loop",
+                omega,
+                source,
+            })?;
+        out.t.push(t);
+        out.x.push(st.x);
+        out.v.push(st.v);
+        out.force.push(oham_model::system::resisting_force(
+            cfg.case.params(),
+            &forcing,
+            t,
+            &st,
+        ));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -190,6 +283,52 @@ mod tests {
         assert!(curve.points.len() >= 10);
         assert!(curve.points.windows(2).all(|w| w[1].omega > w[0].omega));
         assert!((curve.points[0].amplitude - p.amplitude).abs() <= 1e-8);
+    }
+
+    /// The loop is one steady period: it closes to shooting's tolerance, its amplitude is the
+    /// response point's (to the sampling: the extremes lie between samples), it sticks where
+    /// the point says, and while stuck the damper force is the load `F(t) − g(x)`.
+    #[test]
+    fn a_steady_loop_is_one_closed_period() {
+        use oham_model::DamperLaw;
+        let cfg = Config::from_toml(CFG, "t").unwrap();
+        let w = 0.5;
+        let lp = steady_loop(&cfg, w, 600).unwrap();
+        let pt = &response(&cfg, w, w, 1, &mut |_, _| {}).unwrap().points[0];
+        assert!(lp.note.is_none() && lp.stable);
+        let n = lp.x.len() - 1;
+        assert_eq!(n, 600);
+        let close = (lp.x[n] - lp.x[0]).abs().max((lp.v[n] - lp.v[0]).abs());
+        assert!(close <= 10.0 * PERIODICITY_TOL, "{close}");
+        let (lo, hi) =
+            lp.x.iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+        // Sampled extremes fall short of the true ones by at most max|v| · T/600.
+        let vmax = lp.v.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let slack = vmax * (2.0 * std::f64::consts::PI / w) / 600.0;
+        assert!(
+            (0.5 * (hi - lo) - pt.amplitude).abs() <= slack,
+            "{} vs {}",
+            0.5 * (hi - lo),
+            pt.amplitude
+        );
+        let p = cfg.case.params();
+        let stuck = lp.v.iter().filter(|v| **v == 0.0).count();
+        assert!(stuck > 0);
+        for i in 0..=n {
+            if lp.v[i] == 0.0 {
+                let load = 0.4 * (w * lp.t[i]).cos() - p.restoring(lp.x[i]);
+                assert!(
+                    (lp.force[i] - load).abs() <= 1e-12,
+                    "{i}: {} vs {load}",
+                    lp.force[i]
+                );
+            }
+        }
+        assert!(matches!(
+            steady_loop(&cfg, 0.0, 600),
+            Err(Error::Invalid { .. })
+        ));
     }
 
     #[test]

@@ -1,0 +1,283 @@
+//! The internal states of the laws, integrated along the samples (never by an ODE of a
+//! mass): the memory, the Bingham body, Gamota–Filisko and Bouc–Wen (see [`crate::laws`]).
+//! Generic over [`Real`], so that the same recursions carry their parameter derivatives.
+
+use crate::dual::Real;
+use oham_model::sgn;
+
+/// The memory state `y(t) = ∫0^t μ e^{−μ(t−τ)} v(τ) dτ` (eqs. (8), (10)), `y(t0) = 0`,
+/// exactly for `v` linear between samples: with `h = t_i − t_{i−1}`, `e = e^{−μh}`, slope
+/// `s = (v_i − v_{i−1})/h`,
+///
+/// ```text
+/// y_i = e y_{i−1} + (1 − e) v_{i−1} + s (h − (1 − e)/μ).
+/// ```
+///
+/// Generic over [`Real`]: on duals it carries `∂y/∂μ` by the derivative of the same
+/// recursion (exact for the same piecewise-linear `v`).
+pub fn memory_state<T: Real>(t: &[f64], v: &[f64], mu: T) -> Vec<T> {
+    let mut y = vec![T::cst(0.0); t.len()];
+    // (h, e, 1 − e, h − (1 − e)/μ) of the last interval: intervals read from text differ in
+    // the last bits, and those equal to 1e-12 relative share the coefficients.
+    let mut cache: Option<(f64, T, T, T)> = None;
+    for i in 1..t.len() {
+        let h = t[i] - t[i - 1];
+        let (e, one_minus_e, tail) = match cache {
+            Some((hc, e, o, tl)) if (hc - h).abs() <= 1e-12 * h => (e, o, tl),
+            _ => {
+                // 1 − e without cancellation for small μh.
+                let q = mu * h;
+                let one_minus_e = -((-q).exp_m1());
+                let tail = if q.val() < 1e-3 {
+                    // h − (1 − e)/μ = μh²/2 − μ²h³/6 + …
+                    q * h * (T::cst(0.5) - q / 6.0 + q * q / 24.0)
+                } else {
+                    T::cst(h) - one_minus_e / mu
+                };
+                let e = T::cst(1.0) - one_minus_e;
+                cache = Some((h, e, one_minus_e, tail));
+                (e, one_minus_e, tail)
+            }
+        };
+        let s = (v[i] - v[i - 1]) / h;
+        y[i] = e * y[i - 1] + one_minus_e * v[i - 1] + tail * s;
+    }
+    y
+}
+
+/// The Bingham body's internal force `u = F − f0` (eq. (5)): a spring `k` in series with the
+/// St. Venant element `fc` and the dashpot `c0` in parallel, so only the spring deforms while
+/// `|u| ≤ fc` (the paper prints the threshold on `|F|`: with the offset it is `|F − f0|`),
+///
+/// ```text
+/// u' = k v − (k/c0)·dz_fc(u),   dz_fc(u) = sgn(u) max(|u| − fc, 0),
+/// ```
+///
+/// integrated exactly for `x` linear between samples (`v` constant on each interval): the
+/// elastic phase is linear, the plastic phase relaxes exponentially towards `±fc + c0 v`, and
+/// the instants of entering and leaving the yield surface are solved in closed form. `u(t0) = 0`.
+///
+/// Generic over [`Real`]: on duals it carries `∂u/∂(k, fc, c0)`, the derivative of the same
+/// closed forms (switch instants included).
+pub fn bingham_body_force<T: Real>(t: &[f64], x: &[f64], k: T, fc: T, c0: T) -> Vec<T> {
+    let zero = T::cst(0.0);
+    let mut out = vec![zero; t.len()];
+    let mut u = zero;
+    let r = k / c0;
+    let fcv = fc.val();
+    for i in 1..t.len() {
+        let h = t[i] - t[i - 1];
+        let vb = (x[i] - x[i - 1]) / h;
+        let mut tau = T::cst(h);
+        // At most: elastic → plastic → elastic → plastic within one interval.
+        for _ in 0..4 {
+            if tau.val() <= 0.0 {
+                break;
+            }
+            let uv = u.val();
+            let outward = uv * vb > 0.0;
+            if uv.abs() < fcv
+                || (uv.abs() == fcv && !outward)
+                || (fcv == 0.0 && uv == 0.0 && vb == 0.0)
+            {
+                // Elastic.
+                if vb == 0.0 {
+                    break;
+                }
+                let target = fc * vb.signum();
+                let ts = (target - u) / (k * vb);
+                if ts.val() >= tau.val() {
+                    u = u + k * vb * tau;
+                    break;
+                }
+                u = target;
+                tau = tau - ts.max0();
+            } else {
+                // Plastic on side s: w = u − s fc obeys w' = k v − (k/c0) w.
+                let s = uv.signum();
+                let w = u - fc * s;
+                let ws = c0 * vb;
+                if s * ws.val() >= 0.0 {
+                    u = fc * s + ws + (w - ws) * (-(r * tau)).exp();
+                    break;
+                }
+                // w decays towards ws of the other sign: it reaches 0 at ts.
+                let ts = ((w - ws) / (-ws)).ln() / r;
+                if ts.val() >= tau.val() {
+                    u = fc * s + ws + (w - ws) * (-(r * tau)).exp();
+                    break;
+                }
+                u = fc * s;
+                tau = tau - ts.max0();
+                // Now moving inward: the next pass is elastic (|u| = fc, not outward).
+            }
+        }
+        out[i] = u;
+    }
+    out
+}
+
+/// Gamota–Filisko's internal force `u = F − f0` (eq. (6)): Bingham (`fc`, `c0`) in series with
+/// a Kelvin–Voigt element (`k1`, `c1`) and a spring `k2`. With `w` the Kelvin–Voigt
+/// extension, `u = k2 (x − x2)`, `u = k1 w + c1 w'`, and the Bingham element slipping at
+/// `x1' = dz_fc(u)/c0` only while `|u| > fc` (the paper's pre-yield line prints `k` for `k1`,
+/// and its threshold `|F|` is `|F − f0|` with the offset):
+///
+/// ```text
+/// u' = k2 v − (k2/c1)(u − k1 w) − [plastic] (k2/c0)(u − sgn(u) fc),   w' = (u − k1 w)/c1.
+/// ```
+///
+/// Each phase is affine in `(u, w)`; over a sample interval (constant `v`) it is integrated
+/// exactly by the exponential of the augmented 3×3 matrix, with the phase chosen by the
+/// state at the interval's start. `u(t0) = w(t0) = 0`. Generic over [`Real`] (on duals: the
+/// sensitivities by the derivative of the same exponentials).
+pub fn gamota_filisko_force<T: Real>(
+    t: &[f64],
+    x: &[f64],
+    k1: T,
+    k2: T,
+    c1: T,
+    c0: T,
+    fc: T,
+) -> Vec<T> {
+    let zero = T::cst(0.0);
+    let mut out = vec![zero; t.len()];
+    let (mut u, mut w) = (zero, zero);
+    type Phases<T> = (f64, [[T; 3]; 3], [[T; 3]; 3]);
+    let mut cache: Option<Phases<T>> = None;
+    let fcv = fc.val();
+    let k2c0 = k2 / c0;
+    for i in 1..t.len() {
+        let h = t[i] - t[i - 1];
+        let vb = (x[i] - x[i - 1]) / h;
+        let (el, pl) = match cache {
+            // Sample intervals read from text differ in the last bits; intervals equal to
+            // 1e-12 relative share one exponential (an error far below the data's digits).
+            Some((hc, e, p)) if (hc - h).abs() <= 1e-12 * hc => (e, p),
+            _ => {
+                // Augmented generator: exp([[M h, e1 h], [0, 0]]) holds e^{Mh} and, in its
+                // third column, ∫0^h e^{Mτ} dτ e1 (the response to the forcing (b0, 0)).
+                let ge = [
+                    [-(k2 / c1) * h, k2 * k1 / c1 * h, T::cst(h)],
+                    [T::cst(h) / c1, -(k1 / c1) * h, zero],
+                    [zero, zero, zero],
+                ];
+                let mut gp = ge;
+                gp[0][0] = gp[0][0] - k2c0 * h;
+                let e = expm3(ge);
+                let p = expm3(gp);
+                cache = Some((h, e, p));
+                (e, p)
+            }
+        };
+        let uv = u.val();
+        let plastic = uv.abs() > fcv || (uv.abs() == fcv && uv * vb > 0.0);
+        let (e, b0) = if plastic {
+            (pl, k2 * vb + k2c0 * fc * uv.signum())
+        } else {
+            (el, k2 * vb)
+        };
+        let un = e[0][0] * u + e[0][1] * w + e[0][2] * b0;
+        let wn = e[1][0] * u + e[1][1] * w + e[1][2] * b0;
+        u = un;
+        w = wn;
+        out[i] = u;
+    }
+    out
+}
+
+fn mat3_mul<T: Real>(a: &[[T; 3]; 3], b: &[[T; 3]; 3]) -> [[T; 3]; 3] {
+    let mut c = [[T::cst(0.0); 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
+        }
+    }
+    c
+}
+
+/// `e^G` of a 3×3 matrix by scaling and squaring with an 18-term Taylor series (the scaled
+/// matrix has norm ≤ 1/2, so the series' truncation error is below 2^{−18}/18! relative).
+/// Generic over [`Real`]: the number of squarings is chosen from the values.
+pub fn expm3<T: Real>(g: [[T; 3]; 3]) -> [[T; 3]; 3] {
+    let norm = g
+        .iter()
+        .map(|r| r.iter().map(|v| v.val().abs()).sum::<f64>())
+        .fold(0.0f64, f64::max);
+    if !norm.is_finite() {
+        return [[T::cst(f64::NAN); 3]; 3];
+    }
+    let mut squarings = 0u32;
+    let mut scale = 1.0;
+    while norm * scale > 0.5 && squarings < 200 {
+        scale *= 0.5;
+        squarings += 1;
+    }
+    let a: [[T; 3]; 3] = g.map(|r| r.map(|v| v * scale));
+    let (zero, one) = (T::cst(0.0), T::cst(1.0));
+    let mut result = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];
+    let mut term = result;
+    for k in 1..=18 {
+        term = mat3_mul(&term, &a);
+        let inv = 1.0 / k as f64;
+        for row in &mut term {
+            for v in row.iter_mut() {
+                *v = *v * inv;
+            }
+        }
+        for i in 0..3 {
+            for j in 0..3 {
+                result[i][j] = result[i][j] + term[i][j];
+            }
+        }
+    }
+    for _ in 0..squarings {
+        result = mat3_mul(&result, &result);
+    }
+    result
+}
+
+/// Bouc–Wen's hysteretic state `z` (Spencer et al. 1997, `A = 1`), `z(t0) = 0`:
+/// `z' = −γ |v| z |z|^{n−1} − β v |z|^n + v`, i.e. `dz/dx = 1 − (β + γ sgn(v z)) |z|^n` along
+/// the displacement, by classical RK4 in `x` with `⌈4|Δx|/z_s⌉` sub-steps per sample
+/// interval, `z_s = (β + γ)^{−1/n}` the saturation level (at most 64).
+///
+/// Generic over [`Real`]: on duals the stages carry `∂z/∂(γ, β, n)`, i.e. the sensitivity
+/// equations integrated by the same RK4 steps (internal differentiation).
+pub fn bouc_wen_state<T: Real>(x: &[f64], gamma: T, beta: T, n: T) -> Vec<T> {
+    let mut out = vec![T::cst(0.0); x.len()];
+    let zs = (beta.val() + gamma.val()).powf(-1.0 / n.val());
+    let (plus, minus) = (beta + gamma, beta - gamma);
+    let mut z = T::cst(0.0);
+    for i in 1..x.len() {
+        let dx = x[i] - x[i - 1];
+        if dx == 0.0 {
+            out[i] = z;
+            continue;
+        }
+        let s = dx.signum();
+        let f = |z: T| {
+            let c = match sgn(s * z.val()) {
+                q if q > 0.0 => plus,
+                q if q < 0.0 => minus,
+                _ => beta,
+            };
+            T::cst(1.0) - c * z.abs_pow(n)
+        };
+        let subs = if zs.is_finite() && zs > 0.0 {
+            ((4.0 * dx.abs() / zs).ceil() as usize).clamp(1, 64)
+        } else {
+            1
+        };
+        let hh = dx / subs as f64;
+        for _ in 0..subs {
+            let k1 = f(z);
+            let k2 = f(z + k1 * (0.5 * hh));
+            let k3 = f(z + k2 * (0.5 * hh));
+            let k4 = f(z + k3 * hh);
+            z = z + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0);
+        }
+        out[i] = z;
+    }
+    out
+}
