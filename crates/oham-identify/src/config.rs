@@ -37,6 +37,23 @@ pub struct FieldSpec {
     pub parameters: Vec<String>,
 }
 
+impl FieldSpec {
+    /// The rule a parameter name breaks when the law has no such parameter.
+    pub const UNKNOWN_PARAMETER: &'static str = "not a parameter of that law";
+
+    /// Eq. (4) for these parameters of `law`.
+    ///
+    /// # Errors
+    /// The first name that is not a parameter of `law` ([`FieldSpec::UNKNOWN_PARAMETER`]).
+    pub fn new(law: LawSpec, parameters: Vec<String>) -> Result<Self, String> {
+        let names = law.names();
+        if let Some(p) = parameters.iter().find(|p| !names.contains(&p.as_str())) {
+            return Err(p.clone());
+        }
+        Ok(FieldSpec { law, parameters })
+    }
+}
+
 /// A validated identification config.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Config {
@@ -267,25 +284,10 @@ impl Config {
         }
         // Skip.
         let skip = match (&d.skip_cycles, &d.skip) {
-            (Some(c), None) => {
-                let v = *c.get_ref();
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(ctx.err(
-                        c.span(),
-                        "data.skip_cycles",
-                        v,
-                        "must be finite and >= 0",
-                    ));
-                }
-                Skip::Cycles(v)
-            }
-            (None, Some(s)) => {
-                let v = *s.get_ref();
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(ctx.err(s.span(), "data.skip", v, "must be finite and >= 0"));
-                }
-                Skip::Seconds(v)
-            }
+            (Some(c), None) => Skip::cycles(*c.get_ref())
+                .map_err(|rule| ctx.err(c.span(), "data.skip_cycles", c.get_ref(), rule))?,
+            (None, Some(s)) => Skip::seconds(*s.get_ref())
+                .map_err(|rule| ctx.err(s.span(), "data.skip", s.get_ref(), rule))?,
             (None, None) => Skip::Cycles(0.0),
             (Some(c), Some(_)) => {
                 return Err(ctx.err(
@@ -332,18 +334,14 @@ impl Config {
         }
         let differentiator = match d.derivative {
             Some(RawDerivative { half_width }) => {
-                let h = *half_width.get_ref();
-                if !(1..=10_000).contains(&h) {
-                    return Err(ctx.err(
+                Differentiator::with_half_width(*half_width.get_ref()).map_err(|rule| {
+                    ctx.err(
                         half_width.span(),
                         "data.derivative.half_width",
-                        h,
-                        "must be in 1..=10000",
-                    ));
-                }
-                Differentiator {
-                    half_width: Some(h as usize),
-                }
+                        half_width.get_ref(),
+                        rule,
+                    )
+                })?
             }
             None => Differentiator::default(),
         };
@@ -382,21 +380,15 @@ impl Config {
             }
             if let Some(f) = id.field {
                 let law = ctx.law(&f.law, "identify.field.law")?;
-                let names = law.names();
-                for p in f.parameters.get_ref() {
-                    if !names.contains(&p.as_str()) {
-                        return Err(ctx.err(
-                            f.parameters.span(),
-                            "identify.field.parameters",
-                            p,
-                            "not a parameter of that law",
-                        ));
-                    }
-                }
-                field = Some(FieldSpec {
-                    law,
-                    parameters: f.parameters.into_inner(),
-                });
+                let span = f.parameters.span();
+                field = Some(FieldSpec::new(law, f.parameters.into_inner()).map_err(|p| {
+                    ctx.err(
+                        span,
+                        "identify.field.parameters",
+                        p,
+                        FieldSpec::UNKNOWN_PARAMETER,
+                    )
+                })?);
             }
         }
         if laws.is_empty() {

@@ -89,6 +89,32 @@ pub enum Skip {
     Seconds(f64),
 }
 
+impl Skip {
+    /// Skip this many excitation cycles (the rule of `[data] skip_cycles`: finite and ≥ 0).
+    ///
+    /// # Errors
+    /// The rule, for a negative or non-finite count.
+    pub fn cycles(c: f64) -> Result<Self, &'static str> {
+        non_negative(c).map(Skip::Cycles)
+    }
+
+    /// Skip this many seconds (the rule of `[data] skip`: finite and ≥ 0).
+    ///
+    /// # Errors
+    /// The rule, for a negative or non-finite duration.
+    pub fn seconds(s: f64) -> Result<Self, &'static str> {
+        non_negative(s).map(Skip::Seconds)
+    }
+}
+
+fn non_negative(v: f64) -> Result<f64, &'static str> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err("must be finite and >= 0")
+    }
+}
+
 /// The local-polynomial (Savitzky–Golay) derivative: a least-squares polynomial of degree 2
 /// through the `2h + 1` samples around each one (shifted inwards at the ends of the record,
 /// on the actual sample times, so uneven sampling is handled), differentiated at the sample.
@@ -96,6 +122,22 @@ pub enum Skip {
 pub struct Differentiator {
     /// Half-width `h` in samples; `None`: `max(2, ⌊samples per cycle / 40⌋)`.
     pub half_width: Option<usize>,
+}
+
+impl Differentiator {
+    /// A fixed half-width `h` (the rule of `[data] derivative.half_width`: `1..=10000`).
+    ///
+    /// # Errors
+    /// The rule, for `h` outside it.
+    pub fn with_half_width(h: i64) -> Result<Self, &'static str> {
+        if (1..=10_000).contains(&h) {
+            Ok(Differentiator {
+                half_width: Some(h as usize),
+            })
+        } else {
+            Err("must be in 1..=10000")
+        }
+    }
 }
 
 /// Everything the `[data]` table says about reading one file.
@@ -354,8 +396,55 @@ pub fn measurement_from_text(
             v.push(r[iv] * u.v.si);
         }
     }
+    let conditions = conditions_for(path, spec)?;
+    let samples = Samples {
+        t,
+        x,
+        v: iv.map(|_| v),
+        f,
+    };
+    let reading = Reading {
+        units: &spec.units,
+        skip: spec.skip,
+        differentiator: spec.differentiator,
+    };
+    prepare(path, samples, conditions, &reading, need_acceleration)
+}
+
+/// A record's samples in SI, checked (finite, time strictly increasing, equal lengths), before
+/// anything is derived from them; `v: None` when the velocity is not measured.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Samples {
+    pub(crate) t: Vec<f64>,
+    pub(crate) x: Vec<f64>,
+    pub(crate) v: Option<Vec<f64>>,
+    pub(crate) f: Vec<f64>,
+}
+
+/// How a record is read, whatever it came from (a data file's `[data]` table, arrays).
+pub(crate) struct Reading<'a> {
+    pub(crate) units: &'a Units,
+    pub(crate) skip: Skip,
+    pub(crate) differentiator: Differentiator,
+}
+
+/// The steps every record takes once its samples are checked, whether read from a file or
+/// given as arrays (one home): the excitation frequency (given as a condition, else
+/// [`estimate_frequency`]), the velocity derived where not measured and the acceleration
+/// where a law needs it ([`local_derivatives`]), the scored window after the skipped part,
+/// and the rule that at least one cycle is scored.
+///
+/// # Errors
+/// [`IdentifyError::NoFrequency`], [`IdentifyError::TooFewCycles`], naming `path`.
+pub(crate) fn prepare(
+    path: &Path,
+    samples: Samples,
+    mut conditions: BTreeMap<String, f64>,
+    reading: &Reading<'_>,
+    need_acceleration: bool,
+) -> Result<Measurement, IdentifyError> {
+    let Samples { t, x, v, f } = samples;
     let mut notes = Vec::new();
-    let mut conditions = conditions_for(path, spec)?;
     let (frequency, how) = match conditions.get("frequency") {
         Some(&fr) if fr > 0.0 && fr.is_finite() => (fr, "given"),
         _ => (
@@ -372,17 +461,20 @@ pub fn measurement_from_text(
     } else {
         0.0
     };
-    let h = spec
+    let h = reading
         .differentiator
         .half_width
         .unwrap_or_else(|| ((per_cycle / 40.0).floor() as usize).max(2));
-    if iv.is_none() {
-        v = local_derivatives(&t, &x, h).0;
-        notes.push(format!(
-            "velocity derived from x: local quadratic least squares (Savitzky–Golay) over {} samples",
-            2 * h + 1
-        ));
-    }
+    let v = match v {
+        Some(v) => v,
+        None => {
+            notes.push(format!(
+                "velocity derived from x: local quadratic least squares (Savitzky–Golay) over {} samples",
+                2 * h + 1
+            ));
+            local_derivatives(&t, &x, h).0
+        }
+    };
     let a = if need_acceleration {
         notes.push(format!(
             "acceleration derived from v: local quadratic least squares (Savitzky–Golay) over {} samples",
@@ -392,7 +484,7 @@ pub fn measurement_from_text(
     } else {
         Vec::new()
     };
-    let skip_s = match spec.skip {
+    let skip_s = match reading.skip {
         Skip::Cycles(c) => c / frequency,
         Skip::Seconds(s) => s,
     };
@@ -432,7 +524,7 @@ pub fn measurement_from_text(
         frequency,
         conditions,
         notes,
-        units: spec.units.clone(),
+        units: reading.units.clone(),
     })
 }
 

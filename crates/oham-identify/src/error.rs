@@ -114,6 +114,55 @@ pub enum IdentifyError {
         /// This row's time.
         value: f64,
     },
+    /// A sample of an in-memory record ([`crate::arrays`]) is NaN or infinite.
+    #[error("{name}: {array}[{index}] = {value} is not finite")]
+    ArrayNotFinite {
+        /// The record's name.
+        name: String,
+        /// The array: `t`, `x`, `v` or `F`.
+        array: &'static str,
+        /// 0-based index of the sample.
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// The time array of an in-memory record does not increase strictly.
+    #[error("{name}: t[{index}] = {value} does not increase (previous sample {previous})")]
+    ArrayTimeNotIncreasing {
+        /// The record's name.
+        name: String,
+        /// 0-based index of the sample (≥ 1).
+        index: usize,
+        /// The previous time, as given.
+        previous: f64,
+        /// This sample's time, as given.
+        value: f64,
+    },
+    /// An array of an in-memory record has another length than its time array.
+    #[error("{name}: {array} has {len} samples where t has {expected}")]
+    ArrayLength {
+        /// The record's name.
+        name: String,
+        /// The array: `x`, `v` or `F`.
+        array: &'static str,
+        /// Its length.
+        len: usize,
+        /// The length of `t`.
+        expected: usize,
+    },
+    /// A setting or condition of an in-memory record breaks its rule.
+    #[error("{name}: {field} = {value}: {rule}")]
+    ArraySetting {
+        /// The record's name.
+        name: String,
+        /// The setting (`skip_cycles`, `skip`, `half_width`) or condition (`frequency`,
+        /// `current`, …).
+        field: String,
+        /// The value given.
+        value: f64,
+        /// The rule it breaks.
+        rule: &'static str,
+    },
     /// Less than one full cycle remains after the skipped part.
     #[error("{path}: {cycles:.3} cycles remain after the skipped part (at least 1 needed)")]
     TooFewCycles {

@@ -11,11 +11,13 @@
 //! A second entry, [`decay`], identifies eq. (29) itself from a free-decay record `x(t)` (no
 //! force sensor) by fitting the reference solution (`oham_reference::Dop853`, exact
 //! stick–slip) to it.
-//! [`run::identify`] is what `oham identify` calls. The method is in `docs/identify.md`.
+//! [`run::identify`] is what `oham identify` calls; [`run::identify_arrays`] does the same on
+//! records held in memory ([`arrays`]: the same checks, errors naming array and index). The method is in `docs/identify.md`.
 //!
 //! Library code never prints; it reads and writes only the files its caller names.
 #![warn(missing_docs)]
 
+pub mod arrays;
 pub mod config;
 pub mod data;
 pub mod decay;
@@ -31,8 +33,9 @@ pub mod report;
 pub mod run;
 pub mod synth;
 
+pub use arrays::Arrays;
 pub use decay::{DecayConfig, DecayFit, DecayParams, DecaySettings, TimeScale, fit_decay};
 pub use error::IdentifyError;
 pub use fit::{Estimate, FitSettings, LawFit, fit_law};
 pub use laws::{LawKind, LawSpec};
-pub use run::{IdentifyOptions, Outcome, identify};
+pub use run::{IdentifyOptions, Outcome, identify, identify_arrays};

@@ -2,7 +2,8 @@
 //! law to every file, the field dependence across files, the figures and the emitted config;
 //! return it all for the caller to write.
 
-use crate::config::{Config, FieldSpec};
+use crate::arrays::Arrays;
+use crate::config::{Config, FieldSpec, default_laws};
 use crate::data::{Measurement, read_measurement};
 use crate::decay::{DecayConfig, DecayResult, identify_decay, is_decay_config};
 use crate::emit::{EmitOptions, emit_config};
@@ -98,33 +99,80 @@ pub fn identify_text(
     identify_config(&config, opts)
 }
 
-/// [`identify`] on a parsed config.
+/// [`identify`] on a parsed config: read its files, then [`identify_measurements`].
 ///
 /// # Errors
 /// As [`identify`].
 pub fn identify_config(config: &Config, opts: &IdentifyOptions) -> Result<Outcome, IdentifyError> {
-    let need_a = config.laws.iter().any(|l| l.inertia);
+    let need_a = config.needs_acceleration();
     let mut measurements = Vec::new();
     for f in &config.files {
         measurements.push(read_measurement(f, &config.data, need_a)?);
     }
+    identify_measurements(measurements, &config.laws, config.field.as_ref(), opts)
+}
+
+/// [`identify`] on records held in memory ([`Arrays`]: NumPy arrays from Python, a caller's
+/// own reader): each is checked and prepared as a data file is ([`Arrays::measurement`]),
+/// then [`identify_measurements`]. `laws` empty means every law with its defaults (as a
+/// config without `[identify] laws`); `field`'s law is added to `laws` if missing.
+///
+/// # Errors
+/// As [`Arrays::measurement`], then as [`identify`].
+pub fn identify_arrays(
+    arrays: &[Arrays],
+    laws: &[LawSpec],
+    field: Option<&FieldSpec>,
+    opts: &IdentifyOptions,
+) -> Result<Outcome, IdentifyError> {
+    let mut laws = if laws.is_empty() {
+        default_laws()
+    } else {
+        laws.to_vec()
+    };
+    if let Some(f) = field
+        && !laws.contains(&f.law)
+    {
+        laws.push(f.law);
+    }
+    let need_a = laws.iter().any(|l| l.inertia);
+    let measurements = arrays
+        .iter()
+        .map(|a| a.measurement(need_a))
+        .collect::<Result<Vec<_>, _>>()?;
+    identify_measurements(measurements, &laws, field, opts)
+}
+
+/// Fit every law to every prepared measurement (with its acceleration if a law has inertia),
+/// eq. (4) across them if `field` asks, the figures and the emitted config (`opts.plot`,
+/// `opts.emit`; `opts.laws` is not used here: the caller chose `laws`).
+///
+/// # Errors
+/// As [`identify`]: [`IdentifyError::TooFewSamples`] and the fits' errors per measurement,
+/// the field fits' errors.
+pub fn identify_measurements(
+    measurements: Vec<Measurement>,
+    laws: &[LawSpec],
+    field: Option<&FieldSpec>,
+    opts: &IdentifyOptions,
+) -> Result<Outcome, IdentifyError> {
     let mut fits = Vec::new();
     let mut files: Vec<FileReport> = Vec::new();
     for m in &measurements {
         let mut per = Vec::new();
-        for law in &config.laws {
+        for law in laws {
             per.push(fit_law(m, law, &opts.settings)?);
         }
         files.push(file_report(m, &per));
         fits.push(per);
     }
-    let field = match &config.field {
+    let field_reports = match field {
         Some(spec) => field_fits(spec, &measurements, &fits)?,
         None => Vec::new(),
     };
     let report = Report {
         files,
-        field,
+        field: field_reports,
         assumption: ASSUMPTION.to_string(),
     };
     let mut figures = Vec::new();
@@ -155,7 +203,7 @@ pub fn identify_config(config: &Config, opts: &IdentifyOptions) -> Result<Outcom
         }
     }
     let emitted = match &opts.emit {
-        Some(req) => Some(emit(req, config, &measurements, &fits, &report)?),
+        Some(req) => Some(emit(req, field, &measurements, &fits, &report)?),
         None => None,
     };
     Ok(Outcome {
@@ -257,7 +305,7 @@ fn field_fits(
 
 fn emit(
     req: &EmitRequest,
-    config: &Config,
+    field: Option<&FieldSpec>,
     ms: &[Measurement],
     fits: &[Vec<LawFit>],
     report: &Report,
@@ -288,7 +336,7 @@ fn emit(
     };
     let mut fit = fit.clone();
     let mut source = ms[i].path.display().to_string();
-    if let (Some(c), Some(spec)) = (req.current, &config.field)
+    if let (Some(c), Some(spec)) = (req.current, field)
         && spec.law == fit.spec
     {
         // Field-dependent parameters at the chosen current, eq. (4), back in SI.

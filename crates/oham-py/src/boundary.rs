@@ -39,6 +39,8 @@ pub(crate) fn input_error(
     let _ = v.setattr("field", field);
     let _ = v.setattr("value", value);
     let _ = v.setattr("rule", rule);
+    // The sample of an array, where one is at fault (set by the caller).
+    let _ = v.setattr("index", None::<usize>);
     err
 }
 

@@ -10,7 +10,11 @@
 //!   and `oham::run::fit_with_solution` with the GIL released, and hand back NumPy arrays;
 //! - `to_dict()` serialises the crate's own result types (`oham::run::Simulation`,
 //!   `oham::run::FitReport`) to JSON and `json.loads` it: the same keys as the CLI's JSON;
-//! - `Fit.to_latex()` / `to_mathematica()` go through `oham::export::export` on that JSON.
+//! - `Fit.to_latex()` / `to_mathematica()` go through `oham::export::export` on that JSON;
+//! - [`identify`](identify::identify) calls `oham::identify::run` on a config, or
+//!   `identify_arrays` on [`Measurement`]s (NumPy arrays, checked by the library's rules);
+//! - [`response`](response::response) puts a [`Harmonic`] into the model's document as its
+//!   `[forcing]` table and calls `oham::response::response`.
 //!
 //! Errors: `oham::Error::is_input` ones become `oham.InputError` (a `ValueError`, with
 //! `field`, `value`, `rule`), the others `oham.ComputationError` (a `RuntimeError`, with
@@ -52,13 +56,17 @@ create_exception!(
 mod boundary;
 mod fit;
 mod identify;
+mod measurement;
 mod model;
+mod response;
 mod simulation;
 
 pub(crate) use boundary::*;
 pub use fit::{Fit, Piece};
 pub use identify::IdentifyReport;
+pub use measurement::Measurement;
 pub use model::Model;
+pub use response::{Harmonic, Response};
 pub(crate) use simulation::events;
 pub use simulation::{Event, Simulation};
 
@@ -78,8 +86,12 @@ fn _oham(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Piece>()?;
     m.add_class::<Fit>()?;
     m.add_class::<IdentifyReport>()?;
+    m.add_class::<Measurement>()?;
+    m.add_class::<Harmonic>()?;
+    m.add_class::<Response>()?;
     m.add_function(wrap_pyfunction!(simulation::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify, m)?)?;
+    m.add_function(wrap_pyfunction!(response::response, m)?)?;
     Ok(())
 }

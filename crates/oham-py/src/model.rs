@@ -61,7 +61,36 @@ impl Model {
         if let Some(f) = fit {
             doc.insert("fit".into(), toml::Value::Table(f));
         }
-        let text = toml::to_string(&doc)
+        self.validate(py, &doc)
+    }
+
+    /// The crate's `Config` for a forced run: `[forcing]` replaced where given, and a
+    /// placeholder `[time]` where the model has none (the response does not use `t_end`).
+    pub(crate) fn forced_config(
+        &self,
+        py: Python<'_>,
+        forcing: Option<toml::Table>,
+    ) -> PyResult<Config> {
+        let mut doc = self.doc.clone();
+        if !doc.contains_key("time") {
+            let mut time = toml::Table::new();
+            time.insert("t_end".into(), toml::Value::Float(1.0));
+            doc.insert("time".into(), toml::Value::Table(time));
+        }
+        if let Some(f) = forcing {
+            doc.insert("forcing".into(), toml::Value::Table(f));
+        }
+        self.validate(py, &doc)
+    }
+
+    /// How the model's errors name fields (keywords or a file's dotted keys).
+    pub(crate) fn naming(&self) -> Naming {
+        self.naming
+    }
+
+    /// A document through the crate's one validation, `Config::from_toml`.
+    fn validate(&self, py: Python<'_>, doc: &toml::Table) -> PyResult<Config> {
+        let text = toml::to_string(doc)
             .map_err(|e| computation_error(py, format!("configuration: {e}"), None, None))?;
         Config::from_toml(&text, &self.origin).map_err(|e| to_py_err(py, e, self.naming))
     }

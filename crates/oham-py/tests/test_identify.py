@@ -53,7 +53,7 @@ def test_bad_input_is_an_input_error_naming_the_field():
     assert isinstance(e.value, ValueError)
     with pytest.raises(oham.InputError) as e:
         oham.identify(DECAY, laws="bingham")
-    assert e.value.field == "law"
+    assert e.value.field == "laws"
     with pytest.raises(oham.InputError):
         oham.identify()
     with pytest.raises(oham.InputError):

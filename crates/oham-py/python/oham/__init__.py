@@ -13,8 +13,11 @@ A Rust core with NumPy in and out. The damper, eq. (29)–(30) of the paper::
 :class:`Model` (also :meth:`Model.from_toml`, :meth:`Model.from_dimensional`),
 :func:`simulate` -> :class:`Simulation`, :func:`fit` -> :class:`Fit` with :class:`Piece` s and
 :class:`Event` s; :func:`identify` -> :class:`IdentifyReport` (``oham identify``: rig tests
-or a free-decay record). Bad input raises :class:`InputError` (a ``ValueError``), a failed computation
-:class:`ComputationError` (a ``RuntimeError``) with ``t_reached`` and the ``partial`` fit.
+from files or as :class:`Measurement` arrays, or a free-decay record); :func:`response` ->
+:class:`Response` (``oham response``: the periodic steady state under a :class:`Harmonic`
+forcing ``F cos(Ωt + φ)`` against ``Ω``, through folds). Bad input raises
+:class:`InputError` (a ``ValueError``), a failed computation :class:`ComputationError` (a
+``RuntimeError``) with ``t_reached`` and the ``partial`` fit.
 Every computation releases the GIL.
 """
 
@@ -22,14 +25,18 @@ from ._oham import (
     ComputationError,
     Event,
     Fit,
+    Harmonic,
     IdentifyReport,
     InputError,
+    Measurement,
     Model,
     Piece,
+    Response,
     Simulation,
     __version__,
     fit,
     identify,
+    response,
     simulate,
 )
 
@@ -37,13 +44,17 @@ __all__ = [
     "ComputationError",
     "Event",
     "Fit",
+    "Harmonic",
     "IdentifyReport",
     "InputError",
+    "Measurement",
     "Model",
     "Piece",
+    "Response",
     "Simulation",
     "__version__",
     "fit",
     "identify",
+    "response",
     "simulate",
 ]

@@ -4,7 +4,7 @@ The docstrings with the mathematics live in the extension itself (``help(oham.fi
 """
 
 from os import PathLike
-from typing import Any, Literal, Mapping, Optional, Sequence, Union, overload
+from typing import Any, Literal, Mapping, Optional, Sequence, TypedDict, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -28,6 +28,8 @@ class InputError(ValueError):
     """The value given, as written back."""
     rule: str
     """The rule it breaks."""
+    index: Optional[int]
+    """For a bad sample of a :class:`Measurement`'s array: its 0-based index."""
 
 class ComputationError(RuntimeError):
     """A computation that failed; ``partial`` is the fit up to ``t_reached``, if any."""
@@ -237,11 +239,120 @@ class IdentifyReport:
     def to_dict(self) -> dict[str, Any]:
         """The whole report as the CLI's JSON (``oham identify CONFIG --out``)."""
 
+class Measurement:
+    """One rig test as arrays ``t, x, F`` (and ``v``), in ``units``, with its conditions."""
+
+    def __init__(
+        self,
+        t: npt.ArrayLike,
+        x: npt.ArrayLike,
+        F: npt.ArrayLike,
+        v: Optional[npt.ArrayLike] = None,
+        *,
+        units: Optional[Mapping[Literal["t", "x", "v", "F"], str]] = None,
+        skip_cycles: Optional[float] = None,
+        skip: Optional[float] = None,
+        half_width: Optional[int] = None,
+        current: Optional[float] = None,
+        field: Optional[float] = None,
+        amplitude: Optional[float] = None,
+        frequency: Optional[float] = None,
+        name: Optional[str] = None,
+    ) -> None: ...
+    @property
+    def t(self) -> ArrayF64: ...
+    @property
+    def x(self) -> ArrayF64: ...
+    @property
+    def v(self) -> Optional[ArrayF64]: ...
+    @property
+    def F(self) -> ArrayF64: ...
+    @property
+    def units(self) -> dict[str, str]: ...
+    @property
+    def conditions(self) -> dict[str, float]: ...
+    @property
+    def name(self) -> Optional[str]: ...
+    def __len__(self) -> int: ...
+
+class FieldRequest(TypedDict):
+    """Eq. (4) across the records: ``{"law": "bingham-body", "parameters": ["fc", "c0"]}``."""
+
+    law: str
+    parameters: list[str]
+
+@overload
 def identify(
-    path: Optional[Union[str, PathLike[str]]] = None,
+    path: Union[str, PathLike[str]],
     *,
-    toml: Optional[str] = None,
+    laws: Optional[Union[str, Sequence[str]]] = None,
+) -> IdentifyReport: ...
+@overload
+def identify(
+    *,
+    toml: str,
     base_dir: Optional[Union[str, PathLike[str]]] = None,
-    laws: Optional[str] = None,
+    laws: Optional[Union[str, Sequence[str]]] = None,
+) -> IdentifyReport: ...
+@overload
+def identify(
+    *,
+    measurements: Sequence[Measurement],
+    laws: Optional[Union[str, Sequence[str]]] = None,
+    field: Optional[FieldRequest] = None,
 ) -> IdentifyReport:
-    """``oham identify``: a config file, or ``toml=`` text with globs relative to ``base_dir``."""
+    """``oham identify``: a config file, ``toml=`` text with globs relative to ``base_dir``, or
+    :class:`Measurement` s in memory."""
+
+class Harmonic:
+    """The harmonic forcing ``F cos(Ωt + φ)`` (see ``help(oham.Harmonic)``)."""
+
+    def __init__(self, amplitude: float, frequency: float, phase: float = 0.0) -> None: ...
+    @property
+    def amplitude(self) -> float: ...
+    @property
+    def frequency(self) -> float: ...
+    @property
+    def phase(self) -> float: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Response:
+    """The frequency response: arrays over the points of the curve, in arclength order."""
+
+    @property
+    def omega(self) -> ArrayF64: ...
+    @property
+    def amplitude(self) -> ArrayF64: ...
+    @property
+    def phase(self) -> ArrayF64: ...
+    @property
+    def stuck_fraction(self) -> ArrayF64: ...
+    @property
+    def peak_force(self) -> ArrayF64: ...
+    @property
+    def periodic(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def stable(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def branch(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def turning_point(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def multipliers(self) -> npt.NDArray[np.complex128]:
+        """Floquet multipliers, shape ``(n, 3)``, NaN where no periodic state was found."""
+    @property
+    def notes(self) -> list[Optional[str]]: ...
+    @property
+    def complete(self) -> bool: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The CLI's JSON (``oham response CONFIG --omega FROM:TO:N --out``)."""
+    def __len__(self) -> int: ...
+
+def response(
+    model: Model,
+    forcing: Optional[Harmonic] = None,
+    *,
+    omega: Optional[tuple[float, float, int]] = None,
+) -> Response:
+    """``oham response``: the periodic steady state against ``Ω`` by continuation."""
