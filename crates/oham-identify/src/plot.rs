@@ -321,18 +321,13 @@ pub fn decay_figure(
             "displacement against time",
             (&td, &xd),
             &[
-                Curve {
-                    xs: &t,
-                    ys: &x,
-                    color: grey,
-                    label: "measured".into(),
-                },
-                Curve {
-                    xs: &t,
-                    ys: &g,
-                    color: red,
-                    label: "eq. (29), reference solution".into(),
-                },
+                (t.clone(), x, grey, Some("measured".into())),
+                (
+                    t.clone(),
+                    g,
+                    red,
+                    Some("eq. (29), reference solution".into()),
+                ),
             ],
             name,
         )?;
@@ -340,12 +335,7 @@ pub fn decay_figure(
             &areas[1],
             "residual",
             (&td, &xd),
-            &[Curve {
-                xs: &t,
-                ys: &res,
-                color: grey,
-                label: "measured − model".into(),
-            }],
+            &[(t, res, grey, Some("measured − model".into()))],
             name,
         )?;
         root.present().map_err(|x| e(&x))?;

@@ -87,9 +87,13 @@ fn arrays_of_a_files_columns_are_that_file() {
         (true, false, Skip::Cycles(1.0)),
         (false, true, Skip::Seconds(0.3)),
     ] {
-        let from_file =
-            measurement_from_text(Path::new("rig.txt"), &text(&c, with_v), &spec(with_v, skip), need_a)
-                .unwrap();
+        let from_file = measurement_from_text(
+            Path::new("rig.txt"),
+            &text(&c, with_v),
+            &spec(with_v, skip),
+            need_a,
+        )
+        .unwrap();
         let from_arrays = arrays(&c, with_v, skip).measurement(need_a).unwrap();
         assert_eq!(from_arrays, from_file);
         assert!(from_arrays.scored_from > 0 && (need_a == !from_arrays.a.is_empty()));
@@ -117,12 +121,22 @@ fn bad_arrays_name_the_array_and_the_index() {
     let base = || arrays(&c, true, Skip::Cycles(0.0));
     let mut a = base();
     a.x[17] = f64::NAN;
-    expect(a, |e| {
-        matches!(e, IdentifyError::ArrayNotFinite { array: "x", index: 17, name, .. } if name == "rig.txt")
-    });
+    expect(
+        a,
+        |e| matches!(e, IdentifyError::ArrayNotFinite { array: "x", index: 17, name, .. } if name == "rig.txt"),
+    );
     let mut a = base();
     a.v.as_mut().unwrap()[3] = f64::INFINITY;
-    expect(a, |e| matches!(e, IdentifyError::ArrayNotFinite { array: "v", index: 3, .. }));
+    expect(a, |e| {
+        matches!(
+            e,
+            IdentifyError::ArrayNotFinite {
+                array: "v",
+                index: 3,
+                ..
+            }
+        )
+    });
     let mut a = base();
     a.t[40] = a.t[39];
     expect(a, |e| {
@@ -132,10 +146,19 @@ fn bad_arrays_name_the_array_and_the_index() {
     let mut a = base();
     a.f.pop();
     expect(a, |e| {
-        matches!(e, IdentifyError::ArrayLength { array: "F", len: 600, expected: 601, .. })
+        matches!(
+            e,
+            IdentifyError::ArrayLength {
+                array: "F",
+                len: 600,
+                expected: 601,
+                ..
+            }
+        )
     });
-    // Less than one cycle: 0.4 s of a 2 Hz test.
+    // Less than one cycle: 0.4 s of a 2 Hz test (its frequency given: none can be estimated).
     let mut a = base();
+    a.conditions.insert("frequency".into(), 2.0);
     for v in [&mut a.t, &mut a.x, &mut a.f] {
         v.truncate(160);
     }
@@ -144,21 +167,24 @@ fn bad_arrays_name_the_array_and_the_index() {
     // Settings and conditions.
     let mut a = base();
     a.skip = Skip::Cycles(-1.0);
-    expect(a, |e| {
-        matches!(e, IdentifyError::ArraySetting { field, .. } if field == "skip_cycles")
-    });
+    expect(
+        a,
+        |e| matches!(e, IdentifyError::ArraySetting { field, .. } if field == "skip_cycles"),
+    );
     let mut a = base();
     a.differentiator = Differentiator {
         half_width: Some(0),
     };
-    expect(a, |e| {
-        matches!(e, IdentifyError::ArraySetting { field, .. } if field == "half_width")
-    });
+    expect(
+        a,
+        |e| matches!(e, IdentifyError::ArraySetting { field, .. } if field == "half_width"),
+    );
     let mut a = base();
     a.conditions.insert("frequency".into(), -2.0);
-    expect(a, |e| {
-        matches!(e, IdentifyError::ArraySetting { field, .. } if field == "frequency")
-    });
+    expect(
+        a,
+        |e| matches!(e, IdentifyError::ArraySetting { field, .. } if field == "frequency"),
+    );
     // Every one of them is bad input.
     let mut a = base();
     a.t[0] = f64::NAN;
@@ -173,7 +199,12 @@ fn too_few_samples_per_parameter_names_the_record() {
     for v in [&mut a.t, &mut a.x, &mut a.f, a.v.as_mut().unwrap()] {
         *v = keep.iter().map(|&i| v[i]).collect();
     }
-    match identify_arrays(&[a], &[LawSpec::new(LawKind::Bingham)], None, &Default::default()) {
+    match identify_arrays(
+        &[a],
+        &[LawSpec::new(LawKind::Bingham)],
+        None,
+        &Default::default(),
+    ) {
         Err(IdentifyError::TooFewSamples {
             path,
             samples: 51,

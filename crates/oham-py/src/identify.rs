@@ -5,9 +5,11 @@
 
 use crate::*;
 use oham::identify::IdentifyError;
-use oham::identify::report::Report;
 use oham::identify::config::{FieldSpec, parse_law_option};
-use oham::identify::run::{IdentifyOptions, identify as run_identify, identify_arrays, identify_text};
+use oham::identify::report::Report;
+use oham::identify::run::{
+    IdentifyOptions, identify as run_identify, identify_arrays, identify_text,
+};
 use oham::identify::{Arrays, LawSpec};
 use std::path::PathBuf;
 

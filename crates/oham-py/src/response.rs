@@ -216,9 +216,11 @@ impl Response {
     }
     fn __repr__(&self) -> String {
         let p = &self.report.points;
-        let (lo, hi) = p.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
-            (a.min(q.omega), b.max(q.omega))
-        });
+        let (lo, hi) = p
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                (a.min(q.omega), b.max(q.omega))
+            });
         format!(
             "Response(omega=array(<{} points on [{}, {}]>), amplitude=…, phase=…, \
              stuck_fraction=…, peak_force=…, periodic=…, stable=…, branch=…, \
@@ -289,14 +291,15 @@ pub(crate) fn response(
             (w, w, 1)
         }
     };
-    let report = compute(py, || run_response(&cfg, from, to, n, &mut |_, _| {}))?.map_err(
-        |e| match e {
+    let report =
+        compute(py, || run_response(&cfg, from, to, n, &mut |_, _| {}))?.map_err(|e| match e {
             // The range is the keyword `omega` whatever the model came from.
-            oham::Error::Invalid { field, value, rule } if field == "--omega" => {
-                to_py_err(py, oham::Error::Invalid { field, value, rule }, Naming::Keywords)
-            }
+            oham::Error::Invalid { field, value, rule } if field == "--omega" => to_py_err(
+                py,
+                oham::Error::Invalid { field, value, rule },
+                Naming::Keywords,
+            ),
             e => to_py_err(py, e, model.naming()),
-        },
-    )?;
+        })?;
     Response::new(py, report)
 }
