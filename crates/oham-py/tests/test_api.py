@@ -34,6 +34,10 @@ def test_docstrings_carry_the_math():
     assert "Filippov" in oham.simulate.__doc__
     assert "J = ∫ R² dt" in oham.fit.__doc__
     assert "eq. (41)" in oham.Fit.to_latex.__doc__
+    assert "Floquet" in oham.response.__doc__ and "P(s) − s" in oham.response.__doc__
+    assert "F\\cos(\\Omega t + \\varphi)" in oham.Harmonic.__doc__
+    assert "Savitzky–Golay" in oham.Measurement.__doc__
+    assert "eq. (4)" in oham.identify.__doc__ and "BIC" in oham.identify.__doc__
     assert "ValueError" in repr(oham.InputError.__mro__)
     assert issubclass(oham.ComputationError, RuntimeError)
     assert oham.__version__

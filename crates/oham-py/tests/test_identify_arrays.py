@@ -42,7 +42,8 @@ def conditions(path: pathlib.Path) -> dict:
 def measurement(file: str, with_v: bool = True) -> oham.Measurement:
     p = pathlib.Path(file)
     t, x, v, F = read_columns(p).T
-    return oham.Measurement(t, x, F, v if with_v else None, units=UNITS, skip_cycles=1,
+    units = UNITS if with_v else {k: u for k, u in UNITS.items() if k != "v"}
+    return oham.Measurement(t, x, F, v if with_v else None, units=units, skip_cycles=1,
                             name=file, **conditions(p))
 
 

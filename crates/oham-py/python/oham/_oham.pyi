@@ -275,11 +275,8 @@ class Measurement:
     def name(self) -> Optional[str]: ...
     def __len__(self) -> int: ...
 
-class FieldRequest(TypedDict):
-    """Eq. (4) across the records: ``{"law": "bingham-body", "parameters": ["fc", "c0"]}``."""
-
-    law: str
-    parameters: list[str]
+# Eq. (4) across the records: ``{"law": "bingham-body", "parameters": ["fc", "c0"]}``.
+FieldRequest = TypedDict("FieldRequest", {"law": str, "parameters": list[str]})
 
 @overload
 def identify(
