@@ -63,8 +63,8 @@ impl Arrays {
     /// [`IdentifyError::ArrayLength`], [`IdentifyError::ArrayNotFinite`],
     /// [`IdentifyError::ArrayTimeNotIncreasing`] naming the array and the index;
     /// [`IdentifyError::ArraySetting`] for a skip, half-width or condition that breaks its
-    /// rule (skip finite and ≥ 0, half-width in `1..=10000`, conditions finite, `frequency`
-    /// > 0); then as a file, [`IdentifyError::NoFrequency`] and
+    /// rule (skip finite and ≥ 0, half-width in `1..=10000`, conditions finite, a `frequency`
+    /// above 0); then as a file, [`IdentifyError::NoFrequency`] and
     /// [`IdentifyError::TooFewCycles`].
     pub fn measurement(&self, need_acceleration: bool) -> Result<Measurement, IdentifyError> {
         let name = &self.name;

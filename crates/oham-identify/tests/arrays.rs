@@ -96,7 +96,8 @@ fn arrays_of_a_files_columns_are_that_file() {
         .unwrap();
         let from_arrays = arrays(&c, with_v, skip).measurement(need_a).unwrap();
         assert_eq!(from_arrays, from_file);
-        assert!(from_arrays.scored_from > 0 && (need_a == !from_arrays.a.is_empty()));
+        assert!(from_arrays.scored_from > 0);
+        assert_eq!(from_arrays.a.is_empty(), !need_a);
     }
     // And the whole identification: identify_arrays is identify_measurements on them.
     let laws = [LawSpec::new(LawKind::Bingham)];

@@ -222,10 +222,11 @@ impl Response {
                 (a.min(q.omega), b.max(q.omega))
             });
         format!(
-            "Response(omega=array(<{} points on [{}, {}]>), amplitude=…, phase=…, \
+            "Response(omega=array(<{} point{} on [{}, {}]>), amplitude=…, phase=…, \
              stuck_fraction=…, peak_force=…, periodic=…, stable=…, branch=…, \
              turning_point=…, multipliers=…, turning_points={}, complete={})",
             p.len(),
+            if p.len() == 1 { "" } else { "s" },
             py_float(lo),
             py_float(hi),
             p.iter().filter(|q| q.turning_point).count(),

@@ -65,6 +65,17 @@ def test_the_file_model_equals_the_cli(curve, curve_cli):
     assert repr(curve).startswith(f"Response(omega=array(<{len(points)} points on [0.4, ")
 
 
+def test_a_curve_through_folds_equals_the_cli(tmp_path):
+    # The hardening cubic folds twice: the unstable middle branch between two turning points.
+    cubic = EXAMPLES / "forced_stiff_cubic.toml"
+    r = oham.response(oham.Model.from_toml(cubic), omega=(0.6, 3.6, 40))
+    assert r.to_dict() == cli_response(cubic, "0.6:3.6:40", tmp_path)
+    assert r.turning_point.sum() == 2 and set(r.branch.tolist()) == {0, 1, 2}
+    assert not r.stable[r.branch == 1].any() and r.stable[r.branch != 1].all()
+    # omega turns back on the middle branch.
+    assert np.any(np.diff(r.omega[r.branch == 1]) < 0)
+
+
 def test_keywords_and_a_harmonic_equal_the_file(curve):
     forcing = oham.Harmonic(amplitude=0.4, frequency=0.6, phase=0.0)
     assert oham.response(oham.Model(**VALUES), forcing, omega=OMEGA).to_dict() == curve.to_dict()
