@@ -189,3 +189,18 @@ def test_bad_identify_arguments():
         assert e.value.field == field, (kwargs, str(e.value))
     with pytest.raises(TypeError):
         oham.identify(measurements=[(t, x, F)])
+
+
+def test_threads_give_the_sequential_reports(rig_bingham):
+    from concurrent.futures import ThreadPoolExecutor
+
+    files = [f["file"] for f in rig_bingham.files]
+
+    def one(file):
+        return oham.identify(measurements=[measurement(file)], laws="bingham").to_dict()
+
+    sequential = [one(f) for f in files]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        parallel = list(pool.map(one, files))
+    assert parallel == sequential
+    assert len({r["files"][0]["best"] + repr(r["files"][0]["fits"]) for r in sequential}) == len(files)
