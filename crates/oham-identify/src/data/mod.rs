@@ -16,6 +16,9 @@ use regex::Regex;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+mod glob;
+pub use glob::expand_glob;
+
 /// What a column of a data file holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Column {
@@ -91,6 +94,32 @@ pub enum Skip {
     Seconds(f64),
 }
 
+impl Skip {
+    /// Skip this many excitation cycles (the rule of `[data] skip_cycles`: finite and ≥ 0).
+    ///
+    /// # Errors
+    /// The rule, for a negative or non-finite count.
+    pub fn cycles(c: f64) -> Result<Self, &'static str> {
+        non_negative(c).map(Skip::Cycles)
+    }
+
+    /// Skip this many seconds (the rule of `[data] skip`: finite and ≥ 0).
+    ///
+    /// # Errors
+    /// The rule, for a negative or non-finite duration.
+    pub fn seconds(s: f64) -> Result<Self, &'static str> {
+        non_negative(s).map(Skip::Seconds)
+    }
+}
+
+fn non_negative(v: f64) -> Result<f64, &'static str> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err("must be finite and >= 0")
+    }
+}
+
 /// The local-polynomial (Savitzky–Golay) derivative: a least-squares polynomial of degree 2
 /// through the `2h + 1` samples around each one (shifted inwards at the ends of the record,
 /// on the actual sample times, so uneven sampling is handled), differentiated at the sample.
@@ -98,6 +127,22 @@ pub enum Skip {
 pub struct Differentiator {
     /// Half-width `h` in samples; `None`: `max(2, ⌊samples per cycle / 40⌋)`.
     pub half_width: Option<usize>,
+}
+
+impl Differentiator {
+    /// A fixed half-width `h` (the rule of `[data] derivative.half_width`: `1..=10000`).
+    ///
+    /// # Errors
+    /// The rule, for `h` outside it.
+    pub fn with_half_width(h: i64) -> Result<Self, &'static str> {
+        if (1..=10_000).contains(&h) {
+            Ok(Differentiator {
+                half_width: Some(h as usize),
+            })
+        } else {
+            Err("must be in 1..=10000")
+        }
+    }
 }
 
 /// Everything the `[data]` table says about reading one file.
@@ -356,8 +401,55 @@ pub fn measurement_from_text(
             v.push(r[iv] * u.v.si);
         }
     }
+    let conditions = conditions_for(path, spec)?;
+    let samples = Samples {
+        t,
+        x,
+        v: iv.map(|_| v),
+        f,
+    };
+    let reading = Reading {
+        units: &spec.units,
+        skip: spec.skip,
+        differentiator: spec.differentiator,
+    };
+    prepare(path, samples, conditions, &reading, need_acceleration)
+}
+
+/// A record's samples in SI, checked (finite, time strictly increasing, equal lengths), before
+/// anything is derived from them; `v: None` when the velocity is not measured.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Samples {
+    pub(crate) t: Vec<f64>,
+    pub(crate) x: Vec<f64>,
+    pub(crate) v: Option<Vec<f64>>,
+    pub(crate) f: Vec<f64>,
+}
+
+/// How a record is read, whatever it came from (a data file's `[data]` table, arrays).
+pub(crate) struct Reading<'a> {
+    pub(crate) units: &'a Units,
+    pub(crate) skip: Skip,
+    pub(crate) differentiator: Differentiator,
+}
+
+/// The steps every record takes once its samples are checked, whether read from a file or
+/// given as arrays (one home): the excitation frequency (given as a condition, else
+/// [`estimate_frequency`]), the velocity derived where not measured and the acceleration
+/// where a law needs it ([`local_derivatives`]), the scored window after the skipped part,
+/// and the rule that at least one cycle is scored.
+///
+/// # Errors
+/// [`IdentifyError::NoFrequency`], [`IdentifyError::TooFewCycles`], naming `path`.
+pub(crate) fn prepare(
+    path: &Path,
+    samples: Samples,
+    mut conditions: BTreeMap<String, f64>,
+    reading: &Reading<'_>,
+    need_acceleration: bool,
+) -> Result<Measurement, IdentifyError> {
+    let Samples { t, x, v, f } = samples;
     let mut notes = Vec::new();
-    let mut conditions = conditions_for(path, spec)?;
     let (frequency, how) = match conditions.get("frequency") {
         Some(&fr) if fr > 0.0 && fr.is_finite() => (fr, "given"),
         _ => (
@@ -374,17 +466,20 @@ pub fn measurement_from_text(
     } else {
         0.0
     };
-    let h = spec
+    let h = reading
         .differentiator
         .half_width
         .unwrap_or_else(|| ((per_cycle / 40.0).floor() as usize).max(2));
-    if iv.is_none() {
-        v = local_derivatives(&t, &x, h).0;
-        notes.push(format!(
-            "velocity derived from x: local quadratic least squares (Savitzky–Golay) over {} samples",
-            2 * h + 1
-        ));
-    }
+    let v = match v {
+        Some(v) => v,
+        None => {
+            notes.push(format!(
+                "velocity derived from x: local quadratic least squares (Savitzky–Golay) over {} samples",
+                2 * h + 1
+            ));
+            local_derivatives(&t, &x, h).0
+        }
+    };
     let a = if need_acceleration {
         notes.push(format!(
             "acceleration derived from v: local quadratic least squares (Savitzky–Golay) over {} samples",
@@ -394,7 +489,7 @@ pub fn measurement_from_text(
     } else {
         Vec::new()
     };
-    let skip_s = match spec.skip {
+    let skip_s = match reading.skip {
         Skip::Cycles(c) => c / frequency,
         Skip::Seconds(s) => s,
     };
@@ -434,7 +529,7 @@ pub fn measurement_from_text(
         frequency,
         conditions,
         notes,
-        units: spec.units.clone(),
+        units: reading.units.clone(),
     })
 }
 
@@ -617,112 +712,4 @@ pub fn sg_gain(theta: f64, h: usize) -> f64 {
 pub fn sg_noise_gain(h: usize) -> f64 {
     let s: f64 = (1..=h).map(|j| 2.0 * (j * j) as f64).sum();
     1.0 / s.sqrt()
-}
-
-/// The files a glob names, relative to `base`: `*` and `?` match within one path component;
-/// sorted, without duplicates.
-///
-/// # Errors
-/// [`IdentifyError::NoFiles`] if nothing matches.
-pub fn expand_glob(base: &Path, pattern: &str) -> Result<Vec<PathBuf>, IdentifyError> {
-    let pat = Path::new(pattern);
-    let mut current: Vec<PathBuf> = vec![if pat.is_absolute() {
-        PathBuf::from("/")
-    } else {
-        base.to_path_buf()
-    }];
-    for comp in pat.components() {
-        use std::path::Component;
-        let part = match comp {
-            Component::Normal(p) => p.to_string_lossy().into_owned(),
-            Component::ParentDir => "..".into(),
-            Component::CurDir | Component::RootDir | Component::Prefix(_) => continue,
-        };
-        let mut next = Vec::new();
-        for dir in &current {
-            if part.contains(['*', '?']) {
-                // A config named without a directory (`id.toml`) has the empty path as its base.
-                let listed = if dir.as_os_str().is_empty() {
-                    Path::new(".")
-                } else {
-                    dir.as_path()
-                };
-                let Ok(entries) = std::fs::read_dir(listed) else {
-                    continue;
-                };
-                let mut names: Vec<String> = entries
-                    .filter_map(Result::ok)
-                    .map(|e| e.file_name().to_string_lossy().into_owned())
-                    .filter(|n| !n.starts_with('.') && wildcard(&part, n))
-                    .collect();
-                names.sort();
-                next.extend(names.into_iter().map(|n| dir.join(n)));
-            } else {
-                let p = dir.join(&part);
-                if p.exists() {
-                    next.push(p);
-                }
-            }
-        }
-        current = next;
-    }
-    current.retain(|p| p.is_file());
-    current.sort();
-    current.dedup();
-    if current.is_empty() {
-        return Err(IdentifyError::NoFiles {
-            pattern: pattern.to_string(),
-        });
-    }
-    Ok(current)
-}
-
-/// `*` (any run) and `?` (one character) wildcard match of a whole name.
-fn wildcard(pattern: &str, name: &str) -> bool {
-    let p: Vec<char> = pattern.chars().collect();
-    let s: Vec<char> = name.chars().collect();
-    let (mut i, mut j, mut star, mut mark) = (0usize, 0usize, None::<usize>, 0usize);
-    while j < s.len() {
-        if i < p.len() && (p[i] == '?' || p[i] == s[j]) {
-            i += 1;
-            j += 1;
-        } else if i < p.len() && p[i] == '*' {
-            star = Some(i);
-            mark = j;
-            i += 1;
-        } else if let Some(st) = star {
-            i = st + 1;
-            mark += 1;
-            j = mark;
-        } else {
-            return false;
-        }
-    }
-    while i < p.len() && p[i] == '*' {
-        i += 1;
-    }
-    i == p.len()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{expand_glob, wildcard};
-    use std::path::{Path, PathBuf};
-
-    #[test]
-    fn a_glob_relative_to_the_empty_base_lists_the_current_directory() {
-        // `oham identify id.toml` run beside its data: the config's directory is "".
-        // Tests run in the package's directory, which holds Cargo.toml.
-        let found = expand_glob(Path::new(""), "Cargo.tom?").unwrap();
-        assert_eq!(found, vec![PathBuf::from("Cargo.toml")]);
-    }
-
-    #[test]
-    fn wildcards_match_whole_names() {
-        assert!(wildcard("*.txt", "25mm0x25Hz1A.txt"));
-        assert!(wildcard("*Hz?A.txt", "25mm0x25Hz1A.txt"));
-        assert!(!wildcard("*.csv", "a.txt"));
-        assert!(!wildcard("a?", "a"));
-        assert!(wildcard("*", ""));
-    }
 }
