@@ -29,6 +29,9 @@ pub struct Model {
     doc: toml::Table,
     /// Where the document came from (`<keywords>`, `<dimensional>`, a path).
     origin: String,
+    /// The directory its files (a forcing record's `file`) are relative to: the config
+    /// file's for [`Model::from_toml`], else the current directory.
+    base: std::path::PathBuf,
     naming: Naming,
 }
 
@@ -88,11 +91,13 @@ impl Model {
         self.naming
     }
 
-    /// A document through the crate's one validation, `Config::from_toml`.
+    /// A document through the crate's one validation, `Config::from_toml_in` (files relative
+    /// to the model's base directory).
     fn validate(&self, py: Python<'_>, doc: &toml::Table) -> PyResult<Config> {
         let text = toml::to_string(doc)
             .map_err(|e| computation_error(py, format!("configuration: {e}"), None, None))?;
-        Config::from_toml(&text, &self.origin).map_err(|e| to_py_err(py, e, self.naming))
+        Config::from_toml_in(&text, &self.origin, &self.base)
+            .map_err(|e| to_py_err(py, e, self.naming))
     }
 
     pub(crate) fn values(&self) -> CaseValues {
@@ -120,6 +125,7 @@ impl Model {
             case: cfg.case,
             doc,
             origin: origin.to_string(),
+            base: std::path::PathBuf::new(),
             naming,
         })
     }
@@ -171,6 +177,7 @@ impl Model {
             case,
             doc,
             origin: "<keywords>".into(),
+            base: std::path::PathBuf::new(),
             naming: Naming::Keywords,
         })
     }
@@ -209,6 +216,9 @@ impl Model {
             case: cfg.case,
             doc,
             origin,
+            base: path
+                .parent()
+                .map_or_else(std::path::PathBuf::new, std::path::Path::to_path_buf),
             naming: Naming::File,
         })
     }
