@@ -79,6 +79,49 @@ pub enum ModelError {
         /// Evaluations of the net force spent.
         evaluations: usize,
     },
+    /// A value outside the range a function is defined on.
+    #[error("model: `{field}` {rule}, got {value}")]
+    OutOfRange {
+        /// The argument's name.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The rule it broke.
+        rule: &'static str,
+    },
+    /// A period was asked of a law that is not conservative.
+    #[error(
+        "model: the period needs a conservative law (c = 0, no viscous term, no friction), got c = {c}, c0 = {viscous}, yield force {yield_force}"
+    )]
+    NotConservative {
+        /// The memory coefficient `c`.
+        c: f64,
+        /// The viscous coefficient `c0`.
+        viscous: f64,
+        /// The yield force `φ(0)`.
+        yield_force: f64,
+    },
+    /// A conservative motion whose energy passes the potential's barrier escapes to infinity:
+    /// it has no period.
+    #[error(
+        "model: the motion is unbounded (no period): its energy E = {energy} reaches the potential's barrier V = {barrier} at x = {at}"
+    )]
+    UnboundedMotion {
+        /// The motion's energy `E = m_e v²/2 + G(x)`.
+        energy: f64,
+        /// The largest potential on the way out (the barrier's top).
+        barrier: f64,
+        /// Where the barrier's top is.
+        at: f64,
+    },
+    /// A state at rest where the restoring force vanishes stays there: it has no period.
+    #[error(
+        "model: the state x = {x}, v = 0 is an equilibrium (g(x) = 0): the motion has no period"
+    )]
+    Equilibrium {
+        /// The displacement.
+        x: f64,
+    },
 }
 
 pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, ModelError> {

@@ -95,6 +95,27 @@ pub trait DamperLaw: Send + Sync {
         None
     }
 
+    /// Whether the law is conservative: no memory force (`c = 0`), no viscous term (`c0 = 0`)
+    /// and no friction (`φ ≡ 0`). The free motion then keeps its energy `m_e v²/2 + G(x)`
+    /// and, where it stays bounded, is periodic ([`crate::system::period`]). Default: `c = 0`,
+    /// `c0 = 0` and a [`DamperLaw::structure`] without friction powers (a law without a
+    /// structure is not known to be conservative: `false`).
+    fn is_conservative(&self) -> bool {
+        self.c() == 0.0
+            && self.viscous() == 0.0
+            && self
+                .structure()
+                .is_some_and(|s| s.friction_powers.is_empty())
+    }
+
+    /// `Some((k1, k3))` if the restoring force is exactly the cubic (Duffing) spring
+    /// `g(x) = k1 x + k3 x³` — no offset, no other power — whose conservative period has a
+    /// closed form ([`crate::system::duffing_period`]); default `None` (the period is then
+    /// computed by quadrature, [`crate::system::period_quadrature`]).
+    fn cubic_spring(&self) -> Option<(f64, f64)> {
+        None
+    }
+
     /// The force `F = g(x) + 2c y` friction must balance to hold the mass at `v = 0`.
     fn holding_force(&self, x: f64, y: f64) -> f64 {
         self.restoring(x) + 2.0 * self.c() * y
@@ -232,6 +253,8 @@ macro_rules! forward_law {
             fn yield_force(&self) -> f64 { (**self).yield_force() }
             fn frequency_guess(&self, x: f64, v: f64) -> f64 { (**self).frequency_guess(x, v) }
             fn structure(&self) -> Option<LawStructure> { (**self).structure() }
+            fn is_conservative(&self) -> bool { (**self).is_conservative() }
+            fn cubic_spring(&self) -> Option<(f64, f64)> { (**self).cubic_spring() }
             fn holding_force(&self, x: f64, y: f64) -> f64 { (**self).holding_force(x, y) }
             fn dissipative_force(&self, v: f64, s: f64) -> f64 {
                 (**self).dissipative_force(v, s)

@@ -475,6 +475,15 @@ impl DamperLaw for Params {
     fn yield_force(&self) -> f64 {
         self.beta
     }
+    /// `c = 0`, `c0 = 0`, `β = 0` and no Herschel–Bulkley branch: eq. (29) is then the free
+    /// Duffing oscillator `m_e x'' + x + αx³ + f0 = 0`.
+    fn is_conservative(&self) -> bool {
+        self.c == 0.0 && self.c0 == 0.0 && self.beta == 0.0 && self.consistency == 0.0
+    }
+    /// `(1, α)` without an offset (`f0 = 0`).
+    fn cubic_spring(&self) -> Option<(f64, f64)> {
+        (self.f0 == 0.0).then_some((1.0, self.alpha))
+    }
     /// Spring powers 1 (and 3 if `α ≠ 0`), friction powers 0 (if `β ≠ 0`) and `1/m` (if
     /// `k ≠ 0`), memory if `c ≠ 0`; the paper's case gives [`LawStructure::paper`]. The viscous
     /// term and the offset add no shape of their own (rate `λ` harmonic 1, the constant).

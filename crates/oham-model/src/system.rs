@@ -14,6 +14,17 @@
 //! friction level, `|F| ≤ β` (Filippov's sliding mode on the surface `v = 0`). While stuck,
 //! `x' = v' = 0` and `y' = −μ y`, so `y` relaxes and `F` changes; the mass slips again when `|F|`
 //! reaches `β`, in the direction `−sgn F` of the net force.
+//!
+//! Without memory, viscous term, friction and forcing the motion is conservative and, where
+//! bounded, periodic: [`period`] (the cubic spring's closed form [`duffing_period`] with
+//! [`complete_elliptic_k`], or [`period_quadrature`] for any law) and [`turning_points`].
+
+mod period;
+
+pub use period::{
+    PERIOD_MAX_NODES, Period, PeriodMethod, complete_elliptic_k, duffing_period, period,
+    period_quadrature, turning_points,
+};
 
 use crate::error::ModelError;
 use crate::forcing::Forcing;
