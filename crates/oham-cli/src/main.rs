@@ -475,8 +475,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
             match &out {
                 Some(path) => {
                     write(path, &text)?;
+                    let periodic = rep.period.as_ref().map_or(String::new(), |p| {
+                        format!(
+                            " (one period, T = {:.12} from the {}, repeated)",
+                            p.period, p.source
+                        )
+                    });
                     println!(
-                        "fit: {} pieces on [0, {}], max |x - x_ref| = {:.3e} (estimated without the reference: {:.3e}), {} fits; wrote {}",
+                        "fit: {} pieces{periodic} on [0, {}], max |x - x_ref| = {:.3e} (estimated without the reference: {:.3e}), {} fits; wrote {}",
                         rep.segments.len(),
                         rep.t_reached,
                         rep.max_abs_error,

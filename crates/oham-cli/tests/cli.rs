@@ -168,6 +168,52 @@ fn fit_reports_pieces_events_and_errors_against_the_reference() {
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
 }
 
+/// The conservative Duffing example: one period fitted, its period from the closed form,
+/// repeated over `[0, 500]` within 1e-6 of the reference; the exports say it is periodic.
+#[test]
+fn a_conservative_fit_is_one_period_repeated() {
+    let json = tmp("fit-duffing.json");
+    let o = oham(&[
+        "fit",
+        &example("duffing.toml"),
+        "--out",
+        json.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("one period") && out.contains("closed-form"),
+        "{out}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["complete"], true);
+    assert_eq!(v["t_reached"].as_f64(), Some(500.0));
+    let per = &v["period"];
+    assert_eq!(per["source"], "closed-form");
+    // a = 5, α = 1: m = 25/52, T = 4K(m)/√26.
+    let want =
+        4.0 * oham::model::system::complete_elliptic_k(25.0 / 52.0).unwrap() / 26.0_f64.sqrt();
+    let t = per["period"].as_f64().unwrap();
+    assert!(
+        (t - want).abs() <= 4.0 * f64::EPSILON * want,
+        "{t} vs {want}"
+    );
+    let segs = v["segments"].as_array().unwrap();
+    let end = segs.last().unwrap()["interval"][1].as_f64().unwrap();
+    assert!((end - t).abs() <= 1e-12 * t);
+    let err = v["max_abs_error"].as_f64().unwrap();
+    assert!(err <= 1e-6, "max error {err} on [0, 500]");
+    let count = |k: &str| v[k].as_array().unwrap().len();
+    assert!(count("events").abs_diff(count("reference_events")) <= 1);
+    let text = oham(&["export", json.to_str().unwrap(), "--format", "text"]);
+    assert!(text.status.success(), "{}", stderr(&text));
+    assert!(String::from_utf8_lossy(&text.stdout).starts_with("periodic with period T = "));
+    let py = oham(&["export", json.to_str().unwrap(), "--format", "python"]);
+    assert!(String::from_utf8_lossy(&py.stdout).contains("np.mod(t - 0.0, "));
+}
+
 /// Every example configuration fits through to its end within 1e-3 of the reference (the
 /// issue's target for the refined driver; each example states its own case).
 #[test]

@@ -1000,7 +1000,10 @@ pub fn fit_decay(
             .iter()
             .map(|&j| &jac.as_slice()[j * rows..(j + 1) * rows])
             .collect();
-        for (c, s) in free.iter().zip(estimable_errors(&cols, ssr_hat / (n - k) as f64)) {
+        for (c, s) in free
+            .iter()
+            .zip(estimable_errors(&cols, ssr_hat / (n - k) as f64))
+        {
             se_u[*c] = s;
         }
     }

@@ -9,7 +9,8 @@
 //! ## Public API
 //! - **Drivers** (a whole interval): [`refine`] / [`refine_from`] / [`refine_observed`]
 //!   (breakpoints found automatically, [`RefineSettings`], [`RefineOutcome`],
-//!   [`RefineProgress`]); [`fit_breakpoints`] / [`fit_plan`] / [`fit_plan_from`] (given
+//!   [`RefineProgress`]; for a conservative law one period, repeated: [`PERIOD_REL_ERROR`],
+//!   [`MAX_PERIODS`]); [`fit_breakpoints`] / [`fit_plan`] / [`fit_plan_from`] (given
 //!   breakpoints, [`SegmentPlan`], [`validate_breakpoints`]; the paper's three steps are
 //!   `oham_study::paper`).
 //!   Per-segment settings: [`FitSettings`].
@@ -110,9 +111,9 @@ pub use local::{
 };
 pub use multistart::{MultiFit, Multistart, SplitMix64, multistart, multistart_lazy};
 pub use piecewise::{
-    FitSettings, FittedSegment, Piece, PiecewiseSolution, REST_EXTRAPOLATION, RefineOutcome,
-    RefineProgress, RefineSettings, SNAP_EXTRAPOLATION, SNAP_MIN, SegmentPlan, StuckPiece,
-    base_point, fit_breakpoints, fit_plan, fit_plan_from, refine, refine_from, refine_observed,
-    validate_breakpoints,
+    FitSettings, FittedSegment, MAX_PERIODS, PERIOD_REL_ERROR, Piece, PiecewiseSolution,
+    REST_EXTRAPOLATION, RefineOutcome, RefineProgress, RefineSettings, SNAP_EXTRAPOLATION,
+    SNAP_MIN, SegmentPlan, StuckPiece, base_point, fit_breakpoints, fit_plan, fit_plan_from,
+    refine, refine_from, refine_observed, validate_breakpoints,
 };
 pub use quadrature::{MAX_NODES, MAX_PANELS, Quadrature};

@@ -5,7 +5,9 @@
 //! Each ansatz piece is rebuilt from the report (`model.mu`, the piece's `start` and `params`)
 //! and printed in absolute time: a piece on `[t_a, t_b]` is a function of `t − t_a`, written
 //! `(t - t_a)`. A stuck piece is the constant `x_s`. Frequencies are printed as numbers (each
-//! piece has its own `ω`).
+//! piece has its own `ω`). A periodic fit (a report with `period`: a conservative law, one
+//! period fitted) is printed on `[0, T]` and evaluated at `t mod T`: the text and LaTeX say
+//! so, the Python and Mathematica functions reduce `t` themselves.
 
 use crate::error::Error;
 use oham_ansatz::print::{Format, expression};
@@ -31,6 +33,14 @@ struct Report {
     model: Model,
     settings: Settings,
     segments: Vec<Segment>,
+    #[serde(default)]
+    period: Option<Period>,
+}
+
+#[derive(Deserialize)]
+struct Period {
+    period: f64,
+    source: String,
 }
 
 #[derive(Deserialize)]
@@ -173,13 +183,39 @@ pub fn export(
     let ps = pieces(&report, format, digits)?;
     let n = ps.len();
     let mut s = String::new();
+    let period = match &report.period {
+        Some(p) if p.period.is_finite() && p.period > 0.0 => Some(p),
+        Some(p) => {
+            return Err(Error::invalid(
+                "period.period",
+                p.period,
+                "must be finite and > 0",
+            ));
+        }
+        None => None,
+    };
+    let (first, last) = (ps[0].0, ps[n - 1].1);
     match language {
         Language::Text => {
+            if let Some(p) = period {
+                let _ = writeln!(
+                    s,
+                    "periodic with period T = {:?} (from the {}): x(t) = x(t0 + ((t - t0) mod T)), t0 = {first:?}\n",
+                    p.period, p.source
+                );
+            }
             for (k, (a, b, e)) in ps.iter().enumerate() {
                 let _ = writeln!(s, "piece {} on [{a}, {b}]:\nx(t) = {e}\n", k + 1);
             }
         }
         Language::Latex => {
+            if let Some(p) = period {
+                let _ = writeln!(
+                    s,
+                    "% periodic with period T = {:?} (from the {}): \\bar{{x}}(t) = \\bar{{x}}(t_0 + ((t - t_0) \\bmod T)), t_0 = {first:?}",
+                    p.period, p.source
+                );
+            }
             let _ = writeln!(s, "\\bar{{x}}(t) = \\begin{{cases}}");
             for (k, (a, b, e)) in ps.iter().enumerate() {
                 let close = if k + 1 == n { "\\le" } else { "<" };
@@ -190,13 +226,28 @@ pub fn export(
         }
         Language::Python => {
             let _ = writeln!(s, "import numpy as np\n\n\ndef x(t):");
-            let _ = writeln!(
-                s,
-                "    \"\"\"The OHAM approximation, piece by piece (outside [{}, {}]: nan).\"\"\"",
-                ps[0].0,
-                ps[n - 1].1
-            );
-            let _ = writeln!(s, "    t = np.asarray(t, dtype=float)\n    conditions = [");
+            match period {
+                Some(p) => {
+                    let _ = writeln!(
+                        s,
+                        "    \"\"\"The OHAM approximation, piece by piece on one period [{first}, {last}], periodic with T = {:?} (from the {}) for t >= {first} (before: nan).\"\"\"",
+                        p.period, p.source
+                    );
+                    let _ = writeln!(
+                        s,
+                        "    t = np.asarray(t, dtype=float)\n    t = np.where(t >= {first:?}, {first:?} + np.mod(t - {first:?}, {:?}), t)",
+                        p.period
+                    );
+                }
+                None => {
+                    let _ = writeln!(
+                        s,
+                        "    \"\"\"The OHAM approximation, piece by piece (outside [{first}, {last}]: nan).\"\"\""
+                    );
+                    let _ = writeln!(s, "    t = np.asarray(t, dtype=float)");
+                }
+            }
+            let _ = writeln!(s, "    conditions = [");
             for (k, (a, b, _)) in ps.iter().enumerate() {
                 let close = if k + 1 == n { "<=" } else { "<" };
                 let _ = writeln!(s, "        (t >= {a:?}) & (t {close} {b:?}),");
@@ -211,13 +262,21 @@ pub fn export(
             );
         }
         Language::Mathematica => {
-            let _ = writeln!(s, "x[t_] := Piecewise[{{");
+            let name = if period.is_some() { "xPeriod" } else { "x" };
+            let _ = writeln!(s, "{name}[t_] := Piecewise[{{");
             for (k, (a, b, e)) in ps.iter().enumerate() {
                 let close = if k + 1 == n { "<=" } else { "<" };
                 let sep = if k + 1 == n { "" } else { "," };
                 let _ = writeln!(s, "  {{{e}, {a:?} <= t {close} {b:?}}}{sep}");
             }
             let _ = writeln!(s, "}}, Indeterminate]");
+            if let Some(p) = period {
+                let _ = writeln!(
+                    s,
+                    "(* periodic with period T = {:?}, from the {} *)\nx[t_] := If[t >= {first:?}, xPeriod[{first:?} + Mod[t - {first:?}, {:?}]], Indeterminate]",
+                    p.period, p.source, p.period
+                );
+            }
         }
     }
     Ok(s)

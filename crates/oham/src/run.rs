@@ -326,8 +326,13 @@ pub struct FitReport {
     pub max_abs_error: f64,
     /// The reference-free estimate of that maximum: the defect `R` propagated by the equation
     /// linearised along the approximation (`oham_optim::defect_error_estimate`; it overstates
-    /// the error through stick and slip, see `docs/convergence.md`).
+    /// the error through stick and slip, see `docs/convergence.md`). For a periodic fit: over
+    /// the one period, plus the phase drift `max|x̄'| · (t_end/T) · δT` of the period's error
+    /// estimate `δT`.
     pub estimated_max_abs_error: f64,
+    /// The period, for a periodic fit (`segments` then cover `[0, T]` and the approximation
+    /// repeats); `null` otherwise.
+    pub period: Option<PeriodOut>,
     /// Total `J` over the pieces.
     #[serde(rename = "J")]
     pub j: f64,
@@ -341,6 +346,37 @@ pub struct FitReport {
     pub fits: usize,
     /// The settings used.
     pub settings: FitSettingsOut,
+}
+
+/// The period of a periodic fit: for a conservative law (`c = β = 0`, no viscous term, no
+/// forcing) refined mode fits one period `[0, T]` and the approximation repeats,
+/// `x̄(t) = x̄(t mod T)` (`oham_optim::PiecewiseSolution::period`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeriodOut {
+    /// The period `T`.
+    pub period: f64,
+    /// The angular frequency `2π/T`.
+    pub frequency: f64,
+    /// Where `T` came from: `"closed-form"` (the cubic spring's `4K(m)/√(1 + αa²)`) or
+    /// `"quadrature"` (`oham_model::system::PeriodMethod`'s name). `T` is never fitted.
+    pub source: &'static str,
+    /// The estimate of `|T − T_exact|`.
+    pub error_estimate: f64,
+    /// The turning points `[a−, a+]` of the motion.
+    pub turning_points: (f64, f64),
+}
+
+impl PeriodOut {
+    /// The record of a period.
+    pub fn from_period(p: &oham_model::system::Period) -> Self {
+        PeriodOut {
+            period: p.period,
+            frequency: p.frequency(),
+            source: p.method.name(),
+            error_estimate: p.error_estimate,
+            turning_points: p.turning_points,
+        }
+    }
 }
 
 /// Points of the fit's grid (`grid` has this many, at least 401).
@@ -480,12 +516,18 @@ pub fn fit_with_solution(
     let grid = uniform_grid(0.0, t_reached, GRID_POINTS - 1);
     let mut x = Vec::with_capacity(grid.len());
     let mut reference_x = Vec::with_capacity(grid.len());
+    let mut v_max = 0.0f64;
     for &t in &grid {
-        x.push(sol.eval(t)?.x);
+        let j = sol.eval(t)?;
+        x.push(j.x);
+        v_max = v_max.max(j.dx.abs());
         reference_x.push(reference.state_at(t)?.x);
     }
     let max_abs_error = Score::of_pairs(x.iter().copied().zip(reference_x.iter().copied())).max_abs;
-    let estimated_max_abs_error = oham_optim::defect_error_estimate(&sol, &p, 1000)?.max_abs();
+    let mut estimated_max_abs_error = oham_optim::defect_error_estimate(&sol, &p, 1000)?.max_abs();
+    if let Some(per) = sol.period() {
+        estimated_max_abs_error += v_max * (t_reached / per.period) * per.error_estimate;
+    }
     let mut segments = Vec::new();
     for piece in sol.pieces() {
         let (a, b) = piece.interval();
@@ -537,6 +579,7 @@ pub fn fit_with_solution(
         reference_x,
         max_abs_error,
         estimated_max_abs_error,
+        period: sol.period().map(PeriodOut::from_period),
         j: sol.total_cost(),
         events: events_after(sol.events(), 0.0),
         reference_events,

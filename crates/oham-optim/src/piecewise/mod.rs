@@ -22,8 +22,8 @@ mod solution;
 
 pub use plan::{SegmentPlan, fit_breakpoints, fit_plan, fit_plan_from, validate_breakpoints};
 pub use refine::{
-    REST_EXTRAPOLATION, RefineOutcome, RefineProgress, SNAP_EXTRAPOLATION, refine, refine_from,
-    refine_observed,
+    MAX_PERIODS, PERIOD_REL_ERROR, REST_EXTRAPOLATION, RefineOutcome, RefineProgress,
+    SNAP_EXTRAPOLATION, refine, refine_from, refine_observed,
 };
 pub use scan::SNAP_MIN;
 pub use segment::base_point;

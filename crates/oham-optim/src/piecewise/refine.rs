@@ -8,6 +8,7 @@ use super::solution::{Assembly, FittedSegment, PiecewiseSolution, check_state, e
 use crate::error::OptimError;
 use crate::local::{FitStats, Termination};
 use oham_ansatz::{Ansatz, InitialState};
+use oham_model::system::{Period, period};
 use oham_model::{Case, DamperLaw, State, sgn};
 use std::ops::ControlFlow;
 use std::sync::Arc;
@@ -22,6 +23,15 @@ pub const SNAP_EXTRAPOLATION: f64 = 0.1;
 /// short of a reversal leaves an ever shorter remainder before it (Zeno's approach to the
 /// stop of a Coulomb oscillator).
 pub const REST_EXTRAPOLATION: f64 = 2.0;
+
+/// A periodic solution's period must be known to this relative error (its error estimate,
+/// [`Period::error_estimate`]): over `n` periods the phase then drifts by `n · 1e-12 · T`,
+/// an error of at most `|v|_max · n · 1e-12 · T` in `x`.
+pub const PERIOD_REL_ERROR: f64 = 1e-12;
+
+/// Most periods a periodic solution repeats ([`RefineSettings::periodic`]); a longer interval
+/// is refined segment by segment.
+pub const MAX_PERIODS: f64 = 1e5;
 
 /// Progress of [`refine_observed`], reported after every accepted piece.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -121,6 +131,18 @@ pub fn refine_from<L: DamperLaw + Clone>(
 /// the motion is then at rest: the stick test on the approximation's state decides between a
 /// stuck piece and slipping on (module docs, "Stick and slip").
 ///
+/// **Periodic motion.** With [`RefineSettings::periodic`], for a conservative law
+/// ([`DamperLaw::is_conservative`]: eq. (29) with `c = β = 0`, no viscous term — the free
+/// Duffing oscillator) whose motion from `state` is bounded, the period `T` comes from
+/// [`oham_model::system::period`] (the cubic spring's closed form `4K(m)/√(1 + αa²)`, or the
+/// quadrature for any spring) and only `[t0, t0 + T]` is refined as above; the solution is
+/// then periodic on `[t0, t1]` ([`PiecewiseSolution::period`]). This applies when `T` is
+/// known to [`PERIOD_REL_ERROR`] and `t1 − t0` spans more than one and at most
+/// [`MAX_PERIODS`] periods; otherwise (unbounded motion, an equilibrium, a separatrix) the
+/// whole interval is refined. The period is not fitted: over `n` periods an error `δT`
+/// shifts the phase by `n δT`, so `T` must be far more accurate than a fit can make it.
+/// The observer sees the one period's progress, then `t = t1`.
+///
 /// # Errors
 /// In the outcome's `error`, with the solution up to there in `solution`:
 /// [`OptimError::ToleranceNotMet`] naming the interval and the `J/L` reached when a segment at
@@ -146,11 +168,44 @@ pub fn refine_observed<L: DamperLaw + Clone>(
         return fail(e);
     }
     let mut asm = Assembly::new(params.clone());
-    let error = refine_into(&mut asm, t0, state, t1, &ansatz, settings, observer).err();
-    RefineOutcome {
-        solution: asm.finish(),
-        error,
+    let per = if settings.periodic {
+        periodic_period(params, &state, t1 - t0)
+    } else {
+        None
+    };
+    let end = per.map_or(t1, |p| t0 + p.period);
+    let error = refine_into(&mut asm, t0, state, end, &ansatz, settings, observer).err();
+    let mut solution = asm.finish();
+    let mut error = error;
+    if let (Some(p), None) = (per, &error) {
+        solution = solution.map(|s| s.into_periodic(p, t1));
+        if let Some(s) = &solution {
+            let progress = RefineProgress {
+                t0,
+                t1,
+                t: t1,
+                pieces: s.pieces().len(),
+                fits: s.fits(),
+            };
+            if observer(&progress).is_break() {
+                error = Some(OptimError::Cancelled { t_reached: t1 });
+            }
+        }
     }
+    RefineOutcome { solution, error }
+}
+
+/// The period of a conservative law's bounded motion from `state`, if the driver repeats it
+/// over `span` ([`refine_observed`], "Periodic motion").
+fn periodic_period<L: DamperLaw>(law: &L, state: &State, span: f64) -> Option<Period> {
+    if !law.is_conservative() {
+        return None;
+    }
+    let p = period(law, state.x, state.v).ok()?;
+    let usable = p.error_estimate <= PERIOD_REL_ERROR * p.period
+        && p.period < span
+        && span <= MAX_PERIODS * p.period;
+    usable.then_some(p)
 }
 
 fn check_refine(

@@ -121,6 +121,12 @@ pub struct RefineSettings {
     /// thread count. In `[0, 1]`; 0 is off (default: 0). Measured in
     /// `docs/performance/perf.md` §5.
     pub target_margin: f64,
+    /// For a conservative law ([`DamperLaw::is_conservative`](oham_model::DamperLaw::is_conservative))
+    /// whose motion is bounded, fit one period `[t0, t0 + T]` — `T` from
+    /// [`oham_model::system::period`], the closed form or the quadrature — and return the
+    /// periodic solution on `[t0, t1]` ([`PiecewiseSolution`](crate::PiecewiseSolution), "Periodic
+    /// solutions"; default: true). See [`refine_observed`](crate::refine_observed).
+    pub periodic: bool,
 }
 
 impl RefineSettings {
@@ -153,6 +159,7 @@ impl Default for RefineSettings {
             snap_passes: 3,
             warm_accept: 0.0,
             target_margin: 0.0,
+            periodic: true,
         }
     }
 }

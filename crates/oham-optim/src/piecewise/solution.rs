@@ -5,7 +5,7 @@ use super::scan::{SNAP_MIN, VelocityScan};
 use crate::error::OptimError;
 use crate::local::{FitStats, Termination};
 use oham_ansatz::{Ansatz, InitialState};
-use oham_model::system::{mode_at_rest, slip_time};
+use oham_model::system::{Period, mode_at_rest, slip_time};
 use oham_model::{Candidate, DamperLaw, Event, EventKind, Jet, Mode, State};
 use std::sync::Arc;
 
@@ -229,12 +229,29 @@ impl PieceSlot {
 /// `ω = √(1 + ¾ α a²)`, `a` solving `a²/2 + α a⁴/4 = v_k²/2 + x_k²/2 + α x_k⁴/4` (for `α ≤ 0`
 /// or a non-positive radicand, `ω = 1`). A warm start — the previous segment's parameters,
 /// when its ansatz has the same parameter kinds — is added as an extra start.
+///
+/// # Periodic solutions
+/// For a conservative law the refined driver fits one period `[t_0, t_0 + T]` and the
+/// solution is **periodic** ([`PiecewiseSolution::period`]): its pieces cover that one period
+/// ([`PiecewiseSolution::fitted_interval`]), and it evaluates anywhere in
+/// [`PiecewiseSolution::interval`] `= [t_0, t_end]` at `t_0 + ((t − t_0) mod T)`. Its events
+/// are the one period's, repeated every `T` up to `t_end`; [`PiecewiseSolution::total_cost`]
+/// is `J` over the one period. The memory `y` repeats with `x` (its start-up transient
+/// `y_0 e^{−μt}` included): for a conservative law `c = 0`, so `y` does not enter (29).
 #[derive(Clone, Debug)]
 pub struct PiecewiseSolution {
     segments: Vec<FittedSegment>,
     slots: Vec<PieceSlot>,
     events: Vec<Event>,
     fits: usize,
+    periodic: Option<Periodicity>,
+}
+
+/// The period of a periodic solution and the end of its domain.
+#[derive(Clone, Copy, Debug)]
+struct Periodicity {
+    period: Period,
+    end: f64,
 }
 
 impl PiecewiseSolution {
@@ -259,21 +276,60 @@ impl PiecewiseSolution {
     pub fn events(&self) -> &[Event] {
         &self.events
     }
-    /// `[t_0, t_n]`.
+    /// `[t_0, t_n]`: where the solution evaluates (for a periodic solution `[t_0, t_end]`,
+    /// beyond the one period its pieces cover).
     pub fn interval(&self) -> (f64, f64) {
+        match &self.periodic {
+            Some(p) => (self.fitted_interval().0, p.end),
+            None => self.fitted_interval(),
+        }
+    }
+    /// The span of the pieces: [`PiecewiseSolution::interval`] itself, or the one period
+    /// `[t_0, t_0 + T]` of a periodic solution.
+    pub fn fitted_interval(&self) -> (f64, f64) {
         let segs = &self.segments;
         (
             self.slots[0].t0(segs),
             self.slots[self.slots.len() - 1].t1(segs),
         )
     }
-    /// Breakpoints `t_0 < t_1 < … < t_n` (the ends of every piece).
+    /// The period `T` of a periodic solution (module docs, "Periodic solutions"), with how it
+    /// was computed ([`Period::method`]: the closed form or the quadrature); `None` otherwise.
+    pub fn period(&self) -> Option<&Period> {
+        self.periodic.as_ref().map(|p| &p.period)
+    }
+    /// This solution, fitted on `[t_0, t_0 + T]`, as a periodic solution with period `T` on
+    /// `[t_0, t_end]`: the one period's events repeated every `T` (a start event once).
+    pub(crate) fn into_periodic(mut self, period: Period, end: f64) -> Self {
+        let (a, _) = self.fitted_interval();
+        let t = period.period;
+        let tol = 1e-12 * end.abs().max(1.0);
+        let base = std::mem::take(&mut self.events);
+        let mut k = 0usize;
+        while a + k as f64 * t <= end + tol {
+            let shift = k as f64 * t;
+            for e in base.iter().filter(|e| k == 0 || e.t > a) {
+                if e.t + shift <= end + tol {
+                    self.events.push(Event {
+                        t: e.t + shift,
+                        ..*e
+                    });
+                }
+            }
+            k += 1;
+        }
+        self.periodic = Some(Periodicity { period, end });
+        self
+    }
+    /// Breakpoints `t_0 < t_1 < … < t_n` (the ends of every piece; one period of a periodic
+    /// solution).
     pub fn breakpoints(&self) -> Vec<f64> {
         let mut b: Vec<f64> = self.slots.iter().map(|s| s.t0(&self.segments)).collect();
         b.push(self.interval().1);
         b
     }
-    /// `Σ_k J_k = ∫ R²` over the whole interval (stuck pieces count 0, see the module docs).
+    /// `Σ_k J_k = ∫ R²` over the whole interval (stuck pieces count 0, see the module docs;
+    /// over the one period of a periodic solution).
     pub fn total_cost(&self) -> f64 {
         self.segments.iter().map(|s| s.cost).sum()
     }
@@ -293,7 +349,8 @@ impl PiecewiseSolution {
 
     /// `x̄, x̄', x̄''` and the full memory `y` at absolute time `t`. At a breakpoint the later
     /// segment is used (the earlier one agrees in `x`, `x'`, `y`); times within `1e-12·max(1,|t|)`
-    /// outside the interval are clamped.
+    /// outside the interval are clamped. A periodic solution evaluates its one period at
+    /// `t_0 + ((t − t_0) mod T)`.
     ///
     /// # Errors
     /// [`OptimError::OutOfRange`] outside the interval; ansatz errors (none for a fitted
@@ -304,7 +361,15 @@ impl PiecewiseSolution {
         if !(t >= a - tol && t <= b + tol) {
             return Err(OptimError::OutOfRange { t0: a, t1: b, t });
         }
-        let t = t.clamp(a, b);
+        let t = match &self.periodic {
+            None => t.clamp(a, b),
+            Some(p) => {
+                let (t_per, end) = (p.period.period, self.fitted_interval().1);
+                let u = (t.clamp(a, b) - a).max(0.0);
+                let r = u - (u / t_per).floor() * t_per;
+                (a + r.clamp(0.0, t_per)).min(end)
+            }
+        };
         let k = self
             .slots
             .partition_point(|s| s.t0(&self.segments) <= t)
@@ -526,6 +591,7 @@ impl<L: DamperLaw> Assembly<L> {
             slots: self.slots,
             events: self.events,
             fits: self.fits,
+            periodic: None,
         })
     }
 }
