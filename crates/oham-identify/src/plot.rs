@@ -321,18 +321,13 @@ pub fn decay_figure(
             "displacement against time",
             (&td, &xd),
             &[
-                Curve {
-                    xs: &t,
-                    ys: &x,
-                    color: grey,
-                    label: "measured".into(),
-                },
-                Curve {
-                    xs: &t,
-                    ys: &g,
-                    color: red,
-                    label: "eq. (29), reference solution".into(),
-                },
+                (t.clone(), x.clone(), grey, Some("measured".to_string())),
+                (
+                    t.clone(),
+                    g.clone(),
+                    red,
+                    Some("eq. (29), reference solution".to_string()),
+                ),
             ],
             name,
         )?;
@@ -340,12 +335,12 @@ pub fn decay_figure(
             &areas[1],
             "residual",
             (&td, &xd),
-            &[Curve {
-                xs: &t,
-                ys: &res,
-                color: grey,
-                label: "measured − model".into(),
-            }],
+            &[(
+                t.clone(),
+                res.clone(),
+                grey,
+                Some("measured − model".to_string()),
+            )],
             name,
         )?;
         root.present().map_err(|x| e(&x))?;
