@@ -477,7 +477,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     write(path, &text)?;
                     let periodic = rep.period.as_ref().map_or(String::new(), |p| {
                         format!(
-                            " (one period, T = {:.12} from the {}, repeated)",
+                            " (one period, T = {:.12} ({}), repeated)",
                             p.period, p.source
                         )
                     });

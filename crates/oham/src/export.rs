@@ -200,7 +200,7 @@ pub fn export(
             if let Some(p) = period {
                 let _ = writeln!(
                     s,
-                    "periodic with period T = {:?} (from the {}): x(t) = x(t0 + ((t - t0) mod T)), t0 = {first:?}\n",
+                    "periodic with period T = {:?} ({}): x(t) = x(t0 + ((t - t0) mod T)), t0 = {first:?}\n",
                     p.period, p.source
                 );
             }
@@ -212,7 +212,7 @@ pub fn export(
             if let Some(p) = period {
                 let _ = writeln!(
                     s,
-                    "% periodic with period T = {:?} (from the {}): \\bar{{x}}(t) = \\bar{{x}}(t_0 + ((t - t_0) \\bmod T)), t_0 = {first:?}",
+                    "% periodic with period T = {:?} ({}): \\bar{{x}}(t) = \\bar{{x}}(t_0 + ((t - t_0) \\bmod T)), t_0 = {first:?}",
                     p.period, p.source
                 );
             }
@@ -230,7 +230,7 @@ pub fn export(
                 Some(p) => {
                     let _ = writeln!(
                         s,
-                        "    \"\"\"The OHAM approximation, piece by piece on one period [{first}, {last}], periodic with T = {:?} (from the {}) for t >= {first} (before: nan).\"\"\"",
+                        "    \"\"\"The OHAM approximation, piece by piece on one period [{first}, {last}], periodic with T = {:?} ({}) for t >= {first} (before: nan).\"\"\"",
                         p.period, p.source
                     );
                     let _ = writeln!(
@@ -273,7 +273,7 @@ pub fn export(
             if let Some(p) = period {
                 let _ = writeln!(
                     s,
-                    "(* periodic with period T = {:?}, from the {} *)\nx[t_] := If[t >= {first:?}, xPeriod[{first:?} + Mod[t - {first:?}, {:?}]], Indeterminate]",
+                    "(* periodic with period T = {:?} ({}) *)\nx[t_] := If[t >= {first:?}, xPeriod[{first:?} + Mod[t - {first:?}, {:?}]], Indeterminate]",
                     p.period, p.source, p.period
                 );
             }

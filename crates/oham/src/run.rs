@@ -4,7 +4,7 @@
 use crate::config::{AnsatzChoice, CaseValues, Config, FitMode};
 use crate::error::Error;
 use oham_ansatz::Ansatz;
-use oham_model::{Event, EventKind, State};
+use oham_model::{DamperLaw, Event, EventKind, State};
 use oham_optim::{
     FitSettings, OptimError, Piece, PiecewiseSolution, RefineProgress, RefineSettings,
     fit_plan_from, refine_observed,
@@ -31,6 +31,11 @@ pub enum Method {
 
 /// Tolerance of the reference a fit is compared with.
 pub const REFERENCE_TOL: f64 = 1e-12;
+
+/// Tolerance of the reference a fit of a conservative law is compared with: its phase error
+/// accumulates over the periods (at [`REFERENCE_TOL`] about `3·10⁻⁷` over the 350 periods of
+/// `examples/duffing.toml`, ten times the periodic fit's own error), so it is solved tighter.
+pub const CONSERVATIVE_REFERENCE_TOL: f64 = 1e-14;
 
 /// An event as written out.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -383,7 +388,8 @@ impl PeriodOut {
 pub const GRID_POINTS: usize = 2001;
 
 /// Fit the configuration's case per its `[fit]` table, through stick and slip, and compare
-/// with the reference (DOP853 at [`REFERENCE_TOL`]). `progress` sees refined mode's progress
+/// with the reference (DOP853 at [`REFERENCE_TOL`]; [`CONSERVATIVE_REFERENCE_TOL`] for a
+/// conservative law, whose fit is periodic). `progress` sees refined mode's progress
 /// (time reached, pieces, fits); return `Break` to cancel.
 ///
 /// A fit that stops early (tolerance not met, budget used up) still returns its report, with
@@ -416,13 +422,18 @@ pub fn fit_with_solution(
             "OHAM under forcing is not implemented yet; `oham simulate` solves forced motions",
         ));
     }
+    let p = *cfg.case.params();
+    let reference_tol = if p.is_conservative() {
+        CONSERVATIVE_REFERENCE_TOL
+    } else {
+        REFERENCE_TOL
+    };
     let (reference, _) = reference_solution(
         cfg,
         Method::Dop853 {
-            rtol: REFERENCE_TOL,
+            rtol: reference_tol,
         },
     )?;
-    let p = *cfg.case.params();
     let ansatz: Arc<dyn Ansatz> = cfg.fit.ansatz.build(&p)?;
     let shapes = cfg
         .fit
@@ -473,7 +484,7 @@ pub fn fit_with_solution(
         ansatz: ansatz_name,
         grid,
         shapes,
-        reference_tol: REFERENCE_TOL,
+        reference_tol,
     };
     let outcome: Result<PiecewiseSolution, (Option<PiecewiseSolution>, OptimError)> =
         match &cfg.fit.mode {

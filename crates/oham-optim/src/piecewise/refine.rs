@@ -8,8 +8,8 @@ use super::solution::{Assembly, FittedSegment, PiecewiseSolution, check_state, e
 use crate::error::OptimError;
 use crate::local::{FitStats, Termination};
 use oham_ansatz::{Ansatz, InitialState};
-use oham_model::system::{Period, period};
-use oham_model::{Case, DamperLaw, State, sgn};
+use oham_model::system::{Period, mode_at_rest, period};
+use oham_model::{Case, DamperLaw, Mode, State, sgn};
 use std::ops::ControlFlow;
 use std::sync::Arc;
 
@@ -256,6 +256,25 @@ fn check_refine(
     Ok(())
 }
 
+/// Would ending `seg` at its local time `r` leave only a sliver `< min_length` before `t1`
+/// that the motion slides on into (no stick: the approximation's state there slips)? Then
+/// the segment runs to `t1` instead (the rule that keeps trial segments from leaving such
+/// slivers): a sliver's fit is all rounding, with coefficients of order `1/length`.
+fn slides_into_sliver<L: DamperLaw>(
+    p: &L,
+    seg: &FittedSegment,
+    r: f64,
+    t1: f64,
+    min_length: f64,
+) -> bool {
+    let rest = t1 - (seg.t0 + r);
+    rest > 0.0
+        && rest < min_length
+        && seg
+            .jet_abs(seg.t0 + r)
+            .is_ok_and(|j| mode_at_rest(p, j.x, j.memory) != Mode::Stick)
+}
+
 fn refine_into<L: DamperLaw + Clone>(
     asm: &mut Assembly<L>,
     t0: f64,
@@ -373,7 +392,10 @@ fn refine_into<L: DamperLaw + Clone>(
             if settings.snap_to_reversals {
                 for _ in 0..settings.snap_passes {
                     let horizon = ((1.0 + SNAP_EXTRAPOLATION) * l).min(t1 - t);
-                    match seg.first_reversal(&p, horizon, dir, SNAP_MIN) {
+                    match seg
+                        .first_reversal(&p, horizon, dir, SNAP_MIN)
+                        .filter(|&r| !slides_into_sliver(&p, &seg, r, t1, settings.min_length))
+                    {
                         Some(s) => {
                             l = s;
                             seg = fit(l, &refit_starts(&seg), &mut asm.fits)?;
@@ -411,7 +433,10 @@ fn refine_into<L: DamperLaw + Clone>(
                 let horizon = (REST_EXTRAPOLATION * l)
                     .min(settings.max_length)
                     .min(t1 - t);
-                let Some(r) = seg.first_reversal(&p, horizon, dir, SNAP_MIN) else {
+                let Some(r) = seg
+                    .first_reversal(&p, horizon, dir, SNAP_MIN)
+                    .filter(|&r| !slides_into_sliver(&p, &seg, r, t1, settings.min_length))
+                else {
                     break;
                 };
                 if (r - l).abs() <= 1e-6 * l {
@@ -426,7 +451,10 @@ fn refine_into<L: DamperLaw + Clone>(
                 l = r;
             }
             let horizon = ((1.0 + SNAP_EXTRAPOLATION) * l).min(t1 - t);
-            if let Some(r) = seg.reversal_in(&p, horizon, dir, SNAP_MIN) {
+            if let Some(r) = seg
+                .reversal_in(&p, horizon, dir, SNAP_MIN)
+                .filter(|&r| !slides_into_sliver(&p, &seg, r, t1, settings.min_length))
+            {
                 if r == l {
                     at_rest = true;
                 } else {
@@ -444,7 +472,10 @@ fn refine_into<L: DamperLaw + Clone>(
         // and the stick test decides (it slides on the same way, with no event), instead of
         // from a wrong-way velocity that no fit can follow.
         if !at_rest && dir != 0.0 && end_state(&seg)?.v * dir < 0.0 {
-            if let Some(r) = seg.last_sign_change(dir) {
+            if let Some(r) = seg
+                .last_sign_change(dir)
+                .filter(|&r| !slides_into_sliver(&p, &seg, r, t1, settings.min_length))
+            {
                 let cut = with_length(&seg, &p, r, None, &settings.fit)?;
                 if cut.cost.is_finite() && cut.cost / r <= settings.tol_per_length {
                     seg = cut;

@@ -299,16 +299,29 @@ impl PiecewiseSolution {
         self.periodic.as_ref().map(|p| &p.period)
     }
     /// This solution, fitted on `[t_0, t_0 + T]`, as a periodic solution with period `T` on
-    /// `[t_0, t_end]`: the one period's events repeated every `T` (a start event once).
+    /// `[t_0, t_end]`: the one period's events inside `(t_0, t_0 + T)` repeated every `T`, and
+    /// a start from rest (a turning point) a `Reversal` at every `t_0 + kT`, `k ≥ 1`.
     pub(crate) fn into_periodic(mut self, period: Period, end: f64) -> Self {
-        let (a, _) = self.fitted_interval();
+        let (a, b) = self.fitted_interval();
         let t = period.period;
         let tol = 1e-12 * end.abs().max(1.0);
         let base = std::mem::take(&mut self.events);
+        let from_rest = self
+            .segments
+            .first()
+            .filter(|s| s.t0 == a && s.start.v0 == 0.0)
+            .map(|s| State::new(s.start.x0, 0.0, s.y0));
         let mut k = 0usize;
         while a + k as f64 * t <= end + tol {
             let shift = k as f64 * t;
-            for e in base.iter().filter(|e| k == 0 || e.t > a) {
+            if let (Some(state), true) = (from_rest, k > 0) {
+                self.events.push(Event {
+                    t: a + shift,
+                    kind: EventKind::Reversal,
+                    state,
+                });
+            }
+            for e in base.iter().filter(|e| (k == 0 || e.t > a) && e.t < b - tol) {
                 if e.t + shift <= end + tol {
                     self.events.push(Event {
                         t: e.t + shift,
@@ -318,6 +331,7 @@ impl PiecewiseSolution {
             }
             k += 1;
         }
+        self.events.sort_by(|x, y| x.t.total_cmp(&y.t));
         self.periodic = Some(Periodicity { period, end });
         self
     }
