@@ -63,7 +63,7 @@ const REL: f64 = 1e-12;
 fn elliptic_k_known_values() {
     // K(0) = π/2; K(1/2) = Γ(1/4)² / (4√π) (the lemniscatic case).
     assert_eq!(complete_elliptic_k(0.0).unwrap(), PI / 2.0);
-    let gamma_quarter = 3.625_609_908_221_908_3_f64;
+    let gamma_quarter = 3.625_609_908_221_908_f64;
     let k_half = gamma_quarter * gamma_quarter / (4.0 * PI.sqrt());
     assert!((complete_elliptic_k(0.5).unwrap() - k_half).abs() <= 4.0 * f64::EPSILON * k_half);
     assert!(matches!(

@@ -29,7 +29,6 @@ fn duffing_on_500(v0: f64) {
         tol_per_length: 1e-11,
         ..RefineSettings::default()
     };
-    let clock = std::time::Instant::now();
     let sol = refine_from(
         &p,
         0.0,
@@ -39,7 +38,6 @@ fn duffing_on_500(v0: f64) {
         &settings,
     )
     .unwrap();
-    let seconds = clock.elapsed().as_secs_f64();
     let per = *sol.period().expect("a conservative motion is periodic");
     assert_eq!(per.method, PeriodMethod::ClosedForm);
     assert_eq!(sol.interval(), (0.0, t1));
@@ -63,26 +61,11 @@ fn duffing_on_500(v0: f64) {
         .unwrap()
         .solve(&Problem::new(case, 0.0, t1).unwrap())
         .unwrap();
-    let (mut worst, mut first, mut last) = (0.0f64, 0.0f64, 0.0f64);
+    let mut worst = 0.0f64;
     for t in uniform_grid(0.0, t1, 50_000) {
-        let e = (sol.jet(t).x - r.state_at(t).unwrap().x).abs();
-        worst = worst.max(e);
-        if t <= per.period {
-            first = first.max(e);
-        }
-        if t >= t1 - per.period {
-            last = last.max(e);
-        }
+        worst = worst.max((sol.jet(t).x - r.state_at(t).unwrap().x).abs());
     }
     assert!(worst <= 1e-6, "v0 = {v0}: max error {worst:e} on [0, 500]");
-    eprintln!(
-        "v0 = {v0}: T = {} ({}), {} pieces, {} fits, {seconds:.2} s; max error {worst:.3e} on \
-         [0, 500], {first:.3e} on the first period, {last:.3e} on the last",
-        per.period,
-        per.method,
-        sol.pieces().len(),
-        sol.fits()
-    );
     // The reversals repeat every T: as many as the reference has on [0, 500].
     let rev = |ev: &[oham_model::Event]| {
         ev.iter()

@@ -72,7 +72,7 @@ impl Period {
 /// # Errors
 /// [`ModelError::OutOfRange`] for `m ≥ 1` or NaN (`K(1) = ∞`).
 pub fn complete_elliptic_k(m: f64) -> Result<f64, ModelError> {
-    if !(m < 1.0) {
+    if m.is_nan() || m >= 1.0 {
         return Err(ModelError::OutOfRange {
             field: "m",
             value: m,
