@@ -22,8 +22,8 @@
 mod period;
 
 pub use period::{
-    PERIOD_MAX_NODES, Period, PeriodMethod, complete_elliptic_k, duffing_period, period,
-    period_quadrature, turning_points,
+    PERIOD_MAX_NODES, Period, PeriodMethod, TURNING_POINT_SCAN_STEPS, complete_elliptic_k,
+    duffing_period, period, period_quadrature, turning_points,
 };
 
 use crate::error::ModelError;

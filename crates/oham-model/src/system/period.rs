@@ -284,7 +284,7 @@ fn conservative_energy<L: DamperLaw + ?Sized>(
 }
 
 /// Steps of the outward scan of [`turning_points`] before the motion counts as unbounded.
-const SCAN_STEPS: usize = 10_000;
+pub const TURNING_POINT_SCAN_STEPS: usize = 10_000;
 
 /// The turning points `a− ≤ x0 ≤ a+` of the conservative motion from `(x0, v0)`: the nearest
 /// zeros of `E − G(x)` on either side of `x0` (`E = m_e v0²/2 + G(x0)`). At rest (`v0 = 0`)
@@ -302,7 +302,7 @@ const SCAN_STEPS: usize = 10_000;
 /// tangent's distance to it could be missed (an energy within about 10⁻⁴ of a hump's top).
 ///
 /// # Errors
-/// [`ModelError::UnboundedMotion`] if `E − G` stays positive for [`SCAN_STEPS`] steps or
+/// [`ModelError::UnboundedMotion`] if `E − G` stays positive for [`TURNING_POINT_SCAN_STEPS`] steps or
 /// to `|x| > 10¹⁵⁰` on one side, naming the energy and the largest `G` the scan passed (the
 /// barrier's top, located where `g` changes sign); [`ModelError::Equilibrium`] at rest
 /// where `g(x0) = 0`; [`ModelError::NotConservative`], [`ModelError::NotFinite`] as
@@ -353,7 +353,7 @@ fn scan<L: DamperLaw + ?Sized>(
     let (mut x, mut fx, mut rx, mut h) = (x_s, f(x_s), rise(x_s), h0);
     // The highest potential passed (a hump's top where dir·g changes sign), and where.
     let (mut top, mut top_at) = (e - fx, x_s);
-    for _ in 0..SCAN_STEPS {
+    for _ in 0..TURNING_POINT_SCAN_STEPS {
         // Where E − G falls (dir·g > 0), step at most 1.01 times its tangent's distance to
         // zero, so that no zone of E − G ≤ 0 is stepped over.
         if rx > 0.0 {
