@@ -4,7 +4,7 @@
 use crate::config::{AnsatzChoice, CaseValues, Config, FitMode};
 use crate::error::Error;
 use oham_ansatz::Ansatz;
-use oham_model::{Event, EventKind, State};
+use oham_model::{DamperLaw, Event, EventKind, State};
 use oham_optim::{
     FitSettings, OptimError, Piece, PiecewiseSolution, RefineProgress, RefineSettings,
     fit_plan_from, refine_observed,
@@ -31,6 +31,11 @@ pub enum Method {
 
 /// Tolerance of the reference a fit is compared with.
 pub const REFERENCE_TOL: f64 = 1e-12;
+
+/// Tolerance of the reference a fit of a conservative law is compared with: its phase error
+/// accumulates over the periods (at [`REFERENCE_TOL`] about `3·10⁻⁷` over the 350 periods of
+/// `examples/duffing.toml`, ten times the periodic fit's own error), so it is solved tighter.
+pub const CONSERVATIVE_REFERENCE_TOL: f64 = 1e-14;
 
 /// An event as written out.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -326,8 +331,13 @@ pub struct FitReport {
     pub max_abs_error: f64,
     /// The reference-free estimate of that maximum: the defect `R` propagated by the equation
     /// linearised along the approximation (`oham_optim::defect_error_estimate`; it overstates
-    /// the error through stick and slip, see `docs/convergence.md`).
+    /// the error through stick and slip, see `docs/convergence.md`). For a periodic fit: over
+    /// the one period, plus the phase drift `max|x̄'| · (t_end/T) · δT` of the period's error
+    /// estimate `δT`.
     pub estimated_max_abs_error: f64,
+    /// The period, for a periodic fit (`segments` then cover `[0, T]` and the approximation
+    /// repeats); `null` otherwise.
+    pub period: Option<PeriodOut>,
     /// Total `J` over the pieces.
     #[serde(rename = "J")]
     pub j: f64,
@@ -343,11 +353,43 @@ pub struct FitReport {
     pub settings: FitSettingsOut,
 }
 
+/// The period of a periodic fit: for a conservative law (`c = β = 0`, no viscous term, no
+/// forcing) refined mode fits one period `[0, T]` and the approximation repeats,
+/// `x̄(t) = x̄(t mod T)` (`oham_optim::PiecewiseSolution::period`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeriodOut {
+    /// The period `T`.
+    pub period: f64,
+    /// The angular frequency `2π/T`.
+    pub frequency: f64,
+    /// Where `T` came from: `"closed-form"` (the cubic spring's `4K(m)/√(1 + αa²)`) or
+    /// `"quadrature"` (`oham_model::system::PeriodMethod`'s name). `T` is never fitted.
+    pub source: &'static str,
+    /// The estimate of `|T − T_exact|`.
+    pub error_estimate: f64,
+    /// The turning points `[a−, a+]` of the motion.
+    pub turning_points: (f64, f64),
+}
+
+impl PeriodOut {
+    /// The record of a period.
+    pub fn from_period(p: &oham_model::system::Period) -> Self {
+        PeriodOut {
+            period: p.period,
+            frequency: p.frequency(),
+            source: p.method.name(),
+            error_estimate: p.error_estimate,
+            turning_points: p.turning_points,
+        }
+    }
+}
+
 /// Points of the fit's grid (`grid` has this many, at least 401).
 pub const GRID_POINTS: usize = 2001;
 
 /// Fit the configuration's case per its `[fit]` table, through stick and slip, and compare
-/// with the reference (DOP853 at [`REFERENCE_TOL`]). `progress` sees refined mode's progress
+/// with the reference (DOP853 at [`REFERENCE_TOL`]; [`CONSERVATIVE_REFERENCE_TOL`] for a
+/// conservative law, whose fit is periodic). `progress` sees refined mode's progress
 /// (time reached, pieces, fits); return `Break` to cancel.
 ///
 /// A fit that stops early (tolerance not met, budget used up) still returns its report, with
@@ -380,13 +422,18 @@ pub fn fit_with_solution(
             "OHAM under forcing is not implemented yet; `oham simulate` solves forced motions",
         ));
     }
+    let p = *cfg.case.params();
+    let reference_tol = if p.is_conservative() {
+        CONSERVATIVE_REFERENCE_TOL
+    } else {
+        REFERENCE_TOL
+    };
     let (reference, _) = reference_solution(
         cfg,
         Method::Dop853 {
-            rtol: REFERENCE_TOL,
+            rtol: reference_tol,
         },
     )?;
-    let p = *cfg.case.params();
     let ansatz: Arc<dyn Ansatz> = cfg.fit.ansatz.build(&p)?;
     let shapes = cfg
         .fit
@@ -437,7 +484,7 @@ pub fn fit_with_solution(
         ansatz: ansatz_name,
         grid,
         shapes,
-        reference_tol: REFERENCE_TOL,
+        reference_tol,
     };
     let outcome: Result<PiecewiseSolution, (Option<PiecewiseSolution>, OptimError)> =
         match &cfg.fit.mode {
@@ -480,12 +527,18 @@ pub fn fit_with_solution(
     let grid = uniform_grid(0.0, t_reached, GRID_POINTS - 1);
     let mut x = Vec::with_capacity(grid.len());
     let mut reference_x = Vec::with_capacity(grid.len());
+    let mut v_max = 0.0f64;
     for &t in &grid {
-        x.push(sol.eval(t)?.x);
+        let j = sol.eval(t)?;
+        x.push(j.x);
+        v_max = v_max.max(j.dx.abs());
         reference_x.push(reference.state_at(t)?.x);
     }
     let max_abs_error = Score::of_pairs(x.iter().copied().zip(reference_x.iter().copied())).max_abs;
-    let estimated_max_abs_error = oham_optim::defect_error_estimate(&sol, &p, 1000)?.max_abs();
+    let mut estimated_max_abs_error = oham_optim::defect_error_estimate(&sol, &p, 1000)?.max_abs();
+    if let Some(per) = sol.period() {
+        estimated_max_abs_error += v_max * (t_reached / per.period) * per.error_estimate;
+    }
     let mut segments = Vec::new();
     for piece in sol.pieces() {
         let (a, b) = piece.interval();
@@ -537,6 +590,7 @@ pub fn fit_with_solution(
         reference_x,
         max_abs_error,
         estimated_max_abs_error,
+        period: sol.period().map(PeriodOut::from_period),
         j: sol.total_cost(),
         events: events_after(sol.events(), 0.0),
         reference_events,
