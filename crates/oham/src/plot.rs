@@ -225,6 +225,9 @@ fn stability_runs(points: &[ResponsePoint]) -> Vec<(bool, usize, usize)> {
     runs
 }
 
+/// One panel of the response figure: what a point shows.
+type Quantity = fn(&ResponsePoint) -> f64;
+
 /// The response curve: amplitude, phase, stuck fraction and peak damper force against Ω in
 /// arclength order, stable parts blue, unstable parts red, turning points marked.
 ///
@@ -242,7 +245,7 @@ pub fn response(path: &Path, points: &[ResponsePoint], title: &str) -> Result<()
     let turning: Vec<usize> = (0..points.len())
         .filter(|&i| points[i].turning_point)
         .collect();
-    let quantities: [(&str, &str, fn(&ResponsePoint) -> f64); 4] = [
+    let quantities: [(&str, &str, Quantity); 4] = [
         ("amplitude", "amplitude", |p| p.amplitude),
         ("phase behind the forcing", "phase [rad]", |p| p.phase),
         ("fraction of the period stuck", "stuck fraction", |p| {
