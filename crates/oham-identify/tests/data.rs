@@ -55,6 +55,23 @@ fn header_comments_and_csv_are_read() {
     let csv = format!("t,x,v,F # header\n{}", sine_text(2, 50, ","));
     let m2 = read(&csv, &s).unwrap();
     assert_eq!(m.x, m2.x);
+    let semi = format!("t;x;v;F\n{}", sine_text(2, 50, " ; "));
+    let m3 = read(&semi, &s).unwrap();
+    assert_eq!(m.x, m3.x);
+}
+
+#[test]
+fn a_decimal_comma_in_a_semicolon_file_is_an_error_not_a_split() {
+    let s = spec(&TXFV, Skip::Cycles(0.0));
+    let text = format!("t;x;v;F\n0;0,5;1;2\n{}", sine_text(2, 50, ";"));
+    match read(&text, &s) {
+        Err(IdentifyError::NotANumber {
+            line, column, text, ..
+        }) => {
+            assert_eq!((line, column, text.as_str()), (2, 2, "0,5"));
+        }
+        other => panic!("expected NotANumber, got {other:?}"),
+    }
 }
 
 #[test]

@@ -1,8 +1,9 @@
 //! Reading rig measurements: text columns, units, the scored window, derived velocity and
 //! acceleration, per-file conditions.
 //!
-//! A data file is text: one sample per line, fields separated by commas (if the line has one)
-//! or by white space, `#` starts a comment, blank lines are ignored. The first non-comment line
+//! A data file is text: one sample per line, fields separated by semicolons (if the line has
+//! one: the European CSV; a decimal comma is then not a number, an error, never read as a
+//! separator), else by commas (if it has one), else by white space, `#` starts a comment, blank lines are ignored. The first non-comment line
 //! is a header (and skipped) when none of its fields is a number. Every other rule is strict:
 //! a field that is not a number, NaN or an infinity, a row with another column count than the
 //! first data row, time that does not increase — each is an [`IdentifyError`] naming the file,
@@ -262,7 +263,9 @@ impl Measurement {
 }
 
 fn parse_fields(line: &str) -> Vec<&str> {
-    if line.contains(',') {
+    if line.contains(';') {
+        line.split(';').map(str::trim).collect()
+    } else if line.contains(',') {
         line.split(',').map(str::trim).collect()
     } else {
         line.split_whitespace().collect()
