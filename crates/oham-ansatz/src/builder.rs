@@ -171,6 +171,21 @@ impl AnsatzBuilder {
         self
     }
 
+    /// Adds the harmonics of a forcing's frequencies `Ω` (the forced eq. (29) + F), the
+    /// shapes of [`forcing_shapes`] in its order.
+    pub fn forcing_shapes(
+        mut self,
+        frequencies: &[f64],
+        odd: usize,
+        even: usize,
+        degree: u32,
+    ) -> Self {
+        for shape in forcing_shapes(frequencies, odd, even, degree) {
+            self = self.shape(shape);
+        }
+        self
+    }
+
     /// Removes a shape (all entries equal to it).
     pub fn without(mut self, shape: Shape) -> Self {
         self.entries.retain(|e| e.shape != shape);
@@ -234,16 +249,27 @@ impl AnsatzBuilder {
             if s.power > MAX_POWER {
                 return Err(bad(format!("shape {i}: power {} > {MAX_POWER}", s.power)));
             }
-            if s.harmonic == 0 && s.trig == Trig::Sin {
+            if s.harmonic == 0 && s.frequency_fixed == 0.0 && s.trig == Trig::Sin {
                 return Err(bad(format!("shape {i}: sin with harmonic 0 is zero")));
             }
-            for (f, v) in [("rate_lambda", s.rate_lambda), ("rate_fixed", s.rate_fixed)] {
+            for (f, v) in [
+                ("rate_lambda", s.rate_lambda),
+                ("rate_fixed", s.rate_fixed),
+                ("frequency_fixed", s.frequency_fixed),
+            ] {
                 if !v.is_finite() {
                     return Err(AnsatzError::NotFinite {
                         field: format!("shape {i} {f}"),
                         value: v,
                     });
                 }
+            }
+            if s.frequency_fixed < 0.0 {
+                return Err(AnsatzError::OutOfDomain {
+                    field: format!("shape {i} frequency_fixed"),
+                    value: s.frequency_fixed,
+                    domain: "must be >= 0",
+                });
             }
             if let Freedom::Fixed(v) = e.slot
                 && !v.is_finite()
@@ -366,6 +392,7 @@ impl AnsatzBuilder {
                     r: g.rate_lambda,
                     f: g.rate_fixed,
                     h: f64::from(g.harmonic),
+                    g: g.frequency_fixed,
                     top: g.power as usize + 2,
                     members: Vec::new(),
                 })
@@ -386,4 +413,37 @@ impl AnsatzBuilder {
             .collect();
         Ok(built)
     }
+}
+
+/// The harmonics of a forcing's frequencies `Ω` (the forced eq. (29) + F): for each `Ω` in
+/// `frequencies` and each `k` of `1, 3, 5, …` (the first `odd` odd multiples), then
+/// `2, 4, …` (the first `even` even ones), the undamped `s^n {cos, sin}(kΩ s)`, `n ≤ degree`,
+/// with `kΩ` fixed (not a parameter; [`Shape::with_fixed_frequency`]). On a segment
+/// `[t_k, t_k + L]` in local time `s`, `cos(kΩ(t_k + s) + φ)` is a combination of `cos kΩs`
+/// and `sin kΩs`, so these shapes carry the forced response's harmonics from any segment
+/// start; the odd ones come first because an odd restoring law (the cubic spring, the
+/// friction's `sgn`) makes odd harmonics of a harmonic excitation. A `kΩ` met twice (or not
+/// finite and positive) is skipped.
+pub fn forcing_shapes(frequencies: &[f64], odd: usize, even: usize, degree: u32) -> Vec<Shape> {
+    let mut seen: Vec<f64> = Vec::new();
+    let mut out = Vec::new();
+    let ks: Vec<usize> = (0..odd)
+        .map(|j| 2 * j + 1)
+        .chain((1..=even).map(|j| 2 * j))
+        .collect();
+    for &w in frequencies {
+        for &k in &ks {
+            let f = k as f64 * w;
+            if !(f.is_finite() && f > 0.0) || seen.contains(&f) {
+                continue;
+            }
+            seen.push(f);
+            for n in 0..=degree {
+                for trig in [Trig::Cos, Trig::Sin] {
+                    out.push(Shape::new(n, 0.0, 0, trig).with_fixed_frequency(f));
+                }
+            }
+        }
+    }
+    out
 }

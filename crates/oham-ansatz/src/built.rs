@@ -39,6 +39,8 @@ pub(crate) struct Group {
     pub(crate) r: f64,
     pub(crate) f: f64,
     pub(crate) h: f64,
+    /// Fixed extra frequency `Ω` of the group (0: `e^{ihωs}` only).
+    pub(crate) g: f64,
     /// Number of monomial jets needed: max power + 2 (one more for ∂/∂σ).
     pub(crate) top: usize,
     /// Indices of the shapes in this group.
@@ -163,10 +165,7 @@ impl BuiltAnsatz {
         }
         for (j, b) in self.shapes.iter().enumerate() {
             let s = b.shape;
-            let sigma = C64::new(
-                -(s.rate_lambda * r.l + s.rate_fixed),
-                f64::from(s.harmonic) * r.w,
-            );
+            let sigma = C64::new(-(s.rate_lambda * r.l + s.rate_fixed), s.frequency(r.w));
             t.push(Term::new(b.b.scale(r.c[j]), s.power, sigma));
         }
         Ok(TermSum::from_terms(t))
@@ -221,8 +220,15 @@ impl BuiltAnsatz {
         let u1 = C64::new(cs, sn);
         // group by group: the jets Y_m = s^m e^{σs} live only while their group is processed
         for (gi, gr) in self.groups.iter().enumerate() {
-            let unit = u1.powi(gr.h as u32);
-            let ge = GroupExp::new(gr.r * l + gr.f, gr.h * w, unit, -self.mu, s);
+            let (freq, unit) = if gr.g == 0.0 {
+                (gr.h * w, u1.powi(gr.h as u32))
+            } else {
+                // a fixed frequency (a forcing's): its own sin_cos
+                let b = gr.h * w + gr.g;
+                let (sn, cs) = (b * s).sin_cos();
+                (b, C64::new(cs, sn))
+            };
+            let ge = GroupExp::new(gr.r * l + gr.f, freq, unit, -self.mu, s);
             let mut y = [CJet::default(); MAX_JETS];
             // the value needs powers below `top − 1`, the gradient one more; the kernels
             // always span the full table (same bits either way)

@@ -74,7 +74,9 @@
 //!   `s^n e^{−(rλ+f)s} {cos, sin}(hωs)` — harmonics, polynomial degree, decay multiples, the
 //!   shapes of `N(z0)`, fixed coefficients, fixed `λ` or `ω` — plus `x0 = A e^{−λs} z0(s)`; the two
 //!   initial conditions are imposed exactly by eliminating two coefficients (a 2×2 linear
-//!   system). [`AnsatzBuilder::eq40`] reproduces [`Eq40`] to 1e-12.
+//!   system). [`AnsatzBuilder::eq40`] reproduces [`Eq40`] to 1e-12. Under a harmonic forcing
+//!   `F cos(Ωt + φ)` (the forced eq. (29) + F) [`forcing_shapes`] adds the undamped
+//!   `s^n {cos, sin}(kΩs)` with `kΩ` fixed, the odd `k` first ([`Shape::with_fixed_frequency`]).
 //! - **Closed forms out** ([`print`](mod@print)): a term sum printed in the layout of (41) as plain text,
 //!   LaTeX or a NumPy function, coefficients to 10 decimals.
 //!
@@ -98,7 +100,7 @@ mod shape;
 mod terms;
 
 pub use ansatz::{Ansatz, InitialState, ParamKind};
-pub use builder::AnsatzBuilder;
+pub use builder::{AnsatzBuilder, forcing_shapes};
 pub use built::BuiltAnsatz;
 pub use complex::C64;
 pub use eq40::Eq40;

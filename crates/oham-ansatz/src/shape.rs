@@ -1,4 +1,6 @@
-//! The basis functions of a built ansatz: `s^n e^{−(rλ + f)s} {cos | sin}(hωs)`.
+//! The basis functions of a built ansatz: `s^n e^{−(rλ + f)s} {cos | sin}((hω + Ω)s)`, `Ω`
+//! a fixed frequency (0 for the free vibration's shapes; a forcing frequency's multiple for
+//! the forced eq. (29) + F).
 
 /// Largest number of shapes a builder accepts.
 pub const MAX_SHAPES: usize = 64;
@@ -16,7 +18,8 @@ pub enum Trig {
     Sin,
 }
 
-/// One basis function `s^power · e^{−(rate_lambda·λ + rate_fixed)·s} · trig(harmonic·ω·s)`.
+/// One basis function
+/// `s^power · e^{−(rate_lambda·λ + rate_fixed)·s} · trig((harmonic·ω + frequency_fixed)·s)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shape {
     /// Power of `s`.
@@ -25,8 +28,12 @@ pub struct Shape {
     pub rate_lambda: f64,
     /// Fixed extra decay rate (e.g. `μ` for the `e^{−μt}` shape of `N(z0)`); default 0.
     pub rate_fixed: f64,
-    /// Harmonic: multiple of `ω` (0 for a pure exponential, which must be `Cos`).
+    /// Harmonic: multiple of `ω` (0 for a pure exponential, which must be `Cos`, or for a
+    /// shape of fixed frequency).
     pub harmonic: u32,
+    /// Fixed extra angular frequency `Ω ≥ 0`, not a parameter (e.g. `kΩ` of a harmonic
+    /// forcing `F cos(Ωt + φ)`, [`crate::AnsatzBuilder::forcing_shapes`]); default 0.
+    pub frequency_fixed: f64,
     /// `cos` or `sin`.
     pub trig: Trig,
 }
@@ -39,7 +46,24 @@ impl Shape {
             rate_lambda,
             rate_fixed: 0.0,
             harmonic,
+            frequency_fixed: 0.0,
             trig,
+        }
+    }
+
+    /// The same shape with a fixed extra angular frequency (`trig((hω + Ω)s)`).
+    pub const fn with_fixed_frequency(mut self, frequency: f64) -> Self {
+        self.frequency_fixed = frequency;
+        self
+    }
+
+    /// The shape's angular frequency `hω + Ω` at `ω = w` (without a fixed frequency exactly
+    /// `hω`, as before fixed frequencies existed).
+    pub(crate) fn frequency(&self, w: f64) -> f64 {
+        if self.frequency_fixed == 0.0 {
+            f64::from(self.harmonic) * w
+        } else {
+            f64::from(self.harmonic) * w + self.frequency_fixed
         }
     }
 
@@ -53,7 +77,7 @@ impl Shape {
     pub(crate) fn ic(&self, l: f64, w: f64) -> (f64, f64) {
         match (self.power, self.trig) {
             (0, Trig::Cos) => (1.0, -(self.rate_lambda * l + self.rate_fixed)),
-            (0, Trig::Sin) => (0.0, f64::from(self.harmonic) * w),
+            (0, Trig::Sin) => (0.0, self.frequency(w)),
             (1, Trig::Cos) => (0.0, 1.0),
             _ => (0.0, 0.0),
         }
@@ -72,5 +96,6 @@ impl Shape {
         self.rate_lambda == o.rate_lambda
             && self.rate_fixed == o.rate_fixed
             && self.harmonic == o.harmonic
+            && self.frequency_fixed == o.frequency_fixed
     }
 }

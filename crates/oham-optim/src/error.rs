@@ -171,4 +171,8 @@ pub enum OptimError {
     /// A driver ended without producing a single piece (no solution and no error to report).
     #[error("optim: the driver produced no piece")]
     NoPiece,
+    /// The model refused: under forcing, the break-away search of a stuck piece
+    /// ([`oham_model::system::break_away`]) ran out of its work bound.
+    #[error("optim: {0}")]
+    Model(#[from] oham_model::ModelError),
 }

@@ -34,6 +34,10 @@ impl ErrorEstimate {
 /// e'' + 2c·e_y + (1 + 3α x̄²)·e = −R(t),    e_y' = μ (e' − e_y),    e(t0) = e'(t0) = e_y(t0) = 0
 /// ```
 ///
+/// Under forcing ([`PiecewiseSolution::forcing`]) `R` is the residual of the forced
+/// eq. (29) + F, `R − F(t)`; the forcing does not depend on `x`, so the linearisation is the
+/// same.
+///
 /// integrated here by classical RK4, piece by piece (at least `steps_per_unit` steps per unit
 /// time, uniform on each piece, so that no step straddles a breakpoint where `x̄''` and `R`
 /// jump; `R` and `x̄` sampled from the piece at the stages). On a stuck piece the true motion
@@ -56,6 +60,8 @@ pub fn defect_error_estimate<L: DamperLaw + ?Sized>(
     }
     let (t0, _) = sol.interval();
     let mu = p.mu();
+    let forcing = sol.forcing();
+    let forced = !forcing.is_zero();
     let mut s = [0.0; 3];
     let mut out = ErrorEstimate {
         t: vec![t0],
@@ -95,6 +101,8 @@ pub fn defect_error_estimate<L: DamperLaw + ?Sized>(
                         sgn(j.dx)
                     };
                     let r = residual_with_sign(p, &j, sv);
+                    // Under forcing the defect is that of the forced eq. (29) + F.
+                    let r = if forced { r - forcing.eval(t) } else { r };
                     let k = p.restoring_slope(j.x);
                     let kv = p.residual_velocity_slope(j.dx);
                     // m_e e'' = −R − 2c e_y − g'(x̄) e − (c0 + φ'(|x̄'|)) e'

@@ -4,7 +4,7 @@ use crate::error::OptimError;
 use crate::names::from_name;
 use crate::quadrature::Quadrature;
 use oham_ansatz::{Ansatz, InitialState, ParamKind};
-use oham_model::{Candidate, DamperLaw, Jet, Params, SgnSeries};
+use oham_model::{Candidate, DamperLaw, Forcing, Jet, Params, SgnSeries};
 
 /// How `sgn(x̄')` enters the residual.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -145,6 +145,13 @@ pub struct SegmentSetup<L = Params> {
     /// Phase frequency for [`SgnRule::Fourier`](crate::SgnRule::Fourier) when the ansatz has no `Frequency` parameter
     /// (e.g. `ω` fixed at 1.17). Ignored otherwise. Default `None`.
     pub fourier_omega: Option<f64>,
+    /// The external force `F(t)` of the forced eq. (29) + F, in absolute time
+    /// ([`Forcing::none`] for the paper's free vibration: the residual is then today's, bit
+    /// for bit).
+    pub forcing: Forcing,
+    /// Absolute time `t_k` of the segment's start: the forcing is evaluated at `t_k + s`
+    /// (not used without forcing).
+    pub t_start: f64,
 }
 
 /// One segment's problem: residual vector and Jacobian as functions of the internal coordinates
@@ -158,10 +165,13 @@ pub struct SegmentSetup<L = Params> {
 /// residual of the original equation (29) is
 ///
 /// ```text
-/// R(s) = x̄'' + 2c·y + x̄ + α x̄³ + β·σ(s) + f0                                   (26), (29)
+/// R(s) = x̄'' + 2c·y + x̄ + α x̄³ + β·σ(s) + f0 − F(t_k + s)                     (26), (29) + F
 /// ```
 ///
-/// with `σ = sgn(x̄')` ([`SgnRule::Exact`]) or its Fourier replacement ([`SgnRule::Fourier`](crate::SgnRule::Fourier)).
+/// with `σ = sgn(x̄')` ([`SgnRule::Exact`]) or its Fourier replacement ([`SgnRule::Fourier`](crate::SgnRule::Fourier)),
+/// and `F` the external force of [`SegmentSetup::forcing`] at absolute time (`docs/forced.md`,
+/// "OHAM under forcing"). `F` does not depend on the parameters, so the Jacobian `∂R/∂p` is
+/// the unforced one; without forcing the term is not formed at all (bit for bit today's `R`).
 pub struct SegmentProblem<'a, L = Params> {
     pub(crate) setup: SegmentSetup<L>,
     pub(crate) ansatz: &'a dyn Ansatz,
@@ -174,6 +184,8 @@ pub struct SegmentProblem<'a, L = Params> {
     colloc: Vec<f64>,
     sgn_series: Option<SgnSeries>,
     sigma_k: f64,
+    /// Whether the forcing term is formed (`!forcing.is_zero()`).
+    forced: bool,
 }
 
 impl<L: std::fmt::Debug> std::fmt::Debug for SegmentProblem<'_, L> {
@@ -198,10 +210,12 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
         if !(l.is_finite() && l > 0.0) {
             return Err(OptimError::ZeroLengthSegment { value: l });
         }
+        let forced = !setup.forcing.is_zero();
         for (field, value) in [
             ("start.x0", setup.start.x0),
             ("start.v0", setup.start.v0),
             ("y0", setup.y0),
+            ("t_start", if forced { setup.t_start } else { 0.0 }),
         ] {
             if !value.is_finite() {
                 return Err(OptimError::NotFinite { field, value });
@@ -255,6 +269,7 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
             colloc,
             sgn_series,
             sigma_k,
+            forced,
         })
     }
 
@@ -338,7 +353,14 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
         let y = self.setup.y0 * (-pm.mu() * s).exp() + j.memory;
         let (sig, dsig) = self.sign_term(p, s, j.dx);
         let full = Jet { memory: y, ..*j };
-        (pm.residual_with_sign(&full, sig), sig, dsig)
+        let r = pm.residual_with_sign(&full, sig);
+        // The forced eq. (29) + F: R = (29)'s residual − F(t_k + s).
+        let r = if self.forced {
+            r - self.setup.forcing.eval(self.setup.t_start + s)
+        } else {
+            r
+        };
+        (r, sig, dsig)
     }
 
     /// The full jet at local time `s` (history memory added) for ansatz parameters `p`.
@@ -500,16 +522,22 @@ impl<'a, L: DamperLaw> SegmentProblem<'a, L> {
     }
 
     /// The magnitude `T(s) = m_e|x̄''| + 2c|y| + c0|x̄'| + (|x̄| + |α||x̄|³ + |f0|) + φ(|x̄'|)|σ|`
-    /// of the terms of `R(s)` at local time `s`: the scale against which a residual is small.
+    /// (`+ |F(t_k + s)|` under forcing) of the terms of `R(s)` at local time `s`: the scale
+    /// against which a residual is small.
     fn term_scale(&self, p: &[f64], s: f64, j: &Jet) -> f64 {
         let pm = &self.setup.params;
         let y = self.setup.y0 * (-pm.mu() * s).exp() + j.memory;
         let (sig, _) = self.sign_term(p, s, j.dx);
-        pm.mass() * j.ddx.abs()
+        let scale = pm.mass() * j.ddx.abs()
             + 2.0 * pm.c() * y.abs()
             + pm.viscous() * j.dx.abs()
             + pm.restoring_magnitude(j.x)
-            + pm.friction(j.dx.abs()) * sig.abs()
+            + pm.friction(j.dx.abs()) * sig.abs();
+        if self.forced {
+            scale + self.setup.forcing.eval(self.setup.t_start + s).abs()
+        } else {
+            scale
+        }
     }
 
     /// Whether ansatz parameters `p` with criterion cost `criterion_cost = ‖r‖²` solve a square

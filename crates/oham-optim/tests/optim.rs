@@ -39,6 +39,8 @@ fn setup<L>(
         sgn,
         criterion: crit,
         fourier_omega: None,
+        forcing: oham_model::Forcing::none(),
+        t_start: 0.0,
     }
 }
 

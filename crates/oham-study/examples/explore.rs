@@ -97,6 +97,8 @@ fn main() {
                 sgn,
                 criterion: Criterion::LeastSquares,
                 fourier_omega: None,
+                forcing: oham_model::Forcing::none(),
+                t_start: 0.0,
             };
             let pr = SegmentProblem::new(su, &a).unwrap();
             let f = fit_local(
@@ -157,6 +159,8 @@ fn main() {
                     sgn: SgnRule::Exact,
                     criterion: crit,
                     fourier_omega: None,
+                    forcing: oham_model::Forcing::none(),
+                    t_start: 0.0,
                 };
                 let pr = SegmentProblem::new(su, &a).unwrap();
                 let f = fit_local(&pr, seg.params(), &LocalSettings::default()).unwrap();

@@ -92,6 +92,8 @@ pub fn step1_setup(
         sgn: SgnRule::Exact,
         criterion: Criterion::LeastSquares,
         fourier_omega: None,
+        forcing: oham_model::Forcing::none(),
+        t_start: 0.0,
     };
     Ok((ansatz, setup))
 }

@@ -53,6 +53,9 @@ struct Settings {
     ansatz: String,
     grid: Option<crate::run::GridOut>,
     shapes: Option<Vec<crate::run::ShapeOut>>,
+    /// A harmonically forced fit's `{cos, sin}(kΩs)`, after the family's shapes.
+    #[serde(default)]
+    forcing_shapes: Option<Vec<crate::run::ShapeOut>>,
 }
 
 #[derive(Deserialize)]
@@ -74,26 +77,40 @@ fn pieces(
         Grid(oham_ansatz::BuiltAnsatz),
     }
     let settings = &report.settings;
+    let add_shapes = |mut b: oham_ansatz::AnsatzBuilder,
+                      list: &[crate::run::ShapeOut],
+                      field: &str|
+     -> Result<oham_ansatz::AnsatzBuilder, Error> {
+        for (k, s) in list.iter().enumerate() {
+            let Some(shape) = s.to_shape() else {
+                return Err(Error::invalid(
+                    format!("settings.{field}[{k}].trig"),
+                    format!("{:?}", s.trig),
+                    "must be \"cos\" or \"sin\"",
+                ));
+            };
+            b = b.shape(shape);
+        }
+        Ok(b)
+    };
+    let forced = settings.forcing_shapes.as_deref().unwrap_or(&[]);
     let family = match (settings.ansatz.as_str(), &settings.grid, &settings.shapes) {
         ("eq40", _, _) => Family::Eq40(Eq40::new(report.model.mu)?),
-        ("grid", Some(g), _) => Family::Grid(
-            oham_ansatz::AnsatzBuilder::new(report.model.mu)
-                .grid(g.degree, &g.rates, &g.harmonics)
-                .build()?,
-        ),
+        ("grid", Some(g), _) => {
+            let b = oham_ansatz::AnsatzBuilder::new(report.model.mu).grid(
+                g.degree,
+                &g.rates,
+                &g.harmonics,
+            );
+            Family::Grid(add_shapes(b, forced, "forcing_shapes")?.build()?)
+        }
         ("law", _, Some(list)) => {
-            let mut b = oham_ansatz::AnsatzBuilder::new(report.model.mu);
-            for (k, s) in list.iter().enumerate() {
-                let Some(shape) = s.to_shape() else {
-                    return Err(Error::invalid(
-                        format!("settings.shapes[{k}].trig"),
-                        format!("{:?}", s.trig),
-                        "must be \"cos\" or \"sin\"",
-                    ));
-                };
-                b = b.shape(shape);
-            }
-            Family::Grid(b.build()?)
+            let b = add_shapes(
+                oham_ansatz::AnsatzBuilder::new(report.model.mu),
+                list,
+                "shapes",
+            )?;
+            Family::Grid(add_shapes(b, forced, "forcing_shapes")?.build()?)
         }
         (other, _, _) => {
             return Err(Error::invalid(

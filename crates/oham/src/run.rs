@@ -238,6 +238,9 @@ pub struct ShapeOut {
     pub rate_fixed: f64,
     /// Multiple of `ω`.
     pub harmonic: u32,
+    /// Fixed angular frequency added to `harmonic·ω` (a forcing's `kΩ`; absent when 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub frequency_fixed: f64,
     /// `"cos"` or `"sin"`.
     pub trig: String,
 }
@@ -250,6 +253,7 @@ impl ShapeOut {
             rate_lambda: s.rate_lambda,
             rate_fixed: s.rate_fixed,
             harmonic: s.harmonic,
+            frequency_fixed: s.frequency_fixed,
             trig: match s.trig {
                 oham_ansatz::Trig::Cos => "cos",
                 oham_ansatz::Trig::Sin => "sin",
@@ -267,7 +271,8 @@ impl ShapeOut {
         };
         Some(
             oham_ansatz::Shape::new(self.power, self.rate_lambda, self.harmonic, trig)
-                .with_fixed_rate(self.rate_fixed),
+                .with_fixed_rate(self.rate_fixed)
+                .with_fixed_frequency(self.frequency_fixed),
         )
     }
 }
@@ -296,6 +301,10 @@ pub struct FitSettingsOut {
     pub grid: Option<GridOut>,
     /// The shapes in order, for `"law"`.
     pub shapes: Option<Vec<ShapeOut>>,
+    /// Under a harmonic forcing, the shapes `{cos, sin}(kΩs)` appended after the family's
+    /// (`oham::config::AnsatzChoice::forcing_shapes`); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub forcing_shapes: Option<Vec<ShapeOut>>,
     /// The reference's `rtol = atol`.
     pub reference_tol: f64,
 }
@@ -384,6 +393,10 @@ impl PeriodOut {
     }
 }
 
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
 /// Points of the fit's grid (`grid` has this many, at least 401).
 pub const GRID_POINTS: usize = 2001;
 
@@ -415,15 +428,13 @@ pub fn fit_with_solution(
     cfg: &Config,
     progress: &mut dyn FnMut(&RefineProgress) -> ControlFlow<()>,
 ) -> Result<(FitReport, PiecewiseSolution), Error> {
-    if let Some(f) = &cfg.forcing {
-        return Err(Error::invalid(
-            "forcing",
-            &f.kind,
-            "OHAM under forcing is not implemented yet; `oham simulate` solves forced motions",
-        ));
-    }
+    let forcing = cfg
+        .forcing
+        .as_ref()
+        .map_or_else(oham_model::Forcing::none, |f| f.forcing.clone());
     let p = *cfg.case.params();
-    let reference_tol = if p.is_conservative() {
+    // A conservative law's fit is periodic (and its reference tighter) only without forcing.
+    let reference_tol = if p.is_conservative() && forcing.is_zero() {
         CONSERVATIVE_REFERENCE_TOL
     } else {
         REFERENCE_TOL
@@ -434,7 +445,15 @@ pub fn fit_with_solution(
             rtol: reference_tol,
         },
     )?;
-    let ansatz: Arc<dyn Ansatz> = cfg.fit.ansatz.build(&p)?;
+    // Under a harmonic forcing the family's shapes and the harmonics kΩ (the forced (29) + F).
+    let ansatz: Arc<dyn Ansatz> = cfg.fit.ansatz.build_forced(&p, &forcing)?;
+    let forcing_shapes: Vec<ShapeOut> = cfg
+        .fit
+        .ansatz
+        .forcing_shapes(&forcing)
+        .iter()
+        .map(ShapeOut::from_shape)
+        .collect();
     let shapes = cfg
         .fit
         .ansatz
@@ -459,6 +478,7 @@ pub fn fit_with_solution(
     let state = State::new(cfg.case.a(), cfg.case.v0(), 0.0);
     let mut fs = FitSettings {
         criterion: cfg.fit.criterion,
+        forcing: forcing.clone(),
         ..FitSettings::default()
     };
     fs.local.method = cfg.fit.method;
@@ -484,6 +504,7 @@ pub fn fit_with_solution(
         ansatz: ansatz_name,
         grid,
         shapes,
+        forcing_shapes: (!forcing_shapes.is_empty()).then_some(forcing_shapes),
         reference_tol,
     };
     let outcome: Result<PiecewiseSolution, (Option<PiecewiseSolution>, OptimError)> =
@@ -497,6 +518,7 @@ pub fn fit_with_solution(
                 rs.fit.criterion = cfg.fit.criterion;
                 rs.fit.local.method = cfg.fit.method;
                 rs.fit.multistart.count = cfg.fit.starts;
+                rs.fit.forcing = forcing.clone();
                 let out = refine_observed(&p, 0.0, state, cfg.t_end, ansatz, &rs, progress);
                 match (out.error, out.solution) {
                     (None, Some(s)) => Ok(s),

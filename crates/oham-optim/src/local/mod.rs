@@ -208,6 +208,8 @@ mod tests {
             sgn: crate::SgnRule::Exact,
             criterion: crate::Criterion::LeastSquares,
             fourier_omega: None,
+            forcing: oham_model::Forcing::none(),
+            t_start: 0.0,
         };
         (ansatz, setup)
     }

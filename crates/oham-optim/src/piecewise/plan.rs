@@ -6,8 +6,8 @@ use super::settings::FitSettings;
 use super::solution::{Assembly, PiecewiseSolution, check_state, end_state};
 use crate::error::OptimError;
 use oham_ansatz::{Ansatz, InitialState};
-use oham_model::system::can_hold;
-use oham_model::{Case, DamperLaw, State, sgn};
+use oham_model::system::mode_at_rest_forced;
+use oham_model::{Case, DamperLaw, Mode, State, sgn};
 use std::sync::Arc;
 
 /// One segment of a plan: where it ends, its ansatz, and extra starts for its multistart.
@@ -109,13 +109,14 @@ pub fn fit_plan_from<L: DamperLaw + Clone>(
     let mut bps = vec![t0];
     bps.extend(plan.iter().map(|p| p.t_end));
     validate_breakpoints(&bps)?;
-    let mut asm = Assembly::new(params.clone());
+    let forcing = &settings.forcing;
+    let mut asm = Assembly::new(params.clone(), forcing.clone());
     let mut st = state;
     let mut t = t0;
     let mut dir = sgn(st.v);
     let t_last = bps[bps.len() - 1];
     if st.v == 0.0 {
-        match asm.at_rest(&mut t, &mut st, t_last, 0.0) {
+        match asm.at_rest(&mut t, &mut st, t_last, 0.0)? {
             Some(d) => dir = d,
             None => return asm.finish().ok_or(OptimError::NoFiniteStart { t0, t1: t }),
         }
@@ -151,10 +152,11 @@ pub fn fit_plan_from<L: DamperLaw + Clone>(
             // A stick inside the planned segment: cut there.
             let len = b - t;
             let cut = seg
-                .first_reversal(params, len, dir, SNAP_MIN)
+                .first_reversal((params, forcing), len, dir, SNAP_MIN)
                 .and_then(|r| {
                     let j = seg.jet_abs(t + r).ok()?;
-                    can_hold(params, j.x, j.memory).then_some(r)
+                    let mode = mode_at_rest_forced(params, forcing, t + r, j.x, j.memory);
+                    (mode == Mode::Stick).then_some(r)
                 });
             let seg = match cut {
                 Some(r) => with_length(&seg, params, r, item.fourier_omega, settings)?,
@@ -165,7 +167,7 @@ pub fn fit_plan_from<L: DamperLaw + Clone>(
             asm.push_segment(seg);
             if cut.is_some() {
                 // Stuck up to the slip (planned segments it covers are skipped) or the end.
-                match asm.at_rest(&mut t, &mut st, t_last, 0.0) {
+                match asm.at_rest(&mut t, &mut st, t_last, 0.0)? {
                     Some(d) => dir = d,
                     None => break,
                 }

@@ -8,8 +8,8 @@ use super::solution::{Assembly, FittedSegment, PiecewiseSolution, check_state, e
 use crate::error::OptimError;
 use crate::local::{FitStats, Termination};
 use oham_ansatz::{Ansatz, InitialState};
-use oham_model::system::{Period, mode_at_rest, period};
-use oham_model::{Case, DamperLaw, Mode, State, sgn};
+use oham_model::system::{Period, mode_at_rest_forced, period};
+use oham_model::{Case, DamperLaw, Forcing, Mode, State, sgn};
 use std::ops::ControlFlow;
 use std::sync::Arc;
 
@@ -167,8 +167,9 @@ pub fn refine_observed<L: DamperLaw + Clone>(
     if let Err(e) = check_refine(settings, t0, t1, &state) {
         return fail(e);
     }
-    let mut asm = Assembly::new(params.clone());
-    let per = if settings.periodic {
+    let mut asm = Assembly::new(params.clone(), settings.fit.forcing.clone());
+    // A forced motion is not the free conservative one: no free period.
+    let per = if settings.periodic && settings.fit.forcing.is_zero() {
         periodic_period(params, &state, t1 - t0)
     } else {
         None
@@ -261,18 +262,19 @@ fn check_refine(
 /// the segment runs to `t1` instead (the rule that keeps trial segments from leaving such
 /// slivers): a sliver's fit is all rounding, with coefficients of order `1/length`.
 fn slides_into_sliver<L: DamperLaw>(
-    p: &L,
+    (p, forcing): (&L, &Forcing),
     seg: &FittedSegment,
     r: f64,
     t1: f64,
     min_length: f64,
 ) -> bool {
     let rest = t1 - (seg.t0 + r);
+    let at = seg.t0 + r;
     rest > 0.0
         && rest < min_length
         && seg
-            .jet_abs(seg.t0 + r)
-            .is_ok_and(|j| mode_at_rest(p, j.x, j.memory) != Mode::Stick)
+            .jet_abs(at)
+            .is_ok_and(|j| mode_at_rest_forced(p, forcing, at, j.x, j.memory) != Mode::Stick)
 }
 
 fn refine_into<L: DamperLaw + Clone>(
@@ -285,6 +287,8 @@ fn refine_into<L: DamperLaw + Clone>(
     observer: &mut dyn FnMut(&RefineProgress) -> ControlFlow<()>,
 ) -> Result<(), OptimError> {
     let p = asm.params.clone();
+    let forcing = settings.fit.forcing.clone();
+    let law = (&p, &forcing);
     let mut st = state;
     let mut t = t0;
     let end_tol = 1e-12 * t1.abs().max(1.0);
@@ -303,7 +307,7 @@ fn refine_into<L: DamperLaw + Clone>(
         }
     };
     if st.v == 0.0 {
-        match asm.at_rest(&mut t, &mut st, t1, 0.0) {
+        match asm.at_rest(&mut t, &mut st, t1, 0.0)? {
             Some(d) => dir = d,
             None => return report(asm, t),
         }
@@ -393,8 +397,8 @@ fn refine_into<L: DamperLaw + Clone>(
                 for _ in 0..settings.snap_passes {
                     let horizon = ((1.0 + SNAP_EXTRAPOLATION) * l).min(t1 - t);
                     match seg
-                        .first_reversal(&p, horizon, dir, SNAP_MIN)
-                        .filter(|&r| !slides_into_sliver(&p, &seg, r, t1, settings.min_length))
+                        .first_reversal(law, horizon, dir, SNAP_MIN)
+                        .filter(|&r| !slides_into_sliver(law, &seg, r, t1, settings.min_length))
                     {
                         Some(s) => {
                             l = s;
@@ -434,8 +438,8 @@ fn refine_into<L: DamperLaw + Clone>(
                     .min(settings.max_length)
                     .min(t1 - t);
                 let Some(r) = seg
-                    .first_reversal(&p, horizon, dir, SNAP_MIN)
-                    .filter(|&r| !slides_into_sliver(&p, &seg, r, t1, settings.min_length))
+                    .first_reversal(law, horizon, dir, SNAP_MIN)
+                    .filter(|&r| !slides_into_sliver(law, &seg, r, t1, settings.min_length))
                 else {
                     break;
                 };
@@ -452,8 +456,8 @@ fn refine_into<L: DamperLaw + Clone>(
             }
             let horizon = ((1.0 + SNAP_EXTRAPOLATION) * l).min(t1 - t);
             if let Some(r) = seg
-                .reversal_in(&p, horizon, dir, SNAP_MIN)
-                .filter(|&r| !slides_into_sliver(&p, &seg, r, t1, settings.min_length))
+                .reversal_in(law, horizon, dir, SNAP_MIN)
+                .filter(|&r| !slides_into_sliver(law, &seg, r, t1, settings.min_length))
             {
                 if r == l {
                     at_rest = true;
@@ -474,7 +478,7 @@ fn refine_into<L: DamperLaw + Clone>(
         if !at_rest && dir != 0.0 && end_state(&seg)?.v * dir < 0.0 {
             if let Some(r) = seg
                 .last_sign_change(dir)
-                .filter(|&r| !slides_into_sliver(&p, &seg, r, t1, settings.min_length))
+                .filter(|&r| !slides_into_sliver(law, &seg, r, t1, settings.min_length))
             {
                 let cut = with_length(&seg, &p, r, None, &settings.fit)?;
                 if cut.cost.is_finite() && cut.cost / r <= settings.tol_per_length {
@@ -489,7 +493,7 @@ fn refine_into<L: DamperLaw + Clone>(
         prev_len = Some(seg.t1 - seg.t0);
         asm.push_segment(seg);
         if at_rest || st.v == 0.0 {
-            match asm.at_rest(&mut t, &mut st, t1, dir) {
+            match asm.at_rest(&mut t, &mut st, t1, dir)? {
                 Some(d) => dir = d,
                 None => return report(asm, t),
             }

@@ -87,7 +87,7 @@ impl<L: DamperLaw + Clone> SegmentFit<'_, L> {
             seeded.insert(0, ls.params);
         }
         let warm = &seeded[..];
-        let setup = segment_setup(params, start, y0, t1 - t0, fourier_omega, settings);
+        let setup = segment_setup(params, (t0, start, y0), t1 - t0, fourier_omega, settings);
         let problem = SegmentProblem::new(setup, ansatz.as_ref())?;
         let kinds = problem.kinds().to_vec();
         let base = base_point(&kinds, params, &start, settings.rate_guess);
@@ -167,10 +167,11 @@ impl<L: DamperLaw + Clone> SegmentFit<'_, L> {
 }
 
 /// The fitting problem of one segment under `settings`.
+/// `(t0, start, y0)`: the segment's absolute start time (where the forcing is evaluated
+/// from), its initial state and the memory carried in.
 fn segment_setup<L: Clone>(
     params: &L,
-    start: InitialState,
-    y0: f64,
+    (t0, start, y0): (f64, InitialState, f64),
     length: f64,
     fourier_omega: Option<f64>,
     settings: &FitSettings,
@@ -184,6 +185,8 @@ fn segment_setup<L: Clone>(
         sgn: settings.sgn,
         criterion: settings.criterion,
         fourier_omega,
+        forcing: settings.forcing.clone(),
+        t_start: t0,
     }
 }
 
@@ -195,7 +198,13 @@ pub(crate) fn with_length<L: DamperLaw + Clone>(
     fourier_omega: Option<f64>,
     settings: &FitSettings,
 ) -> Result<FittedSegment, OptimError> {
-    let setup = segment_setup(params, seg.start, seg.y0, length, fourier_omega, settings);
+    let setup = segment_setup(
+        params,
+        (seg.t0, seg.start, seg.y0),
+        length,
+        fourier_omega,
+        settings,
+    );
     let problem = SegmentProblem::new(setup, seg.ansatz.as_ref())?;
     let u = problem.to_internal(&seg.params);
     let mut r = vec![0.0; problem.n_residuals()];

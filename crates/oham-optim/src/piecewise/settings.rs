@@ -5,6 +5,7 @@ use crate::functional::{Criterion, SgnRule};
 use crate::local::LocalSettings;
 use crate::multistart::Multistart;
 use crate::quadrature::Quadrature;
+use oham_model::Forcing;
 
 /// Settings of one segment fit. Defaults in brackets.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,6 +33,12 @@ pub struct FitSettings {
     /// start always runs). The refined driver sets it per trial segment
     /// ([`RefineSettings::warm_accept`]).
     pub good_enough: Option<f64>,
+    /// The external force `F(t)` on the mass, in absolute time: every segment's residual is
+    /// that of the forced eq. (29) + F ([`SegmentSetup`](crate::SegmentSetup)), and the
+    /// drivers' stick test and break-away are those under forcing
+    /// ([`oham_model::system::mode_at_rest_forced`], [`oham_model::system::break_away`], the
+    /// reference's). Default [`Forcing::none`]: the free vibration, bit for bit.
+    pub forcing: Forcing,
 }
 
 impl Default for FitSettings {
@@ -45,6 +52,7 @@ impl Default for FitSettings {
             rate_guess: 0.3,
             seed_from_least_squares: false,
             good_enough: None,
+            forcing: Forcing::none(),
         }
     }
 }

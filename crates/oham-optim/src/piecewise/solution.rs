@@ -5,8 +5,8 @@ use super::scan::{SNAP_MIN, VelocityScan};
 use crate::error::OptimError;
 use crate::local::{FitStats, Termination};
 use oham_ansatz::{Ansatz, InitialState};
-use oham_model::system::{Period, mode_at_rest, slip_time};
-use oham_model::{Candidate, DamperLaw, Event, EventKind, Jet, Mode, State};
+use oham_model::system::{Period, break_away, mode_at_rest_forced};
+use oham_model::{Candidate, DamperLaw, Event, EventKind, Forcing, Jet, Mode, State};
 use std::sync::Arc;
 
 /// One fitted segment.
@@ -245,6 +245,7 @@ pub struct PiecewiseSolution {
     events: Vec<Event>,
     fits: usize,
     periodic: Option<Periodicity>,
+    forcing: Forcing,
 }
 
 /// The period of a periodic solution and the end of its domain.
@@ -292,6 +293,12 @@ impl PiecewiseSolution {
             self.slots[0].t0(segs),
             self.slots[self.slots.len() - 1].t1(segs),
         )
+    }
+    /// The external force `F(t)` the solution was fitted under ([`FitSettings::forcing`](crate::FitSettings::forcing);
+    /// [`Forcing::none`] for the free vibration): its residual is that of the forced
+    /// eq. (29) + F, which [`defect_error_estimate`](crate::defect_error_estimate) propagates.
+    pub fn forcing(&self) -> &Forcing {
+        &self.forcing
     }
     /// The period `T` of a periodic solution (module docs, "Periodic solutions"), with how it
     /// was computed ([`Period::method`]: the closed form or the quadrature); `None` otherwise.
@@ -452,26 +459,27 @@ impl FittedSegment {
     /// end itself.
     pub(crate) fn first_reversal<L: DamperLaw + ?Sized>(
         &self,
-        p: &L,
+        (p, forcing): (&L, &Forcing),
         horizon: f64,
         d: f64,
         from: f64,
     ) -> Option<f64> {
         let len = self.t1 - self.t0;
-        self.reversal_in(p, horizon, d, from)
+        self.reversal_in((p, forcing), horizon, d, from)
             .filter(|s| (s - len).abs() > 1e-9 * len)
     }
 
     /// As [`FittedSegment::first_reversal`], but a zero at the segment's end counts.
     pub(crate) fn reversal_in<L: DamperLaw + ?Sized>(
         &self,
-        p: &L,
+        (p, forcing): (&L, &Forcing),
         horizon: f64,
         d: f64,
         from: f64,
     ) -> Option<f64> {
-        self.scan()
-            .reversal(horizon, d, from, |r, dir| self.can_reverse(p, r, dir))
+        self.scan().reversal(horizon, d, from, |r, dir| {
+            self.can_reverse(p, forcing, r, dir)
+        })
     }
 
     /// The last zero of `x̄'` where it passes from the sign `d` of the motion to the other sign,
@@ -487,10 +495,12 @@ impl FittedSegment {
     /// net force pushes on in direction `d` ([`mode_at_rest`] slips in direction `d`) a sign change
     /// of `x̄'` is not a reversal but the approximation's velocity error — typically just after a
     /// slip from rest, where the true velocity grows from 0 as `t²` and any trial fit of useful
-    /// length is wrong about its sign for a while.
-    fn can_reverse<L: DamperLaw + ?Sized>(&self, p: &L, r: f64, d: f64) -> bool {
-        match self.jet_abs(self.t0 + r) {
-            Ok(j) => mode_at_rest(p, j.x, j.memory).sign() != d,
+    /// length is wrong about its sign for a while. Under forcing the net force includes
+    /// `−F(t)` at the absolute time of the zero ([`mode_at_rest_forced`]).
+    fn can_reverse<L: DamperLaw + ?Sized>(&self, p: &L, forcing: &Forcing, r: f64, d: f64) -> bool {
+        let t = self.t0 + r;
+        match self.jet_abs(t) {
+            Ok(j) => mode_at_rest_forced(p, forcing, t, j.x, j.memory).sign() != d,
             Err(_) => true,
         }
     }
@@ -499,6 +509,7 @@ impl FittedSegment {
 /// The pieces, events and counters a driver accumulates.
 pub(crate) struct Assembly<L> {
     pub(crate) params: L,
+    pub(crate) forcing: Forcing,
     pub(crate) segments: Vec<FittedSegment>,
     pub(crate) slots: Vec<PieceSlot>,
     pub(crate) events: Vec<Event>,
@@ -506,9 +517,10 @@ pub(crate) struct Assembly<L> {
 }
 
 impl<L: DamperLaw> Assembly<L> {
-    pub(crate) fn new(params: L) -> Self {
+    pub(crate) fn new(params: L, forcing: Forcing) -> Self {
         Self {
             params,
+            forcing,
             segments: Vec::new(),
             slots: Vec::new(),
             events: Vec::new(),
@@ -530,28 +542,44 @@ impl<L: DamperLaw> Assembly<L> {
     /// the motion that follows, or `None` if the mass stays stuck up to `t_end`. `from`: the
     /// direction of the motion that came to rest (0 for none); a `Reversal` event is recorded
     /// when the mass slips on at once the other way.
+    ///
+    /// The stick test and the slip time are the reference's: [`mode_at_rest_forced`] at the
+    /// time `t` and [`break_away`], the one break-away root finder (without forcing the
+    /// closed form [`slip_time`](oham_model::system::slip_time), bit for bit; under forcing
+    /// the first `t` where `|g(x_s) + 2c y_s e^{−μ(t−t_s)} − F(t)|` reaches the yield force).
+    ///
+    /// # Errors
+    /// [`OptimError::Model`] if the break-away search runs out of its work bound.
     pub(crate) fn at_rest(
         &mut self,
         t: &mut f64,
         state: &mut State,
         t_end: f64,
         from: f64,
-    ) -> Option<f64> {
+    ) -> Result<Option<f64>, OptimError> {
         state.v = 0.0;
-        match mode_at_rest(&self.params, state.x, state.y) {
+        match mode_at_rest_forced(&self.params, &self.forcing, *t, state.x, state.y) {
             Mode::Stick => {}
             mode => {
                 if from != 0.0 && mode.sign() != from {
                     self.event(*t, EventKind::Reversal, *state);
                 }
-                return Some(mode.sign());
+                return Ok(Some(mode.sign()));
             }
         }
-        let slip = slip_time(&self.params, *t, state.x, state.y, 0.0);
+        let slip = break_away(
+            &self.params,
+            &self.forcing,
+            *t,
+            state.x,
+            state.y,
+            t_end,
+            0.0,
+        )?;
         if let Some((ts, mode)) = slip {
             if ts <= *t {
                 // |F| = β exactly: slips at once, no stick of positive length.
-                return Some(mode.sign());
+                return Ok(Some(mode.sign()));
             }
         }
         self.event(*t, EventKind::Stick, *state);
@@ -566,13 +594,13 @@ impl<L: DamperLaw> Assembly<L> {
         self.slots.push(PieceSlot::Stuck(piece));
         state.y = piece.jet_abs(end).memory;
         *t = end;
-        match slip {
+        Ok(match slip {
             Some((ts, mode)) if ts < t_end => {
                 self.event(ts, EventKind::Slip, *state);
                 Some(mode.sign())
             }
             _ => None,
-        }
+        })
     }
 
     /// Reversals strictly inside the fitted segments (the driver records those at piece ends).
@@ -587,7 +615,7 @@ impl<L: DamperLaw> Assembly<L> {
             // first creep of its approximation the other way is not a reversal of the motion.
             let mut d = seg.direction;
             // horizon = len: first_reversal never returns the end itself
-            while let Some(r) = seg.first_reversal(&self.params, len, d, a) {
+            while let Some(r) = seg.first_reversal((&self.params, &self.forcing), len, d, a) {
                 d = 0.0;
                 if let Ok(j) = seg.jet_abs(seg.t0 + r) {
                     self.events.push(Event {
@@ -606,6 +634,7 @@ impl<L: DamperLaw> Assembly<L> {
             events: self.events,
             fits: self.fits,
             periodic: None,
+            forcing: self.forcing,
         })
     }
 }

@@ -6,7 +6,12 @@
 
 use super::one_line;
 use crate::error::Error;
-use oham_model::{Case, DamperLaw};
+use oham_model::{Case, DamperLaw, Forcing};
+
+/// Odd multiples `Ω, 3Ω, …` of each forcing frequency whose `cos` and `sin` the ansatz of a
+/// harmonically forced fit carries ([`AnsatzChoice::build_forced`]): `Ω` for the linear
+/// response, `3Ω` for the cubic spring's and the friction's first odd harmonic.
+pub const FORCING_ODD_HARMONICS: usize = 2;
 use serde::Deserialize;
 
 /// The ansatz family of the fit.
@@ -95,6 +100,62 @@ impl AnsatzChoice {
             ),
             AnsatzChoice::Law { .. } => std::sync::Arc::new(self.law_ansatz(law)?),
         })
+    }
+
+    /// The ansatz for `law` under `forcing` (the forced eq. (29) + F): the family's own shapes
+    /// (its eliminated pair unchanged) followed by [`AnsatzChoice::forcing_shapes`] — the
+    /// harmonics `kΩ` of a harmonic forcing. Without forcing, for a record, and for eq. (40)
+    /// (a fixed formula) this is [`AnsatzChoice::build`]: on refined mode's short segments the
+    /// free basis follows a record's forcing (its residual carries `−F(t)` all the same).
+    ///
+    /// # Errors
+    /// As [`AnsatzChoice::build`].
+    pub fn build_forced<L: DamperLaw + ?Sized>(
+        &self,
+        law: &L,
+        forcing: &Forcing,
+    ) -> Result<std::sync::Arc<dyn oham_ansatz::Ansatz>, Error> {
+        let extra = self.forcing_shapes(forcing);
+        if extra.is_empty() {
+            return self.build(law);
+        }
+        let base = match self {
+            AnsatzChoice::Eq40 => return self.build(law),
+            AnsatzChoice::Grid {
+                degree,
+                rates,
+                harmonics,
+            } => oham_ansatz::AnsatzBuilder::new(law.mu()).grid(*degree, rates, harmonics),
+            AnsatzChoice::Law { .. } => {
+                let mut b = oham_ansatz::AnsatzBuilder::new(law.mu());
+                for s in self.law_ansatz(law)?.shapes() {
+                    b = b.shape(s);
+                }
+                b
+            }
+        };
+        let mut b = base;
+        for s in extra {
+            b = b.shape(s);
+        }
+        Ok(std::sync::Arc::new(b.build()?))
+    }
+
+    /// The shapes [`AnsatzChoice::build_forced`] adds under `forcing`: for a harmonic forcing
+    /// (a sum of harmonics too) `{cos, sin}(kΩs)` for `k = 1, 3, …` ([`FORCING_ODD_HARMONICS`]
+    /// odd multiples of every `Ω`; `oham_ansatz::forcing_shapes`), degree 0; none without
+    /// forcing, for a record, or for eq. (40).
+    pub fn forcing_shapes(&self, forcing: &Forcing) -> Vec<oham_ansatz::Shape> {
+        if forcing.is_zero() || *self == AnsatzChoice::Eq40 {
+            return Vec::new();
+        }
+        let freqs: Vec<f64> = forcing
+            .harmonic_terms()
+            .iter()
+            .filter(|h| h.amplitude != 0.0)
+            .map(|h| h.frequency)
+            .collect();
+        oham_ansatz::forcing_shapes(&freqs, FORCING_ODD_HARMONICS, 0, 0)
     }
 
     /// The shapes of [`AnsatzChoice::Law`] for `law`, in the builder's order (`None` for the

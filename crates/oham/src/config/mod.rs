@@ -49,7 +49,7 @@ mod case;
 mod fit;
 mod forcing;
 
-pub use ansatz::AnsatzChoice;
+pub use ansatz::{AnsatzChoice, FORCING_ODD_HARMONICS};
 pub use case::CaseValues;
 pub use fit::{DEFAULT_TOL, FitConfig, FitMode, MAX_STARTS};
 pub use forcing::ForcingConfig;
