@@ -35,8 +35,9 @@ fn config() -> impl Strategy<Value = AnsatzBuilder> {
         any::<bool>(),
         any::<bool>(),
         any::<bool>(),
+        any::<bool>(),
     )
-        .prop_map(|(deg, rates, harms, x0, fl, fw)| {
+        .prop_map(|(deg, rates, harms, x0, fl, fw, forced)| {
             // the grid, plus an undamped cos ωs (once) and a term with a fixed extra rate
             let undamped = Shape::new(0, 0.0, 1, Trig::Cos);
             let mut b = AnsatzBuilder::new(20.0)
@@ -45,6 +46,13 @@ fn config() -> impl Strategy<Value = AnsatzBuilder> {
                 .shape(undamped)
                 .include_x0(x0);
             b = b.shape(Shape::new(1, 7.0, 2, Trig::Cos).with_fixed_rate(0.5));
+            if forced {
+                // a forcing's harmonics Ω = 0.9, 2.7, and a fixed frequency beside hω
+                for sh in oham_ansatz::forcing_shapes(&[0.9], 2, 0, 1) {
+                    b = b.shape(sh);
+                }
+                b = b.shape(Shape::new(1, 1.0, 1, Trig::Sin).with_fixed_frequency(0.4));
+            }
             if fl {
                 b = b.fix_lambda(0.7);
             }
@@ -406,4 +414,67 @@ fn law_shapes_follow_the_law() {
         .build()
         .unwrap();
     assert_eq!(b.shapes().len(), 2 + 1 + 4 - 2);
+}
+
+/// A shape of fixed frequency `Ω` is the shape of harmonic 1 at `ω = Ω` fixed: the same
+/// value, derivatives, memory and gradients (the two compute the same complex exponentials
+/// by different routes — `sin_cos(Ωs)` against the powers of `e^{iωs}` — so they agree to
+/// rounding, a few ulps of the terms).
+#[test]
+fn fixed_frequency_is_a_fixed_omega_harmonic() {
+    let w = 0.9;
+    let base = |b: AnsatzBuilder| {
+        b.include_x0(false)
+            .shape(Shape::new(0, 1.0, 0, Trig::Cos))
+            .shape(Shape::new(1, 1.0, 0, Trig::Cos))
+            .shape(Shape::new(2, 1.0, 0, Trig::Cos))
+    };
+    let fixed = base(AnsatzBuilder::new(3.0))
+        .shape(Shape::new(0, 0.0, 0, Trig::Cos).with_fixed_frequency(w))
+        .shape(Shape::new(0, 0.0, 0, Trig::Sin).with_fixed_frequency(w))
+        .shape(Shape::new(1, 0.0, 0, Trig::Sin).with_fixed_frequency(w))
+        .fix_omega(2.0)
+        .build()
+        .unwrap();
+    let harmonic = base(AnsatzBuilder::new(3.0))
+        .shape(Shape::new(0, 0.0, 1, Trig::Cos))
+        .shape(Shape::new(0, 0.0, 1, Trig::Sin))
+        .shape(Shape::new(1, 0.0, 1, Trig::Sin))
+        .fix_omega(w)
+        .build()
+        .unwrap();
+    assert_eq!(fixed.n_params(), 5);
+    assert_eq!(harmonic.n_params(), 5);
+    let st = InitialState { x0: 0.7, v0: -0.4 };
+    let p = [0.3, -1.1, 0.5, 0.8, 0.6];
+    let n = p.len();
+    for s in [0.0, 0.3, 1.7, 4.2] {
+        let (mut ga, mut gb) = (vec![Jet::default(); n], vec![Jet::default(); n]);
+        let ja = fixed.eval_grad(&st, &p, s, &mut ga).unwrap();
+        let jb = harmonic.eval_grad(&st, &p, s, &mut gb).unwrap();
+        assert!(close(&ja, &jb, 1e-14), "s = {s}: {ja:?} vs {jb:?}");
+        for i in 0..n {
+            assert!(close(&ga[i], &gb[i], 1e-14), "s = {s}, param {i}");
+        }
+    }
+    let j0 = fixed.eval(&st, &p, 0.0).unwrap();
+    assert!((j0.x - st.x0).abs() <= 1e-15 && (j0.dx - st.v0).abs() <= 1e-15);
+    // The builder refuses a negative or non-finite fixed frequency.
+    for bad in [-1.0, f64::NAN] {
+        let e = base(AnsatzBuilder::new(3.0))
+            .shape(Shape::new(0, 0.0, 0, Trig::Sin).with_fixed_frequency(bad))
+            .build()
+            .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                AnsatzError::OutOfDomain { .. } | AnsatzError::NotFinite { .. }
+            ),
+            "{e:?}"
+        );
+    }
+    // forcing_shapes: odd multiples first, then even ones, no repeats.
+    let list = oham_ansatz::forcing_shapes(&[0.5, 1.5], 2, 1, 0);
+    let freqs: Vec<f64> = list.iter().step_by(2).map(|s| s.frequency_fixed).collect();
+    assert_eq!(freqs, vec![0.5, 1.5, 1.0, 4.5, 3.0]);
 }

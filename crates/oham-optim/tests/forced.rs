@@ -3,9 +3,13 @@
 //! reference's root finder), against the forced DOP853 reference; zero forcing is today's
 //! fit bit for bit.
 
+use oham_ansatz::InitialState;
 use oham_ansatz::{Ansatz, AnsatzBuilder, forcing_shapes};
-use oham_model::{Case, EventKind, Forcing, Params, State};
-use oham_optim::{PiecewiseSolution, RefineSettings, defect_error_estimate, refine_from};
+use oham_model::{Case, EventKind, Forcing, Harmonic, Params, State};
+use oham_optim::{
+    Criterion, Piece, PiecewiseSolution, Quadrature, RefineSettings, SegmentProblem, SegmentSetup,
+    SgnRule, defect_error_estimate, refine_from,
+};
 use oham_reference::{Dop853, Problem, Solution, uniform_grid};
 use std::sync::Arc;
 
@@ -101,4 +105,180 @@ fn forced_stick_slip_within_1e6_of_the_reference() {
     assert!(err <= 1e-6, "max |x̄ − x_ref| = {err:e}");
     assert!(stuck >= 2, "{stuck} stuck pieces");
     assert_eq!(fs.len(), rs.len());
+}
+
+/// Every number a solution hands out, as bits: pieces (intervals, parameters, `J`), events,
+/// and `x̄, x̄', x̄'', y` on a grid.
+fn fingerprint(sol: &PiecewiseSolution) -> Vec<u64> {
+    let mut out = Vec::new();
+    for piece in sol.pieces() {
+        let (a, b) = piece.interval();
+        out.extend([a.to_bits(), b.to_bits(), piece.cost().to_bits()]);
+        if let Piece::Ansatz(seg) = piece {
+            out.extend(seg.params().iter().map(|v| v.to_bits()));
+        }
+    }
+    for e in sol.events() {
+        out.extend([e.t.to_bits(), e.state.x.to_bits(), e.state.y.to_bits()]);
+    }
+    let (a, b) = sol.interval();
+    for t in uniform_grid(a, b, 997) {
+        let j = sol.eval(t).unwrap();
+        out.extend([j.x, j.dx, j.ddx, j.memory].map(f64::to_bits));
+    }
+    out.push(sol.fits() as u64);
+    out
+}
+
+/// A forcing that is zero (`Forcing::is_zero`: no forcing, harmonics of amplitude 0, a
+/// record of zeros) gives the unforced fit bit for bit, through stick and slip: the
+/// residual's forcing term is not formed, the stick test and slip time are the closed forms.
+#[test]
+fn zero_forcing_is_the_unforced_fit_bit_for_bit() {
+    // The stick–slip case of `crates/oham/examples/stick_slip.toml`'s kind: sticks for good.
+    let p = Params::new(0.05, 3.0, 0.2, 0.25, 0.0).unwrap();
+    let case = Case::new(p, 1.5, 0.0).unwrap();
+    let t1 = 12.0;
+    let free = ansatz(p.mu(), &Forcing::none());
+    let run = |forcing: Forcing| {
+        let mut s = settings(&forcing);
+        if forcing == Forcing::none() {
+            s = RefineSettings {
+                tol_per_length: 1e-11,
+                ..RefineSettings::default()
+            };
+        }
+        refine_from(
+            &p,
+            0.0,
+            State::new(case.a(), case.v0(), 0.0),
+            t1,
+            Arc::clone(&free),
+            &s,
+        )
+        .unwrap()
+    };
+    let today = run(Forcing::none());
+    assert!(
+        today.pieces().iter().any(|p| matches!(p, Piece::Stuck(_))),
+        "the case sticks"
+    );
+    let want = fingerprint(&today);
+    for zero in [
+        Forcing::harmonic(0.0, 0.6, 0.3).unwrap(),
+        Forcing::harmonics(&[
+            Harmonic {
+                amplitude: 0.0,
+                frequency: 1.0,
+                phase: 0.0,
+            },
+            Harmonic {
+                amplitude: 0.0,
+                frequency: 2.5,
+                phase: 1.0,
+            },
+        ])
+        .unwrap(),
+        Forcing::force_record(&[0.0, 5.0, 20.0], &[0.0, 0.0, 0.0]).unwrap(),
+    ] {
+        assert!(zero.is_zero());
+        assert_eq!(fingerprint(&run(zero.clone())), want, "{zero:?}");
+    }
+}
+
+/// The residual of the forced eq. (29) + F is the free one minus `F(t_k + s)`, bit for bit
+/// (collocation: the residual vector is `R` at the Chebyshev points, no weights), and the
+/// Jacobian is the free one (the forcing does not depend on the parameters).
+#[test]
+fn forced_residual_is_the_free_one_minus_the_force() {
+    let p = Params::new(0.1, 2.0, 0.5, 0.3, 0.02).unwrap();
+    let a = ansatz(p.mu(), &Forcing::harmonic(0.4, 0.6, 0.0).unwrap());
+    let forcing = Forcing::harmonic(0.4, 0.6, 0.2).unwrap();
+    let (t_k, l) = (3.25, 1.5);
+    let setup = |forcing: Forcing| SegmentSetup {
+        params: p,
+        start: InitialState { x0: 0.4, v0: -0.3 },
+        y0: 0.1,
+        length: l,
+        quadrature: Quadrature::new(8, 8).unwrap(),
+        sgn: SgnRule::Exact,
+        criterion: Criterion::Collocation,
+        fourier_omega: None,
+        forcing,
+        t_start: t_k,
+    };
+    let free = SegmentProblem::new(setup(Forcing::none()), a.as_ref()).unwrap();
+    let forced = SegmentProblem::new(setup(forcing.clone()), a.as_ref()).unwrap();
+    let n = free.n_params();
+    let mut pp: Vec<f64> = (0..n).map(|i| 0.01 * (i as f64 - 7.0)).collect();
+    pp[n - 2] = 0.4; // λ
+    pp[n - 1] = 1.1; // ω
+    let u = free.to_internal(&pp);
+    let (mut rf, mut rg) = (vec![0.0; n], vec![0.0; n]);
+    assert!(free.residuals(&u, &mut rf) && forced.residuals(&u, &mut rg));
+    for i in 1..=n {
+        let th = (2 * i - 1) as f64 * std::f64::consts::PI / (2 * n) as f64;
+        let s = 0.5 * l * (1.0 - th.cos());
+        assert_eq!(rg[i - 1], rf[i - 1] - forcing.eval(t_k + s), "point {i}");
+    }
+    let (mut jf, mut jg) = (vec![0.0; n * n], vec![0.0; n * n]);
+    assert!(free.jacobian(&u, &mut jf) && forced.jacobian(&u, &mut jg));
+    assert_eq!(jf, jg);
+    // A non-finite start time is refused under forcing (and ignored without it).
+    let mut bad = setup(forcing);
+    bad.t_start = f64::NAN;
+    assert!(SegmentProblem::new(bad, a.as_ref()).is_err());
+    let mut ignored = setup(Forcing::none());
+    ignored.t_start = f64::NAN;
+    assert!(SegmentProblem::new(ignored, a.as_ref()).is_ok());
+}
+
+/// A force record (the harmonic of the stick–slip case sampled every 0.25, linearly
+/// interpolated): the free basis, no harmonics added (a record has no frequency), on refined
+/// mode's short segments — the residual carries `−F(t)`, kinks at the samples included.
+#[test]
+fn force_record_with_the_free_basis() {
+    let p = Params::new(0.1, 2.0, 0.0, 0.3, 0.0).unwrap();
+    let case = Case::new(p, 0.0, 0.0).unwrap();
+    let t1 = 10.0;
+    let times: Vec<f64> = (0..=40).map(|k| 0.25 * k as f64).collect();
+    let values: Vec<f64> = times.iter().map(|&t| 0.4 * (0.6 * t).cos()).collect();
+    let forcing = Forcing::force_record(&times, &values).unwrap();
+    let t = std::time::Instant::now();
+    let sol = fit(&case, &forcing, t1);
+    let elapsed = t.elapsed().as_secs_f64();
+    let r = reference(&case, &forcing, t1);
+    let err = max_error(&sol, &r, t1);
+    eprintln!(
+        "record: max error {err:e}, {} pieces, {} fits, {elapsed:.1} s",
+        sol.pieces().len(),
+        sol.fits()
+    );
+    assert!(err <= 1e-6, "max |x̄ − x_ref| = {err:e}");
+}
+
+#[test]
+fn tmp_free_basis_harmonic() {
+    let p = Params::new(0.1, 2.0, 0.0, 0.3, 0.0).unwrap();
+    let case = Case::new(p, 0.0, 0.0).unwrap();
+    let forcing = Forcing::harmonic(0.4, 0.6, 0.0).unwrap();
+    let t1 = 30.0;
+    let t = std::time::Instant::now();
+    let sol = refine_from(
+        &p,
+        0.0,
+        State::new(0.0, 0.0, 0.0),
+        t1,
+        ansatz(p.mu(), &Forcing::none()),
+        &settings(&forcing),
+    )
+    .unwrap();
+    let elapsed = t.elapsed().as_secs_f64();
+    let r = reference(&case, &forcing, t1);
+    let err = max_error(&sol, &r, t1);
+    eprintln!(
+        "free basis harmonic: max error {err:e}, {} pieces, {} fits, {elapsed:.1} s",
+        sol.pieces().len(),
+        sol.fits()
+    );
 }
