@@ -110,3 +110,73 @@ fn check_and_simulate_with_forcing_and_bad_input_exit_2() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--omega"));
 }
+
+/// `oham fit` under a harmonic forcing with stick–slip (`examples/forced_fit.toml`) at the
+/// defaults: complete, within 1e-6 of the forced reference (the target; the library
+/// test `crates/oham-optim/tests/forced.rs` measures 3e-8 on this case), stuck pieces between
+/// slips, the harmonics `kΩ` recorded for `oham export`, which prints every piece.
+#[test]
+fn fit_under_forcing_sticks_and_slips_within_1e6() {
+    let json = tmp("forced-fit.json");
+    let o = oham(&[
+        "fit",
+        &example("forced_fit.toml"),
+        "--out",
+        json.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["complete"], true);
+    assert_eq!(v["t_reached"].as_f64(), Some(30.0));
+    let err = v["max_abs_error"].as_f64().unwrap();
+    assert!(err <= 1e-6, "max |x̄ − x_ref| = {err:e}");
+    let segs = v["segments"].as_array().unwrap();
+    let stuck = segs.iter().filter(|s| s["kind"] == "stuck").count();
+    assert!(stuck >= 2, "{stuck} stuck pieces");
+    let slips = |key: &str| {
+        v[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|e| e["kind"] == "slip")
+            .count()
+    };
+    assert_eq!(slips("events"), slips("reference_events"));
+    let shapes = v["settings"]["forcing_shapes"].as_array().unwrap();
+    let freqs: Vec<f64> = shapes
+        .iter()
+        .map(|s| s["frequency_fixed"].as_f64().unwrap())
+        .collect();
+    assert_eq!(freqs, [0.6, 0.6, 1.7999999999999998, 1.7999999999999998]);
+    let text = oham(&["export", json.to_str().unwrap(), "--format", "text"]);
+    assert!(
+        text.status.success(),
+        "{}",
+        String::from_utf8_lossy(&text.stderr)
+    );
+}
+
+/// A `[forcing]` table of amplitude 0 is no forcing: `oham fit` writes the very report of the
+/// config without it, byte for byte (through stick and slip: `examples/stick_slip.toml`).
+#[test]
+fn fit_with_zero_forcing_is_the_free_fit_byte_for_byte() {
+    let base = std::fs::read_to_string(example("stick_slip.toml")).unwrap();
+    let zero = tmp("stick_slip_zero_forcing.toml");
+    std::fs::write(
+        &zero,
+        format!("{base}\n[forcing]\nkind = \"harmonic\"\namplitude = 0.0\nfrequency = 0.6\n"),
+    )
+    .unwrap();
+    let run = |cfg: &str, out: &str| {
+        let json = tmp(out);
+        let o = oham(&["fit", cfg, "--out", json.to_str().unwrap(), "--quiet"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(&json).unwrap()
+    };
+    let free = run(&example("stick_slip.toml"), "free-fit.json");
+    let forced = run(zero.to_str().unwrap(), "zero-forcing-fit.json");
+    assert!(free.contains("\"stuck\""));
+    assert!(free == forced, "the reports differ");
+}

@@ -13,7 +13,9 @@
 //!   [`MAX_PERIODS`]); [`fit_breakpoints`] / [`fit_plan`] / [`fit_plan_from`] (given
 //!   breakpoints, [`SegmentPlan`], [`validate_breakpoints`]; the paper's three steps are
 //!   `oham_study::paper`).
-//!   Per-segment settings: [`FitSettings`].
+//!   Per-segment settings: [`FitSettings`] (with [`FitSettings::forcing`] an external force
+//!   `F(t)`: the forced eq. (29) + F, stuck pieces ending at the reference's break-away times;
+//!   [`PiecewiseSolution`], "Under forcing").
 //! - **The result**: [`PiecewiseSolution`] (evaluate anywhere; implements
 //!   [`oham_model::Candidate`]) made of [`Piece`]s — [`FittedSegment`], [`StuckPiece`] — with
 //!   events, [`Termination`] and [`FitStats`].

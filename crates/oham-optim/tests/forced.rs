@@ -5,7 +5,7 @@
 
 use oham_ansatz::InitialState;
 use oham_ansatz::{Ansatz, AnsatzBuilder, forcing_shapes};
-use oham_model::{Case, EventKind, Forcing, Harmonic, Params, State};
+use oham_model::{Case, DamperLaw, EventKind, Forcing, Harmonic, Params, State};
 use oham_optim::{
     Criterion, Piece, PiecewiseSolution, Quadrature, RefineSettings, SegmentProblem, SegmentSetup,
     SgnRule, defect_error_estimate, refine_from,
@@ -90,21 +90,36 @@ fn forced_stick_slip_within_1e6_of_the_reference() {
         .iter()
         .filter(|p| matches!(p, oham_optim::Piece::Stuck(_)))
         .count();
-    let slips = |ev: &[oham_model::Event]| -> Vec<f64> {
+    let slips = |ev: &[oham_model::Event]| -> Vec<oham_model::Event> {
         ev.iter()
             .filter(|e| e.kind == EventKind::Slip && e.t > 0.0)
-            .map(|e| e.t)
+            .copied()
             .collect()
     };
     let (fs, rs) = (slips(sol.events()), slips(r.events()));
     eprintln!(
-        "max error {err:e}, estimate {est:e}, {} pieces ({stuck} stuck), {} fits, {elapsed:.1} s; slips fit {fs:?} ref {rs:?}",
+        "max error {err:e}, estimate {est:e}, {} pieces ({stuck} stuck), {} fits, {elapsed:.1} s",
         sol.pieces().len(),
         sol.fits()
     );
     assert!(err <= 1e-6, "max |x̄ − x_ref| = {err:e}");
     assert!(stuck >= 2, "{stuck} stuck pieces");
     assert_eq!(fs.len(), rs.len());
+    // The break-away times: the fit's stuck state is off by δx ≤ err and δy (the memory, an
+    // integral of the same error: |δy| ≤ err·(1 + μ·t1) bounds it crudely), so its net force
+    // g(x) + 2c y − F(t) is off by at most δF = g'(x)δx + 2c δy, and the root moves by
+    // δF / |F_net'| to first order, `F_net' = −2cμ y − F'(t)` at the reference's root.
+    for (a, b) in fs.iter().zip(&rs) {
+        let slope = (-2.0 * p.c() * p.mu() * b.state.y - forcing.derivative(b.t)).abs();
+        let d_f = p.restoring_slope(b.state.x) * err + 2.0 * p.c() * err * (1.0 + p.mu() * t1);
+        let bound = 2.0 * d_f / slope;
+        assert!(
+            (a.t - b.t).abs() <= bound,
+            "slip at {} vs the reference's {} (bound {bound:e})",
+            a.t,
+            b.t
+        );
+    }
 }
 
 /// Every number a solution hands out, as bits: pieces (intervals, parameters, `J`), events,
@@ -255,30 +270,4 @@ fn force_record_with_the_free_basis() {
         sol.fits()
     );
     assert!(err <= 1e-6, "max |x̄ − x_ref| = {err:e}");
-}
-
-#[test]
-fn tmp_free_basis_harmonic() {
-    let p = Params::new(0.1, 2.0, 0.0, 0.3, 0.0).unwrap();
-    let case = Case::new(p, 0.0, 0.0).unwrap();
-    let forcing = Forcing::harmonic(0.4, 0.6, 0.0).unwrap();
-    let t1 = 30.0;
-    let t = std::time::Instant::now();
-    let sol = refine_from(
-        &p,
-        0.0,
-        State::new(0.0, 0.0, 0.0),
-        t1,
-        ansatz(p.mu(), &Forcing::none()),
-        &settings(&forcing),
-    )
-    .unwrap();
-    let elapsed = t.elapsed().as_secs_f64();
-    let r = reference(&case, &forcing, t1);
-    let err = max_error(&sol, &r, t1);
-    eprintln!(
-        "free basis harmonic: max error {err:e}, {} pieces, {} fits, {elapsed:.1} s",
-        sol.pieces().len(),
-        sol.fits()
-    );
 }

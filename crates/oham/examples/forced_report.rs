@@ -147,7 +147,8 @@ fn main() {
         "\nFigures (drawn by `oham::plot`, as `oham response --plot … --loops …` draws them): \
          `docs/forced/response_stiff_cubic.svg`, `docs/forced/response_stick_slip.svg` (stable \
          blue, unstable red, turning points marked), `docs/forced/loops_stick_slip.svg`.\n\n\
-         OHAM's per-frequency cost is not measured: OHAM under forcing is not implemented yet \
+         OHAM's per-frequency cost is not measured: `oham fit` fits forced transients, but \
+         OHAM over one steady period from the shooting state is not implemented yet \
          (docs/forced.md, \"What is not handled\").\n",
     );
     std::fs::write(out.join("performance/forced.md"), &md).expect("write md");

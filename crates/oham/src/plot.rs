@@ -354,6 +354,8 @@ mod tests {
             stable,
             multipliers: Vec::new(),
             oham_error: None,
+            oham_error_estimate: None,
+            oham_periodicity: None,
             branch: 0,
             turning_point: false,
             note: None,

@@ -34,9 +34,16 @@ pub struct ResponsePoint {
     pub stable: bool,
     /// The Floquet multipliers `[re, im]`, by modulus descending.
     pub multipliers: Vec<[f64; 2]>,
-    /// OHAM's error against the shooting solution: `null` (OHAM under forcing is not
-    /// implemented).
+    /// OHAM's error against the shooting solution over one steady period,
+    /// `max |x̄ − x_shoot|` ([`steady_oham`]), for a single frequency with a periodic steady
+    /// state (`--omega W:W:1`); `null` on a curve and where no period-`T` state was found.
     pub oham_error: Option<f64>,
+    /// The reference-free estimate of `oham_error` (the defect propagated,
+    /// `oham_optim::defect_error_estimate`); `null` where `oham_error` is.
+    pub oham_error_estimate: Option<f64>,
+    /// OHAM's periodicity defect `max(|x̄(T) − x̄(0)|, |x̄'(T) − x̄'(0)|, |ȳ(T) − ȳ(0)|)`;
+    /// `null` where `oham_error` is.
+    pub oham_periodicity: Option<f64>,
     /// Index of the piece of the curve between turning points.
     pub branch: usize,
     /// A fold lies between this point and the next.
@@ -96,6 +103,8 @@ fn point(
         stable,
         multipliers: multipliers.iter().map(|l| [l.re, l.im]).collect(),
         oham_error: None,
+        oham_error_estimate: None,
+        oham_periodicity: None,
         branch: 0,
         turning_point: false,
         note: None,
@@ -129,7 +138,14 @@ pub fn response(
     let tr = settle(&sys, from, start, 400, 1e-8)?;
     if from == to || n == 1 {
         let pt = match steady_from(&sys, from, tr) {
-            Steady::Periodic(sh) => point(&sys, from, sh.state, &sh.multipliers, sh.stable)?,
+            Steady::Periodic(sh) => {
+                let mut p = point(&sys, from, sh.state, &sh.multipliers, sh.stable)?;
+                let oham = steady_oham(cfg, &sys, from, sh.state)?;
+                p.oham_error = Some(oham.error);
+                p.oham_error_estimate = Some(oham.estimate);
+                p.oham_periodicity = Some(oham.periodicity);
+                p
+            }
             Steady::Not { state, note } => {
                 let mut p = point(&sys, from, state, &[], false)?;
                 p.periodic = false;
@@ -159,6 +175,78 @@ pub fn response(
     Ok(ResponseReport {
         points,
         complete: curve.complete,
+    })
+}
+
+/// Refined OHAM over one steady period, compared with the shooting solution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SteadyOham {
+    /// `max |x̄ − x_shoot|` over `[0, T]` (2001 points), `x_shoot` the reference's flow over
+    /// one period from the shooting state.
+    pub error: f64,
+    /// The reference-free estimate of `error` (`oham_optim::defect_error_estimate`).
+    pub estimate: f64,
+    /// `max(|x̄(T) − s_x|, |x̄'(T) − s_v|, |ȳ(T) − s_y|)`: how far the approximation's end
+    /// misses its start `s` (the shooting state; `x̄(0) = s` exactly).
+    pub periodicity: f64,
+    /// Pieces (ansatz and stuck) over the period.
+    pub pieces: usize,
+    /// Multistart fits run.
+    pub fits: usize,
+}
+
+/// OHAM over one steady period `[0, T]`, `T = 2π/Ω`, from the periodic state `state` at
+/// `t = 0` (shooting's): refined mode under the forcing `F cos(Ωt + φ)` of `sys` with the
+/// `[fit]` table's settings (its `refine` tolerance, the tool's default `J/L ≤ 1e-11`
+/// otherwise) and ansatz (plus the harmonics `kΩ`, `AnsatzChoice::build_forced`); the
+/// ansatz keeps its exact initial conditions `x̄(0) = s_x`, `x̄'(0) = s_v`, the memory starts
+/// at `s_y`, and stuck parts are exact. Its error against the shooting solution, the
+/// reference-free estimate and the periodicity defect.
+///
+/// # Errors
+/// The fit's errors (a period the refined driver cannot cover), the reference's.
+pub fn steady_oham(
+    cfg: &Config,
+    sys: &ForcedSystem,
+    omega: f64,
+    state: State,
+) -> Result<SteadyOham, Error> {
+    let forcing = sys.forcing(omega)?;
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let p = *cfg.case.params();
+    let tol = match cfg.fit.mode {
+        crate::config::FitMode::Refine { tol } => tol,
+        crate::config::FitMode::Breakpoints(_) => crate::config::DEFAULT_TOL,
+    };
+    let rs = crate::run::refine_settings(cfg, tol, &forcing);
+    let ansatz = cfg.fit.ansatz.build_forced(&p, &forcing)?;
+    let sol = oham_optim::refine_from(&p, 0.0, state, period, ansatz, &rs)?;
+    let reference = sys.solve_periods(omega, state, 1)?;
+    let t_end = reference.t_end().min(period);
+    let mut error = 0.0f64;
+    for t in oham_reference::uniform_grid(0.0, t_end, crate::run::GRID_POINTS - 1) {
+        let x_ref = reference
+            .state_at(t)
+            .map_err(|source| oham_forced::ForcedError::Reference {
+                stage: "oham",
+                omega,
+                source,
+            })?
+            .x;
+        error = error.max((sol.eval(t)?.x - x_ref).abs());
+    }
+    let estimate = oham_optim::defect_error_estimate(&sol, &p, 1000)?.max_abs();
+    let end = sol.end_state()?;
+    let periodicity = (end.x - state.x)
+        .abs()
+        .max((end.v - state.v).abs())
+        .max((end.y - state.y).abs());
+    Ok(SteadyOham {
+        error,
+        estimate,
+        periodicity,
+        pieces: sol.pieces().len(),
+        fits: sol.fits(),
     })
 }
 
@@ -278,10 +366,21 @@ mod tests {
         assert!(p.periodic && p.stable && p.note.is_none());
         assert!(p.stuck_fraction > 0.0 && p.stuck_fraction < 1.0, "{p:?}");
         assert!((0.0..2.0 * std::f64::consts::PI).contains(&p.phase));
+        // OHAM over the steady period (sticking every cycle) against the shooting solution:
+        // the target 1e-4, with the estimate and the periodicity defect reported.
+        let (e, est, per) = (
+            p.oham_error.unwrap(),
+            p.oham_error_estimate.unwrap(),
+            p.oham_periodicity.unwrap(),
+        );
+        assert!(e <= 1e-4, "OHAM's periodic error {e:e}");
+        assert!(est.is_finite() && est > 0.0, "estimate {est:e}");
+        assert!(per <= 1e-4, "periodicity defect {per:e}");
         let curve = response(&cfg, 0.5, 1.5, 10, &mut |_, _| {}).unwrap();
         assert!(curve.complete);
         assert!(curve.points.len() >= 10);
         assert!(curve.points.windows(2).all(|w| w[1].omega > w[0].omega));
+        assert!(curve.points.iter().all(|q| q.oham_error.is_none()));
         assert!((curve.points[0].amplitude - p.amplitude).abs() <= 1e-8);
     }
 

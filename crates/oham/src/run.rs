@@ -400,6 +400,25 @@ fn is_zero(v: &f64) -> bool {
 /// Points of the fit's grid (`grid` has this many, at least 401).
 pub const GRID_POINTS: usize = 2001;
 
+/// Refined mode's settings of the configuration's `[fit]` table at tolerance `tol`, under
+/// `forcing`.
+pub(crate) fn refine_settings(
+    cfg: &Config,
+    tol: f64,
+    forcing: &oham_model::Forcing,
+) -> RefineSettings {
+    let mut rs = RefineSettings {
+        tol_per_length: tol,
+        warm_accept: cfg.fit.warm_accept,
+        ..RefineSettings::default()
+    };
+    rs.fit.criterion = cfg.fit.criterion;
+    rs.fit.local.method = cfg.fit.method;
+    rs.fit.multistart.count = cfg.fit.starts;
+    rs.fit.forcing = forcing.clone();
+    rs
+}
+
 /// Fit the configuration's case per its `[fit]` table, through stick and slip, and compare
 /// with the reference (DOP853 at [`REFERENCE_TOL`]; [`CONSERVATIVE_REFERENCE_TOL`] for a
 /// conservative law, whose fit is periodic). `progress` sees refined mode's progress
@@ -510,15 +529,7 @@ pub fn fit_with_solution(
     let outcome: Result<PiecewiseSolution, (Option<PiecewiseSolution>, OptimError)> =
         match &cfg.fit.mode {
             FitMode::Refine { tol } => {
-                let mut rs = RefineSettings {
-                    tol_per_length: *tol,
-                    warm_accept: cfg.fit.warm_accept,
-                    ..RefineSettings::default()
-                };
-                rs.fit.criterion = cfg.fit.criterion;
-                rs.fit.local.method = cfg.fit.method;
-                rs.fit.multistart.count = cfg.fit.starts;
-                rs.fit.forcing = forcing.clone();
+                let rs = refine_settings(cfg, *tol, &forcing);
                 let out = refine_observed(&p, 0.0, state, cfg.t_end, ansatz, &rs, progress);
                 match (out.error, out.solution) {
                     (None, Some(s)) => Ok(s),

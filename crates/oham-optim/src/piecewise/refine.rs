@@ -131,7 +131,12 @@ pub fn refine_from<L: DamperLaw + Clone>(
 /// the motion is then at rest: the stick test on the approximation's state decides between a
 /// stuck piece and slipping on (module docs, "Stick and slip").
 ///
-/// **Periodic motion.** With [`RefineSettings::periodic`], for a conservative law
+/// **Forcing.** Under [`FitSettings::forcing`](crate::FitSettings::forcing) (in
+/// `settings.fit`) segments fit the forced eq. (29) + F and stuck pieces end at the
+/// break-away time of [`oham_model::system::break_away`] ([`PiecewiseSolution`], "Under
+/// forcing"); the periodic shortcut below is off.
+///
+/// **Periodic motion.** With [`RefineSettings::periodic`], without forcing, for a conservative law
 /// ([`DamperLaw::is_conservative`]: eq. (29) with `c = β = 0`, no viscous term — the free
 /// Duffing oscillator) whose motion from `state` is bounded, the period `T` comes from
 /// [`oham_model::system::period`] (the cubic spring's closed form `4K(m)/√(1 + αa²)`, or the

@@ -222,6 +222,18 @@ impl PieceSlot {
 /// resolution), that creep is not a reversal: neither the driver's snapping nor
 /// [`PiecewiseSolution::events`] counts it.
 ///
+/// # Under forcing
+/// With an external force `F(t)` ([`FitSettings::forcing`](crate::FitSettings::forcing)) every
+/// segment's residual is that of the forced eq. (29) + F (`R − F(t)`, see
+/// [`SegmentProblem`](crate::SegmentProblem)), and the rest test is the reference's under
+/// forcing: at `v = 0` and time `t` the mass sticks while `|g(x_s) + 2c y_s − F(t)| ≤ φ(0)`
+/// ([`oham_model::system::mode_at_rest_forced`]), and a stuck piece — still `x = x_s`,
+/// `y = y_s e^{−μ(t−t_s)}` — ends at the break-away time, the first root of
+/// `|g(x_s) + 2c y_s e^{−μ(t−t_s)} − F(t)| = φ(0)`, found by
+/// [`oham_model::system::break_away`], the one root finder the reference uses too (without
+/// forcing it is the closed form `slip_time`, bit for bit). A forced solution is never
+/// periodic in the sense below (the free period does not apply).
+///
 /// # Default starting point
 /// The base of the generated starts ([`Multistart`](crate::Multistart)) is: coefficients 0; rate
 /// `λ = FitSettings::rate_guess` (default 0.3); frequency from first-order harmonic balance of
