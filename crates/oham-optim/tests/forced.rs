@@ -79,9 +79,7 @@ fn forced_stick_slip_within_1e6_of_the_reference() {
     let case = Case::new(p, 0.0, 0.0).unwrap();
     let forcing = Forcing::harmonic(0.4, 0.6, 0.0).unwrap();
     let t1 = 30.0;
-    let t = std::time::Instant::now();
     let sol = fit(&case, &forcing, t1);
-    let elapsed = t.elapsed().as_secs_f64();
     let r = reference(&case, &forcing, t1);
     let err = max_error(&sol, &r, t1);
     let est = defect_error_estimate(&sol, &p, 1000).unwrap().max_abs();
@@ -97,12 +95,10 @@ fn forced_stick_slip_within_1e6_of_the_reference() {
             .collect()
     };
     let (fs, rs) = (slips(sol.events()), slips(r.events()));
-    eprintln!(
-        "max error {err:e}, estimate {est:e}, {} pieces ({stuck} stuck), {} fits, {elapsed:.1} s",
-        sol.pieces().len(),
-        sol.fits()
-    );
+    // Measured: 3.3e-8, the estimate 9e-5 (it overstates through stick and slip), 29 pieces
+    // (6 stuck), 69 fits.
     assert!(err <= 1e-6, "max |x̄ − x_ref| = {err:e}");
+    assert!(est.is_finite(), "estimate {est:e}");
     assert!(stuck >= 2, "{stuck} stuck pieces");
     assert_eq!(fs.len(), rs.len());
     // The break-away times: the fit's stuck state is off by δx ≤ err and δy (the memory, an
@@ -259,15 +255,8 @@ fn force_record_with_the_free_basis() {
     let times: Vec<f64> = (0..=40).map(|k| 0.25 * k as f64).collect();
     let values: Vec<f64> = times.iter().map(|&t| 0.4 * (0.6 * t).cos()).collect();
     let forcing = Forcing::force_record(&times, &values).unwrap();
-    let t = std::time::Instant::now();
     let sol = fit(&case, &forcing, t1);
-    let elapsed = t.elapsed().as_secs_f64();
     let r = reference(&case, &forcing, t1);
     let err = max_error(&sol, &r, t1);
-    eprintln!(
-        "record: max error {err:e}, {} pieces, {} fits, {elapsed:.1} s",
-        sol.pieces().len(),
-        sol.fits()
-    );
     assert!(err <= 1e-6, "max |x̄ − x_ref| = {err:e}");
 }

@@ -19,6 +19,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// A panel of the response figure: title, axis label and the quantity of a point.
+type Quantity = (&'static str, &'static str, fn(&ResponsePoint) -> f64);
+
 fn err(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> Error + '_ {
     move |e| Error::Write {
         path: path.display().to_string(),
@@ -242,7 +245,7 @@ pub fn response(path: &Path, points: &[ResponsePoint], title: &str) -> Result<()
     let turning: Vec<usize> = (0..points.len())
         .filter(|&i| points[i].turning_point)
         .collect();
-    let quantities: [(&str, &str, fn(&ResponsePoint) -> f64); 4] = [
+    let quantities: [Quantity; 4] = [
         ("amplitude", "amplitude", |p| p.amplitude),
         ("phase behind the forcing", "phase [rad]", |p| p.phase),
         ("fraction of the period stuck", "stuck fraction", |p| {
