@@ -60,7 +60,8 @@ def test_the_file_model_equals_the_cli(curve, curve_cli):
     assert curve.complete is curve_cli["complete"]
     assert set(curve_cli["points"][0]) == {
         "omega", "amplitude", "phase", "stuck_fraction", "peak_force", "periodic", "stable",
-        "multipliers", "oham_error", "branch", "turning_point", "note",
+        "multipliers", "oham_error", "oham_error_estimate", "oham_periodicity", "branch",
+        "turning_point", "note",
     }
     assert repr(curve).startswith(f"Response(omega=array(<{len(points)} points on [0.4, ")
 

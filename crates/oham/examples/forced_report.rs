@@ -147,9 +147,9 @@ fn main() {
         "\nFigures (drawn by `oham::plot`, as `oham response --plot … --loops …` draws them): \
          `docs/forced/response_stiff_cubic.svg`, `docs/forced/response_stick_slip.svg` (stable \
          blue, unstable red, turning points marked), `docs/forced/loops_stick_slip.svg`.\n\n\
-         OHAM's per-frequency cost is not measured: `oham fit` fits forced transients, but \
-         OHAM over one steady period from the shooting state is not implemented yet \
-         (docs/forced.md, \"What is not handled\").\n",
+         OHAM's per-frequency cost (one steady period from the shooting state, \
+         `oham response --omega W:W:1`) is measured in docs/forced.md, \
+         \"OHAM over one steady period\": 0.4 to 2 s per frequency.\n",
     );
     std::fs::write(out.join("performance/forced.md"), &md).expect("write md");
     println!("{md}");
