@@ -144,18 +144,29 @@ fn fit_under_forcing_sticks_and_slips_within_1e6() {
             .count()
     };
     assert_eq!(slips("events"), slips("reference_events"));
+    // The approximation sees the reference's events, kind for kind.
+    let kinds = |k: &str| -> Vec<String> {
+        v[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e["kind"].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(kinds("events"), kinds("reference_events"));
     let shapes = v["settings"]["forcing_shapes"].as_array().unwrap();
     let freqs: Vec<f64> = shapes
         .iter()
         .map(|s| s["frequency_fixed"].as_f64().unwrap())
         .collect();
     assert_eq!(freqs, [0.6, 0.6, 1.7999999999999998, 1.7999999999999998]);
-    let text = oham(&["export", json.to_str().unwrap(), "--format", "text"]);
-    assert!(
-        text.status.success(),
-        "{}",
-        String::from_utf8_lossy(&text.stderr)
-    );
+    for format in ["text", "latex", "python", "mathematica"] {
+        let e = oham(&["export", json.to_str().unwrap(), "--format", format]);
+        assert!(
+            e.status.success(),
+            "{format}: {}",
+            String::from_utf8_lossy(&e.stderr)
+        );
+    }
 }
 
 /// A `[forcing]` table of amplitude 0 is no forcing: `oham fit` writes the very report of the

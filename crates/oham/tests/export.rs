@@ -92,6 +92,30 @@ fn a_law_ansatz_exports_too() {
     assert_export_matches(&rep);
 }
 
+/// A harmonically forced fit (`examples/forced_fit.toml`, shortened to its first stick and
+/// slip): the harmonics `cos/sin(kΩs)` appended to the grid are recorded in the report
+/// (`settings.forcing_shapes`) and rebuilt by the export, which evaluates to the fit.
+#[test]
+fn a_forced_fit_exports_its_harmonics_too() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/forced_fit.toml"
+    ))
+    .unwrap()
+    .replace("t_end = 30.0", "t_end = 6.0");
+    let cfg = Config::from_toml(&text, "forced").unwrap();
+    let rep = oham::run::fit(&cfg, &mut |_| ControlFlow::Continue(())).unwrap();
+    assert!(rep.segments.iter().any(|s| s.kind == "stuck"));
+    let shapes = rep.settings.forcing_shapes.as_ref().unwrap();
+    assert_eq!(shapes.len(), 4);
+    assert!(
+        shapes
+            .iter()
+            .all(|s| s.harmonic == 0 && s.frequency_fixed > 0.0)
+    );
+    assert_export_matches(&rep);
+}
+
 /// The text export of `rep`, evaluated on the report's grid, piece by piece, is its `x`.
 #[track_caller]
 fn assert_export_matches(rep: &oham::run::FitReport) {

@@ -351,7 +351,7 @@ mod tests {
     }
 
     #[test]
-    fn simulate_runs_the_forced_reference_and_fit_refuses() {
+    fn simulate_runs_the_forced_reference_and_fit_follows_it() {
         use crate::run::{Method, simulate};
         let text =
             format!("{MODEL}[forcing]\nkind = \"harmonic\"\namplitude = 0.8\nfrequency = 0.5\n");
@@ -369,10 +369,13 @@ mod tests {
         }
         // At rest at x = 0 the forcing 0.8 > β = 0.3 moves the mass: a forced motion.
         assert!(sim.x.iter().any(|x| x.abs() > 1e-3));
-        match crate::run::fit(&cfg, &mut |_| std::ops::ControlFlow::Continue(())) {
-            Err(Error::Invalid { field, .. }) => assert_eq!(field, "forcing"),
-            other => panic!("{other:?}"),
-        }
+        // `oham fit` fits the forced transient (docs/forced.md, "OHAM under forcing"): complete,
+        // within the 1e-6 of the forced reference, the harmonics Ω, 3Ω appended.
+        let rep = crate::run::fit(&cfg, &mut |_| std::ops::ControlFlow::Continue(())).unwrap();
+        assert!(rep.complete && rep.t_reached == cfg.t_end);
+        assert!(rep.max_abs_error <= 1e-6, "{:e}", rep.max_abs_error);
+        let shapes = rep.settings.forcing_shapes.as_ref().map(Vec::len);
+        assert_eq!(shapes, Some(4));
     }
 
     #[test]
