@@ -5,10 +5,11 @@
 
 use oham_ansatz::InitialState;
 use oham_ansatz::{Ansatz, AnsatzBuilder, forcing_shapes};
+use oham_model::system::break_away;
 use oham_model::{Case, DamperLaw, EventKind, Forcing, Harmonic, Params, State};
 use oham_optim::{
-    Criterion, Piece, PiecewiseSolution, Quadrature, RefineSettings, SegmentProblem, SegmentSetup,
-    SgnRule, defect_error_estimate, refine_from,
+    Criterion, FitSettings, Piece, PiecewiseSolution, Quadrature, RefineSettings, SegmentPlan,
+    SegmentProblem, SegmentSetup, SgnRule, defect_error_estimate, fit_plan_from, refine_from,
 };
 use oham_reference::{Dop853, Problem, Solution, uniform_grid};
 use std::sync::Arc;
@@ -101,6 +102,7 @@ fn forced_stick_slip_within_1e6_of_the_reference() {
     assert!(est.is_finite(), "estimate {est:e}");
     assert!(stuck >= 2, "{stuck} stuck pieces");
     assert_eq!(fs.len(), rs.len());
+    assert_stuck_pieces_end_at_break_away(&sol, &p, &forcing);
     // The break-away times: the fit's stuck state is off by δx ≤ err and δy (the memory, an
     // integral of the same error: |δy| ≤ err·(1 + μ·t1) bounds it crudely), so its net force
     // g(x) + 2c y − F(t) is off by at most δF = g'(x)δx + 2c δy, and the root moves by
@@ -259,4 +261,56 @@ fn force_record_with_the_free_basis() {
     let r = reference(&case, &forcing, t1);
     let err = max_error(&sol, &r, t1);
     assert!(err <= 1e-6, "max |x̄ − x_ref| = {err:e}");
+}
+
+/// Every stuck piece of `sol` ends where `oham_model::system::break_away` — the reference's
+/// root finder — puts the end of a stick from the piece's own start `(t_s, x_s, y_s)`, bit
+/// for bit (or the mass is still stuck at the end of the interval).
+fn assert_stuck_pieces_end_at_break_away(sol: &PiecewiseSolution, p: &Params, f: &Forcing) {
+    let end = sol.interval().1;
+    let mut n = 0;
+    for piece in sol.pieces() {
+        if let Piece::Stuck(s) = piece {
+            let (a, b) = s.interval();
+            match break_away(p, f, a, s.x(), s.y0(), end, 0.0).unwrap() {
+                Some((tb, _)) if tb < end => assert_eq!(b, tb, "stick from {a}"),
+                _ => assert_eq!(b, end, "stick from {a} lasts to the end"),
+            }
+            n += 1;
+        }
+    }
+    assert!(n > 0, "no stuck piece");
+}
+
+/// The plan driver (given breakpoints) under forcing: its sticks end at the break-away times
+/// of `break_away` too, and with a zero forcing it is the unforced plan fit bit for bit.
+#[test]
+fn the_plan_driver_sticks_and_slips_under_forcing() {
+    let p = Params::new(0.1, 2.0, 0.0, 0.3, 0.0).unwrap();
+    let forcing = Forcing::harmonic(0.4, 0.6, 0.0).unwrap();
+    let a = ansatz(p.mu(), &forcing);
+    let plan: Vec<SegmentPlan> = (1..=10)
+        .map(|k| SegmentPlan {
+            t_end: k as f64,
+            ansatz: Arc::clone(&a),
+            extra_starts: Vec::new(),
+            fourier_omega: None,
+        })
+        .collect();
+    let run = |forcing: &Forcing| {
+        let s = FitSettings {
+            forcing: forcing.clone(),
+            ..FitSettings::default()
+        };
+        fit_plan_from(&p, 0.0, State::new(0.0, 0.0, 0.0), &plan, &s).unwrap()
+    };
+    let sol = run(&forcing);
+    assert_eq!(sol.interval(), (0.0, 10.0));
+    assert_stuck_pieces_end_at_break_away(&sol, &p, &forcing);
+    // Zero forcing: the start at rest inside the yield band holds for good, as without forcing.
+    let zero = Forcing::harmonic(0.0, 0.6, 0.0).unwrap();
+    assert_eq!(
+        fingerprint(&run(&zero)),
+        fingerprint(&run(&Forcing::none()))
+    );
 }
