@@ -227,3 +227,20 @@ proptest! {
         }
     }
 }
+
+/// A harmonic forcing adds `cos, sin` of `Ω` and `3Ω` to the family's shapes; a grid the
+/// builder takes alone (63 shapes) but not with those 4 (67 > `MAX_SHAPES` = 64) is refused
+/// when the config is read, naming `fit.ansatz`, not in mid-fit.
+#[test]
+fn a_forced_grid_is_checked_with_its_harmonics() {
+    let big = format!(
+        "{BASE}[fit]\nansatz = {{ degree = 8, rates = [1.0], harmonics = [0, 1, 2, 3] }}\n"
+    );
+    assert!(load(&big).is_ok());
+    let forced = format!("{big}[forcing]\nkind = \"harmonic\"\namplitude = 0.5\nfrequency = 1.3\n");
+    let e = load(&forced).unwrap_err();
+    assert!(e.starts_with("fit.ansatz = "), "{e}");
+    assert!(e.contains("harmonics kΩ"), "{e}");
+    // Amplitude 0 is no forcing: no harmonics, the grid alone.
+    assert!(load(&forced.replace("amplitude = 0.5", "amplitude = 0.0")).is_ok());
+}

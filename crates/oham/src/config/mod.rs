@@ -196,6 +196,18 @@ impl Config {
             .forcing
             .map(|f| forcing_config(f, dimensional.as_ref(), base))
             .transpose()?;
+        if let Some(f) = forcing.as_ref().filter(|f| !f.forcing.is_zero()) {
+            // A harmonic forcing adds its kΩ shapes: let the builder check the count here.
+            fit.ansatz
+                .build_forced(case.params(), &f.forcing)
+                .map_err(|e| {
+                    Error::invalid(
+                        "fit.ansatz",
+                        fit.ansatz.to_string(),
+                        &format!("the builder rejects it with the forcing's harmonics kΩ: {e}"),
+                    )
+                })?;
+        }
         Ok(Self {
             case,
             dimensional,
