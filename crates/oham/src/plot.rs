@@ -19,6 +19,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// A panel of the response figure: title, axis label and the quantity of a point.
+type Quantity = (&'static str, &'static str, fn(&ResponsePoint) -> f64);
+
 fn err(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> Error + '_ {
     move |e| Error::Write {
         path: path.display().to_string(),
@@ -225,9 +228,6 @@ fn stability_runs(points: &[ResponsePoint]) -> Vec<(bool, usize, usize)> {
     runs
 }
 
-/// One panel of the response figure: what a point shows.
-type Quantity = fn(&ResponsePoint) -> f64;
-
 /// The response curve: amplitude, phase, stuck fraction and peak damper force against Ω in
 /// arclength order, stable parts blue, unstable parts red, turning points marked.
 ///
@@ -245,7 +245,7 @@ pub fn response(path: &Path, points: &[ResponsePoint], title: &str) -> Result<()
     let turning: Vec<usize> = (0..points.len())
         .filter(|&i| points[i].turning_point)
         .collect();
-    let quantities: [(&str, &str, Quantity); 4] = [
+    let quantities: [Quantity; 4] = [
         ("amplitude", "amplitude", |p| p.amplitude),
         ("phase behind the forcing", "phase [rad]", |p| p.phase),
         ("fraction of the period stuck", "stuck fraction", |p| {
@@ -357,6 +357,8 @@ mod tests {
             stable,
             multipliers: Vec::new(),
             oham_error: None,
+            oham_error_estimate: None,
+            oham_periodicity: None,
             branch: 0,
             turning_point: false,
             note: None,
