@@ -96,6 +96,11 @@ enum Command {
         /// frequencies into `<plot>_loops.svg` (needs --plot).
         #[arg(long, requires = "plot", value_delimiter = ',')]
         loops: Vec<f64>,
+        /// Along a curve, also fit OHAM over one steady period at every point (`oham_error`,
+        /// its estimate and the periodicity defect; 0.4–2 s per point). A single frequency
+        /// always has them.
+        #[arg(long)]
+        oham: bool,
         /// No progress bar on standard error.
         #[arg(long)]
         quiet: bool,
@@ -367,6 +372,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             out,
             plot,
             loops,
+            oham,
             quiet,
         } => {
             let cfg = Config::load(&config)?;
@@ -395,7 +401,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             } else {
                 indicatif::ProgressBar::hidden()
             };
-            let rep = oham::response::response(&cfg, from, to, n, &mut |done, max| {
+            let rep = oham::response::response(&cfg, from, to, n, oham, &mut |done, max| {
                 bar.set_length(max as u64);
                 bar.set_position(done as u64);
             });

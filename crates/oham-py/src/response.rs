@@ -110,8 +110,12 @@ impl Harmonic {
 /// state found; every Floquet multiplier inside the unit circle), ``branch`` (int: the piece of
 /// the curve between turning points), ``turning_point`` (bool: a fold between this point and
 /// the next), ``multipliers`` (complex, shape ``(n, 3)``: the Floquet multipliers by modulus
-/// descending, NaN where no periodic state was found); ``notes`` (a list: what the transient
-/// settled into where no period-``T`` state was found, else None); ``complete``.
+/// descending, NaN where no periodic state was found); ``oham_error``,
+/// ``oham_error_estimate``, ``oham_periodicity`` (refined OHAM over one steady period from the
+/// shooting state: its max error against the shooting solution, the reference-free estimate,
+/// how far its end misses its start; NaN where it was not fitted — a curve without
+/// ``oham=True``); ``notes`` (a list: what the transient settled into where no period-``T``
+/// state was found, or why a point's OHAM fit failed, else None); ``complete``.
 /// ``to_dict()`` is the CLI's JSON (``oham response CONFIG --omega FROM:TO:N --out``) key for
 /// key and bit for bit.
 #[pyclass(frozen, module = "oham")]
@@ -146,6 +150,15 @@ pub struct Response {
     /// The Floquet multipliers, shape ``(n, 3)``.
     #[pyo3(get)]
     multipliers: Py<PyArray2<Complex64>>,
+    /// OHAM over one steady period: ``max |x̄ − x_shoot|`` (NaN where not fitted).
+    #[pyo3(get)]
+    oham_error: Py<PyArray1<f64>>,
+    /// Its reference-free estimate (NaN where not fitted).
+    #[pyo3(get)]
+    oham_error_estimate: Py<PyArray1<f64>>,
+    /// How far the fit's end misses its start (NaN where not fitted).
+    #[pyo3(get)]
+    oham_periodicity: Py<PyArray1<f64>>,
     report: ResponseReport,
 }
 
@@ -189,6 +202,9 @@ impl Response {
             branch: PyArray1::from_vec(py, p.iter().map(|q| q.branch as i64).collect()).unbind(),
             turning_point: b(|q| q.turning_point),
             multipliers,
+            oham_error: f(|q| q.oham_error.unwrap_or(f64::NAN)),
+            oham_error_estimate: f(|q| q.oham_error_estimate.unwrap_or(f64::NAN)),
+            oham_periodicity: f(|q| q.oham_periodicity.unwrap_or(f64::NAN)),
             report,
         })
     }
@@ -239,7 +255,7 @@ impl Response {
     }
 }
 
-/// response(model, forcing=None, *, omega=None)
+/// response(model, forcing=None, *, omega=None, oham=False)
 ///
 /// The frequency response of the harmonically forced damper
 /// ``x'' + 2c y + x + αx³ + β sgn(x') + f0 = F cos(Ωt + φ)``, ``y' = μ(x' − y)`` (eq. (29)
@@ -256,19 +272,21 @@ impl Response {
 /// stay), or None for the model file's ``[forcing]`` table (:meth:`Model.from_toml`).
 /// ``omega``: ``(from, to, n)``, both frequencies finite and ``> 0``, ``n ≥ 1``, in (29)'s
 /// time as the CLI's ``--omega``; ``(W, W, 1)`` is the steady state at one frequency; None:
-/// that at the forcing's own frequency.
+/// that at the forcing's own frequency. ``oham``: along a curve, also fit refined OHAM over
+/// one steady period at every point (0.4–2 s per point); a single frequency always has it.
 ///
 /// Returns a :class:`Response`. Raises :class:`InputError` for a missing or non-harmonic
 /// forcing (``field`` ``"forcing"``, ``"forcing.kind"``) or a bad ``omega``;
 /// :class:`ComputationError` if the steady state or the curve fails. The GIL is released
 /// while it runs.
 #[pyfunction]
-#[pyo3(signature = (model, forcing = None, *, omega = None))]
+#[pyo3(signature = (model, forcing = None, *, omega = None, oham = false))]
 pub(crate) fn response(
     py: Python<'_>,
     model: &Model,
     forcing: Option<PyRef<'_, Harmonic>>,
     omega: Option<(f64, f64, i64)>,
+    oham: bool,
 ) -> PyResult<Response> {
     let cfg = model.forced_config(py, forcing.map(|h| h.table()))?;
     let (from, to, n) = match omega {
@@ -292,8 +310,8 @@ pub(crate) fn response(
             (w, w, 1)
         }
     };
-    let report =
-        compute(py, || run_response(&cfg, from, to, n, &mut |_, _| {}))?.map_err(|e| match e {
+    let report = compute(py, || run_response(&cfg, from, to, n, oham, &mut |_, _| {}))?.map_err(
+        |e| match e {
             // The range is the keyword `omega` whatever the model came from.
             oham::Error::Invalid { field, value, rule } if field == "--omega" => to_py_err(
                 py,
@@ -301,6 +319,7 @@ pub(crate) fn response(
                 Naming::Keywords,
             ),
             e => to_py_err(py, e, model.naming()),
-        })?;
+        },
+    )?;
     Response::new(py, report)
 }

@@ -19,10 +19,11 @@ VALUES = dict(c=0.1, mu=2.0, alpha=0.0, beta=0.3, f0=0.0, A=0.0, v0=0.0)
 OMEGA = (0.4, 1.6, 6)
 
 
-def cli_response(config: pathlib.Path, omega: str, tmp_path: pathlib.Path) -> dict:
+def cli_response(config: pathlib.Path, omega: str, tmp_path: pathlib.Path, *extra: str) -> dict:
     out = tmp_path / "r.json"
     r = subprocess.run(
-        [str(find_cli()), "response", str(config), "--omega", omega, "--quiet", "--out", str(out)],
+        [str(find_cli()), "response", str(config), "--omega", omega, "--quiet", "--out", str(out),
+         *extra],
         capture_output=True,
         text=True,
     )
@@ -146,3 +147,15 @@ def test_thread_parallel_equals_sequential():
     assert parallel == sequential
     # Different forcings, different steady states: the comparison can fail.
     assert len({json.dumps(r) for r in sequential}) == len(amplitudes)
+
+
+def test_oham_along_a_curve_equals_the_cli(tmp_path):
+    # oham=True fits OHAM over the steady period at every point, as `oham response --oham`;
+    # every point through stick and slip within the 1e-4 of the shooting solution.
+    stick = EXAMPLES / "forced_stick_slip.toml"
+    r = oham.response(oham.Model.from_toml(stick), omega=(0.5, 0.9, 2), oham=True)
+    assert r.to_dict() == cli_response(stick, "0.5:0.9:2", tmp_path, "--oham")
+    assert np.all(r.oham_error <= 1e-4) and np.all(r.oham_periodicity <= 1e-4)
+    plain = oham.response(oham.Model.from_toml(stick), omega=(0.5, 0.9, 2))
+    assert np.isnan(plain.oham_error).all()
+    assert plain.amplitude.tobytes() == r.amplitude.tobytes()

@@ -40,7 +40,7 @@ fn run(name: &'static str, from: f64, to: f64, n: usize, out: &Path) -> Run {
     let f = cfg.forcing.as_ref().expect("a [forcing] table");
     let h = f.forcing.harmonic_terms()[0];
     let t = Instant::now();
-    let rep = response(&cfg, from, to, n, &mut |_, _| {}).expect("curve");
+    let rep = response(&cfg, from, to, n, false, &mut |_, _| {}).expect("curve");
     let seconds = t.elapsed().as_secs_f64();
     // The same number of frequencies by shooting alone, warm-started (a sweep up: it cannot
     // pass a fold, it jumps).

@@ -116,6 +116,12 @@ fn point(
 /// steady state after the transient from `(A, v0, 0)` (period-to-period test 1e-8, at most
 /// 400 periods), polished by shooting; `progress(done, max)` after every point.
 ///
+/// OHAM over one steady period ([`steady_oham`]) fills `oham_error`, its estimate and the
+/// periodicity defect at a single frequency always, and along a curve where `oham_curve` is
+/// set (every periodic point; 0.4–2 s each, docs/forced.md): `progress` then counts the
+/// continuation's points and again the fits. A point whose fit fails keeps `null`s and says
+/// why in its `note`; the curve goes on.
+///
 /// # Errors
 /// [`Error::Invalid`] without a harmonic `[forcing]` table or for a bad range;
 /// [`Error::Forced`] when the steady state or the curve fails.
@@ -124,6 +130,7 @@ pub fn response(
     from: f64,
     to: f64,
     n: usize,
+    oham_curve: bool,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<ResponseReport, Error> {
     let sys = system(cfg)?;
@@ -162,13 +169,26 @@ pub fn response(
     let mut set = ContinuationSettings::new(from, to, n)?;
     set.shoot.tol = PERIODICITY_TOL;
     let curve = continue_response(&sys, &set, tr.state, progress)?;
+    let total = curve.points.len();
     let points = curve
         .points
         .iter()
-        .map(|c| {
+        .enumerate()
+        .map(|(i, c)| {
             let mut p = point(&sys, c.omega, c.state, &c.multipliers, c.stable)?;
             p.branch = c.branch;
             p.turning_point = c.turning_point;
+            if oham_curve {
+                match steady_oham(cfg, &sys, c.omega, c.state) {
+                    Ok(oham) => {
+                        p.oham_error = Some(oham.error);
+                        p.oham_error_estimate = Some(oham.estimate);
+                        p.oham_periodicity = Some(oham.periodicity);
+                    }
+                    Err(e) => p.note = Some(format!("OHAM over the period: {e}")),
+                }
+                progress(i + 1, total);
+            }
             Ok(p)
         })
         .collect::<Result<Vec<_>, Error>>()?;
@@ -361,7 +381,7 @@ mod tests {
     #[test]
     fn one_frequency_and_a_curve() {
         let cfg = Config::from_toml(CFG, "t").unwrap();
-        let one = response(&cfg, 0.5, 0.5, 1, &mut |_, _| {}).unwrap();
+        let one = response(&cfg, 0.5, 0.5, 1, false, &mut |_, _| {}).unwrap();
         let p = &one.points[0];
         assert!(p.periodic && p.stable && p.note.is_none());
         assert!(p.stuck_fraction > 0.0 && p.stuck_fraction < 1.0, "{p:?}");
@@ -376,12 +396,35 @@ mod tests {
         assert!(e <= 1e-4, "OHAM's periodic error {e:e}");
         assert!(est.is_finite() && est > 0.0, "estimate {est:e}");
         assert!(per <= 1e-4, "periodicity defect {per:e}");
-        let curve = response(&cfg, 0.5, 1.5, 10, &mut |_, _| {}).unwrap();
+        let curve = response(&cfg, 0.5, 1.5, 10, false, &mut |_, _| {}).unwrap();
         assert!(curve.complete);
         assert!(curve.points.len() >= 10);
         assert!(curve.points.windows(2).all(|w| w[1].omega > w[0].omega));
         assert!(curve.points.iter().all(|q| q.oham_error.is_none()));
         assert!((curve.points[0].amplitude - p.amplitude).abs() <= 1e-8);
+    }
+
+    /// `oham_curve`: OHAM over the steady period at every point of a curve through stick and
+    /// slip, each within the 1e-4 of the shooting solution, the points themselves
+    /// those of the curve without it (bit for bit: OHAM only reads them).
+    #[test]
+    fn oham_along_a_curve() {
+        let cfg = Config::from_toml(CFG, "t").unwrap();
+        let plain = response(&cfg, 0.5, 0.9, 2, false, &mut |_, _| {}).unwrap();
+        let mut calls = 0;
+        let with = response(&cfg, 0.5, 0.9, 2, true, &mut |_, _| calls += 1).unwrap();
+        assert_eq!(plain.points.len(), with.points.len());
+        assert!(
+            calls >= 2 * with.points.len(),
+            "progress counts the fits too"
+        );
+        for (a, b) in plain.points.iter().zip(&with.points) {
+            assert_eq!(a.amplitude.to_bits(), b.amplitude.to_bits());
+            assert!(a.oham_error.is_none());
+            let e = b.oham_error.unwrap_or(f64::INFINITY);
+            assert!(e <= 1e-4, "Ω = {}: OHAM's periodic error {e:e}", b.omega);
+            assert!(b.oham_periodicity.is_some_and(|d| d <= 1e-4));
+        }
     }
 
     /// The loop is one steady period: it closes to shooting's tolerance, its amplitude is the
@@ -393,7 +436,9 @@ mod tests {
         let cfg = Config::from_toml(CFG, "t").unwrap();
         let w = 0.5;
         let lp = steady_loop(&cfg, w, 600).unwrap();
-        let pt = &response(&cfg, w, w, 1, &mut |_, _| {}).unwrap().points[0];
+        let pt = &response(&cfg, w, w, 1, false, &mut |_, _| {})
+            .unwrap()
+            .points[0];
         assert!(lp.note.is_none() && lp.stable);
         let n = lp.x.len() - 1;
         assert_eq!(n, 600);
@@ -434,13 +479,13 @@ mod tests {
     fn needs_a_harmonic_forcing() {
         let free = CFG.split("[forcing]").next().unwrap();
         let cfg = Config::from_toml(free, "t").unwrap();
-        match response(&cfg, 0.5, 1.0, 5, &mut |_, _| {}) {
+        match response(&cfg, 0.5, 1.0, 5, false, &mut |_, _| {}) {
             Err(Error::Invalid { field, .. }) => assert_eq!(field, "forcing"),
             other => panic!("{other:?}"),
         }
         let cfg = Config::from_toml(CFG, "t").unwrap();
         assert!(matches!(
-            response(&cfg, -1.0, 1.0, 5, &mut |_, _| {}),
+            response(&cfg, -1.0, 1.0, 5, false, &mut |_, _| {}),
             Err(Error::Invalid { .. })
         ));
     }

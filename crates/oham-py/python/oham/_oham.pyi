@@ -339,6 +339,13 @@ class Response:
     def multipliers(self) -> npt.NDArray[np.complex128]:
         """Floquet multipliers, shape ``(n, 3)``, NaN where no periodic state was found."""
     @property
+    def oham_error(self) -> npt.NDArray[np.float64]:
+        """OHAM over one steady period: max error against shooting (NaN: not fitted)."""
+    @property
+    def oham_error_estimate(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def oham_periodicity(self) -> npt.NDArray[np.float64]: ...
+    @property
     def notes(self) -> list[Optional[str]]: ...
     @property
     def complete(self) -> bool: ...
@@ -351,5 +358,6 @@ def response(
     forcing: Optional[Harmonic] = None,
     *,
     omega: Optional[tuple[float, float, int]] = None,
+    oham: bool = False,
 ) -> Response:
     """``oham response``: the periodic steady state against ``Ω`` by continuation."""
