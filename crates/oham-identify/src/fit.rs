@@ -331,13 +331,9 @@ impl Jacobian for Projected<'_> {
 /// Scales of a record's scored window: `(max|F|, half the x range, max|v|, ω = 2πf)`.
 fn scales(m: &Measurement) -> (f64, f64, f64, f64) {
     let r = m.scored_from..m.t.len();
-    let fmax = m.f[r.clone()].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    let (lo, hi) = m.x[r.clone()]
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    let vmax = m.v[r].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let (_, fmax) = extremes(&m.f[r.clone()], f64::abs);
+    let (lo, hi) = extremes(&m.x[r.clone()], |v| v);
+    let (_, vmax) = extremes(&m.v[r], f64::abs);
     (
         fmax.max(f64::MIN_POSITIVE),
         (0.5 * (hi - lo)).max(f64::MIN_POSITIVE),
@@ -346,10 +342,39 @@ fn scales(m: &Measurement) -> (f64, f64, f64, f64) {
     )
 }
 
+/// `(min, max)` of `g(x_i)` (the samples are finite: the reader's rule), with four
+/// independent running extremes so that the loop has no chain of dependent comparisons.
+fn extremes(x: &[f64], g: fn(f64) -> f64) -> (f64, f64) {
+    let mut lo = [f64::INFINITY; 4];
+    let mut hi = [f64::NEG_INFINITY; 4];
+    let chunks = x.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            let v = g(c[k]);
+            lo[k] = if v < lo[k] { v } else { lo[k] };
+            hi[k] = if v > hi[k] { v } else { hi[k] };
+        }
+    }
+    for &v in rest {
+        let v = g(v);
+        lo[0] = if v < lo[0] { v } else { lo[0] };
+        hi[0] = if v > hi[0] { v } else { hi[0] };
+    }
+    (
+        lo[0].min(lo[1]).min(lo[2].min(lo[3])),
+        hi[0].max(hi[1]).max(hi[2].max(hi[3])),
+    )
+}
+
 /// The deterministic starts of a law's nonlinear parameters (natural units), from the
 /// record's scales.
 pub fn starts(spec: &LawSpec, m: &Measurement) -> Vec<Vec<f64>> {
-    let (fmax, xa, vmax, omega) = scales(m);
+    starts_at(spec, scales(m))
+}
+
+/// [`starts`] from the record's [`scales`].
+fn starts_at(spec: &LawSpec, (fmax, xa, vmax, omega): (f64, f64, f64, f64)) -> Vec<Vec<f64>> {
     let base: Vec<Vec<f64>> = match spec.kind {
         LawKind::Bingham | LawKind::Paper => vec![vec![]],
         LawKind::HerschelBulkley => vec![vec![0.7], vec![2.0], vec![6.0]],
@@ -429,8 +454,9 @@ pub fn fit_law(
             needed: 20 * k,
         });
     }
-    let (fmax, ..) = scales(m);
-    let all_starts = starts(spec, m);
+    let sc = scales(m);
+    let fmax = sc.0;
+    let all_starts = starts_at(spec, sc);
     let floors: Vec<f64> = all_starts[0]
         .iter()
         .map(|&v| (1e-12 * v).max(f64::MIN_POSITIVE).ln())
