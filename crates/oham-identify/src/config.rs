@@ -116,13 +116,30 @@ struct RawField {
     parameters: Spanned<Vec<String>>,
 }
 
-struct Ctx<'a> {
-    path: &'a Path,
-    text: &'a str,
+/// A config text and its file: the one place its errors get their line and column (the
+/// rig config's and the free-decay config's).
+pub(crate) struct Ctx<'a> {
+    pub(crate) path: &'a Path,
+    pub(crate) text: &'a str,
 }
 
 impl Ctx<'_> {
-    fn err(
+    /// The text as TOML into `T`; a syntax or shape error as [`IdentifyError::ConfigSyntax`]
+    /// at its line and column.
+    pub(crate) fn parse<T: serde::de::DeserializeOwned>(&self) -> Result<T, IdentifyError> {
+        toml::from_str(self.text).map_err(|e| {
+            let (line, column) = line_column(self.text, e.span().map_or(0, |s| s.start));
+            IdentifyError::ConfigSyntax {
+                path: self.path.to_path_buf(),
+                line,
+                column,
+                message: e.message().to_string(),
+            }
+        })
+    }
+
+    /// A bad value at `span`: [`IdentifyError::ConfigValue`] naming the field, value and rule.
+    pub(crate) fn err(
         &self,
         span: std::ops::Range<usize>,
         field: &str,
@@ -210,16 +227,8 @@ impl Config {
     /// # Errors
     /// As [`Config::from_file`].
     pub fn from_toml(path: &Path, text: &str) -> Result<Self, IdentifyError> {
-        let raw: RawConfig = toml::from_str(text).map_err(|e| {
-            let (line, column) = line_column(text, e.span().map_or(0, |s| s.start));
-            IdentifyError::ConfigSyntax {
-                path: path.to_path_buf(),
-                line,
-                column,
-                message: e.message().to_string(),
-            }
-        })?;
         let ctx = Ctx { path, text };
+        let raw: RawConfig = ctx.parse()?;
         let d = raw.data;
         // Columns.
         let mut columns = Vec::new();

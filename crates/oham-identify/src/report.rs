@@ -30,6 +30,21 @@ pub struct ParamReport {
     pub unit_si: String,
 }
 
+impl ParamReport {
+    /// An estimate (SI) of dimension `d`, in the data's units `u` and in SI.
+    pub fn from_estimate(e: &crate::fit::Estimate, d: &Dims, u: &Units) -> Self {
+        let k = data_factor(d, u);
+        ParamReport {
+            value: e.value / k,
+            std_error: e.std_error.map(|s| s / k),
+            unit: unit_string(d, &u.f.name, &u.x.name, &u.t.name),
+            value_si: e.value,
+            std_error_si: e.std_error,
+            unit_si: unit_string(d, "N", "m", "s"),
+        }
+    }
+}
+
 /// One law's fit in the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitReport {
@@ -135,18 +150,7 @@ pub fn fit_report(fit: &LawFit, units: &Units) -> FitReport {
     let mut at_bound = Vec::new();
     for e in &fit.estimates {
         let d = fit.spec.dims(e.name, &fit.theta);
-        let k = data_factor(&d, units);
-        parameters.insert(
-            e.name.to_string(),
-            ParamReport {
-                value: e.value / k,
-                std_error: e.std_error.map(|s| s / k),
-                unit: unit_string(&d, &units.f.name, &units.x.name, &units.t.name),
-                value_si: e.value,
-                std_error_si: e.std_error,
-                unit_si: unit_string(&d, "N", "m", "s"),
-            },
-        );
+        parameters.insert(e.name.to_string(), ParamReport::from_estimate(e, &d, units));
         if e.at_bound {
             at_bound.push(e.name.to_string());
         }

@@ -1,7 +1,8 @@
 //! The `[free_decay]` config, its records and the run over them.
 
+use crate::config::Ctx;
 use crate::data::{Column, Unit, Units, expand_glob, parse_table, unit_value};
-use crate::error::{IdentifyError, line_column};
+use crate::error::IdentifyError;
 use crate::report::Report;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -72,29 +73,12 @@ impl DecayConfig {
     /// [`IdentifyError::ConfigSyntax`], [`IdentifyError::ConfigValue`] naming file, line,
     /// column, field and value; [`IdentifyError::NoFiles`].
     pub fn from_toml(path: &Path, text: &str) -> Result<Self, IdentifyError> {
-        let raw: RawFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = line_column(text, e.span().map_or(0, |s| s.start));
-            IdentifyError::ConfigSyntax {
-                path: path.to_path_buf(),
-                line,
-                column,
-                message: e.message().to_string(),
-            }
-        })?;
+        let ctx = Ctx { path, text };
+        let raw: RawFile = ctx.parse()?;
         let err = |span: std::ops::Range<usize>,
                    field: &str,
                    value: &dyn std::fmt::Display,
-                   rule: &'static str| {
-            let (line, column) = line_column(text, span.start);
-            IdentifyError::ConfigValue {
-                path: path.to_path_buf(),
-                line,
-                column,
-                field: field.to_string(),
-                value: value.to_string(),
-                rule,
-            }
-        };
+                   rule: &'static str| ctx.err(span, field, value, rule);
         for (name, table) in [("data", &raw.data), ("identify", &raw.identify)] {
             if let Some(v) = table {
                 return Err(err(

@@ -1,7 +1,7 @@
 //! A record's report entry.
 
 use crate::laws::Dims;
-use crate::report::{FileReport, FitReport, ParamReport, data_factor, unit_string};
+use crate::report::{FileReport, FitReport, ParamReport};
 use oham_model::EventKind;
 use std::collections::BTreeMap;
 
@@ -25,18 +25,9 @@ pub fn decay_report(rec: &DecayRecord, fit: &DecayFit, time_scale: TimeScale) ->
         let Some(j) = NAMES.iter().position(|n| *n == e.name) else {
             continue;
         };
-        let d = dims(j);
-        let k = data_factor(&d, u);
         parameters.insert(
             e.name.to_string(),
-            ParamReport {
-                value: e.value / k,
-                std_error: e.std_error.map(|s| s / k),
-                unit: unit_string(&d, &u.f.name, &u.x.name, &u.t.name),
-                value_si: e.value,
-                std_error_si: e.std_error,
-                unit_si: unit_string(&d, "N", "m", "s"),
-            },
+            ParamReport::from_estimate(e, &dims(j), u),
         );
         if e.at_bound {
             at_bound.push(e.name.to_string());
