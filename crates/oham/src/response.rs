@@ -404,6 +404,29 @@ mod tests {
         assert!((curve.points[0].amplitude - p.amplitude).abs() <= 1e-8);
     }
 
+    /// The other periodic example, `crates/oham/examples/forced_stiff_cubic.toml` (hardening
+    /// spring, no friction), at a frequency on the upper branch below the fold and one above
+    /// it: OHAM over the steady period within the 1e-4 of the shooting solution, and
+    /// without stops its estimate within a factor 10 of the error (the defect estimate is
+    /// first order in the defect, docs/forced.md).
+    #[test]
+    fn oham_over_the_stiff_cubic_period() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/forced_stiff_cubic.toml"
+        ))
+        .unwrap();
+        let cfg = Config::from_toml(&text, "forced_stiff_cubic.toml").unwrap();
+        for w in [0.8, 2.5] {
+            let p = &response(&cfg, w, w, 1, false, &mut |_, _| {}).unwrap().points[0];
+            assert!(p.periodic && p.stuck_fraction == 0.0, "{p:?}");
+            let (e, est) = (p.oham_error.unwrap(), p.oham_error_estimate.unwrap());
+            assert!(e <= 1e-4, "Ω = {w}: OHAM's periodic error {e:e}");
+            assert!(est <= 10.0 * e && e <= 10.0 * est, "Ω = {w}: {e:e} vs {est:e}");
+            assert!(p.oham_periodicity.is_some_and(|d| d <= 1e-4));
+        }
+    }
+
     /// `oham_curve`: OHAM over the steady period at every point of a curve through stick and
     /// slip, each within the 1e-4 of the shooting solution, the points themselves
     /// those of the curve without it (bit for bit: OHAM only reads them).
