@@ -193,6 +193,13 @@ pub fn emit_params(
         k = stiffness,
         a = o.alpha,
     ));
+    if o.v0 == 0.0 && oham_model::system::can_hold(&p, o.x0, 0.0) {
+        // Not an error (a damper holding its mass is a motion), but a user who emitted a
+        // config to watch it move should know before running it.
+        t.push_str(
+            "# Note: the start (A, v0) is at rest inside the friction band (|x + αx³ + f0| ≤ β):\n             # the mass never moves. Give --x0 or --v0 beyond it to see the damper work.\n",
+        );
+    }
     t.push_str("[model]\n");
     t.push_str(&format!("law = \"{law}\"\n"));
     t.push_str(&format!(
@@ -321,4 +328,32 @@ pub fn emit_decay(
         t_end / wn
     ));
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A start at rest inside the friction band is said in the emitted file (the mass never
+    /// moves); one beyond it, or with a velocity, is not.
+    #[test]
+    fn a_start_the_friction_holds_is_noted() {
+        // SI damper: c̄ = 100 N s/m (Params' c is c̄/2), μ̄ = 80 1/s, fc = 400 N, f̄0 = 10 N.
+        let damper = Params::new(50.0, 80.0, 0.0, 400.0, 10.0).unwrap();
+        let opts = |x0: f64, v0: f64| EmitOptions {
+            mass: Some(20.0),
+            stiffness: Some(40_000.0),
+            alpha: 0.0,
+            x0,
+            v0,
+            t_end: None,
+        };
+        let note = "the mass never moves";
+        let emit = |o: &EmitOptions| emit_params(&damper, LawKind::Paper, o, "paper", "t").unwrap();
+        // β = fc/k = 0.01 m, f0 = 2.5e-4 m: x0 = 0 and 0.005 m are held, 0.3 m is not.
+        assert!(emit(&opts(0.0, 0.0)).contains(note));
+        assert!(emit(&opts(0.005, 0.0)).contains(note));
+        assert!(!emit(&opts(0.3, 0.0)).contains(note));
+        assert!(!emit(&opts(0.0, 0.1)).contains(note));
+    }
 }

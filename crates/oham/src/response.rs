@@ -418,11 +418,16 @@ mod tests {
         .unwrap();
         let cfg = Config::from_toml(&text, "forced_stiff_cubic.toml").unwrap();
         for w in [0.8, 2.5] {
-            let p = &response(&cfg, w, w, 1, false, &mut |_, _| {}).unwrap().points[0];
+            let p = &response(&cfg, w, w, 1, false, &mut |_, _| {})
+                .unwrap()
+                .points[0];
             assert!(p.periodic && p.stuck_fraction == 0.0, "{p:?}");
             let (e, est) = (p.oham_error.unwrap(), p.oham_error_estimate.unwrap());
             assert!(e <= 1e-4, "Ω = {w}: OHAM's periodic error {e:e}");
-            assert!(est <= 10.0 * e && e <= 10.0 * est, "Ω = {w}: {e:e} vs {est:e}");
+            assert!(
+                est <= 10.0 * e && e <= 10.0 * est,
+                "Ω = {w}: {e:e} vs {est:e}"
+            );
             assert!(p.oham_periodicity.is_some_and(|d| d <= 1e-4));
         }
     }
