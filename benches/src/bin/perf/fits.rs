@@ -208,7 +208,7 @@ pub(crate) fn fit_rows(case: &Case) -> Result<FitRows, String> {
         (
             "oham LM (default)",
             lm,
-            "faer QR of the damped system per trial, geodesic acceleration",
+            "faer QR of the damped system per trial (9 columns: above the unblocked QR's 8), geodesic acceleration",
         ),
         (
             "oham LM, geodesic off",
