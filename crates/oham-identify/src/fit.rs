@@ -191,11 +191,13 @@ impl<'a> Projected<'a> {
     }
 
     /// The columns and the linear solution at `theta`.
-    fn solve(&self, theta: &[f64]) -> (Columns<'a, f64>, BoundedLs) {
+    /// The columns at `theta`, the linear solution, and the thin QR of its free (passive)
+    /// columns on the scored rows (`None` where they are nearly dependent).
+    fn solve(&self, theta: &[f64]) -> (Columns<'a, f64>, BoundedLs, Option<ThinQr>) {
         self.evals.fetch_add(1, Ordering::Relaxed);
         let c = self.spec.columns(self.m, theta, self.pre);
-        let ((s, ..), _) = self.project(&c);
-        (c, s)
+        let ((s, _, qr), _) = self.project(&c);
+        (c, s, qr)
     }
 
     fn residual(&self, u: &[f64]) -> Vec<f64> {
@@ -527,7 +529,7 @@ pub fn fit_law(
         });
     };
     let theta = problem.theta(&u);
-    let (columns, inner) = problem.solve(&theta);
+    let (columns, inner, inner_qr) = problem.solve(&theta);
     let basis = columns.to_basis();
     let evaluations = evals.load(Ordering::Relaxed);
     let lin = inner.p.clone();
@@ -565,6 +567,7 @@ pub fn fit_law(
         basis: &basis,
         at_bound: &at_bound,
         ssr,
+        inner_qr: inner_qr.as_ref(),
     };
     let std_errors = standard_errors(m, spec, &pre, &optimum, k);
     let estimates = nl
@@ -613,6 +616,9 @@ struct Optimum<'a> {
     at_bound: &'a [bool],
     /// The residual sum of squares over the scored window.
     ssr: f64,
+    /// The linear solve's thin QR of its free columns: for a law without nonlinear
+    /// parameters the Jacobian is those columns, and its standard errors reuse it.
+    inner_qr: Option<&'a ThinQr>,
 }
 
 /// `∂F/∂θ_k` over the scored rows at the optimum (natural units), from the states' exact
@@ -675,6 +681,7 @@ fn standard_errors(
         basis,
         at_bound,
         ssr,
+        inner_qr,
     } = *o;
     let rows = m.scored_from..m.t.len();
     let nr = rows.len();
@@ -704,7 +711,13 @@ fn standard_errors(
         })
         .collect();
     let s2 = ssr / (nr - k) as f64;
-    for (c, se) in free.iter().zip(estimable_errors(&cols, s2)) {
+    // Without nonlinear parameters the free columns are the linear solve's passive ones, in
+    // the same order: their QR is already there (bit for bit the one thin_qr would form).
+    let errors = match inner_qr {
+        Some(qr) if theta.is_empty() && qr.n == cols.len() => errors_from_qr(qr, s2),
+        _ => estimable_errors(&cols, s2),
+    };
+    for (c, se) in free.iter().zip(errors) {
         out[*c] = se;
     }
     out
@@ -716,9 +729,13 @@ fn standard_errors(
 /// parameter `j` unidentifiable when `Σ_{q null} V_jq² > NULL_WEIGHT`. The rig fits and the
 /// free-decay fit ([`crate::decay`]) both take their errors from here.
 pub(crate) fn estimable_errors(cols: &[&[f64]], s2: f64) -> Vec<Option<f64>> {
-    let nf = cols.len();
+    errors_from_qr(&thin_qr(cols), s2)
+}
+
+/// [`estimable_errors`] from the columns' thin QR.
+fn errors_from_qr(qr: &ThinQr, s2: f64) -> Vec<Option<f64>> {
+    let nf = qr.n;
     let mut out = vec![None; nf];
-    let qr = thin_qr(cols);
     let r = DMatrix::from_fn(nf, nf, |i, j| qr.r(i, j));
     let svd = r.svd(false, true);
     let Some(vt) = svd.v_t else {
