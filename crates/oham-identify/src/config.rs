@@ -44,11 +44,15 @@ impl FieldSpec {
     /// Eq. (4) for these parameters of `law`.
     ///
     /// # Errors
-    /// The first name that is not a parameter of `law` ([`FieldSpec::UNKNOWN_PARAMETER`]).
-    pub fn new(law: LawSpec, parameters: Vec<String>) -> Result<Self, String> {
+    /// [`IdentifyError::UnknownParameter`] for the first name that is not a parameter of `law`
+    /// (the rule it breaks: [`FieldSpec::UNKNOWN_PARAMETER`]).
+    pub fn new(law: LawSpec, parameters: Vec<String>) -> Result<Self, IdentifyError> {
         let names = law.names();
         if let Some(p) = parameters.iter().find(|p| !names.contains(&p.as_str())) {
-            return Err(p.clone());
+            return Err(IdentifyError::UnknownParameter {
+                law: law.label(),
+                name: p.clone(),
+            });
         }
         Ok(FieldSpec { law, parameters })
     }
@@ -393,11 +397,15 @@ impl Config {
             if let Some(f) = id.field {
                 let law = ctx.law(&f.law, "identify.field.law")?;
                 let span = f.parameters.span();
-                field = Some(FieldSpec::new(law, f.parameters.into_inner()).map_err(|p| {
+                field = Some(FieldSpec::new(law, f.parameters.into_inner()).map_err(|e| {
+                    let name = match e {
+                        IdentifyError::UnknownParameter { name, .. } => name,
+                        other => other.to_string(),
+                    };
                     ctx.err(
                         span,
                         "identify.field.parameters",
-                        p,
+                        name,
                         FieldSpec::UNKNOWN_PARAMETER,
                     )
                 })?);

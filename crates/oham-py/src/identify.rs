@@ -191,8 +191,12 @@ fn field_spec(py: Python<'_>, d: &Bound<'_, PyDict>) -> PyResult<FieldSpec> {
         Ok(_) => return Err(bad("field.law", law, "one law, not \"all\"")),
         Err(_) => return Err(bad("field.law", law, "not a known law")),
     };
-    FieldSpec::new(spec, parameters)
-        .map_err(|p| bad("field.parameters", p, FieldSpec::UNKNOWN_PARAMETER))
+    FieldSpec::new(spec, parameters).map_err(|e| match e {
+        IdentifyError::UnknownParameter { name, .. } => {
+            bad("field.parameters", name, FieldSpec::UNKNOWN_PARAMETER)
+        }
+        other => bad("field.parameters", other.to_string(), "is not valid"),
+    })
 }
 
 /// identify(path=None, *, toml=None, base_dir=None, laws=None, measurements=None, field=None)
