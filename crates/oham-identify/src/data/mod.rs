@@ -327,6 +327,45 @@ pub fn parse_table(path: &Path, text: &str) -> Result<Vec<(usize, Vec<f64>)>, Id
     Ok(rows)
 }
 
+/// The columns of a table in SI units, with time strictly increasing: `time` and each of
+/// `others` is `(column index, SI factor)`; the result is the time, then the others in order.
+/// The check is on the scaled times (what the fit uses); the error quotes the file's values.
+///
+/// # Errors
+/// [`IdentifyError::TimeNotIncreasing`] naming the file, the line and the column.
+pub fn si_columns(
+    path: &Path,
+    rows: &[(usize, Vec<f64>)],
+    time: (usize, f64),
+    others: &[(usize, f64)],
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), IdentifyError> {
+    let (it, ts) = time;
+    let mut t: Vec<f64> = Vec::with_capacity(rows.len());
+    let mut cols: Vec<Vec<f64>> = others
+        .iter()
+        .map(|_| Vec::with_capacity(rows.len()))
+        .collect();
+    for (k, (line, r)) in rows.iter().enumerate() {
+        let tk = r[it] * ts;
+        if let Some(&prev) = t.last()
+            && tk <= prev
+        {
+            return Err(IdentifyError::TimeNotIncreasing {
+                path: path.to_path_buf(),
+                line: *line,
+                column: it + 1,
+                previous: rows[k - 1].1[it],
+                value: r[it],
+            });
+        }
+        t.push(tk);
+        for (col, &(j, factor)) in cols.iter_mut().zip(others) {
+            col.push(r[j] * factor);
+        }
+    }
+    Ok((t, cols))
+}
+
 /// Read and check one file (see the module docs); `need_acceleration` derives `a` from `v`.
 ///
 /// # Errors
@@ -382,35 +421,19 @@ pub fn measurement_from_text(
         });
     };
     let u = &spec.units;
-    let mut t = Vec::with_capacity(rows.len());
-    let mut x = Vec::with_capacity(rows.len());
-    let mut f = Vec::with_capacity(rows.len());
-    let mut v = Vec::with_capacity(if iv.is_some() { rows.len() } else { 0 });
-    for (k, (line, r)) in rows.iter().enumerate() {
-        let tk = r[it] * u.t.si;
-        if k > 0 && tk <= t[k - 1] {
-            return Err(IdentifyError::TimeNotIncreasing {
-                path: path.to_path_buf(),
-                line: *line,
-                column: it + 1,
-                previous: rows[k - 1].1[it],
-                value: r[it],
-            });
-        }
-        t.push(tk);
-        x.push(r[ix] * u.x.si);
-        f.push(r[i_f] * u.f.si);
-        if let Some(iv) = iv {
-            v.push(r[iv] * u.v.si);
-        }
+    let mut picks = vec![(ix, u.x.si), (i_f, u.f.si)];
+    if let Some(iv) = iv {
+        picks.push((iv, u.v.si));
     }
+    let (t, cols) = si_columns(path, &rows, (it, u.t.si), &picks)?;
+    let mut cols = cols.into_iter();
+    let (x, f, v) = (
+        cols.next().unwrap_or_default(),
+        cols.next().unwrap_or_default(),
+        cols.next(),
+    );
     let conditions = conditions_for(path, spec)?;
-    let samples = Samples {
-        t,
-        x,
-        v: iv.map(|_| v),
-        f,
-    };
+    let samples = Samples { t, x, v, f };
     let reading = Reading {
         units: &spec.units,
         skip: spec.skip,

@@ -1,7 +1,7 @@
 //! The `[free_decay]` config, its records and the run over them.
 
 use crate::config::Ctx;
-use crate::data::{Column, Unit, Units, expand_glob, parse_table, unit_value};
+use crate::data::{Column, Unit, Units, expand_glob, parse_table, si_columns, unit_value};
 use crate::error::IdentifyError;
 use crate::report::Report;
 use serde::Deserialize;
@@ -240,22 +240,8 @@ pub fn record_from_text(
     let (Some(it), Some(ix)) = (idx(Column::T), idx(Column::X)) else {
         return Err(bad_columns());
     };
-    let mut t: Vec<f64> = Vec::with_capacity(rows.len());
-    let mut x = Vec::with_capacity(rows.len());
-    for (k, (line, r)) in rows.iter().enumerate() {
-        let tk = r[it] * units.t.si;
-        if k > 0 && tk <= t[k - 1] {
-            return Err(IdentifyError::TimeNotIncreasing {
-                path: path.to_path_buf(),
-                line: *line,
-                column: it + 1,
-                previous: rows[k - 1].1[it],
-                value: r[it],
-            });
-        }
-        t.push(tk);
-        x.push(r[ix] * units.x.si);
-    }
+    let (t, mut cols) = si_columns(path, &rows, (it, units.t.si), &[(ix, units.x.si)])?;
+    let x = cols.pop().unwrap_or_default();
     Ok(DecayRecord {
         path: path.to_path_buf(),
         t,

@@ -23,7 +23,8 @@
 //! `units = { t = "s" | "ms", value = ... }` — a force in `"N"` or `"kN"`, a ground
 //! acceleration in `"m/s^2"`, `"mm/s^2"` or `"g"` (9.806 65 m/s²) — defaults s, N, m/s².
 
-use oham_identify::data::{parse_table, unit_value};
+use oham_identify::IdentifyError;
+use oham_identify::data::{parse_table, si_columns, unit_value};
 use oham_model::{Dimensional, Forcing, Harmonic};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -215,26 +216,27 @@ fn read_record(path: &Path) -> Result<(Vec<f64>, Vec<f64>), Error> {
         message,
     };
     let rows = parse_table(path, &text).map_err(|e| parse(format!("forcing.file: {e}")))?;
-    let mut t = Vec::with_capacity(rows.len());
-    let mut v = Vec::with_capacity(rows.len());
-    for (line, fields) in &rows {
-        if fields.len() != 2 {
-            return Err(parse(format!(
-                "forcing.file: line {line}: {} columns: a record has two, t and value",
-                fields.len()
-            )));
-        }
-        if let Some(&prev) = t.last()
-            && fields[0] <= prev
-        {
-            return Err(parse(format!(
-                "forcing.file: line {line}, column 1: time {} does not increase (previous {prev})",
-                fields[0]
-            )));
-        }
-        t.push(fields[0]);
-        v.push(fields[1]);
+    if let Some((line, fields)) = rows.first()
+        && fields.len() != 2
+    {
+        return Err(parse(format!(
+            "forcing.file: line {line}: {} columns: a record has two, t and value",
+            fields.len()
+        )));
     }
+    let (t, mut cols) = si_columns(path, &rows, (0, 1.0), &[(1, 1.0)]).map_err(|e| match e {
+        IdentifyError::TimeNotIncreasing {
+            line,
+            column,
+            previous,
+            value,
+            ..
+        } => parse(format!(
+            "forcing.file: line {line}, column {column}: time {value} does not increase (previous {previous})"
+        )),
+        other => parse(format!("forcing.file: {other}")),
+    })?;
+    let v = cols.pop().unwrap_or_default();
     if t.len() < 2 {
         return Err(parse(format!(
             "forcing.file: {} samples: a record needs at least two",
