@@ -154,13 +154,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .copied()
                 .unwrap_or((f64::NAN, f64::NAN, 0));
             let speedup = pt / t;
-            let met = speedup >= target && fit.nrmse <= pn * (1.0 + 1e-6);
+            let met = speedup >= target && fit.scores.nrmse <= pn * (1.0 + 1e-6);
             writeln!(
                 md,
                 "| {} | {name} | {:.5} | {:.5} | {:.4} | {reps} | {:.3} | {preps} | {:.1}× | {target:.0}× | {} |",
                 file.file_name()
                     .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-                fit.nrmse,
+                fit.scores.nrmse,
                 pn,
                 t * 1e3,
                 pt * 1e3,
@@ -174,16 +174,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 }
             )?;
             json.push(serde_json::json!({
-                "file": key.0, "law": name, "nrmse": fit.nrmse, "peer_nrmse": pn,
+                "file": key.0, "law": name, "nrmse": fit.scores.nrmse, "peer_nrmse": pn,
                 "seconds": t, "fits": reps, "peer_seconds": pt, "peer_fits": preps,
                 "speedup": speedup, "target": target, "clock": clock,
-                "converged": fit.converged, "iterations": fit.iterations,
-                "evaluations": fit.evaluations, "met": met,
+                "converged": fit.search.converged, "iterations": fit.search.iterations,
+                "evaluations": fit.search.evaluations, "met": met,
             }));
             eprintln!(
                 "{} {name}: {:.5} vs {:.5}, {:.4} ms vs {:.3} ms ({:.1}x)",
                 key.0,
-                fit.nrmse,
+                fit.scores.nrmse,
                 pn,
                 t * 1e3,
                 pt * 1e3,

@@ -5,8 +5,8 @@
 //! ([`data`]), evaluates the damper laws of the paper's §1 along the measured motion
 //! ([`laws`]: the tool's own `paper`, `bingham`, `herschel-bulkley` with optional memory and
 //! fluid mass, the Bingham body (5), Gamota–Filisko (6) and Bouc–Wen), identifies their
-//! parameters by variable projection ([`fit`], [`linear`]), reports standard errors and scores
-//! ([`report`]), fits the field dependence of eq. (4) across currents ([`field`]), draws the
+//! parameters by variable projection ([`fit`], [`linear`]), scores the fits ([`scores`]),
+//! reports standard errors and scores ([`report`]), fits the field dependence of eq. (4) across currents ([`field`]), draws the
 //! figures ([`plot`]) and writes a simulation config for the identified damper ([`emit`]).
 //! A second entry, [`decay`], identifies eq. (29) itself from a free-decay record `x(t)` (no
 //! force sensor) by fitting the reference solution (`oham_reference::Dop853`, exact
@@ -31,6 +31,7 @@ pub mod linear;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod scores;
 pub mod synth;
 
 pub use arrays::Arrays;
@@ -39,3 +40,4 @@ pub use error::IdentifyError;
 pub use fit::{Estimate, FitSettings, LawFit, fit_law};
 pub use laws::{LawKind, LawSpec};
 pub use run::{IdentifyOptions, Outcome, identify, identify_arrays};
+pub use scores::{Scores, Search};

@@ -64,7 +64,7 @@ pub fn file_figure(m: &Measurement, fit: &LawFit, name: &Path) -> Result<String,
                 .file_name()
                 .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
             fit.spec.label(),
-            fit.nrmse
+            fit.scores.nrmse
         );
         let root = root.titled(&title, ("sans-serif", 18)).map_err(|x| e(&x))?;
         let areas = root.split_evenly((2, 2));
@@ -152,7 +152,7 @@ pub fn summary_figure(files: &[FileReport], name: &Path) -> Result<String, Ident
         }
         let ymax = files
             .iter()
-            .flat_map(|f| f.fits.iter().map(|x| x.nrmse))
+            .flat_map(|f| f.fits.iter().map(|x| x.scores.nrmse))
             .filter(|v| v.is_finite())
             .fold(0.0f64, f64::max)
             .max(1e-6);
@@ -185,7 +185,7 @@ pub fn summary_figure(files: &[FileReport], name: &Path) -> Result<String, Ident
                     f.fits
                         .iter()
                         .find(|x| &x.law == law)
-                        .map(|x| (i as f64, x.nrmse))
+                        .map(|x| (i as f64, x.scores.nrmse))
                 })
                 .collect();
             chart
@@ -304,7 +304,7 @@ pub fn decay_figure(
                 .file_name()
                 .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
             crate::decay::LAW,
-            fit.nrmse
+            fit.scores.nrmse
         );
         let root = root.titled(&title, ("sans-serif", 18)).map_err(|x| e(&x))?;
         let areas = root.split_evenly((2, 1));

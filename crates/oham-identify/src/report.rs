@@ -4,6 +4,7 @@ use crate::data::{Measurement, Units};
 use crate::field::FieldFit;
 use crate::fit::LawFit;
 use crate::laws::Dims;
+use crate::scores::{Scores, Search};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -52,24 +53,12 @@ pub struct FitReport {
     pub law: String,
     /// Parameters by name.
     pub parameters: BTreeMap<String, ParamReport>,
-    /// RMSE / max|F| over the scored window.
-    pub nrmse: f64,
-    /// R² over the scored window.
-    pub r2: f64,
-    /// Akaike's criterion.
-    pub aic: f64,
-    /// Schwarz's criterion.
-    pub bic: f64,
-    /// Lag-1 autocorrelation of the residual.
-    pub lag1_autocorrelation: f64,
-    /// The solver's own criterion met.
-    pub converged: bool,
-    /// Trial steps of the best start.
-    pub iterations: u64,
-    /// Starts.
-    pub starts: usize,
-    /// Residual evaluations, all starts.
-    pub evaluations: u64,
+    /// The scores over the scored window (NRMSE, R², AIC, BIC, lag-1 autocorrelation).
+    #[serde(flatten)]
+    pub scores: Scores,
+    /// How the search went (converged, iterations, starts, evaluations).
+    #[serde(flatten)]
+    pub search: Search,
     /// Parameters on their bound (no standard error).
     pub at_bound: Vec<String>,
     /// Whether `oham simulate` can run this law (no internal state).
@@ -158,15 +147,8 @@ pub fn fit_report(fit: &LawFit, units: &Units) -> FitReport {
     FitReport {
         law: fit.spec.label(),
         parameters,
-        nrmse: fit.nrmse,
-        r2: fit.r2,
-        aic: fit.aic,
-        bic: fit.bic,
-        lag1_autocorrelation: fit.lag1,
-        converged: fit.converged,
-        iterations: fit.iterations,
-        starts: fit.starts,
-        evaluations: fit.evaluations,
+        scores: fit.scores,
+        search: fit.search,
         at_bound,
         simulable: !fit.spec.kind.has_internal_state(),
     }
@@ -178,8 +160,13 @@ pub fn file_report(m: &Measurement, fits: &[LawFit]) -> FileReport {
     let best = reports
         .iter()
         .enumerate()
-        .filter(|(_, r)| r.bic.is_finite())
-        .min_by(|a, b| a.1.bic.total_cmp(&b.1.bic).then(a.0.cmp(&b.0)))
+        .filter(|(_, r)| r.scores.bic.is_finite())
+        .min_by(|a, b| {
+            a.1.scores
+                .bic
+                .total_cmp(&b.1.scores.bic)
+                .then(a.0.cmp(&b.0))
+        })
         .map(|(_, r)| r.law.clone())
         .unwrap_or_default();
     FileReport {
@@ -232,7 +219,7 @@ pub fn markdown(r: &Report) -> String {
         let best_bic = f
             .fits
             .iter()
-            .map(|r| r.bic)
+            .map(|r| r.scores.bic)
             .filter(|b| b.is_finite())
             .fold(f64::INFINITY, f64::min);
         for fit in &f.fits {
@@ -255,13 +242,13 @@ pub fn markdown(r: &Report) -> String {
             };
             s.push_str(&format!(
                 "| {name} | {:.5} | {:.5} | {:.1} | {:.1} | {:.1} | {:.3} | {} | {} |\n",
-                fit.nrmse,
-                fit.r2,
-                fit.aic,
-                fit.bic,
-                fit.bic - best_bic,
-                fit.lag1_autocorrelation,
-                if fit.converged { "yes" } else { "no" },
+                fit.scores.nrmse,
+                fit.scores.r2,
+                fit.scores.aic,
+                fit.scores.bic,
+                fit.scores.bic - best_bic,
+                fit.scores.lag1,
+                if fit.search.converged { "yes" } else { "no" },
                 params.join("; ")
             ));
         }

@@ -343,7 +343,7 @@ fn emit(
         None => per
             .iter()
             .filter(|f| !f.spec.kind.has_internal_state())
-            .min_by(|a, b| a.bic.total_cmp(&b.bic))
+            .min_by(|a, b| a.scores.bic.total_cmp(&b.scores.bic))
             .ok_or_else(|| IdentifyError::NotSimulable {
                 law: report.files[i].best.clone(),
                 reason: "is the only kind fitted, and no fitted law can be simulated (paper, bingham, herschel-bulkley)",

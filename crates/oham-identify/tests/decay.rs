@@ -43,7 +43,7 @@ fn a_noisy_sticking_record_gives_its_parameters_within_three_standard_errors() {
         sol.t_end()
     );
     let fit = fit_decay(&rec, TimeScale::Fitted, &settings).unwrap();
-    assert!(fit.converged);
+    assert!(fit.search.converged);
     assert!(fit.events.iter().any(|e| e.1 == EventKind::Stick));
     let want = truth.values();
     for e in &fit.estimates {
@@ -61,7 +61,7 @@ fn a_noisy_sticking_record_gives_its_parameters_within_three_standard_errors() {
     }
     // The residual is the noise: RMSE within 10 % of σ (N = 1601, k = 8: the chi-square
     // spread of s/σ is about 1/√(2N) ≈ 1.8 %).
-    let rmse = fit.nrmse * rec.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let rmse = fit.scores.nrmse * rec.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     assert!((rmse / (0.02 * MM) - 1.0).abs() < 0.1, "rmse {rmse}");
 }
 

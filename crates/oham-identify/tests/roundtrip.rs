@@ -53,7 +53,7 @@ fn within_three_se(kind: LawKind, scale: f64, seed: u64) -> Result<(), TestCaseE
     }
     let m = noisy(&clean(&spec, &theta, &lin), SIGMA, seed);
     let f = fit(&m, &spec);
-    prop_assert!(f.converged, "{kind:?} did not converge");
+    prop_assert!(f.search.converged, "{kind:?} did not converge");
     let truth: Vec<f64> = theta.iter().chain(lin.iter()).copied().collect();
     for (e, t) in f.estimates.iter().zip(&truth) {
         prop_assert!(!e.at_bound, "{kind:?} {} at its bound", e.name);
@@ -188,7 +188,7 @@ fn noise_free_recovery_of_the_exactly_integrated_laws() {
         for (v, t) in values(&f).iter().zip(&t) {
             assert!((v - t).abs() <= 1e-6 * t.abs(), "{kind:?}: {v} vs {t}");
         }
-        assert!(f.nrmse < 1e-7, "{kind:?} nrmse {}", f.nrmse);
+        assert!(f.scores.nrmse < 1e-7, "{kind:?} nrmse {}", f.scores.nrmse);
     }
 }
 
@@ -236,10 +236,10 @@ fn bic_selects_the_generating_law() {
         let own = fit(&m, &spec);
         let bingham = fit(&m, &LawSpec::new(LawKind::Bingham));
         assert!(
-            own.bic < bingham.bic,
+            own.scores.bic < bingham.scores.bic,
             "{kind:?}: own {} bingham {}",
-            own.bic,
-            bingham.bic
+            own.scores.bic,
+            bingham.scores.bic
         );
     }
     let (spec, theta, lin) = truth(LawKind::Paper);
@@ -253,10 +253,10 @@ fn bic_selects_the_generating_law() {
         },
     );
     assert!(
-        own.bic < nested.bic,
+        own.scores.bic < nested.scores.bic,
         "paper {} bingham+memory {}",
-        own.bic,
-        nested.bic
+        own.scores.bic,
+        nested.scores.bic
     );
 }
 

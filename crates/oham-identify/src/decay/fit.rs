@@ -3,6 +3,7 @@
 use crate::data::local_derivatives;
 use crate::error::IdentifyError;
 use crate::fit::{Estimate, estimable_errors};
+use crate::scores::{Scores, Search};
 use oham_model::{Case, Params};
 use oham_optim::{LocalSettings, least_squares};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -195,16 +196,8 @@ pub fn fit_decay(
     let evaluations = evals.load(Ordering::Relaxed);
     let resid: Vec<f64> = x_hat.iter().zip(&xs_hat).map(|(d, m)| d - m).collect();
     let ssr_hat: f64 = resid.iter().map(|e| e * e).sum();
-    let nn = n as f64;
-    let mean = x_hat.iter().sum::<f64>() / nn;
-    let sst_hat: f64 = x_hat.iter().map(|x| (x - mean).powi(2)).sum();
-    let ssr = ssr_hat * len * len;
-    let lnm = (ssr / nn).max(f64::MIN_POSITIVE).ln();
-    let lag1 = if ssr_hat > 0.0 {
-        resid.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / ssr_hat
-    } else {
-        0.0
-    };
+    // In units of max|x| (the fit's own), the criteria with SSR in m².
+    let scores = Scores::of(&resid, &x_hat, 1.0, len, k);
     let at_bound: Vec<bool> = fitted
         .iter()
         .zip(&u)
@@ -269,23 +262,16 @@ pub fn fit_decay(
         .iter()
         .map(|e| (t0 + e.t / v[OMEGA], e.kind, e.state.x * len))
         .collect();
-    let kf = k as f64;
     Ok(DecayFit {
         params,
         estimates,
-        nrmse: (ssr_hat / nn).sqrt(),
-        r2: if sst_hat > 0.0 {
-            1.0 - ssr_hat / sst_hat
-        } else {
-            f64::NAN
+        scores,
+        search: Search {
+            converged,
+            iterations,
+            starts: starts.len(),
+            evaluations,
         },
-        aic: nn * lnm + 2.0 * kf,
-        bic: nn * lnm + kf * nn.ln(),
-        lag1,
-        converged,
-        iterations,
-        evaluations,
-        starts: starts.len(),
         model: xs_hat.iter().map(|m| m * len).collect(),
         events,
     })

@@ -81,6 +81,7 @@ pub use report::decay_report;
 
 use crate::data::Units;
 use crate::fit::{Estimate, FitSettings};
+use crate::scores::{Scores, Search};
 use oham_model::{Case, EventKind};
 use oham_optim::LocalSettings;
 use std::path::PathBuf;
@@ -202,24 +203,10 @@ pub struct DecayFit {
     pub params: DecayParams,
     /// Every fitted parameter, in [`NAMES`] order (without `omega_n` when it was given).
     pub estimates: Vec<Estimate>,
-    /// RMSE / max|x|.
-    pub nrmse: f64,
-    /// Coefficient of determination.
-    pub r2: f64,
-    /// `N ln(SSR/N) + 2k`.
-    pub aic: f64,
-    /// `N ln(SSR/N) + k ln N`.
-    pub bic: f64,
-    /// Lag-1 autocorrelation of the residual.
-    pub lag1: f64,
-    /// Whether the best start met the solver's own criterion.
-    pub converged: bool,
-    /// Trial steps of the best start (screening and continuation).
-    pub iterations: u64,
-    /// Reference solves over all starts (residuals and sensitivities).
-    pub evaluations: u64,
-    /// Starts run.
-    pub starts: usize,
+    /// The scores (NRMSE: RMSE / max|x|).
+    pub scores: Scores,
+    /// How the search went (evaluations: reference solves, residuals and sensitivities).
+    pub search: Search,
     /// The model displacement at the samples (m).
     pub model: Vec<f64>,
     /// The fitted motion's events: `(time in s, kind, x in m)`.

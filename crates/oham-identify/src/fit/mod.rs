@@ -26,6 +26,7 @@ use crate::dual::{Dual, Real};
 use crate::error::IdentifyError;
 use crate::laws::{Col, Columns, LawKind, LawSpec, ParamInfo, Pre};
 use crate::linear::{BoundedLs, ThinQr, bounded_ls_qr};
+use crate::scores::{Scores, Search};
 
 mod errors;
 use argmin::core::{Error as ArgminError, Jacobian, Operator};
@@ -68,25 +69,10 @@ pub struct LawFit {
     pub lin: Vec<f64>,
     /// Every parameter: nonlinear first, then linear.
     pub estimates: Vec<Estimate>,
-    /// RMSE / max|F| over the scored window.
-    pub nrmse: f64,
-    /// Coefficient of determination over the scored window.
-    pub r2: f64,
-    /// `N ln(SSR/N) + 2k`.
-    pub aic: f64,
-    /// `N ln(SSR/N) + k ln N`.
-    pub bic: f64,
-    /// Lag-1 autocorrelation of the scored residual.
-    pub lag1: f64,
-    /// Whether the best start met the solver's own criterion (and the inner bounded least
-    /// squares its Kuhn–Tucker test).
-    pub converged: bool,
-    /// Trial steps of the best start (screening and continuation).
-    pub iterations: u64,
-    /// Residual evaluations over all starts.
-    pub evaluations: u64,
-    /// Starts run.
-    pub starts: usize,
+    /// The scores over the scored window (NRMSE: RMSE / max|F|).
+    pub scores: Scores,
+    /// How the search went.
+    pub search: Search,
     /// The model force along the whole record (N).
     pub model: Vec<f64>,
 }
@@ -547,18 +533,9 @@ pub fn fit_law(
         });
     }
     let rows = m.scored_from..m.t.len();
-    let nn = rows.len() as f64;
     let resid: Vec<f64> = rows.clone().map(|i| m.f[i] - model[i]).collect();
     let ssr: f64 = resid.iter().map(|e| e * e).sum();
-    let mean = m.f[rows.clone()].iter().sum::<f64>() / nn;
-    let sst: f64 = m.f[rows.clone()].iter().map(|f| (f - mean).powi(2)).sum();
-    let rmse = (ssr / nn).sqrt();
-    let lnm = (ssr / nn).max(f64::MIN_POSITIVE).ln();
-    let lag1 = if ssr > 0.0 {
-        resid.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / ssr
-    } else {
-        0.0
-    };
+    let scores = Scores::of(&resid, &m.f[rows], fmax, 1.0, k);
     // At-bound flags: nonlinear on the floor, linear from the inner solver.
     let mut at_bound: Vec<bool> = u
         .iter()
@@ -590,21 +567,18 @@ pub fn fit_law(
             at_bound: at_bound[j],
         })
         .collect();
-    let kf = k as f64;
     Ok(LawFit {
         spec: *spec,
         theta,
         lin,
         estimates,
-        nrmse: rmse / fmax,
-        r2: if sst > 0.0 { 1.0 - ssr / sst } else { f64::NAN },
-        aic: nn * lnm + 2.0 * kf,
-        bic: nn * lnm + kf * nn.ln(),
-        lag1,
-        converged: lm_converged && inner.converged,
-        iterations,
-        evaluations,
-        starts: if nl.is_empty() { 1 } else { all_starts.len() },
+        scores,
+        search: Search {
+            converged: lm_converged && inner.converged,
+            iterations,
+            starts: if nl.is_empty() { 1 } else { all_starts.len() },
+            evaluations,
+        },
         model,
     })
 }
