@@ -150,6 +150,103 @@ pub(crate) fn f_of<L: DamperLaw + ?Sized>(p: &L, mode: Mode, y: &[f64; 3]) -> [f
     rhs(p, mode, &State::from_array(*y)).to_array()
 }
 
+/// The pieces and events a driver records, and the stick–slip bookkeeping the unforced and
+/// the forced driver ([`crate::forced`]) share.
+pub(crate) struct Trace {
+    segments: Vec<Segment>,
+    events: Vec<Event>,
+}
+
+impl Trace {
+    pub(crate) const fn new() -> Self {
+        Self {
+            segments: Vec::new(),
+            events: Vec::new(),
+        }
+    }
+
+    /// A smooth piece.
+    pub(crate) fn piece(&mut self, seg: Segment) {
+        self.segments.push(seg);
+    }
+
+    /// An event at `t` in state `y`.
+    pub(crate) fn event(&mut self, t: f64, kind: EventKind, y: &[f64; 3]) {
+        self.events.push(Event {
+            t,
+            kind,
+            state: State::from_array(*y),
+        });
+    }
+
+    /// A stick from `t` in state `y` (`v = 0`) to its break-away `slip` (time and mode), or
+    /// to `t_end`: its closed-form piece (one of zero length only if `keep_empty` or it is
+    /// the first piece) and, if the mass breaks away before `t_end`, the slip event. The
+    /// time, state and mode at the break-away, or `None` when stuck to `t_end`.
+    pub(crate) fn stick<L: DamperLaw + ?Sized>(
+        &mut self,
+        p: &L,
+        t: f64,
+        y: &[f64; 3],
+        slip: Option<(f64, Mode)>,
+        t_end: f64,
+        keep_empty: bool,
+    ) -> Option<(f64, [f64; 3], Mode)> {
+        let tb = slip.map_or(t_end, |(ts, _)| ts.min(t_end));
+        if tb > t || keep_empty || self.segments.is_empty() {
+            self.segments.push(Segment {
+                ta: t,
+                tb,
+                mode: Mode::Stick,
+                dense: Dense::Stick {
+                    x: y[0],
+                    y: y[2],
+                    mu: p.mu(),
+                },
+            });
+        }
+        match slip {
+            Some((ts, new_mode)) if ts < t_end => {
+                let y_slip = [y[0], 0.0, y[2] * (-p.mu() * (ts - t)).exp()];
+                self.event(ts, EventKind::Slip, &y_slip);
+                Some((ts, y_slip, new_mode))
+            }
+            _ => None,
+        }
+    }
+
+    /// The mass held at `t` in state `y` because `v` turned against the slip direction at
+    /// once (see the drivers): a zero-length slip recorded at `t` is undone, otherwise the
+    /// stick is recorded.
+    pub(crate) fn hold(&mut self, t: f64, y: &[f64; 3]) {
+        let popped = match self.events.last() {
+            Some(e) if e.t == t => self.events.pop().map(|e| e.kind),
+            _ => None,
+        };
+        if popped != Some(EventKind::Slip) {
+            self.event(t, EventKind::Stick, y);
+        }
+    }
+
+    /// The event of arriving at `v = 0` at `t` in `mode` and leaving in `new_mode`: a stick,
+    /// a reversal, or nothing (a tangential touch, `new_mode == mode`).
+    pub(crate) fn at_rest(&mut self, t: f64, y: &[f64; 3], mode: Mode, new_mode: Mode) {
+        let kind = match new_mode {
+            Mode::Stick => Some(EventKind::Stick),
+            m if m != mode => Some(EventKind::Reversal),
+            _ => None,
+        };
+        if let Some(kind) = kind {
+            self.event(t, kind, y);
+        }
+    }
+
+    /// The solution on `[t0, t_end]`.
+    pub(crate) fn finish(self, t0: f64, t_end: f64, stats: Stats) -> Solution {
+        Solution::new(t0, t_end, self.segments, self.events, stats)
+    }
+}
+
 /// The driver: integrate `problem` with `stepper` under `control`.
 pub(crate) fn integrate<L: DamperLaw + ?Sized>(
     problem: &Problem,
@@ -161,8 +258,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
     let p = law;
     let (t0, t_end) = (problem.t0(), problem.t_end());
     let mut stats = Stats::default();
-    let mut segments: Vec<Segment> = Vec::new();
-    let mut events: Vec<Event> = Vec::new();
+    let mut trace = Trace::new();
 
     let mut t = t0;
     let mut y = problem.initial().to_array();
@@ -174,11 +270,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         mode_at_rest(p, y[0], y[2])
     };
     if mode == Mode::Stick {
-        events.push(Event {
-            t,
-            kind: EventKind::Stick,
-            state: State::from_array(y),
-        });
+        trace.event(t, EventKind::Stick, &y);
     }
     let mut f = f_of(p, mode, &y);
     stats.rhs_evals += 1;
@@ -210,27 +302,9 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         if mode == Mode::Stick {
             let slip = slip_time(p, t, y[0], y[2], stick_margin);
             stick_margin = 0.0;
-            let tb = slip.map_or(t_end, |(ts, _)| ts.min(t_end));
-            segments.push(Segment {
-                ta: t,
-                tb,
-                mode,
-                dense: Dense::Stick {
-                    x: y[0],
-                    y: y[2],
-                    mu: p.mu(),
-                },
-            });
-            match slip {
-                Some((ts, new_mode)) if ts < t_end => {
-                    y = [y[0], 0.0, y[2] * (-p.mu() * (ts - t)).exp()];
-                    t = ts;
-                    mode = new_mode;
-                    events.push(Event {
-                        t,
-                        kind: EventKind::Slip,
-                        state: State::from_array(y),
-                    });
+            match trace.stick(p, t, &y, slip, t_end, true) {
+                Some((ts, y_slip, new_mode)) => {
+                    (t, y, mode) = (ts, y_slip, new_mode);
                     f = f_of(p, mode, &y);
                     stats.rhs_evals += 1;
                     if let Control::Fixed { h } = control {
@@ -239,7 +313,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
                     continue;
                 }
                 // Stuck until t_end.
-                _ => break,
+                None => break,
             }
         }
 
@@ -358,7 +432,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
 
         match zero {
             Zero::None => {
-                segments.push(seg);
+                trace.piece(seg);
                 t = t_target;
                 y = out.y;
                 f = out.f;
@@ -380,17 +454,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
                 stick_margin = 64.0
                     * f64::EPSILON
                     * (p.restoring_magnitude(y[0]) + (2.0 * p.c() * y[2]).abs() + p.yield_force());
-                let popped = match events.last() {
-                    Some(e) if e.t == t => events.pop().map(|e| e.kind),
-                    _ => None,
-                };
-                if popped != Some(EventKind::Slip) {
-                    events.push(Event {
-                        t,
-                        kind: EventKind::Stick,
-                        state: State::from_array(y),
-                    });
-                }
+                trace.hold(t, &y);
             }
             Zero::At(h_ev, y_ev, dense_ev) => {
                 let t_ev = if h_ev >= h_try {
@@ -398,7 +462,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
                 } else {
                     (t + h_ev).min(t_target)
                 };
-                segments.push(Segment {
+                trace.piece(Segment {
                     ta: t,
                     tb: t_ev,
                     mode,
@@ -413,18 +477,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
                 y = [y_ev[0], 0.0, y_ev[2]];
                 // Stick, reversal, or (new_mode == mode) a tangential touch of v = 0.
                 let new_mode = mode_at_rest(p, y[0], y[2]);
-                let kind = match new_mode {
-                    Mode::Stick => Some(EventKind::Stick),
-                    m if m != mode => Some(EventKind::Reversal),
-                    _ => None,
-                };
-                if let Some(kind) = kind {
-                    events.push(Event {
-                        t,
-                        kind,
-                        state: State::from_array(y),
-                    });
-                }
+                trace.at_rest(t, &y, mode, new_mode);
                 mode = new_mode;
                 if mode != Mode::Stick {
                     f = f_of(p, mode, &y);
@@ -435,7 +488,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         h = h_next;
     }
 
-    Ok(Solution::new(t0, t_end, segments, events, stats))
+    Ok(trace.finish(t0, t_end, stats))
 }
 
 /// Outcome of the zero search on an accepted step.

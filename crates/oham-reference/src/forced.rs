@@ -27,9 +27,9 @@ use oham_model::{DamperLaw, Forcing, Mode, State};
 
 use crate::dop853::{Dop853, dop853_dense, dop853_error, dop853_step};
 use crate::error::ReferenceError;
-use crate::events::find_zero;
+use crate::events::{Trace, find_zero};
 use crate::problem::Problem;
-use crate::solution::{Dense, Event, EventKind, Segment, Solution, Stats};
+use crate::solution::{Dense, EventKind, Segment, Solution, Stats};
 
 /// The tolerances and budget of the [`Dop853`] that called.
 #[derive(Debug, Clone, Copy)]
@@ -93,8 +93,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
     let (t0, t_end) = (problem.t0(), problem.t_end());
     let h_max = t_end - t0;
     let mut stats = Stats::default();
-    let mut segments: Vec<Segment> = Vec::new();
-    let mut events: Vec<Event> = Vec::new();
+    let mut trace = Trace::new();
 
     let s0 = problem.initial();
     let mut t = t0;
@@ -107,11 +106,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         mode_at_rest_forced(p, forcing, t, y[0], y[2])
     };
     if mode == Mode::Stick {
-        events.push(Event {
-            t,
-            kind: EventKind::Stick,
-            state: State::from_array(y),
-        });
+        trace.event(t, EventKind::Stick, &y);
     }
     // Hairer's HINIT needs an autonomous field; a small first step grows by up to 6× a step.
     let mut h = set.h0.unwrap_or(1e-3 * h_max).min(h_max);
@@ -145,32 +140,12 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
                     },
                 )?;
             stick_margin = 0.0;
-            let tb = slip.map_or(t_end, |(ts, _)| ts.min(t_end));
-            if tb > t || segments.is_empty() {
-                segments.push(Segment {
-                    ta: t,
-                    tb,
-                    mode,
-                    dense: Dense::Stick {
-                        x: y[0],
-                        y: y[2],
-                        mu: p.mu(),
-                    },
-                });
-            }
-            match slip {
-                Some((ts, new_mode)) if ts < t_end => {
-                    y = [y[0], 0.0, y[2] * (-p.mu() * (ts - t)).exp()];
-                    t = ts;
-                    mode = new_mode;
-                    events.push(Event {
-                        t,
-                        kind: EventKind::Slip,
-                        state: State::from_array(y),
-                    });
+            match trace.stick(p, t, &y, slip, t_end, false) {
+                Some((ts, y_slip, new_mode)) => {
+                    (t, y, mode) = (ts, y_slip, new_mode);
                     continue;
                 }
-                _ => break,
+                None => break,
             }
         }
 
@@ -272,7 +247,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         };
         match located {
             None => {
-                segments.push(seg);
+                trace.piece(seg);
                 t = t_target;
                 y = head(&st.z);
             }
@@ -287,17 +262,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
                         + (2.0 * p.c() * y[2]).abs()
                         + forcing.magnitude_bound()
                         + p.yield_force());
-                let popped = match events.last() {
-                    Some(e) if e.t == t => events.pop().map(|e| e.kind),
-                    _ => None,
-                };
-                if popped != Some(EventKind::Slip) {
-                    events.push(Event {
-                        t,
-                        kind: EventKind::Stick,
-                        state: State::from_array(y),
-                    });
-                }
+                trace.hold(t, &y);
             }
             Some(Ok((hh, z_ev, d))) => {
                 let t_ev = if hh >= h_try {
@@ -305,7 +270,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
                 } else {
                     (t + hh).min(t_target)
                 };
-                segments.push(Segment {
+                trace.piece(Segment {
                     ta: t,
                     tb: t_ev,
                     mode,
@@ -314,22 +279,11 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
                 t = t_ev;
                 y = [z_ev[0], 0.0, z_ev[2]];
                 let new_mode = mode_at_rest_forced(p, forcing, t, y[0], y[2]);
-                let kind = match new_mode {
-                    Mode::Stick => Some(EventKind::Stick),
-                    m if m != mode => Some(EventKind::Reversal),
-                    _ => None,
-                };
-                if let Some(kind) = kind {
-                    events.push(Event {
-                        t,
-                        kind,
-                        state: State::from_array(y),
-                    });
-                }
+                trace.at_rest(t, &y, mode, new_mode);
                 mode = new_mode;
             }
         }
         h = h_next;
     }
-    Ok(Solution::new(t0, t_end, segments, events, stats))
+    Ok(trace.finish(t0, t_end, stats))
 }
