@@ -1,32 +1,13 @@
 //! The `oham` binary end to end: each command on the example configs, and bad input giving
 //! exit code 2 with a one-line message that names the field.
 
+mod common;
+
+use common::{example, oham, stderr, tmp_in};
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn oham(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_oham"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn example(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../oham/examples")
-        .join(name)
-        .display()
-        .to_string()
-}
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("oham-cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    tmp_in("oham-cli", name)
 }
 
 #[test]

@@ -1,27 +1,12 @@
 //! `oham response`, `oham simulate` and `oham check` with a `[forcing]` table, end to end.
 
+mod common;
+
+use common::{example, oham, stderr, tmp_in};
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn oham(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_oham"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn example(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../oham/examples")
-        .join(name)
-        .display()
-        .to_string()
-}
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("oham-cli-forced");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    tmp_in("oham-cli-forced", name)
 }
 
 #[test]
@@ -39,7 +24,7 @@ fn response_writes_the_curve_as_json() {
         "--loops",
         "0.6,0.9",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     let curve = std::fs::read_to_string(tmp("response.svg")).unwrap();
     assert!(
         curve.contains("<svg") && curve.contains("stable") && curve.contains("peak damper force")
@@ -84,7 +69,7 @@ fn response_writes_the_curve_as_json() {
 #[test]
 fn check_and_simulate_with_forcing_and_bad_input_exit_2() {
     let o = oham(&["check", &example("forced_ground_record.toml")]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("forcing: ground-acceleration"));
     let o = oham(&[
         "simulate",
@@ -100,7 +85,7 @@ fn check_and_simulate_with_forcing_and_bad_input_exit_2() {
     std::fs::write(&bad, text).unwrap();
     let o = oham(&["check", bad.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("forcing."));
+    assert!(stderr(&o).contains("forcing."));
     let o = oham(&[
         "response",
         &example("forced_stick_slip.toml"),
@@ -108,7 +93,7 @@ fn check_and_simulate_with_forcing_and_bad_input_exit_2() {
         "1:2",
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--omega"));
+    assert!(stderr(&o).contains("--omega"));
 }
 
 /// `oham fit` under a harmonic forcing with stick–slip (`examples/forced_fit.toml`) at the
@@ -125,7 +110,7 @@ fn fit_under_forcing_sticks_and_slips_within_1e6() {
         json.to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(v["complete"], true);
@@ -183,7 +168,7 @@ fn fit_with_zero_forcing_is_the_free_fit_byte_for_byte() {
     let run = |cfg: &str, out: &str| {
         let json = tmp(out);
         let o = oham(&["fit", cfg, "--out", json.to_str().unwrap(), "--quiet"]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(o.status.success(), "{}", stderr(&o));
         std::fs::read_to_string(&json).unwrap()
     };
     let free = run(&example("stick_slip.toml"), "free-fit.json");

@@ -1,24 +1,17 @@
 //! `oham identify` end to end on the committed example rig data: report, figures, emitted
 //! config; bad input gives exit code 2 with a one-line message naming file, line and column.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn oham(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_oham"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+use common::{oham, stderr, tmp_in};
+use std::path::PathBuf;
+
+fn tmp(name: &str) -> PathBuf {
+    tmp_in("oham-identify-cli", name)
 }
 
 fn rig_config() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../oham-identify/examples/rig.toml")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("oham-identify-cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
 }
 
 #[test]
@@ -47,7 +40,7 @@ fn identify_writes_report_figures_and_a_simulation_config() {
         "--current",
         "1.0",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let files = report["files"].as_array().unwrap();
@@ -110,7 +103,7 @@ fn identify_bad_input_exits_2_naming_file_line_and_column() {
     std::fs::write(&bad, text).unwrap();
     let o = oham(&["identify", bad.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    let msg = String::from_utf8_lossy(&o.stderr);
+    let msg = stderr(&o);
     assert_eq!(msg.trim().lines().count(), 1, "{msg}");
     assert!(
         msg.contains("bad.toml:6:") && msg.contains("data.units.x"),
@@ -139,7 +132,7 @@ fn identify_fits_a_free_decay_record() {
         "--emit-config",
         emitted.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let fit = &report["files"][0]["fits"][0];
@@ -188,7 +181,7 @@ fn identify_fits_a_free_decay_record() {
         all.extend_from_slice(args);
         let o = oham(&all);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8_lossy(&o.stderr);
+        let err = stderr(&o);
         assert!(
             err.contains(args[args.len() - 2]) && err.lines().count() == 1,
             "{err}"
