@@ -35,13 +35,16 @@ use crate::solution::{Dense, Solution, Stats};
 ///
 /// # Events
 /// See the [crate documentation](crate) and [`crate::EventKind`]: zeros of `v` are located on
-/// the dense output to machine precision and the step is retaken to end there.
+/// the dense output to machine precision and the step is retaken to end there. A law without
+/// friction (`φ ≡ 0`) has no switch at `v = 0`: there the steps are not retaken, and its
+/// reversals are located on the interpolant and recorded.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dop853 {
     rtol: f64,
     atol: f64,
     max_steps: usize,
     h0: Option<f64>,
+    dense_output: bool,
 }
 
 impl Dop853 {
@@ -71,7 +74,26 @@ impl Dop853 {
             atol,
             max_steps: Self::DEFAULT_MAX_STEPS,
             h0: None,
+            dense_output: true,
         })
+    }
+
+    /// Whether every step forms DOP853's 7th-order interpolant (default `true`: the
+    /// [`Solution::state_at`] accuracy of the crate docs everywhere).
+    ///
+    /// With `false` the interpolant (3 more right-hand sides a step) is formed only on the
+    /// steps that may hold a zero of `v` — a stage velocity or the end velocity with
+    /// `s·v ≤ 0` (`s` the slip direction) — where events are located and retaken exactly as
+    /// with it; every other step keeps the cubic Hermite interpolant of its end values and
+    /// slopes, which costs nothing: step ends (and so [`Solution::final_state`]) and events
+    /// are those of a solve that searches the same steps, `state_at` between step ends is
+    /// 4th-order there. For a final state or a period map, like a sparse-output solver.
+    /// Zeros of `v` between the stages of a step whose stages all keep `s·v > 0` (a double
+    /// zero inside one step) are not searched for, where the dense interpolant's 16 samples
+    /// would be.
+    pub const fn dense_output(mut self, on: bool) -> Self {
+        self.dense_output = on;
+        self
     }
 
     /// Set the step budget (default [`Dop853::DEFAULT_MAX_STEPS`]).
@@ -135,6 +157,7 @@ impl Dop853 {
                     atol: self.atol,
                     max_steps: self.max_steps,
                     h0: self.h0,
+                    dense_output: self.dense_output,
                 },
             );
         }
@@ -146,6 +169,7 @@ impl Dop853 {
             fac_max: Self::FAC_MAX,
             rtol: self.rtol,
             atol: self.atol,
+            dense_output: self.dense_output,
         });
         integrate(
             problem,

@@ -16,6 +16,11 @@
 //! [`oham_model::system::mode_at_rest`]: stick if `|x + αx³ + f0 + 2cy| ≤ β`, otherwise slip
 //! in the direction `−sgn F` of the net force.
 //!
+//! A law without friction (`φ ≡ 0`: its field is the same in both slip modes) has no switch at
+//! `v = 0`: its steps are not retaken there, a reversal is located on the step's interpolant
+//! (to the interpolant's accuracy, not to machine precision) and recorded, and the mode
+//! follows the sign of `v` from the next step on.
+//!
 //! In stick the motion is known in closed form, `x = x_s`, `v = 0`, `y = y_s e^{−μ(t−t_s)}`,
 //! so the holding force `F(t) = G + 2c y_s e^{−μ(t−t_s)}` (`G = x_s + αx_s³ + f0`) moves
 //! monotonically from `F(t_s)` to `G`. If `|G| ≤ β` the mass never slips again; otherwise
@@ -101,6 +106,10 @@ pub(crate) struct Adaptive {
     pub(crate) rtol: f64,
     /// Absolute tolerance.
     pub(crate) atol: f64,
+    /// Form the method's own interpolant on every step (`true`), or only on steps that may
+    /// hold a zero of `v` (a stage or the end with `s·v ≤ 0`), the others keeping the cubic
+    /// Hermite interpolant of their end values and slopes, which costs nothing.
+    pub(crate) dense_output: bool,
 }
 
 impl Adaptive {
@@ -289,6 +298,11 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
     let mut iterations = 0usize;
     // Extra force beyond β needed to end the next stick phase (see the degenerate case below).
     let mut stick_margin = 0.0;
+    let dense_output = match control {
+        Control::Fixed { .. } => true,
+        Control::Adaptive(a) => a.dense_output,
+    };
+    let mode_free = mode_free(p);
 
     while t < t_end {
         iterations += 1;
@@ -369,18 +383,66 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
             return Err(ReferenceError::Diverged { t: t + h_try });
         }
         stats.accepted += 1;
-        let dense = out
-            .dense
-            .take()
-            .unwrap_or_else(|| stepper.dense(p, mode, &y, &out, h_try, &mut stats));
-
         let s = mode.sign();
+        // A zero of v needs s·v ≤ 0 somewhere; the stages' x-slopes are the velocities at the
+        // stages (x' = v), so a step whose stages and end all keep s·v > 0 is taken to hold
+        // none (dense output off only: with it on, the interpolant is searched as well).
+        let may_cross = s * out.y[1] <= 0.0 || out.k[1..12].iter().any(|k| s * k[0] <= 0.0);
+        let dense = match out.dense.take() {
+            Some(d) => d,
+            None if dense_output || may_cross => {
+                stepper.dense(p, mode, &y, &out, h_try, &mut stats)
+            }
+            None => Dense::Hermite {
+                y0: y,
+                f0: f,
+                y1: out.y,
+                f1: out.f,
+            },
+        };
+
         let seg = Segment {
             ta: t,
             tb: t_target,
             mode,
             dense,
         };
+        if mode_free && out.y[1] != 0.0 {
+            // The field does not depend on the slip direction (no friction): a zero of v is
+            // no switch, so the step is not retaken; a reversal is located on the interpolant
+            // and recorded, and the mode follows the sign of v.
+            let new_mode = if out.y[1] > 0.0 {
+                Mode::SlipPositive
+            } else {
+                Mode::SlipNegative
+            };
+            if new_mode != mode
+                && let Some((theta, _, _)) = find_zero(&seg, s, y[1], out.y[1])
+            {
+                let t_ev = (t + theta * h_try).clamp(t, t_target);
+                let mut y_ev = seg.eval(t_ev);
+                y_ev[1] = 0.0;
+                trace.event(t_ev, EventKind::Reversal, &y_ev);
+            }
+            trace.piece(seg);
+            t = t_target;
+            y = out.y;
+            f = out.f;
+            mode = new_mode;
+            if matches!(control, Control::Fixed { .. }) {
+                grid_next += 1;
+            }
+            h = h_next;
+            continue;
+        }
+        if !dense_output && !may_cross {
+            trace.piece(seg);
+            t = t_target;
+            y = out.y;
+            f = out.f;
+            h = h_next;
+            continue;
+        }
         // What the step found: nothing, a zero of v (possibly at its very start), or a zero of
         // the interpolant that the step solution itself does not reach.
         let zero = match find_zero(&seg, s, y[1], out.y[1]) {
@@ -488,7 +550,19 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         h = h_next;
     }
 
-    Ok(trace.finish(t0, t_end, stats))
+    let sol = trace.finish(t0, t_end, stats);
+    Ok(if mode_free {
+        sol.with_mode_by_sign()
+    } else {
+        sol
+    })
+}
+
+/// Whether the law's field is the same in both slip modes: no friction (`φ ≡ 0`, known from
+/// the law's [`oham_model::LawStructure`]; a law without a structure is not known to be).
+pub(crate) fn mode_free<L: DamperLaw + ?Sized>(p: &L) -> bool {
+    p.structure()
+        .is_some_and(|st| st.friction_powers.is_empty())
 }
 
 /// Outcome of the zero search on an accepted step.

@@ -38,6 +38,7 @@ pub(crate) struct Settings {
     pub(crate) atol: f64,
     pub(crate) max_steps: usize,
     pub(crate) h0: Option<f64>,
+    pub(crate) dense_output: bool,
 }
 
 /// The augmented field `(x', v', y', t') = (rhs_forced, 1)` in one mode.
@@ -186,15 +187,31 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
             return Err(ReferenceError::Diverged { t: t + h_try });
         }
         stats.accepted += 1;
-        let dense = cx.dense(mode, &z, &st, h_try, &mut stats);
         let s = mode.sign();
+        // As in the unforced driver: without dense output, only a step with a stage or end
+        // velocity at s·v ≤ 0 forms the interpolant and is searched for a zero of v.
+        let may_cross = s * st.z[1] <= 0.0 || st.k[1..12].iter().any(|k| s * k[0] <= 0.0);
+        let dense = if set.dense_output || may_cross {
+            cx.dense(mode, &z, &st, h_try, &mut stats)
+        } else {
+            Dense::Hermite {
+                y0: y,
+                f0: head(&f),
+                y1: head(&st.z),
+                f1: head(&st.k[12]),
+            }
+        };
         let seg = Segment {
             ta: t,
             tb: t_target,
             mode,
             dense,
         };
-        let zero = find_zero(&seg, s, y[1], st.z[1]);
+        let zero = if set.dense_output || may_cross {
+            find_zero(&seg, s, y[1], st.z[1])
+        } else {
+            None
+        };
         let located = match zero {
             None => None,
             Some((theta, th_lo, th_hi)) => {

@@ -95,6 +95,9 @@ pub struct Solution {
     segments: Vec<Segment>,
     events: Vec<Event>,
     stats: Stats,
+    /// The slip mode is the sign of `v` (a law without friction: its steps are not split at
+    /// the zeros of `v`, so a piece's own mode is that of its start).
+    mode_by_sign: bool,
 }
 
 impl Solution {
@@ -111,7 +114,14 @@ impl Solution {
             segments,
             events,
             stats,
+            mode_by_sign: false,
         }
+    }
+
+    /// The same solution, its slip mode read from the sign of `v` ([`Solution::mode_at`]).
+    pub(crate) const fn with_mode_by_sign(mut self) -> Self {
+        self.mode_by_sign = true;
+        self
     }
 
     /// Start of the solved interval.
@@ -138,12 +148,24 @@ impl Solution {
     }
 
     /// The mode (slip direction or stick) governing the motion at `t` (at an event time, the
-    /// mode before the event).
+    /// mode before the event). For a law without friction, whose steps do not end at the
+    /// zeros of `v` (see [`crate::Dop853`]), a slip's direction is the sign of `v(t)` (the
+    /// piece's own at `v(t) = 0`).
     ///
     /// # Errors
     /// [`ReferenceError::OutOfRange`] if `t` is outside `[t0, t_end]` (or NaN).
     pub fn mode_at(&self, t: f64) -> Result<Mode, ReferenceError> {
-        Ok(self.segment_at(t)?.mode)
+        let seg = self.segment_at(t)?;
+        if self.mode_by_sign && seg.mode != Mode::Stick {
+            let v = seg.eval(t)[1];
+            if v > 0.0 {
+                return Ok(Mode::SlipPositive);
+            }
+            if v < 0.0 {
+                return Ok(Mode::SlipNegative);
+            }
+        }
+        Ok(seg.mode)
     }
 
     /// The state at `t_end`.
