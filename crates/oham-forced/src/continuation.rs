@@ -4,7 +4,7 @@ use oham_model::State;
 
 use crate::error::ForcedError;
 use crate::linalg::solve;
-use crate::shooting::{Multiplier, ShootSettings, floquet, monodromy, shoot};
+use crate::shooting::{Multiplier, ShootSettings, floquet, jacobian_along, shoot};
 use crate::system::ForcedSystem;
 
 /// Settings of [`continue_response`].
@@ -100,17 +100,20 @@ fn norm4(a: &[f64; 4]) -> f64 {
     a.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
-/// `G(u) = P_Ω(s) − s` and, if asked, its Jacobian `[M − I | ∂P/∂Ω]` (3 × 4).
+/// `G(u) = P_Ω(s) − s` and its Jacobian `[M − I | ∂P/∂Ω]` (3 × 4), with the monodromy
+/// matrix of `settings.method` (by default the variational one along the same period solve).
 #[allow(clippy::type_complexity, reason = "a residual and its Jacobian")]
 fn residual_and_jacobian(
     sys: &ForcedSystem,
     u: &[f64; 4],
-    fd: f64,
+    settings: &ShootSettings,
 ) -> Result<([f64; 3], [[f64; 4]; 3], [[f64; 3]; 3]), ForcedError> {
     let s = State::new(u[1], u[2], u[3]);
-    let p = sys.period_map(u[0], s)?.to_array();
+    let sol = sys.solve_periods(u[0], s, 1)?;
+    let p = sol.final_state().to_array();
     let g: [f64; 3] = std::array::from_fn(|i| p[i] - u[1 + i]);
-    let (m, dw) = monodromy(sys, u[0], s, fd, true)?;
+    let (jac, _, _) = jacobian_along(sys, u[0], s, &sol, settings, true)?;
+    let (m, dw) = (jac.matrix, jac.d_omega);
     let j = std::array::from_fn(|i| {
         [
             dw[i],
@@ -138,7 +141,7 @@ fn tangent(j: &[[f64; 4]; 3], prev: &[f64; 4]) -> Option<[f64; 4]> {
 ///
 /// Predictor `u_p = u_k + Δs t_k` along the unit tangent `t_k` (the null vector of
 /// `[M − I | ∂P/∂Ω]`); corrector: Newton on `P_Ω(s) − s = 0`, `t_k · (u − u_p) = 0` with
-/// the finite-difference Jacobian, to `‖P_Ω(s) − s‖∞ ≤ tol`. `Δs` starts at the nominal
+/// the Jacobian of `settings.shoot.method` (by default variational, one period solve each), to `‖P_Ω(s) − s‖∞ ≤ tol`. `Δs` starts at the nominal
 /// `|to − from| / points`, halves when the corrector fails (down to 1e-4 of nominal) and grows
 /// back by 1.5× after easy steps, never beyond nominal. The curve passes folds: `Ω` turns
 /// back where the tangent's `Ω` component changes sign (marked `turning_point`), the branch
@@ -164,7 +167,7 @@ pub fn continue_response(
     let nominal = (hi - lo) / settings.points as f64;
     let dir = (settings.omega_to - settings.omega_from).signum();
     let mut u = [first.omega, first.state.x, first.state.v, first.state.y];
-    let (_, j0, _) = residual_and_jacobian(sys, &u, st.fd_step)?;
+    let (_, j0, _) = residual_and_jacobian(sys, &u, st)?;
     let mut t = tangent(&j0, &[dir, 0.0, 0.0, 0.0]).ok_or(ForcedError::Singular {
         stage: "continuation",
         omega: u[0],
@@ -192,7 +195,7 @@ pub fn continue_response(
             if v[0].is_nan() || v[0] <= 0.0 {
                 break;
             }
-            let (g, j, m) = residual_and_jacobian(sys, &v, st.fd_step)?;
+            let (g, j, m) = residual_and_jacobian(sys, &v, st)?;
             let res = g.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
             if res <= st.tol {
                 ok = Some((v, j, m, res, it));

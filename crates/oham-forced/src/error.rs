@@ -49,6 +49,27 @@ pub enum ForcedError {
         /// The last residual (max norm).
         residual: f64,
     },
+    /// The variational monodromy matrix is not defined along this period (system (29) with
+    /// saltation matrices, [`crate::variational_monodromy`]): the period map is not
+    /// differentiable there, or its variational equation has an unbounded coefficient.
+    /// [`crate::shoot`] and [`crate::continue_response`] then fall back to the
+    /// finite-difference matrix and record this error.
+    #[error(
+        "forced: no variational monodromy at Ω = {omega}, t = {t}: {reason} (`{field}` = {value})"
+    )]
+    NotDifferentiable {
+        /// The forcing frequency.
+        omega: f64,
+        /// The time along the period where it failed (0 for a property of the law).
+        t: f64,
+        /// What is not differentiable or not bounded.
+        reason: &'static str,
+        /// The offending quantity: `"flow_index"`, `"acceleration"`, `"friction_slope"`,
+        /// `"monodromy"`.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// The Newton matrix was singular.
     #[error("forced: singular Newton matrix in {stage} at Ω = {omega}")]
     Singular {

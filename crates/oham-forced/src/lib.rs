@@ -35,9 +35,11 @@ mod linalg;
 mod shooting;
 mod system;
 mod transient;
+mod variational;
 
 pub use continuation::{ContinuationSettings, CurvePoint, ResponseCurve, continue_response};
 pub use error::ForcedError;
 pub use shooting::{Multiplier, ShootSettings, Shooting, floquet, monodromy, shoot};
 pub use system::{ForcedSystem, Measures};
 pub use transient::{Response, Transient, settle};
+pub use variational::{Monodromy, MonodromyMethod, variational_monodromy};

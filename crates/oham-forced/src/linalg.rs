@@ -27,6 +27,40 @@ pub(crate) fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Op
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
+/// Solve `A X = B` for `R` right-hand sides at once by Gaussian elimination with partial
+/// pivoting; `None` if a pivot is zero or an entry of the result is not finite.
+pub(crate) fn solve_columns<const N: usize, const R: usize>(
+    mut a: [[f64; N]; N],
+    mut b: [[f64; R]; N],
+) -> Option<[[f64; R]; N]> {
+    for col in 0..N {
+        let piv = (col..N).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[piv][col] == 0.0 || !a[piv][col].is_finite() {
+            return None;
+        }
+        a.swap(col, piv);
+        b.swap(col, piv);
+        let (pivot_row, pivot_rhs) = (a[col], b[col]);
+        for r in col + 1..N {
+            let m = a[r][col] / pivot_row[col];
+            for (ark, ack) in a[r].iter_mut().zip(pivot_row).skip(col) {
+                *ark -= m * ack;
+            }
+            for (brk, bck) in b[r].iter_mut().zip(pivot_rhs) {
+                *brk -= m * bck;
+            }
+        }
+    }
+    let mut x = [[0.0; R]; N];
+    for r in (0..N).rev() {
+        for q in 0..R {
+            let s: f64 = (r + 1..N).map(|k| a[r][k] * x[k][q]).sum();
+            x[r][q] = (b[r][q] - s) / a[r][r];
+        }
+    }
+    x.iter().flatten().all(|v| v.is_finite()).then_some(x)
+}
+
 /// The eigenvalues `(re, im)` of a real 3×3 matrix, by modulus descending: the characteristic
 /// polynomial `λ³ + aλ² + bλ + c` (`a = −tr M`, `b` the sum of the principal 2×2 minors,
 /// `c = −det M`), its real root by bisection inside Cauchy's bound `1 + max(|a|, |b|, |c|)`
@@ -90,5 +124,9 @@ mod tests {
         let x = solve([[2.0, 1.0], [1.0, 3.0]], [3.0, 5.0]).unwrap();
         assert!((x[0] - 0.8).abs() < 1e-15 && (x[1] - 1.4).abs() < 1e-15);
         assert!(solve([[1.0, 2.0], [2.0, 4.0]], [1.0, 1.0]).is_none());
+        let x = solve_columns([[2.0, 1.0], [1.0, 3.0]], [[3.0, 1.0], [5.0, 0.0]]).unwrap();
+        assert!((x[0][0] - 0.8).abs() < 1e-15 && (x[1][0] - 1.4).abs() < 1e-15);
+        assert!((x[0][1] - 0.6).abs() < 1e-15 && (x[1][1] + 0.2).abs() < 1e-15);
+        assert!(solve_columns([[1.0, 2.0], [2.0, 4.0]], [[1.0], [1.0]]).is_none());
     }
 }

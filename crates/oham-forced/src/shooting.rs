@@ -1,10 +1,12 @@
 //! Shooting on the period map, with the Floquet multipliers of the periodic orbit.
 
 use oham_model::State;
+use oham_reference::Solution;
 
 use crate::error::ForcedError;
 use crate::linalg::{eig3, solve};
 use crate::system::ForcedSystem;
+use crate::variational::{Monodromy, MonodromyMethod, along};
 
 /// Settings of Newton's method on `P_Ω(s) − s = 0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +19,11 @@ pub struct ShootSettings {
     /// (default 1e-6: central differences, truncation `O(h²)` ≈ 1e-12, the reference's
     /// tolerance-level noise amplified to ≈ `tol_ref / h` ≈ 1e-6 at 1e-12).
     pub fd_step: f64,
+    /// How the monodromy matrix (Newton's matrix, the reported `monodromy` and multipliers)
+    /// is computed (default [`MonodromyMethod::Variational`]: from the one period solve of
+    /// the iterate, the finite differences only where the variational matrix is not defined,
+    /// recorded in [`Shooting::fallback`]).
+    pub method: MonodromyMethod,
 }
 
 impl Default for ShootSettings {
@@ -25,6 +32,7 @@ impl Default for ShootSettings {
             tol: 1e-10,
             max_iter: 30,
             fd_step: 1e-6,
+            method: MonodromyMethod::Variational,
         }
     }
 }
@@ -56,8 +64,14 @@ pub struct Shooting {
     pub residual: f64,
     /// Newton iterations taken.
     pub iterations: usize,
-    /// The monodromy matrix `∂P_Ω/∂s` at the returned state (central differences).
+    /// The monodromy matrix `∂P_Ω/∂s` at the returned state (by [`Shooting::method`]).
     pub monodromy: [[f64; 3]; 3],
+    /// How `monodromy` was computed: [`MonodromyMethod::FiniteDifference`] if asked for or
+    /// if the variational matrix is not defined at the returned state.
+    pub method: MonodromyMethod,
+    /// Why the variational matrix was not used at the returned state
+    /// ([`ForcedError::NotDifferentiable`]), if it was asked for and not used.
+    pub fallback: Option<ForcedError>,
     /// Its eigenvalues, the Floquet multipliers, by modulus descending.
     pub multipliers: [Multiplier; 3],
     /// Stable: every multiplier inside the unit circle.
@@ -113,9 +127,42 @@ fn max_norm(a: &[f64; 3]) -> f64 {
     a.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
 }
 
+/// The monodromy matrix (and `∂P/∂Ω`) at the start of the period `sol` solved from `s`:
+/// by `method`, falling back to central differences where the variational matrix is not
+/// defined (the reason returned beside).
+pub(crate) fn jacobian_along(
+    sys: &ForcedSystem,
+    omega: f64,
+    s: State,
+    sol: &Solution,
+    settings: &ShootSettings,
+    with_omega: bool,
+) -> Result<(Monodromy, MonodromyMethod, Option<ForcedError>), ForcedError> {
+    let fd = |fallback| -> Result<_, ForcedError> {
+        let (matrix, d_omega) = monodromy(sys, omega, s, settings.fd_step, with_omega)?;
+        let end = sol.final_state();
+        let m = Monodromy {
+            matrix,
+            d_omega,
+            end,
+        };
+        Ok((m, MonodromyMethod::FiniteDifference, fallback))
+    };
+    match settings.method {
+        MonodromyMethod::FiniteDifference => fd(None),
+        MonodromyMethod::Variational => match along(sys, omega, sol, crate::variational::THETA) {
+            Ok(m) => Ok((m, MonodromyMethod::Variational, None)),
+            Err(e @ ForcedError::NotDifferentiable { .. }) => fd(Some(e)),
+            Err(e) => Err(e),
+        },
+    }
+}
+
 /// Newton's method on `G(s) = P_Ω(s) − s` from `guess`: `(M − I) δ = −G(s)` with the
-/// finite-difference monodromy matrix `M`, halving `δ` (up to 10 times) while `‖G‖∞` does not
-/// decrease. Stuck intervals are part of the period map, so they are included as they are.
+/// monodromy matrix `M` of [`ShootSettings::method`] (by default the variational one, from
+/// the iterate's own period solve: one solve per iteration), halving `δ` (up to 10 times)
+/// while `‖G‖∞` does not decrease. Stuck intervals are part of the period map, so they are
+/// included as they are.
 ///
 /// # Errors
 /// [`ForcedError::NotConverged`] after `max_iter` iterations (with the residual reached),
@@ -127,14 +174,17 @@ pub fn shoot(
     settings: &ShootSettings,
 ) -> Result<Shooting, ForcedError> {
     let mut s = guess.to_array();
-    let g = |s: &[f64; 3]| -> Result<[f64; 3], ForcedError> {
-        let p = sys.period_map(omega, State::from_array(*s))?.to_array();
-        Ok(std::array::from_fn(|i| p[i] - s[i]))
+    let g = |s: &[f64; 3]| -> Result<([f64; 3], Solution), ForcedError> {
+        let sol = sys.solve_periods(omega, State::from_array(*s), 1)?;
+        let p = sol.final_state().to_array();
+        Ok((std::array::from_fn(|i| p[i] - s[i]), sol))
     };
-    let mut r = g(&s)?;
+    let (mut r, mut sol) = g(&s)?;
     let mut res = max_norm(&r);
     for it in 0..=settings.max_iter {
-        let (m, _) = monodromy(sys, omega, State::from_array(s), settings.fd_step, false)?;
+        let (jac, method, fallback) =
+            jacobian_along(sys, omega, State::from_array(s), &sol, settings, false)?;
+        let m = jac.matrix;
         if res <= settings.tol {
             let (multipliers, stable) = floquet(&m);
             return Ok(Shooting {
@@ -143,6 +193,8 @@ pub fn shoot(
                 residual: res,
                 iterations: it,
                 monodromy: m,
+                method,
+                fallback,
                 multipliers,
                 stable,
             });
@@ -159,12 +211,13 @@ pub fn shoot(
         let mut lambda = 1.0;
         loop {
             let trial: [f64; 3] = std::array::from_fn(|i| s[i] + lambda * delta[i]);
-            let rt = g(&trial)?;
+            let (rt, sol_t) = g(&trial)?;
             let rn = max_norm(&rt);
             if rn < res || lambda < 1e-3 {
                 s = trial;
                 r = rt;
                 res = rn;
+                sol = sol_t;
                 break;
             }
             lambda *= 0.5;
