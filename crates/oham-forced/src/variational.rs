@@ -131,7 +131,8 @@ pub(crate) fn along(
         omega,
         sol,
     };
-    let mut x: Columns = std::array::from_fn(|i| std::array::from_fn(|j| f64::from(u8::from(i == j))));
+    let mut x: Columns =
+        std::array::from_fn(|i| std::array::from_fn(|j| f64::from(u8::from(i == j))));
     let mut prev: Option<Mode> = None;
     let bp = sol.breakpoints();
     for w in bp.windows(2) {
@@ -160,7 +161,12 @@ pub(crate) fn along(
     let dt_domega = -2.0 * PI / (omega * omega);
     let matrix: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| x[i][j]));
     let d_omega: [f64; 3] = std::array::from_fn(|i| x[i][3] + f_end[i] * dt_domega);
-    if let Some(&bad) = matrix.iter().flatten().chain(&d_omega).find(|v| !v.is_finite()) {
+    if let Some(&bad) = matrix
+        .iter()
+        .flatten()
+        .chain(&d_omega)
+        .find(|v| !v.is_finite())
+    {
         return Err(ForcedError::NotDifferentiable {
             omega,
             t: t_end,
@@ -255,7 +261,8 @@ impl Ctx<'_> {
         // Slip with sign s reaches v = 0: transversally only if s·a⁻ < 0.
         let s = before.sign();
         let a_minus = self.acceleration_at_rest(before, t)?;
-        if !(s * a_minus < 0.0) {
+        let transversal = s * a_minus < 0.0;
+        if !transversal {
             return Err(ForcedError::NotDifferentiable {
                 omega: self.omega,
                 t,
@@ -355,20 +362,20 @@ impl Ctx<'_> {
         // K_i − h J_i Σ_j a_ij K_j = J_i X + B_i.
         let mut mat = [[0.0; N]; N];
         let mut rhs = [[0.0; 4]; N];
-        for i in 0..STAGES {
-            for r in 0..3 {
+        for (i, (ji, bi)) in js.iter().zip(bs).enumerate() {
+            for (r, jr) in ji.iter().enumerate() {
                 let row = 3 * i + r;
-                for j in 0..STAGES {
-                    for q in 0..3 {
+                for (j, aij) in a[i].iter().enumerate() {
+                    for (q, jrq) in jr.iter().enumerate() {
                         let delta = f64::from(u8::from(i == j && r == q));
-                        mat[row][3 * j + q] = delta - h * a[i][j] * js[i][r][q];
+                        mat[row][3 * j + q] = delta - h * aij * jrq;
                     }
                 }
-                for col in 0..4 {
-                    rhs[row][col] = (0..3).map(|q| js[i][r][q] * x[q][col]).sum();
+                for (col, out) in rhs[row].iter_mut().enumerate() {
+                    *out = jr.iter().zip(x.iter()).map(|(jrq, xq)| jrq * xq[col]).sum();
                 }
                 if r == 1 {
-                    rhs[row][3] += bs[i];
+                    rhs[row][3] += bi;
                 }
             }
         }
@@ -415,13 +422,18 @@ mod tests {
         let params = Params::new(0.2, 0.5, 0.0, 0.5, 0.0).unwrap();
         let sys = ForcedSystem::new(params, 0.8, 0.0, 1e-12).unwrap();
         let omega = 0.5;
-        let sol = sys.solve_periods(omega, State::new(0.3, 0.2, 0.1), 1).unwrap();
+        let sol = sys
+            .solve_periods(omega, State::new(0.3, 0.2, 0.1), 1)
+            .unwrap();
         let m1 = along(&sys, omega, &sol, THETA).unwrap();
         let m2 = along(&sys, omega, &sol, 0.5 * THETA).unwrap();
         for i in 0..3 {
             for j in 0..3 {
                 let d = (m1.matrix[i][j] - m2.matrix[i][j]).abs();
-                assert!(d <= 1e-12 * (1.0 + m1.matrix[i][j].abs()), "M[{i}][{j}]: {d}");
+                assert!(
+                    d <= 1e-12 * (1.0 + m1.matrix[i][j].abs()),
+                    "M[{i}][{j}]: {d}"
+                );
             }
             let d = (m1.d_omega[i] - m2.d_omega[i]).abs();
             assert!(d <= 1e-12 * (1.0 + m1.d_omega[i].abs()), "dP/dΩ[{i}]: {d}");

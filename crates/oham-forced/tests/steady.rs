@@ -1,5 +1,5 @@
-//! Steady states: shooting against the linear oscillator's closed-form monodromy matrix
-//! `exp(A T)`, Liouville's `det M = e^{−μT}` for the nonlinear smooth case, the transient's
+//! Steady states (the linear oscillator's closed-form monodromy matrix `exp(A T)` is in
+//! `tests/variational.rs`): Liouville's `det M = e^{−μT}` for the nonlinear smooth case, the transient's
 //! period-to-period steady state against shooting, a stick–slip orbit, and a fold passed by
 //! continuation.
 
@@ -11,67 +11,6 @@ use oham_forced::{
     ContinuationSettings, ForcedSystem, Response, ShootSettings, continue_response, settle, shoot,
 };
 use oham_model::{Params, State};
-
-/// `exp(A t)` by scaling and squaring with a 30-term Taylor series (error ≪ 1e-14 here).
-fn expm(a: [[f64; 3]; 3], t: f64) -> [[f64; 3]; 3] {
-    let norm = a.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs())) * t;
-    let k = (norm.max(1.0).log2().ceil() as i32 + 4).max(0);
-    let h = t / 2f64.powi(k);
-    let mul = |x: &[[f64; 3]; 3], y: &[[f64; 3]; 3]| {
-        let mut z = [[0.0; 3]; 3];
-        for i in 0..3 {
-            for j in 0..3 {
-                z[i][j] = (0..3).map(|l| x[i][l] * y[l][j]).sum();
-            }
-        }
-        z
-    };
-    let ah = a.map(|r| r.map(|v| v * h));
-    let mut term = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let mut sum = term;
-    for n in 1..30 {
-        term = mul(&term, &ah).map(|r| r.map(|v| v / n as f64));
-        for i in 0..3 {
-            for j in 0..3 {
-                sum[i][j] += term[i][j];
-            }
-        }
-    }
-    for _ in 0..k {
-        sum = mul(&sum, &sum);
-    }
-    sum
-}
-
-#[test]
-fn linear_monodromy_is_the_matrix_exponential() {
-    let (c, mu) = (0.3, 0.5);
-    let params = Params::new(c, mu, 0.0, 0.0, 0.0).unwrap();
-    let sys = ForcedSystem::new(params, 0.4, 0.1, 1e-12).unwrap();
-    let omega = 1.3;
-    let sh = shoot(&sys, omega, State::default(), &ShootSettings::default()).unwrap();
-    assert!(sh.residual <= 1e-10);
-    // x' = v, v' = −x − 2c y + F, y' = μ (v − y).
-    let a = [[0.0, 1.0, 0.0], [-1.0, 0.0, -2.0 * c], [0.0, mu, -mu]];
-    let exact = expm(a, 2.0 * PI / omega);
-    // Central differences with h = 1e-6 (1 + |s|): truncation 0 (the map is affine), the
-    // reference's noise (≈ 1e-12) over 2h ≈ 1e-6.
-    for i in 0..3 {
-        for j in 0..3 {
-            assert!(
-                (sh.monodromy[i][j] - exact[i][j]).abs() <= 2e-6,
-                "M[{i}][{j}] = {} vs {}",
-                sh.monodromy[i][j],
-                exact[i][j]
-            );
-        }
-    }
-    let (want, stable) = oham_forced::floquet(&exact);
-    assert!(stable && sh.stable);
-    for (g, w) in sh.multipliers.iter().zip(want) {
-        assert!((g.modulus() - w.modulus()).abs() <= 1e-5);
-    }
-}
 
 #[test]
 fn nonlinear_multipliers_obey_liouville() {
