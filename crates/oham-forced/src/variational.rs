@@ -30,11 +30,15 @@
 //! **Accuracy.** The state along the pieces is the reference's dense output (DOP853's
 //! 7th-order extension, accurate to the reference tolerance; `J` depends on the state only
 //! through `g'(x)` and `φ'(|v|)`, so a state error `δx` moves `J` by `g''(x) δx`). On each
-//! dense-output piece the linear equation is integrated with `n = ⌈L h / θ⌉` equal
-//! Gauss–Legendre steps, `L` a bound of `‖J‖∞` on the piece (ends and middle), `θ = 0.1`:
-//! the local error of the (4, 4) Padé approximant of `e^z` is `(4!)²/(8! 9!) |z|⁹ ≈ 4·10⁻⁸
-//! |z|⁹ ≈ 4·10⁻¹⁷` at `|z| = 0.1`, below rounding; the unit tests check that halving `θ`
-//! changes `M` by less than `1e-12`.
+//! dense-output piece — one step of the reference, whose length its error controller chose
+//! for the tolerance on the same time scales — the linear equation is integrated with
+//! `n = ⌈L h / θ⌉` equal Gauss–Legendre steps, `L` a bound of `‖J‖∞` on the piece (ends
+//! and middle), `θ = 1`: one step per reference step unless `‖hJ‖∞ > 1`. Gauss–Legendre
+//! with 4 stages has order 8 like DOP853 and the error constant of the (4, 4) Padé
+//! approximant of `e^z`, `(4!)²/(8! 9!) ≈ 4·10⁻⁸`, so on the reference's steps it is
+//! accurate to about the reference's tolerance; the unit test compares with 20 times finer
+//! steps (`θ = 0.05`) through stick and slip: within `1e-11 (1 + |M|)`, below what `J`
+//! inherits from the dense output (measured `3·10⁻¹³` at `tol = 1e-12`).
 
 use std::f64::consts::PI;
 
@@ -72,8 +76,9 @@ pub enum MonodromyMethod {
 
 /// Stage count of the Gauss–Legendre collocation.
 const STAGES: usize = 4;
-/// `L h` per Gauss–Legendre step (`L ≥ ‖J‖∞`).
-pub(crate) const THETA: f64 = 0.1;
+/// `L h` per Gauss–Legendre step at most (`L ≥ ‖J‖∞`): one step per reference step unless
+/// `‖hJ‖∞ > 1` (module docs).
+pub(crate) const THETA: f64 = 1.0;
 
 /// The variational monodromy matrix at `s`: one reference solve over `[0, T]`, then
 /// [`Monodromy`] along it (module docs).
@@ -416,9 +421,10 @@ mod tests {
     }
 
     #[test]
-    fn halving_the_step_bound_changes_nothing_through_stick_and_slip() {
+    fn the_reference_steps_resolve_the_variational_equation_through_stick_and_slip() {
         // The stick–slip orbit's neighbourhood (the shooting test's case): events of every
-        // kind; the Gauss error at θ = 0.1 is below rounding, so θ/2 agrees to 1e-12.
+        // kind. One Gauss–Legendre step per reference step against 20 per `‖hJ‖∞ = 1`: within
+        // 1e-11 (1 + |M|), below the error J inherits from the dense output (module docs).
         let params = Params::new(0.2, 0.5, 0.0, 0.5, 0.0).unwrap();
         let sys = ForcedSystem::new(params, 0.8, 0.0, 1e-12).unwrap();
         let omega = 0.5;
@@ -426,7 +432,7 @@ mod tests {
             .solve_periods(omega, State::new(0.3, 0.2, 0.1), 1)
             .unwrap();
         let m1 = along(&sys, omega, &sol, THETA).unwrap();
-        let m2 = along(&sys, omega, &sol, 0.5 * THETA).unwrap();
+        let m2 = along(&sys, omega, &sol, 0.05 * THETA).unwrap();
         for i in 0..3 {
             for j in 0..3 {
                 let d = (m1.matrix[i][j] - m2.matrix[i][j]).abs();
@@ -436,7 +442,7 @@ mod tests {
                 );
             }
             let d = (m1.d_omega[i] - m2.d_omega[i]).abs();
-            assert!(d <= 1e-12 * (1.0 + m1.d_omega[i].abs()), "dP/dΩ[{i}]: {d}");
+            assert!(d <= 1e-11 * (1.0 + m1.d_omega[i].abs()), "dP/dΩ[{i}]: {d}");
         }
     }
 

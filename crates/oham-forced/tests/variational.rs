@@ -115,6 +115,23 @@ fn compare(sys: &ForcedSystem, omega: f64, s: State) -> Mat {
     var.matrix
 }
 
+/// The multipliers' moduli (by size) of `a` and `b` differ by at most the matching bound
+/// `4·2^{−1/3} (‖a‖ + ‖b‖)^{2/3} ‖a − b‖^{1/3}` (module docs).
+fn assert_moduli_match(a: &Mat, b: &Mat) {
+    let diff: Mat = std::array::from_fn(|i| std::array::from_fn(|j| a[i][j] - b[i][j]));
+    let dist = 4.0
+        * 2f64.powf(-1.0 / 3.0)
+        * (frobenius(a) + frobenius(b)).powf(2.0 / 3.0)
+        * frobenius(&diff).powf(1.0 / 3.0);
+    let (la, _) = floquet(a);
+    let (lb, _) = floquet(b);
+    let moduli = max_abs(la.iter().zip(&lb).map(|(x, y)| x.modulus() - y.modulus()));
+    assert!(
+        moduli <= dist,
+        "multiplier moduli differ by {moduli:e} > {dist:e}"
+    );
+}
+
 /// The periodic state at `Ω` by the transient and shooting.
 fn periodic(sys: &ForcedSystem, omega: f64) -> State {
     let tr = settle(sys, omega, State::default(), 400, 1e-8).unwrap();
@@ -142,15 +159,30 @@ fn linear_oscillator_matrix_exponential_and_finite_differences() {
     assert!(sh.fallback.is_none());
     let a = [[0.0, 1.0, 0.0], [-1.0, 0.0, -2.0 * c], [0.0, mu, -mu]];
     let exact = expm(a, 2.0 * PI / omega);
-    // J is the constant A: the Gauss–Legendre steps (L h ≤ 0.1, about 80 of them) are exact
-    // to their (4, 4) Padé error 4e-17 each, so what is left is rounding, ≲ 100 steps × 10 ε.
+    // J is the constant A: a Gauss–Legendre step of length h is the (4, 4) Padé approximant
+    // of e^{hA}, local error ≤ 4e-8 ‖hA‖⁹ (the constant (4!)²/(8! 9!); the next term is
+    // below ‖hA‖/20 of it), with n = ⌈‖hA‖∞⌉ such steps per reference step. Propagated to T,
+    // the error is Σ_k ‖e^{A(T − t_{k+1})}‖ · err_k · ‖e^{A t_k}‖ (first order), plus
+    // rounding, 10 ε per step.
     let err = max_abs((0..9).map(|k| sh.monodromy[k / 3][k % 3] - exact[k / 3][k % 3]));
-    assert!(err <= 1e-12, "variational vs exp(AT): {err:e}");
-    let (want, stable) = floquet(&exact);
+    let sol = sys.solve_periods(omega, sh.state, 1).unwrap();
+    let inf_norm = |m: &Mat| max_abs(m.iter().map(|r| r.iter().map(|v| v.abs()).sum::<f64>()));
+    let l = inf_norm(&a);
+    let period = 2.0 * PI / omega;
+    let bp = sol.breakpoints();
+    let bound: f64 = bp
+        .windows(2)
+        .map(|w| {
+            let z = (w[1] - w[0]) * l;
+            let n = z.ceil().max(1.0);
+            let local = n * 4e-8 * (z / n).powi(9) + n * 10.0 * f64::EPSILON;
+            inf_norm(&expm(a, period - w[1])) * local * inf_norm(&expm(a, w[0]))
+        })
+        .sum();
+    assert!(err <= bound, "variational vs exp(AT): {err:e} > {bound:e}");
+    let (_, stable) = floquet(&exact);
     assert!(stable && sh.stable);
-    for (g, w) in sh.multipliers.iter().zip(want) {
-        assert!((g.modulus() - w.modulus()).abs() <= 1e-12);
-    }
+    assert_moduli_match(&sh.monodromy, &exact);
     compare(&sys, omega, sh.state);
 }
 
