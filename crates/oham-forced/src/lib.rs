@@ -18,8 +18,14 @@
 //! - [`settle`]: the steady state after the transient by the period-to-period test,
 //!   reporting [`Response::Periodic`], [`Response::Subharmonic`] or [`Response::NotPeriodic`].
 //! - [`shoot`]: Newton on `P_Ω(s) − s = 0` over `s = (x(0), v(0), y(0))` with the
-//!   central-difference monodromy matrix ([`monodromy`]) and the Floquet multipliers
+//!   monodromy matrix of [`ShootSettings::method`] and the Floquet multipliers
 //!   ([`floquet`], [`Multiplier`]); [`ShootSettings`], [`Shooting`].
+//! - [`variational_monodromy`]: `M = ∂P_Ω/∂s` and `∂P_Ω/∂Ω` ([`Monodromy`]) from the
+//!   variational equations of system (29) with saltation matrices at the stick, slip and
+//!   reversal events, along one period solve (the default, [`MonodromyMethod::Variational`]);
+//!   [`monodromy`]: the same by central differences of the period map
+//!   ([`MonodromyMethod::FiniteDifference`], and the fallback where the variational matrix
+//!   is not defined, [`ForcedError::NotDifferentiable`]).
 //! - [`continue_response`]: pseudo-arclength continuation in `(Ω, s)` through folds, with
 //!   turning points, branches and stability marked; [`ContinuationSettings`],
 //!   [`ResponseCurve`], [`CurvePoint`].
