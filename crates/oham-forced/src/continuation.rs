@@ -6,6 +6,7 @@ use crate::error::ForcedError;
 use crate::linalg::solve;
 use crate::shooting::{Multiplier, ShootSettings, floquet, jacobian_along, shoot};
 use crate::system::ForcedSystem;
+use crate::variational::MonodromyMethod;
 
 /// Settings of [`continue_response`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,6 +83,11 @@ pub struct CurvePoint {
     pub turning_point: bool,
     /// Index of the piece of the curve between turning points (0, 1, 2, …).
     pub branch: usize,
+    /// How the point's monodromy matrix (and `∂P/∂Ω`) was computed.
+    pub method: MonodromyMethod,
+    /// Why the variational matrix was not used at this point, if it was asked for and not
+    /// used ([`ForcedError::NotDifferentiable`]).
+    pub fallback: Option<ForcedError>,
 }
 
 /// A response curve in arclength order.
@@ -100,19 +106,28 @@ fn norm4(a: &[f64; 4]) -> f64 {
     a.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
-/// `G(u) = P_Ω(s) − s` and its Jacobian `[M − I | ∂P/∂Ω]` (3 × 4), with the monodromy
-/// matrix of `settings.method` (by default the variational one along the same period solve).
-#[allow(clippy::type_complexity, reason = "a residual and its Jacobian")]
+/// `G(u) = P_Ω(s) − s`, its Jacobian `[M − I | ∂P/∂Ω]` (3 × 4) and `M`, with how `M` was
+/// computed.
+struct Linearised {
+    g: [f64; 3],
+    j: [[f64; 4]; 3],
+    m: [[f64; 3]; 3],
+    method: MonodromyMethod,
+    fallback: Option<ForcedError>,
+}
+
+/// [`Linearised`] at `u` with the monodromy matrix of `settings.method` (by default the
+/// variational one along the same period solve).
 fn residual_and_jacobian(
     sys: &ForcedSystem,
     u: &[f64; 4],
     settings: &ShootSettings,
-) -> Result<([f64; 3], [[f64; 4]; 3], [[f64; 3]; 3]), ForcedError> {
+) -> Result<Linearised, ForcedError> {
     let s = State::new(u[1], u[2], u[3]);
     let sol = sys.solve_periods(u[0], s, 1)?;
     let p = sol.final_state().to_array();
     let g: [f64; 3] = std::array::from_fn(|i| p[i] - u[1 + i]);
-    let (jac, _, _) = jacobian_along(sys, u[0], s, &sol, settings, true)?;
+    let (jac, method, fallback) = jacobian_along(sys, u[0], s, &sol, settings, true)?;
     let (m, dw) = (jac.matrix, jac.d_omega);
     let j = std::array::from_fn(|i| {
         [
@@ -122,7 +137,13 @@ fn residual_and_jacobian(
             m[i][2] - f64::from(u8::from(i == 2)),
         ]
     });
-    Ok((g, j, m))
+    Ok(Linearised {
+        g,
+        j,
+        m,
+        method,
+        fallback,
+    })
 }
 
 /// The unit tangent of the curve: the null vector of the 3 × 4 Jacobian, oriented along
@@ -167,7 +188,7 @@ pub fn continue_response(
     let nominal = (hi - lo) / settings.points as f64;
     let dir = (settings.omega_to - settings.omega_from).signum();
     let mut u = [first.omega, first.state.x, first.state.v, first.state.y];
-    let (_, j0, _) = residual_and_jacobian(sys, &u, st)?;
+    let j0 = residual_and_jacobian(sys, &u, st)?.j;
     let mut t = tangent(&j0, &[dir, 0.0, 0.0, 0.0]).ok_or(ForcedError::Singular {
         stage: "continuation",
         omega: u[0],
@@ -181,6 +202,8 @@ pub fn continue_response(
         stable: first.stable,
         turning_point: false,
         branch: 0,
+        method: first.method,
+        fallback: first.fallback,
     }];
     progress(1, settings.max_points);
     let mut tangents = vec![t];
@@ -195,10 +218,11 @@ pub fn continue_response(
             if v[0].is_nan() || v[0] <= 0.0 {
                 break;
             }
-            let (g, j, m) = residual_and_jacobian(sys, &v, st)?;
+            let lin = residual_and_jacobian(sys, &v, st)?;
+            let (g, j) = (lin.g, lin.j);
             let res = g.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
             if res <= st.tol {
-                ok = Some((v, j, m, res, it));
+                ok = Some((v, lin, res, it));
                 break;
             }
             let arc: f64 = (0..4).map(|i| t[i] * (v[i] - pred[i])).sum();
@@ -208,7 +232,7 @@ pub fn continue_response(
             };
             v = std::array::from_fn(|i| v[i] + d[i]);
         }
-        let Some((v, j, m, res, its)) = ok else {
+        let Some((v, lin, res, its)) = ok else {
             ds *= 0.5;
             if ds < 1e-4 * nominal {
                 return Ok(ResponseCurve {
@@ -219,7 +243,7 @@ pub fn continue_response(
             }
             continue;
         };
-        let Some(t_new) = tangent(&j, &t) else {
+        let Some(t_new) = tangent(&lin.j, &t) else {
             return Err(ForcedError::Singular {
                 stage: "continuation",
                 omega: v[0],
@@ -239,7 +263,7 @@ pub fn continue_response(
         if u[0] < lo || u[0] > hi {
             break;
         }
-        let (multipliers, stable) = floquet(&m);
+        let (multipliers, stable) = floquet(&lin.m);
         points.push(CurvePoint {
             omega: u[0],
             state: State::new(u[1], u[2], u[3]),
@@ -249,6 +273,8 @@ pub fn continue_response(
             stable,
             turning_point: false,
             branch,
+            method: lin.method,
+            fallback: lin.fallback,
         });
         progress(points.len(), settings.max_points);
         if its <= 2 {

@@ -22,8 +22,8 @@
 use std::f64::consts::PI;
 
 use oham_forced::{
-    ForcedError, ForcedSystem, MonodromyMethod, ShootSettings, floquet, monodromy, settle, shoot,
-    variational_monodromy,
+    ContinuationSettings, ForcedError, ForcedSystem, MonodromyMethod, ShootSettings,
+    continue_response, floquet, monodromy, settle, shoot, variational_monodromy,
 };
 use oham_model::{EventKind, Params, State, system::rhs_forced};
 
@@ -339,4 +339,47 @@ fn an_unbounded_friction_slope_falls_back_to_finite_differences() {
     assert_eq!(sh.method, MonodromyMethod::FiniteDifference);
     assert_eq!(sh.fallback, Some(err));
     assert!(sh.residual <= 1e-10);
+}
+
+#[test]
+fn continuation_records_the_matrix_it_used() {
+    // The stick–slip example over [0.5, 0.7]: every point's matrix variational; the same
+    // curve with the finite differences has as many points with the same stability. A
+    // Herschel–Bulkley law with m > 1 continues on the finite differences, each point
+    // saying why.
+    let params = Params::new(0.1, 2.0, 0.0, 0.3, 0.0).unwrap();
+    let hb = params.with_herschel_bulkley(0.1, 2.0).unwrap();
+    for (law, method) in [
+        (params, MonodromyMethod::Variational),
+        (hb, MonodromyMethod::FiniteDifference),
+    ] {
+        let sys = ForcedSystem::new(law, 0.4, 0.0, 1e-10).unwrap();
+        let mut set = ContinuationSettings::new(0.5, 0.7, 4).unwrap();
+        set.shoot.tol = 1e-9;
+        let start = settle(&sys, 0.5, State::default(), 400, 1e-8)
+            .unwrap()
+            .state;
+        let curve = continue_response(&sys, &set, start, &mut |_, _| {}).unwrap();
+        assert!(curve.complete && curve.points.len() >= 4);
+        for p in &curve.points {
+            assert_eq!(p.method, method);
+            let refused = matches!(
+                p.fallback,
+                Some(ForcedError::NotDifferentiable {
+                    field: "flow_index",
+                    ..
+                })
+            );
+            assert_eq!(refused, method == MonodromyMethod::FiniteDifference);
+        }
+        if method == MonodromyMethod::Variational {
+            set.shoot.method = MonodromyMethod::FiniteDifference;
+            let fd = continue_response(&sys, &set, start, &mut |_, _| {}).unwrap();
+            assert_eq!(fd.points.len(), curve.points.len());
+            for (a, b) in fd.points.iter().zip(&curve.points) {
+                assert_eq!(a.method, MonodromyMethod::FiniteDifference);
+                assert_eq!(a.stable, b.stable);
+            }
+        }
+    }
 }

@@ -11,7 +11,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use oham::config::Config;
-use oham::forced::{ForcedSystem, ShootSettings, settle, shoot};
+use oham::forced::{
+    ContinuationSettings, ForcedSystem, MonodromyMethod, ShootSettings, continue_response,
+    settle, shoot,
+};
 use oham::model::State;
 use oham::response::{PERIODICITY_TOL, RESPONSE_TOL, response, steady_loop};
 
@@ -27,6 +30,8 @@ struct Run {
     seconds: f64,
     sweep_seconds: f64,
     sweep_failed: usize,
+    /// The continuation alone (no measures) with each monodromy method: seconds, points.
+    methods: [(f64, usize); 2],
 }
 
 fn example(name: &str) -> PathBuf {
@@ -62,6 +67,16 @@ fn run(name: &'static str, from: f64, to: f64, n: usize, out: &Path) -> Run {
         }
     }
     let sweep_seconds = t.elapsed().as_secs_f64();
+    // The continuation alone, as `oham response` runs it, with either monodromy matrix.
+    let start = settle(&sys, from, start, 400, 1e-8).expect("settles").state;
+    let methods = [MonodromyMethod::Variational, MonodromyMethod::FiniteDifference].map(|m| {
+        let mut set = ContinuationSettings::new(from, to, n).expect("settings");
+        set.shoot.tol = PERIODICITY_TOL;
+        set.shoot.method = m;
+        let t = Instant::now();
+        let curve = continue_response(&sys, &set, start, &mut |_, _| {}).expect("curve");
+        (t.elapsed().as_secs_f64(), curve.points.len())
+    });
     let title = format!(
         "{name}: c = {}, μ = {}, α = {}, β = {}, F = {}",
         p.c(),
@@ -88,6 +103,7 @@ fn run(name: &'static str, from: f64, to: f64, n: usize, out: &Path) -> Run {
         seconds,
         sweep_seconds,
         sweep_failed: failed,
+        methods,
     }
 }
 
@@ -119,17 +135,21 @@ fn main() {
          the transient (period-to-period test 1e-8), then pseudo-arclength continuation with \
          `N = 200` (the density: nominal step `|to − from| / N` in `(Ω, x, v, y)`), reference \
          DOP853 at rtol = atol = {RESPONSE_TOL:e}, shooting tolerance `‖P(s) − s‖∞ ≤ \
-         {PERIODICITY_TOL:e}`, central-difference Jacobians (8 period solves per Newton \
-         iteration), and each point's measures (amplitude, phase, stuck fraction, peak force). \
-         Beside it, 200 frequencies by shooting alone, warm-started from the previous frequency \
-         (a sweep up: it cannot pass a fold, it jumps).\n\n\
-         | case | law | Ω range | N | points | turning points | unstable points | `oham response` (s) | 200-frequency shooting sweep (s) | sweep failures |\n\
-         |:--|:--|:--|--:|--:|--:|--:|--:|--:|--:|\n",
+         {PERIODICITY_TOL:e}`, the Jacobians `[M − I | ∂P/∂Ω]` from the variational \
+         equations with saltation matrices (one period solve per Newton iteration; \
+         docs/forced.md, \"The monodromy matrix by variational equations\"), and each point's \
+         measures (amplitude, phase, stuck fraction, peak force). Beside it, 200 frequencies by \
+         shooting alone, warm-started from the previous frequency (a sweep up: it cannot pass a \
+         fold, it jumps), and the continuation alone (no measures) with either monodromy \
+         matrix: variational, and central differences (8 period solves per Newton \
+         iteration).\n\n\
+         | case | law | Ω range | N | points | turning points | unstable points | `oham response` (s) | 200-frequency shooting sweep (s) | sweep failures | continuation, variational (s) | continuation, finite differences (s, points) |\n\
+         |:--|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n",
     );
     for r in &runs {
         let _ = writeln!(
             md,
-            "| {} | {} | [{}, {}] | {} | {} | {} | {} | {:.2} | {:.2} | {} |",
+            "| {} | {} | [{}, {}] | {} | {} | {} | {} | {:.2} | {:.2} | {} | {:.2} | {:.2} ({}) |",
             r.name,
             r.law,
             r.from,
@@ -140,7 +160,10 @@ fn main() {
             r.unstable,
             r.seconds,
             r.sweep_seconds,
-            r.sweep_failed
+            r.sweep_failed,
+            r.methods[0].0,
+            r.methods[1].0,
+            r.methods[1].1
         );
     }
     md.push_str(
