@@ -79,7 +79,9 @@ pub struct Shooting {
 }
 
 /// The monodromy matrix `M = ∂P_Ω/∂s` at `s` by central differences (6 period solves), and
-/// the derivative `∂P_Ω/∂Ω` if `with_omega` (2 more).
+/// the derivative `∂P_Ω/∂Ω` if `with_omega` (2 more). [`crate::variational_monodromy`] is
+/// the same from the variational equations along one solve (the default of [`shoot`]); this
+/// is the check it is tested against and the fallback where it is not defined.
 ///
 /// # Errors
 /// As [`ForcedSystem::period_map`].

@@ -38,7 +38,7 @@
 //! approximant of `e^z`, `(4!)²/(8! 9!) ≈ 4·10⁻⁸`, so on the reference's steps it is
 //! accurate to about the reference's tolerance; the unit test compares with 20 times finer
 //! steps (`θ = 0.05`) through stick and slip: within `1e-11 (1 + |M|)`, below what `J`
-//! inherits from the dense output (measured `3·10⁻¹³` at `tol = 1e-12`).
+//! inherits from the dense output (measured `≤ 4·10⁻¹³` at `tol = 1e-12`).
 
 use std::f64::consts::PI;
 
@@ -128,6 +128,7 @@ pub(crate) fn along(
     let p = sys.params();
     check_law(p, omega)?;
     let forcing = sys.forcing(omega)?;
+    let (nodes, weights) = gauss4();
     let ctx = Ctx {
         p,
         forcing: &forcing,
@@ -135,6 +136,11 @@ pub(crate) fn along(
         phase: sys.phase(),
         omega,
         sol,
+        rule: Rule {
+            a: collocation(&nodes, &weights),
+            c: nodes,
+            b: weights,
+        },
     };
     let mut x: Columns =
         std::array::from_fn(|i| std::array::from_fn(|j| f64::from(u8::from(i == j))));
@@ -194,6 +200,14 @@ struct Ctx<'a> {
     phase: f64,
     omega: f64,
     sol: &'a Solution,
+    rule: Rule,
+}
+
+/// The Gauss–Legendre collocation method: nodes `c`, weights `b`, matrix `a`.
+struct Rule {
+    c: [f64; STAGES],
+    b: [f64; STAGES],
+    a: [[f64; STAGES]; STAGES],
 }
 
 /// The Gauss–Legendre nodes on `[0, 1]` (4 stages) and their weights.
@@ -340,25 +354,15 @@ impl Ctx<'_> {
         }
         let n = steps as usize;
         let h = (tb - ta) / n as f64;
-        let (c, w) = gauss4();
-        let a = collocation(&c, &w);
         for k in 0..n {
-            let t0 = ta + h * k as f64;
-            self.gauss_step(t0, h, &c, &w, &a, x)?;
+            self.gauss_step(ta + h * k as f64, h, x)?;
         }
         Ok(())
     }
 
-    fn gauss_step(
-        &self,
-        t0: f64,
-        h: f64,
-        c: &[f64; STAGES],
-        w: &[f64; STAGES],
-        a: &[[f64; STAGES]; STAGES],
-        x: &mut Columns,
-    ) -> Result<(), ForcedError> {
+    fn gauss_step(&self, t0: f64, h: f64, x: &mut Columns) -> Result<(), ForcedError> {
         const N: usize = 3 * STAGES;
+        let Rule { c, b: w, a } = &self.rule;
         let mut js = [[[0.0; 3]; 3]; STAGES];
         let mut bs = [0.0; STAGES];
         for i in 0..STAGES {
