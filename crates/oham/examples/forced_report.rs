@@ -12,8 +12,8 @@ use std::time::Instant;
 
 use oham::config::Config;
 use oham::forced::{
-    ContinuationSettings, ForcedSystem, MonodromyMethod, ShootSettings, continue_response,
-    settle, shoot,
+    ContinuationSettings, ForcedSystem, MonodromyMethod, ShootSettings, continue_response, settle,
+    shoot,
 };
 use oham::model::State;
 use oham::response::{PERIODICITY_TOL, RESPONSE_TOL, response, steady_loop};
@@ -69,7 +69,11 @@ fn run(name: &'static str, from: f64, to: f64, n: usize, out: &Path) -> Run {
     let sweep_seconds = t.elapsed().as_secs_f64();
     // The continuation alone, as `oham response` runs it, with either monodromy matrix.
     let start = settle(&sys, from, start, 400, 1e-8).expect("settles").state;
-    let methods = [MonodromyMethod::Variational, MonodromyMethod::FiniteDifference].map(|m| {
+    let methods = [
+        MonodromyMethod::Variational,
+        MonodromyMethod::FiniteDifference,
+    ]
+    .map(|m| {
         let mut set = ContinuationSettings::new(from, to, n).expect("settings");
         set.shoot.tol = PERIODICITY_TOL;
         set.shoot.method = m;
