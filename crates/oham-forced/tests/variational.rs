@@ -7,8 +7,9 @@
 //! solve-to-solve noise divided by the step — at most `tol_ref (1 + ‖P‖∞)` per solve, so
 //! `|N/h| ≤ tol_ref (1 + ‖P‖∞) / h_j` — and the truncation `C h²` is estimated by Richardson:
 //! `M_fd(2h) − M_fd(h) = 3 C h² + O(N/h)`. The tolerance of an entry is
-//! `2 tol_ref (1 + ‖P‖∞) / h_j + |M_fd(2h) − M_fd(h)|` (≈ 2e-6 at `tol_ref = 1e-12`,
-//! `h = 1e-6`). The variational matrix's own error is far below (the Gauss–Legendre
+//! `2 tol_ref (1 + ‖P‖∞) / h_j` plus the workspace's central-difference error
+//! (`oham_testkit::central_difference_error`: `|M_fd(2h) − M_fd(h)|` and the rounding
+//! `8ε ‖P‖∞ / h`) — ≈ 2e-6 at `tol_ref = 1e-12`, `h = 1e-6`. The variational matrix's own error is far below (the Gauss–Legendre
 //! integration is at rounding level: the crate's unit test halves its step; the state it is
 //! evaluated on is the dense output, accurate to the reference tolerance), so the bound is
 //! the finite differences' — and a wrong saltation (an `O(φ(0)/|v'|)` change of a column)
@@ -82,7 +83,9 @@ fn compare(sys: &ForcedSystem, omega: f64, s: State) -> Mat {
     let noise = |h: f64| 2.0 * sys.tol() * (1.0 + p_norm) / h;
     for i in 0..3 {
         for (j, sj) in base.iter().enumerate() {
-            let bound = noise(FD_STEP * (1.0 + sj.abs())) + (fd2[i][j] - fd[i][j]).abs();
+            let h = FD_STEP * (1.0 + sj.abs());
+            let bound =
+                noise(h) + oham_testkit::central_difference_error(fd[i][j], fd2[i][j], p_norm, h);
             let d = (var.matrix[i][j] - fd[i][j]).abs();
             assert!(
                 d <= bound,
@@ -91,7 +94,8 @@ fn compare(sys: &ForcedSystem, omega: f64, s: State) -> Mat {
                 fd[i][j]
             );
         }
-        let bound = noise(FD_STEP * (1.0 + omega)) + (fd2_w[i] - fd_w[i]).abs();
+        let h = FD_STEP * (1.0 + omega);
+        let bound = noise(h) + oham_testkit::central_difference_error(fd_w[i], fd2_w[i], p_norm, h);
         let d = (var.d_omega[i] - fd_w[i]).abs();
         assert!(
             d <= bound,
