@@ -291,7 +291,8 @@ impl Ctx<'_> {
             });
         }
         if after == Mode::Stick {
-            // S = I − e_v e_vᵀ.
+            // S = I − e_v e_vᵀ (the stick piece's Φ has a zero v row too: the two agree that a
+            // stuck mass forgets δv; each alone gives the same product).
             x[1] = [0.0; 4];
         } else {
             // Reversal: S = diag(1, a⁺/a⁻, 1).
