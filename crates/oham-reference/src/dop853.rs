@@ -35,9 +35,11 @@ use crate::solution::{Dense, Solution, Stats};
 ///
 /// # Events
 /// See the [crate documentation](crate) and [`crate::EventKind`]: zeros of `v` are located on
-/// the dense output to machine precision and the step is retaken to end there. A law without
-/// friction (`φ ≡ 0`) has no switch at `v = 0`: there the steps are not retaken, and its
-/// reversals are located on the interpolant and recorded.
+/// the dense output to machine precision and the step is retaken to end there. Without forcing, a
+/// law without friction (`φ ≡ 0`) has no switch at `v = 0`: there the steps are not
+/// retaken, and its reversals are located on the interpolant and recorded (the forced
+/// driver retakes at every zero of `v`, as the saltation matrices of `oham-forced` expect a
+/// piece to end at each event).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dop853 {
     rtol: f64,

@@ -17,7 +17,7 @@
 //! in the direction `−sgn F` of the net force.
 //!
 //! A law without friction (`φ ≡ 0`: its field is the same in both slip modes) has no switch at
-//! `v = 0`: its steps are not retaken there, a reversal is located on the step's interpolant
+//! `v = 0`: in this (unforced) driver its steps are not retaken there, a reversal is located on the step's interpolant
 //! (to the interpolant's accuracy, not to machine precision) and recorded, and the mode
 //! follows the sign of `v` from the next step on.
 //!

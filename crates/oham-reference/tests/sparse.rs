@@ -45,9 +45,16 @@ fn without_dense_output_the_steps_and_events_are_the_same() {
                 (b.accepted, b.rejected, b.event_restarts),
                 "{label} at {tol:e}"
             );
-            assert!(b.rhs_evals < a.rhs_evals, "{label} at {tol:e}: {b:?} vs {a:?}");
+            assert!(
+                b.rhs_evals < a.rhs_evals,
+                "{label} at {tol:e}: {b:?} vs {a:?}"
+            );
             assert_eq!(dense.events(), sparse.events(), "{label} at {tol:e}");
-            assert_eq!(dense.breakpoints(), sparse.breakpoints(), "{label} at {tol:e}");
+            assert_eq!(
+                dense.breakpoints(),
+                sparse.breakpoints(),
+                "{label} at {tol:e}"
+            );
             for t in dense.breakpoints() {
                 let (p, q) = (dense.state_at(t).unwrap(), sparse.state_at(t).unwrap());
                 for (u, w) in [(p.x, q.x), (p.v, q.v), (p.y, q.y)] {

@@ -171,30 +171,34 @@ pub fn markdown(r: &Value) -> String {
         }
     }
     s += "\n## 3. The reference DOP853 against `ode_solvers` 0.6.2's `Dop853`\n\n";
-    s += "Error of x(10) against our DOP853 at rtol = atol = 1e-14; median of the repetitions. Speed ratio = peer time / our time (≥ 1: ours is no slower).\n\n";
-    s += "| case | tol | ours | error | ode_solvers | error | speed ratio | ours: steps acc/rej, event retakes, rhs | peer: steps acc/rej, rhs |\n|:--|--:|--:|--:|--:|--:|--:|:--|:--|\n";
+    s += "Error of x(10) against our DOP853 at rtol = atol = 1e-14; median of the repetitions. Ours twice: with dense output (the default: DOP853's 7th-order interpolant on every step, which `Solution::state_at` uses anywhere) and with `Dop853::dense_output(false)` (the interpolant only on the steps that may hold a zero of `v`; the same steps and events), the like-for-like row against the peer's sparse output. Speed ratio = peer time / our time (≥ 1: ours is no slower).\n\n";
+    s += "| case | tol | ours | error | ours, sparse | error | ode_solvers | error | speed ratio | sparse: speed ratio | ours: steps acc/rej, event retakes, rhs (sparse) | peer: steps acc/rej, rhs |\n|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|:--|:--|\n";
     for row in r["reference"].as_array().into_iter().flatten() {
         let f = |k: &str| row[k].as_f64().unwrap_or(f64::NAN);
         let _ = writeln!(
             s,
-            "| {} | {} | {:.3} ms | {} | {:.3} ms | {} | {:.2} | {}/{}, {}, {} | {}/{}, {} |",
+            "| {} | {} | {:.3} ms | {} | {:.3} ms | {} | {:.3} ms | {} | {:.2} | {:.2} | {}/{}, {}, {} ({}) | {}/{}, {} |",
             row["case"].as_str().unwrap_or("?"),
             e(f("tol")),
             f("ours_ms"),
             e(f("ours_err")),
+            f("ours_sparse_ms"),
+            e(f("ours_sparse_err")),
             f("peer_ms"),
             e(f("peer_err")),
             f("speed_ratio"),
+            f("sparse_speed_ratio"),
             row["ours_steps"],
             row["ours_rejected"],
             row["ours_restarts"],
             row["ours_rhs"],
+            row["ours_sparse_rhs"],
             row["peer_steps"],
             row["peer_rejected"],
             row["peer_rhs"],
         );
     }
-    s += "\nWhere the time goes: every accepted step of ours also builds DOP853's dense output (3 more right-hand sides and the interpolant's coefficients, which `Solution::state_at` needs anywhere), and each velocity zero costs retaken steps (the event retakes) so that no step straddles the jump of the friction; on the paper's case that buys its accuracy, on the smooth case it is pure overhead. The peer builds no dense output with sparse output.\n";
+    s += "\nWhere the time goes: with dense output every accepted step builds DOP853's interpolant (3 more right-hand sides and its coefficients); `dense_output(false)` builds it only where a zero of `v` may lie. Each velocity zero of a law with friction costs retaken steps (the event retakes) so that no step straddles the jump of the friction, which buys the paper's case its accuracy; a law without friction (the smooth case, β = 0) has no jump and no retakes. What is left on the smooth case beside the right-hand sides (compare the counts) is per-step work outside them (error norm, zero-search test, the piece stored for `state_at`), not timed apart here.\n";
     let _ = writeln!(
         s,
         "\n## 4. The ansatz\n\neq. (40) with its closed-form memory: {:.0} ns per `eval`, {:.0} ns per `eval_grad` (9 parameters).",

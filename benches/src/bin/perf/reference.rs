@@ -41,18 +41,26 @@ pub(crate) fn reference_rows(reps: usize) -> Result<Vec<Value>, String> {
             .final_state()
             .x;
         for tol in [1e-6, 1e-9, 1e-12] {
-            let ours = Dop853::new(tol, tol).map_err(|e| e.to_string())?;
-            let mut t_ours = Vec::new();
-            let mut x_ours = f64::NAN;
-            let mut st_ours = None;
-            for _ in 0..reps {
-                let t = Instant::now();
-                let s = ours.solve(black_box(&problem)).map_err(|e| e.to_string())?;
-                t_ours.push(t.elapsed().as_secs_f64());
-                x_ours = s.final_state().x;
-                st_ours = Some(*s.stats());
+            // Ours with dense output (the default) and without (like the peer's sparse output).
+            let mut ours_runs = Vec::new();
+            for dense in [true, false] {
+                let ours = Dop853::new(tol, tol)
+                    .map_err(|e| e.to_string())?
+                    .dense_output(dense);
+                let mut times = Vec::new();
+                let mut x = f64::NAN;
+                let mut stats = None;
+                for _ in 0..reps {
+                    let t = Instant::now();
+                    let s = ours.solve(black_box(&problem)).map_err(|e| e.to_string())?;
+                    times.push(t.elapsed().as_secs_f64());
+                    x = s.final_state().x;
+                    stats = Some(*s.stats());
+                }
+                ours_runs.push((median(times), x, stats.ok_or("no repetition")?));
             }
-            let st_ours = st_ours.ok_or("no repetition")?;
+            let (a, x_ours, st_ours) = ours_runs[0];
+            let (a_sparse, x_sparse, st_sparse) = ours_runs[1];
             let mut t_peer = Vec::new();
             let mut x_peer = f64::NAN;
             let mut steps_peer = 0;
@@ -85,10 +93,12 @@ pub(crate) fn reference_rows(reps: usize) -> Result<Vec<Value>, String> {
                 rhs_peer = st.num_eval;
                 x_peer = s.y_out().last().map_or(f64::NAN, |y| y[0]);
             }
-            let (a, b) = (median(t_ours), median(t_peer));
+            let b = median(t_peer);
             rows.push(json!({
                 "case": label, "tol": tol,
                 "ours_ms": a * 1e3, "ours_err": (x_ours - truth).abs(),
+                "ours_sparse_ms": a_sparse * 1e3, "ours_sparse_err": (x_sparse - truth).abs(),
+                "ours_sparse_rhs": st_sparse.rhs_evals, "sparse_speed_ratio": b / a_sparse,
                 "peer_ms": b * 1e3, "peer_err": (x_peer - truth).abs(),
                 "peer_steps": steps_peer, "peer_rejected": rejected_peer, "peer_rhs": rhs_peer,
                 "ours_steps": st_ours.accepted, "ours_rejected": st_ours.rejected,
