@@ -57,6 +57,7 @@ fn response_writes_the_curve_as_json() {
         "periodic",
         "stable",
         "multipliers",
+        "monodromy",
         "oham_error",
         "branch",
         "turning_point",

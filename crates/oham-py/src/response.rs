@@ -115,7 +115,9 @@ impl Harmonic {
 /// shooting state: its max error against the shooting solution, the reference-free estimate,
 /// how far its end misses its start; NaN where it was not fitted — a curve without
 /// ``oham=True``); ``notes`` (a list: what the transient settled into where no period-``T``
-/// state was found, or why a point's OHAM fit failed, else None); ``complete``.
+/// state was found, or why a point's OHAM fit failed, else None); ``monodromy`` (a list: how
+/// each point's multipliers were computed, ``"variational"`` or ``"finite-difference"``, None
+/// where no periodic state was found); ``complete``.
 /// ``to_dict()`` is the CLI's JSON (``oham response CONFIG --omega FROM:TO:N --out``) key for
 /// key and bit for bit.
 #[pyclass(frozen, module = "oham")]
@@ -222,6 +224,13 @@ impl Response {
     #[getter]
     fn notes(&self) -> Vec<Option<String>> {
         self.report.points.iter().map(|p| p.note.clone()).collect()
+    }
+    /// Per point: how the multipliers' monodromy matrix was computed (``"variational"``:
+    /// variational equations with saltation matrices; ``"finite-difference"`` where those are
+    /// not defined), None where no period-``T`` state was found.
+    #[getter]
+    fn monodromy(&self) -> Vec<Option<&'static str>> {
+        self.report.points.iter().map(|p| p.monodromy).collect()
     }
     /// The curve as the CLI's JSON (``points``, ``complete``).
     fn to_dict(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {

@@ -58,11 +58,15 @@ def test_the_file_model_equals_the_cli(curve, curve_cli):
     want = np.array([[complex(re, im) for re, im in p["multipliers"]] for p in points])
     assert curve.multipliers.tobytes() == want.tobytes()
     assert curve.notes == [p["note"] for p in points]
+    assert curve.monodromy == [p["monodromy"] for p in points]
+    # Through stick and slip every matrix comes from the variational equations.
+    assert set(curve.monodromy) == {"variational"}
+    assert {p["monodromy_note"] for p in points} == {None}
     assert curve.complete is curve_cli["complete"]
     assert set(curve_cli["points"][0]) == {
         "omega", "amplitude", "phase", "stuck_fraction", "peak_force", "periodic", "stable",
-        "multipliers", "oham_error", "oham_error_estimate", "oham_periodicity", "branch",
-        "turning_point", "note",
+        "multipliers", "monodromy", "monodromy_note", "oham_error", "oham_error_estimate",
+        "oham_periodicity", "branch", "turning_point", "note",
     }
     assert repr(curve).startswith(f"Response(omega=array(<{len(points)} points on [0.4, ")
 

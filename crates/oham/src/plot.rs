@@ -356,6 +356,8 @@ mod tests {
             periodic: true,
             stable,
             multipliers: Vec::new(),
+            monodromy: None,
+            monodromy_note: None,
             oham_error: None,
             oham_error_estimate: None,
             oham_periodicity: None,

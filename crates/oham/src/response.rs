@@ -6,7 +6,8 @@ use serde::Serialize;
 use crate::config::Config;
 use crate::error::Error;
 use oham_forced::{
-    ContinuationSettings, ForcedSystem, Response, ShootSettings, continue_response, settle, shoot,
+    ContinuationSettings, ForcedError, ForcedSystem, MonodromyMethod, Response, ShootSettings,
+    continue_response, settle, shoot,
 };
 use oham_model::State;
 
@@ -34,6 +35,13 @@ pub struct ResponsePoint {
     pub stable: bool,
     /// The Floquet multipliers `[re, im]`, by modulus descending.
     pub multipliers: Vec<[f64; 2]>,
+    /// How their monodromy matrix was computed: `"variational"` (variational equations with
+    /// saltation matrices along one period, docs/forced.md) or `"finite-difference"` (where
+    /// the variational matrix is not defined: `monodromy_note` says why); `null` where no
+    /// period-`T` state was found.
+    pub monodromy: Option<&'static str>,
+    /// Why the variational matrix was not used at this point, else `null`.
+    pub monodromy_note: Option<String>,
     /// OHAM's error against the shooting solution over one steady period,
     /// `max |x̄ − x_shoot|` ([`steady_oham`]), for a single frequency with a periodic steady
     /// state (`--omega W:W:1`); `null` on a curve and where no period-`T` state was found.
@@ -85,12 +93,17 @@ fn system(cfg: &Config) -> Result<ForcedSystem, Error> {
     }
 }
 
+/// How a periodic point's multipliers were computed: the monodromy method's name and, where
+/// the variational matrix was not used, why.
+type HowComputed<'a> = Option<(MonodromyMethod, Option<&'a ForcedError>)>;
+
 fn point(
     sys: &ForcedSystem,
     omega: f64,
     state: State,
     multipliers: &[oham_forced::Multiplier],
     stable: bool,
+    monodromy: HowComputed<'_>,
 ) -> Result<ResponsePoint, Error> {
     let m = sys.measures(omega, state)?;
     Ok(ResponsePoint {
@@ -102,6 +115,11 @@ fn point(
         periodic: true,
         stable,
         multipliers: multipliers.iter().map(|l| [l.re, l.im]).collect(),
+        monodromy: monodromy.map(|(m, _)| match m {
+            MonodromyMethod::Variational => "variational",
+            MonodromyMethod::FiniteDifference => "finite-difference",
+        }),
+        monodromy_note: monodromy.and_then(|(_, f)| f.map(ToString::to_string)),
         oham_error: None,
         oham_error_estimate: None,
         oham_periodicity: None,
@@ -146,7 +164,8 @@ pub fn response(
     if from == to || n == 1 {
         let pt = match steady_from(&sys, from, tr) {
             Steady::Periodic(sh) => {
-                let mut p = point(&sys, from, sh.state, &sh.multipliers, sh.stable)?;
+                let how = Some((sh.method, sh.fallback.as_ref()));
+                let mut p = point(&sys, from, sh.state, &sh.multipliers, sh.stable, how)?;
                 let oham = steady_oham(cfg, &sys, from, sh.state)?;
                 p.oham_error = Some(oham.error);
                 p.oham_error_estimate = Some(oham.estimate);
@@ -154,7 +173,7 @@ pub fn response(
                 p
             }
             Steady::Not { state, note } => {
-                let mut p = point(&sys, from, state, &[], false)?;
+                let mut p = point(&sys, from, state, &[], false, None)?;
                 p.periodic = false;
                 p.note = Some(note);
                 p
@@ -175,7 +194,8 @@ pub fn response(
         .iter()
         .enumerate()
         .map(|(i, c)| {
-            let mut p = point(&sys, c.omega, c.state, &c.multipliers, c.stable)?;
+            let how = Some((c.method, c.fallback.as_ref()));
+            let mut p = point(&sys, c.omega, c.state, &c.multipliers, c.stable, how)?;
             p.branch = c.branch;
             p.turning_point = c.turning_point;
             if oham_curve {
@@ -384,6 +404,12 @@ mod tests {
         let one = response(&cfg, 0.5, 0.5, 1, false, &mut |_, _| {}).unwrap();
         let p = &one.points[0];
         assert!(p.periodic && p.stable && p.note.is_none());
+        // Sticking every cycle, the multipliers come from the variational equations with
+        // their saltation matrices (no fallback to finite differences).
+        assert_eq!(
+            (p.monodromy, p.monodromy_note.as_deref()),
+            (Some("variational"), None)
+        );
         assert!(p.stuck_fraction > 0.0 && p.stuck_fraction < 1.0, "{p:?}");
         assert!((0.0..2.0 * std::f64::consts::PI).contains(&p.phase));
         // OHAM over the steady period (sticking every cycle) against the shooting solution:

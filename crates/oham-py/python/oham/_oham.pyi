@@ -348,6 +348,9 @@ class Response:
     @property
     def notes(self) -> list[Optional[str]]: ...
     @property
+    def monodromy(self) -> list[Optional[str]]:
+        """How each point's multipliers were computed: "variational" or "finite-difference"."""
+    @property
     def complete(self) -> bool: ...
     def to_dict(self) -> dict[str, Any]:
         """The CLI's JSON (``oham response CONFIG --omega FROM:TO:N --out``)."""
