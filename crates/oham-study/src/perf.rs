@@ -220,6 +220,32 @@ pub fn markdown(r: &Value) -> String {
             e(row["max_error"].as_f64().unwrap_or(f64::NAN)),
         );
     }
+    if let Some(rows) = r["nist"].as_array() {
+        s += "\n## 6. The local solvers on NIST's certified problems\n\nNIST StRD Misra1a (2 parameters) and Thurber (7), from NIST's two starts each (`oham_testkit::nist`, the problems `oham-optim/tests/nist.rs` checks to the certified values): the project's trust-region and Levenberg–Marquardt solvers (`least_squares`, `max_iters = 1000`, default tolerances) against the `levenberg-marquardt` crate (MINPACK's `lmder` port, default tolerances) on the same residuals and analytic Jacobian; median time per solve of the repetitions; SSE error relative to the certified sum of squares.\n\n| problem | start | solver | time | SSE rel. error | converged (own criterion) | iterations | residual / Jacobian evaluations |\n|:--|--:|:--|--:|--:|:--|--:|:--|\n";
+        for row in rows {
+            let evals = match row["jacobian_evals"].as_u64() {
+                Some(j) => format!("{} / {j}", row["residual_evals"]),
+                None => format!("{} (residuals)", row["residual_evals"]),
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {:.1} µs | {} | {} | {} | {evals} |",
+                row["problem"].as_str().unwrap_or("?"),
+                row["start"],
+                row["solver"].as_str().unwrap_or("?"),
+                row["seconds"].as_f64().unwrap_or(f64::NAN) * 1e6,
+                e(row["sse_rel_error"].as_f64().unwrap_or(f64::NAN)),
+                if row["converged"].as_bool() == Some(true) {
+                    "yes"
+                } else {
+                    "no"
+                },
+                row["iterations"]
+                    .as_u64()
+                    .map_or("—".into(), |i| i.to_string()),
+            );
+        }
+    }
     s
 }
 

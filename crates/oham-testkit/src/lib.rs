@@ -1,5 +1,8 @@
 //! # oham-testkit — reproducible property tests, and a soak run that explores
 //!
+//! (Also: [`nist`], NIST's certified regression problems for the solver tests and the
+//! performance report.)
+//!
 //! Every `proptest!` block in the workspace takes its configuration from [`config`]:
 //!
 //! ```ignore
@@ -31,6 +34,8 @@
 //! A malformed value is a test-setup error and panics with a message naming the variable (this
 //! crate is test support, not library code).
 #![warn(missing_docs)]
+
+pub mod nist;
 
 use proptest::test_runner::{Config, RngSeed};
 use std::hash::{BuildHasher, RandomState};

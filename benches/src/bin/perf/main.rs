@@ -28,6 +28,8 @@
 //!    starts miss the tolerance): the reproduction's refined run (eq. (40), `J/L ≤ 1e-7`) and
 //!    the `oham` tool's defaults (the builder's grid, `J/L ≤ 1e-11`) on the paper's case: time,
 //!    pieces, fits and max error against DOP853 at 1e-12.
+//! 6. **NIST StRD** (Misra1a, Thurber, NIST's starts): our trust-region and LM against the
+//!    `levenberg-marquardt` crate on the same residuals and Jacobian, median time of `--reps`.
 //!
 //! Writes `DIR/perf.json` and `DIR/perf.md` (default `DIR = target/perf`); the committed copy is
 //! `docs/performance/`. Takes about a minute on 2 cores (the SciPy peer alone ~10–25 s).
@@ -59,8 +61,10 @@ use std::sync::Arc;
 use std::time::Instant;
 
 mod fits;
+mod nist;
 mod reference;
 use fits::*;
+use nist::*;
 use reference::*;
 
 /// The config of the speed target's job, `crates/oham/examples/step1_64.toml`.
@@ -172,6 +176,8 @@ fn run(args: &Args) -> Result<(), String> {
         args.reps
     );
     let refs = reference_rows(args.reps)?;
+    eprintln!("perf: the local solvers on NIST's problems …");
+    let nist = nist_rows(args.reps)?;
     let (eval_ns, grad_ns) = ansatz_ns()?;
     eprintln!("perf: refined mode with and without warm_accept …");
     let refine = refine_rows()?;
@@ -203,6 +209,7 @@ fn run(args: &Args) -> Result<(), String> {
         },
         "reproduce": {"seconds": repro_s, "timing_s": timing},
         "reference": refs,
+        "nist": nist,
         "ansatz_ns": {"eval": eval_ns, "eval_grad": grad_ns},
         "refine_warm_accept": refine,
     });
