@@ -34,7 +34,7 @@ pub(crate) use errors::estimable_errors;
 pub use errors::{NULL_WEIGHT, RANK_TOL};
 use errors::{Optimum, standard_errors};
 use nalgebra::{DMatrix, DVector};
-use oham_optim::{LocalSettings, least_squares};
+use oham_optim::{LocalSettings, Method, least_squares};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// One estimated parameter.
@@ -80,7 +80,10 @@ pub struct LawFit {
 /// Settings of a law fit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FitSettings {
-    /// Levenberg–Marquardt settings of the final run (`max_iters` its limit).
+    /// The local solver's settings (`max_iters` the limit of the final run; default the
+    /// trust-region method with Moré's scaling, `Method::TrustRegion`: on `data/mr-rig` it
+    /// reaches Gamota–Filisko's lower minimum and converges Bouc–Wen where the
+    /// Levenberg–Marquardt default ran to the cap, docs/identify.md).
     pub lm: LocalSettings,
     /// Iterations every start runs before the best one continues (default 2), for laws with
     /// up to three nonlinear parameters.
@@ -98,6 +101,7 @@ impl Default for FitSettings {
             xtol: 1e-10,
             gtol: 1e-10,
             geodesic: false,
+            method: Method::TrustRegion,
             ..LocalSettings::default()
         };
         FitSettings {
