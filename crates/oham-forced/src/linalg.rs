@@ -2,29 +2,9 @@
 
 /// Solve `A x = b` by Gaussian elimination with partial pivoting; `None` if a pivot is zero
 /// or not finite.
-pub(crate) fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
-    for col in 0..N {
-        let piv = (col..N).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if a[piv][col] == 0.0 || !a[piv][col].is_finite() {
-            return None;
-        }
-        a.swap(col, piv);
-        b.swap(col, piv);
-        let pivot_row = a[col];
-        for r in col + 1..N {
-            let m = a[r][col] / pivot_row[col];
-            for (ark, ack) in a[r].iter_mut().zip(pivot_row).skip(col) {
-                *ark -= m * ack;
-            }
-            b[r] -= m * b[col];
-        }
-    }
-    let mut x = [0.0; N];
-    for r in (0..N).rev() {
-        let s: f64 = (r + 1..N).map(|k| a[r][k] * x[k]).sum();
-        x[r] = (b[r] - s) / a[r][r];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
+pub(crate) fn solve<const N: usize>(a: [[f64; N]; N], b: [f64; N]) -> Option<[f64; N]> {
+    // One right-hand side of [`solve_columns`]: the same operations in the same order.
+    solve_columns(a, b.map(|v| [v])).map(|x| x.map(|[v]| v))
 }
 
 /// Solve `A X = B` for `R` right-hand sides at once by Gaussian elimination with partial

@@ -3,34 +3,15 @@
 
 use super::*;
 
-/// The paper's step-1 problem wrapped for the `levenberg-marquardt` crate.
-pub(crate) struct RustCv<'p, 'a> {
-    inner: &'p SegmentProblem<'a>,
-    u: DVector<f64>,
-}
-
-impl LeastSquaresProblem<f64, Dyn, Dyn> for RustCv<'_, '_> {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, Dyn>;
-    type ParameterStorage = Owned<f64, Dyn>;
-    fn set_params(&mut self, x: &DVector<f64>) {
-        self.u.copy_from(x);
+/// The paper's step-1 problem as the `levenberg-marquardt` crate sees it ([`Minpack`]).
+impl ForMinpack for &SegmentProblem<'_> {
+    fn residuals_at(&self, u: &DVector<f64>) -> Option<DVector<f64>> {
+        let mut r = DVector::zeros(self.n_residuals());
+        self.residuals(u.as_slice(), r.as_mut_slice()).then_some(r)
     }
-    fn params(&self) -> DVector<f64> {
-        self.u.clone()
-    }
-    fn residuals(&self) -> Option<DVector<f64>> {
-        let mut r = DVector::zeros(self.inner.n_residuals());
-        self.inner
-            .residuals(self.u.as_slice(), r.as_mut_slice())
-            .then_some(r)
-    }
-    fn jacobian(&self) -> Option<DMatrix<f64>> {
-        let (m, n) = (self.inner.n_residuals(), self.inner.n_params());
-        let mut j = DMatrix::zeros(m, n);
-        self.inner
-            .jacobian(self.u.as_slice(), j.as_mut_slice())
-            .then_some(j)
+    fn jacobian_at(&self, u: &DVector<f64>) -> Option<DMatrix<f64>> {
+        let mut j = DMatrix::zeros(self.n_residuals(), self.n_params());
+        self.jacobian(u.as_slice(), j.as_mut_slice()).then_some(j)
     }
 }
 
@@ -301,7 +282,7 @@ pub(crate) fn fit_rows(case: &Case) -> Result<FitRows, String> {
         "normal equations, backtracking (Armijo 1e-4)",
     ));
     let (sec, out) = time_it(|i| {
-        let p = RustCv {
+        let p = Minpack {
             inner: &problem,
             u: DVector::from_vec(internal[i].clone()),
         };

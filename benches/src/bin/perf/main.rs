@@ -67,6 +67,39 @@ use fits::*;
 use nist::*;
 use reference::*;
 
+/// A problem's residuals and Jacobian at `u`, for the `levenberg-marquardt` crate.
+pub(crate) trait ForMinpack {
+    /// The residual vector (`None` where the problem refuses `u`).
+    fn residuals_at(&self, u: &DVector<f64>) -> Option<DVector<f64>>;
+    /// The Jacobian (`None` where the problem refuses `u`).
+    fn jacobian_at(&self, u: &DVector<f64>) -> Option<DMatrix<f64>>;
+}
+
+/// A [`ForMinpack`] problem at the point `u`, as the `levenberg-marquardt` crate's
+/// `LeastSquaresProblem` (the same residual and Jacobian our solvers are given).
+pub(crate) struct Minpack<P> {
+    pub(crate) inner: P,
+    pub(crate) u: DVector<f64>,
+}
+
+impl<P: ForMinpack> LeastSquaresProblem<f64, Dyn, Dyn> for Minpack<P> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.u.copy_from(x);
+    }
+    fn params(&self) -> DVector<f64> {
+        self.u.clone()
+    }
+    fn residuals(&self) -> Option<DVector<f64>> {
+        self.inner.residuals_at(&self.u)
+    }
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        self.inner.jacobian_at(&self.u)
+    }
+}
+
 /// The config of the speed target's job, `crates/oham/examples/step1_64.toml`.
 fn step1_config() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../crates/oham/examples/step1_64.toml")

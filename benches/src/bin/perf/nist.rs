@@ -8,28 +8,14 @@ use argmin::core::{Jacobian as _, Operator as _};
 use oham_optim::least_squares;
 use oham_testkit::nist::{ALL, Regression};
 
-/// A NIST regression wrapped for the `levenberg-marquardt` crate (residual and Jacobian are
-/// the very functions our solvers call).
-struct Minpack {
-    reg: Regression<'static>,
-    u: DVector<f64>,
-}
-
-impl LeastSquaresProblem<f64, Dyn, Dyn> for Minpack {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, Dyn>;
-    type ParameterStorage = Owned<f64, Dyn>;
-    fn set_params(&mut self, x: &DVector<f64>) {
-        self.u.copy_from(x);
+/// A NIST regression as the `levenberg-marquardt` crate sees it ([`Minpack`]): the very
+/// residual and Jacobian our solvers call.
+impl ForMinpack for Regression<'static> {
+    fn residuals_at(&self, u: &DVector<f64>) -> Option<DVector<f64>> {
+        self.apply(u).ok()
     }
-    fn params(&self) -> DVector<f64> {
-        self.u.clone()
-    }
-    fn residuals(&self) -> Option<DVector<f64>> {
-        self.reg.apply(&self.u).ok()
-    }
-    fn jacobian(&self) -> Option<DMatrix<f64>> {
-        self.reg.jacobian(&self.u).ok()
+    fn jacobian_at(&self, u: &DVector<f64>) -> Option<DMatrix<f64>> {
+        self.jacobian(u).ok()
     }
 }
 
@@ -70,7 +56,7 @@ pub(crate) fn nist_rows(reps: usize) -> Result<Vec<Value>, String> {
             }
             let (s, (p, report)) = timed(reps, || {
                 RustCvLm::new().minimize(Minpack {
-                    reg: c.problem,
+                    inner: c.problem,
                     u: DVector::from_column_slice(start),
                 })
             })?;
