@@ -137,8 +137,8 @@ fn point(
 /// OHAM over one steady period ([`steady_oham`]) fills `oham_error`, its estimate and the
 /// periodicity defect at a single frequency always, and along a curve where `oham_curve` is
 /// set (every periodic point; 0.4–2 s each, docs/forced.md): `progress` then counts the
-/// continuation's points and again the fits. A point whose fit fails keeps `null`s and says
-/// why in its `note`; the curve goes on.
+/// continuation's points and again the fits. A point whose fit fails (at a single frequency
+/// too) keeps `null`s and says why in its `note`; the steady state and the curve stand.
 ///
 /// # Errors
 /// [`Error::Invalid`] without a harmonic `[forcing]` table or for a bad range;
@@ -166,10 +166,7 @@ pub fn response(
             Steady::Periodic(sh) => {
                 let how = Some((sh.method, sh.fallback.as_ref()));
                 let mut p = point(&sys, from, sh.state, &sh.multipliers, sh.stable, how)?;
-                let oham = steady_oham(cfg, &sys, from, sh.state)?;
-                p.oham_error = Some(oham.error);
-                p.oham_error_estimate = Some(oham.estimate);
-                p.oham_periodicity = Some(oham.periodicity);
+                with_oham(&mut p, steady_oham(cfg, &sys, from, sh.state));
                 p
             }
             Steady::Not { state, note } => {
@@ -199,14 +196,7 @@ pub fn response(
             p.branch = c.branch;
             p.turning_point = c.turning_point;
             if oham_curve {
-                match steady_oham(cfg, &sys, c.omega, c.state) {
-                    Ok(oham) => {
-                        p.oham_error = Some(oham.error);
-                        p.oham_error_estimate = Some(oham.estimate);
-                        p.oham_periodicity = Some(oham.periodicity);
-                    }
-                    Err(e) => p.note = Some(format!("OHAM over the period: {e}")),
-                }
+                with_oham(&mut p, steady_oham(cfg, &sys, c.omega, c.state));
                 progress(i + 1, total);
             }
             Ok(p)
@@ -216,6 +206,19 @@ pub fn response(
         points,
         complete: curve.complete,
     })
+}
+
+/// A point's OHAM fields from its steady fit; a fit that fails leaves them `null` and says why
+/// in the point's note (at a single frequency as on a curve: the steady state stands).
+fn with_oham(p: &mut ResponsePoint, fit: Result<SteadyOham, Error>) {
+    match fit {
+        Ok(oham) => {
+            p.oham_error = Some(oham.error);
+            p.oham_error_estimate = Some(oham.estimate);
+            p.oham_periodicity = Some(oham.periodicity);
+        }
+        Err(e) => p.note = Some(format!("OHAM over the period: {e}")),
+    }
 }
 
 /// Refined OHAM over one steady period, compared with the shooting solution.
@@ -479,6 +482,29 @@ mod tests {
             assert!(e <= 1e-4, "Ω = {}: OHAM's periodic error {e:e}", b.omega);
             assert!(b.oham_periodicity.is_some_and(|d| d <= 1e-4));
         }
+    }
+
+    /// A steady state whose OHAM fit cannot meet the tolerance (Herschel–Bulkley with
+    /// `m = 2`: `|v|^{1/2}` has no bounded slope at the reversals, and the default
+    /// `J/L ≤ 1e-11` is out of reach there) is still reported, with the fit's failure in its
+    /// note and `null` OHAM fields, as on a curve.
+    #[test]
+    fn a_failed_steady_fit_leaves_the_steady_state_and_says_why() {
+        let text = CFG.replace(
+            "[model]\n",
+            "[model]\nlaw = \"herschel-bulkley\"\nconsistency = 0.1\nflow_index = 2.0\n",
+        );
+        let cfg = Config::from_toml(&text, "t").unwrap();
+        let p = &response(&cfg, 0.8, 0.8, 1, false, &mut |_, _| {})
+            .unwrap()
+            .points[0];
+        assert!(p.periodic, "{p:?}");
+        // No variational matrix for m > 1: the multipliers say where they came from.
+        assert_eq!(p.monodromy, Some("finite-difference"));
+        assert!(p.monodromy_note.is_some());
+        assert!(p.oham_error.is_none() && p.oham_error_estimate.is_none());
+        let note = p.note.as_deref().unwrap_or("");
+        assert!(note.starts_with("OHAM over the period: "), "{note}");
     }
 
     /// The loop is one steady period: it closes to shooting's tolerance, its amplitude is the
