@@ -95,17 +95,19 @@ pub trait DamperLaw: Send + Sync {
         None
     }
 
+    /// Whether the law has no friction (`φ ≡ 0`): its field is then the same in both slip
+    /// directions, so `v = 0` is no switch. Default: a [`DamperLaw::structure`] without
+    /// friction powers (a law without a structure is not known to be frictionless: `false`).
+    fn is_frictionless(&self) -> bool {
+        self.structure()
+            .is_some_and(|s| s.friction_powers.is_empty())
+    }
+
     /// Whether the law is conservative: no memory force (`c = 0`), no viscous term (`c0 = 0`)
-    /// and no friction (`φ ≡ 0`). The free motion then keeps its energy `m_e v²/2 + G(x)`
-    /// and, where it stays bounded, is periodic ([`crate::system::period`]). Default: `c = 0`,
-    /// `c0 = 0` and a [`DamperLaw::structure`] without friction powers (a law without a
-    /// structure is not known to be conservative: `false`).
+    /// and no friction ([`DamperLaw::is_frictionless`]). The free motion then keeps its energy
+    /// `m_e v²/2 + G(x)` and, where it stays bounded, is periodic ([`crate::system::period`]).
     fn is_conservative(&self) -> bool {
-        self.c() == 0.0
-            && self.viscous() == 0.0
-            && self
-                .structure()
-                .is_some_and(|s| s.friction_powers.is_empty())
+        self.c() == 0.0 && self.viscous() == 0.0 && self.is_frictionless()
     }
 
     /// `Some((k1, k3))` if the restoring force is exactly the cubic (Duffing) spring
@@ -253,6 +255,7 @@ macro_rules! forward_law {
             fn yield_force(&self) -> f64 { (**self).yield_force() }
             fn frequency_guess(&self, x: f64, v: f64) -> f64 { (**self).frequency_guess(x, v) }
             fn structure(&self) -> Option<LawStructure> { (**self).structure() }
+            fn is_frictionless(&self) -> bool { (**self).is_frictionless() }
             fn is_conservative(&self) -> bool { (**self).is_conservative() }
             fn cubic_spring(&self) -> Option<(f64, f64)> { (**self).cubic_spring() }
             fn holding_force(&self, x: f64, y: f64) -> f64 { (**self).holding_force(x, y) }

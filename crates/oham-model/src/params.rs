@@ -475,10 +475,15 @@ impl DamperLaw for Params {
     fn yield_force(&self) -> f64 {
         self.beta
     }
-    /// `c = 0`, `c0 = 0`, `β = 0` and no Herschel–Bulkley branch: eq. (29) is then the free
-    /// Duffing oscillator `m_e x'' + x + αx³ + f0 = 0`.
+    /// `β = 0` and no Herschel–Bulkley branch (what [`DamperLaw::structure`] says, without
+    /// building it).
+    fn is_frictionless(&self) -> bool {
+        self.beta == 0.0 && self.consistency == 0.0
+    }
+    /// `c = 0`, `c0 = 0` and no friction: eq. (29) is then the free Duffing oscillator
+    /// `m_e x'' + x + αx³ + f0 = 0`.
     fn is_conservative(&self) -> bool {
-        self.c == 0.0 && self.c0 == 0.0 && self.beta == 0.0 && self.consistency == 0.0
+        self.c == 0.0 && self.c0 == 0.0 && self.is_frictionless()
     }
     /// `(1, α)` without an offset (`f0 = 0`).
     fn cubic_spring(&self) -> Option<(f64, f64)> {

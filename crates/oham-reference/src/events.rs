@@ -302,7 +302,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         Control::Fixed { .. } => true,
         Control::Adaptive(a) => a.dense_output,
     };
-    let mode_free = mode_free(p);
+    let mode_free = p.is_frictionless();
 
     while t < t_end {
         iterations += 1;
@@ -384,15 +384,11 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         }
         stats.accepted += 1;
         let s = mode.sign();
-        // A zero of v needs s·v ≤ 0 somewhere; the stages' x-slopes are the velocities at the
-        // stages (x' = v), so a step whose stages and end all keep s·v > 0 is taken to hold
-        // none (dense output off only: with it on, the interpolant is searched as well).
-        let may_cross = s * out.y[1] <= 0.0 || out.k[1..12].iter().any(|k| s * k[0] <= 0.0);
+        // Without dense output only the steps that may hold a zero of v are searched.
+        let searched = dense_output || may_hold_zero(s, out.y[1], &out.k);
         let dense = match out.dense.take() {
             Some(d) => d,
-            None if dense_output || may_cross => {
-                stepper.dense(p, mode, &y, &out, h_try, &mut stats)
-            }
+            None if searched => stepper.dense(p, mode, &y, &out, h_try, &mut stats),
             None => Dense::Hermite {
                 y0: y,
                 f0: f,
@@ -407,10 +403,12 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
             mode,
             dense,
         };
-        if mode_free && out.y[1] != 0.0 {
+        // What the step found: nothing, a zero of v (possibly at its very start), or a zero of
+        // the interpolant that the step solution itself does not reach.
+        let zero = if mode_free && out.y[1] != 0.0 {
             // The field does not depend on the slip direction (no friction): a zero of v is
-            // no switch, so the step is not retaken; a reversal is located on the interpolant
-            // and recorded, and the mode follows the sign of v.
+            // no switch, so the step is not retaken (it is accepted as it is); a reversal is
+            // located on the interpolant and recorded, and the mode follows the sign of v.
             let new_mode = if out.y[1] > 0.0 {
                 Mode::SlipPositive
             } else {
@@ -424,70 +422,54 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
                 y_ev[1] = 0.0;
                 trace.event(t_ev, EventKind::Reversal, &y_ev);
             }
-            trace.piece(seg);
-            t = t_target;
-            y = out.y;
-            f = out.f;
             mode = new_mode;
-            if matches!(control, Control::Fixed { .. }) {
-                grid_next += 1;
-            }
-            h = h_next;
-            continue;
-        }
-        if !dense_output && !may_cross {
-            trace.piece(seg);
-            t = t_target;
-            y = out.y;
-            f = out.f;
-            h = h_next;
-            continue;
-        }
-        // What the step found: nothing, a zero of v (possibly at its very start), or a zero of
-        // the interpolant that the step solution itself does not reach.
-        let zero = match find_zero(&seg, s, y[1], out.y[1]) {
-            None => Zero::None,
-            Some((theta, _, _)) if theta <= 0.0 || t + theta * h_try <= t => Zero::AtStart,
-            Some((theta, _, _)) if theta >= 1.0 => Zero::At(h_try, out.y, dense),
-            Some((theta, th_lo, th_hi)) => {
-                let (lo, hi) = (th_lo * h_try, th_hi * h_try);
-                let retake_in =
-                    |lo: f64, hi: f64, h_start: f64, lo_positive: bool, st: &mut Stats| {
-                        StepStart {
-                            stepper,
-                            p,
-                            mode,
-                            y: &y,
-                            f: &f,
-                            t,
-                        }
-                        .retake(lo, hi, h_start, lo_positive, st)
-                    };
-                let mut r = retake_in(lo, hi, theta * h_try, false, &mut stats);
-                if matches!(r, Retake::Beyond) && s * out.y[1] <= 0.0 {
-                    // The step's zero lies beyond the interpolant's bracket.
-                    r = retake_in(hi, h_try, hi, false, &mut stats);
-                }
-                if matches!(r, Retake::Before) {
-                    // The retaken step is already past v = 0 where the interpolant (of the
-                    // longer step, accurate only to the error level) still had s·v > 0: the
-                    // step's own zero lies before the bracket. Search from the step's start.
-                    r = retake_in(0.0, lo, 0.5 * lo, s * y[1] > 0.0, &mut stats);
-                }
-                match r {
-                    Retake::Found(h_ev, mut o) => {
-                        let d = o
-                            .dense
-                            .take()
-                            .unwrap_or_else(|| stepper.dense(p, mode, &y, &o, h_ev, &mut stats));
-                        Zero::At(h_ev, o.y, d)
+            Zero::None
+        } else if !searched {
+            Zero::None
+        } else {
+            match find_zero(&seg, s, y[1], out.y[1]) {
+                None => Zero::None,
+                Some((theta, _, _)) if theta <= 0.0 || t + theta * h_try <= t => Zero::AtStart,
+                Some((theta, _, _)) if theta >= 1.0 => Zero::At(h_try, out.y, dense),
+                Some((theta, th_lo, th_hi)) => {
+                    let (lo, hi) = (th_lo * h_try, th_hi * h_try);
+                    let retake_in =
+                        |lo: f64, hi: f64, h_start: f64, lo_positive: bool, st: &mut Stats| {
+                            StepStart {
+                                stepper,
+                                p,
+                                mode,
+                                y: &y,
+                                f: &f,
+                                t,
+                            }
+                            .retake(lo, hi, h_start, lo_positive, st)
+                        };
+                    let mut r = retake_in(lo, hi, theta * h_try, false, &mut stats);
+                    if matches!(r, Retake::Beyond) && s * out.y[1] <= 0.0 {
+                        // The step's zero lies beyond the interpolant's bracket.
+                        r = retake_in(hi, h_try, hi, false, &mut stats);
                     }
-                    // The interpolant dips through v = 0 but the (more accurate) step values
-                    // never do: |v| is below the error level there. No event.
-                    Retake::Beyond => Zero::None,
-                    // Every step from the start (at v = 0, just after an event) already ends
-                    // past v = 0: v leaves zero the wrong way at once.
-                    Retake::Before => Zero::AtStart,
+                    if matches!(r, Retake::Before) {
+                        // The retaken step is already past v = 0 where the interpolant (of the
+                        // longer step, accurate only to the error level) still had s·v > 0: the
+                        // step's own zero lies before the bracket. Search from the step's start.
+                        r = retake_in(0.0, lo, 0.5 * lo, s * y[1] > 0.0, &mut stats);
+                    }
+                    match r {
+                        Retake::Found(h_ev, mut o) => {
+                            let d = o.dense.take().unwrap_or_else(|| {
+                                stepper.dense(p, mode, &y, &o, h_ev, &mut stats)
+                            });
+                            Zero::At(h_ev, o.y, d)
+                        }
+                        // The interpolant dips through v = 0 but the (more accurate) step values
+                        // never do: |v| is below the error level there. No event.
+                        Retake::Beyond => Zero::None,
+                        // Every step from the start (at v = 0, just after an event) already ends
+                        // past v = 0: v leaves zero the wrong way at once.
+                        Retake::Before => Zero::AtStart,
+                    }
                 }
             }
         };
@@ -558,11 +540,11 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
     })
 }
 
-/// Whether the law's field is the same in both slip modes: no friction (`φ ≡ 0`, known from
-/// the law's [`oham_model::LawStructure`]; a law without a structure is not known to be).
-pub(crate) fn mode_free<L: DamperLaw + ?Sized>(p: &L) -> bool {
-    p.structure()
-        .is_some_and(|st| st.friction_powers.is_empty())
+/// Whether a step in the slip direction `s` may hold a zero of `v`: its end velocity or a
+/// stage velocity with `s·v ≤ 0` (the stages' `x`-slopes are the velocities at the stages,
+/// `x' = v`). Without dense output a step where all keep `s·v > 0` is taken to hold none.
+pub(crate) fn may_hold_zero<const N: usize>(s: f64, v_end: f64, k: &[[f64; N]; 13]) -> bool {
+    s * v_end <= 0.0 || k[1..12].iter().any(|kj| s * kj[0] <= 0.0)
 }
 
 /// Outcome of the zero search on an accepted step.

@@ -27,7 +27,7 @@ use oham_model::{DamperLaw, Forcing, Mode, State};
 
 use crate::dop853::{Dop853, dop853_dense, dop853_error, dop853_step};
 use crate::error::ReferenceError;
-use crate::events::{Trace, find_zero};
+use crate::events::{Trace, find_zero, may_hold_zero};
 use crate::problem::Problem;
 use crate::solution::{Dense, EventKind, Segment, Solution, Stats};
 
@@ -188,10 +188,10 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         }
         stats.accepted += 1;
         let s = mode.sign();
-        // As in the unforced driver: without dense output, only a step with a stage or end
-        // velocity at s·v ≤ 0 forms the interpolant and is searched for a zero of v.
-        let may_cross = s * st.z[1] <= 0.0 || st.k[1..12].iter().any(|k| s * k[0] <= 0.0);
-        let dense = if set.dense_output || may_cross {
+        // As in the unforced driver: without dense output only the steps that may hold a zero
+        // of v form the interpolant and are searched.
+        let searched = set.dense_output || may_hold_zero(s, st.z[1], &st.k);
+        let dense = if searched {
             cx.dense(mode, &z, &st, h_try, &mut stats)
         } else {
             Dense::Hermite {
@@ -207,7 +207,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
             mode,
             dense,
         };
-        let zero = if set.dense_output || may_cross {
+        let zero = if searched {
             find_zero(&seg, s, y[1], st.z[1])
         } else {
             None
