@@ -74,6 +74,16 @@ pub enum MonodromyMethod {
     FiniteDifference,
 }
 
+impl MonodromyMethod {
+    /// The name reports use: `"variational"`, `"finite-difference"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            MonodromyMethod::Variational => "variational",
+            MonodromyMethod::FiniteDifference => "finite-difference",
+        }
+    }
+}
+
 /// Stage count of the Gauss–Legendre collocation.
 const STAGES: usize = 4;
 /// `L h` per Gauss–Legendre step at most (`L ≥ ‖J‖∞`): one step per reference step unless

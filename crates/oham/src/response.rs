@@ -115,10 +115,7 @@ fn point(
         periodic: true,
         stable,
         multipliers: multipliers.iter().map(|l| [l.re, l.im]).collect(),
-        monodromy: monodromy.map(|(m, _)| match m {
-            MonodromyMethod::Variational => "variational",
-            MonodromyMethod::FiniteDifference => "finite-difference",
-        }),
+        monodromy: monodromy.map(|(m, _)| m.name()),
         monodromy_note: monodromy.and_then(|(_, f)| f.map(ToString::to_string)),
         oham_error: None,
         oham_error_estimate: None,
