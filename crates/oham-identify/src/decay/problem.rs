@@ -2,6 +2,7 @@
 
 use crate::data::Units;
 use crate::error::IdentifyError;
+use crate::fit::central_difference_column;
 use argmin::core::{Error as ArgminError, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
 use oham_model::{Case, Params};
@@ -149,14 +150,7 @@ impl DecayProblem<'_> {
                 }
                 continue;
             }
-            let mut up = u.to_vec();
-            let mut dn = u.to_vec();
-            up[c] += h;
-            dn[c] -= h;
-            let (rp, rm) = (self.residual(&up), self.residual(&dn));
-            for i in 0..n {
-                jac[(i, c)] = (rp[i] - rm[i]) / (2.0 * h);
-            }
+            central_difference_column(|w| self.residual(w), u, c, h, &mut jac);
         }
         jac
     }

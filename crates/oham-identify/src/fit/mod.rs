@@ -284,18 +284,29 @@ impl<'a> Projected<'a> {
         let n = u.len();
         let rows = self.m.scored();
         let mut jac = DMatrix::zeros(rows, n);
-        let h = 1e-6;
         for j in 0..n {
-            let mut up = u.to_vec();
-            let mut dn = up.clone();
-            up[j] += h;
-            dn[j] -= h;
-            let (rp, rm) = (self.residual(&up), self.residual(&dn));
-            for i in 0..rows {
-                jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
-            }
+            central_difference_column(|w| self.residual(w), u, j, 1e-6, &mut jac);
         }
         jac
+    }
+}
+
+/// Column `c` of the central-difference Jacobian of `residual` at `u` with step `h`:
+/// `(r(u + h e_c) − r(u − h e_c)) / 2h`, into `jac` (the residual has `jac`'s rows).
+pub(crate) fn central_difference_column(
+    residual: impl Fn(&[f64]) -> Vec<f64>,
+    u: &[f64],
+    c: usize,
+    h: f64,
+    jac: &mut DMatrix<f64>,
+) {
+    let mut up = u.to_vec();
+    let mut dn = u.to_vec();
+    up[c] += h;
+    dn[c] -= h;
+    let (rp, rm) = (residual(&up), residual(&dn));
+    for (i, (a, b)) in rp.iter().zip(&rm).enumerate() {
+        jac[(i, c)] = (a - b) / (2.0 * h);
     }
 }
 
