@@ -71,20 +71,15 @@ pub fn bounded_ls(
     }
 }
 
-/// A thin QR factorisation `A S = Q R` of column-scaled columns (`S` the unit-norm
-/// scaling), by classical Gram–Schmidt with a reorthogonalisation where the first pass lost
-/// more than half the norm (CGS2 with Kahan–Parlett's test: orthogonal to working precision,
-/// Giraud et al. 2005).
+/// The triangular factor `R` of column-scaled columns (`A S = Q R`, `S` the unit-norm
+/// scaling, `Q` orthonormal but not necessarily formed): what a linear solve and the standard
+/// errors need.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct ThinQr {
-    /// `Q`, column-major, `rows × n`.
-    pub(crate) q: Vec<f64>,
+pub(crate) struct Triangular {
     /// `R`, column-major, `n × n`, upper triangular.
     pub(crate) r: Vec<f64>,
     /// The scaling `S` (`1/‖a_j‖`, 1 for a zero column).
     pub(crate) scale: Vec<f64>,
-    /// Rows.
-    pub(crate) rows: usize,
     /// Columns.
     pub(crate) n: usize,
     /// The smallest `|r_jj|` (the columns have unit norm: below ~1e-10 they are dependent to
@@ -92,12 +87,7 @@ pub(crate) struct ThinQr {
     pub(crate) min_diag: f64,
 }
 
-impl ThinQr {
-    /// Column `j` of `Q`.
-    pub(crate) fn qcol(&self, j: usize) -> &[f64] {
-        &self.q[j * self.rows..(j + 1) * self.rows]
-    }
-
+impl Triangular {
     /// `r_ij`.
     pub(crate) fn r(&self, i: usize, j: usize) -> f64 {
         self.r[j * self.n + i]
@@ -130,15 +120,36 @@ impl ThinQr {
         }
         x
     }
+}
+
+/// A thin QR factorisation `A S = Q R` of column-scaled columns (`S` the unit-norm
+/// scaling), by classical Gram–Schmidt with a reorthogonalisation where the first pass lost
+/// more than half the norm (CGS2 with Kahan–Parlett's test: orthogonal to working precision,
+/// Giraud et al. 2005).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ThinQr {
+    /// `Q`, column-major, `rows × n`.
+    pub(crate) q: Vec<f64>,
+    /// Rows.
+    pub(crate) rows: usize,
+    /// `R` and `S`.
+    pub(crate) tri: Triangular,
+}
+
+impl ThinQr {
+    /// Column `j` of `Q`.
+    pub(crate) fn qcol(&self, j: usize) -> &[f64] {
+        &self.q[j * self.rows..(j + 1) * self.rows]
+    }
 
     /// `Qᵀ b`.
     pub(crate) fn qt(&self, b: &[f64]) -> Vec<f64> {
-        (0..self.n).map(|j| dot(self.qcol(j), b)).collect()
+        (0..self.tri.n).map(|j| dot(self.qcol(j), b)).collect()
     }
 
     /// `b − Q Qᵀ b` in place (the projection onto the orthogonal complement of the columns).
     pub(crate) fn project_out(&self, b: &mut [f64]) {
-        for j in 0..self.n {
+        for j in 0..self.tri.n {
             let qj = self.qcol(j);
             let c = dot(qj, b);
             for (bi, qi) in b.iter_mut().zip(qj) {
@@ -157,26 +168,42 @@ impl ThinQr {
     }
 }
 
+/// `aᵀb` with eight partial sums (lane `k` takes the indices `≡ k mod 8`), added pairwise at
+/// the end: a fixed order (deterministic on every machine and thread count), and a loop the
+/// compiler keeps in vector registers without shuffles.
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    // Four partial sums: vectorisable, and a fixed order (deterministic).
-    let (mut s0, mut s1, mut s2, mut s3) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let n = a.len().min(b.len());
-    let (ca, ra) = a[..n].split_at(n - n % 4);
-    let (cb, rb) = b[..n].split_at(ca.len());
-    for (x, y) in ca.chunks_exact(4).zip(cb.chunks_exact(4)) {
-        if let (&[x0, x1, x2, x3], &[y0, y1, y2, y3]) = (x, y) {
-            s0 += x0 * y0;
-            s1 += x1 * y1;
-            s2 += x2 * y2;
-            s3 += x3 * y3;
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut s = [0.0f64; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            s[k] += x[k] * y[k];
         }
     }
-    let mut t = (s0 + s1) + (s2 + s3);
-    for (x, y) in ra.iter().zip(rb) {
-        t += x * y;
+    for (k, (x, y)) in ra.iter().zip(rb).enumerate() {
+        s[k] += x * y;
     }
-    t
+    ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
+}
+
+/// `Σ g(x_i)` with the eight partial sums of [`dot`] (the same fixed order).
+#[inline]
+pub(crate) fn sum_map(x: &[f64], g: impl Fn(f64) -> f64) -> f64 {
+    let mut s = [0.0f64; 8];
+    let c = x.chunks_exact(8);
+    let rest = c.remainder();
+    for x in c {
+        for k in 0..8 {
+            s[k] += g(x[k]);
+        }
+    }
+    for (k, &v) in rest.iter().enumerate() {
+        s[k] += g(v);
+    }
+    ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
 }
 
 /// The thin QR of the columns `cols` (each a function `i ↦ a_j[i]` over `rows` samples),
@@ -226,17 +253,99 @@ pub(crate) fn thin_qr(cols: &[&[f64]]) -> ThinQr {
     }
     ThinQr {
         q,
-        r,
-        scale,
         rows,
-        n,
-        min_diag: if n == 0 { 1.0 } else { min_diag },
+        tri: Triangular {
+            r,
+            scale,
+            n,
+            min_diag: if n == 0 { 1.0 } else { min_diag },
+        },
     }
 }
 
 /// Below this `|r_jj|` (unit-norm columns) the columns count as dependent: the fast path of
 /// [`bounded_ls_qr`] is left for the rank-revealing one of [`bounded_ls`].
 pub(crate) const DEPENDENT: f64 = 1e-10;
+
+/// The largest Frobenius condition number `‖R‖_F ‖R⁻¹‖_F` (an upper bound of `κ₂` of the
+/// unit-norm columns) at which [`gram_triangular`] accepts the normal equations.
+pub(crate) const GRAM_KAPPA: f64 = 100.0;
+
+/// `R` of the unit-norm columns from their Gram matrix (`SAᵀAS = RᵀR`, Cholesky) and
+/// `c = Qᵀb = R⁻ᵀ S Aᵀ b`, `bᵀb` beside it — without forming `Q`: the residual evaluations of
+/// variable projection need only the solution, and the standard errors only `R`.
+///
+/// **Accuracy.** The Gram entries are dot products with four partial sums, each within
+/// `γ_N ‖a_i‖‖a_j‖` of the exact one (`γ_N ≈ N u`, `u = 2⁻⁵³`); the Cholesky factor of the
+/// perturbed matrix then gives a solution within about `κ₂² γ_N` (relative) of the exact
+/// least-squares one, where a QR gives `κ₂ γ_N` (Higham, *Accuracy and Stability*, §20.4).
+/// The normal equations are therefore accepted only where `κ_F = ‖R‖_F‖R⁻¹‖_F ≤`
+/// [`GRAM_KAPPA`] (`κ₂ ≤ κ_F`): at most 4 more digits lost than by QR — for 5 000 samples a
+/// worst-case relative error of `10⁴ · 5 000 · 1.1·10⁻¹⁶ ≈ 6·10⁻⁹`, far below any fitted
+/// parameter's standard error. `None` otherwise (a zero column, a failed pivot, a larger
+/// `κ_F`): then the caller takes the thin QR ([`thin_qr`]).
+pub(crate) fn gram_triangular(cols: &[&[f64]], b: &[f64]) -> Option<(Triangular, Vec<f64>, f64)> {
+    let n = cols.len();
+    let mut g = vec![0.0; n * n];
+    let mut scale = vec![0.0; n];
+    for j in 0..n {
+        for i in 0..=j {
+            g[j * n + i] = dot(cols[i], cols[j]);
+        }
+        let d = g[j * n + j];
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        scale[j] = 1.0 / d.sqrt();
+    }
+    // Cholesky of S G S, column by column: r_ij = (g_ij s_i s_j − Σ_{k<i} r_ki r_kj) / r_ii.
+    let mut r = vec![0.0; n * n];
+    let mut min_diag = f64::INFINITY;
+    for j in 0..n {
+        for i in 0..j {
+            let mut v = g[j * n + i] * scale[i] * scale[j];
+            for k in 0..i {
+                v -= r[i * n + k] * r[j * n + k];
+            }
+            r[j * n + i] = v / r[i * n + i];
+        }
+        let mut d = g[j * n + j] * scale[j] * scale[j];
+        for k in 0..j {
+            d -= r[j * n + k] * r[j * n + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        let rjj = d.sqrt();
+        min_diag = min_diag.min(rjj);
+        r[j * n + j] = rjj;
+    }
+    let tri = Triangular {
+        r,
+        scale,
+        n,
+        min_diag: if n == 0 { 1.0 } else { min_diag },
+    };
+    // ‖R⁻¹‖_F from the columns of R⁻¹ (back substitution on each unit vector).
+    let mut inv2 = 0.0;
+    for j in 0..n {
+        let mut e = vec![0.0; n];
+        e[j] = 1.0;
+        inv2 += tri.solve_r(&e).iter().map(|v| v * v).sum::<f64>();
+    }
+    let r2: f64 = tri.r.iter().map(|v| v * v).sum();
+    let kappa = (r2 * inv2).sqrt();
+    if kappa.is_nan() || kappa > GRAM_KAPPA {
+        return None;
+    }
+    let satb: Vec<f64> = cols
+        .iter()
+        .zip(&tri.scale)
+        .map(|(c, s)| s * dot(c, b))
+        .collect();
+    let c = tri.solve_rt(&satb);
+    Some((tri, c, dot(b, b)))
+}
 
 /// [`bounded_ls`] on columns already restricted to the scored rows, with the thin QR of the
 /// columns that are free at the solution (the passive set, in column order) for the
@@ -251,44 +360,91 @@ pub(crate) fn bounded_ls_qr(
     b: &[f64],
     nonneg: &[bool],
 ) -> (BoundedLs, Vec<usize>, Option<ThinQr>) {
-    let n = cols.len();
-    let all: Vec<usize> = (0..n).collect();
     let qr = thin_qr(cols);
-    if n == 0 || qr.min_diag <= DEPENDENT {
-        let s = bounded_ls(cols, b, 0..b.len(), nonneg);
-        let passive = (0..n).filter(|&j| !s.at_bound[j]).collect();
-        return (s, passive, None);
+    if cols.is_empty() || qr.tri.min_diag <= DEPENDENT {
+        return rank_revealing(cols, b, nonneg);
     }
     let c = qr.qt(b);
     let btb = dot(b, b);
+    let (s, passive) = on_factor(&qr.tri, &c, btb, nonneg);
+    if passive.len() == cols.len() {
+        return (s, passive, Some(qr));
+    }
+    let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
+    let q2 = thin_qr(&sub);
+    let q2 = (q2.tri.min_diag > DEPENDENT).then_some(q2);
+    (s, passive, q2)
+}
+
+/// [`bounded_ls_qr`] where only `R` is wanted (a residual evaluation, the standard errors of
+/// a law without nonlinear parameters): by the normal equations where they are well
+/// conditioned ([`gram_triangular`]), else by the thin QR.
+pub(crate) fn bounded_ls_r(
+    cols: &[&[f64]],
+    b: &[f64],
+    nonneg: &[bool],
+) -> (BoundedLs, Vec<usize>, Option<Triangular>) {
+    let Some((tri, c, btb)) = (!cols.is_empty())
+        .then(|| gram_triangular(cols, b))
+        .flatten()
+    else {
+        let (s, passive, qr) = bounded_ls_qr(cols, b, nonneg);
+        return (s, passive, qr.map(|q| q.tri));
+    };
+    let (s, passive) = on_factor(&tri, &c, btb, nonneg);
+    if passive.len() == cols.len() {
+        return (s, passive, Some(tri));
+    }
+    let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
+    let tri2 = gram_triangular(&sub, b).map(|(t, _, _)| t).or_else(|| {
+        let q = thin_qr(&sub);
+        (q.tri.min_diag > DEPENDENT).then_some(q.tri)
+    });
+    (s, passive, tri2)
+}
+
+/// The rank-revealing path for (nearly) dependent columns: [`bounded_ls`], no factor.
+fn rank_revealing<F>(
+    cols: &[&[f64]],
+    b: &[f64],
+    nonneg: &[bool],
+) -> (BoundedLs, Vec<usize>, Option<F>) {
+    let n = cols.len();
+    let s = bounded_ls(cols, b, 0..b.len(), nonneg);
+    let passive = (0..n).filter(|&j| !s.at_bound[j]).collect();
+    (s, passive, None)
+}
+
+/// The bounded solve on the reduced system `R x ≈ c` (`R` of the unit-norm columns, `c =
+/// Qᵀb`, `bᵀb` for the part of `b` outside the columns' range): the unconstrained solution
+/// where it is feasible, else Lawson–Hanson. Returns the solution and its passive columns.
+fn on_factor(tri: &Triangular, c: &[f64], btb: f64, nonneg: &[bool]) -> (BoundedLs, Vec<usize>) {
+    let n = tri.n;
     let outside = (btb - c.iter().map(|v| v * v).sum::<f64>()).max(0.0);
-    let x = qr.solve_r(&c);
+    let x = tri.solve_r(c);
     if x.iter().zip(nonneg).all(|(&v, &nn)| !nn || v > 0.0) {
-        let p = x.iter().zip(&qr.scale).map(|(v, s)| v * s).collect();
+        let p = x.iter().zip(&tri.scale).map(|(v, s)| v * s).collect();
         let s = BoundedLs {
             p,
             ssr: outside,
             at_bound: vec![false; n],
             converged: true,
         };
-        return (s, all, Some(qr));
+        return (s, (0..n).collect());
     }
-    let rr = DMatrix::from_fn(n, n, |i, j| qr.r(i, j));
-    let (x, converged) = nnls_small(&rr, &c, nonneg);
+    let rr = DMatrix::from_fn(n, n, |i, j| tri.r(i, j));
+    let (x, converged) = nnls_small(&rr, c, nonneg);
     let fit = &rr * DVector::from_column_slice(&x);
     let res: f64 = (0..n).map(|i| (fit[i] - c[i]).powi(2)).sum();
     let at_bound: Vec<bool> = (0..n).map(|j| nonneg[j] && x[j] == 0.0).collect();
+    let passive: Vec<usize> = (0..n).filter(|&j| !at_bound[j]).collect();
     let s = BoundedLs {
-        p: x.iter().zip(&qr.scale).map(|(v, s)| v * s).collect(),
+        p: x.iter().zip(&tri.scale).map(|(v, s)| v * s).collect(),
         ssr: res + outside,
-        at_bound: at_bound.clone(),
+        at_bound,
         converged,
     };
-    let passive: Vec<usize> = (0..n).filter(|&j| !at_bound[j]).collect();
-    let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
-    let q2 = thin_qr(&sub);
-    let q2 = (q2.min_diag > DEPENDENT).then_some(q2);
-    (s, passive, q2)
+    (s, passive)
 }
 
 /// Unconstrained least squares on the passive set `passive` (others zero), by QR of the
@@ -384,5 +540,63 @@ mod tests {
         assert!(s.at_bound[0] && !s.at_bound[1] && s.converged);
         let expect: f64 = b.iter().map(|v| (v + 0.5).powi(2)).sum();
         assert!((s.ssr - expect).abs() < 1e-12);
+    }
+
+    /// Columns of a rig-like record: `sgn v`, `v` and ones along a noisy sinusoid.
+    fn rig_columns(n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+        let v: Vec<f64> = (0..n)
+            .map(|i| (i as f64 * 0.013).sin() + 0.01 * ((i * 7919 % 101) as f64 - 50.0) / 50.0)
+            .collect();
+        let s: Vec<f64> = v.iter().map(|&x| if x >= 0.0 { 1.0 } else { -1.0 }).collect();
+        let one = vec![1.0; n];
+        let b: Vec<f64> = (0..n)
+            .map(|i| 300.0 * s[i] + 7.5 * v[i] - 0.2 + ((i * 104729 % 97) as f64 - 48.0) * 0.5)
+            .collect();
+        (s, v, one, b)
+    }
+
+    /// The normal equations' `R` and solution agree with the thin QR's within the bound of
+    /// [`gram_triangular`]: `κ² γ_N` with `γ_N = N u`.
+    #[test]
+    fn gram_factor_agrees_with_the_thin_qr_within_its_bound() {
+        let n = 4900;
+        let (s, v, one, b) = rig_columns(n);
+        let cols: [&[f64]; 3] = [&s, &v, &one];
+        let (tri, c, btb) = gram_triangular(&cols, &b).expect("well conditioned");
+        let qr = thin_qr(&cols);
+        let kappa = {
+            let r = DMatrix::from_fn(3, 3, |i, j| qr.tri.r(i, j));
+            let sv = r.svd(false, false).singular_values;
+            sv.max() / sv.min()
+        };
+        let bound = kappa * kappa * n as f64 * f64::EPSILON / 2.0;
+        for (x, y) in tri.r.iter().zip(&qr.tri.r) {
+            assert!((x - y).abs() <= bound, "R: {x} vs {y} (bound {bound:e})");
+        }
+        let (g, _, _) = bounded_ls_r(&cols, &b, &[true, true, false]);
+        let (h, _, _) = bounded_ls_qr(&cols, &b, &[true, true, false]);
+        for (x, y) in g.p.iter().zip(&h.p) {
+            assert!((x - y).abs() <= bound * y.abs().max(1.0), "p: {x} vs {y}");
+        }
+        assert!((btb - dot(&b, &b)).abs() <= f64::EPSILON * btb);
+        assert_eq!(c.len(), 3);
+    }
+
+    /// Nearly dependent columns (κ far above [`GRAM_KAPPA`]) are left to the thin QR, and the
+    /// solve that falls back gives the thin QR's answer bit for bit.
+    #[test]
+    fn ill_conditioned_columns_fall_back_to_the_thin_qr() {
+        let n = 500;
+        let (s, v, _, b) = rig_columns(n);
+        let w: Vec<f64> = v.iter().zip(&s).map(|(x, y)| x + 1e-4 * y).collect();
+        let cols: [&[f64]; 3] = [&s, &v, &w];
+        assert!(gram_triangular(&cols, &b).is_none());
+        let (g, pg, tg) = bounded_ls_r(&cols, &b, &[false; 3]);
+        let (h, ph, th) = bounded_ls_qr(&cols, &b, &[false; 3]);
+        assert_eq!((g, pg), (h, ph));
+        assert_eq!(tg, th.map(|q| q.tri));
+        // A zero column has no unit-norm scaling: also the QR's case.
+        let z = vec![0.0; n];
+        assert!(gram_triangular(&[&s, &z], &b).is_none());
     }
 }

@@ -1,6 +1,7 @@
 //! How well a fit matches its record, and how its search went: the numbers every law fit
 //! ([`crate::fit`]) and every free-decay fit ([`crate::decay`]) report, computed in one place.
 
+use crate::linear::{dot, sum_map};
 use serde::Serialize;
 
 /// The goodness of fit over the scored samples.
@@ -24,24 +25,38 @@ impl Scores {
     /// in a working unit whose SI value is `unit` (the criteria take SSR in SI:
     /// `SSR · unit · unit`); the NRMSE is `√(SSR/N) / scale`.
     pub fn of(resid: &[f64], data: &[f64], scale: f64, unit: f64, k: usize) -> Self {
+        Self::with_ssr(resid, data, scale, unit, k).0
+    }
+
+    /// [`Scores::of`] and the residual sum of squares `SSR` (working unit) beside it (the
+    /// sums with eight partial sums, [`crate::linear::dot`]; `SST` about the mean, two-pass
+    /// for accuracy).
+    pub(crate) fn with_ssr(
+        resid: &[f64],
+        data: &[f64],
+        scale: f64,
+        unit: f64,
+        k: usize,
+    ) -> (Self, f64) {
         let nn = resid.len() as f64;
-        let ssr: f64 = resid.iter().map(|e| e * e).sum();
-        let mean = data.iter().sum::<f64>() / nn;
-        let sst: f64 = data.iter().map(|d| (d - mean).powi(2)).sum();
-        let lnm = (ssr * unit * unit / nn).max(f64::MIN_POSITIVE).ln();
-        let lag1 = if ssr > 0.0 {
-            resid.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / ssr
-        } else {
-            0.0
+        let ssr = dot(resid, resid);
+        let lag = match resid.len() {
+            0 => 0.0,
+            n => dot(&resid[..n - 1], &resid[1..]),
         };
+        let mean = sum_map(data, |d| d) / nn;
+        let sst = sum_map(data, |d| (d - mean) * (d - mean));
+        let lnm = (ssr * unit * unit / nn).max(f64::MIN_POSITIVE).ln();
+        let lag1 = if ssr > 0.0 { lag / ssr } else { 0.0 };
         let kf = k as f64;
-        Self {
+        let scores = Self {
             nrmse: (ssr / nn).sqrt() / scale,
             r2: if sst > 0.0 { 1.0 - ssr / sst } else { f64::NAN },
             aic: nn * lnm + 2.0 * kf,
             bic: nn * lnm + kf * nn.ln(),
             lag1,
-        }
+        };
+        (scores, ssr)
     }
 }
 

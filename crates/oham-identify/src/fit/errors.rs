@@ -3,8 +3,8 @@
 
 use crate::data::Measurement;
 use crate::dual::Dual;
-use crate::laws::{Col, LawSpec, Pre};
-use crate::linear::{ThinQr, thin_qr};
+use crate::laws::{Col, Columns, LawSpec, Pre};
+use crate::linear::{Triangular, thin_qr};
 use nalgebra::DMatrix;
 
 /// What the standard errors need of a fit's optimum.
@@ -13,15 +13,15 @@ pub(super) struct Optimum<'a> {
     pub(super) theta: &'a [f64],
     /// The linear coefficients.
     pub(super) lin: &'a [f64],
-    /// The basis at `theta`.
-    pub(super) basis: &'a crate::laws::Basis,
+    /// The columns at `theta`.
+    pub(super) columns: &'a Columns<'a, f64>,
     /// Which of the `k` parameters sit at a bound.
     pub(super) at_bound: &'a [bool],
     /// The residual sum of squares over the scored window.
     pub(super) ssr: f64,
-    /// The linear solve's thin QR of its free columns: for a law without nonlinear
-    /// parameters the Jacobian is those columns, and its standard errors reuse it.
-    pub(super) inner_qr: Option<&'a ThinQr>,
+    /// The linear solve's triangular factor of its free columns: for a law without
+    /// nonlinear parameters the Jacobian is those columns, and its standard errors reuse it.
+    pub(super) inner_qr: Option<&'a Triangular>,
 }
 
 /// `∂F/∂θ_k` over the scored rows at the optimum (natural units), from the states' exact
@@ -81,7 +81,7 @@ pub(super) fn standard_errors(
     let Optimum {
         theta,
         lin,
-        basis,
+        columns,
         at_bound,
         ssr,
         inner_qr,
@@ -109,13 +109,13 @@ pub(super) fn standard_errors(
             if j < theta.len() {
                 sens[j].as_slice()
             } else {
-                &basis.cols[j - theta.len()][rows.clone()]
+                &columns.cols[j - theta.len()].values()[rows.clone()]
             }
         })
         .collect();
     let s2 = ssr / (nr - k) as f64;
     // Without nonlinear parameters the free columns are the linear solve's passive ones, in
-    // the same order: their QR is already there (bit for bit the one thin_qr would form).
+    // the same order: their triangular factor is already there.
     let errors = match inner_qr {
         Some(qr) if theta.is_empty() && qr.n == cols.len() => errors_from_qr(qr, s2),
         _ => estimable_errors(&cols, s2),
@@ -132,11 +132,11 @@ pub(super) fn standard_errors(
 /// parameter `j` unidentifiable when `Σ_{q null} V_jq² > NULL_WEIGHT`. The rig fits and the
 /// free-decay fit ([`crate::decay`]) both take their errors from here.
 pub(crate) fn estimable_errors(cols: &[&[f64]], s2: f64) -> Vec<Option<f64>> {
-    errors_from_qr(&thin_qr(cols), s2)
+    errors_from_qr(&thin_qr(cols).tri, s2)
 }
 
 /// [`estimable_errors`] from the columns' thin QR.
-fn errors_from_qr(qr: &ThinQr, s2: f64) -> Vec<Option<f64>> {
+fn errors_from_qr(qr: &Triangular, s2: f64) -> Vec<Option<f64>> {
     let nf = qr.n;
     let mut out = vec![None; nf];
     let r = DMatrix::from_fn(nf, nf, |i, j| qr.r(i, j));

@@ -25,7 +25,7 @@ use crate::data::Measurement;
 use crate::dual::{Dual, Real};
 use crate::error::IdentifyError;
 use crate::laws::{Col, Columns, LawKind, LawSpec, ParamInfo, Pre};
-use crate::linear::{BoundedLs, ThinQr, bounded_ls_qr};
+use crate::linear::{BoundedLs, Triangular, bounded_ls_qr, bounded_ls_r, dot};
 use crate::scores::{Scores, Search};
 
 mod errors;
@@ -124,8 +124,12 @@ struct Projected<'a> {
     pre: &'a Pre,
 }
 
-/// One evaluation's linear solve: the solution, the passive columns and their QR.
-type Solve = (BoundedLs, Vec<usize>, Option<ThinQr>);
+/// One evaluation's linear solve: the solution, the passive columns and their factor (`R`
+/// alone, or the thin QR where the Jacobian needs `Q`).
+type Solve<F> = (BoundedLs, Vec<usize>, Option<F>);
+
+/// A bounded linear solver of [`crate::linear`]: [`bounded_ls_r`] or [`bounded_ls_qr`].
+type InnerSolver<F> = fn(&[&[f64]], &[f64], &[bool]) -> Solve<F>;
 
 impl<'a> Projected<'a> {
     fn theta(&self, u: &[f64]) -> Vec<f64> {
@@ -150,9 +154,13 @@ impl<'a> Projected<'a> {
         }
     }
 
-    /// The bounded linear solve on the scored rows of `c`'s values; the residual
+    /// The bounded linear solve by `inner` on the scored rows of `c`'s values; the residual
     /// `F − F_fixed − A p` (unscaled) beside it.
-    fn project<T: Real>(&self, c: &Columns<'_, T>) -> (Solve, Vec<f64>) {
+    fn project<T: Real, F>(
+        &self,
+        c: &Columns<'_, T>,
+        inner: InnerSolver<F>,
+    ) -> (Solve<F>, Vec<f64>) {
         let rows = self.rows();
         let owned: Vec<Option<Vec<f64>>> = c
             .cols
@@ -173,7 +181,7 @@ impl<'a> Projected<'a> {
             })
             .collect();
         let target = self.target(c);
-        let solve = bounded_ls_qr(&cols, &target, self.nonneg);
+        let solve = inner(&cols, &target, self.nonneg);
         let mut r = target;
         for (col, &p) in cols.iter().zip(&solve.0.p) {
             if p != 0.0 {
@@ -185,21 +193,20 @@ impl<'a> Projected<'a> {
         (solve, r)
     }
 
-    /// The columns and the linear solution at `theta`.
-    /// The columns at `theta`, the linear solution, and the thin QR of its free (passive)
-    /// columns on the scored rows (`None` where they are nearly dependent).
-    fn solve(&self, theta: &[f64]) -> (Columns<'a, f64>, BoundedLs, Option<ThinQr>) {
+    /// The columns at `theta`, the linear solution, and the triangular factor of its free
+    /// (passive) columns on the scored rows (`None` where they are nearly dependent).
+    fn solve(&self, theta: &[f64]) -> (Columns<'a, f64>, BoundedLs, Option<Triangular>) {
         self.evals.fetch_add(1, Ordering::Relaxed);
         let c = self.spec.columns(self.m, theta, self.pre);
-        let ((s, _, qr), _) = self.project(&c);
-        (c, s, qr)
+        let ((s, _, tri), _) = self.project(&c, bounded_ls_r);
+        (c, s, tri)
     }
 
     fn residual(&self, u: &[f64]) -> Vec<f64> {
         self.evals.fetch_add(1, Ordering::Relaxed);
         let theta = self.theta(u);
         let c = self.spec.columns(self.m, &theta, self.pre);
-        let (_, mut r) = self.project(&c);
+        let (_, mut r) = self.project(&c, bounded_ls_r);
         let inv = 1.0 / self.scale;
         for v in &mut r {
             *v *= inv;
@@ -232,46 +239,45 @@ impl<'a> Projected<'a> {
             })
             .collect();
         let c = self.spec.columns(self.m, &theta, self.pre);
-        let ((s, passive, qr), r) = self.project(&c);
+        let ((s, passive, qr), r) = self.project(&c, bounded_ls_qr);
         let qr = qr?;
         let rows = self.rows();
         let nr = rows.len();
         let mut jac = DMatrix::zeros(nr, N);
         let mut g = vec![0.0; nr];
-        let has_param = passive.iter().any(|&j| matches!(c.cols[j], Col::Param(_)));
+        // The passive columns that depend on θ: (position among the passive, column, values
+        // on the scored rows).
+        let params: Vec<(usize, usize, &[Dual<N>])> = passive
+            .iter()
+            .enumerate()
+            .filter_map(|(pos, &j)| match &c.cols[j] {
+                Col::Param(p) => Some((pos, j, &p[rows.clone()])),
+                Col::Data(_) => None,
+            })
+            .collect();
+        let fixed = (!c.fixed.is_empty()).then(|| &c.fixed[rows.clone()]);
+        let mut dk = vec![0.0; nr];
+        let mut cv = vec![0.0; passive.len()];
+        let inv = -1.0 / self.scale;
         for k in 0..N {
-            for (gi, i) in g.iter_mut().zip(rows.clone()) {
-                let mut v = c.fixed.get(i).map_or(0.0, |f| f.d[k]);
-                for &j in &passive {
-                    if let Col::Param(p) = &c.cols[j] {
-                        v += s.p[j] * p[i].d[k];
-                    }
-                }
-                *gi = v;
+            // g = ∂F_fixed/∂u_k + Σ_j p_j ∂A_j/∂u_k (passive order), cv_j = s_j (∂A_j/∂u_k)ᵀ r.
+            match fixed {
+                Some(f) => g.iter_mut().zip(f).for_each(|(gi, fi)| *gi = fi.d[k]),
+                None => g.fill(0.0),
+            }
+            for &(pos, j, p) in &params {
+                dk.iter_mut().zip(p).for_each(|(d, pi)| *d = pi.d[k]);
+                let pj = s.p[j];
+                g.iter_mut().zip(&dk).for_each(|(gi, d)| *gi += pj * d);
+                cv[pos] = qr.tri.scale[pos] * dot(&dk, &r);
             }
             qr.project_out(&mut g);
-            if has_param {
-                let cv: Vec<f64> = passive
-                    .iter()
-                    .enumerate()
-                    .map(|(pos, &j)| match &c.cols[j] {
-                        Col::Param(p) => {
-                            qr.scale[pos]
-                                * rows
-                                    .clone()
-                                    .zip(&r)
-                                    .map(|(i, ri)| p[i].d[k] * ri)
-                                    .sum::<f64>()
-                        }
-                        Col::Data(_) => 0.0,
-                    })
-                    .collect();
-                let w = qr.solve_rt(&cv);
+            if !params.is_empty() {
+                let w = qr.tri.solve_rt(&cv);
                 qr.add_q_times(&w, &mut g);
             }
-            let inv = -1.0 / self.scale;
-            for (row, gi) in g.iter().enumerate() {
-                jac[(row, k)] = gi * inv;
+            for (o, gi) in jac.column_mut(k).iter_mut().zip(&g) {
+                *o = gi * inv;
             }
         }
         Some(jac)
@@ -352,7 +358,7 @@ fn scales(m: &Measurement) -> (f64, f64, f64, f64) {
 
 /// `(min, max)` of `g(x_i)` (the samples are finite: the reader's rule), with four
 /// independent running extremes so that the loop has no chain of dependent comparisons.
-fn extremes(x: &[f64], g: fn(f64) -> f64) -> (f64, f64) {
+fn extremes(x: &[f64], g: impl Fn(f64) -> f64) -> (f64, f64) {
     let mut lo = [f64::INFINITY; 4];
     let mut hi = [f64::NEG_INFINITY; 4];
     let chunks = x.chunks_exact(4);
@@ -536,10 +542,9 @@ pub fn fit_law(
     };
     let theta = problem.theta(&u);
     let (columns, inner, inner_qr) = problem.solve(&theta);
-    let basis = columns.to_basis();
     let evaluations = evals.load(Ordering::Relaxed);
     let lin = inner.p.clone();
-    let model = spec.force_with(m, &theta, &lin, &basis)?;
+    let model = columns.force(m, spec, &theta, &lin)?;
     if model.iter().any(|v| !v.is_finite()) {
         return Err(IdentifyError::NonFinite {
             path: m.path.clone(),
@@ -549,8 +554,7 @@ pub fn fit_law(
     }
     let rows = m.scored_from..m.t.len();
     let resid: Vec<f64> = rows.clone().map(|i| m.f[i] - model[i]).collect();
-    let ssr: f64 = resid.iter().map(|e| e * e).sum();
-    let scores = Scores::of(&resid, &m.f[rows], fmax, 1.0, k);
+    let (scores, ssr) = Scores::with_ssr(&resid, &m.f[rows], fmax, 1.0, k);
     // At-bound flags: nonlinear on the floor, linear from the inner solver.
     let mut at_bound: Vec<bool> = u
         .iter()
@@ -561,7 +565,7 @@ pub fn fit_law(
     let optimum = Optimum {
         theta: &theta,
         lin: &lin,
-        basis: &basis,
+        columns: &columns,
         at_bound: &at_bound,
         ssr,
         inner_qr: inner_qr.as_ref(),

@@ -455,6 +455,19 @@ impl LawSpec {
         lin: &[f64],
         b: &Basis,
     ) -> Result<Vec<f64>, IdentifyError> {
+        let cols: Vec<&[f64]> = b.cols.iter().map(Vec::as_slice).collect();
+        self.force_of(m, theta, lin, (&b.fixed, &cols, &b.memory))
+    }
+
+    /// The one evaluation behind [`LawSpec::force_with`] and [`Columns::force`], on borrowed
+    /// columns `(fixed, cols, memory)`.
+    fn force_of(
+        &self,
+        m: &Measurement,
+        theta: &[f64],
+        lin: &[f64],
+        (fixed, cols, memory): (&[f64], &[&[f64]], &[f64]),
+    ) -> Result<Vec<f64>, IdentifyError> {
         if let Some(params) = self.params(theta, lin)? {
             let n = m.t.len();
             return Ok((0..n)
@@ -464,27 +477,39 @@ impl LawSpec {
                     } else {
                         0.0
                     };
-                    let y = if self.memory { b.memory[i] } else { 0.0 };
+                    let y = if self.memory {
+                        memory.get(i).copied().unwrap_or(0.0)
+                    } else {
+                        0.0
+                    };
                     params.damper_force(a, m.v[i], y, sgn(m.v[i]))
                 })
                 .collect());
         }
-        Ok(combine(b, lin))
+        Ok(combine_slices(fixed, cols, lin))
     }
 }
 
 /// `fixed + Σ p_j cols[j]`.
 pub fn combine(b: &Basis, lin: &[f64]) -> Vec<f64> {
-    let n = b.cols.first().map_or(b.fixed.len(), Vec::len);
-    (0..n)
-        .map(|i| {
-            let mut s = if b.fixed.is_empty() { 0.0 } else { b.fixed[i] };
-            for (c, &p) in b.cols.iter().zip(lin) {
-                s += p * c[i];
-            }
-            s
-        })
-        .collect()
+    let cols: Vec<&[f64]> = b.cols.iter().map(Vec::as_slice).collect();
+    combine_slices(&b.fixed, &cols, lin)
+}
+
+/// [`combine`] on borrowed columns.
+fn combine_slices(fixed: &[f64], cols: &[&[f64]], lin: &[f64]) -> Vec<f64> {
+    let n = cols.first().map_or(fixed.len(), |c| c.len());
+    let mut out = if fixed.is_empty() {
+        vec![0.0; n]
+    } else {
+        fixed.to_vec()
+    };
+    for (c, &p) in cols.iter().zip(lin) {
+        for (o, a) in out.iter_mut().zip(c.iter()) {
+            *o += p * a;
+        }
+    }
+    out
 }
 
 /// What the columns read from a record and never change: `sgn v`, ones, `ln|v|` (0 where
@@ -541,6 +566,23 @@ impl Col<'_, f64> {
 }
 
 impl Columns<'_, f64> {
+    /// The model force along the whole record at these columns ([`LawSpec::force_with`]
+    /// without the copies of a [`Basis`]).
+    ///
+    /// # Errors
+    /// As [`LawSpec::params`].
+    pub(crate) fn force(
+        &self,
+        m: &Measurement,
+        spec: &LawSpec,
+        theta: &[f64],
+        lin: &[f64],
+    ) -> Result<Vec<f64>, IdentifyError> {
+        let cols: Vec<&[f64]> = self.cols.iter().map(Col::values).collect();
+        let memory = self.memory.map_or(&[][..], |j| self.cols[j].values());
+        spec.force_of(m, theta, lin, (&self.fixed, &cols, memory))
+    }
+
     /// The owned [`Basis`].
     pub(crate) fn to_basis(&self) -> Basis {
         Basis {
