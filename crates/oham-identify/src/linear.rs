@@ -547,7 +547,10 @@ mod tests {
         let v: Vec<f64> = (0..n)
             .map(|i| (i as f64 * 0.013).sin() + 0.01 * ((i * 7919 % 101) as f64 - 50.0) / 50.0)
             .collect();
-        let s: Vec<f64> = v.iter().map(|&x| if x >= 0.0 { 1.0 } else { -1.0 }).collect();
+        let s: Vec<f64> = v
+            .iter()
+            .map(|&x| if x >= 0.0 { 1.0 } else { -1.0 })
+            .collect();
         let one = vec![1.0; n];
         let b: Vec<f64> = (0..n)
             .map(|i| 300.0 * s[i] + 7.5 * v[i] - 0.2 + ((i * 104729 % 97) as f64 - 48.0) * 0.5)

@@ -10,37 +10,69 @@ use oham_model::sgn;
 /// `s = (v_i − v_{i−1})/h`,
 ///
 /// ```text
-/// y_i = e y_{i−1} + (1 − e) v_{i−1} + s (h − (1 − e)/μ).
+/// y_i = e y_{i−1} + (1 − e) v_{i−1} + s (h − (1 − e)/μ)
+///     = e y_{i−1} + a v_{i−1} + b v_i,    b = 1 − (1 − e)/(μh),  a = (1 − e) − b,
 /// ```
+///
+/// (`a` and `b` per interval, so no division per sample). Four intervals that share their
+/// coefficients (spacings equal to 10⁻¹² relative, as a rig's are) are taken as one block,
+/// `y_{i+j} = e^{j+1} y_{i−1} + p_j` with `p_j = e p_{j−1} + w_{i+j}`: the chain from one block
+/// to the next is one multiply and one add, the partial sums `p_j` are off it. Mathematically
+/// the same recursion; in floating point each `y_i` is within a few ulps of the one-step
+/// recursion's (e < 1: no error grows).
 ///
 /// Generic over [`Real`]: on duals it carries `∂y/∂μ` by the derivative of the same
 /// recursion (exact for the same piecewise-linear `v`).
 pub fn memory_state<T: Real>(t: &[f64], v: &[f64], mu: T) -> Vec<T> {
     let mut y = vec![T::cst(0.0); t.len()];
-    // (h, e, 1 − e, h − (1 − e)/μ) of the last interval: intervals read from text differ in
-    // the last bits, and those equal to 1e-12 relative share the coefficients.
-    let mut cache: Option<(f64, T, T, T)> = None;
-    for i in 1..t.len() {
-        let h = t[i] - t[i - 1];
-        let (e, one_minus_e, tail) = match cache {
-            Some((hc, e, o, tl)) if (hc - h).abs() <= 1e-12 * h => (e, o, tl),
+    let n = t.len().min(v.len());
+    // The coefficients (e, a, b, e², e³, e⁴) of the spacing `h`.
+    let coefficients = |h: f64| -> [T; 6] {
+        // 1 − e without cancellation for small μh.
+        let q = mu * h;
+        let one_minus_e = -((-q).exp_m1());
+        let b = if q.val() < 1e-3 {
+            // 1 − (1 − e)/(μh) = μh/2 − (μh)²/6 + (μh)³/24 − …
+            q * (T::cst(0.5) - q / 6.0 + q * q / 24.0)
+        } else {
+            T::cst(1.0) - one_minus_e / q
+        };
+        let e = T::cst(1.0) - one_minus_e;
+        let e2 = e * e;
+        [e, one_minus_e - b, b, e2, e2 * e, e2 * e2]
+    };
+    // Intervals read from text differ in the last bits: those within 1e-12 relative of the
+    // cached spacing share its coefficients.
+    let mut cache: Option<(f64, [T; 6])> = None;
+    let shares = |hc: f64, i: usize| (hc - (t[i] - t[i - 1])).abs() <= 1e-12 * (t[i] - t[i - 1]);
+    let mut i = 1;
+    while i < n {
+        let (hc, c) = match cache {
+            Some((hc, c)) if shares(hc, i) => (hc, c),
             _ => {
-                // 1 − e without cancellation for small μh.
-                let q = mu * h;
-                let one_minus_e = -((-q).exp_m1());
-                let tail = if q.val() < 1e-3 {
-                    // h − (1 − e)/μ = μh²/2 − μ²h³/6 + …
-                    q * h * (T::cst(0.5) - q / 6.0 + q * q / 24.0)
-                } else {
-                    T::cst(h) - one_minus_e / mu
-                };
-                let e = T::cst(1.0) - one_minus_e;
-                cache = Some((h, e, one_minus_e, tail));
-                (e, one_minus_e, tail)
+                let h = t[i] - t[i - 1];
+                let c = coefficients(h);
+                cache = Some((h, c));
+                (h, c)
             }
         };
-        let s = (v[i] - v[i - 1]) / h;
-        y[i] = e * y[i - 1] + one_minus_e * v[i - 1] + tail * s;
+        let [e, a, b, e2, e3, e4] = c;
+        let prev = y[i - 1];
+        if i + 3 < n && (i + 1..i + 4).all(|j| shares(hc, j)) {
+            let w = |j: usize| a * v[j - 1] + b * v[j];
+            let p0 = w(i);
+            let p1 = e * p0 + w(i + 1);
+            let p2 = e * p1 + w(i + 2);
+            let p3 = e * p2 + w(i + 3);
+            y[i] = e * prev + p0;
+            y[i + 1] = e2 * prev + p1;
+            y[i + 2] = e3 * prev + p2;
+            y[i + 3] = e4 * prev + p3;
+            i += 4;
+        } else {
+            y[i] = e * prev + a * v[i - 1] + b * v[i];
+            i += 1;
+        }
     }
     y
 }
@@ -280,4 +312,78 @@ pub fn bouc_wen_state<T: Real>(x: &[f64], gamma: T, beta: T, n: T) -> Vec<T> {
         out[i] = z;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dual::Dual;
+
+    /// The one-step recursion of the docs, `y_i = e y_{i−1} + (1 − e) v_{i−1} + s (h − (1 −
+    /// e)/μ)`, each interval on its own.
+    fn one_step(t: &[f64], v: &[f64], mu: f64) -> Vec<f64> {
+        let mut y = vec![0.0; t.len()];
+        for i in 1..t.len() {
+            let h = t[i] - t[i - 1];
+            let e = (-mu * h).exp();
+            let s = (v[i] - v[i - 1]) / h;
+            y[i] = e * y[i - 1] + (1.0 - e) * v[i - 1] + s * (h - (1.0 - e) / mu);
+        }
+        y
+    }
+
+    /// A grid with uniform runs (the blocks), a run shorter than a block and jumps of the
+    /// spacing between them; a velocity that is not linear.
+    fn mixed_grid() -> (Vec<f64>, Vec<f64>) {
+        let mut t: Vec<f64> = vec![0.0];
+        for (len, h) in [(37, 0.01), (2, 0.013), (9, 0.004), (1, 0.03), (101, 0.002)] {
+            for _ in 0..len {
+                let last = t[t.len() - 1];
+                t.push(last + h);
+            }
+        }
+        let v = t.iter().map(|&x: &f64| (7.0 * x).sin() + 0.3 * x).collect();
+        (t, v)
+    }
+
+    /// Blocks and single steps agree with the one-step recursion to a few ulps of the state's
+    /// scale, at slow, moderate and fast memory (μh from 1e-4 to 30, both branches of `b`).
+    #[test]
+    fn blocked_recursion_is_the_one_step_recursion() {
+        let (t, v) = mixed_grid();
+        let scale = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for mu in [0.05, 3.0, 80.0, 3000.0] {
+            let y = memory_state(&t, &v, mu);
+            let r = one_step(&t, &v, mu);
+            for (i, (a, b)) in y.iter().zip(&r).enumerate() {
+                // The one-step form loses up to ~|s|h/(μh)·u to the cancellation in
+                // h − (1 − e)/μ at small μh; 1e-13 of the scale covers both.
+                assert!(
+                    (a - b).abs() <= 1e-13 * scale,
+                    "μ = {mu}, i = {i}: {a} vs {b}"
+                );
+            }
+        }
+    }
+
+    /// On duals the derivative is that of the same recursion: it matches the central
+    /// difference of the values to its truncation error (step 1e-5 relative).
+    #[test]
+    fn memory_derivative_matches_central_differences() {
+        let (t, v) = mixed_grid();
+        for mu in [0.05, 3.0, 80.0] {
+            let d = memory_state(&t, &v, Dual::<1>::var(mu, 0, 1.0));
+            let h = 1e-5 * mu;
+            let (p, m) = (memory_state(&t, &v, mu + h), memory_state(&t, &v, mu - h));
+            for i in 0..t.len() {
+                let fd = (p[i] - m[i]) / (2.0 * h);
+                assert_eq!(d[i].val(), memory_state(&t, &v, mu)[i]);
+                assert!(
+                    (d[i].d[0] - fd).abs() <= 1e-6 * (1.0 + fd.abs()),
+                    "μ = {mu}, i = {i}: {} vs {fd}",
+                    d[i].d[0]
+                );
+            }
+        }
+    }
 }
