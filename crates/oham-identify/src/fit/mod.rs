@@ -10,8 +10,9 @@
 //! the floor is reported at its bound). The Jacobian of `r` is by central differences in
 //! `ln θ` (step `10⁻⁶`), since `p*` is only piecewise smooth where a sign bound switches.
 //! **Starts:** every start runs [`FitSettings::screen_iters`] iterations
-//! ([`FitSettings::screen_iters_wide`] for more than three nonlinear parameters); the best of them
-//! (lowest cost, ties to the first) continues to convergence or the iteration limit.
+//! ([`FitSettings::screen_iters_one`] for one nonlinear parameter — by default none: the starts
+//! are ranked by their cost —, [`FitSettings::screen_iters_wide`] for more than three); the best
+//! of them (lowest cost, ties to the first) continues to convergence or the iteration limit.
 //!
 //! **Standard errors** are those of the full nonlinear least-squares problem at the optimum:
 //! `cov = s² (JᵀJ)⁻¹`, `s² = SSR/(N − k)`, with `J` the Jacobian of the model force with
@@ -86,8 +87,12 @@ pub struct FitSettings {
     /// Levenberg–Marquardt default ran to the cap, docs/identify.md).
     pub lm: LocalSettings,
     /// Iterations every start runs before the best one continues (default 2), for laws with
-    /// up to three nonlinear parameters.
+    /// two or three nonlinear parameters; 0 ranks the starts by their cost alone.
     pub screen_iters: u64,
+    /// The same for laws with one nonlinear parameter (default 0: the starts are ranked by
+    /// their cost; on `data/mr-rig` and the example rig this reaches the optima of two
+    /// screening iterations with 40 % fewer evaluations, docs/identify.md).
+    pub screen_iters_one: u64,
     /// The same for laws with more (default 12: Gamota–Filisko's five are weakly determined,
     /// and two iterations pick a worse start on `data/mr-rig`).
     pub screen_iters_wide: u64,
@@ -107,6 +112,7 @@ impl Default for FitSettings {
         FitSettings {
             lm,
             screen_iters: 2,
+            screen_iters_one: 0,
             screen_iters_wide: 12,
         }
     }
@@ -504,12 +510,21 @@ pub fn fit_law(
         let mut screened: Option<(f64, Vec<f64>, bool, u64)> = None;
         for s in &all_starts {
             let u0: Vec<f64> = s.iter().map(|v| v.ln()).collect();
-            let screen = if nl.len() > 3 {
-                settings.screen_iters_wide
-            } else {
-                settings.screen_iters
+            let screen = match nl.len() {
+                1 => settings.screen_iters_one,
+                2 | 3 => settings.screen_iters,
+                _ => settings.screen_iters_wide,
             };
-            let fit = run(&u0, screen.max(1))?;
+            if screen == 0 {
+                // Ranked by the cost at the start alone (½‖r‖², the solver's cost).
+                let r = problem.residual(&u0);
+                let cost = 0.5 * dot(&r, &r);
+                if cost.is_finite() && screened.as_ref().is_none_or(|b| cost < b.0) {
+                    screened = Some((cost, u0, false, 0));
+                }
+                continue;
+            }
+            let fit = run(&u0, screen)?;
             if fit.cost.is_finite() && screened.as_ref().is_none_or(|b| fit.cost < b.0) {
                 screened = Some((
                     fit.cost,
