@@ -46,6 +46,12 @@ pub trait Real:
     }
     /// `|x|^e` for `x ≠ 0`, and 0 at `x = 0` (with zero derivatives: the limit for `e > 1`).
     fn abs_pow(self, e: Self) -> Self;
+    /// The values of `v` as they stand where the scalars are plain values (no copy), else
+    /// `None`.
+    fn as_values(v: &[Self]) -> Option<&[f64]> {
+        let _ = v;
+        None
+    }
     /// `x` for `x ≥ 0`, else the constant 0.
     fn max0(self) -> Self {
         if self.val() >= 0.0 {
@@ -59,6 +65,9 @@ pub trait Real:
 impl Real for f64 {
     fn cst(v: f64) -> Self {
         v
+    }
+    fn as_values(v: &[Self]) -> Option<&[f64]> {
+        Some(v)
     }
     fn val(self) -> f64 {
         self

@@ -284,13 +284,20 @@ pub(crate) const GRAM_KAPPA: f64 = 100.0;
 /// worst-case relative error of `10⁴ · 5 000 · 1.1·10⁻¹⁶ ≈ 6·10⁻⁹`, far below any fitted
 /// parameter's standard error. `None` otherwise (a zero column, a failed pivot, a larger
 /// `κ_F`): then the caller takes the thin QR ([`thin_qr`]).
-pub(crate) fn gram_triangular(cols: &[&[f64]], b: &[f64]) -> Option<(Triangular, Vec<f64>, f64)> {
+///
+/// `known` holds products already formed (those of columns that do not change between the
+/// calls of one fit): they are taken as they stand, bit for bit the products `dot` would form.
+pub(crate) fn gram_triangular(
+    cols: &[&[f64]],
+    b: &[f64],
+    known: &Known,
+) -> Option<(Triangular, Vec<f64>, f64)> {
     let n = cols.len();
     let mut g = vec![0.0; n * n];
     let mut scale = vec![0.0; n];
     for j in 0..n {
         for i in 0..=j {
-            g[j * n + i] = dot(cols[i], cols[j]);
+            g[j * n + i] = known.pair(i, j).unwrap_or_else(|| dot(cols[i], cols[j]));
         }
         let d = g[j * n + j];
         if !(d > 0.0 && d.is_finite()) {
@@ -341,10 +348,86 @@ pub(crate) fn gram_triangular(cols: &[&[f64]], b: &[f64]) -> Option<(Triangular,
     let satb: Vec<f64> = cols
         .iter()
         .zip(&tri.scale)
-        .map(|(c, s)| s * dot(c, b))
+        .enumerate()
+        .map(|(j, (c, s))| s * known.with_b(j).unwrap_or_else(|| dot(c, b)))
         .collect();
     let c = tri.solve_rt(&satb);
-    Some((tri, c, dot(b, b)))
+    Some((tri, c, known.btb.unwrap_or_else(|| dot(b, b))))
+}
+
+/// Products that [`gram_triangular`] may take as given: `a_iᵀa_j` of pairs of columns, `a_iᵀb`
+/// and `bᵀb`, each where known (formed by [`dot`] on the same vectors).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct Known {
+    /// Columns.
+    n: usize,
+    /// `a_iᵀa_j` at `j n + i` (`i ≤ j`).
+    pairs: Vec<Option<f64>>,
+    /// `a_iᵀb`.
+    with_b: Vec<Option<f64>>,
+    /// `bᵀb`.
+    btb: Option<f64>,
+}
+
+impl Known {
+    /// The products among the columns marked `fixed` (and with `b` where given) — those that
+    /// stay the same from one call to the next.
+    pub(crate) fn of(cols: &[&[f64]], fixed: &[bool], b: Option<&[f64]>) -> Self {
+        let n = cols.len();
+        let mut pairs = vec![None; n * n];
+        for j in 0..n {
+            for i in 0..=j {
+                if fixed[i] && fixed[j] {
+                    pairs[j * n + i] = Some(dot(cols[i], cols[j]));
+                }
+            }
+        }
+        let with_b = (0..n)
+            .map(|j| b.filter(|_| fixed[j]).map(|b| dot(cols[j], b)))
+            .collect();
+        Known {
+            n,
+            pairs,
+            with_b,
+            btb: b.map(|b| dot(b, b)),
+        }
+    }
+
+    /// Nothing known.
+    pub(crate) fn none() -> Self {
+        Known::default()
+    }
+
+    /// The products of the columns `keep` (in order), a subset of these.
+    fn subset(&self, keep: &[usize]) -> Self {
+        let n = keep.len();
+        let mut pairs = vec![None; n * n];
+        for (j, &kj) in keep.iter().enumerate() {
+            for (i, &ki) in keep.iter().enumerate().take(j + 1) {
+                pairs[j * n + i] = self.pair(ki, kj);
+            }
+        }
+        Known {
+            n,
+            pairs,
+            with_b: keep.iter().map(|&k| self.with_b(k)).collect(),
+            btb: self.btb,
+        }
+    }
+
+    /// `a_iᵀa_j` (`i ≤ j`) if known.
+    fn pair(&self, i: usize, j: usize) -> Option<f64> {
+        if i < self.n && j < self.n {
+            self.pairs[j * self.n + i]
+        } else {
+            None
+        }
+    }
+
+    /// `a_jᵀb` if known.
+    fn with_b(&self, j: usize) -> Option<f64> {
+        self.with_b.get(j).copied().flatten()
+    }
 }
 
 /// [`bounded_ls`] on columns already restricted to the scored rows, with the thin QR of the
@@ -352,14 +435,27 @@ pub(crate) fn gram_triangular(cols: &[&[f64]], b: &[f64]) -> Option<(Triangular,
 /// projected Jacobian: `(solution, passive columns, their QR)`. The QR is `None` where the
 /// columns are (nearly) dependent; the solution is then [`bounded_ls`]'s.
 ///
-/// Fast path: when the unconstrained solution (back substitution in `R`) satisfies the
-/// bounds, it is the bounded solution (the Kuhn–Tucker conditions hold with zero
-/// multipliers); otherwise Lawson–Hanson on the small system.
+/// The solution comes from the normal equations where they are well conditioned
+/// ([`gram_triangular`], with the products in `known`), else from the thin QR of all the
+/// columns; only the passive columns' QR is formed for the Jacobian. Fast path: when the
+/// unconstrained solution (back substitution in `R`) satisfies the bounds, it is the bounded
+/// solution (the Kuhn–Tucker conditions hold with zero multipliers); otherwise Lawson–Hanson
+/// on the small system.
 pub(crate) fn bounded_ls_qr(
     cols: &[&[f64]],
     b: &[f64],
     nonneg: &[bool],
+    known: &Known,
 ) -> (BoundedLs, Vec<usize>, Option<ThinQr>) {
+    if let Some((tri, c, btb)) = (!cols.is_empty())
+        .then(|| gram_triangular(cols, b, known))
+        .flatten()
+    {
+        let (s, passive) = on_factor(&tri, &c, btb, nonneg);
+        let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
+        let q = thin_qr(&sub);
+        return (s, passive, (q.tri.min_diag > DEPENDENT).then_some(q));
+    }
     let qr = thin_qr(cols);
     if cols.is_empty() || qr.tri.min_diag <= DEPENDENT {
         return rank_revealing(cols, b, nonneg);
@@ -379,16 +475,19 @@ pub(crate) fn bounded_ls_qr(
 /// [`bounded_ls_qr`] where only `R` is wanted (a residual evaluation, the standard errors of
 /// a law without nonlinear parameters): by the normal equations where they are well
 /// conditioned ([`gram_triangular`]), else by the thin QR.
+///
+/// `known`: the products already formed ([`Known`]).
 pub(crate) fn bounded_ls_r(
     cols: &[&[f64]],
     b: &[f64],
     nonneg: &[bool],
+    known: &Known,
 ) -> (BoundedLs, Vec<usize>, Option<Triangular>) {
     let Some((tri, c, btb)) = (!cols.is_empty())
-        .then(|| gram_triangular(cols, b))
+        .then(|| gram_triangular(cols, b, known))
         .flatten()
     else {
-        let (s, passive, qr) = bounded_ls_qr(cols, b, nonneg);
+        let (s, passive, qr) = bounded_ls_qr(cols, b, nonneg, &Known::none());
         return (s, passive, qr.map(|q| q.tri));
     };
     let (s, passive) = on_factor(&tri, &c, btb, nonneg);
@@ -396,10 +495,12 @@ pub(crate) fn bounded_ls_r(
         return (s, passive, Some(tri));
     }
     let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
-    let tri2 = gram_triangular(&sub, b).map(|(t, _, _)| t).or_else(|| {
-        let q = thin_qr(&sub);
-        (q.tri.min_diag > DEPENDENT).then_some(q.tri)
-    });
+    let tri2 = gram_triangular(&sub, b, &known.subset(&passive))
+        .map(|(t, _, _)| t)
+        .or_else(|| {
+            let q = thin_qr(&sub);
+            (q.tri.min_diag > DEPENDENT).then_some(q.tri)
+        });
     (s, passive, tri2)
 }
 
@@ -565,7 +666,7 @@ mod tests {
         let n = 4900;
         let (s, v, one, b) = rig_columns(n);
         let cols: [&[f64]; 3] = [&s, &v, &one];
-        let (tri, c, btb) = gram_triangular(&cols, &b).expect("well conditioned");
+        let (tri, c, btb) = gram_triangular(&cols, &b, &Known::none()).expect("well conditioned");
         let qr = thin_qr(&cols);
         let kappa = {
             let r = DMatrix::from_fn(3, 3, |i, j| qr.tri.r(i, j));
@@ -576,8 +677,14 @@ mod tests {
         for (x, y) in tri.r.iter().zip(&qr.tri.r) {
             assert!((x - y).abs() <= bound, "R: {x} vs {y} (bound {bound:e})");
         }
-        let (g, _, _) = bounded_ls_r(&cols, &b, &[true, true, false]);
-        let (h, _, _) = bounded_ls_qr(&cols, &b, &[true, true, false]);
+        let (g, _, _) = bounded_ls_r(&cols, &b, &[true, true, false], &Known::none());
+        // The products known beforehand give the same solve, bit for bit.
+        let known = Known::of(&cols, &[true, false, true], Some(&b));
+        assert_eq!(
+            bounded_ls_r(&cols, &b, &[true, true, false], &known),
+            (g.clone(), vec![0, 1, 2], Some(tri.clone()))
+        );
+        let (h, _, _) = bounded_ls_qr(&cols, &b, &[true, true, false], &Known::none());
         for (x, y) in g.p.iter().zip(&h.p) {
             assert!((x - y).abs() <= bound * y.abs().max(1.0), "p: {x} vs {y}");
         }
@@ -593,13 +700,13 @@ mod tests {
         let (s, v, _, b) = rig_columns(n);
         let w: Vec<f64> = v.iter().zip(&s).map(|(x, y)| x + 1e-4 * y).collect();
         let cols: [&[f64]; 3] = [&s, &v, &w];
-        assert!(gram_triangular(&cols, &b).is_none());
-        let (g, pg, tg) = bounded_ls_r(&cols, &b, &[false; 3]);
-        let (h, ph, th) = bounded_ls_qr(&cols, &b, &[false; 3]);
+        assert!(gram_triangular(&cols, &b, &Known::none()).is_none());
+        let (g, pg, tg) = bounded_ls_r(&cols, &b, &[false; 3], &Known::none());
+        let (h, ph, th) = bounded_ls_qr(&cols, &b, &[false; 3], &Known::none());
         assert_eq!((g, pg), (h, ph));
         assert_eq!(tg, th.map(|q| q.tri));
         // A zero column has no unit-norm scaling: also the QR's case.
         let z = vec![0.0; n];
-        assert!(gram_triangular(&[&s, &z], &b).is_none());
+        assert!(gram_triangular(&[&s, &z], &b, &Known::none()).is_none());
     }
 }

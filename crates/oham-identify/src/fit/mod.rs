@@ -26,7 +26,7 @@ use crate::data::Measurement;
 use crate::dual::{Dual, Real};
 use crate::error::IdentifyError;
 use crate::laws::{Col, Columns, LawKind, LawSpec, ParamInfo, Pre};
-use crate::linear::{BoundedLs, Triangular, bounded_ls_qr, bounded_ls_r, dot};
+use crate::linear::{BoundedLs, Known, Triangular, bounded_ls_qr, bounded_ls_r, dot};
 use crate::scores::{Scores, Search};
 
 mod errors;
@@ -36,6 +36,8 @@ pub use errors::{NULL_WEIGHT, RANK_TOL};
 use errors::{Optimum, standard_errors};
 use nalgebra::{DMatrix, DVector};
 use oham_optim::{LocalSettings, Method, least_squares};
+use std::borrow::Cow;
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// One estimated parameter.
@@ -128,14 +130,18 @@ struct Projected<'a> {
     scale: f64,
     evals: &'a AtomicU64,
     pre: &'a Pre,
+    /// The products of the columns that do not depend on θ (and with `F` where nothing is
+    /// fixed), formed at the first evaluation.
+    known: &'a OnceLock<Known>,
 }
 
 /// One evaluation's linear solve: the solution, the passive columns and their factor (`R`
 /// alone, or the thin QR where the Jacobian needs `Q`).
 type Solve<F> = (BoundedLs, Vec<usize>, Option<F>);
 
-/// A bounded linear solver of [`crate::linear`]: [`bounded_ls_r`] or [`bounded_ls_qr`].
-type InnerSolver<F> = fn(&[&[f64]], &[f64], &[bool]) -> Solve<F>;
+/// A bounded linear solver of [`crate::linear`]: [`bounded_ls_r`] or [`bounded_ls_qr`], with
+/// the products known beforehand.
+type InnerSolver<F> = fn(&[&[f64]], &[f64], &[bool], &Known) -> Solve<F>;
 
 impl<'a> Projected<'a> {
     fn theta(&self, u: &[f64]) -> Vec<f64> {
@@ -150,30 +156,33 @@ impl<'a> Projected<'a> {
         self.m.scored_from..self.m.t.len()
     }
 
-    /// `F − F_fixed` over the scored rows.
-    fn target<T: Real>(&self, c: &Columns<'_, T>) -> Vec<f64> {
+    /// `F − F_fixed` over the scored rows (borrowed from the record where nothing is fixed).
+    fn target<T: Real>(&self, c: &Columns<'_, T>) -> Cow<'a, [f64]> {
         let rows = self.rows();
         if c.fixed.is_empty() {
-            self.m.f[rows].to_vec()
+            Cow::Borrowed(&self.m.f[rows])
         } else {
-            rows.map(|i| self.m.f[i] - c.fixed[i].val()).collect()
+            Cow::Owned(rows.map(|i| self.m.f[i] - c.fixed[i].val()).collect())
         }
     }
 
-    /// The bounded linear solve by `inner` on the scored rows of `c`'s values; the residual
-    /// `F − F_fixed − A p` (unscaled) beside it.
+    /// The bounded linear solve by `inner` on the scored rows of `c`'s values; with
+    /// `residual`, the residual `F − F_fixed − A p` (unscaled) beside it (else empty).
     fn project<T: Real, F>(
         &self,
         c: &Columns<'_, T>,
         inner: InnerSolver<F>,
+        residual: bool,
     ) -> (Solve<F>, Vec<f64>) {
         let rows = self.rows();
         let owned: Vec<Option<Vec<f64>>> = c
             .cols
             .iter()
             .map(|col| match col {
-                Col::Param(p) => Some(p[rows.clone()].iter().map(|d| d.val()).collect()),
-                Col::Data(_) => None,
+                Col::Param(p) if T::as_values(p).is_none() => {
+                    Some(p[rows.clone()].iter().map(|d| d.val()).collect())
+                }
+                _ => None,
             })
             .collect();
         let cols: Vec<&[f64]> = c
@@ -183,12 +192,19 @@ impl<'a> Projected<'a> {
             .map(|(col, o)| match (col, o) {
                 (_, Some(v)) => v.as_slice(),
                 (Col::Data(d), None) => &d[rows.clone()],
-                (Col::Param(_), None) => &[],
+                (Col::Param(p), None) => T::as_values(p).map_or(&[][..], |v| &v[rows.clone()]),
             })
             .collect();
         let target = self.target(c);
-        let solve = inner(&cols, &target, self.nonneg);
-        let mut r = target;
+        let known = self.known.get_or_init(|| {
+            let fixed: Vec<bool> = c.cols.iter().map(|c| matches!(c, Col::Data(_))).collect();
+            Known::of(&cols, &fixed, c.fixed.is_empty().then_some(&target[..]))
+        });
+        let solve = inner(&cols, &target, self.nonneg, known);
+        if !residual {
+            return (solve, Vec::new());
+        }
+        let mut r = target.into_owned();
         for (col, &p) in cols.iter().zip(&solve.0.p) {
             if p != 0.0 {
                 for (ri, a) in r.iter_mut().zip(col.iter()) {
@@ -204,7 +220,7 @@ impl<'a> Projected<'a> {
     fn solve(&self, theta: &[f64]) -> (Columns<'a, f64>, BoundedLs, Option<Triangular>) {
         self.evals.fetch_add(1, Ordering::Relaxed);
         let c = self.spec.columns(self.m, theta, self.pre);
-        let ((s, _, tri), _) = self.project(&c, bounded_ls_r);
+        let ((s, _, tri), _) = self.project(&c, bounded_ls_r, false);
         (c, s, tri)
     }
 
@@ -212,7 +228,7 @@ impl<'a> Projected<'a> {
         self.evals.fetch_add(1, Ordering::Relaxed);
         let theta = self.theta(u);
         let c = self.spec.columns(self.m, &theta, self.pre);
-        let (_, mut r) = self.project(&c, bounded_ls_r);
+        let (_, mut r) = self.project(&c, bounded_ls_r, true);
         let inv = 1.0 / self.scale;
         for v in &mut r {
             *v *= inv;
@@ -245,7 +261,7 @@ impl<'a> Projected<'a> {
             })
             .collect();
         let c = self.spec.columns(self.m, &theta, self.pre);
-        let ((s, passive, qr), r) = self.project(&c, bounded_ls_qr);
+        let ((s, passive, qr), r) = self.project(&c, bounded_ls_qr, true);
         let qr = qr?;
         let rows = self.rows();
         let nr = rows.len();
@@ -351,15 +367,21 @@ impl Jacobian for Projected<'_> {
 /// Scales of a record's scored window: `(max|F|, half the x range, max|v|, ω = 2πf)`.
 fn scales(m: &Measurement) -> (f64, f64, f64, f64) {
     let r = m.scored_from..m.t.len();
-    let (_, fmax) = extremes(&m.f[r.clone()], f64::abs);
     let (lo, hi) = extremes(&m.x[r.clone()], |v| v);
     let (_, vmax) = extremes(&m.v[r], f64::abs);
     (
-        fmax.max(f64::MIN_POSITIVE),
+        force_scale(m),
         (0.5 * (hi - lo)).max(f64::MIN_POSITIVE),
         vmax.max(f64::MIN_POSITIVE),
         2.0 * std::f64::consts::PI * m.frequency,
     )
+}
+
+/// `max|F|` over the scored window (the NRMSE's scale; the smallest positive number for a
+/// zero record).
+fn force_scale(m: &Measurement) -> f64 {
+    let (_, fmax) = extremes(&m.f[m.scored_from..m.t.len()], f64::abs);
+    fmax.max(f64::MIN_POSITIVE)
 }
 
 /// `(min, max)` of `g(x_i)` (the samples are finite: the reader's rule), with four
@@ -474,9 +496,13 @@ pub fn fit_law(
             needed: 20 * k,
         });
     }
-    let sc = scales(m);
-    let fmax = sc.0;
-    let all_starts = starts_at(spec, sc);
+    let fmax = force_scale(m);
+    // (A law without nonlinear parameters has the one empty start: no scales needed.)
+    let all_starts = if nl.is_empty() {
+        vec![Vec::new()]
+    } else {
+        starts_at(spec, scales(m))
+    };
     let floors: Vec<f64> = all_starts[0]
         .iter()
         .map(|&v| (1e-12 * v).max(f64::MIN_POSITIVE).ln())
@@ -492,6 +518,7 @@ pub fn fit_law(
         scale: fmax,
         evals: &evals,
         pre: &pre,
+        known: &OnceLock::new(),
     };
     let mut best: Option<(f64, Vec<f64>, bool, u64)> = None;
     if nl.is_empty() {
@@ -568,7 +595,11 @@ pub fn fit_law(
         });
     }
     let rows = m.scored_from..m.t.len();
-    let resid: Vec<f64> = rows.clone().map(|i| m.f[i] - model[i]).collect();
+    let resid: Vec<f64> = m.f[rows.clone()]
+        .iter()
+        .zip(&model[rows.clone()])
+        .map(|(f, g)| f - g)
+        .collect();
     let (scores, ssr) = Scores::with_ssr(&resid, &m.f[rows], fmax, 1.0, k);
     // At-bound flags: nonlinear on the floor, linear from the inner solver.
     let mut at_bound: Vec<bool> = u

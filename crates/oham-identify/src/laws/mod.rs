@@ -513,7 +513,7 @@ fn combine_slices(fixed: &[f64], cols: &[&[f64]], lin: &[f64]) -> Vec<f64> {
 }
 
 /// What the columns read from a record and never change: `sgn v`, ones, `ln|v|` (0 where
-/// `v = 0`), the acceleration (zeros where none was derived).
+/// `v = 0`), the acceleration (zeros where none was derived; empty without inertia).
 #[derive(Debug, Clone)]
 pub(crate) struct Pre {
     pub(crate) sg: Vec<f64>,
@@ -523,7 +523,8 @@ pub(crate) struct Pre {
 }
 
 impl Pre {
-    /// What `spec`'s columns need of `m` (`ln|v|` only for Herschel–Bulkley).
+    /// What `spec`'s columns need of `m` (`ln|v|` only for Herschel–Bulkley, the
+    /// acceleration only with inertia).
     pub(crate) fn new(m: &Measurement, spec: &LawSpec) -> Self {
         let n = m.t.len();
         Pre {
@@ -536,7 +537,9 @@ impl Pre {
             } else {
                 Vec::new()
             },
-            a: if m.a.len() == n {
+            a: if !spec.inertia {
+                Vec::new()
+            } else if m.a.len() == n {
                 m.a.clone()
             } else {
                 vec![0.0; n]
