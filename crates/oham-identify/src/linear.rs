@@ -275,7 +275,7 @@ pub(crate) const GRAM_KAPPA: f64 = 100.0;
 /// `c = Qᵀb = R⁻ᵀ S Aᵀ b`, `bᵀb` beside it — without forming `Q`: the residual evaluations of
 /// variable projection need only the solution, and the standard errors only `R`.
 ///
-/// **Accuracy.** The Gram entries are dot products with four partial sums, each within
+/// **Accuracy.** The Gram entries are dot products with eight partial sums, each within
 /// `γ_N ‖a_i‖‖a_j‖` of the exact one (`γ_N ≈ N u`, `u = 2⁻⁵³`); the Cholesky factor of the
 /// perturbed matrix then gives a solution within about `κ₂² γ_N` (relative) of the exact
 /// least-squares one, where a QR gives `κ₂ γ_N` (Higham, *Accuracy and Stability*, §20.4).
