@@ -14,6 +14,7 @@ use crate::laws::LawSpec;
 use crate::report::{
     ASSUMPTION, FileReport, Report, data_factor, file_report, markdown, unit_string,
 };
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// `--emit-config`'s request.
@@ -156,13 +157,24 @@ pub fn identify_measurements(
     field: Option<&FieldSpec>,
     opts: &IdentifyOptions,
 ) -> Result<Outcome, IdentifyError> {
+    // Every (file, law) fit on its own, in parallel (rayon's pool: `RAYON_NUM_THREADS`); each
+    // fit is deterministic, so the results are those of the sequential loop whatever the
+    // thread count, and the error reported is the first in (file, law) order.
+    let pairs: Vec<(usize, usize)> = (0..measurements.len())
+        .flat_map(|i| (0..laws.len()).map(move |j| (i, j)))
+        .collect();
+    let mut done = pairs
+        .par_iter()
+        .map(|&(i, j)| fit_law(&measurements[i], &laws[j], &opts.settings))
+        .collect::<Vec<_>>()
+        .into_iter();
     let mut fits = Vec::new();
     let mut files: Vec<FileReport> = Vec::new();
     for m in &measurements {
-        let mut per = Vec::new();
-        for law in laws {
-            per.push(fit_law(m, law, &opts.settings)?);
-        }
+        let per = done
+            .by_ref()
+            .take(laws.len())
+            .collect::<Result<Vec<_>, _>>()?;
         files.push(file_report(m, &per));
         fits.push(per);
     }

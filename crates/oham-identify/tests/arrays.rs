@@ -215,3 +215,23 @@ fn too_few_samples_per_parameter_names_the_record() {
         other => panic!("{other:?}"),
     }
 }
+
+/// The (file, law) fits run in parallel: the outcome is the same bit for bit on one thread and
+/// on four.
+#[test]
+fn parallel_fits_are_the_sequential_ones() {
+    let rig = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/rig.toml");
+    let opts = IdentifyOptions::default();
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool")
+            .install(|| oham_identify::run::identify(&rig, &opts))
+            .expect("the example rig identifies")
+    };
+    let (one, four) = (on(1), on(4));
+    assert_eq!(one.report, four.report);
+    assert_eq!(one.fits, four.fits);
+    assert_eq!(one.markdown, four.markdown);
+}
