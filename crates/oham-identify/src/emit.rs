@@ -197,7 +197,8 @@ pub fn emit_params(
         // Not an error (a damper holding its mass is a motion), but a user who emitted a
         // config to watch it move should know before running it.
         t.push_str(
-            "# Note: the start (A, v0) is at rest inside the friction band (|x + αx³ + f0| ≤ β):\n             # the mass never moves. Give --x0 or --v0 beyond it to see the damper work.\n",
+            "# Note: the start (A, v0) is at rest inside the friction band (|x + αx³ + f0| ≤ β):\n\
+             # the mass never moves. Give --x0 or --v0 beyond it to see the damper work.\n",
         );
     }
     t.push_str("[model]\n");
@@ -352,6 +353,11 @@ mod tests {
         let emit = |o: &EmitOptions| emit_params(&damper, LawKind::Paper, o, "paper", "t").unwrap();
         // β = fc/k = 0.01 m, f0 = 2.5e-4 m: x0 = 0 and 0.005 m are held, 0.3 m is not.
         assert!(emit(&opts(0.0, 0.0)).contains(note));
+        // Every line of the note is a comment from its first column.
+        assert!(
+            emit(&opts(0.0, 0.0)).lines().all(|l| !l.starts_with(' ')),
+            "an indented line"
+        );
         assert!(emit(&opts(0.005, 0.0)).contains(note));
         assert!(!emit(&opts(0.3, 0.0)).contains(note));
         assert!(!emit(&opts(0.0, 0.1)).contains(note));
