@@ -284,3 +284,53 @@ fn derivative_error_on_a_noisy_sinusoid_is_within_its_bound() {
     );
     assert!(noise < sigma / dt / 2f64.sqrt() / 10.0);
 }
+
+/// A record without `v`: the derived velocity is divided by the differentiator's gain at the
+/// excitation frequency, so a clean sinusoid's is exact in the interior (the local quadratic
+/// derivative of `sin` is `gain · cos`, a linear filter), where the uncorrected one is off by
+/// `1 − gain` (about 0.25 % at the default window); the report says which. A window wide enough
+/// to take the gain below ½ is left uncorrected, and says so.
+#[test]
+fn derived_velocity_is_corrected_for_the_gain_at_the_drive_frequency() {
+    let cols = [Column::T, Column::X, Column::F];
+    let text = |per: usize| -> String {
+        let (a, f) = (3.0, 1.7);
+        let w = 2.0 * std::f64::consts::PI * f;
+        (0..=4 * per)
+            .map(|i| {
+                let t = i as f64 / (per as f64 * f);
+                format!("{t} {} {}\n", a * (w * t).sin(), (w * t).cos().signum())
+            })
+            .collect()
+    };
+    let mut s = spec(&cols, Skip::Cycles(0.0));
+    s.table.insert(
+        "rig.txt".into(),
+        BTreeMap::from([("frequency".into(), 1.7)]),
+    );
+    let m = read(&text(400), &s).unwrap();
+    let w = 2.0 * std::f64::consts::PI * 1.7;
+    let h = 10; // 400 samples per cycle / 40
+    let exact = |t: f64| 3.0 * w * (w * t).cos();
+    let worst = (h..m.t.len() - h)
+        .map(|i| (m.v[i] - exact(m.t[i])).abs())
+        .fold(0.0f64, f64::max);
+    assert!(worst <= 1e-9 * 3.0 * w, "worst {worst}");
+    let gain = sg_gain(w / (400.0 * 1.7), h);
+    assert!(1.0 - gain > 1e-3, "the correction matters: gain {gain}");
+    assert!(
+        m.notes
+            .iter()
+            .any(|n| n.contains(&format!("divided by its gain {gain:.6}"))),
+        "{:?}",
+        m.notes
+    );
+    // 40 samples per cycle with a 19-sample half-width: the window spans the whole cycle.
+    s.differentiator = Differentiator::with_half_width(19).unwrap();
+    let wide = read(&text(40), &s).unwrap();
+    assert!(
+        wide.notes.iter().any(|n| n.contains("not corrected")),
+        "{:?}",
+        wide.notes
+    );
+}

@@ -496,22 +496,52 @@ pub(crate) fn prepare(
         .differentiator
         .half_width
         .unwrap_or_else(|| ((per_cycle / 40.0).floor() as usize).max(2));
+    // The derivative of A sin ωt comes out as Aω cos ωt · gain(ω dt, h) (`sg_gain`): divided by
+    // that gain at the excitation frequency, the drive's fundamental is differentiated without
+    // bias (about −0.25 % at the default window, more than a quiet record's standard errors).
+    // A window so wide that the gain falls below ½ is left uncorrected (and says so).
+    let dt_mean = if n > 1 {
+        (t[n - 1] - t[0]) / (n - 1) as f64
+    } else {
+        0.0
+    };
+    let gain = sg_gain(2.0 * std::f64::consts::PI * frequency * dt_mean, h);
+    let (scale, gain_note) = if gain.is_finite() && gain > 0.5 && gain <= 1.0 {
+        (
+            1.0 / gain,
+            format!("divided by its gain {gain:.6} at the excitation frequency"),
+        )
+    } else {
+        (
+            1.0,
+            format!(
+                "not corrected for its gain {gain:.6} at the excitation frequency (the window spans too much of a cycle)"
+            ),
+        )
+    };
+    let derive = |y: &[f64]| -> Vec<f64> {
+        local_derivatives(&t, y, h)
+            .0
+            .into_iter()
+            .map(|d| d * scale)
+            .collect()
+    };
     let v = match v {
         Some(v) => v,
         None => {
             notes.push(format!(
-                "velocity derived from x: local quadratic least squares (Savitzky–Golay) over {} samples",
+                "velocity derived from x: local quadratic least squares (Savitzky–Golay) over {} samples, {gain_note}",
                 2 * h + 1
             ));
-            local_derivatives(&t, &x, h).0
+            derive(&x)
         }
     };
     let a = if need_acceleration {
         notes.push(format!(
-            "acceleration derived from v: local quadratic least squares (Savitzky–Golay) over {} samples",
+            "acceleration derived from v: local quadratic least squares (Savitzky–Golay) over {} samples, {gain_note}",
             2 * h + 1
         ));
-        local_derivatives(&t, &v, h).0
+        derive(&v)
     } else {
         Vec::new()
     };
@@ -521,11 +551,6 @@ pub(crate) fn prepare(
     };
     let t_skip = t.first().copied().unwrap_or(0.0) + skip_s;
     let scored_from = t.partition_point(|&tk| tk < t_skip);
-    let dt_mean = if n > 1 {
-        (t[n - 1] - t[0]) / (n - 1) as f64
-    } else {
-        0.0
-    };
     let cycles = if scored_from < n {
         (t[n - 1] - t[scored_from] + dt_mean) * frequency
     } else {
