@@ -12,7 +12,8 @@ use std::collections::BTreeMap;
 /// ``t`` (time), ``x`` (piston displacement), ``F`` (damper force) and optionally ``v``
 /// (piston velocity; else derived from ``x`` by the local quadratic least-squares
 /// (Savitzky–Golay) derivative: a degree-2 polynomial through the ``2h + 1`` samples around
-/// each sample, differentiated there) are 1-D arrays of one length, in the ``units``
+/// each sample, differentiated there, and divided by its gain at the excitation frequency
+/// so that the drive's fundamental has no bias) are 1-D arrays of one length, in the ``units``
 /// (a dict over ``"t"`` (s, ms), ``"x"`` (m, mm), ``"v"`` (m/s, mm/s), ``"F"`` (N, kN);
 /// SI by default; the report gives parameters in these units and in SI). The conditions
 /// ``current`` (A), ``field`` (T), ``amplitude`` and ``frequency`` (Hz: the excitation's,
