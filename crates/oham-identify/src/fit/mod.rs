@@ -86,7 +86,11 @@ pub struct FitSettings {
     /// The local solver's settings (`max_iters` the limit of the final run; default the
     /// trust-region method with Moré's scaling, `Method::TrustRegion`: on `data/mr-rig` it
     /// reaches Gamota–Filisko's lower minimum and converges Bouc–Wen where the
-    /// Levenberg–Marquardt default ran to the cap, docs/identify.md).
+    /// Levenberg–Marquardt default ran to the cap, docs/identify.md). Its stall window is on:
+    /// a fit whose sum of squares fell by at most `10⁻⁷` of itself over the last 20 accepted
+    /// steps stops as not converged (`Termination::Stalled`) — for records of thousands of
+    /// samples a change of `χ² = SSR/s²` of a few ten-thousandths, far inside any parameter's
+    /// one-standard-error region (`Δχ² = 1`); the fits that converge end before it.
     pub lm: LocalSettings,
     /// Iterations every start runs before the best one continues (default 2), for laws with
     /// two or three nonlinear parameters; 0 ranks the starts by their cost alone.
@@ -109,6 +113,8 @@ impl Default for FitSettings {
             gtol: 1e-10,
             geodesic: false,
             method: Method::TrustRegion,
+            stall_window: 20,
+            stall_rtol: 1e-7,
             ..LocalSettings::default()
         };
         FitSettings {

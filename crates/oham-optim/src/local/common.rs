@@ -24,7 +24,8 @@ pub enum Termination {
     /// The iteration limit was reached.
     MaxIterations,
     /// No decrease could be found (too many rejections in a row, the damping blew up, or the
-    /// step became negligible only because of heavy damping `η > 1`).
+    /// step became negligible only because of heavy damping `η > 1`), or the decrease over
+    /// [`LocalSettings::stall_window`] accepted steps was below [`LocalSettings::stall_rtol`].
     Stalled,
     /// The start itself has a non-finite residual.
     NonFinite,
@@ -116,6 +117,15 @@ pub struct LocalSettings {
     /// applies it. Refined mode sets it from its `J/L` tolerance
     /// ([`RefineSettings::target_margin`](crate::RefineSettings::target_margin)).
     pub target_cost: f64,
+    /// Stop with [`Termination::Stalled`] when the accepted cost fell by at most
+    /// [`LocalSettings::stall_rtol`] (relative) over the last `stall_window` accepted steps —
+    /// a crawl along a valley whose minimum is not there (a degenerate limit, a cost made
+    /// piecewise by its discretisation), which the per-step tests may never see end; `0` never
+    /// (default: 0). Every method applies it.
+    pub stall_window: u64,
+    /// The relative decrease over [`LocalSettings::stall_window`] accepted steps at or below
+    /// which the fit has stalled (default: 0).
+    pub stall_rtol: f64,
 }
 
 /// Which local solver [`fit_local`](crate::fit_local) and [`least_squares`](crate::least_squares) run.
@@ -193,6 +203,8 @@ impl Default for LocalSettings {
             line_search_steps: 30,
             step_bound: 100.0,
             target_cost: 0.0,
+            stall_window: 0,
+            stall_rtol: 0.0,
         }
     }
 }
@@ -224,6 +236,7 @@ impl LocalSettings {
             ("xtol", self.xtol),
             ("gtol", self.gtol),
             ("target_cost", self.target_cost),
+            ("stall_rtol", self.stall_rtol),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(OptimError::InvalidSetting {
@@ -452,6 +465,8 @@ pub(crate) struct Progress {
     pub(crate) start_cost: f64,
     pub(crate) reason: Option<Termination>,
     pub(crate) stats: FitStats,
+    /// The accepted costs, start first, as far back as [`LocalSettings::stall_window`] needs.
+    pub(crate) history: std::collections::VecDeque<f64>,
 }
 
 impl Default for Progress {
@@ -464,6 +479,7 @@ impl Default for Progress {
             start_cost: f64::INFINITY,
             reason: None,
             stats: FitStats::default(),
+            history: std::collections::VecDeque::new(),
         }
     }
 }
@@ -487,6 +503,8 @@ impl Progress {
             return Ok((state.cost(start.state_cost), None));
         }
         self.accepted_cost = start.cost;
+        self.history.clear();
+        self.history.push_back(start.cost);
         update_scaling(&mut self.d, &self.jac);
         if settings.target_cost > 0.0 && start.cost <= settings.target_cost {
             self.reason = Some(Termination::TargetReached);
@@ -494,6 +512,31 @@ impl Progress {
             self.reason = Some(Termination::GradientConverged);
         }
         Ok((state.cost(start.cost), None))
+    }
+
+    /// Record an accepted cost and apply [`LocalSettings::stall_window`]: `Some(Stalled)` when
+    /// the cost `stall_window` accepted steps ago was at most `(1 + stall_rtol)` times this one.
+    pub(crate) fn stalled_after(
+        &mut self,
+        cost: f64,
+        settings: &LocalSettings,
+    ) -> Option<Termination> {
+        let w = usize::try_from(settings.stall_window).unwrap_or(usize::MAX);
+        if w == 0 {
+            return None;
+        }
+        self.history.push_back(cost);
+        while self.history.len() > w + 1 {
+            self.history.pop_front();
+        }
+        match self.history.front() {
+            Some(&old)
+                if self.history.len() == w + 1 && old - cost <= settings.stall_rtol * old =>
+            {
+                Some(Termination::Stalled)
+            }
+            _ => None,
+        }
     }
 
     /// `(last accepted cost, start cost, termination, work)`.

@@ -136,6 +136,9 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for GaussNewtonQr {
                 &self.progress.r,
             );
         }
+        if self.progress.reason.is_none() {
+            self.progress.reason = self.progress.stalled_after(cost_new, &self.settings);
+        }
         Ok((state.param(u_new).cost(cost_new), None))
     }
 

@@ -239,6 +239,9 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for LevenbergMarquardt {
                     t => t,
                 });
             }
+            if self.progress.reason.is_none() {
+                self.progress.reason = self.progress.stalled_after(cost_new, &self.settings);
+            }
             Ok((state.param(u_new).cost(cost_new), None))
         } else {
             self.damping *= self.nu;

@@ -74,7 +74,7 @@ pub struct TrustRegionLm {
 
 impl TrustRegionLm {
     /// A solver with the given settings (`max_iters`, `ftol`, `xtol`, `gtol`,
-    /// `max_rejections`, `step_bound` and `target_cost` are used).
+    /// `max_rejections`, `step_bound`, `target_cost` and the stall window are used).
     ///
     /// # Errors
     /// As [`LocalSettings::validate`].
@@ -250,6 +250,9 @@ impl<O: LeastSquaresProblem> Solver<O, LocalState> for TrustRegionLm {
             }
             if self.settings.target_cost > 0.0 && cost_new <= self.settings.target_cost {
                 self.progress.reason = Some(Termination::TargetReached);
+            }
+            if self.progress.reason.is_none() {
+                self.progress.reason = self.progress.stalled_after(cost_new, &self.settings);
             }
             state.param(u_new).cost(cost_new)
         } else {
