@@ -282,8 +282,8 @@ pub(crate) const GRAM_KAPPA: f64 = 100.0;
 /// The normal equations are therefore accepted only where `κ_F = ‖R‖_F‖R⁻¹‖_F ≤`
 /// [`GRAM_KAPPA`] (`κ₂ ≤ κ_F`): at most 4 more digits lost than by QR — for 5 000 samples a
 /// worst-case relative error of `10⁴ · 5 000 · 1.1·10⁻¹⁶ ≈ 6·10⁻⁹`, far below any fitted
-/// parameter's standard error. `None` otherwise (a zero column, a failed pivot, a larger
-/// `κ_F`): then the caller takes the thin QR ([`thin_qr`]).
+/// parameter's standard error. `None` otherwise (no columns, a zero column, a failed pivot, a
+/// larger `κ_F`): then the caller takes the thin QR ([`thin_qr`]).
 ///
 /// `known` holds products already formed (those of columns that do not change between the
 /// calls of one fit): they are taken as they stand, bit for bit the products `dot` would form.
@@ -293,6 +293,9 @@ pub(crate) fn gram_triangular(
     known: &Known,
 ) -> Option<(Triangular, Vec<f64>, f64)> {
     let n = cols.len();
+    if n == 0 {
+        return None;
+    }
     let mut g = vec![0.0; n * n];
     let mut scale = vec![0.0; n];
     for j in 0..n {
@@ -331,7 +334,7 @@ pub(crate) fn gram_triangular(
         r,
         scale,
         n,
-        min_diag: if n == 0 { 1.0 } else { min_diag },
+        min_diag,
     };
     // ‖R⁻¹‖_F from the columns of R⁻¹ (back substitution on each unit vector).
     let mut inv2 = 0.0;
@@ -447,10 +450,7 @@ pub(crate) fn bounded_ls_qr(
     nonneg: &[bool],
     known: &Known,
 ) -> (BoundedLs, Vec<usize>, Option<ThinQr>) {
-    if let Some((tri, c, btb)) = (!cols.is_empty())
-        .then(|| gram_triangular(cols, b, known))
-        .flatten()
-    {
+    if let Some((tri, c, btb)) = gram_triangular(cols, b, known) {
         let (s, passive) = on_factor(&tri, &c, btb, nonneg);
         let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
         let q = thin_qr(&sub);
@@ -483,10 +483,7 @@ pub(crate) fn bounded_ls_r(
     nonneg: &[bool],
     known: &Known,
 ) -> (BoundedLs, Vec<usize>, Option<Triangular>) {
-    let Some((tri, c, btb)) = (!cols.is_empty())
-        .then(|| gram_triangular(cols, b, known))
-        .flatten()
-    else {
+    let Some((tri, c, btb)) = gram_triangular(cols, b, known) else {
         let (s, passive, qr) = bounded_ls_qr(cols, b, nonneg, &Known::none());
         return (s, passive, qr.map(|q| q.tri));
     };
