@@ -299,6 +299,60 @@ pub(crate) fn dop853_error<const N: usize>(
     h.abs() * e5 / (N as f64 * (e5 + 0.01 * e3)).sqrt()
 }
 
+/// What Hairer's `dop853` step-size controller (with `β = 0`) makes of a step of size `h_try`
+/// with scaled error `err`: `fac = err^{1/8} / safe`, clamped to `[1/fac_max, 1/fac_min]`.
+/// A rejected step (`err > 1`, or not finite) is retried at the returned size; after an
+/// accepted one the next step is the returned size, at most `h_max`, and no larger than
+/// `h_try` right after a rejection. (`err^{1/8}` as three square roots: the same number to an
+/// ulp or so, a third of `powf`'s time.)
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Verdict {
+    /// Retry at this size.
+    Reject(f64),
+    /// Go on; the next step's size.
+    Accept(f64),
+}
+
+/// The controller's factors: `safe`, `fac_min`, `fac_max` (Hairer's `SAFE`, `FAC1`, `FAC2`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Factors {
+    pub(crate) safe: f64,
+    pub(crate) fac_min: f64,
+    pub(crate) fac_max: f64,
+}
+
+impl Factors {
+    /// Hairer's defaults ([`Dop853::SAFE`], [`Dop853::FAC_MIN`], [`Dop853::FAC_MAX`]).
+    pub(crate) const HAIRER: Factors = Factors {
+        safe: Dop853::SAFE,
+        fac_min: Dop853::FAC_MIN,
+        fac_max: Dop853::FAC_MAX,
+    };
+
+    /// The [`Verdict`] on a step (see its docs).
+    pub(crate) fn verdict(self, err: f64, h_try: f64, h_max: f64, last_rejected: bool) -> Verdict {
+        let Factors {
+            safe,
+            fac_min,
+            fac_max,
+        } = self;
+        if !err.is_finite() {
+            return Verdict::Reject(h_try * fac_min);
+        }
+        let fac11 = err.sqrt().sqrt().sqrt();
+        if err > 1.0 {
+            return Verdict::Reject(h_try / (1.0 / fac_min).min(fac11 / safe));
+        }
+        let fac = (1.0 / fac_max).max((1.0 / fac_min).min(fac11 / safe));
+        let h_next = (h_try / fac).min(h_max);
+        Verdict::Accept(if last_rejected {
+            h_next.min(h_try)
+        } else {
+            h_next
+        })
+    }
+}
+
 impl Stepper for RawDop853 {
     fn step<L: DamperLaw + ?Sized>(
         &self,

@@ -36,6 +36,7 @@
 use oham_model::system::{brent, mode_at_rest, rhs, slip_time};
 use oham_model::{DamperLaw, Mode, State};
 
+use crate::dop853::{Factors, Verdict};
 use crate::error::ReferenceError;
 use crate::problem::Problem;
 use crate::solution::{Dense, Event, EventKind, Segment, Solution, Stats};
@@ -357,25 +358,19 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
             ..
         }) = control
         {
-            let err = out.err;
-            if !err.is_finite() {
-                stats.rejected += 1;
-                h = h_try * fac_min;
-                last_rejected = true;
-                continue;
-            }
-            // Hairer's dop853 controller with β = 0: fac = err^{1/8} / safe, clamped.
-            let fac11 = err.powf(1.0 / 8.0);
-            if err > 1.0 {
-                stats.rejected += 1;
-                h = h_try / (1.0 / fac_min).min(fac11 / safe);
-                last_rejected = true;
-                continue;
-            }
-            let fac = (1.0 / fac_max).max((1.0 / fac_min).min(fac11 / safe));
-            h_next = (h_try / fac).min(h_max);
-            if last_rejected {
-                h_next = h_next.min(h_try);
+            let factors = Factors {
+                safe,
+                fac_min,
+                fac_max,
+            };
+            match factors.verdict(out.err, h_try, h_max, last_rejected) {
+                Verdict::Reject(h_retry) => {
+                    stats.rejected += 1;
+                    h = h_retry;
+                    last_rejected = true;
+                    continue;
+                }
+                Verdict::Accept(h_after) => h_next = h_after,
             }
             last_rejected = false;
         }

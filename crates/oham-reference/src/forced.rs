@@ -25,7 +25,7 @@
 use oham_model::system::{break_away, brent, mode_at_rest_forced, rhs_forced};
 use oham_model::{DamperLaw, Forcing, Mode, State};
 
-use crate::dop853::{Dop853, dop853_dense, dop853_error, dop853_step};
+use crate::dop853::{Factors, Verdict, dop853_dense, dop853_error, dop853_step};
 use crate::error::ReferenceError;
 use crate::events::{Trace, find_zero, may_hold_zero};
 use crate::problem::Problem;
@@ -164,24 +164,15 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
         let st = cx.step(mode, &z, &f, h_try, &mut stats);
         let k3: [[f64; 3]; 13] = std::array::from_fn(|j| head(&st.k[j]));
         let err = dop853_error(&y, &head(&st.z), &k3, h_try, set.rtol, set.atol);
-        if !err.is_finite() {
-            stats.rejected += 1;
-            h = h_try * Dop853::FAC_MIN;
-            last_rejected = true;
-            continue;
-        }
-        let fac11 = err.powf(1.0 / 8.0);
-        if err > 1.0 {
-            stats.rejected += 1;
-            h = h_try / (1.0 / Dop853::FAC_MIN).min(fac11 / Dop853::SAFE);
-            last_rejected = true;
-            continue;
-        }
-        let fac = (1.0 / Dop853::FAC_MAX).max((1.0 / Dop853::FAC_MIN).min(fac11 / Dop853::SAFE));
-        let mut h_next = (h_try / fac).min(h_max);
-        if last_rejected {
-            h_next = h_next.min(h_try);
-        }
+        let h_next = match Factors::HAIRER.verdict(err, h_try, h_max, last_rejected) {
+            Verdict::Reject(h_retry) => {
+                stats.rejected += 1;
+                h = h_retry;
+                last_rejected = true;
+                continue;
+            }
+            Verdict::Accept(h_after) => h_after,
+        };
         last_rejected = false;
         if !st.z.iter().all(|c| c.is_finite()) {
             return Err(ReferenceError::Diverged { t: t + h_try });
