@@ -303,8 +303,10 @@ pub(crate) fn dop853_error<const N: usize>(
 /// with scaled error `err`: `fac = err^{1/8} / safe`, clamped to `[1/fac_max, 1/fac_min]`.
 /// A rejected step (`err > 1`, or not finite) is retried at the returned size; after an
 /// accepted one the next step is the returned size, at most `h_max`, and no larger than
-/// `h_try` right after a rejection. (`err^{1/8}` as three square roots: the same number to an
-/// ulp or so, a third of `powf`'s time.)
+/// `h_try` right after a rejection. (`err^{1/8}` by `powf`: three square roots are the same
+/// number to an ulp and about 10 % off a whole solve, but they move every reference solution
+/// in its last bits, and the committed sweep and convergence lines are checked bit for bit —
+/// `oham-study/tests/studies.rs` — so that change waits for a regeneration of those studies.)
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Verdict {
     /// Retry at this size.
@@ -339,7 +341,7 @@ impl Factors {
         if !err.is_finite() {
             return Verdict::Reject(h_try * fac_min);
         }
-        let fac11 = err.sqrt().sqrt().sqrt();
+        let fac11 = err.powf(1.0 / 8.0);
         if err > 1.0 {
             return Verdict::Reject(h_try / (1.0 / fac_min).min(fac11 / safe));
         }
