@@ -166,9 +166,7 @@ impl Dop853 {
         let control = Control::Adaptive(Adaptive {
             h0: self.h0,
             h_max: problem.t_end() - problem.t0(),
-            safe: Self::SAFE,
-            fac_min: Self::FAC_MIN,
-            fac_max: Self::FAC_MAX,
+            factors: Factors::HAIRER,
             rtol: self.rtol,
             atol: self.atol,
             dense_output: self.dense_output,

@@ -97,12 +97,8 @@ pub(crate) struct Adaptive {
     pub(crate) h0: Option<f64>,
     /// Largest step.
     pub(crate) h_max: f64,
-    /// Safety factor.
-    pub(crate) safe: f64,
-    /// Smallest step ratio.
-    pub(crate) fac_min: f64,
-    /// Largest step ratio.
-    pub(crate) fac_max: f64,
+    /// The controller's safety factor and step ratios.
+    pub(crate) factors: Factors,
     /// Relative tolerance.
     pub(crate) rtol: f64,
     /// Absolute tolerance.
@@ -350,19 +346,7 @@ pub(crate) fn integrate<L: DamperLaw + ?Sized>(
 
         let mut out = stepper.step(p, mode, &y, &f, h_try, &mut stats);
         let mut h_next = h;
-        if let Control::Adaptive(Adaptive {
-            h_max,
-            safe,
-            fac_min,
-            fac_max,
-            ..
-        }) = control
-        {
-            let factors = Factors {
-                safe,
-                fac_min,
-                fac_max,
-            };
+        if let Control::Adaptive(Adaptive { h_max, factors, .. }) = control {
             match factors.verdict(out.err, h_try, h_max, last_rejected) {
                 Verdict::Reject(h_retry) => {
                     stats.rejected += 1;
