@@ -359,7 +359,7 @@ pub(crate) fn gram_triangular(
 }
 
 /// Products that [`gram_triangular`] may take as given: `a_iᵀa_j` of pairs of columns, `a_iᵀb`
-/// and `bᵀb`, each where known (formed by [`dot`] on the same vectors).
+/// and `bᵀb`, each where known (formed by [`dot`] on the same vectors; the default knows none).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct Known {
     /// Columns.
@@ -394,11 +394,6 @@ impl Known {
             with_b,
             btb: b.map(|b| dot(b, b)),
         }
-    }
-
-    /// Nothing known.
-    pub(crate) fn none() -> Self {
-        Known::default()
     }
 
     /// The products of the columns `keep` (in order), a subset of these.
@@ -450,26 +445,14 @@ pub(crate) fn bounded_ls_qr(
     nonneg: &[bool],
     known: &Known,
 ) -> (BoundedLs, Vec<usize>, Option<ThinQr>) {
-    if let Some((tri, c, btb)) = gram_triangular(cols, b, known) {
-        let (s, passive) = on_factor(&tri, &c, btb, nonneg);
-        let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
-        let q = thin_qr(&sub);
-        return (s, passive, (q.tri.min_diag > DEPENDENT).then_some(q));
+    match gram_triangular(cols, b, known) {
+        Some((tri, c, btb)) => {
+            let (s, passive) = on_factor(&tri, &c, btb, nonneg);
+            let q = passive_qr(cols, &passive);
+            (s, passive, q)
+        }
+        None => by_thin_qr(cols, b, nonneg),
     }
-    let qr = thin_qr(cols);
-    if cols.is_empty() || qr.tri.min_diag <= DEPENDENT {
-        return rank_revealing(cols, b, nonneg);
-    }
-    let c = qr.qt(b);
-    let btb = dot(b, b);
-    let (s, passive) = on_factor(&qr.tri, &c, btb, nonneg);
-    if passive.len() == cols.len() {
-        return (s, passive, Some(qr));
-    }
-    let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
-    let q2 = thin_qr(&sub);
-    let q2 = (q2.tri.min_diag > DEPENDENT).then_some(q2);
-    (s, passive, q2)
 }
 
 /// [`bounded_ls_qr`] where only `R` is wanted (a residual evaluation, the standard errors of
@@ -484,7 +467,7 @@ pub(crate) fn bounded_ls_r(
     known: &Known,
 ) -> (BoundedLs, Vec<usize>, Option<Triangular>) {
     let Some((tri, c, btb)) = gram_triangular(cols, b, known) else {
-        let (s, passive, qr) = bounded_ls_qr(cols, b, nonneg, &Known::none());
+        let (s, passive, qr) = by_thin_qr(cols, b, nonneg);
         return (s, passive, qr.map(|q| q.tri));
     };
     let (s, passive) = on_factor(&tri, &c, btb, nonneg);
@@ -494,11 +477,36 @@ pub(crate) fn bounded_ls_r(
     let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
     let tri2 = gram_triangular(&sub, b, &known.subset(&passive))
         .map(|(t, _, _)| t)
-        .or_else(|| {
-            let q = thin_qr(&sub);
-            (q.tri.min_diag > DEPENDENT).then_some(q.tri)
-        });
+        .or_else(|| passive_qr(cols, &passive).map(|q| q.tri));
     (s, passive, tri2)
+}
+
+/// The bounded solve from the thin QR of all the columns (where the normal equations are
+/// refused): the rank-revealing path where they are nearly dependent, the QR itself when every
+/// column is passive, else that of the passive ones.
+fn by_thin_qr(
+    cols: &[&[f64]],
+    b: &[f64],
+    nonneg: &[bool],
+) -> (BoundedLs, Vec<usize>, Option<ThinQr>) {
+    let qr = thin_qr(cols);
+    if cols.is_empty() || qr.tri.min_diag <= DEPENDENT {
+        return rank_revealing(cols, b, nonneg);
+    }
+    let c = qr.qt(b);
+    let (s, passive) = on_factor(&qr.tri, &c, dot(b, b), nonneg);
+    if passive.len() == cols.len() {
+        return (s, passive, Some(qr));
+    }
+    let q = passive_qr(cols, &passive);
+    (s, passive, q)
+}
+
+/// The thin QR of the columns `passive` of `cols`, `None` where they are nearly dependent.
+fn passive_qr(cols: &[&[f64]], passive: &[usize]) -> Option<ThinQr> {
+    let sub: Vec<&[f64]> = passive.iter().map(|&j| cols[j]).collect();
+    let q = thin_qr(&sub);
+    (q.tri.min_diag > DEPENDENT).then_some(q)
 }
 
 /// The rank-revealing path for (nearly) dependent columns: [`bounded_ls`], no factor.
@@ -663,7 +671,8 @@ mod tests {
         let n = 4900;
         let (s, v, one, b) = rig_columns(n);
         let cols: [&[f64]; 3] = [&s, &v, &one];
-        let (tri, c, btb) = gram_triangular(&cols, &b, &Known::none()).expect("well conditioned");
+        let (tri, c, btb) =
+            gram_triangular(&cols, &b, &Known::default()).expect("well conditioned");
         let qr = thin_qr(&cols);
         let kappa = {
             let r = DMatrix::from_fn(3, 3, |i, j| qr.tri.r(i, j));
@@ -674,14 +683,14 @@ mod tests {
         for (x, y) in tri.r.iter().zip(&qr.tri.r) {
             assert!((x - y).abs() <= bound, "R: {x} vs {y} (bound {bound:e})");
         }
-        let (g, _, _) = bounded_ls_r(&cols, &b, &[true, true, false], &Known::none());
+        let (g, _, _) = bounded_ls_r(&cols, &b, &[true, true, false], &Known::default());
         // The products known beforehand give the same solve, bit for bit.
         let known = Known::of(&cols, &[true, false, true], Some(&b));
         assert_eq!(
             bounded_ls_r(&cols, &b, &[true, true, false], &known),
             (g.clone(), vec![0, 1, 2], Some(tri.clone()))
         );
-        let (h, _, _) = bounded_ls_qr(&cols, &b, &[true, true, false], &Known::none());
+        let (h, _, _) = bounded_ls_qr(&cols, &b, &[true, true, false], &Known::default());
         for (x, y) in g.p.iter().zip(&h.p) {
             assert!((x - y).abs() <= bound * y.abs().max(1.0), "p: {x} vs {y}");
         }
@@ -697,13 +706,13 @@ mod tests {
         let (s, v, _, b) = rig_columns(n);
         let w: Vec<f64> = v.iter().zip(&s).map(|(x, y)| x + 1e-4 * y).collect();
         let cols: [&[f64]; 3] = [&s, &v, &w];
-        assert!(gram_triangular(&cols, &b, &Known::none()).is_none());
-        let (g, pg, tg) = bounded_ls_r(&cols, &b, &[false; 3], &Known::none());
-        let (h, ph, th) = bounded_ls_qr(&cols, &b, &[false; 3], &Known::none());
+        assert!(gram_triangular(&cols, &b, &Known::default()).is_none());
+        let (g, pg, tg) = bounded_ls_r(&cols, &b, &[false; 3], &Known::default());
+        let (h, ph, th) = bounded_ls_qr(&cols, &b, &[false; 3], &Known::default());
         assert_eq!((g, pg), (h, ph));
         assert_eq!(tg, th.map(|q| q.tri));
         // A zero column has no unit-norm scaling: also the QR's case.
         let z = vec![0.0; n];
-        assert!(gram_triangular(&[&s, &z], &b, &Known::none()).is_none());
+        assert!(gram_triangular(&[&s, &z], &b, &Known::default()).is_none());
     }
 }

@@ -502,12 +502,12 @@ pub fn fit_law(
             needed: 20 * k,
         });
     }
-    let fmax = force_scale(m);
-    // (A law without nonlinear parameters has the one empty start: no scales needed.)
-    let all_starts = if nl.is_empty() {
-        vec![Vec::new()]
+    // (A law without nonlinear parameters has the one empty start: only `max|F|` needed.)
+    let (fmax, all_starts) = if nl.is_empty() {
+        (force_scale(m), vec![Vec::new()])
     } else {
-        starts_at(spec, scales(m))
+        let sc = scales(m);
+        (sc.0, starts_at(spec, sc))
     };
     let floors: Vec<f64> = all_starts[0]
         .iter()
@@ -549,9 +549,9 @@ pub fn fit_law(
                 _ => settings.screen_iters_wide,
             };
             if screen == 0 {
-                // Ranked by the cost at the start alone (½‖r‖², the solver's cost).
+                // Ranked by the cost at the start alone (‖r‖², the solver's cost).
                 let r = problem.residual(&u0);
-                let cost = 0.5 * dot(&r, &r);
+                let cost = dot(&r, &r);
                 if cost.is_finite() && screened.as_ref().is_none_or(|b| cost < b.0) {
                     screened = Some((cost, u0, false, 0));
                 }
