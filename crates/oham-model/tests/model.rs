@@ -307,3 +307,20 @@ proptest! {
         let _ = Dimensional::new(DimensionalSpec { m: mu, c_bar: c, mu_bar: a, k: mu, alpha: a, beta: c, f0: a, a: c, x_dot0: mu });
     }
 }
+
+#[test]
+fn sgn_is_one_minus_one_or_positive_zero() {
+    for (v, want) in [
+        (2.5, 1.0),
+        (f64::MIN_POSITIVE, 1.0),
+        (f64::INFINITY, 1.0),
+        (-1e-300, -1.0),
+        (f64::NEG_INFINITY, -1.0),
+        (0.0, 0.0),
+        (-0.0, 0.0),
+        (f64::NAN, 0.0),
+    ] {
+        // Bit for bit: `sgn(-0.0)` is +0, never -0.
+        assert_eq!(sgn(v).to_bits(), f64::to_bits(want), "sgn({v})");
+    }
+}
