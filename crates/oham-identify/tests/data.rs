@@ -4,8 +4,8 @@
 use oham_identify::IdentifyError;
 use oham_identify::config::Config;
 use oham_identify::data::{
-    Column, DataSpec, Differentiator, Skip, Units, local_derivatives, measurement_from_text,
-    sg_gain, sg_noise_gain,
+    Column, DataSpec, Differentiator, Skip, Units, expected_sign_errors, local_derivatives,
+    measurement_from_text, noise_level, sg_gain, sg_noise_gain,
 };
 use oham_identify::fit::{FitSettings, fit_law};
 use oham_identify::laws::{LawKind, LawSpec};
@@ -332,5 +332,71 @@ fn derived_velocity_is_corrected_for_the_gain_at_the_drive_frequency() {
         wide.notes.iter().any(|n| n.contains("not corrected")),
         "{:?}",
         wide.notes
+    );
+}
+
+/// The noise level from fourth differences recovers white noise on a densely sampled sinusoid:
+/// at 20 000 samples the median-based scale has a relative standard error of about 1.5 % (the
+/// differences are correlated over four lags), the sinusoid contributes `A(2π/N)⁴ ≈ 3e-9`
+/// against the noise's `√70 σ ≈ 8e-4`; 8 % is over five standard errors.
+#[test]
+fn noise_level_recovers_white_noise_on_a_sinusoid() {
+    let (a, sigma, dt) = (2.0, 1e-4, 1e-3);
+    let mut g = Gaussian::new(11);
+    let y: Vec<f64> = (0..20_001)
+        .map(|i| a * (2.0 * std::f64::consts::PI * i as f64 * dt).sin() + sigma * g.draw())
+        .collect();
+    let est = noise_level(&y).expect("enough samples");
+    assert!(
+        (est / sigma - 1.0).abs() < 0.08,
+        "estimate {est} for {sigma}"
+    );
+    // Noise-free: only the sinusoid's fourth differences, orders below.
+    let clean: Vec<f64> = (0..20_001)
+        .map(|i| a * (2.0 * std::f64::consts::PI * i as f64 * dt).sin())
+        .collect();
+    assert!(noise_level(&clean).expect("enough samples") < 1e-3 * sigma);
+    assert_eq!(noise_level(&[1.0, 2.0, 3.0, 4.0]), None);
+}
+
+/// The report's expected count of wrong `sgn v` (a derived velocity, its noise from the
+/// estimated noise of `x`) against the count of samples whose derived `sgn v` differs from the
+/// true one, over 100 draws of 4 cycles: each reversal contributes about `|δ|/dt` wrong samples
+/// (`δ` the shift of the derived zero crossing), whose mean the sum `Σ Φ(−|v_i|/σ_v)` has; its
+/// spread is about its mean, so over the 800 reversals the total's relative standard error is
+/// about 3 %, and 15 % is five of them.
+#[test]
+fn expected_sign_errors_match_the_count_of_wrong_signs() {
+    let (a, f, dt, sigma, h) = (2.0, 1.0, 1e-3, 0.01, 20usize);
+    let w = 2.0 * std::f64::consts::PI * f;
+    let gain = sg_gain(w * dt, h);
+    let t: Vec<f64> = (0..4001).map(|i| i as f64 * dt).collect();
+    let inner = h..t.len() - h;
+    let mut g = Gaussian::new(5);
+    let (mut wrong, mut expected) = (0.0, 0.0);
+    for _ in 0..100 {
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&t| a * (w * t).sin() + sigma * g.draw())
+            .collect();
+        let v: Vec<f64> = local_derivatives(&t, &x, h)
+            .0
+            .iter()
+            .map(|d| d / gain)
+            .collect();
+        let sv = sg_noise_gain(h) * noise_level(&x).expect("enough samples") / dt / gain;
+        expected += expected_sign_errors(&v[inner.clone()], sv);
+        wrong += inner
+            .clone()
+            .filter(|&i| v[i].signum() != (w * t[i]).cos().signum())
+            .count() as f64;
+    }
+    assert!(
+        wrong > 100.0,
+        "the case must have sign errors to count: {wrong}"
+    );
+    assert!(
+        (expected / wrong - 1.0).abs() < 0.15,
+        "expected {expected} against {wrong} counted"
     );
 }

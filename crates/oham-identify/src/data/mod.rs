@@ -526,6 +526,7 @@ pub(crate) fn prepare(
             .map(|d| d * scale)
             .collect()
     };
+    let derived = v.is_none();
     let v = match v {
         Some(v) => v,
         None => {
@@ -535,6 +536,14 @@ pub(crate) fn prepare(
             ));
             derive(&x)
         }
+    };
+    // The velocity's own noise: measured, from its fourth differences; derived, that of x
+    // through the derivative's noise gain (the derived v is smoothed: its differences would
+    // understate it).
+    let sigma_v = if derived {
+        noise_level(&x).map(|sx| sg_noise_gain(h) * sx / dt_mean * scale)
+    } else {
+        noise_level(&v)
     };
     let a = if need_acceleration {
         notes.push(format!(
@@ -566,6 +575,18 @@ pub(crate) fn prepare(
         notes.push(format!(
             "samples before t = {:.6} s ({} samples) integrated but not scored",
             t[scored_from], scored_from
+        ));
+    }
+    if let Some(sv) = sigma_v.filter(|s| s.is_finite() && *s > 0.0) {
+        let wrong = expected_sign_errors(&v[scored_from..], sv);
+        notes.push(format!(
+            "sgn v near the reversals: velocity noise {sv:.3e} m/s ({}), so about {wrong:.1} of the {} scored samples are expected to have the wrong sgn v, each a residual of about 2 fc (docs/identify.md, sign flips)",
+            if derived {
+                "that of x from its fourth differences, through the derivative"
+            } else {
+                "from its fourth differences"
+            },
+            n - scored_from,
         ));
     }
     conditions.entry("frequency".into()).or_insert(frequency);
@@ -744,6 +765,50 @@ fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
         };
     }
     x
+}
+
+/// The standard deviation of white noise on a densely sampled smooth signal `y`, from its
+/// fourth differences `Δ⁴y_i = y_{i−2} − 4y_{i−1} + 6y_i − 4y_{i+1} + y_{i+2}`: white noise `σ`
+/// gives them the variance `70σ²`, a sinusoid of amplitude `A` at `N` samples per cycle at
+/// most `A(2π/N)⁴` (`3·10⁻⁸ A` at a rig's 400 samples per cycle). Their median absolute value
+/// over `0.6745·√70` (the normal's quartile) is robust to the odd spike. `None` for fewer
+/// than five samples.
+pub fn noise_level(y: &[f64]) -> Option<f64> {
+    let mut d: Vec<f64> = y
+        .windows(5)
+        .map(|w| ((w[0] + w[4]) - 4.0 * (w[1] + w[3]) + 6.0 * w[2]).abs())
+        .collect();
+    if d.is_empty() {
+        return None;
+    }
+    let mid = d.len() / 2;
+    let (_, med, _) = d.select_nth_unstable_by(mid, f64::total_cmp);
+    Some(*med / (0.674_489_750_196_081_7 * 70f64.sqrt()))
+}
+
+/// The expected number of samples whose `sgn v` is wrong when each `v_i` carries normal noise
+/// of standard deviation `sigma`: `Σ Φ(−|v_i|/σ)`.
+pub fn expected_sign_errors(v: &[f64], sigma: f64) -> f64 {
+    v.iter()
+        .map(|&vi| 0.5 * erfc(vi.abs() / (sigma * std::f64::consts::SQRT_2)))
+        .sum()
+}
+
+/// The complementary error function, to a relative error below 1.2e-7 everywhere (the
+/// Chebyshev fit of Press et al., *Numerical Recipes*, §6.2): enough for a count.
+fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let r = t * poly.exp();
+    if x >= 0.0 { r } else { 2.0 - r }
 }
 
 /// The gain of the symmetric local-quadratic derivative on `sin(ωt)` sampled at `θ = ω dt`:
