@@ -11,7 +11,7 @@
 //! scored window, at least one cycle scored). Arrays holding a file's columns give the
 //! measurement of that file bit for bit.
 
-use crate::data::{Differentiator, Measurement, Reading, Samples, Skip, Units, prepare};
+use crate::data::{Differentiator, Measurement, Reading, Samples, SignRule, Skip, Units, prepare};
 use crate::error::IdentifyError;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -35,6 +35,8 @@ pub struct Arrays {
     pub skip: Skip,
     /// The derivative used where `v` (or the acceleration) is not measured.
     pub differentiator: Differentiator,
+    /// The value of `sgn v` the laws regress on.
+    pub sign: SignRule,
     /// Conditions (`current`, `field`, `amplitude`, `frequency` in Hz, …); a `frequency` is
     /// used for cycles and starts instead of the one estimated from `x`.
     pub conditions: BTreeMap<String, f64>,
@@ -52,6 +54,7 @@ impl Arrays {
             units: Units::default(),
             skip: Skip::Cycles(0.0),
             differentiator: Differentiator::default(),
+            sign: SignRule::default(),
             conditions: BTreeMap::new(),
         }
     }
@@ -138,6 +141,7 @@ impl Arrays {
             units: &self.units,
             skip: self.skip,
             differentiator: self.differentiator,
+            sign: self.sign,
         };
         prepare(
             Path::new(name),

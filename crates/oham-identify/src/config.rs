@@ -9,6 +9,7 @@
 //! conditions = { from_name = "(?P<amplitude>[0-9x]+)mm(?P<frequency>[0-9x]+)Hz(?P<current>[0-9x]+)A", decimal = "x" }
 //! # conditions may also hold a table by file name: files = { "a.txt" = { current = 0.5 } }
 //! # derivative = { half_width = 5 }    # the Savitzky–Golay window where v (or a) is derived
+//! # sign = "expected"                   # sgn v as its expectation given v's noise, or "sgn"
 //!
 //! [identify]
 //! laws = ["bingham", "paper", "herschel-bulkley", "bingham-body", "gamota-filisko", "bouc-wen"]   # or "all"
@@ -19,7 +20,9 @@
 //!
 //! Unknown keys are errors; every error names the file, line and column.
 
-use crate::data::{Column, DataSpec, Differentiator, NamePattern, Skip, Unit, Units, unit_value};
+use crate::data::{
+    Column, DataSpec, Differentiator, NamePattern, SignRule, Skip, Unit, Units, unit_value,
+};
 use crate::error::{IdentifyError, line_column};
 use crate::laws::{LawKind, LawSpec};
 use regex::Regex;
@@ -90,6 +93,7 @@ struct RawData {
     skip: Option<Spanned<f64>>,
     conditions: Option<RawConditions>,
     derivative: Option<RawDerivative>,
+    sign: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -361,6 +365,17 @@ impl Config {
             }
             None => Differentiator::default(),
         };
+        let sign = match &d.sign {
+            Some(name) => SignRule::from_name(name.get_ref()).ok_or_else(|| {
+                ctx.err(
+                    name.span(),
+                    "data.sign",
+                    name.get_ref(),
+                    "must be \"expected\" or \"sgn\"",
+                )
+            })?,
+            None => SignRule::default(),
+        };
         let base = path.parent().unwrap_or(Path::new("."));
         let mut files = Vec::new();
         for g in d.files.get_ref() {
@@ -427,6 +442,7 @@ impl Config {
                 units,
                 skip,
                 differentiator,
+                sign,
                 from_name,
                 table,
             },

@@ -87,7 +87,8 @@ pub fn record(
 }
 
 /// Add independent Gaussian noise of standard deviations `sf` (N), `sx` (m), `sv` (m/s) to
-/// `F`, `x`, `v` of every sample (drawn in that order per sample from one seeded stream).
+/// `F`, `x`, `v` of every sample (drawn in that order per sample from one seeded stream); the
+/// velocity's noise is then known ([`Measurement::velocity_noise`] = `sv` where `sv > 0`).
 pub fn add_noise(m: &mut Measurement, seed: u64, sf: f64, sx: f64, sv: f64) {
     let mut g = Gaussian::new(seed);
     for i in 0..m.t.len() {
@@ -95,6 +96,9 @@ pub fn add_noise(m: &mut Measurement, seed: u64, sf: f64, sx: f64, sv: f64) {
         let (dx, dv) = (sx * g.draw(), sv * g.draw());
         m.x[i] += dx;
         m.v[i] += dv;
+    }
+    if sv > 0.0 {
+        m.velocity_noise = Some(sv);
     }
 }
 

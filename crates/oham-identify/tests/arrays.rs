@@ -2,7 +2,7 @@
 //! for bit; every bad-data rule is a typed error naming the array and the index.
 
 use oham_identify::data::{
-    Column, DataSpec, Differentiator, Skip, Unit, Units, measurement_from_text,
+    Column, DataSpec, Differentiator, SignRule, Skip, Unit, Units, measurement_from_text,
 };
 use oham_identify::laws::{LawKind, LawSpec};
 use oham_identify::run::{IdentifyOptions, identify_arrays, identify_measurements};
@@ -72,6 +72,7 @@ fn spec(with_v: bool, skip: Skip) -> DataSpec {
         units: mm_units(),
         skip,
         differentiator: Differentiator::default(),
+        sign: SignRule::default(),
         from_name: None,
         table: BTreeMap::from([(
             "rig.txt".to_string(),

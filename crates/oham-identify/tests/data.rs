@@ -4,8 +4,8 @@
 use oham_identify::IdentifyError;
 use oham_identify::config::Config;
 use oham_identify::data::{
-    Column, DataSpec, Differentiator, Skip, Units, expected_sign_errors, local_derivatives,
-    measurement_from_text, noise_level, sg_gain, sg_noise_gain,
+    Column, DataSpec, Differentiator, SignRule, Skip, Units, expected_sign_errors,
+    local_derivatives, measurement_from_text, noise_level, sg_gain, sg_noise_gain,
 };
 use oham_identify::fit::{FitSettings, fit_law};
 use oham_identify::laws::{LawKind, LawSpec};
@@ -19,6 +19,7 @@ fn spec(columns: &[Column], skip: Skip) -> DataSpec {
         units: Units::default(),
         skip,
         differentiator: Differentiator::default(),
+        sign: SignRule::default(),
         from_name: None,
         table: BTreeMap::new(),
     }
@@ -398,5 +399,54 @@ fn expected_sign_errors_match_the_count_of_wrong_signs() {
     assert!(
         (expected / wrong - 1.0).abs() < 0.15,
         "expected {expected} against {wrong} counted"
+    );
+}
+
+/// The sign rule on a Herschel–Bulkley damper identified from `t, x, F` (the velocity
+/// derived) with 10 µm of noise on a 3 mm stroke, 16 cycles at 2 kHz, 40 noise draws: the
+/// derived velocity's noise flips `sgn v` at about twenty samples per record next to the
+/// reversals, each a residual of about `2 fc`. Regressed on `sgn v` itself (`"sgn"`) the
+/// yield force comes out some 60 N (thirty standard errors) low, or at its bound 0; on its
+/// expectation given the noise (`"expected"`, the default) at least 80 % of that bias is
+/// gone (the mean over the draws has a standard error of about 1 N). What is left, and a
+/// scatter over the draws some three times the standard errors (the samples next to a
+/// reversal carry a residual of up to `fc`, which the standard errors' equal-variance
+/// assumption does not see), are in docs/identify.md.
+#[test]
+fn the_expected_sign_removes_the_bias_of_flipped_signs() {
+    let (fs, f, amp) = (2000.0, 2.0, 3e-3);
+    let (fc, k, m, f0) = (150.0, 1000.0, 2.5, 5.0);
+    let w = 2.0 * std::f64::consts::PI * f;
+    let law = LawSpec::new(LawKind::HerschelBulkley);
+    let fc_of = |text: &str, sign: SignRule| {
+        let mut s = spec(&[Column::T, Column::X, Column::F], Skip::Cycles(1.0));
+        s.sign = sign;
+        let fit = fit_law(&read(text, &s).unwrap(), &law, &FitSettings::default()).unwrap();
+        let e = fit.estimates.iter().find(|e| e.name == "fc").unwrap();
+        (e.value, e.std_error)
+    };
+    let draws = 40;
+    let (mut expected, mut plain) = (0.0, 0.0);
+    for seed in 1..=draws {
+        let mut g = Gaussian::new(seed);
+        let text: String = (0..(16.0 * fs / f) as usize)
+            .map(|i| {
+                let t = i as f64 / fs;
+                let v: f64 = amp * w * (w * t + 0.123).cos();
+                let force = (fc + k * v.abs().powf(1.0 / m)) * v.signum() + f0 + 2.0 * g.draw();
+                let x = amp * (w * t + 0.123).sin() + 1e-5 * g.draw();
+                format!("{t} {x} {force}\n")
+            })
+            .collect();
+        let (p, se) = fc_of(&text, SignRule::Plain);
+        // Ten standard errors low, or at the bound (no standard error).
+        let low = se.map_or(p == 0.0, |se| p < fc - 10.0 * se);
+        assert!(low, "sgn v itself, draw {seed}: fc {p} ± {se:?}");
+        plain += (p - fc) / draws as f64;
+        expected += (fc_of(&text, SignRule::Expected).0 - fc) / draws as f64;
+    }
+    assert!(
+        expected.abs() <= 0.2 * plain.abs(),
+        "mean bias of fc: {expected:.2} N with the expected sign, {plain:.2} N without"
     );
 }

@@ -4,7 +4,7 @@
 use crate::*;
 use numpy::{AllowTypeChange, PyArrayLike1};
 use oham::identify::Arrays;
-use oham::identify::data::{Differentiator, Skip, Unit, Units, unit_value};
+use oham::identify::data::{Differentiator, SignRule, Skip, Unit, Units, unit_value};
 use std::collections::BTreeMap;
 
 /// One rig test as arrays: what a data file of ``oham identify`` holds, in memory.
@@ -19,13 +19,16 @@ use std::collections::BTreeMap;
 /// ``current`` (A), ``field`` (T), ``amplitude`` and ``frequency`` (Hz: the excitation's,
 /// else estimated from the mean-level crossings of ``x``) are what a file name would give;
 /// ``skip_cycles`` or ``skip`` (seconds) leave the start out of the score, ``half_width``
-/// fixes the derivative's ``h`` (default ``max(2, ⌊samples per cycle / 40⌋)``); ``name`` is
-/// the report's ``file`` (default ``"measurement K"``, K its place in the list).
+/// fixes the derivative's ``h`` (default ``max(2, ⌊samples per cycle / 40⌋)``); ``sign`` is
+/// the value of ``sgn v`` the laws regress on: ``"expected"`` (default: its expectation
+/// ``erf(v/(√2σ_v))`` given the velocity's estimated noise ``σ_v``, which removes the bias of
+/// samples whose sign the noise flipped next to a reversal) or ``"sgn"``; ``name`` is the
+/// report's ``file`` (default ``"measurement K"``, K its place in the list).
 ///
 /// The rules are a data file's (``oham_identify::Arrays::measurement``): every sample finite,
 /// ``t`` strictly increasing, the arrays of one length, at least one excitation cycle scored
 /// after the skipped part, ``skip_cycles``/``skip`` finite and ``≥ 0``, ``half_width`` in
-/// ``1..=10000``, conditions finite, ``frequency > 0``. A value that breaks one raises
+/// ``1..=10000``, ``sign`` one of the two names, conditions finite, ``frequency > 0``. A value that breaks one raises
 /// :class:`InputError` with ``field`` the array or keyword (``"x"``, ``"t"``,
 /// ``"units.x"``, ``"frequency"``) and, for a sample, ``index``; checked here, on
 /// construction. Fewer than 20 scored samples per fitted parameter is an :class:`InputError`
@@ -85,8 +88,8 @@ fn units_of(py: Python<'_>, units: Option<&Bound<'_, PyDict>>) -> PyResult<Units
 impl Measurement {
     #[new]
     #[pyo3(signature = (t, x, F, v = None, *, units = None, skip_cycles = None, skip = None,
-        half_width = None, current = None, field = None, amplitude = None, frequency = None,
-        name = None))]
+        half_width = None, sign = None, current = None, field = None, amplitude = None,
+        frequency = None, name = None))]
     #[allow(non_snake_case)]
     fn new(
         py: Python<'_>,
@@ -98,6 +101,7 @@ impl Measurement {
         skip_cycles: Option<f64>,
         skip: Option<f64>,
         half_width: Option<i64>,
+        sign: Option<String>,
         current: Option<f64>,
         field: Option<f64>,
         amplitude: Option<f64>,
@@ -133,6 +137,19 @@ impl Measurement {
             })?,
             None => Differentiator::default(),
         };
+        let sign = match sign {
+            Some(name) => SignRule::from_name(&name).ok_or_else(|| {
+                let rule = "must be \"expected\" or \"sgn\"";
+                input_error(
+                    py,
+                    format!("sign = {name:?}: {rule}"),
+                    Some("sign".into()),
+                    Some(name.clone()),
+                    rule.into(),
+                )
+            })?,
+            None => SignRule::default(),
+        };
         let mut conditions = BTreeMap::new();
         for (k, c) in [
             ("current", current),
@@ -153,6 +170,7 @@ impl Measurement {
             units: units_of(py, units)?,
             skip,
             differentiator,
+            sign,
             conditions,
         };
         // The rules, checked now (a law with inertia derives the acceleration later).

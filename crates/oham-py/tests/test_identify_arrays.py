@@ -147,6 +147,7 @@ def test_bad_arrays(change, field, index):
     (dict(skip=math.nan), "skip"),
     (dict(skip_cycles=1.0, skip=0.5), "skip_cycles"),
     (dict(half_width=0), "half_width"),
+    (dict(sign="median"), "sign"),
     (dict(frequency=-1.0), "frequency"),
     (dict(current=math.inf), "current"),
     (dict(skip_cycles=1.5), "t"),                          # 2 s at 1 Hz: < 1 cycle left
@@ -157,6 +158,24 @@ def test_bad_settings(kwargs, field):
     with pytest.raises(oham.InputError) as e:
         oham.Measurement(t, x, F, v, **kwargs)
     assert e.value.field == field, str(e.value)
+
+
+def test_the_sign_rule_is_the_callers():
+    """``sign="sgn"`` regresses on sgn v itself; the default on its expectation given the
+    velocity's noise: the notes say which, and the fits differ where v is noisy."""
+    t, x, F, v = good(4001)
+    rng = np.random.default_rng(1)
+    noisy = v + 2e-3 * rng.standard_normal(v.shape)
+    reports = {
+        rule: oham.identify(measurements=[oham.Measurement(t, x, F, noisy, frequency=1.0,
+                                                           **kw)], laws="bingham")
+        for rule, kw in [("expected", {}), ("sgn", dict(sign="sgn"))]
+    }
+    notes = {r: " ".join(rep.files[0]["notes"]) for r, rep in reports.items()}
+    assert "expectation erf" in notes["expected"]
+    assert "expectation erf" not in notes["sgn"] and "wrong sgn v" in notes["sgn"]
+    fc = {r: rep.files[0]["fits"][0]["parameters"]["fc"]["value"] for r, rep in reports.items()}
+    assert fc["expected"] != fc["sgn"]
 
 
 def test_no_frequency_to_estimate():

@@ -13,6 +13,7 @@
 //! for the report.
 
 use crate::error::IdentifyError;
+use oham_model::sgn;
 use regex::Regex;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -157,6 +158,8 @@ pub struct DataSpec {
     pub skip: Skip,
     /// The derivative used where `v` (or the acceleration) is not measured.
     pub differentiator: Differentiator,
+    /// The value of `sgn v` the laws regress on.
+    pub sign: SignRule,
     /// Conditions from the file name.
     pub from_name: Option<NamePattern>,
     /// Conditions from the configuration, by file name (they win over the name pattern).
@@ -178,6 +181,7 @@ impl DataSpec {
             },
             skip: Skip::Cycles(0.0),
             differentiator: Differentiator::default(),
+            sign: SignRule::default(),
             from_name: None,
             table: BTreeMap::new(),
         }
@@ -200,6 +204,29 @@ impl PartialEq for NamePattern {
     }
 }
 
+/// Which value of `sgn v` the laws with a yield force regress on (`[data] sign`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SignRule {
+    /// `"expected"` (the default): `E[sgn v_true | v] = erf(v/(√2σ_v))` where the velocity's
+    /// noise `σ_v` can be estimated ([`noise_level`]), else `sgn v`. Removes the bias of the
+    /// samples next to a reversal whose sign the noise flipped (docs/identify.md).
+    #[default]
+    Expected,
+    /// `"sgn"`: `sgn v` of the measured or derived velocity as it stands.
+    Plain,
+}
+
+impl SignRule {
+    /// The rule of a config's or a caller's name: `"expected"` or `"sgn"`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "expected" => Some(SignRule::Expected),
+            "sgn" => Some(SignRule::Plain),
+            _ => None,
+        }
+    }
+}
+
 /// One file's measurement in SI, with what was done to it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measurement {
@@ -215,6 +242,10 @@ pub struct Measurement {
     pub a: Vec<f64>,
     /// Force (N).
     pub f: Vec<f64>,
+    /// The standard deviation `σ_v` of the velocity's noise (m/s) where known and the laws'
+    /// `sgn v` is its expectation given the noisy `v` ([`Measurement::signs`]): estimated
+    /// ([`noise_level`]) under [`SignRule::Expected`], or the noise a synthesis added.
+    pub velocity_noise: Option<f64>,
     /// The first scored sample.
     pub scored_from: usize,
     /// The excitation frequency (Hz) used for cycles and starts.
@@ -248,11 +279,25 @@ impl Measurement {
             v,
             a,
             f,
+            velocity_noise: None,
             scored_from,
             frequency,
             conditions: BTreeMap::new(),
             notes: Vec::new(),
             units: Units::default(),
+        }
+    }
+
+    /// The value of `sgn v` the laws use at each sample (eqs. (2), (3), (8)): `sgn v`, or where
+    /// the velocity's noise `σ_v` is known, `E[sgn v_true | v] = erf(v/(√2σ_v))`
+    /// ([`expected_sign`]), which is `sgn v` to the last bit beyond `9σ_v`. Regressing the
+    /// force on it rather than on `sgn v` leaves no bias from the samples next to a reversal
+    /// whose sign the noise flipped (regression calibration: the force's error is then
+    /// uncorrelated with the regressor).
+    pub fn signs(&self) -> Vec<f64> {
+        match self.velocity_noise.filter(|s| s.is_finite() && *s > 0.0) {
+            Some(sv) => self.v.iter().map(|&v| expected_sign(v, sv)).collect(),
+            None => self.v.iter().map(|&v| sgn(v)).collect(),
         }
     }
 
@@ -438,6 +483,7 @@ pub fn measurement_from_text(
         units: &spec.units,
         skip: spec.skip,
         differentiator: spec.differentiator,
+        sign: spec.sign,
     };
     prepare(path, samples, conditions, &reading, need_acceleration)
 }
@@ -457,6 +503,7 @@ pub(crate) struct Reading<'a> {
     pub(crate) units: &'a Units,
     pub(crate) skip: Skip,
     pub(crate) differentiator: Differentiator,
+    pub(crate) sign: SignRule,
 }
 
 /// The steps every record takes once its samples are checked, whether read from a file or
@@ -577,17 +624,23 @@ pub(crate) fn prepare(
             t[scored_from], scored_from
         ));
     }
-    if let Some(sv) = sigma_v.filter(|s| s.is_finite() && *s > 0.0) {
+    let sigma_v = sigma_v.filter(|s| s.is_finite() && *s > 0.0);
+    if let Some(sv) = sigma_v {
         let wrong = expected_sign_errors(&v[scored_from..], sv);
-        notes.push(format!(
-            "sgn v near the reversals: velocity noise {sv:.3e} m/s ({}), so about {wrong:.1} of the {} scored samples are expected to have the wrong sgn v, each a residual of about 2 fc (docs/identify.md, sign flips)",
-            if derived {
-                "that of x from its fourth differences, through the derivative"
-            } else {
-                "from its fourth differences"
-            },
-            n - scored_from,
-        ));
+        let how = if derived {
+            "that of x from its fourth differences, through the derivative"
+        } else {
+            "from its fourth differences"
+        };
+        let scored = n - scored_from;
+        notes.push(match reading.sign {
+            SignRule::Expected => format!(
+                "sgn v taken as its expectation erf(v/(√2σ_v)) given the velocity's noise σ_v = {sv:.3e} m/s ({how}): about {wrong:.1} of the {scored} scored samples would otherwise have the wrong sign, each a residual of about 2 fc ([data] sign = \"sgn\" for sgn v itself; docs/identify.md, sign flips)"
+            ),
+            SignRule::Plain => format!(
+                "sgn v near the reversals: velocity noise {sv:.3e} m/s ({how}), so about {wrong:.1} of the {scored} scored samples are expected to have the wrong sgn v, each a residual of about 2 fc (docs/identify.md, sign flips)"
+            ),
+        });
     }
     conditions.entry("frequency".into()).or_insert(frequency);
     Ok(Measurement {
@@ -597,6 +650,7 @@ pub(crate) fn prepare(
         v,
         a,
         f,
+        velocity_noise: sigma_v.filter(|_| reading.sign == SignRule::Expected),
         scored_from,
         frequency,
         conditions,
@@ -792,6 +846,17 @@ pub fn expected_sign_errors(v: &[f64], sigma: f64) -> f64 {
     v.iter()
         .map(|&vi| 0.5 * erfc(vi.abs() / (sigma * std::f64::consts::SQRT_2)))
         .sum()
+}
+
+/// `E[sgn v_true | v]` for `v = v_true + N(0, σ²)` where `v_true` is locally uniform (a
+/// reversal: `v_true` passes through zero at a steady rate): `erf(v/(√2σ)) = 1 − erfc(…)`,
+/// `sgn v` itself where `|v| ≫ σ`.
+pub fn expected_sign(v: f64, sigma: f64) -> f64 {
+    if v.abs() > 9.0 * sigma {
+        // erfc(9/√2) ≈ 2e-19 < u/2: 1 − erfc rounds to 1.
+        return sgn(v);
+    }
+    1.0 - erfc(v / (sigma * std::f64::consts::SQRT_2))
 }
 
 /// The complementary error function, to a relative error below 1.2e-7 everywhere (the

@@ -28,7 +28,7 @@
 use crate::data::Measurement;
 use crate::dual::Real;
 use crate::error::IdentifyError;
-use oham_model::{DamperLaw, Params, sgn};
+use oham_model::{DamperLaw, Params};
 
 mod states;
 pub use states::{bingham_body_force, bouc_wen_state, expm3, gamota_filisko_force, memory_state};
@@ -472,38 +472,45 @@ impl LawSpec {
             let n = m.t.len();
             let a = (self.inertia && m.a.len() == n).then_some(&m.a[..]);
             let y = (self.memory && memory.len() == n).then_some(memory);
-            return Ok(damper_force_along(&params, &m.v, a, y));
+            return Ok(damper_force_along(&params, &m.v, &m.signs(), a, y));
         }
         Ok(combine_slices(fixed, cols, lin))
     }
 }
 
-/// [`DamperLaw::damper_force`] at every sample of `v`, with the acceleration `a` and the
-/// memory `y` where given (0 where not), `s = sgn v`: the values of the per-sample call, bit
-/// for bit. One loop per case, each a straight pass over slices into a buffer of its own, so
+/// [`DamperLaw::damper_force`] at every sample of `v` with its value `s` of `sgn v`
+/// ([`Measurement::signs`]), with the acceleration `a` and the memory `y` where given (0 where
+/// not): the values of the per-sample call, bit for bit. One loop per case, each a straight pass over slices into a buffer of its own, so
 /// that the law's fields are read once (through a closure's captured reference they were
 /// read again at every sample: 47 instructions per sample against 18 here).
-fn damper_force_along(law: &Params, v: &[f64], a: Option<&[f64]>, y: Option<&[f64]>) -> Vec<f64> {
+fn damper_force_along(
+    law: &Params,
+    v: &[f64],
+    s: &[f64],
+    a: Option<&[f64]>,
+    y: Option<&[f64]>,
+) -> Vec<f64> {
     let mut out = vec![0.0; v.len()];
+    let vs = v.iter().zip(s);
     match (a, y) {
         (None, None) => {
-            for (o, &v) in out.iter_mut().zip(v) {
-                *o = law.damper_force(0.0, v, 0.0, sgn(v));
+            for (o, (&v, &s)) in out.iter_mut().zip(vs) {
+                *o = law.damper_force(0.0, v, 0.0, s);
             }
         }
         (Some(a), None) => {
-            for ((o, &v), &a) in out.iter_mut().zip(v).zip(a) {
-                *o = law.damper_force(a, v, 0.0, sgn(v));
+            for ((o, (&v, &s)), &a) in out.iter_mut().zip(vs).zip(a) {
+                *o = law.damper_force(a, v, 0.0, s);
             }
         }
         (None, Some(y)) => {
-            for ((o, &v), &y) in out.iter_mut().zip(v).zip(y) {
-                *o = law.damper_force(0.0, v, y, sgn(v));
+            for ((o, (&v, &s)), &y) in out.iter_mut().zip(vs).zip(y) {
+                *o = law.damper_force(0.0, v, y, s);
             }
         }
         (Some(a), Some(y)) => {
-            for (((o, &v), &a), &y) in out.iter_mut().zip(v).zip(a).zip(y) {
-                *o = law.damper_force(a, v, y, sgn(v));
+            for (((o, (&v, &s)), &a), &y) in out.iter_mut().zip(vs).zip(a).zip(y) {
+                *o = law.damper_force(a, v, y, s);
             }
         }
     }
@@ -548,7 +555,7 @@ impl Pre {
     pub(crate) fn new(m: &Measurement, spec: &LawSpec) -> Self {
         let n = m.t.len();
         Pre {
-            sg: m.v.iter().map(|&v| sgn(v)).collect(),
+            sg: m.signs(),
             one: vec![1.0; n],
             lnv: if spec.kind == LawKind::HerschelBulkley {
                 m.v.iter()

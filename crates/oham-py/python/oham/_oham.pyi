@@ -253,6 +253,7 @@ class Measurement:
         skip_cycles: Optional[float] = None,
         skip: Optional[float] = None,
         half_width: Optional[int] = None,
+        sign: Optional[Literal["expected", "sgn"]] = None,
         current: Optional[float] = None,
         field: Optional[float] = None,
         amplitude: Optional[float] = None,
