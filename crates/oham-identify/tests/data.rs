@@ -232,6 +232,26 @@ fn config_errors_name_line_and_column() {
         Config::from_toml(&config_dir(), &bad),
         Err(IdentifyError::NoFiles { .. })
     ));
+    // The sign rule: its two names, anything else an error at its line.
+    for (name, rule) in [("expected", SignRule::Expected), ("sgn", SignRule::Plain)] {
+        let ok = GOOD.replace(
+            "skip_cycles = 1",
+            &format!("skip_cycles = 1\nsign = \"{name}\""),
+        );
+        assert_eq!(
+            Config::from_toml(&config_dir(), &ok).unwrap().data.sign,
+            rule
+        );
+    }
+    assert_eq!(
+        Config::from_toml(&config_dir(), GOOD).unwrap().data.sign,
+        SignRule::Expected
+    );
+    let bad = GOOD.replace("skip_cycles = 1", "skip_cycles = 1\nsign = \"median\"");
+    match Config::from_toml(&config_dir(), &bad) {
+        Err(IdentifyError::ConfigValue { line: 6, field, .. }) => assert_eq!(field, "data.sign"),
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
