@@ -296,7 +296,7 @@ impl Measurement {
     /// uncorrelated with the regressor).
     pub fn signs(&self) -> Vec<f64> {
         match self.velocity_noise.filter(|s| s.is_finite() && *s > 0.0) {
-            Some(sv) => self.v.iter().map(|&v| expected_sign(v, sv)).collect(),
+            Some(sv) => self.v.iter().map(move |&v| expected_sign(v, sv)).collect(),
             None => self.v.iter().map(|&v| sgn(v)).collect(),
         }
     }
@@ -851,6 +851,7 @@ pub fn expected_sign_errors(v: &[f64], sigma: f64) -> f64 {
 /// `E[sgn v_true | v]` for `v = v_true + N(0, σ²)` where `v_true` is locally uniform (a
 /// reversal: `v_true` passes through zero at a steady rate): `erf(v/(√2σ)) = 1 − erfc(…)`,
 /// `sgn v` itself where `|v| ≫ σ`.
+#[inline]
 pub fn expected_sign(v: f64, sigma: f64) -> f64 {
     if v.abs() > 9.0 * sigma {
         // erfc(9/√2) ≈ 2e-19 < u/2: 1 − erfc rounds to 1.

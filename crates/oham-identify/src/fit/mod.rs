@@ -592,7 +592,7 @@ pub fn fit_law(
     let (columns, inner, inner_qr) = problem.solve(&theta);
     let evaluations = evals.load(Ordering::Relaxed);
     let lin = inner.p.clone();
-    let model = columns.force(m, spec, &theta, &lin)?;
+    let model = columns.force(m, spec, &theta, &lin, &pre)?;
     if model.iter().any(|v| !v.is_finite()) {
         return Err(IdentifyError::NonFinite {
             path: m.path.clone(),

@@ -456,23 +456,33 @@ impl LawSpec {
         b: &Basis,
     ) -> Result<Vec<f64>, IdentifyError> {
         let cols: Vec<&[f64]> = b.cols.iter().map(Vec::as_slice).collect();
-        self.force_of(m, theta, lin, (&b.fixed, &cols, &b.memory))
+        self.force_of(m, theta, lin, (&b.fixed, &cols, &b.memory), None)
     }
 
     /// The one evaluation behind [`LawSpec::force_with`] and [`Columns::force`], on borrowed
-    /// columns `(fixed, cols, memory)`.
+    /// columns `(fixed, cols, memory)`, with `m`'s [`Measurement::signs`] (or those already
+    /// formed: `signs`).
     fn force_of(
         &self,
         m: &Measurement,
         theta: &[f64],
         lin: &[f64],
         (fixed, cols, memory): (&[f64], &[&[f64]], &[f64]),
+        signs: Option<&[f64]>,
     ) -> Result<Vec<f64>, IdentifyError> {
         if let Some(params) = self.params(theta, lin)? {
             let n = m.t.len();
             let a = (self.inertia && m.a.len() == n).then_some(&m.a[..]);
             let y = (self.memory && memory.len() == n).then_some(memory);
-            return Ok(damper_force_along(&params, &m.v, &m.signs(), a, y));
+            let formed;
+            let s = match signs.filter(|s| s.len() == n) {
+                Some(s) => s,
+                None => {
+                    formed = m.signs();
+                    &formed[..]
+                }
+            };
+            return Ok(damper_force_along(&params, &m.v, s, a, y));
         }
         Ok(combine_slices(fixed, cols, lin))
     }
@@ -597,7 +607,7 @@ impl Col<'_, f64> {
 
 impl Columns<'_, f64> {
     /// The model force along the whole record at these columns ([`LawSpec::force_with`]
-    /// without the copies of a [`Basis`]).
+    /// without the copies of a [`Basis`]), with the signs `pre` holds (`m`'s).
     ///
     /// # Errors
     /// As [`LawSpec::params`].
@@ -607,10 +617,11 @@ impl Columns<'_, f64> {
         spec: &LawSpec,
         theta: &[f64],
         lin: &[f64],
+        pre: &Pre,
     ) -> Result<Vec<f64>, IdentifyError> {
         let cols: Vec<&[f64]> = self.cols.iter().map(Col::values).collect();
         let memory = self.memory.map_or(&[][..], |j| self.cols[j].values());
-        spec.force_of(m, theta, lin, (&self.fixed, &cols, memory))
+        spec.force_of(m, theta, lin, (&self.fixed, &cols, memory), Some(&pre.sg))
     }
 
     /// The owned [`Basis`].
