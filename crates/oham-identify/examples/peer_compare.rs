@@ -16,6 +16,11 @@
 //! these runs share change speed by a third from one second to the next, and the minimum is
 //! the figure least disturbed by that, for both sides alike.
 //!
+//! **The same estimator.** The project's fits regress on `sgn v` itself, as the peer does
+//! (`[data] sign = "sgn"`): the tool's default, `E[sgn v | noisy v]`, is a different
+//! (less biased) estimator, whose NRMSE differs in the fifth digit and is no yardstick of
+//! the speed of the same fit (docs/identify.md, the sign rule).
+//!
 //! **The Bingham body's models differ.** The peer integrates it by operator splitting (two
 //! sub-steps per sample: an elastic step, then the plastic relaxation), the project exactly
 //! for `x` linear between samples. So the table also gives the project's exact model at the
@@ -30,7 +35,7 @@
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use oham_identify::data::Measurement;
-use oham_identify::data::{DataSpec, read_measurement};
+use oham_identify::data::{DataSpec, SignRule, read_measurement};
 use oham_identify::fit::{FitSettings, fit_law};
 use oham_identify::laws::{LawKind, LawSpec, bingham_body_force};
 use oham_identify::linear::bounded_ls;
@@ -114,7 +119,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let peer = root.join("benches/peer/scipy_identify_baseline.py");
-    let spec = DataSpec::rig_mm();
+    // The peer's estimator: sgn v itself (the module docs).
+    let spec = DataSpec {
+        sign: SignRule::Plain,
+        ..DataSpec::rig_mm()
+    };
     // The peer's lines: file \t law \t nrmse X \t T s \t reps.
     let mut peer_rows: BTreeMap<(String, String), (f64, f64, u64)> = BTreeMap::new();
     let mut peer_params: BTreeMap<(String, String), serde_json::Value> = BTreeMap::new();
@@ -158,7 +167,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          `herschel-bulkley`: issue 20's \"linear laws\", read as the memory-free, state-free ones —\n\
          Herschel–Bulkley's flow index is the one nonlinear parameter of a memoryless law), ≥ 100× for\n\
          the laws with memory (`paper`) or an internal state (`bingham-body`, `bouc-wen`), NRMSE no\n\
-         worse than the peer's (to 1e-6 relative: both print it rounded).\n\
+         worse than the peer's (to 1e-6 relative: both print it rounded). Both regress on `sgn v` itself\n\
+         (`[data] sign = \"sgn\"`, the peer's estimator; the tool's default is its expectation given the noise).\n\
          *Project's model at the peer's optimum*: the Bingham body only (its two discretisations differ,\n\
          see the example's docs) — the project's exact model at the peer's `k, fc, c0` with the peer's\n\
          free scale and offset re-fitted; above the project's NRMSE, the peer's lower one is its\n\
