@@ -204,6 +204,7 @@ pub(crate) fn dop853_step<const N: usize>(
 ) -> ([f64; N], [[f64; N]; 13]) {
     let mut k = [[0.0; N]; 13];
     k[0] = *f;
+    let mut y_new = *y;
     for s in 1..13 {
         let mut ys = *y;
         for (i, yi) in ys.iter_mut().enumerate() {
@@ -213,16 +214,12 @@ pub(crate) fn dop853_step<const N: usize>(
             }
             *yi += h * acc;
         }
-        k[s] = rhs(&ys);
-    }
-    // Row 12 of A is b, so the 13th stage argument *is* y_new.
-    let mut y_new = *y;
-    for (i, yi) in y_new.iter_mut().enumerate() {
-        let mut acc = 0.0;
-        for (j, kj) in k.iter().enumerate().take(12) {
-            acc += A[12][j] * kj[i];
+        // Row 12 of A is b, so the 13th stage argument *is* y_new (the same sum, in the
+        // same order: formed once).
+        if s == 12 {
+            y_new = ys;
         }
-        *yi += h * acc;
+        k[s] = rhs(&ys);
     }
     (y_new, k)
 }
