@@ -359,7 +359,8 @@ fn derived_velocity_is_corrected_for_the_gain_at_the_drive_frequency() {
 /// The noise level from fourth differences recovers white noise on a densely sampled sinusoid:
 /// at 20 000 samples the median-based scale has a relative standard error of about 1.5 % (the
 /// differences are correlated over four lags), the sinusoid contributes `A(2π/N)⁴ ≈ 3e-9`
-/// against the noise's `√70 σ ≈ 8e-4`; 8 % is over five standard errors.
+/// against the noise's `√70 σ ≈ 8e-4`; 8 % is over five standard errors. On the clean
+/// sinusoid nothing is estimated: its own fourth differences are no noise.
 #[test]
 fn noise_level_recovers_white_noise_on_a_sinusoid() {
     let (a, sigma, dt) = (2.0, 1e-4, 1e-3);
@@ -367,17 +368,18 @@ fn noise_level_recovers_white_noise_on_a_sinusoid() {
     let y: Vec<f64> = (0..20_001)
         .map(|i| a * (2.0 * std::f64::consts::PI * i as f64 * dt).sin() + sigma * g.draw())
         .collect();
-    let est = noise_level(&y).expect("enough samples");
+    let theta = 2.0 * std::f64::consts::PI * dt;
+    let est = noise_level(&y, theta).expect("noise well above the sinusoid's differences");
     assert!(
         (est / sigma - 1.0).abs() < 0.08,
         "estimate {est} for {sigma}"
     );
-    // Noise-free: only the sinusoid's fourth differences, orders below.
     let clean: Vec<f64> = (0..20_001)
         .map(|i| a * (2.0 * std::f64::consts::PI * i as f64 * dt).sin())
         .collect();
-    assert!(noise_level(&clean).expect("enough samples") < 1e-3 * sigma);
-    assert_eq!(noise_level(&[1.0, 2.0, 3.0, 4.0]), None);
+    // Noise-free: only the sinusoid's own fourth differences, which are no noise.
+    assert_eq!(noise_level(&clean, theta), None);
+    assert_eq!(noise_level(&[1.0, 2.0, 3.0, 4.0], theta), None);
 }
 
 /// The report's expected count of wrong `sgn v` (a derived velocity, its noise from the
@@ -405,7 +407,7 @@ fn expected_sign_errors_match_the_count_of_wrong_signs() {
             .iter()
             .map(|d| d / gain)
             .collect();
-        let sv = sg_noise_gain(h) * noise_level(&x).expect("enough samples") / dt / gain;
+        let sv = sg_noise_gain(h) * noise_level(&x, w * dt).expect("a noisy record") / dt / gain;
         expected += expected_sign_errors(&v[inner.clone()], sv);
         wrong += inner
             .clone()

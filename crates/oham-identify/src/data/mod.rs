@@ -587,10 +587,11 @@ pub(crate) fn prepare(
     // The velocity's own noise: measured, from its fourth differences; derived, that of x
     // through the derivative's noise gain (the derived v is smoothed: its differences would
     // understate it).
+    let theta = 2.0 * std::f64::consts::PI * frequency * dt_mean;
     let sigma_v = if derived {
-        noise_level(&x).map(|sx| sg_noise_gain(h) * sx / dt_mean * scale)
+        noise_level(&x, theta).map(|sx| sg_noise_gain(h) * sx / dt_mean * scale)
     } else {
-        noise_level(&v)
+        noise_level(&v, theta)
     };
     let a = if need_acceleration {
         notes.push(format!(
@@ -821,13 +822,14 @@ fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
     x
 }
 
-/// The standard deviation of white noise on a densely sampled smooth signal `y`, from its
-/// fourth differences `Δ⁴y_i = y_{i−2} − 4y_{i−1} + 6y_i − 4y_{i+1} + y_{i+2}`: white noise `σ`
-/// gives them the variance `70σ²`, a sinusoid of amplitude `A` at `N` samples per cycle at
-/// most `A(2π/N)⁴` (`3·10⁻⁸ A` at a rig's 400 samples per cycle). Their median absolute value
-/// over `0.6745·√70` (the normal's quartile) is robust to the odd spike. `None` for fewer
-/// than five samples.
-pub fn noise_level(y: &[f64]) -> Option<f64> {
+/// The standard deviation of white noise on a densely sampled smooth signal `y` driven at
+/// `theta = ω dt` per sample, from its fourth differences `Δ⁴y_i = y_{i−2} − 4y_{i−1} + 6y_i −
+/// 4y_{i+1} + y_{i+2}`: white noise `σ` gives them the variance `70σ²`, a sinusoid of amplitude
+/// `A` at most `Aθ⁴` (`3·10⁻⁸ A` at a rig's 400 samples per cycle). Their median absolute
+/// value over `0.6745·√70` (the normal's quartile) is robust to the odd spike. `None` for
+/// fewer than five samples, and where that median is not above twice the sinusoid's own
+/// `Aθ⁴` (`A` half the range of `y`): the noise is then not resolved (a clean record).
+pub fn noise_level(y: &[f64], theta: f64) -> Option<f64> {
     let mut d: Vec<f64> = y
         .windows(5)
         .map(|w| ((w[0] + w[4]) - 4.0 * (w[1] + w[3]) + 6.0 * w[2]).abs())
@@ -835,9 +837,15 @@ pub fn noise_level(y: &[f64]) -> Option<f64> {
     if d.is_empty() {
         return None;
     }
+    let (lo, hi) = y
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let signal = 0.5 * (hi - lo) * theta.powi(4);
     let mid = d.len() / 2;
     let (_, med, _) = d.select_nth_unstable_by(mid, f64::total_cmp);
-    Some(*med / (0.674_489_750_196_081_7 * 70f64.sqrt()))
+    (*med > 2.0 * signal).then(|| *med / (0.674_489_750_196_081_7 * 70f64.sqrt()))
 }
 
 /// The expected number of samples whose `sgn v` is wrong when each `v_i` carries normal noise
