@@ -18,8 +18,12 @@ use regex::Regex;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+mod derivative;
 mod glob;
+mod sign;
+pub use derivative::{local_derivatives, sg_gain, sg_noise_gain};
 pub use glob::expand_glob;
+pub use sign::{SignRule, expected_sign, expected_sign_errors, noise_level};
 
 /// What a column of a data file holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -201,29 +205,6 @@ pub struct NamePattern {
 impl PartialEq for NamePattern {
     fn eq(&self, o: &Self) -> bool {
         self.regex.as_str() == o.regex.as_str() && self.decimal == o.decimal
-    }
-}
-
-/// Which value of `sgn v` the laws with a yield force regress on (`[data] sign`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum SignRule {
-    /// `"expected"` (the default): `E[sgn v_true | v] = erf(v/(√2σ_v))` where the velocity's
-    /// noise `σ_v` can be estimated ([`noise_level`]), else `sgn v`. Removes the bias of the
-    /// samples next to a reversal whose sign the noise flipped (docs/identify.md).
-    #[default]
-    Expected,
-    /// `"sgn"`: `sgn v` of the measured or derived velocity as it stands.
-    Plain,
-}
-
-impl SignRule {
-    /// The rule of a config's or a caller's name: `"expected"` or `"sgn"`.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "expected" => Some(SignRule::Expected),
-            "sgn" => Some(SignRule::Plain),
-            _ => None,
-        }
     }
 }
 
@@ -552,7 +533,9 @@ pub(crate) fn prepare(
     } else {
         0.0
     };
-    let gain = sg_gain(2.0 * std::f64::consts::PI * frequency * dt_mean, h);
+    // The drive's phase per sample, ω dt: the derivative's gain and the noise estimate's bound.
+    let theta = 2.0 * std::f64::consts::PI * frequency * dt_mean;
+    let gain = sg_gain(theta, h);
     let (scale, gain_note) = if gain.is_finite() && gain > 0.5 && gain <= 1.0 {
         (
             1.0 / gain,
@@ -587,7 +570,6 @@ pub(crate) fn prepare(
     // The velocity's own noise: measured, from its fourth differences; derived, that of x
     // through the derivative's noise gain (the derived v is smoothed: its differences would
     // understate it).
-    let theta = 2.0 * std::f64::consts::PI * frequency * dt_mean;
     let sigma_v = if derived {
         noise_level(&x, theta).map(|sx| sg_noise_gain(h) * sx / dt_mean * scale)
     } else {
@@ -742,164 +724,4 @@ pub fn estimate_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
     }
     let span = crossings[crossings.len() - 1] - crossings[0];
     (span > 0.0).then(|| (crossings.len() - 1) as f64 / (2.0 * span))
-}
-
-/// First and second derivatives of `y(t)` by the local quadratic least-squares fit over the
-/// `2h + 1` samples around each sample (the window is shifted inwards at the record's ends;
-/// `h` is reduced to fit a record shorter than `2h + 1`). Returns `(y', y'')`.
-///
-/// On even sampling `dt` the derivative of a sinusoid `sin ωt` is `ω cos ωt` times
-/// [`sg_gain`]`(ωdt, h)` (a symmetric window), and white noise of standard deviation `σ` on `y`
-/// gives a derivative noise of standard deviation [`sg_noise_gain`]`(h)·σ/dt`: the noise is
-/// averaged down, not amplified as by a difference quotient (`σ/dt·√2/2`).
-pub fn local_derivatives(t: &[f64], y: &[f64], h: usize) -> (Vec<f64>, Vec<f64>) {
-    let n = t.len();
-    let mut d1 = vec![0.0; n];
-    let mut d2 = vec![0.0; n];
-    if n < 3 {
-        if n == 2 {
-            let s = (y[1] - y[0]) / (t[1] - t[0]);
-            d1 = vec![s, s];
-        }
-        return (d1, d2);
-    }
-    let h = h.min((n - 1) / 2).max(1);
-    let w = 2 * h + 1;
-    for i in 0..n {
-        let lo = i.saturating_sub(h).min(n - w);
-        let hi = lo + w;
-        let scale = (t[hi - 1] - t[lo]).max(f64::MIN_POSITIVE);
-        // Normal equations of y ≈ b0 + b1 τ + b2 τ², τ = (t_j − t_i)/scale.
-        let mut m = [[0.0f64; 3]; 3];
-        let mut r = [0.0f64; 3];
-        for j in lo..hi {
-            let tau = (t[j] - t[i]) / scale;
-            let p = [1.0, tau, tau * tau];
-            for a in 0..3 {
-                r[a] += p[a] * y[j];
-                for b in 0..3 {
-                    m[a][b] += p[a] * p[b];
-                }
-            }
-        }
-        let b = solve3(m, r);
-        d1[i] = b[1] / scale;
-        d2[i] = 2.0 * b[2] / (scale * scale);
-    }
-    (d1, d2)
-}
-
-/// Gaussian elimination with partial pivoting for a 3×3 system.
-fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
-    for c in 0..3 {
-        let p = (c..3)
-            .max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))
-            .unwrap_or(c);
-        m.swap(c, p);
-        r.swap(c, p);
-        let d = m[c][c];
-        if d == 0.0 {
-            continue;
-        }
-        let pivot_row = m[c];
-        for k in c + 1..3 {
-            let f = m[k][c] / d;
-            for (v, p) in m[k].iter_mut().zip(pivot_row).skip(c) {
-                *v -= f * p;
-            }
-            r[k] -= f * r[c];
-        }
-    }
-    let mut x = [0.0; 3];
-    for c in (0..3).rev() {
-        let s: f64 = (c + 1..3).map(|j| m[c][j] * x[j]).sum();
-        x[c] = if m[c][c] == 0.0 {
-            0.0
-        } else {
-            (r[c] - s) / m[c][c]
-        };
-    }
-    x
-}
-
-/// The standard deviation of white noise on a densely sampled smooth signal `y` driven at
-/// `theta = ω dt` per sample, from its fourth differences `Δ⁴y_i = y_{i−2} − 4y_{i−1} + 6y_i −
-/// 4y_{i+1} + y_{i+2}`: white noise `σ` gives them the variance `70σ²`, a sinusoid of amplitude
-/// `A` at most `Aθ⁴` (`3·10⁻⁸ A` at a rig's 400 samples per cycle). Their median absolute
-/// value over `0.6745·√70` (the normal's quartile) is robust to the odd spike. `None` for
-/// fewer than five samples, and where that median is not above twice the sinusoid's own
-/// `Aθ⁴` (`A` half the range of `y`): the noise is then not resolved (a clean record).
-pub fn noise_level(y: &[f64], theta: f64) -> Option<f64> {
-    let mut d: Vec<f64> = y
-        .windows(5)
-        .map(|w| ((w[0] + w[4]) - 4.0 * (w[1] + w[3]) + 6.0 * w[2]).abs())
-        .collect();
-    if d.is_empty() {
-        return None;
-    }
-    let (lo, hi) = y
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    let signal = 0.5 * (hi - lo) * theta.powi(4);
-    let mid = d.len() / 2;
-    let (_, med, _) = d.select_nth_unstable_by(mid, f64::total_cmp);
-    (*med > 2.0 * signal).then(|| *med / (0.674_489_750_196_081_7 * 70f64.sqrt()))
-}
-
-/// The expected number of samples whose `sgn v` is wrong when each `v_i` carries normal noise
-/// of standard deviation `sigma`: `Σ Φ(−|v_i|/σ)`.
-pub fn expected_sign_errors(v: &[f64], sigma: f64) -> f64 {
-    v.iter()
-        .map(|&vi| 0.5 * erfc(vi.abs() / (sigma * std::f64::consts::SQRT_2)))
-        .sum()
-}
-
-/// `E[sgn v_true | v]` for `v = v_true + N(0, σ²)` where `v_true` is locally uniform (a
-/// reversal: `v_true` passes through zero at a steady rate): `erf(v/(√2σ)) = 1 − erfc(…)`,
-/// `sgn v` itself where `|v| ≫ σ`.
-#[inline]
-pub fn expected_sign(v: f64, sigma: f64) -> f64 {
-    if v.abs() > 9.0 * sigma {
-        // erfc(9/√2) ≈ 2e-19 < u/2: 1 − erfc rounds to 1.
-        return sgn(v);
-    }
-    1.0 - erfc(v / (sigma * std::f64::consts::SQRT_2))
-}
-
-/// The complementary error function, to a relative error below 1.2e-7 everywhere (the
-/// Chebyshev fit of Press et al., *Numerical Recipes*, §6.2): enough for a count.
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.265_512_23
-        + t * (1.000_023_68
-            + t * (0.374_091_96
-                + t * (0.096_784_18
-                    + t * (-0.186_288_06
-                        + t * (0.278_868_07
-                            + t * (-1.135_203_98
-                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
-    let r = t * poly.exp();
-    if x >= 0.0 { r } else { 2.0 - r }
-}
-
-/// The gain of the symmetric local-quadratic derivative on `sin(ωt)` sampled at `θ = ω dt`:
-/// `Σ_j j sin(jθ) / (θ Σ_j j²)`, `j = −h..h` (1 for `θ → 0`).
-pub fn sg_gain(theta: f64, h: usize) -> f64 {
-    let (mut num, mut den) = (0.0, 0.0);
-    for j in 1..=h {
-        let j = j as f64;
-        num += 2.0 * j * (j * theta).sin();
-        den += 2.0 * j * j;
-    }
-    num / (theta * den)
-}
-
-/// The noise gain of the symmetric local-quadratic derivative: white noise `σ` on `y` gives
-/// derivative noise `σ/dt · (Σ_j j²)^{−1/2}`, `j = −h..h`.
-pub fn sg_noise_gain(h: usize) -> f64 {
-    let s: f64 = (1..=h).map(|j| 2.0 * (j * j) as f64).sum();
-    1.0 / s.sqrt()
 }

@@ -490,9 +490,7 @@ impl LawSpec {
 
 /// [`DamperLaw::damper_force`] at every sample of `v` with its value `s` of `sgn v`
 /// ([`Measurement::signs`]), with the acceleration `a` and the memory `y` where given (0 where
-/// not): the values of the per-sample call, bit for bit. One loop per case, each a straight pass over slices into a buffer of its own, so
-/// that the law's fields are read once (through a closure's captured reference they were
-/// read again at every sample: 47 instructions per sample against 18 here).
+/// not): the values of the per-sample call, bit for bit.
 fn damper_force_along(
     law: &Params,
     v: &[f64],
@@ -500,29 +498,28 @@ fn damper_force_along(
     a: Option<&[f64]>,
     y: Option<&[f64]>,
 ) -> Vec<f64> {
-    let mut out = vec![0.0; v.len()];
-    let vs = v.iter().zip(s);
+    let zeros = || std::iter::repeat(0.0);
     match (a, y) {
-        (None, None) => {
-            for (o, (&v, &s)) in out.iter_mut().zip(vs) {
-                *o = law.damper_force(0.0, v, 0.0, s);
-            }
-        }
-        (Some(a), None) => {
-            for ((o, (&v, &s)), &a) in out.iter_mut().zip(vs).zip(a) {
-                *o = law.damper_force(a, v, 0.0, s);
-            }
-        }
-        (None, Some(y)) => {
-            for ((o, (&v, &s)), &y) in out.iter_mut().zip(vs).zip(y) {
-                *o = law.damper_force(0.0, v, y, s);
-            }
-        }
-        (Some(a), Some(y)) => {
-            for (((o, (&v, &s)), &a), &y) in out.iter_mut().zip(vs).zip(a).zip(y) {
-                *o = law.damper_force(a, v, y, s);
-            }
-        }
+        (None, None) => along(law, v, s, zeros(), zeros()),
+        (Some(a), None) => along(law, v, s, a.iter().copied(), zeros()),
+        (None, Some(y)) => along(law, v, s, zeros(), y.iter().copied()),
+        (Some(a), Some(y)) => along(law, v, s, a.iter().copied(), y.iter().copied()),
+    }
+}
+
+/// The one loop of [`damper_force_along`], a straight pass into a buffer of its own, so that
+/// the law's fields are read once (through a closure's captured reference they were read
+/// again at every sample: 47 instructions per sample against 18 here).
+fn along(
+    law: &Params,
+    v: &[f64],
+    s: &[f64],
+    a: impl Iterator<Item = f64>,
+    y: impl Iterator<Item = f64>,
+) -> Vec<f64> {
+    let mut out = vec![0.0; v.len()];
+    for ((((o, &v), &s), a), y) in out.iter_mut().zip(v).zip(s).zip(a).zip(y) {
+        *o = law.damper_force(a, v, y, s);
     }
     out
 }
