@@ -26,6 +26,24 @@ pub(crate) fn keyword_name(field: &str) -> String {
         .join(", ")
 }
 
+/// The `InputError` of a setting `field` whose `value` breaks `rule`, with the message
+/// `"{field} = {shown}: {rule}"` (`shown`: the value as the message prints it).
+pub(crate) fn invalid_setting(
+    py: Python<'_>,
+    field: &str,
+    shown: &str,
+    value: String,
+    rule: &str,
+) -> PyErr {
+    input_error(
+        py,
+        format!("{field} = {shown}: {rule}"),
+        Some(field.to_string()),
+        Some(value),
+        rule.to_string(),
+    )
+}
+
 pub(crate) fn input_error(
     py: Python<'_>,
     message: String,
@@ -75,14 +93,7 @@ pub(crate) fn to_py_err(py: Python<'_>, e: oham::Error, naming: Naming) -> PyErr
     };
     match e {
         oham::Error::Invalid { field, value, rule } => {
-            let field = name(&field);
-            input_error(
-                py,
-                format!("{field} = {value}: {rule}"),
-                Some(field),
-                Some(value),
-                rule,
-            )
+            invalid_setting(py, &name(&field), &value, value.clone(), &rule)
         }
         oham::Error::Parse { path, message } => {
             let field = name(&path);

@@ -164,13 +164,7 @@ fn law_list(py: Python<'_>, laws: &Bound<'_, PyAny>) -> PyResult<Vec<LawSpec>> {
 /// `field=`: `{"law": NAME, "parameters": [...]}`, as the config's `[identify] field`.
 fn field_spec(py: Python<'_>, d: &Bound<'_, PyDict>) -> PyResult<FieldSpec> {
     let bad = |field: &str, value: String, rule: &str| {
-        input_error(
-            py,
-            format!("{field} = {value}: {rule}"),
-            Some(field.into()),
-            Some(value),
-            rule.into(),
-        )
+        invalid_setting(py, field, &value.clone(), value, rule)
     };
     for k in d.keys() {
         let k: String = k.extract()?;

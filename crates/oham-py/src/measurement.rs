@@ -64,15 +64,8 @@ fn units_of(py: Python<'_>, units: Option<&Bound<'_, PyDict>>) -> PyResult<Units
         let name: String = v.extract()?;
         let field = format!("units.{q}");
         let rule = "unknown unit (t: s, ms; x: m, mm; v: m/s, mm/s; F: N, kN)";
-        let si = unit_value(&q, &name).ok_or_else(|| {
-            input_error(
-                py,
-                format!("{field} = {name:?}: {rule}"),
-                Some(field.clone()),
-                Some(name.clone()),
-                rule.into(),
-            )
-        })?;
+        let si = unit_value(&q, &name)
+            .ok_or_else(|| invalid_setting(py, &field, &format!("{name:?}"), name.clone(), rule))?;
         let u = Unit { name, si };
         match q.as_str() {
             "t" => out.t = u,
@@ -127,26 +120,14 @@ impl Measurement {
         };
         let differentiator = match half_width {
             Some(h) => Differentiator::with_half_width(h).map_err(|rule| {
-                input_error(
-                    py,
-                    format!("half_width = {h}: {rule}"),
-                    Some("half_width".into()),
-                    Some(h.to_string()),
-                    rule.into(),
-                )
+                invalid_setting(py, "half_width", &h.to_string(), h.to_string(), rule)
             })?,
             None => Differentiator::default(),
         };
         let sign = match sign {
             Some(name) => SignRule::from_name(&name).ok_or_else(|| {
                 let rule = "must be \"expected\" or \"sgn\"";
-                input_error(
-                    py,
-                    format!("sign = {name:?}: {rule}"),
-                    Some("sign".into()),
-                    Some(name.clone()),
-                    rule.into(),
-                )
+                invalid_setting(py, "sign", &format!("{name:?}"), name.clone(), rule)
             })?,
             None => SignRule::default(),
         };

@@ -53,13 +53,8 @@ fn model_input_error(py: Python<'_>, e: ModelError) -> PyErr {
         ModelError::Negative { field, value } => (*field, *value, "must be >= 0"),
         _ => return input_error(py, e.to_string(), None, None, e.to_string()),
     };
-    input_error(
-        py,
-        format!("{field} = {}: {rule}", py_float(value)),
-        Some(field.to_string()),
-        Some(py_float(value)),
-        rule.to_string(),
-    )
+    let shown = py_float(value);
+    invalid_setting(py, field, &shown, shown.clone(), rule)
 }
 
 #[pymethods]
