@@ -7,7 +7,7 @@
 //! the free variables kept in the passive set throughout. The columns are scaled to unit norm
 //! first (the solution is mapped back), so the tolerances are relative.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Dyn, SVD};
 
 /// The solution of a bounded least-squares problem.
 #[derive(Debug, Clone, PartialEq)]
@@ -553,6 +553,20 @@ fn on_factor(tri: &Triangular, c: &[f64], btb: f64, nonneg: &[bool]) -> (Bounded
     (s, passive)
 }
 
+/// The most QR sweeps [`svd_bounded`] allows (the matrices here are at most a law's
+/// parameter count square; a converging SVD of such needs a few dozen).
+pub(crate) const SVD_MAX_ITERS: usize = 10_000;
+
+/// The SVD of a small matrix, or `None` where an entry is not finite or the iteration has not
+/// converged after [`SVD_MAX_ITERS`] sweeps. (nalgebra's `svd` iterates without a bound: on
+/// a matrix it cannot reduce it never returns, which a fit must not do.)
+pub(crate) fn svd_bounded(a: DMatrix<f64>, u: bool, v: bool) -> Option<SVD<f64, Dyn, Dyn>> {
+    if a.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    a.try_svd(u, v, f64::EPSILON, SVD_MAX_ITERS)
+}
+
 /// Unconstrained least squares on the passive set `passive` (others zero), by QR of the
 /// passive columns.
 fn ls_on(r: &DMatrix<f64>, c: &[f64], passive: &[bool]) -> Vec<f64> {
@@ -563,10 +577,13 @@ fn ls_on(r: &DMatrix<f64>, c: &[f64], passive: &[bool]) -> Vec<f64> {
     }
     let sub = DMatrix::from_fn(r.nrows(), idx.len(), |i, k| r[(i, idx[k])]);
     let rhs = DVector::from_column_slice(c);
-    let svd = sub.svd(true, true);
-    let sol = svd
-        .solve(&rhs, 1e-13 * svd.singular_values.max())
-        .unwrap_or_else(|_| DVector::zeros(idx.len()));
+    // No SVD (a non-finite entry): NaN, which the callers see as a failed evaluation.
+    let sol = match svd_bounded(sub, true, true) {
+        Some(svd) => svd
+            .solve(&rhs, 1e-13 * svd.singular_values.max())
+            .unwrap_or_else(|_| DVector::zeros(idx.len())),
+        None => DVector::from_element(idx.len(), f64::NAN),
+    };
     for (k, &j) in idx.iter().enumerate() {
         out[j] = sol[k];
     }
@@ -623,6 +640,28 @@ fn nnls_small(r: &DMatrix<f64>, c: &[f64], nonneg: &[bool]) -> (Vec<f64>, bool) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bounded SVD returns (nalgebra's unbounded one never does on a NaN matrix): `None`
+    /// for a non-finite entry, the singular values of a finite one.
+    #[test]
+    fn the_bounded_svd_refuses_non_finite_matrices() {
+        let mut a = DMatrix::from_row_slice(2, 2, &[3.0, 0.0, 0.0, -4.0]);
+        let sv = svd_bounded(a.clone(), false, false)
+            .unwrap()
+            .singular_values;
+        assert_eq!((sv.max(), sv.min()), (4.0, 3.0));
+        a[(0, 1)] = f64::NAN;
+        assert!(svd_bounded(a.clone(), true, true).is_none());
+        a[(0, 1)] = f64::NEG_INFINITY;
+        assert!(svd_bounded(a, false, true).is_none());
+        // A least-squares solve on such a factor is NaN (a failed evaluation), not a hang.
+        let r = DMatrix::from_row_slice(2, 2, &[f64::NAN, 0.0, 0.0, 1.0]);
+        assert!(
+            ls_on(&r, &[1.0, 1.0], &[true, true])
+                .iter()
+                .all(|v| v.is_nan())
+        );
+    }
 
     #[test]
     fn unconstrained_solution_when_it_is_feasible() {

@@ -131,8 +131,27 @@ pub(super) fn standard_errors(
 /// unit-norm columns), `R = U Σ Vᵀ` (so `J D = (QU) Σ Vᵀ`), null space `σ_q ≤ RANK_TOL σ_max`,
 /// parameter `j` unidentifiable when `Σ_{q null} V_jq² > NULL_WEIGHT`. The rig fits and the
 /// free-decay fit ([`crate::decay`]) both take their errors from here.
+///
+/// A column with a non-finite entry (a sensitivity that does not exist at the optimum, e.g.
+/// Bouc–Wen's with a flow exponent `n < 1`, whose `|z|^{n−1}` is unbounded where `z`
+/// crosses zero) gets no error, and the others the errors they have with it held fixed —
+/// the rule's answer for a parameter the data do not determine.
 pub(crate) fn estimable_errors(cols: &[&[f64]], s2: f64) -> Vec<Option<f64>> {
-    errors_from_qr(&thin_qr(cols).tri, s2)
+    let finite: Vec<usize> = (0..cols.len())
+        .filter(|&j| cols[j].iter().all(|v| v.is_finite()))
+        .collect();
+    if finite.len() == cols.len() {
+        return errors_from_qr(&thin_qr(cols).tri, s2);
+    }
+    let mut out = vec![None; cols.len()];
+    if finite.is_empty() {
+        return out;
+    }
+    let kept: Vec<&[f64]> = finite.iter().map(|&j| cols[j]).collect();
+    for (&j, se) in finite.iter().zip(errors_from_qr(&thin_qr(&kept).tri, s2)) {
+        out[j] = se;
+    }
+    out
 }
 
 /// [`estimable_errors`] from the columns' thin QR.
@@ -140,7 +159,9 @@ fn errors_from_qr(qr: &Triangular, s2: f64) -> Vec<Option<f64>> {
     let nf = qr.n;
     let mut out = vec![None; nf];
     let r = DMatrix::from_fn(nf, nf, |i, j| qr.r(i, j));
-    let svd = r.svd(false, true);
+    let Some(svd) = crate::linear::svd_bounded(r, false, true) else {
+        return out;
+    };
     let Some(vt) = svd.v_t else {
         return out;
     };
@@ -181,6 +202,21 @@ mod tests {
         let sb = e[1].unwrap();
         assert!((sa - (4.0f64 / 4.0).sqrt()).abs() < 1e-14, "{sa}");
         assert!((sb - (4.0f64 / 16.0).sqrt()).abs() < 1e-14, "{sb}");
+    }
+
+    /// A column with a NaN (a sensitivity that does not exist) has no error; the others
+    /// keep the errors they have without it (here: orthogonal columns, `s/‖a_j‖`).
+    #[test]
+    fn a_non_finite_column_loses_only_its_own_error() {
+        let a = [1.0, 1.0, 1.0, 1.0];
+        let b = [2.0, -2.0, 2.0, -2.0];
+        let bad = [0.5, f64::NAN, 1.0, 0.0];
+        let e = estimable_errors(&[&a, &bad, &b], 4.0);
+        assert!(e[1].is_none(), "{e:?}");
+        assert!((e[0].unwrap() - 1.0).abs() < 1e-14, "{e:?}");
+        assert!((e[2].unwrap() - 0.5).abs() < 1e-14, "{e:?}");
+        let inf = [f64::INFINITY; 4];
+        assert_eq!(estimable_errors(&[&inf], 1.0), vec![None]);
     }
 
     /// A zero column (a parameter the force does not depend on) and an exactly dependent
