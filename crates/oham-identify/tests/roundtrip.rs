@@ -260,6 +260,41 @@ fn bic_selects_the_generating_law() {
     );
 }
 
+/// Bouc–Wen fitted to Bingham data (15 mm at 2 Hz, 1 % noise) drifts to a flow exponent
+/// `n < 1` with a huge `bw_alpha`: `z` is then a steep sign function whose sensitivities
+/// through `|z|^{n−1}` are not finite where it crosses zero. The fit returns (the standard
+/// errors' SVD once iterated for ever on such a Jacobian), the parameters with finite
+/// sensitivities keep finite standard errors, and the others have none.
+#[test]
+fn bouc_wen_on_bingham_data_returns_with_the_errors_it_can_give() {
+    let spec = LawSpec::new(LawKind::Bingham);
+    let m0 = oham_identify::synth::record(
+        &spec,
+        &[],
+        &[450.0, 3500.0, -25.0],
+        drive(0.015, 2.0, 5.0, 250, 0.3),
+        2.0,
+        1.0,
+    )
+    .unwrap();
+    let fmax = m0.f.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let m = noisy(&m0, 0.01 * fmax, 1003);
+    let f = fit(&m, &LawSpec::new(LawKind::BoucWen));
+    for e in &f.estimates {
+        if let Some(se) = e.std_error {
+            assert!(se.is_finite() && se > 0.0, "{} ± {se}", e.name);
+        }
+    }
+    for name in ["c0", "f0"] {
+        let e = f.estimates.iter().find(|e| e.name == name).unwrap();
+        assert!(
+            e.std_error.is_some(),
+            "{name} has no standard error: {:?}",
+            f.estimates
+        );
+    }
+}
+
 /// The identified laws without internal state are evaluated through the model's
 /// `DamperLaw::damper_force`: it equals the variable-projection columns' combination.
 #[test]
