@@ -99,8 +99,11 @@ pub struct FitSettings {
     /// their cost; on `data/mr-rig` and the example rig this reaches the optima of two
     /// screening iterations with 40 % fewer evaluations, docs/identify.md).
     pub screen_iters_one: u64,
-    /// The same for laws with more (default 12: Gamota–Filisko's five are weakly determined,
-    /// and two iterations pick a worse start on `data/mr-rig`).
+    /// The same for laws with more (default 30: Gamota–Filisko's five are weakly determined;
+    /// two iterations pick a worse start on `data/mr-rig`, and twelve, on synthetic
+    /// Gamota–Filisko records, continued a start into a second basin — `k1 ≈ k2`, `c1` twice
+    /// the truth, a sum of squares 3–8 % above the truth's — in half of 16 noise draws; thirty
+    /// reach the truth's basin in all 16, test `gamota_filisko_round_trip`).
     pub screen_iters_wide: u64,
 }
 
@@ -121,7 +124,7 @@ impl Default for FitSettings {
             lm,
             screen_iters: 2,
             screen_iters_one: 0,
-            screen_iters_wide: 12,
+            screen_iters_wide: 30,
         }
     }
 }
