@@ -204,24 +204,41 @@ pub(crate) fn dop853_step<const N: usize>(
 ) -> ([f64; N], [[f64; N]; 13]) {
     let mut k = [[0.0; N]; 13];
     k[0] = *f;
-    let mut y_new = *y;
-    for s in 1..13 {
-        let mut ys = *y;
-        for (i, yi) in ys.iter_mut().enumerate() {
-            let mut acc = 0.0;
-            for (j, kj) in k.iter().enumerate().take(s) {
-                acc += A[s][j] * kj[i];
-            }
-            *yi += h * acc;
-        }
-        // Row 12 of A is b, so the 13th stage argument *is* y_new (the same sum, in the
-        // same order: formed once).
-        if s == 12 {
-            y_new = ys;
-        }
-        k[s] = rhs(&ys);
+    // Stage by stage with the stage's index a constant (`stage_arg::<S>`), so that each
+    // sum has a fixed length and its coefficients are constants.
+    macro_rules! stages {
+        ($($s:literal)*) => {$(
+            k[$s] = rhs(&stage_arg::<N, 13, $s>(y, &k, h));
+        )*};
     }
+    stages!(1 2 3 4 5 6 7 8 9 10 11);
+    // Row 12 of A is b, so the 13th stage argument *is* y_new (the same sum, in the same
+    // order: formed once).
+    let y_new = stage_arg::<N, 13, 12>(y, &k, h);
+    k[12] = rhs(&y_new);
     (y_new, k)
+}
+
+/// The argument `y + h Σ_{j<S} a_Sj k_j` of stage `S`: the sum component-wise, `j` ascending
+/// in every component (the order of the sums fixes the bits, not that of the loops).
+#[inline(always)]
+fn stage_arg<const N: usize, const K: usize, const S: usize>(
+    y: &[f64; N],
+    k: &[[f64; N]; K],
+    h: f64,
+) -> [f64; N] {
+    let mut acc = [0.0; N];
+    for j in 0..S {
+        let a = A[S][j];
+        for i in 0..N {
+            acc[i] += a * k[j][i];
+        }
+    }
+    let mut ys = *y;
+    for i in 0..N {
+        ys[i] += h * acc[i];
+    }
+    ys
 }
 
 /// The 7th-order dense output of a step: Hairer's `CONTD8` coefficients in the nested form
@@ -235,17 +252,9 @@ pub(crate) fn dop853_dense<const N: usize>(
 ) -> [[f64; N]; 7] {
     let mut k = [[0.0; N]; 16];
     k[..13].copy_from_slice(k13);
-    for s in 13..16 {
-        let mut ys = *y;
-        for (i, yi) in ys.iter_mut().enumerate() {
-            let mut acc = 0.0;
-            for (j, kj) in k.iter().enumerate().take(s) {
-                acc += A[s][j] * kj[i];
-            }
-            *yi += h * acc;
-        }
-        k[s] = rhs(&ys);
-    }
+    k[13] = rhs(&stage_arg::<N, 16, 13>(y, &k, h));
+    k[14] = rhs(&stage_arg::<N, 16, 14>(y, &k, h));
+    k[15] = rhs(&stage_arg::<N, 16, 15>(y, &k, h));
     let mut fo = [[0.0; N]; 7];
     for i in 0..N {
         let dy = y_new[i] - y[i];
@@ -272,21 +281,26 @@ pub(crate) fn dop853_error<const N: usize>(
     rtol: f64,
     atol: f64,
 ) -> f64 {
+    // The sums component-wise in the order of j (the loops over the components inside).
+    let (mut err5, mut err3) = ([0.0; N], [0.0; N]);
+    for (j, kj) in k.iter().enumerate() {
+        let (a, b) = (E5[j], A[12][j]);
+        for i in 0..N {
+            err5[i] += a * kj[i];
+            err3[i] += b * kj[i];
+        }
+    }
+    for &(j, bhh) in &BHH {
+        for i in 0..N {
+            err3[i] -= bhh * k[j][i];
+        }
+    }
     let mut e5 = 0.0;
     let mut e3 = 0.0;
     for i in 0..N {
         let sk = atol + rtol * y[i].abs().max(y_new[i].abs());
-        let mut err5 = 0.0;
-        let mut err3 = 0.0;
-        for j in 0..13 {
-            err5 += E5[j] * k[j][i];
-            err3 += A[12][j] * k[j][i];
-        }
-        for &(j, bhh) in &BHH {
-            err3 -= bhh * k[j][i];
-        }
-        e5 += (err5 / sk).powi(2);
-        e3 += (err3 / sk).powi(2);
+        e5 += (err5[i] / sk).powi(2);
+        e3 += (err3[i] / sk).powi(2);
     }
     if e5 == 0.0 && e3 == 0.0 {
         return 0.0;
