@@ -118,7 +118,6 @@ impl Params {
         self.added_mass
     }
     /// Whether this is the paper's law (29): no viscous term, Coulomb friction, unit mass.
-    #[inline]
     pub fn is_paper_law(&self) -> bool {
         self.c0 == 0.0 && self.consistency == 0.0 && self.mass() == 1.0
     }
@@ -429,28 +428,22 @@ impl Dimensional {
 /// expression the code used before laws existed, operation for operation, so results are
 /// bit-identical; the other laws take the general form.
 impl DamperLaw for Params {
-    #[inline]
     fn c(&self) -> f64 {
         self.c
     }
-    #[inline]
     fn mu(&self) -> f64 {
         self.mu
     }
-    #[inline]
     fn mass(&self) -> f64 {
         Params::mass(self)
     }
-    #[inline]
     fn viscous(&self) -> f64 {
         self.c0
     }
     /// The damper's offset is `f0` (eq. (10)): [`DamperLaw::damper_force`] includes it.
-    #[inline]
     fn damper_offset(&self) -> f64 {
         self.f0
     }
-    #[inline]
     fn restoring(&self, x: f64) -> f64 {
         x + self.alpha * x * x * x + self.f0
     }
@@ -464,7 +457,6 @@ impl DamperLaw for Params {
         let x2 = x * x;
         0.5 * x2 + 0.25 * self.alpha * x2 * x2 + self.f0 * x
     }
-    #[inline]
     fn friction(&self, speed: f64) -> f64 {
         if self.consistency == 0.0 {
             self.beta
@@ -567,7 +559,6 @@ impl DamperLaw for Params {
             general::variation_acceleration(self, r, x_slope, v_slope, d)
         }
     }
-    #[inline]
     fn acceleration(&self, x: f64, v: f64, y: f64, s: f64) -> f64 {
         if self.is_paper_law() {
             -self.holding_force(x, y) - self.beta * s
