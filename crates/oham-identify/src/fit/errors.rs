@@ -140,9 +140,6 @@ pub(crate) fn estimable_errors(cols: &[&[f64]], s2: f64) -> Vec<Option<f64>> {
     let finite: Vec<usize> = (0..cols.len())
         .filter(|&j| cols[j].iter().all(|v| v.is_finite()))
         .collect();
-    if finite.len() == cols.len() {
-        return errors_from_qr(&thin_qr(cols).tri, s2);
-    }
     let mut out = vec![None; cols.len()];
     if finite.is_empty() {
         return out;
