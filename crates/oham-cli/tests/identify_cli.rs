@@ -71,7 +71,7 @@ fn identify_writes_report_figures_and_a_simulation_config() {
             assert!(fit.get(key).is_some(), "missing {key}");
         }
         for p in fit["parameters"].as_object().unwrap().values() {
-            for key in ["value", "std_error", "unit"] {
+            for key in ["value", "std_error", "robust_std_error", "unit"] {
                 assert!(p.get(key).is_some(), "missing {key}");
             }
         }
@@ -141,6 +141,7 @@ fn identify_fits_a_free_decay_record() {
     let params = fit["parameters"].as_object().unwrap();
     for name in ["c", "mu", "alpha", "beta", "f0", "A", "v0", "omega_n"] {
         assert!(params[name]["std_error"].is_number(), "{name}");
+        assert!(params[name]["robust_std_error"].is_number(), "{name}");
     }
     // The emitted config is the identified case of (29) itself, value for value (the report
     // and the TOML both print the shortest round-trip decimal), and `oham check` takes it.

@@ -12,7 +12,10 @@ use std::collections::BTreeMap;
 pub const ASSUMPTION: &str = "standard errors from the Jacobian at the optimum and the residual variance \
 (cov = s² (JᵀJ)⁻¹, s² = SSR/(N − k)): they assume independent, equal-variance errors in F only; \
 a large lag-1 autocorrelation of the residual means the law misses structure and the errors are too small; \
-errors in x and v (errors in variables) are not covered";
+the robust standard errors (the sandwich (JᵀJ)⁻¹ Ω (JᵀJ)⁻¹, Ω by overlapping batch means with Andrews' \
+AR(1) bandwidth) hold for autocorrelated and heteroscedastic errors in F, not for a law's systematic misfit, \
+and are left out where the residual is correlated over more than a quarter of the record; \
+errors in x and v (errors in variables) are covered by neither";
 
 /// One parameter in the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -27,6 +30,12 @@ pub struct ParamReport {
     pub value_si: f64,
     /// Standard error in SI.
     pub std_error_si: Option<f64>,
+    /// The autocorrelation-robust standard error in the data's units (`null` where
+    /// `std_error` is, and where the residual is correlated over more than a quarter of the
+    /// record).
+    pub robust_std_error: Option<f64>,
+    /// The same in SI.
+    pub robust_std_error_si: Option<f64>,
     /// The SI unit.
     pub unit_si: String,
 }
@@ -41,6 +50,8 @@ impl ParamReport {
             unit: unit_string(d, &u.f.name, &u.x.name, &u.t.name),
             value_si: e.value,
             std_error_si: e.std_error,
+            robust_std_error: e.robust_std_error.map(|s| s / k),
+            robust_std_error_si: e.robust_std_error,
             unit_si: unit_string(d, "N", "m", "s"),
         }
     }
@@ -227,10 +238,13 @@ pub fn markdown(r: &Report) -> String {
                 .parameters
                 .iter()
                 .map(|(k, p)| {
-                    let v = match p.std_error {
-                        None if fit.at_bound.contains(k) => format!("{:.5} (at bound)", p.value),
-                        None => format!("{:.5} (not identifiable)", p.value),
-                        se => fmt_se(p.value, se),
+                    let v = match (p.std_error, p.robust_std_error) {
+                        (None, _) if fit.at_bound.contains(k) => {
+                            format!("{:.5} (at bound)", p.value)
+                        }
+                        (None, _) => format!("{:.5} (not identifiable)", p.value),
+                        (se, None) => format!("{} (no robust s.e.)", fmt_se(p.value, se)),
+                        (se, Some(r)) => format!("{} (robust {r:.2e})", fmt_se(p.value, se)),
                     };
                     format!("{k} = {v} {}", p.unit)
                 })

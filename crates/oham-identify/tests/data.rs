@@ -436,30 +436,16 @@ fn expected_sign_errors_match_the_count_of_wrong_signs() {
 /// assumption does not see), are in docs/identify.md.
 #[test]
 fn the_expected_sign_removes_the_bias_of_flipped_signs() {
-    let (fs, f, amp) = (2000.0, 2.0, 3e-3);
-    let (fc, k, m, f0) = (150.0, 1000.0, 2.5, 5.0);
-    let w = 2.0 * std::f64::consts::PI * f;
-    let law = LawSpec::new(LawKind::HerschelBulkley);
+    let fc = FLIPPED_TRUTH.0;
     let fc_of = |text: &str, sign: SignRule| {
-        let mut s = spec(&[Column::T, Column::X, Column::F], Skip::Cycles(1.0));
-        s.sign = sign;
-        let fit = fit_law(&read(text, &s).unwrap(), &law, &FitSettings::default()).unwrap();
+        let fit = flipped_fit(text, sign);
         let e = fit.estimates.iter().find(|e| e.name == "fc").unwrap();
         (e.value, e.std_error)
     };
     let draws = 40;
     let (mut expected, mut plain) = (0.0, 0.0);
     for seed in 1..=draws {
-        let mut g = Gaussian::new(seed);
-        let text: String = (0..(16.0 * fs / f) as usize)
-            .map(|i| {
-                let t = i as f64 / fs;
-                let v: f64 = amp * w * (w * t + 0.123).cos();
-                let force = (fc + k * v.abs().powf(1.0 / m)) * v.signum() + f0 + 2.0 * g.draw();
-                let x = amp * (w * t + 0.123).sin() + 1e-5 * g.draw();
-                format!("{t} {x} {force}\n")
-            })
-            .collect();
+        let text = flipped_record(seed);
         let (p, se) = fc_of(&text, SignRule::Plain);
         // Ten standard errors low, or at the bound (no standard error).
         let low = se.map_or(p == 0.0, |se| p < fc - 10.0 * se);
@@ -471,4 +457,63 @@ fn the_expected_sign_removes_the_bias_of_flipped_signs() {
         expected.abs() <= 0.2 * plain.abs(),
         "mean bias of fc: {expected:.2} N with the expected sign, {plain:.2} N without"
     );
+}
+
+/// The Herschel–Bulkley damper of [`the_expected_sign_removes_the_bias_of_flipped_signs`]:
+/// `(fc, k, m, f0)`.
+const FLIPPED_TRUTH: (f64, f64, f64, f64) = (150.0, 1000.0, 2.5, 5.0);
+
+/// One draw of that test's record: 3 mm at 2 Hz, 2000 samples/s, 16 cycles, 2 N of noise on
+/// `F` and 10 µm on `x` (no `v` column: about twenty samples per record get the wrong sign).
+fn flipped_record(seed: u64) -> String {
+    let (fs, f, amp) = (2000.0, 2.0, 3e-3);
+    let (fc, k, m, f0) = FLIPPED_TRUTH;
+    let w = 2.0 * std::f64::consts::PI * f;
+    let mut g = Gaussian::new(seed);
+    (0..(16.0 * fs / f) as usize)
+        .map(|i| {
+            let t = i as f64 / fs;
+            let v: f64 = amp * w * (w * t + 0.123).cos();
+            let force = (fc + k * v.abs().powf(1.0 / m)) * v.signum() + f0 + 2.0 * g.draw();
+            let x = amp * (w * t + 0.123).sin() + 1e-5 * g.draw();
+            format!("{t} {x} {force}\n")
+        })
+        .collect()
+}
+
+/// The Herschel–Bulkley fit of a [`flipped_record`] under the sign rule `sign`.
+fn flipped_fit(text: &str, sign: SignRule) -> oham_identify::fit::LawFit {
+    let mut s = spec(&[Column::T, Column::X, Column::F], Skip::Cycles(1.0));
+    s.sign = sign;
+    let law = LawSpec::new(LawKind::HerschelBulkley);
+    fit_law(&read(text, &s).unwrap(), &law, &FitSettings::default()).unwrap()
+}
+
+/// The samples next to a reversal carry residuals of up to `fc` (their sign is a coin toss):
+/// errors of unequal variance, which the plain standard errors spread over all samples —
+/// they understate the scatter of the expected-sign estimates over draws by about 3×. The
+/// robust ones (heteroscedasticity- and autocorrelation-consistent) are within a factor 2 of
+/// the spread over 24 draws for every parameter (the sample standard deviation of 24 draws
+/// has a relative spread of about 15 %).
+#[test]
+fn robust_errors_cover_the_scatter_of_flipped_signs() {
+    let draws = 24;
+    let fits: Vec<_> = (1..=draws)
+        .map(|seed| flipped_fit(&flipped_record(seed), SignRule::Expected))
+        .collect();
+    for j in 0..fits[0].estimates.len() {
+        let vals: Vec<f64> = fits.iter().map(|f| f.estimates[j].value).collect();
+        let mean = vals.iter().sum::<f64>() / draws as f64;
+        let sd = (vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (draws - 1) as f64).sqrt();
+        let robust = fits
+            .iter()
+            .map(|f| f.estimates[j].robust_std_error.unwrap())
+            .sum::<f64>()
+            / draws as f64;
+        let name = fits[0].estimates[j].name;
+        assert!(
+            sd / robust > 0.5 && sd / robust < 2.0,
+            "{name}: spread {sd}, robust s.e. {robust}"
+        );
+    }
 }

@@ -58,6 +58,11 @@ fn a_noisy_sticking_record_gives_its_parameters_within_three_standard_errors() {
             e.value,
             want[j]
         );
+        // The robust error is there (its meaning is tested on the rig fits, which share it:
+        // a parameter set by the record's first cycles, as `A` is, has few effective samples
+        // and a single record's robust error of it scatters by tens of per cent).
+        let robust = e.robust_std_error.unwrap();
+        assert!(robust > 0.0 && robust.is_finite(), "{}: {robust}", e.name);
     }
     // The residual is the noise: RMSE within 10 % of σ (N = 1601, k = 8: the chi-square
     // spread of s/σ is about 1/√(2N) ≈ 1.8 %).

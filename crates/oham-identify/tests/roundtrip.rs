@@ -108,7 +108,7 @@ proptest! {
     }
 }
 
-/// The standard errors agree with the spread of the estimates over 16 noise draws within a
+/// The standard errors (plain and robust) agree with the spread of the estimates over 16 noise draws within a
 /// factor of 2 (the sample standard deviation of 16 draws has a relative spread of about
 /// 1/√30 ≈ 18 %, so a factor 2 is a test that can fail only for wrong standard errors).
 fn se_matches_spread(kind: LawKind) {
@@ -131,6 +131,16 @@ fn se_matches_spread(kind: LawKind) {
         assert!(
             sd / se > 0.5 && sd / se < 2.0,
             "{kind:?} {name}: spread {sd}, s.e. {se}"
+        );
+        // The robust ones mean the same under independent noise.
+        let robust = fits
+            .iter()
+            .map(|f| f.estimates[j].robust_std_error.unwrap())
+            .sum::<f64>()
+            / 16.0;
+        assert!(
+            sd / robust > 0.5 && sd / robust < 2.0,
+            "{kind:?} {name}: spread {sd}, robust s.e. {robust}"
         );
     }
 }
@@ -357,4 +367,75 @@ fn gamota_filisko_with_a_rigid_kelvin_voigt_element_is_the_bingham_body() {
         g2 < 0.7 * g1,
         "gap {g1} -> {g2}: not converging at first order"
     );
+}
+
+/// `m` with stationary AR(1) noise on `F`: standard deviation `sigma`, lag-1 correlation
+/// `rho` (`e_t = ρ e_{t−1} + √(1−ρ²) σ g_t`, `e_0 = σ g_0`).
+fn ar1_noisy(m: &Measurement, sigma: f64, rho: f64, seed: u64) -> Measurement {
+    let mut g = Gaussian::new(seed);
+    let mut m = m.clone();
+    let mut e = sigma * g.draw();
+    let s = sigma * (1.0 - rho * rho).sqrt();
+    for f in &mut m.f {
+        *f += e;
+        e = rho * e + s * g.draw();
+    }
+    m
+}
+
+/// Correlated noise (AR(1), ρ = 0.8): the robust standard errors agree with the spread over
+/// 16 draws within a factor 2 (as the plain ones do under independent noise,
+/// [`se_matches_spread`]). With `plain_too_small`, the plain ones are also checked to be too
+/// small by more than 1.5: the theory gives `√((1+ρ)/(1−ρ)) = 3` for a parameter whose row
+/// of `(JᵀJ)⁻¹Jᵀ` varies slowly against the noise's correlation time (4.5 samples here, 200
+/// per cycle) — true of Bingham's columns `sgn v`, `v`, 1, not of every law's (the
+/// Herschel–Bulkley `fc` row, a difference of the nearly collinear `sgn v` and
+/// `sgn v |v|^{1/m}`, is inflated by only about 1.2).
+fn robust_se_matches_spread_under_correlated_noise(kind: LawKind, plain_too_small: bool) {
+    let (spec, theta, lin) = truth(kind);
+    let m0 = clean(&spec, &theta, &lin);
+    let fits: Vec<LawFit> = (0..16)
+        .map(|s| fit(&ar1_noisy(&m0, SIGMA, 0.8, 200 + s), &spec))
+        .collect();
+    let k = fits[0].estimates.len();
+    for j in 0..k {
+        let vals: Vec<f64> = fits.iter().map(|f| f.estimates[j].value).collect();
+        let mean = vals.iter().sum::<f64>() / 16.0;
+        let sd = (vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 15.0).sqrt();
+        let avg = |g: &dyn Fn(&LawFit) -> Option<f64>| {
+            fits.iter().map(|f| g(f).unwrap()).sum::<f64>() / 16.0
+        };
+        let robust = avg(&|f| f.estimates[j].robust_std_error);
+        let plain = avg(&|f| f.estimates[j].std_error);
+        let name = fits[0].estimates[j].name;
+        assert!(
+            sd / robust > 0.5 && sd / robust < 2.0,
+            "{kind:?} {name}: spread {sd}, robust s.e. {robust}"
+        );
+        assert!(
+            !plain_too_small || sd / plain > 1.5,
+            "{kind:?} {name}: spread {sd}, plain s.e. {plain}"
+        );
+    }
+}
+
+#[test]
+fn robust_errors_hold_under_correlated_noise_bingham() {
+    robust_se_matches_spread_under_correlated_noise(LawKind::Bingham, true);
+}
+#[test]
+fn robust_errors_hold_under_correlated_noise_paper() {
+    robust_se_matches_spread_under_correlated_noise(LawKind::Paper, false);
+}
+#[test]
+fn robust_errors_hold_under_correlated_noise_herschel_bulkley() {
+    robust_se_matches_spread_under_correlated_noise(LawKind::HerschelBulkley, false);
+}
+#[test]
+fn robust_errors_hold_under_correlated_noise_bingham_body() {
+    robust_se_matches_spread_under_correlated_noise(LawKind::BinghamBody, false);
+}
+#[test]
+fn robust_errors_hold_under_correlated_noise_bouc_wen() {
+    robust_se_matches_spread_under_correlated_noise(LawKind::BoucWen, false);
 }

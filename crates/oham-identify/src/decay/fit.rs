@@ -2,7 +2,7 @@
 
 use crate::data::local_derivatives;
 use crate::error::IdentifyError;
-use crate::fit::{Estimate, estimable_errors};
+use crate::fit::{Estimate, Residual, estimable_errors};
 use crate::scores::{Scores, Search};
 use oham_model::{Case, Params};
 use oham_optim::{LocalSettings, least_squares};
@@ -206,6 +206,7 @@ pub fn fit_decay(
     // Standard errors in the internal variables, then to SI.
     let free: Vec<usize> = (0..k).filter(|&c| !at_bound[c]).collect();
     let mut se_u = vec![None; k];
+    let mut robust_u = vec![None; k];
     if !free.is_empty() && n > k {
         let jac = problem.jacobian_at(&u);
         let rows = jac.nrows();
@@ -213,11 +214,14 @@ pub fn fit_decay(
             .iter()
             .map(|&j| &jac.as_slice()[j * rows..(j + 1) * rows])
             .collect();
-        for (c, s) in free
-            .iter()
-            .zip(estimable_errors(&cols, ssr_hat / (n - k) as f64))
-        {
-            se_u[*c] = s;
+        let fit = Residual {
+            r: &resid,
+            dof: n - k,
+        };
+        let e = estimable_errors(&cols, ssr_hat / (n - k) as f64, &fit);
+        for (j, &c) in free.iter().enumerate() {
+            se_u[c] = e.iid[j];
+            robust_u[c] = e.robust[j];
         }
     }
     // Internal to SI: a parameter of length exponent e is its internal value times L^e.
@@ -226,16 +230,19 @@ pub fn fit_decay(
     for j in 0..8 {
         nat[j] = si(j, v[j]);
     }
+    // An error in the internal variable (ln of the value where IS_LOG) to SI.
+    let err_si = |j: usize, s: f64| {
+        let d_internal = if IS_LOG[j] { s * v[j] } else { s };
+        si(j, d_internal).abs()
+    };
     let estimates: Vec<Estimate> = fitted
         .iter()
         .enumerate()
         .map(|(c, &j)| Estimate {
             name: NAMES[j],
             value: nat[j],
-            std_error: se_u[c].map(|s| {
-                let d_internal = if IS_LOG[j] { s * v[j] } else { s };
-                si(j, d_internal).abs()
-            }),
+            std_error: se_u[c].map(|s| err_si(j, s)),
+            robust_std_error: robust_u[c].map(|s| err_si(j, s)),
             at_bound: at_bound[c],
         })
         .collect();

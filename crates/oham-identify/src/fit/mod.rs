@@ -7,8 +7,9 @@
 //! `min_{p ≥ bounds} ‖F − F_fixed(θ) − A(θ) p‖` over the scored samples; the residual is
 //! `r(θ) = (F − F_fixed(θ) − A(θ) p*(θ)) / max|F|`. Nonlinear parameters are positive and
 //! optimised as `ln θ`; a floor `θ ≥ 10⁻¹² θ_start` stands for the bound 0 (a parameter on
-//! the floor is reported at its bound). The Jacobian of `r` is by central differences in
-//! `ln θ` (step `10⁻⁶`), since `p*` is only piecewise smooth where a sign bound switches.
+//! the floor is reported at its bound). The Jacobian of `r` is Golub–Pereyra's, from the
+//! states' exact sensitivities (duals), by central differences in `ln θ` (step `10⁻⁶`) only
+//! where the columns are nearly dependent.
 //! **Starts:** every start runs [`FitSettings::screen_iters`] iterations
 //! ([`FitSettings::screen_iters_one`] for one nonlinear parameter — by default none: the starts
 //! are ranked by their cost —, [`FitSettings::screen_iters_wide`] for more than three); the best
@@ -16,11 +17,15 @@
 //!
 //! **Standard errors** are those of the full nonlinear least-squares problem at the optimum:
 //! `cov = s² (JᵀJ)⁻¹`, `s² = SSR/(N − k)`, with `J` the Jacobian of the model force with
-//! respect to all `k` parameters in natural units (columns `A_j` for the linear ones,
-//! central differences for the nonlinear ones) over the `N` scored samples, parameters at a
-//! bound left out (they get no standard error). This assumes independent, equal-variance
-//! errors in `F` only: the lag-1 autocorrelation of the residual is reported because a
-//! law that misses structure leaves correlated residuals, and then the errors are too small.
+//! respect to all `k` parameters in natural units (columns `A_j` for the linear ones, the
+//! states' exact sensitivities for the nonlinear ones) over the `N` scored samples,
+//! parameters at a bound left out (they get no standard error). This assumes independent,
+//! equal-variance errors in `F` only: the lag-1 autocorrelation of the residual is reported
+//! because a law that misses structure leaves correlated residuals, and then the errors are
+//! too small. Beside them, **robust standard errors** (`Estimate::robust_std_error`): the
+//! sandwich `(JᵀJ)⁺ Ω (JᵀJ)⁺` with `Ω` the long-run covariance of the scores `J_tᵀ r_t` by
+//! overlapping batch means with Andrews' bandwidth (`errors::hac_sum_variance`), consistent
+//! under autocorrelated and heteroscedastic errors in `F`.
 
 use crate::data::Measurement;
 use crate::dual::{Dual, Real};
@@ -31,9 +36,9 @@ use crate::scores::{Scores, Search};
 
 mod errors;
 use argmin::core::{Error as ArgminError, Jacobian, Operator};
-pub(crate) use errors::estimable_errors;
 pub use errors::{NULL_WEIGHT, RANK_TOL};
 use errors::{Optimum, standard_errors};
+pub(crate) use errors::{Residual, estimable_errors};
 use nalgebra::{DMatrix, DVector};
 use oham_optim::{LocalSettings, Method, least_squares};
 use std::borrow::Cow;
@@ -47,8 +52,13 @@ pub struct Estimate {
     pub name: &'static str,
     /// Value in SI.
     pub value: f64,
-    /// Standard error in SI (`None` at a bound or where the Jacobian is rank deficient).
+    /// Standard error in SI (`None` at a bound or where the Jacobian is rank deficient):
+    /// independent, equal-variance errors in `F`.
     pub std_error: Option<f64>,
+    /// The autocorrelation- and heteroscedasticity-robust standard error in SI (the module
+    /// docs; `None` where `std_error` is, and where the residual is correlated over more
+    /// than a quarter of the record: too short a record for any estimate).
+    pub robust_std_error: Option<f64>,
     /// Whether the value sits on its bound.
     pub at_bound: bool,
 }
@@ -623,6 +633,7 @@ pub fn fit_law(
         columns: &columns,
         at_bound: &at_bound,
         ssr,
+        resid: &resid,
         inner_qr: inner_qr.as_ref(),
     };
     let std_errors = standard_errors(m, spec, &pre, &optimum, k);
@@ -637,7 +648,8 @@ pub fn fit_law(
             } else {
                 lin[j - theta.len()]
             },
-            std_error: std_errors[j],
+            std_error: std_errors.iid[j],
+            robust_std_error: std_errors.robust[j],
             at_bound: at_bound[j],
         })
         .collect();
