@@ -177,16 +177,22 @@ fn law_value(
     field: &str,
 ) -> Result<LawSpec, IdentifyError> {
     match v {
-        toml::Value::String(s) => LawKind::from_name(s)
-            .map(LawSpec::new)
-            .map_err(|_| ctx.err(span, field, s, "not a known law (bingham, paper, herschel-bulkley, bingham-body, gamota-filisko, bouc-wen)")),
+        toml::Value::String(s) => parse_label(s).map_err(|_| {
+            ctx.err(
+                span,
+                field,
+                s,
+                "not a known law (bingham, paper, herschel-bulkley, bingham-body, gamota-filisko, \
+                 bouc-wen; a report's label such as bingham+memory or paper-memory names the \
+                 same law)",
+            )
+        }),
         toml::Value::Table(t) => {
             let Some(toml::Value::String(name)) = t.get("law") else {
                 return Err(ctx.err(span, field, v, "a law table needs law = \"NAME\""));
             };
-            let kind = LawKind::from_name(name).map_err(|_| {
-                ctx.err(span.clone(), field, name, "not a known law")
-            })?;
+            let kind = LawKind::from_name(name)
+                .map_err(|_| ctx.err(span.clone(), field, name, "not a known law"))?;
             let mut spec = LawSpec::new(kind);
             for (k, val) in t {
                 match (k.as_str(), val) {
@@ -194,10 +200,20 @@ fn law_value(
                     ("memory", toml::Value::Boolean(b)) => spec.memory = *b,
                     ("inertia", toml::Value::Boolean(b)) => spec.inertia = *b,
                     ("memory" | "inertia", other) => {
-                        return Err(ctx.err(span, &format!("{field}.{k}"), other, "must be true or false"));
+                        return Err(ctx.err(
+                            span,
+                            &format!("{field}.{k}"),
+                            other,
+                            "must be true or false",
+                        ));
                     }
                     (other, _) => {
-                        return Err(ctx.err(span, &format!("{field}.{other}"), other, "unknown key (law, memory, inertia)"));
+                        return Err(ctx.err(
+                            span,
+                            &format!("{field}.{other}"),
+                            other,
+                            "unknown key (law, memory, inertia)",
+                        ));
                     }
                 }
             }
@@ -462,8 +478,7 @@ pub fn default_laws() -> Vec<LawSpec> {
     LawKind::ALL.into_iter().map(LawSpec::new).collect()
 }
 
-/// Parse a `--law` option: a name, `name+memory`, `name-memory`, `name+inertia` (combined
-/// freely), or `all`.
+/// Parse a `--law` option: a law's label ([`parse_label`]) or `all`.
 ///
 /// # Errors
 /// [`IdentifyError::UnknownLaw`].
@@ -471,6 +486,16 @@ pub fn parse_law_option(s: &str) -> Result<Vec<LawSpec>, IdentifyError> {
     if s == "all" {
         return Ok(default_laws());
     }
+    parse_label(s).map(|spec| vec![spec])
+}
+
+/// A law from its label, as the reports print it ([`LawSpec::label`]) and `--law` and the
+/// config's law names take it: a name, `name+memory`, `name-memory`, `name+inertia`
+/// (combined freely).
+///
+/// # Errors
+/// [`IdentifyError::UnknownLaw`].
+pub fn parse_label(s: &str) -> Result<LawSpec, IdentifyError> {
     let unknown = || IdentifyError::UnknownLaw {
         name: s.to_string(),
     };
@@ -494,5 +519,5 @@ pub fn parse_law_option(s: &str) -> Result<Vec<LawSpec>, IdentifyError> {
     if (spec.memory || spec.inertia) && !spec.has_options() {
         return Err(unknown());
     }
-    Ok(vec![spec])
+    Ok(spec)
 }

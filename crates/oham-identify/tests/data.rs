@@ -254,6 +254,40 @@ fn config_errors_name_line_and_column() {
     }
 }
 
+/// A law is named in the config as the reports label it (`bingham+memory`, `paper-memory`)
+/// as well as by a table; both give the same law, and every report label reads back as its
+/// law.
+#[test]
+fn config_laws_take_the_report_labels() {
+    let text = format!(
+        "{GOOD}[identify]\nlaws = [\"bingham+memory\", \"paper-memory\", {{ law = \"bingham\", memory = true }}]\n\
+         field = {{ law = \"bingham+memory\", parameters = [\"fc\", \"c\"] }}\n"
+    );
+    let c = Config::from_toml(&config_dir(), &text).unwrap();
+    let mut with_memory = LawSpec::new(LawKind::Bingham);
+    with_memory.memory = true;
+    let mut paper = LawSpec::new(LawKind::Paper);
+    paper.memory = false;
+    assert_eq!(c.laws, vec![with_memory, paper, with_memory]);
+    assert_eq!(c.field.unwrap().law, with_memory);
+    for spec in [with_memory, paper, LawSpec::new(LawKind::BoucWen)] {
+        assert_eq!(
+            oham_identify::config::parse_label(&spec.label()).unwrap(),
+            spec
+        );
+    }
+    let bad = text.replace("paper-memory", "paper+colour");
+    match Config::from_toml(&config_dir(), &bad) {
+        Err(IdentifyError::ConfigValue { field, value, .. }) => {
+            assert_eq!(
+                (field.as_str(), value.as_str()),
+                ("identify.laws", "paper+colour")
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
 #[test]
 fn conditions_come_from_the_file_name() {
     let text = format!(
