@@ -38,6 +38,11 @@ pub struct ParamReport {
     pub robust_std_error_si: Option<f64>,
     /// The SI unit.
     pub unit_si: String,
+    /// The curvature ratio κ of the check of the errors against the cost
+    /// ([`crate::fit::Estimate::curvature`]: 1 where the cost is quadratic over one standard
+    /// error; below [`crate::fit::CURVATURE_FLOOR`] the errors are `null`); `null` where
+    /// not computed (a law linear in every parameter, where it is 1 exactly).
+    pub curvature: Option<f64>,
 }
 
 impl ParamReport {
@@ -53,6 +58,7 @@ impl ParamReport {
             robust_std_error: e.robust_std_error.map(|s| s / k),
             robust_std_error_si: e.robust_std_error,
             unit_si: unit_string(d, "N", "m", "s"),
+            curvature: e.curvature,
         }
     }
 }
@@ -242,11 +248,23 @@ pub fn markdown(r: &Report) -> String {
                         (None, _) if fit.at_bound.contains(k) => {
                             format!("{:.5} (at bound)", p.value)
                         }
-                        (None, _) => format!("{:.5} (not identifiable)", p.value),
+                        (None, _) => match p.curvature {
+                            Some(c) if !crate::fit::curvature_holds(c) => format!(
+                                "{:.5} (no s.e.: one claimed s.e. away the cost changes by κ = {c:.1e} of s², not s²)",
+                                p.value
+                            ),
+                            _ => format!("{:.5} (not identifiable)", p.value),
+                        },
                         (se, None) => format!("{} (no robust s.e.)", fmt_se(p.value, se)),
                         (se, Some(r)) => format!("{} (robust {r:.2e})", fmt_se(p.value, se)),
                     };
-                    format!("{k} = {v} {}", p.unit)
+                    let note = match p.curvature {
+                        Some(c) if c > crate::fit::CURVATURE_CEILING => {
+                            format!(" (κ = {c:.1e}: not quadratic over one s.e.)")
+                        }
+                        _ => String::new(),
+                    };
+                    format!("{k} = {v} {}{note}", p.unit)
                 })
                 .collect();
             let name = if fit.law == f.best {

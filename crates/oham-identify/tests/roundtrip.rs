@@ -128,6 +128,15 @@ fn se_matches_spread(kind: LawKind) {
             .sum::<f64>()
             / 16.0;
         let name = fits[0].estimates[j].name;
+        // The cost rises over one standard error at least a quarter of what the
+        // linearisation says (were the error two times too small, κ would be below 1/4).
+        // Above 1 it may rise much more along the straight line where the valley is curved
+        // (Bouc–Wen's (γ, β, n): κ ≈ 20 while the errors match the spread).
+        for f in &fits {
+            if let Some(kappa) = f.estimates[j].curvature {
+                assert!(kappa > 0.25, "{kind:?} {name}: κ = {kappa}");
+            }
+        }
         assert!(
             sd / se > 0.5 && sd / se < 2.0,
             "{kind:?} {name}: spread {sd}, s.e. {se}"
@@ -318,6 +327,69 @@ fn bouc_wen_on_bingham_data_returns_with_the_errors_it_can_give() {
             e.std_error.is_some(),
             "{name} has no standard error: {:?}",
             f.estimates
+        );
+    }
+}
+
+/// Bouc–Wen fitted to the data of Bingham with memory (8 mm at 2.5 Hz, AR(1) force noise
+/// ρ = 0.8) runs to a flow exponent `n ≈ 0.6 < 1`: its discrete sensitivities to `gamma` and
+/// `n` through `|z|^{n−1}` are finite but reach 1e72 where `z` crosses zero, and the
+/// linearisation claimed errors of 1e-71. The curvature check withdraws them (κ below the
+/// floor), and every error that stands is one the cost bears out on its own: moving that
+/// parameter alone by one error, the others fixed, raises the sum of squares by at least
+/// `s²` in the linearised model, and by at least the floor's share of it here.
+#[test]
+fn errors_the_cost_does_not_bear_out_are_withdrawn() {
+    let mut spec = LawSpec::new(LawKind::Bingham);
+    spec.memory = true;
+    let mut m = oham_identify::synth::record(
+        &spec,
+        &[45.0],
+        &[276.5, 1311.0, -7.0, 1868.8],
+        drive(0.008, 2.5, 11.0, 240, 0.3),
+        2.5,
+        1.0,
+    )
+    .unwrap();
+    let mut g = Gaussian::new(1);
+    let mut e = 0.0;
+    for f in &mut m.f {
+        e = 0.8 * e + 0.6 * 8.0 * g.draw();
+        *f += e;
+    }
+    let bw = LawSpec::new(LawKind::BoucWen);
+    let f = fit(&m, &bw);
+    let withdrawn: Vec<&str> = f
+        .estimates
+        .iter()
+        .filter(|e| e.linearisation_fails())
+        .map(|e| e.name)
+        .collect();
+    assert_eq!(withdrawn, ["gamma", "n"], "{:?}", f.estimates);
+    let rows = m.scored_from..m.t.len();
+    let ssr = |theta: &[f64], lin: &[f64]| -> f64 {
+        let model = bw.force(&m, theta, lin).unwrap();
+        rows.clone().map(|i| (m.f[i] - model[i]).powi(2)).sum()
+    };
+    let k = f.estimates.len();
+    let s2 = ssr(&f.theta, &f.lin) / (rows.len() - k) as f64;
+    let nt = f.theta.len();
+    for (j, est) in f.estimates.iter().enumerate() {
+        let Some(se) = est.std_error else { continue };
+        let mut rise = f64::INFINITY;
+        for sign in [1.0, -1.0] {
+            let (mut theta, mut lin) = (f.theta.clone(), f.lin.clone());
+            if j < nt {
+                theta[j] += sign * se;
+            } else {
+                lin[j - nt] += sign * se;
+            }
+            rise = rise.min(ssr(&theta, &lin) - ssr(&f.theta, &f.lin));
+        }
+        assert!(
+            rise >= oham_identify::fit::CURVATURE_FLOOR * s2,
+            "{} ± {se}: the sum of squares rises by {rise} against s² = {s2}",
+            est.name
         );
     }
 }

@@ -243,6 +243,7 @@ pub fn fit_decay(
             value: nat[j],
             std_error: se_u[c].map(|s| err_si(j, s)),
             robust_std_error: robust_u[c].map(|s| err_si(j, s)),
+            curvature: None,
             at_bound: at_bound[c],
         })
         .collect();

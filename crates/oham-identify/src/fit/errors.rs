@@ -67,6 +67,82 @@ pub const RANK_TOL: f64 = 1e-10;
 /// a parameter is unidentifiable.
 pub const NULL_WEIGHT: f64 = 1e-6;
 
+/// The curvature ratio κ ([`curvature_ratios`]) below which a standard error is withdrawn:
+/// the cost one standard error away rises by less than a hundredth of what the
+/// linearisation says, so the error is more than ten times too small (or the point is no
+/// minimum along that direction: κ ≤ 0).
+pub const CURVATURE_FLOOR: f64 = 1e-2;
+
+/// The ratio above which the report marks an error as resting on a cost that is not
+/// quadratic over it: the cost rises more than a hundred times faster along the straight
+/// line than the linearisation says (a curved valley); the error stands — it errs on the
+/// large side along that line — and κ is printed beside it.
+pub const CURVATURE_CEILING: f64 = 1e2;
+
+/// Whether a curvature ratio lets a standard error stand (`κ ≥` [`CURVATURE_FLOOR`]; NaN
+/// does not).
+pub fn curvature_holds(kappa: f64) -> bool {
+    kappa >= CURVATURE_FLOOR
+}
+
+/// The check of each plain standard error against the cost itself. In the linearised
+/// model, moving every parameter by `δ = C e_j / σ_j` (`C = s² (JᵀJ)⁺`, `σ_j` the error of
+/// parameter `j`: the direction along which the others follow `j` best) raises the sum of
+/// squares by exactly `s²`. The ratio `κ_j = (ΔSSR(+δ) + ΔSSR(−δ)) / (2 s²)`, from the model
+/// evaluated at both points, is 1 where the cost is quadratic over one standard error. The
+/// line is straight in the fit's own coordinates — `ln θ` for the nonlinear parameters
+/// (`θ_i e^{±δ_i/θ_i}`: positive, and the valleys of rate-like parameters, e.g. Bouc–Wen's
+/// `(γ, β, n)`, are far straighter there: κ ≈ 5·10³ along the natural line on its own
+/// data), the values themselves for the linear ones. `ΔSSR = Σ d² − 2 Σ r d` with `d` the change of
+/// the model force (the columns' combination, as the fit's cost has it) and `r` the
+/// residual at the optimum (no cancellation of two large sums).
+/// `None` where a parameter has no error or the error is 0 (a noise-free record).
+pub(super) fn curvature_ratios(
+    m: &Measurement,
+    spec: &LawSpec,
+    pre: &Pre,
+    o: &Optimum<'_>,
+    model: &[f64],
+    e: &Errors,
+    s2: f64,
+) -> Vec<Option<f64>> {
+    let k = e.iid.len();
+    let Some(pinv) = &e.pinv else {
+        return vec![None; k];
+    };
+    let nt = o.theta.len();
+    let rows = m.scored_from..m.t.len();
+    (0..k)
+        .map(|j| {
+            let se = e.iid[j]?;
+            if !(se > 0.0 && s2 > 0.0) {
+                return None;
+            }
+            let delta: Vec<f64> = (0..k).map(|i| s2 * pinv[(i, j)] / se).collect();
+            let mut rise = 0.0;
+            for sign in [1.0, -1.0] {
+                let theta: Vec<f64> = (0..nt)
+                    .map(|i| o.theta[i] * (sign * delta[i] / o.theta[i]).exp())
+                    .collect();
+                let lin: Vec<f64> = (0..k - nt)
+                    .map(|i| o.lin[i] + sign * delta[nt + i])
+                    .collect();
+                // (The projection's model, which the fit minimises: a sign-bounded linear
+                // value may cross 0 here, where the law itself would refuse it.)
+                let force = spec.columns(m, &theta, pre).combination(&lin);
+                let (mut dd, mut rd) = (0.0, 0.0);
+                for (i, r) in rows.clone().zip(o.resid) {
+                    let d = force[i] - model[i];
+                    dd += d * d;
+                    rd += r * d;
+                }
+                rise += dd - 2.0 * rd;
+            }
+            Some(rise / (2.0 * s2))
+        })
+        .collect()
+}
+
 /// `sqrt(diag(s² (JᵀJ)⁺))` over the parameters not at a bound (module docs), with the
 /// identifiability rule: `J D = U Σ Vᵀ` (`D` the unit-norm column scaling); the singular
 /// values `σ_q ≤ RANK_TOL · σ_max` span the numerical null space `V₀`; parameter `j` is
@@ -131,6 +207,7 @@ pub(super) fn standard_errors(
         out.iid[c] = errors.iid[j];
         out.robust[c] = errors.robust[j];
     }
+    out.pinv = errors.pinv.map(|p| spread(&p, &free, k));
     out
 }
 
@@ -141,6 +218,9 @@ pub(crate) struct Errors {
     pub(crate) iid: Vec<Option<f64>>,
     /// The autocorrelation- and heteroscedasticity-robust ones ([`hac_sum_variance`]).
     pub(crate) robust: Vec<Option<f64>>,
+    /// `(JᵀJ)⁺` in natural units over the same columns (rows and columns of the ones
+    /// without an error are 0); `None` where the SVD failed.
+    pub(crate) pinv: Option<DMatrix<f64>>,
 }
 
 impl Errors {
@@ -148,6 +228,7 @@ impl Errors {
         Errors {
             iid: vec![None; k],
             robust: vec![None; k],
+            pinv: None,
         }
     }
 }
@@ -187,6 +268,18 @@ pub(crate) fn estimable_errors(cols: &[&[f64]], s2: f64, fit: &Residual<'_>) -> 
     for (c, &j) in finite.iter().enumerate() {
         out.iid[j] = e.iid[c];
         out.robust[j] = e.robust[c];
+    }
+    out.pinv = e.pinv.map(|p| spread(&p, &finite, cols.len()));
+    out
+}
+
+/// The `n × n` matrix with `p`'s entries at the rows and columns `at` (zeros elsewhere).
+fn spread(p: &DMatrix<f64>, at: &[usize], n: usize) -> DMatrix<f64> {
+    let mut out = DMatrix::zeros(n, n);
+    for (a, &i) in at.iter().enumerate() {
+        for (b, &j) in at.iter().enumerate() {
+            out[(i, j)] = p[(a, b)];
+        }
     }
     out
 }
@@ -232,25 +325,48 @@ fn errors_from_qr(qr: &Triangular, cols: &[&[f64]], s2: f64, fit: &Residual<'_>)
             .sum();
         *o = Some((s2 * var).sqrt() * qr.scale[c]);
     }
+    // (JᵀJ)⁺ = D V Σ⁻² Vᵀ D over the directions above the tolerance, for the parameters
+    // that have an error.
+    let has = |c: usize| out.iid[c].is_some();
+    let pinv = DMatrix::from_fn(nf, nf, |c, a| {
+        if !(has(c) && has(a)) {
+            return 0.0;
+        }
+        (0..sv.len())
+            .filter(|&q| !null[q])
+            .map(|q| vt[(q, c)] * vt[(q, a)] / (sv[q] * sv[q]))
+            .sum::<f64>()
+            * qr.scale[c]
+            * qr.scale[a]
+    });
     // The robust ones, for the parameters that have the plain one.
     let n = fit.r.len();
-    if cols.len() != nf || cols.iter().any(|c| c.len() != n) || fit.dof == 0 {
-        return out;
+    if cols.len() == nf && cols.iter().all(|c| c.len() == n) && fit.dof > 0 {
+        out.robust = robust_errors(&pinv, cols, fit, &out.iid);
     }
+    out.pinv = Some(pinv);
+    out
+}
+
+/// The robust errors of [`errors_from_qr`] from `(JᵀJ)⁺` (`pinv`), for the columns with a
+/// plain error (`iid`).
+fn robust_errors(
+    pinv: &DMatrix<f64>,
+    cols: &[&[f64]],
+    fit: &Residual<'_>,
+    iid: &[Option<f64>],
+) -> Vec<Option<f64>> {
+    let n = fit.r.len();
+    let mut out = vec![None; iid.len()];
     let mut w = vec![0.0; n];
-    for c in 0..nf {
-        if out.iid[c].is_none() {
+    for c in 0..iid.len() {
+        if iid[c].is_none() {
             continue;
         }
-        // Row c of (JᵀJ)⁺: D_c D_a Σ_q V_qc V_qa / σ_q².
+        // Row c of (JᵀJ)⁺.
         w.fill(0.0);
         for (a, col) in cols.iter().enumerate() {
-            let m_ca: f64 = (0..sv.len())
-                .filter(|&q| !null[q])
-                .map(|q| vt[(q, c)] * vt[(q, a)] / (sv[q] * sv[q]))
-                .sum::<f64>()
-                * qr.scale[c]
-                * qr.scale[a];
+            let m_ca = pinv[(c, a)];
             for (wi, ji) in w.iter_mut().zip(col.iter()) {
                 *wi += m_ca * ji;
             }
@@ -263,7 +379,7 @@ fn errors_from_qr(qr: &Triangular, cols: &[&[f64]], s2: f64, fit: &Residual<'_>)
             continue;
         }
         let var = hv.variance * n as f64 / fit.dof as f64;
-        out.robust[c] = (var.is_finite() && var >= 0.0).then(|| var.sqrt());
+        out[c] = (var.is_finite() && var >= 0.0).then(|| var.sqrt());
     }
     out
 }

@@ -25,7 +25,15 @@
 //! too small. Beside them, **robust standard errors** (`Estimate::robust_std_error`): the
 //! sandwich `(JᵀJ)⁺ Ω (JᵀJ)⁺` with `Ω` the long-run covariance of the scores `J_tᵀ r_t` by
 //! overlapping batch means with Andrews' bandwidth (`errors::hac_sum_variance`), consistent
-//! under autocorrelated and heteroscedastic errors in `F`.
+//! under autocorrelated and heteroscedastic errors in `F`. Both rest on the linearisation,
+//! which is **checked against the cost** for laws with nonlinear parameters: moving all
+//! parameters one standard error of `j` along `C e_j` must raise the sum of squares by `s²`;
+//! the ratio of the actual rise to that is `Estimate::curvature` (κ). Below
+//! [`CURVATURE_FLOOR`] parameter `j` loses both errors: they are more than ten times too small
+//! (e.g. Bouc–Wen with `n < 1`, whose discrete sensitivities through `|z|^{n−1}` reach 1e72
+//! where `z` crosses zero and claim errors of 1e-71), or the fit is no minimum along that
+//! direction (κ ≤ 0). Above [`CURVATURE_CEILING`] the cost is a curved valley; the error
+//! stands (it errs on the large side along the line) and the report prints κ beside it.
 
 use crate::data::Measurement;
 use crate::dual::{Dual, Real};
@@ -36,8 +44,8 @@ use crate::scores::{Scores, Search};
 
 mod errors;
 use argmin::core::{Error as ArgminError, Jacobian, Operator};
-pub use errors::{NULL_WEIGHT, RANK_TOL};
-use errors::{Optimum, standard_errors};
+pub use errors::{CURVATURE_CEILING, CURVATURE_FLOOR, NULL_WEIGHT, RANK_TOL, curvature_holds};
+use errors::{Optimum, curvature_ratios, standard_errors};
 pub(crate) use errors::{Residual, estimable_errors};
 use nalgebra::{DMatrix, DVector};
 use oham_optim::{LocalSettings, Method, least_squares};
@@ -61,13 +69,26 @@ pub struct Estimate {
     pub robust_std_error: Option<f64>,
     /// Whether the value sits on its bound.
     pub at_bound: bool,
+    /// The curvature ratio `κ` of the check of the standard error against the cost (the
+    /// module docs): 1 where the cost is quadratic over one standard error; below
+    /// [`CURVATURE_FLOOR`] the errors are withdrawn (`None`) and `κ` says why. `None` where
+    /// not computed: a law linear in all its parameters (there `κ = 1` exactly), a parameter
+    /// without an error, a noise-free record.
+    pub curvature: Option<f64>,
 }
 
 impl Estimate {
     /// Whether the data do not determine this parameter: no standard error although it is
-    /// not at a bound (the rule of the module docs, *Standard errors*).
+    /// not at a bound and its error was not withdrawn by the curvature check (the rule of
+    /// the module docs, *Standard errors*).
     pub fn unidentifiable(&self) -> bool {
-        self.std_error.is_none() && !self.at_bound
+        self.std_error.is_none() && !self.at_bound && !self.linearisation_fails()
+    }
+
+    /// Whether the standard error was withdrawn because the cost rises far less over it
+    /// than the linearisation says (`curvature` below [`CURVATURE_FLOOR`]).
+    pub fn linearisation_fails(&self) -> bool {
+        self.curvature.is_some_and(|k| !curvature_holds(k))
     }
 }
 
@@ -637,6 +658,14 @@ pub fn fit_law(
         inner_qr: inner_qr.as_ref(),
     };
     let std_errors = standard_errors(m, spec, &pre, &optimum, k);
+    // (Linear in every parameter, the cost is quadratic: κ = 1 exactly.)
+    let curvature = if theta.is_empty() {
+        vec![None; k]
+    } else {
+        let s2 = ssr / (m.scored() - k) as f64;
+        curvature_ratios(m, spec, &pre, &optimum, &model, &std_errors, s2)
+    };
+    let holds = |j: usize| curvature[j].is_none_or(curvature_holds);
     let estimates = nl
         .iter()
         .chain(li.iter())
@@ -648,9 +677,10 @@ pub fn fit_law(
             } else {
                 lin[j - theta.len()]
             },
-            std_error: std_errors.iid[j],
-            robust_std_error: std_errors.robust[j],
+            std_error: std_errors.iid[j].filter(|_| holds(j)),
+            robust_std_error: std_errors.robust[j].filter(|_| holds(j)),
             at_bound: at_bound[j],
+            curvature: curvature[j],
         })
         .collect();
     Ok(LawFit {

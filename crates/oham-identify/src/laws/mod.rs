@@ -621,6 +621,14 @@ impl Columns<'_, f64> {
         spec.force_of(m, theta, lin, (&self.fixed, &cols, memory), Some(&pre.sg))
     }
 
+    /// `fixed + Σ lin_j cols_j` along the whole record: the variable projection's model at
+    /// any linear values, signs unchecked (equal to [`Columns::force`] where those are
+    /// admissible: `tests/roundtrip.rs`, `damper_force_is_the_fitted_combination`).
+    pub(crate) fn combination(&self, lin: &[f64]) -> Vec<f64> {
+        let cols: Vec<&[f64]> = self.cols.iter().map(Col::values).collect();
+        combine_slices(&self.fixed, &cols, lin)
+    }
+
     /// The owned [`Basis`].
     pub(crate) fn to_basis(&self) -> Basis {
         Basis {
