@@ -9,7 +9,9 @@
 //! (`saturated`), so they are eliminated by weighted linear least squares and the rate `α`
 //! (`rate`, the names of the simulation config's `[field]` table) is found by the project's
 //! Levenberg–Marquardt on `ln α` from three starts. Each file's value is weighted by the
-//! inverse of its standard error. Where the files give no field `B` (condition `field`), the
+//! inverse of its standard error — the robust one where the file has it
+//! ([`crate::fit::Estimate::robust_std_error`]), else the plain one ([`FieldFit::errors`]
+//! says which). Where the files give no field `B` (condition `field`), the
 //! coil current `I` (condition `current`) stands in for it and `rate` is per ampere (the
 //! report says which). At least four distinct currents are needed (three parameters and one
 //! degree of freedom). The standard errors are `s² (JᵀJ)⁻¹` of the weighted problem with
@@ -32,8 +34,12 @@ pub struct FieldPoint {
     pub b: f64,
     /// The parameter's value.
     pub value: f64,
-    /// Its standard error.
+    /// Its standard error: the file's robust one where it has one ([`Self::robust`]), else
+    /// the plain one.
     pub std_error: f64,
+    /// Whether `std_error` is the robust one (autocorrelation-consistent: the honest weight
+    /// where the force noise is coloured, docs/identify.md).
+    pub robust: bool,
 }
 
 /// The eq. (4) fit of one parameter.
@@ -59,6 +65,9 @@ pub struct FieldFit {
     pub variable: String,
     /// The parameter's unit (as in the file reports).
     pub unit: String,
+    /// Which errors weigh the points: `"robust"` (every file's robust error), `"plain"`
+    /// (no file had one), or `"mixed"` (robust where a file has one, else plain).
+    pub errors: String,
     /// The points fitted.
     pub points: Vec<FieldPoint>,
     /// Whether the rate's fit met the solver's criterion.
@@ -226,6 +235,12 @@ pub fn fit_field(
         rate_std_error: se[0],
         variable: variable.to_string(),
         unit: unit.to_string(),
+        errors: match pts.iter().filter(|p| p.robust).count() {
+            0 => "plain",
+            r if r == pts.len() => "robust",
+            _ => "mixed",
+        }
+        .to_string(),
         points: pts,
         converged,
     })

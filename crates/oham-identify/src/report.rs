@@ -287,16 +287,17 @@ pub fn markdown(r: &Report) -> String {
         s.push('\n');
     }
     if !r.field.is_empty() {
-        s.push_str("## Field dependence, eq. (4)\n\n| law | parameter | zero | saturated | rate | variable | converged |\n|:--|:--|--:|--:|--:|:--|:--|\n");
+        s.push_str("## Field dependence, eq. (4)\n\n| law | parameter | zero | saturated | rate | variable | weighted by | converged |\n|:--|:--|--:|--:|--:|:--|:--|:--|\n");
         for f in &r.field {
             s.push_str(&format!(
-                "| {} | {} | {} | {} | {} | {} | {} |\n",
+                "| {} | {} | {} | {} | {} | {} | {} errors | {} |\n",
                 f.law,
                 f.parameter,
                 fmt_se(f.zero, f.zero_std_error),
                 fmt_se(f.saturated, f.saturated_std_error),
                 fmt_se(f.rate, f.rate_std_error),
                 f.variable,
+                f.errors,
                 if f.converged { "yes" } else { "no" }
             ));
         }

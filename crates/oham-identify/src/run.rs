@@ -319,10 +319,18 @@ fn field_fits(
             let d = fit.spec.dims(name, &fit.theta);
             let k = data_factor(&d, &m.units);
             unit = unit_string(&d, &m.units.f.name, &m.units.x.name, &m.units.t.name);
+            // The robust error where there is one: under coloured force noise the plain
+            // ones are too small (docs/identify.md, robust standard errors).
+            let (se, robust) = match (e.robust_std_error, e.std_error) {
+                (Some(r), _) => (r, true),
+                (None, Some(s)) => (s, false),
+                (None, None) => (f64::NAN, false),
+            };
             pts.push(FieldPoint {
                 b,
                 value: e.value / k,
-                std_error: e.std_error.map_or(f64::NAN, |s| s / k),
+                std_error: se / k,
+                robust,
             });
         }
         out.push(fit_field(&spec.law.label(), name, variable, &unit, &pts)?);

@@ -35,11 +35,13 @@ fn field_dependence_recovers_zero_saturated_rate_from_five_currents() {
             b: current,
             value: a.value,
             std_error: a.std_error.unwrap(),
+            robust: false,
         });
         c0_pts.push(FieldPoint {
             b: current,
             value: b.value,
             std_error: b.std_error.unwrap(),
+            robust: false,
         });
     }
     for (pts, zero, sat, name) in [(&fc_pts, fc0, fci, "fc"), (&c0_pts, c00, c0i, "c0")] {
@@ -71,6 +73,7 @@ fn field_dependence_needs_four_currents() {
             b,
             value: field_dependent(b, 1.0, 1.0, 2.0),
             std_error: 0.1,
+            robust: false,
         })
         .collect();
     assert!(matches!(
@@ -81,4 +84,70 @@ fn field_dependence_needs_four_currents() {
             ..
         })
     ));
+}
+
+/// Through `identify_arrays` the eq. (4) fit weighs each file by its robust error (where the
+/// force noise is coloured the plain ones are 2-3 times too small): five records at five
+/// currents with AR(1) force noise (ρ = 0.8) recover `zero`, `saturated` and `rate` of `fc`
+/// within 3 of the standard errors so weighted, and each point carries its file's robust
+/// error.
+#[test]
+fn field_fits_weigh_the_files_by_their_robust_errors() {
+    use oham_identify::arrays::Arrays;
+    use oham_identify::config::FieldSpec;
+    use oham_identify::run::{IdentifyOptions, identify_arrays};
+    let spec = LawSpec::new(LawKind::Bingham);
+    let (rate, fc0, fci) = (1.3, 40.0, 700.0);
+    let currents = [0.0, 0.3, 0.7, 1.2, 2.0];
+    let arrays: Vec<Arrays> = currents
+        .iter()
+        .enumerate()
+        .map(|(i, &current)| {
+            let fc = field_dependent(current, rate, fc0, fci);
+            let m = record(
+                &spec,
+                &[],
+                &[fc, 2000.0, 10.0],
+                drive(0.010, 1.0, 6.0, 200, 0.3),
+                1.0,
+                1.0,
+            )
+            .unwrap();
+            let mut g = Gaussian::new(70 + i as u64);
+            let mut e = 0.0;
+            let f: Vec<f64> =
+                m.f.iter()
+                    .map(|f| {
+                        e = 0.8 * e + 0.6 * 5.0 * g.draw();
+                        f + e
+                    })
+                    .collect();
+            let mut a = Arrays::new(&format!("I{current}"), m.t, m.x, Some(m.v), f);
+            a.skip = oham_identify::data::Skip::cycles(1.0).unwrap();
+            a.conditions.insert("current".into(), current);
+            a.conditions.insert("frequency".into(), 1.0);
+            a
+        })
+        .collect();
+    let field = FieldSpec::new(spec, vec!["fc".into()]).unwrap();
+    let out = identify_arrays(&arrays, &[spec], Some(&field), &IdentifyOptions::default()).unwrap();
+    let f = &out.report.field[0];
+    assert_eq!(f.errors, "robust");
+    for (p, fits) in f.points.iter().zip(&out.fits) {
+        let e = fits[0].estimates.iter().find(|e| e.name == "fc").unwrap();
+        assert!(p.robust);
+        assert_eq!(p.std_error, e.robust_std_error.unwrap());
+        assert!(p.std_error > e.std_error.unwrap());
+    }
+    for (v, se, t, what) in [
+        (f.zero, f.zero_std_error, fc0, "zero"),
+        (f.saturated, f.saturated_std_error, fci, "saturated"),
+        (f.rate, f.rate_std_error, rate, "rate"),
+    ] {
+        let se = se.unwrap();
+        assert!(
+            (v - t).abs() <= 3.0 * se,
+            "fc.{what} = {v} ± {se}, truth {t}"
+        );
+    }
 }
