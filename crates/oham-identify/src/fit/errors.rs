@@ -364,17 +364,9 @@ fn robust_errors(
             continue;
         }
         // Row c of (JᵀJ)⁺.
-        w.fill(0.0);
-        for (a, col) in cols.iter().enumerate() {
-            let m_ca = pinv[(c, a)];
-            for (wi, ji) in w.iter_mut().zip(col.iter()) {
-                *wi += m_ca * ji;
-            }
-        }
-        for (wi, ri) in w.iter_mut().zip(fit.r) {
-            *wi *= ri;
-        }
-        let hv = hac_sum_variance(&w);
+        let row: Vec<f64> = (0..cols.len()).map(|a| pinv[(c, a)]).collect();
+        let m = scores_and_moments(&mut w, cols, &row, fit.r);
+        let hv = hac_sum_variance(&w, &m);
         if hv.too_short {
             continue;
         }
@@ -408,7 +400,9 @@ pub(crate) struct SumVariance {
 /// exceed 1/3, and where the correlation is a misfit that repeats every cycle, windows of
 /// whole cycles cancel it and the estimate depends on `b` modulo the period — the result is
 /// flagged `too_short` and the caller reports no robust error.
-pub(crate) fn hac_sum_variance(w: &[f64]) -> SumVariance {
+///
+/// `moments` are `w`'s (formed in the pass that writes `w`: [`scores_and_moments`]).
+pub(crate) fn hac_sum_variance(w: &[f64], moments: &Moments) -> SumVariance {
     let n = w.len();
     if n < 2 {
         return SumVariance {
@@ -418,7 +412,6 @@ pub(crate) fn hac_sum_variance(w: &[f64]) -> SumVariance {
         };
     }
     let nf = n as f64;
-    let moments = moments(w);
     let mean = moments.sum / nf;
     // Centred moments from the raw ones (the mean of a series of scores at an optimum is 0
     // to rounding, so nothing cancels there; elsewhere the loss is the mean's size against
@@ -456,10 +449,33 @@ pub(crate) fn hac_sum_variance(w: &[f64]) -> SumVariance {
 
 /// `Σ w_t`, `Σ w_t²` and `Σ_{t≥1} w_t w_{t−1}` in one pass, four partial sums each (lane `k`
 /// takes the indices `≡ k mod 4`), added pairwise: a fixed order.
-struct Moments {
+pub(crate) struct Moments {
     sum: f64,
     squares: f64,
     lag1: f64,
+}
+
+/// The series `w_t = r_t Σ_a row_a cols_a[t]` (the sum in column order) written into `w`,
+/// and its [`moments`]: bit for bit what forming `w` column by column over the whole record
+/// and then calling [`moments`] gives, with the column passes done per block of 256 samples
+/// (held in the first-level cache) instead of over the record `cols.len() + 1` times.
+fn scores_and_moments(w: &mut [f64], cols: &[&[f64]], row: &[f64], r: &[f64]) -> Moments {
+    const BLOCK: usize = 256;
+    let n = w.len();
+    for start in (0..n).step_by(BLOCK) {
+        let end = (start + BLOCK).min(n);
+        let wc = &mut w[start..end];
+        wc.fill(0.0);
+        for (col, &m) in cols.iter().zip(row) {
+            for (wi, ji) in wc.iter_mut().zip(&col[start..end]) {
+                *wi += m * ji;
+            }
+        }
+        for (wi, ri) in wc.iter_mut().zip(&r[start..end]) {
+            *wi *= ri;
+        }
+    }
+    moments(w)
 }
 
 fn moments(w: &[f64]) -> Moments {
@@ -550,6 +566,36 @@ mod tests {
 
     use super::*;
 
+    /// The estimator on a series alone.
+    fn hac(w: &[f64]) -> SumVariance {
+        hac_sum_variance(w, &moments(w))
+    }
+
+    /// The fused pass writes the series and its moments bit for bit as the two steps do.
+    #[test]
+    fn the_fused_pass_is_the_two_steps() {
+        for n in [0usize, 1, 5, 8, 103] {
+            let a: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos() + 0.2).collect();
+            let r: Vec<f64> = (0..n).map(|i| ((i * 7 % 11) as f64 - 5.0) * 0.1).collect();
+            let row = [0.7, -1.9];
+            let mut w = vec![0.0; n];
+            let m = scores_and_moments(&mut w, &[&a, &b], &row, &r);
+            let mut two = vec![0.0; n];
+            for (a, col) in [&a, &b].iter().enumerate() {
+                for (wi, ji) in two.iter_mut().zip(col.iter()) {
+                    *wi += row[a] * ji;
+                }
+            }
+            for (wi, ri) in two.iter_mut().zip(&r) {
+                *wi *= ri;
+            }
+            let m2 = moments(&two);
+            assert_eq!(w, two);
+            assert_eq!((m.sum, m.squares, m.lag1), (m2.sum, m2.squares, m2.lag1));
+        }
+    }
+
     /// Full rank: the rule gives `s² (JᵀJ)⁻¹` — for orthogonal columns `s²/‖a_j‖²`.
     #[test]
     fn full_rank_errors_are_the_inverse_normal_matrix() {
@@ -618,12 +664,12 @@ mod tests {
     #[test]
     fn sum_variance_of_independent_samples() {
         let n = 20_000;
-        let e = hac_sum_variance(&ar1(n, 0.0, 3));
+        let e = hac(&ar1(n, 0.0, 3));
         assert!(e.batch <= 3, "{e:?}");
         assert!((e.variance / n as f64 - 1.0).abs() < 0.05, "{e:?}");
         // No variation: nothing to estimate.
-        assert_eq!(hac_sum_variance(&[2.5; 100]).variance, 0.0);
-        assert_eq!(hac_sum_variance(&[]).variance, 0.0);
+        assert_eq!(hac(&[2.5; 100]).variance, 0.0);
+        assert_eq!(hac(&[]).variance, 0.0);
     }
 
     /// AR(1), ρ = 0.9: `Var(Σ w)/N → (1+ρ)/(1−ρ) = 19`. Andrews' bandwidth at the true ρ is
@@ -633,7 +679,7 @@ mod tests {
     #[test]
     fn sum_variance_of_an_autocorrelated_series() {
         let (n, rho) = (200_000, 0.9);
-        let e = hac_sum_variance(&ar1(n, rho, 11));
+        let e = hac(&ar1(n, rho, 11));
         let alpha = 4.0 * rho * rho / ((1.0 - rho) * (1.0 + rho)).powi(2);
         let b = 1.1447 * (alpha * n as f64).cbrt();
         assert!((e.batch as f64 / b - 1.0).abs() < 0.02, "{e:?} against {b}");
@@ -710,7 +756,7 @@ mod tests {
         let r: Vec<f64> = (0..n)
             .map(|t| (2.0 * std::f64::consts::PI * t as f64 / 200.0).sin() + 0.01 * g.draw())
             .collect();
-        let e = hac_sum_variance(&r);
+        let e = hac(&r);
         assert!(e.too_short && e.batch == n / 4, "{e:?}");
         let one = vec![1.0; n];
         let ramp: Vec<f64> = (0..n).map(|t| t as f64 / n as f64).collect();
