@@ -79,6 +79,10 @@ pub const CURVATURE_FLOOR: f64 = 1e-2;
 /// large side along that line — and κ is printed beside it.
 pub const CURVATURE_CEILING: f64 = 1e2;
 
+/// The largest move, in `ln θ`, of a nonlinear parameter along the curvature check's line
+/// for which the check is made ([`curvature_ratios`]): a factor `e⁵ ≈ 148`.
+const MAX_LOG_STEP: f64 = 5.0;
+
 /// Whether a curvature ratio lets a standard error stand (`κ ≥` [`CURVATURE_FLOOR`]; NaN
 /// does not).
 pub fn curvature_holds(kappa: f64) -> bool {
@@ -93,10 +97,16 @@ pub fn curvature_holds(kappa: f64) -> bool {
 /// line is straight in the fit's own coordinates — `ln θ` for the nonlinear parameters
 /// (`θ_i e^{±δ_i/θ_i}`: positive, and the valleys of rate-like parameters, e.g. Bouc–Wen's
 /// `(γ, β, n)`, are far straighter there: κ ≈ 5·10³ along the natural line on its own
-/// data), the values themselves for the linear ones. `ΔSSR = Σ d² − 2 Σ r d` with `d` the change of
+/// data), the values themselves for the linear ones. Where that would move a nonlinear
+/// parameter by more than a factor `e^MAX_LOG_STEP` (its error many times its value: a
+/// near-rigid spring of Gamota–Filisko, `k2 ≈ 3e14 ± 4e23` on a trial's data, which every
+/// other parameter's line then drags along) the check is not made: `None`, and the error
+/// stands unchecked (a shorter line was tried: at `k2 · e⁵` the model's own rounding rose
+/// above the quadratic term and gave κ of ±1e10–1e21 for every parameter). A model that is
+/// not finite at either point gives `None` too. `ΔSSR = Σ d² − 2 Σ r d` with `d` the change of
 /// the model force (the columns' combination, as the fit's cost has it) and `r` the
 /// residual at the optimum (no cancellation of two large sums).
-/// `None` where a parameter has no error or the error is 0 (a noise-free record).
+/// `None` also where a parameter has no error or the error is 0 (a noise-free record).
 pub(super) fn curvature_ratios(
     m: &Measurement,
     spec: &LawSpec,
@@ -119,6 +129,13 @@ pub(super) fn curvature_ratios(
                 return None;
             }
             let delta: Vec<f64> = (0..k).map(|i| s2 * pinv[(i, j)] / se).collect();
+            // Not where a nonlinear parameter would move by more than a factor
+            // e^MAX_LOG_STEP (one whose error is many times its value, e.g. a near-rigid
+            // spring): the line leaves the region where the check means anything.
+            let widest = (0..nt).fold(0.0f64, |a, i| a.max((delta[i] / o.theta[i]).abs()));
+            if !(widest <= MAX_LOG_STEP) {
+                return None;
+            }
             let mut rise = 0.0;
             for sign in [1.0, -1.0] {
                 let theta: Vec<f64> = (0..nt)
@@ -138,7 +155,9 @@ pub(super) fn curvature_ratios(
                 }
                 rise += dd - 2.0 * rd;
             }
-            Some(rise / (2.0 * s2))
+            // (A model that is not finite there cannot tell: the error stands unchecked.)
+            let kappa = rise / (2.0 * s2);
+            kappa.is_finite().then_some(kappa)
         })
         .collect()
 }

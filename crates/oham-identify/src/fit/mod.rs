@@ -73,7 +73,7 @@ pub struct Estimate {
     /// module docs): 1 where the cost is quadratic over one standard error; below
     /// [`CURVATURE_FLOOR`] the errors are withdrawn (`None`) and `κ` says why. `None` where
     /// not computed: a law linear in all its parameters (there `κ = 1` exactly), a parameter
-    /// without an error, a noise-free record.
+    /// without an error, a noise-free record, a model that is not finite one error away.
     pub curvature: Option<f64>,
 }
 
