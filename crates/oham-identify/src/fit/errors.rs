@@ -133,7 +133,7 @@ pub(super) fn curvature_ratios(
             // e^MAX_LOG_STEP (one whose error is many times its value, e.g. a near-rigid
             // spring): the line leaves the region where the check means anything.
             let widest = (0..nt).fold(0.0f64, |a, i| a.max((delta[i] / o.theta[i]).abs()));
-            if !(widest <= MAX_LOG_STEP) {
+            if widest.is_nan() || widest > MAX_LOG_STEP {
                 return None;
             }
             let mut rise = 0.0;
