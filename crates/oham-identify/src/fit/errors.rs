@@ -67,7 +67,7 @@ pub const RANK_TOL: f64 = 1e-10;
 /// a parameter is unidentifiable.
 pub const NULL_WEIGHT: f64 = 1e-6;
 
-/// The curvature ratio κ ([`curvature_ratios`]) below which a standard error is withdrawn:
+/// The curvature ratio κ ([`crate::fit::Estimate::curvature`], the module docs of [`crate::fit`]) below which a standard error is withdrawn:
 /// the cost one standard error away rises by less than a hundredth of what the
 /// linearisation says, so the error is more than ten times too small (or the point is no
 /// minimum along that direction: κ ≤ 0).
