@@ -67,10 +67,10 @@ pub const RANK_TOL: f64 = 1e-10;
 /// a parameter is unidentifiable.
 pub const NULL_WEIGHT: f64 = 1e-6;
 
-/// The curvature ratio κ ([`crate::fit::Estimate::curvature`], the module docs of [`crate::fit`]) below which a standard error is withdrawn:
-/// the cost one standard error away rises by less than a hundredth of what the
-/// linearisation says, so the error is more than ten times too small (or the point is no
-/// minimum along that direction: κ ≤ 0).
+/// The curvature ratio κ ([`crate::fit::Estimate::curvature`], the module docs of
+/// [`crate::fit`]) below which a standard error is withdrawn: the cost one standard error
+/// away rises by less than a hundredth of what the linearisation says, so the error is more
+/// than ten times too small (or the point is no minimum along that direction: κ ≤ 0).
 pub const CURVATURE_FLOOR: f64 = 1e-2;
 
 /// The ratio above which the report marks an error as resting on a cost that is not
