@@ -63,6 +63,13 @@ fn a_noisy_sticking_record_gives_its_parameters_within_three_standard_errors() {
         // and a single record's robust error of it scatters by tens of per cent).
         let robust = e.robust_std_error.unwrap();
         assert!(robust > 0.0 && robust.is_finite(), "{}: {robust}", e.name);
+        // Each error is checked against the cost (fit::errors::curvature_along) and stands:
+        // the cost rises over it at least a quarter of what the linearisation says (an error
+        // two times too small would give κ < 1/4).
+        let kappa = e
+            .curvature
+            .unwrap_or_else(|| panic!("{} has no curvature check", e.name));
+        assert!(kappa > 0.25, "{}: κ = {kappa}", e.name);
     }
     // The residual is the noise: RMSE within 10 % of σ (N = 1601, k = 8: the chi-square
     // spread of s/σ is about 1/√(2N) ≈ 1.8 %).

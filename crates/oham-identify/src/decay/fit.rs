@@ -2,7 +2,7 @@
 
 use crate::data::local_derivatives;
 use crate::error::IdentifyError;
-use crate::fit::{Estimate, Residual, estimable_errors};
+use crate::fit::{Estimate, Residual, curvature_along, curvature_holds, estimable_errors};
 use crate::scores::{Scores, Search};
 use oham_model::{Case, Params};
 use oham_optim::{LocalSettings, least_squares};
@@ -207,6 +207,7 @@ pub fn fit_decay(
     let free: Vec<usize> = (0..k).filter(|&c| !at_bound[c]).collect();
     let mut se_u = vec![None; k];
     let mut robust_u = vec![None; k];
+    let mut curvature = vec![None; k];
     if !free.is_empty() && n > k {
         let jac = problem.jacobian_at(&u);
         let rows = jac.nrows();
@@ -218,10 +219,34 @@ pub fn fit_decay(
             r: &resid,
             dof: n - k,
         };
-        let e = estimable_errors(&cols, ssr_hat / (n - k) as f64, &fit);
+        let s2 = ssr_hat / (n - k) as f64;
+        let e = estimable_errors(&cols, s2, &fit);
+        // The errors checked against the cost (fit::errors::curvature_along): each line in
+        // the internal variables over all fitted ones, 0 on those at a bound.
+        let lines: Vec<Option<Vec<f64>>> = (0..free.len())
+            .map(|j| {
+                let se = e.iid[j].filter(|&se| se > 0.0)?;
+                let p = e.pinv.as_ref()?;
+                let mut line = vec![0.0; k];
+                for (i, &c) in free.iter().enumerate() {
+                    line[c] = s2 * p[(i, j)] / se;
+                }
+                Some(line)
+            })
+            .collect();
+        let logs: Vec<bool> = fitted.iter().map(|&j| IS_LOG[j]).collect();
+        let kappa = curvature_along(&lines, &logs, &resid, s2, |step| {
+            let w: Vec<f64> = u.iter().zip(step).map(|(a, b)| a + b).collect();
+            let r = problem.residual(&w);
+            // The model's change is the residual's, negated.
+            let d: Vec<f64> = resid.iter().zip(&r).map(|(r0, r1)| r0 - r1).collect();
+            d.iter().all(|v| v.is_finite()).then_some(d)
+        });
         for (j, &c) in free.iter().enumerate() {
-            se_u[c] = e.iid[j];
-            robust_u[c] = e.robust[j];
+            let holds = kappa[j].is_none_or(curvature_holds);
+            se_u[c] = e.iid[j].filter(|_| holds);
+            robust_u[c] = e.robust[j].filter(|_| holds);
+            curvature[c] = kappa[j];
         }
     }
     // Internal to SI: a parameter of length exponent e is its internal value times L^e.
@@ -243,7 +268,7 @@ pub fn fit_decay(
             value: nat[j],
             std_error: se_u[c].map(|s| err_si(j, s)),
             robust_std_error: robust_u[c].map(|s| err_si(j, s)),
-            curvature: None,
+            curvature: curvature[c],
             at_bound: at_bound[c],
         })
         .collect();

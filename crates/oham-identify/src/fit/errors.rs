@@ -122,36 +122,72 @@ pub(super) fn curvature_ratios(
     };
     let nt = o.theta.len();
     let rows = m.scored_from..m.t.len();
-    (0..k)
+    // The lines in the fit's coordinates: ln θ (δ_i/θ_i to first order), then the values.
+    let lines: Vec<Option<Vec<f64>>> = (0..k)
         .map(|j| {
-            let se = e.iid[j]?;
-            if !(se > 0.0 && s2 > 0.0) {
+            let se = e.iid[j].filter(|&se| se > 0.0)?;
+            Some(
+                (0..k)
+                    .map(|i| {
+                        let d = s2 * pinv[(i, j)] / se;
+                        if i < nt { d / o.theta[i] } else { d }
+                    })
+                    .collect(),
+            )
+        })
+        .collect();
+    let logs: Vec<bool> = (0..k).map(|i| i < nt).collect();
+    curvature_along(&lines, &logs, o.resid, s2, |step| {
+        let theta: Vec<f64> = (0..nt).map(|i| o.theta[i] * step[i].exp()).collect();
+        let lin: Vec<f64> = (0..k - nt).map(|i| o.lin[i] + step[nt + i]).collect();
+        // (The projection's model, which the fit minimises: a sign-bounded linear value may
+        // cross 0 here, where the law itself would refuse it.)
+        let force = spec.columns(m, &theta, pre).combination(&lin);
+        Some(rows.clone().map(|i| force[i] - model[i]).collect())
+    })
+}
+
+/// The core of the curvature check, for any least-squares fit (the rig laws'
+/// [`curvature_ratios`], the free decay's): `lines[j]` is parameter `j`'s line `δ_j` in the
+/// fit's own coordinates (`None` where it has no error), `logs[i]` whether coordinate `i` is
+/// a logarithm (the `e^MAX_LOG_STEP` rule applies to those), `r` the residual at the
+/// optimum, `s2` its variance, and `model_change(step)` the change of the model over `r`'s
+/// rows at the optimum's coordinates plus `step` (`None` where it cannot be evaluated).
+/// `κ_j = (ΔSSR(+δ_j) + ΔSSR(−δ_j)) / (2 s²)`, `ΔSSR = Σ d² − 2 Σ r d`; `None` where the
+/// check is not made.
+pub(crate) fn curvature_along(
+    lines: &[Option<Vec<f64>>],
+    logs: &[bool],
+    r: &[f64],
+    s2: f64,
+    model_change: impl Fn(&[f64]) -> Option<Vec<f64>>,
+) -> Vec<Option<f64>> {
+    lines
+        .iter()
+        .map(|line| {
+            let delta = line.as_ref()?;
+            if s2.is_nan() || s2 <= 0.0 {
                 return None;
             }
-            let delta: Vec<f64> = (0..k).map(|i| s2 * pinv[(i, j)] / se).collect();
-            // Not where a nonlinear parameter would move by more than a factor
-            // e^MAX_LOG_STEP (one whose error is many times its value, e.g. a near-rigid
-            // spring): the line leaves the region where the check means anything.
-            let widest = (0..nt).fold(0.0f64, |a, i| a.max((delta[i] / o.theta[i]).abs()));
+            // Not where a logarithmic coordinate would move by more than MAX_LOG_STEP (a
+            // parameter whose error is many times its value, e.g. a near-rigid spring): the
+            // line leaves the region where the check means anything.
+            let widest = delta
+                .iter()
+                .zip(logs)
+                .filter(|&(_, &log)| log)
+                .fold(0.0f64, |a, (d, _)| a.max(d.abs()));
             if widest.is_nan() || widest > MAX_LOG_STEP {
                 return None;
             }
             let mut rise = 0.0;
             for sign in [1.0, -1.0] {
-                let theta: Vec<f64> = (0..nt)
-                    .map(|i| o.theta[i] * (sign * delta[i] / o.theta[i]).exp())
-                    .collect();
-                let lin: Vec<f64> = (0..k - nt)
-                    .map(|i| o.lin[i] + sign * delta[nt + i])
-                    .collect();
-                // (The projection's model, which the fit minimises: a sign-bounded linear
-                // value may cross 0 here, where the law itself would refuse it.)
-                let force = spec.columns(m, &theta, pre).combination(&lin);
+                let step: Vec<f64> = delta.iter().map(|d| sign * d).collect();
+                let d = model_change(&step)?;
                 let (mut dd, mut rd) = (0.0, 0.0);
-                for (i, r) in rows.clone().zip(o.resid) {
-                    let d = force[i] - model[i];
-                    dd += d * d;
-                    rd += r * d;
+                for (di, ri) in d.iter().zip(r) {
+                    dd += di * di;
+                    rd += ri * di;
                 }
                 rise += dd - 2.0 * rd;
             }

@@ -46,7 +46,7 @@ mod errors;
 use argmin::core::{Error as ArgminError, Jacobian, Operator};
 pub use errors::{CURVATURE_CEILING, CURVATURE_FLOOR, NULL_WEIGHT, RANK_TOL, curvature_holds};
 use errors::{Optimum, curvature_ratios, standard_errors};
-pub(crate) use errors::{Residual, estimable_errors};
+pub(crate) use errors::{Residual, curvature_along, estimable_errors};
 use nalgebra::{DMatrix, DVector};
 use oham_optim::{LocalSettings, Method, least_squares};
 use std::borrow::Cow;
