@@ -173,6 +173,13 @@ impl ThinQr {
 /// compiler keeps in vector registers without shuffles.
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    sum_map2(a, b, |x, y| x * y)
+}
+
+/// `Σ g(a_i, b_i)` over the common length, with the eight partial sums of [`dot`] (the same
+/// fixed order; [`dot`] is this with `g = ×`).
+#[inline]
+pub(crate) fn sum_map2(a: &[f64], b: &[f64], g: impl Fn(f64, f64) -> f64) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut s = [0.0f64; 8];
@@ -180,11 +187,11 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let (ra, rb) = (ca.remainder(), cb.remainder());
     for (x, y) in ca.zip(cb) {
         for k in 0..8 {
-            s[k] += x[k] * y[k];
+            s[k] += g(x[k], y[k]);
         }
     }
-    for (k, (x, y)) in ra.iter().zip(rb).enumerate() {
-        s[k] += x * y;
+    for (k, (&x, &y)) in ra.iter().zip(rb).enumerate() {
+        s[k] += g(x, y);
     }
     ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
 }

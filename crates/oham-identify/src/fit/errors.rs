@@ -492,7 +492,11 @@ pub(crate) fn hac_sum_variance(w: &[f64], moments: &Moments) -> SumVariance {
     let bf = b as f64;
     // W_s − b w̄ = P_{s+b} − P_s − b w̄ with P the prefix sums of the series.
     let p = prefix_sums(w);
-    let acc = squared_difference_sum(&p[b..], &p[..=n - b], bf * mean);
+    let c = bf * mean;
+    let acc = crate::linear::sum_map2(&p[b..], &p[..=n - b], |x, y| {
+        let d = x - y - c;
+        d * d
+    });
     let lrv = nf / (bf * (nf - bf + 1.0) * (nf - bf)) * acc;
     SumVariance {
         variance: nf * lrv,
@@ -589,26 +593,6 @@ fn prefix_sums(d: &[f64]) -> Vec<f64> {
         }
     }
     p
-}
-
-/// `Σ (a_i − b_i − c)²` with the eight partial sums of [`dot`].
-fn squared_difference_sum(a: &[f64], b: &[f64], c: f64) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut s = [0.0f64; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..8 {
-            let d = x[k] - y[k] - c;
-            s[k] += d * d;
-        }
-    }
-    for (k, (x, y)) in ra.iter().zip(rb).enumerate() {
-        let d = x - y - c;
-        s[k] += d * d;
-    }
-    ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
 }
 
 #[cfg(test)]
