@@ -63,7 +63,7 @@ fn a_noisy_sticking_record_gives_its_parameters_within_three_standard_errors() {
         // and a single record's robust error of it scatters by tens of per cent).
         let robust = e.robust_std_error.unwrap();
         assert!(robust > 0.0 && robust.is_finite(), "{}: {robust}", e.name);
-        // Each error is checked against the cost (fit::errors::curvature_along) and stands:
+        // Each error is checked against the cost (fit::curvature::curvature_along) and stands:
         // the cost rises over it at least a quarter of what the linearisation says (an error
         // two times too small would give κ < 1/4).
         let kappa = e

@@ -2,7 +2,9 @@
 
 use crate::data::local_derivatives;
 use crate::error::IdentifyError;
-use crate::fit::{Estimate, Residual, curvature_along, curvature_holds, estimable_errors};
+use crate::fit::{
+    Estimate, Residual, covariance_lines, curvature_along, estimable_errors, withdraw,
+};
 use crate::scores::{Scores, Search};
 use oham_model::{Case, Params};
 use oham_optim::{LocalSettings, least_squares};
@@ -220,18 +222,18 @@ pub fn fit_decay(
             dof: n - k,
         };
         let s2 = ssr_hat / (n - k) as f64;
-        let e = estimable_errors(&cols, s2, &fit);
-        // The errors checked against the cost (fit::errors::curvature_along): each line in
-        // the internal variables over all fitted ones, 0 on those at a bound.
-        let lines: Vec<Option<Vec<f64>>> = (0..free.len())
-            .map(|j| {
-                let se = e.iid[j].filter(|&se| se > 0.0)?;
-                let p = e.pinv.as_ref()?;
-                let mut line = vec![0.0; k];
-                for (i, &c) in free.iter().enumerate() {
-                    line[c] = s2 * p[(i, j)] / se;
+        let mut e = estimable_errors(&cols, s2, &fit);
+        // The errors checked against the cost (fit::curvature): each line in the internal
+        // variables over all fitted ones, 0 on those at a bound.
+        let lines: Vec<Option<Vec<f64>>> = covariance_lines(&e, s2)
+            .into_iter()
+            .map(|line| {
+                let line = line?;
+                let mut full = vec![0.0; k];
+                for (&c, d) in free.iter().zip(line) {
+                    full[c] = d;
                 }
-                Some(line)
+                Some(full)
             })
             .collect();
         let logs: Vec<bool> = fitted.iter().map(|&j| IS_LOG[j]).collect();
@@ -242,10 +244,10 @@ pub fn fit_decay(
             let d: Vec<f64> = resid.iter().zip(&r).map(|(r0, r1)| r0 - r1).collect();
             d.iter().all(|v| v.is_finite()).then_some(d)
         });
+        withdraw(&mut e, &kappa);
         for (j, &c) in free.iter().enumerate() {
-            let holds = kappa[j].is_none_or(curvature_holds);
-            se_u[c] = e.iid[j].filter(|_| holds);
-            robust_u[c] = e.robust[j].filter(|_| holds);
+            se_u[c] = e.iid[j];
+            robust_u[c] = e.robust[j];
             curvature[c] = kappa[j];
         }
     }

@@ -42,11 +42,15 @@ use crate::laws::{Col, Columns, LawKind, LawSpec, ParamInfo, Pre};
 use crate::linear::{BoundedLs, Known, Triangular, bounded_ls_qr, bounded_ls_r, dot};
 use crate::scores::{Scores, Search};
 
+mod curvature;
 mod errors;
 use argmin::core::{Error as ArgminError, Jacobian, Operator};
-pub use errors::{CURVATURE_CEILING, CURVATURE_FLOOR, NULL_WEIGHT, RANK_TOL, curvature_holds};
-use errors::{Optimum, curvature_ratios, standard_errors};
-pub(crate) use errors::{Residual, curvature_along, estimable_errors};
+use curvature::curvature_ratios;
+pub use curvature::{CURVATURE_CEILING, CURVATURE_FLOOR, curvature_holds};
+pub(crate) use curvature::{covariance_lines, curvature_along, withdraw};
+pub use errors::{NULL_WEIGHT, RANK_TOL};
+use errors::{Optimum, standard_errors};
+pub(crate) use errors::{Residual, estimable_errors};
 use nalgebra::{DMatrix, DVector};
 use oham_optim::{LocalSettings, Method, least_squares};
 use std::borrow::Cow;
@@ -657,7 +661,7 @@ pub fn fit_law(
         resid: &resid,
         inner_qr: inner_qr.as_ref(),
     };
-    let std_errors = standard_errors(m, spec, &pre, &optimum, k);
+    let mut std_errors = standard_errors(m, spec, &pre, &optimum, k);
     // (Linear in every parameter, the cost is quadratic: κ = 1 exactly.)
     let curvature = if theta.is_empty() {
         vec![None; k]
@@ -665,7 +669,7 @@ pub fn fit_law(
         let s2 = ssr / (m.scored() - k) as f64;
         curvature_ratios(m, spec, &pre, &optimum, &model, &std_errors, s2)
     };
-    let holds = |j: usize| curvature[j].is_none_or(curvature_holds);
+    withdraw(&mut std_errors, &curvature);
     let estimates = nl
         .iter()
         .chain(li.iter())
@@ -677,8 +681,8 @@ pub fn fit_law(
             } else {
                 lin[j - theta.len()]
             },
-            std_error: std_errors.iid[j].filter(|_| holds(j)),
-            robust_std_error: std_errors.robust[j].filter(|_| holds(j)),
+            std_error: std_errors.iid[j],
+            robust_std_error: std_errors.robust[j],
             at_bound: at_bound[j],
             curvature: curvature[j],
         })
