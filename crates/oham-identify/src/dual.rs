@@ -6,8 +6,8 @@
 //! `d_k = ∂θ_k/∂u_j` computes, beside the state, its exact sensitivities to the parameters
 //! *of the discrete scheme itself* — for the exact integrators (memory, Bingham body) the
 //! exact sensitivities of the state, switch instants included (they are closed-form functions
-//! of the parameters and are differentiated as such); for Bouc–Wen's RK4 the sensitivity ODE
-//! `∂z/∂θ` integrated by the same RK4 stages (internal differentiation, Bock 1981). Branches
+//! of the parameters and are differentiated as such); for Bouc–Wen's Dormand–Prince steps the sensitivity
+//! ODE `∂z/∂θ` integrated by the same stages (internal differentiation, Bock 1981). Branches
 //! (elastic or plastic, the sign of `z`) are taken on the values, so the derivative is that of
 //! the branch taken: exact wherever the map is differentiable, one-sided at a switch.
 //!

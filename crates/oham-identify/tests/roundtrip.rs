@@ -240,25 +240,61 @@ fn memory_is_exact_for_piecewise_linear_velocity() {
     }
 }
 
-/// Bouc–Wen's RK4 is fourth order: halving the sub-step divides the error by about 16.
-/// (Checked on a monotone stroke, where the right-hand side is smooth, at sample spacings
-/// where the sub-step rule gives one sub-step; at a zero of `z` with a reversal the
-/// right-hand side is only C¹ in `z` and the local order drops there.)
+/// Bouc–Wen's state against its closed form at `n = 1/2`, where `|z|^n` has the cusp at
+/// `z = 0` that a fixed step does not resolve: `dx/dz = 1/(1 − c√|z|)` integrates to
+/// `F_c(√|z|)`, `F_c(u) = −2u/c − (2/c²) ln(1 − cu)`, on each branch (`c = β + γ` while `v z > 0`,
+/// `β − γ` while `v z < 0`). An up-stroke from rest to 8 `z_s` (`z_s = (β + γ)^{−2}`), then a
+/// down-stroke through the zero of `z` and on to saturation on the other side. The error
+/// bound: each accepted step's local error is below `BOUC_WEN_RTOL · z_s` by its estimate and
+/// the flow contracts on both branches (`∂ż/∂z ≤ 0` away from 0), so the global error is at
+/// most their sum — here bounded by one step's worth per sample with a factor 10 for the
+/// estimate's own error. The RK4 step of a quarter of `z_s` that this integrator replaced
+/// missed it by orders of magnitude at the cusp.
 #[test]
-fn bouc_wen_integration_is_fourth_order() {
-    let x = |n: usize| -> Vec<f64> {
-        (0..=n)
-            .map(|i| 0.5e-3 * (i as f64 / n as f64 * std::f64::consts::FRAC_PI_2).sin())
-            .collect()
+fn bouc_wen_state_matches_its_closed_form_through_the_cusp() {
+    use oham_identify::laws::BOUC_WEN_RTOL;
+    let (gamma, beta) = (3.0f64, 1.0f64);
+    let zs = (gamma + beta).powf(-2.0);
+    let f = |c: f64, u: f64| -2.0 * u / c - 2.0 / (c * c) * (-c * u).ln_1p();
+    // The u in [lo, hi] with F_c(u) = target (F_c increases with u).
+    let solve = |c: f64, target: f64, mut lo: f64, mut hi: f64| {
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if f(c, mid) < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
     };
-    let z = |n: usize| {
-        *oham_identify::laws::bouc_wen_state(&x(n), 3e5, 7e5, 2.0)
-            .last()
-            .unwrap()
-    };
-    let (a, b, c) = (z(40), z(80), z(160));
-    let ratio = (a - b) / (b - c);
-    assert!(ratio > 12.0 && ratio < 20.0, "ratio {ratio}");
+    let (plus, minus) = (beta + gamma, beta - gamma);
+    let top = 8.0 * zs;
+    let n = 400;
+    let mut x: Vec<f64> = (0..=n).map(|i| top * i as f64 / n as f64).collect();
+    x.extend((1..=2 * n).map(|i| top - top * i as f64 / n as f64));
+    let z = oham_identify::laws::bouc_wen_state(&x, gamma, beta, 0.5);
+    let u_max = 1.0 / plus;
+    let u_top = solve(plus, top, 0.0, u_max);
+    let x_cross = top - f(minus, u_top);
+    let mut worst = 0.0f64;
+    for (i, (&xi, &zi)) in x.iter().zip(&z).enumerate() {
+        let exact = if i <= n {
+            solve(plus, xi, 0.0, u_max).powi(2)
+        } else if xi >= x_cross {
+            solve(minus, f(minus, u_top) + (xi - top), 0.0, u_top).powi(2)
+        } else {
+            -solve(plus, x_cross - xi, 0.0, u_max).powi(2)
+        };
+        worst = worst.max((zi - exact).abs());
+    }
+    let bound = 10.0 * BOUC_WEN_RTOL * zs * x.len() as f64;
+    assert!(
+        worst <= bound,
+        "max error {worst:e} > {bound:e} (z_s {zs:e})"
+    );
+    // Near saturation at both ends (the approach is e^{−n x/z_s}: 2 % left after 8 z_s).
+    assert!((z[n] - zs).abs() < 0.05 * zs && (z[3 * n] + zs).abs() < 0.05 * zs);
 }
 
 /// Model selection: data of the Bingham body and of Bouc–Wen, fitted by `bingham`, lose by
@@ -332,14 +368,18 @@ fn bouc_wen_on_bingham_data_returns_with_the_errors_it_can_give() {
 }
 
 /// Bouc–Wen fitted to the data of Bingham with memory (8 mm at 2.5 Hz, AR(1) force noise
-/// ρ = 0.8) runs to a flow exponent `n ≈ 0.6 < 1`: its discrete sensitivities to `gamma` and
-/// `n` through `|z|^{n−1}` are finite but reach 1e72 where `z` crosses zero, and the
-/// linearisation claimed errors of 1e-71. The curvature check withdraws them (κ below the
-/// floor), and every error that stands is one the cost bears out on its own: moving that
-/// parameter alone by one error, the others fixed, raises the sum of squares by at least
-/// `s²` in the linearised model, and by at least the floor's share of it here.
+/// ρ = 0.8) runs to a flow exponent `n < 1`, where `|z|^n` has its cusp at `z = 0`: the data
+/// do not determine `gamma` and `n`, and the report must not say they do. With the fixed
+/// RK4 sub-steps used until 2026-12-25 the discrete sensitivities through `|z|^{n−1}` reached
+/// 1e72 at the cusp and the linearisation claimed errors of 1e-71, which the curvature check
+/// withdrew; with the controlled steps the sensitivities are those of the law and the errors
+/// come out larger than the values. Either way every error that stands must be one the cost
+/// bears out on its own: moving that parameter alone by one error, the others fixed, raises
+/// the sum of squares by at least `s²` in the linearised model, and by at least the
+/// curvature floor's share of it here (the withdrawal rule itself:
+/// `fit::curvature::tests`).
 #[test]
-fn errors_the_cost_does_not_bear_out_are_withdrawn() {
+fn errors_that_stand_are_borne_out_by_the_cost() {
     let mut spec = LawSpec::new(LawKind::Bingham);
     spec.memory = true;
     let mut m = oham_identify::synth::record(
@@ -359,13 +399,15 @@ fn errors_the_cost_does_not_bear_out_are_withdrawn() {
     }
     let bw = LawSpec::new(LawKind::BoucWen);
     let f = fit(&m, &bw);
-    let withdrawn: Vec<&str> = f
-        .estimates
-        .iter()
-        .filter(|e| e.linearisation_fails())
-        .map(|e| e.name)
-        .collect();
-    assert_eq!(withdrawn, ["gamma", "n"], "{:?}", f.estimates);
+    for name in ["gamma", "n"] {
+        let e = f.estimates.iter().find(|e| e.name == name).unwrap();
+        assert!(
+            e.std_error.is_none_or(|se| se > e.value),
+            "{name} = {} ± {:?} claims to be determined",
+            e.value,
+            e.std_error
+        );
+    }
     let rows = m.scored_from..m.t.len();
     let ssr = |theta: &[f64], lin: &[f64]| -> f64 {
         let model = bw.force(&m, theta, lin).unwrap();

@@ -154,3 +154,42 @@ pub(crate) fn withdraw(e: &mut Errors, kappa: &[Option<f64>]) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// Two parameters with unit Jacobian columns on disjoint halves of 2N samples, s² = 1,
+    /// (JᵀJ)⁺ = I/N: plain errors 1/√N. The model follows the linearisation along the first
+    /// and is a hundred times less sensitive along the second (its cost rises 10⁻⁴ as fast):
+    /// κ = 1 and 10⁻⁴, and only the second's errors are withdrawn.
+    #[test]
+    fn an_error_the_cost_does_not_bear_out_is_withdrawn() {
+        let n = 200usize;
+        let se = (1.0 / n as f64).sqrt();
+        let mut e = Errors {
+            iid: vec![Some(se), Some(se)],
+            robust: vec![Some(se), Some(se)],
+            pinv: Some(DMatrix::identity(2, 2) / n as f64),
+        };
+        // A residual orthogonal to both columns (alternating signs within each half).
+        let r: Vec<f64> = (0..2 * n)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let lines = covariance_lines(&e, 1.0);
+        let kappa = curvature_along(&lines, &[false, false], &r, 1.0, |step| {
+            Some(
+                (0..2 * n)
+                    .map(|i| if i < n { step[0] } else { 1e-2 * step[1] })
+                    .collect(),
+            )
+        });
+        let (k0, k1) = (kappa[0].unwrap(), kappa[1].unwrap());
+        assert!((k0 - 1.0).abs() < 1e-12, "κ0 = {k0}");
+        assert!((k1 - 1e-4).abs() < 1e-15, "κ1 = {k1}");
+        withdraw(&mut e, &kappa);
+        assert_eq!(e.iid, [Some(se), None]);
+        assert_eq!(e.robust, [Some(se), None]);
+    }
+}

@@ -14,9 +14,10 @@
 //!   (exact within a phase; the phase is fixed over each sample interval by the state at its
 //!   start, so the switch instants are resolved to one sample: first order there) —
 //!   stiff-stable at any rate ([`gamota_filisko_force`]);
-//! - **Bouc–Wen** by classical RK4 in the displacement, `dz/dx = 1 − (β + γ sgn(ẋ z))|z|^n`
-//!   (`A = 1`), with sub-steps no longer than a quarter of the saturation level
-//!   `(β + γ)^{−1/n}` (fourth order in the sub-step; [`bouc_wen_state`]).
+//! - **Bouc–Wen** by the Dormand–Prince 5(4) pair in the displacement,
+//!   `dz/dx = 1 − (β + γ sgn(ẋ z))|z|^n` (`A = 1`), each sample interval halved while a step's
+//!   estimated local error exceeds [`BOUC_WEN_RTOL`] of the saturation level `(β + γ)^{−1/n}`
+//!   ([`bouc_wen_state`]; this resolves the cusp of `|z|^n` at `z = 0` for `n < 1`).
 //!
 //! Internal states start at 0 (a record from rest); the start-up part that the
 //! configuration skips is integrated but not scored.
@@ -31,7 +32,10 @@ use crate::error::IdentifyError;
 use oham_model::{DamperLaw, Params};
 
 mod states;
-pub use states::{bingham_body_force, bouc_wen_state, expm3, gamota_filisko_force, memory_state};
+pub use states::{
+    BOUC_WEN_MAX_STEPS, BOUC_WEN_RTOL, bingham_body_force, bouc_wen_state, expm3,
+    gamota_filisko_force, memory_state,
+};
 
 /// The laws `oham identify` fits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -269,18 +269,37 @@ pub fn expm3<T: Real>(g: [[T; 3]; 3]) -> [[T; 3]; 3] {
     result
 }
 
+/// Local error allowed in one Bouc–Wen step, relative to the saturation level
+/// `z_s = (β + γ)^{−1/n}` ([`bouc_wen_state`]).
+pub const BOUC_WEN_RTOL: f64 = 1e-9;
+
+/// Step attempts per sample interval at most ([`bouc_wen_state`]): past it the remaining
+/// steps of the interval are taken without their error test, so one evaluation is bounded
+/// by `BOUC_WEN_MAX_STEPS` steps per sample whatever the parameters.
+pub const BOUC_WEN_MAX_STEPS: u32 = 2048;
+
 /// Bouc–Wen's hysteretic state `z` (Spencer et al. 1997, `A = 1`), `z(t0) = 0`:
 /// `z' = −γ |v| z |z|^{n−1} − β v |z|^n + v`, i.e. `dz/dx = 1 − (β + γ sgn(v z)) |z|^n` along
-/// the displacement, by classical RK4 in `x` with `⌈4|Δx|/z_s⌉` sub-steps per sample
-/// interval, `z_s = (β + γ)^{−1/n}` the saturation level (at most 64).
+/// the displacement, by the Dormand–Prince 5(4) pair in `x` with error control: each sample
+/// interval is tried as one step and halved, recursively, while the embedded estimate of a
+/// step's local error exceeds [`BOUC_WEN_RTOL`]` · z_s` (the fifth-order solution is kept;
+/// at most [`BOUC_WEN_MAX_STEPS`] attempts per interval). For `n < 1` the right-hand side has
+/// a cusp where `z` crosses 0 (`|z|^n` has an unbounded slope there), which no fixed step
+/// resolves — a fixed RK4 step of a quarter of `z_s` left errors of 6 % of `z_s` at the
+/// 25 mm rig test's optimum (`n` ≈ 0.14); the halving resolves it where it occurs and
+/// takes whole sample intervals where `z` saturates.
 ///
 /// Generic over [`Real`]: on duals the stages carry `∂z/∂(γ, β, n)`, i.e. the sensitivity
-/// equations integrated by the same RK4 steps (internal differentiation).
+/// equations integrated by the same steps (internal differentiation); the steps are chosen
+/// by the values alone.
 pub fn bouc_wen_state<T: Real>(x: &[f64], gamma: T, beta: T, n: T) -> Vec<T> {
     let mut out = vec![T::cst(0.0); x.len()];
     let zs = (beta.val() + gamma.val()).powf(-1.0 / n.val());
     let (plus, minus) = (beta + gamma, beta - gamma);
     let mut z = T::cst(0.0);
+    // `f(z)` of the last step and the direction it was for (first same as last: a step's
+    // `k7` is the next one's `k1` while the direction holds).
+    let mut last: Option<(f64, T)> = None;
     for i in 1..x.len() {
         let dx = x[i] - x[i - 1];
         if dx == 0.0 {
@@ -296,22 +315,78 @@ pub fn bouc_wen_state<T: Real>(x: &[f64], gamma: T, beta: T, n: T) -> Vec<T> {
             };
             T::cst(1.0) - c * z.abs_pow(n)
         };
-        let subs = if zs.is_finite() && zs > 0.0 {
-            ((4.0 * dx.abs() / zs).ceil() as usize).clamp(1, 64)
+        // (Without a finite saturation level — β + γ = 0 — the slope is 1: any step is exact.)
+        let tol = if zs.is_finite() && zs > 0.0 {
+            BOUC_WEN_RTOL * zs
         } else {
-            1
+            BOUC_WEN_RTOL * dx.abs()
         };
-        let hh = dx / subs as f64;
-        for _ in 0..subs {
-            let k1 = f(z);
-            let k2 = f(z + k1 * (0.5 * hh));
-            let k3 = f(z + k2 * (0.5 * hh));
-            let k4 = f(z + k3 * hh);
-            z = z + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0);
-        }
+        let k1 = match last {
+            Some((ls, k)) if ls == s => k,
+            _ => f(z),
+        };
+        let mut budget = BOUC_WEN_MAX_STEPS;
+        let (zn, kn) = controlled_step(z, k1, dx, tol, &f, &mut budget, 0);
+        z = zn;
+        last = Some((s, kn));
         out[i] = z;
     }
     out
+}
+
+/// `z` advanced by `h` and `f` there ([`bouc_wen_state`]; `k1 = f(z)`): one Dormand–Prince
+/// step, or, where its error estimate exceeds `tol` and the budget allows, two of half the
+/// length each, recursively.
+fn controlled_step<T: Real>(
+    z: T,
+    k1: T,
+    h: f64,
+    tol: f64,
+    f: &impl Fn(T) -> T,
+    budget: &mut u32,
+    depth: u32,
+) -> (T, T) {
+    let (y, k7, err) = dormand_prince(z, k1, h, f);
+    *budget = budget.saturating_sub(1);
+    // (Past 48 halvings the step is below the displacement's rounding.)
+    if err.is_nan() || err <= tol || *budget < 2 || depth >= 48 {
+        return (y, k7);
+    }
+    let (m, km) = controlled_step(z, k1, 0.5 * h, tol, f, budget, depth + 1);
+    controlled_step(m, km, 0.5 * h, tol, f, budget, depth + 1)
+}
+
+/// One step of the Dormand–Prince 5(4) pair (Dormand & Prince 1980) of `z' = f(z)`: the
+/// fifth-order solution and the magnitude of its difference from the embedded fourth-order
+/// one (of the values; the derivatives follow the same step), with `f` at the new point
+/// (`k1 = f(z)` given: first same as last).
+fn dormand_prince<T: Real>(z: T, k1: T, h: f64, f: &impl Fn(T) -> T) -> (T, T, f64) {
+    let k2 = f(z + k1 * (h / 5.0));
+    let k3 = f(z + (k1 * (3.0 / 40.0) + k2 * (9.0 / 40.0)) * h);
+    let k4 = f(z + (k1 * (44.0 / 45.0) - k2 * (56.0 / 15.0) + k3 * (32.0 / 9.0)) * h);
+    let k5 = f(z
+        + (k1 * (19372.0 / 6561.0) - k2 * (25360.0 / 2187.0) + k3 * (64448.0 / 6561.0)
+            - k4 * (212.0 / 729.0))
+            * h);
+    let k6 = f(z
+        + (k1 * (9017.0 / 3168.0) - k2 * (355.0 / 33.0)
+            + k3 * (46732.0 / 5247.0)
+            + k4 * (49.0 / 176.0)
+            - k5 * (5103.0 / 18656.0))
+            * h);
+    let y = z
+        + (k1 * (35.0 / 384.0) + k3 * (500.0 / 1113.0) + k4 * (125.0 / 192.0)
+            - k5 * (2187.0 / 6784.0)
+            + k6 * (11.0 / 84.0))
+            * h;
+    let k7 = f(y);
+    // b − b̂ (the fifth-order weights less the embedded fourth-order ones).
+    let e = h
+        * (k1.val() * (71.0 / 57600.0) - k3.val() * (71.0 / 16695.0) + k4.val() * (71.0 / 1920.0)
+            - k5.val() * (17253.0 / 339200.0)
+            + k6.val() * (22.0 / 525.0)
+            - k7.val() * (1.0 / 40.0));
+    (y, k7, e.abs())
 }
 
 #[cfg(test)]
