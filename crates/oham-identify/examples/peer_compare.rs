@@ -19,7 +19,9 @@
 //! **The same estimator.** The project's fits regress on `sgn v` itself, as the peer does
 //! (`[data] sign = "sgn"`): the tool's default, `E[sgn v | noisy v]`, is a different
 //! (less biased) estimator, whose NRMSE differs in the fifth digit and is no yardstick of
-//! the speed of the same fit (docs/identify.md, the sign rule).
+//! the speed of the same fit (docs/identify.md, the sign rule). Likewise the internal states
+//! are integrated along `x` as measured, as the peer's are (`[data] smooth_x = false`; the
+//! tool's default smooths it where its noise is resolved).
 //!
 //! **The Bingham body's models differ.** The peer integrates it by operator splitting (two
 //! sub-steps per sample: an elastic step, then the plastic relaxation), the project exactly
@@ -119,9 +121,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let peer = root.join("benches/peer/scipy_identify_baseline.py");
-    // The peer's estimator: sgn v itself (the module docs).
+    // The peer's estimator: sgn v itself, the states along x as measured (the module docs).
     let spec = DataSpec {
         sign: SignRule::Plain,
+        smooth_x: false,
         ..DataSpec::rig_mm()
     };
     // The peer's lines: file \t law \t nrmse X \t T s \t reps.
@@ -168,7 +171,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          Herschel–Bulkley's flow index is the one nonlinear parameter of a memoryless law), ≥ 100× for\n\
          the laws with memory (`paper`) or an internal state (`bingham-body`, `bouc-wen`), NRMSE no\n\
          worse than the peer's (to 1e-6 relative: both print it rounded). Both regress on `sgn v` itself\n\
-         (`[data] sign = \"sgn\"`, the peer's estimator; the tool's default is its expectation given the noise).\n\
+         (`[data] sign = \"sgn\"`, the peer's estimator; the tool's default is its expectation given the noise)\n\
+         and integrate the internal states along x as measured (`[data] smooth_x = false`, as the peer).\n\
          *Project's model at the peer's optimum*: the Bingham body only (its two discretisations differ,\n\
          see the example's docs) — the project's exact model at the peer's `k, fc, c0` with the peer's\n\
          free scale and offset re-fitted; above the project's NRMSE, the peer's lower one is its\n\

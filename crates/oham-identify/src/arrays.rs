@@ -37,6 +37,9 @@ pub struct Arrays {
     pub differentiator: Differentiator,
     /// The value of `sgn v` the laws regress on.
     pub sign: SignRule,
+    /// Whether the internal states are integrated along `x` smoothed where its noise is
+    /// resolved ([`Measurement::state_path`]; default true).
+    pub smooth_x: bool,
     /// Conditions (`current`, `field`, `amplitude`, `frequency` in Hz, …); a `frequency` is
     /// used for cycles and starts instead of the one estimated from `x`.
     pub conditions: BTreeMap<String, f64>,
@@ -55,6 +58,7 @@ impl Arrays {
             skip: Skip::Cycles(0.0),
             differentiator: Differentiator::default(),
             sign: SignRule::default(),
+            smooth_x: true,
             conditions: BTreeMap::new(),
         }
     }
@@ -142,6 +146,7 @@ impl Arrays {
             skip: self.skip,
             differentiator: self.differentiator,
             sign: self.sign,
+            smooth_x: self.smooth_x,
         };
         prepare(
             Path::new(name),

@@ -10,6 +10,7 @@
 //! # conditions may also hold a table by file name: files = { "a.txt" = { current = 0.5 } }
 //! # derivative = { half_width = 5 }    # the Savitzky–Golay window where v (or a) is derived
 //! # sign = "expected"                   # sgn v as its expectation given v's noise, or "sgn"
+//! # smooth_x = true                     # the internal states' path: x smoothed where noisy
 //!
 //! [identify]
 //! laws = ["bingham", "paper", "herschel-bulkley", "bingham-body", "gamota-filisko", "bouc-wen"]   # or "all"
@@ -94,6 +95,7 @@ struct RawData {
     conditions: Option<RawConditions>,
     derivative: Option<RawDerivative>,
     sign: Option<Spanned<String>>,
+    smooth_x: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -459,6 +461,7 @@ impl Config {
                 skip,
                 differentiator,
                 sign,
+                smooth_x: d.smooth_x.unwrap_or(true),
                 from_name,
                 table,
             },

@@ -88,7 +88,9 @@ pub fn record(
 
 /// Add independent Gaussian noise of standard deviations `sf` (N), `sx` (m), `sv` (m/s) to
 /// `F`, `x`, `v` of every sample (drawn in that order per sample from one seeded stream); the
-/// velocity's noise is then known ([`Measurement::velocity_noise`] = `sv` where `sv > 0`).
+/// velocity's noise is then known ([`Measurement::velocity_noise`] = `sv` where `sv > 0`), and
+/// with `sx > 0` the internal states' path is smoothed as a read record's would be where the
+/// noise is resolved ([`Measurement::state_smoothing`], the default half-width).
 pub fn add_noise(m: &mut Measurement, seed: u64, sf: f64, sx: f64, sv: f64) {
     let mut g = Gaussian::new(seed);
     for i in 0..m.t.len() {
@@ -99,6 +101,15 @@ pub fn add_noise(m: &mut Measurement, seed: u64, sf: f64, sx: f64, sv: f64) {
     }
     if sv > 0.0 {
         m.velocity_noise = Some(sv);
+    }
+    // As a read record: the internal states' path smoothed where x's noise is resolved.
+    if sx > 0.0 {
+        let n = m.t.len();
+        let span = m.t[n - 1] - m.t[0];
+        let per_cycle = (n - 1) as f64 / (span * m.frequency);
+        let h = crate::data::half_width_rule(None, per_cycle);
+        let theta = 2.0 * std::f64::consts::PI * m.frequency * span / (n - 1) as f64;
+        m.state_smoothing = crate::data::state_smoothing_rule(&m.x, theta, h).map(|_| h);
     }
 }
 

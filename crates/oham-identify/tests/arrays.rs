@@ -73,6 +73,7 @@ fn spec(with_v: bool, skip: Skip) -> DataSpec {
         skip,
         differentiator: Differentiator::default(),
         sign: SignRule::default(),
+        smooth_x: true,
         from_name: None,
         table: BTreeMap::from([(
             "rig.txt".to_string(),

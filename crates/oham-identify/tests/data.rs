@@ -20,6 +20,7 @@ fn spec(columns: &[Column], skip: Skip) -> DataSpec {
         skip,
         differentiator: Differentiator::default(),
         sign: SignRule::default(),
+        smooth_x: true,
         from_name: None,
         table: BTreeMap::new(),
     }
@@ -252,6 +253,61 @@ fn config_errors_name_line_and_column() {
         Err(IdentifyError::ConfigValue { line: 6, field, .. }) => assert_eq!(field, "data.sign"),
         other => panic!("{other:?}"),
     }
+}
+
+/// `[data] smooth_x`: a boolean (default true); with it, a record whose x noise is resolved
+/// integrates its internal states along the smoothed path (and its notes say so), a clean
+/// one keeps x; with `false`, x as measured.
+#[test]
+fn the_states_path_is_smoothed_where_x_is_noisy() {
+    for (key, want) in [
+        ("", true),
+        ("smooth_x = true\n", true),
+        ("smooth_x = false\n", false),
+    ] {
+        let ok = GOOD.replace("skip_cycles = 1", &format!("skip_cycles = 1\n{key}"));
+        assert_eq!(
+            Config::from_toml(&config_dir(), &ok).unwrap().data.smooth_x,
+            want
+        );
+    }
+    let bad = GOOD.replace("skip_cycles = 1", "skip_cycles = 1\nsmooth_x = \"yes\"");
+    assert!(matches!(
+        Config::from_toml(&config_dir(), &bad),
+        Err(IdentifyError::ConfigSyntax { .. } | IdentifyError::ConfigValue { .. })
+    ));
+    let clean = sine_text(3, 200, " ");
+    let mut g = Gaussian::new(3);
+    let noisy: String = clean
+        .lines()
+        .map(|l| {
+            let mut f: Vec<f64> = l.split(' ').map(|v| v.parse().unwrap()).collect();
+            f[1] += 1e-4 * g.draw();
+            format!("{} {} {} {}\n", f[0], f[1], f[2], f[3])
+        })
+        .collect();
+    let on = spec(&TXFV, Skip::Cycles(0.0));
+    let off = DataSpec {
+        smooth_x: false,
+        ..on.clone()
+    };
+    let m = read(&noisy, &on).unwrap();
+    assert!(m.state_smoothing.is_some());
+    assert!(
+        m.notes
+            .iter()
+            .any(|n| n.starts_with("x smoothed for the internal states"))
+    );
+    // The smoothed path is closer to the clean sinusoid than x as measured.
+    let err = |p: &[f64]| -> f64 {
+        p.iter()
+            .zip(&m.t)
+            .map(|(x, t)| (x - (2.0 * std::f64::consts::PI * t).sin()).powi(2))
+            .sum::<f64>()
+    };
+    assert!(err(&m.state_path()) < 0.5 * err(&m.x));
+    assert_eq!(read(&noisy, &off).unwrap().state_smoothing, None);
+    assert_eq!(read(&clean, &on).unwrap().state_smoothing, None);
 }
 
 /// A law is named in the config as the reports label it (`bingham+memory`, `paper-memory`)

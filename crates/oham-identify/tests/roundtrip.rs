@@ -553,3 +553,54 @@ fn robust_errors_hold_under_correlated_noise_bingham_body() {
 fn robust_errors_hold_under_correlated_noise_bouc_wen() {
     robust_se_matches_spread_under_correlated_noise(LawKind::BoucWen, false);
 }
+
+/// Noise on `x` and the path-dependent states: Bouc–Wen (`γ = 10⁴`, `β = 7213`, `n = 1.5`: a
+/// saturation level of 1.5 mm) at 1 Hz, 10 mm, 1000 samples per cycle, with 5 µm of noise on
+/// `x` (1 mm/s on `v`, 3 N on `F`). Near each reversal the true steps of `x` are below the
+/// noise for about ±13 samples, and along `x` as measured `z` takes every spurious reversal:
+/// `n` comes out many standard errors low. Along the smoothed path
+/// (`Measurement::state_path`, set by `add_noise` as a read record's) every parameter is
+/// within three standard errors of the truth.
+#[test]
+fn states_along_the_smoothed_path_are_not_biased_by_noise_on_x() {
+    let spec = LawSpec::new(LawKind::BoucWen);
+    let (theta, lin) = ([1e4, 7213.0, 1.5], [1063.0, 2000.0, 2.392e5, 8.0]);
+    let m0 = oham_identify::synth::record(
+        &spec,
+        &theta,
+        &lin,
+        drive(0.010, 1.0, 5.0, 1000, 0.3),
+        1.0,
+        1.0,
+    )
+    .unwrap();
+    let mut m = m0.clone();
+    oham_identify::synth::add_noise(&mut m, 11, 3.0, 5e-6, 1e-3);
+    assert!(m.state_smoothing.is_some(), "the noise on x is resolved");
+    let truth: Vec<f64> = theta.iter().chain(&lin).copied().collect();
+    let smoothed = fit(&m, &spec);
+    for (e, t) in smoothed.estimates.iter().zip(&truth) {
+        let se = e.std_error.unwrap();
+        assert!(
+            (e.value - t).abs() <= 3.0 * se,
+            "{}: {} ± {se} against {t}",
+            e.name,
+            e.value
+        );
+    }
+    let raw = fit(
+        &Measurement {
+            state_smoothing: None,
+            ..m
+        },
+        &spec,
+    );
+    let n = &raw.estimates[2];
+    assert_eq!(n.name, "n");
+    assert!(
+        (1.5 - n.value) > 5.0 * n.std_error.unwrap(),
+        "raw path: n = {} ± {:?}",
+        n.value,
+        n.std_error
+    );
+}

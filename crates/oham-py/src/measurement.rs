@@ -22,7 +22,10 @@ use std::collections::BTreeMap;
 /// fixes the derivative's ``h`` (default ``max(2, ⌊samples per cycle / 40⌋)``); ``sign`` is
 /// the value of ``sgn v`` the laws regress on: ``"expected"`` (default: its expectation
 /// ``erf(v/(√2σ_v))`` given the velocity's estimated noise ``σ_v``, which removes the bias of
-/// samples whose sign the noise flipped next to a reversal) or ``"sgn"``; ``name`` is the
+/// samples whose sign the noise flipped next to a reversal) or ``"sgn"``; ``smooth_x``
+/// (default ``True``) integrates the internal states of the Bingham body, Gamota–Filisko and
+/// Bouc–Wen along ``x`` smoothed by the same local quadratic fit where its noise is resolved
+/// (noise on ``x`` gives those states spurious reversals), ``False`` along ``x`` as given; ``name`` is the
 /// report's ``file`` (default ``"measurement K"``, K its place in the list).
 ///
 /// The rules are a data file's (``oham_identify::Arrays::measurement``): every sample finite,
@@ -81,8 +84,8 @@ fn units_of(py: Python<'_>, units: Option<&Bound<'_, PyDict>>) -> PyResult<Units
 impl Measurement {
     #[new]
     #[pyo3(signature = (t, x, F, v = None, *, units = None, skip_cycles = None, skip = None,
-        half_width = None, sign = None, current = None, field = None, amplitude = None,
-        frequency = None, name = None))]
+        half_width = None, sign = None, smooth_x = true, current = None, field = None,
+        amplitude = None, frequency = None, name = None))]
     #[allow(non_snake_case)]
     fn new(
         py: Python<'_>,
@@ -95,6 +98,7 @@ impl Measurement {
         skip: Option<f64>,
         half_width: Option<i64>,
         sign: Option<String>,
+        smooth_x: bool,
         current: Option<f64>,
         field: Option<f64>,
         amplitude: Option<f64>,
@@ -152,6 +156,7 @@ impl Measurement {
             skip,
             differentiator,
             sign,
+            smooth_x,
             conditions,
         };
         // The rules, checked now (a law with inertia derives the acceleration later).

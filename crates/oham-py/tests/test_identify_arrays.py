@@ -178,6 +178,25 @@ def test_the_sign_rule_is_the_callers():
     assert fc["expected"] != fc["sgn"]
 
 
+def test_the_states_path_is_the_callers():
+    """``smooth_x=False`` integrates the internal states along x as given; the default along x
+    smoothed where its noise is resolved: the notes say which, and the fits differ where x is
+    noisy."""
+    t, x, F, v = good(4001)
+    rng = np.random.default_rng(2)
+    noisy = x + 5e-6 * rng.standard_normal(x.shape)
+    reports = {
+        key: oham.identify(measurements=[oham.Measurement(t, noisy, F, v, frequency=1.0,
+                                                          **kw)], laws="bingham-body")
+        for key, kw in [("smoothed", {}), ("raw", dict(smooth_x=False))]
+    }
+    notes = {k: " ".join(rep.files[0]["notes"]) for k, rep in reports.items()}
+    assert "x smoothed for the internal states" in notes["smoothed"]
+    assert "x smoothed" not in notes["raw"]
+    k = {key: rep.files[0]["fits"][0]["parameters"]["k"]["value"] for key, rep in reports.items()}
+    assert k["smoothed"] != k["raw"]
+
+
 def test_no_frequency_to_estimate():
     t = np.linspace(0.0, 1.0, 200)
     with pytest.raises(oham.InputError) as e:

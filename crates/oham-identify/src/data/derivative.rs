@@ -1,5 +1,5 @@
-//! The local quadratic least-squares (Savitzky–Golay) derivative of a record, with its gain
-//! on a sinusoid and its noise gain.
+//! The local quadratic least-squares (Savitzky–Golay) derivative and smoothing of a record,
+//! with their gains on a sinusoid and the derivative's noise gain.
 
 /// First and second derivatives of `y(t)` by the local quadratic least-squares fit over the
 /// `2h + 1` samples around each sample (the window is shifted inwards at the record's ends;
@@ -10,7 +10,62 @@
 /// gives a derivative noise of standard deviation [`sg_noise_gain`]`(h)·σ/dt`: the noise is
 /// averaged down, not amplified as by a difference quotient (`σ/dt·√2/2`).
 pub fn local_derivatives(t: &[f64], y: &[f64], h: usize) -> (Vec<f64>, Vec<f64>) {
+    let [_, d1, d2] = local_fit(t, y, h);
+    (d1, d2)
+}
+
+/// The value at each sample of the same local quadratic fit as [`local_derivatives`]: the
+/// Savitzky–Golay smoothing of `y`. On even sampling a sinusoid comes out times
+/// [`sg_value_gain`]`(ωdt, h)` (a symmetric window), and white noise of standard deviation
+/// `σ` as noise of about `σ·√(3(3h² + 3h − 1)/((2h − 1)(2h + 1)(2h + 3)))` (≈ `1.06σ/√h`).
+pub fn local_values(t: &[f64], y: &[f64], h: usize) -> Vec<f64> {
+    let [d0, _, _] = local_fit(t, y, h);
+    d0
+}
+
+/// [`local_values`] over half-width `h` with the deviation from the mean divided by the
+/// smoothing's gain at the drive's frequency `frequency` (Hz; [`sg_value_gain`] at the mean
+/// sample spacing; uncorrected where that gain is not above ½), so that the drive's
+/// fundamental keeps its amplitude ([`super::Measurement::state_path`]).
+pub(crate) fn drive_preserving_values(t: &[f64], y: &[f64], frequency: f64, h: usize) -> Vec<f64> {
     let n = t.len();
+    let theta = if n > 1 {
+        2.0 * std::f64::consts::PI * frequency * (t[n - 1] - t[0]) / (n - 1) as f64
+    } else {
+        0.0
+    };
+    let gain = sg_value_gain(theta, h);
+    let gain = if gain.is_finite() && gain > 0.5 {
+        gain
+    } else {
+        1.0
+    };
+    let s = local_values(t, y, h);
+    let mean = s.iter().sum::<f64>() / n.max(1) as f64;
+    s.iter().map(|&v| mean + (v - mean) / gain).collect()
+}
+
+/// The differentiator's (and the state path's smoothing's) half-width: the one given, else
+/// `max(2, ⌊samples per cycle / 40⌋)`.
+pub(crate) fn half_width_rule(given: Option<usize>, per_cycle: f64) -> usize {
+    given.unwrap_or_else(|| ((per_cycle / 40.0).floor() as usize).max(2))
+}
+
+/// `σ_x` where the internal states' path is to be smoothed over half-width `h`
+/// ([`super::Measurement::state_path`]): where `x`'s noise is resolved ([`super::noise_level`] at the drive's
+/// phase per sample `theta`; a clean record keeps its `x`) and the window holds more than one
+/// sample each side.
+pub(crate) fn state_smoothing_rule(x: &[f64], theta: f64, h: usize) -> Option<f64> {
+    if h < 1 {
+        return None;
+    }
+    super::noise_level(x, theta)
+}
+
+/// `[y, y', y'']` of the local quadratic fit at each sample ([`local_derivatives`]).
+fn local_fit(t: &[f64], y: &[f64], h: usize) -> [Vec<f64>; 3] {
+    let n = t.len();
+    let mut d0 = y.to_vec();
     let mut d1 = vec![0.0; n];
     let mut d2 = vec![0.0; n];
     if n < 3 {
@@ -18,7 +73,7 @@ pub fn local_derivatives(t: &[f64], y: &[f64], h: usize) -> (Vec<f64>, Vec<f64>)
             let s = (y[1] - y[0]) / (t[1] - t[0]);
             d1 = vec![s, s];
         }
-        return (d1, d2);
+        return [d0, d1, d2];
     }
     let h = h.min((n - 1) / 2).max(1);
     let w = 2 * h + 1;
@@ -40,10 +95,11 @@ pub fn local_derivatives(t: &[f64], y: &[f64], h: usize) -> (Vec<f64>, Vec<f64>)
             }
         }
         let b = solve3(m, r);
+        d0[i] = b[0];
         d1[i] = b[1] / scale;
         d2[i] = 2.0 * b[2] / (scale * scale);
     }
-    (d1, d2)
+    [d0, d1, d2]
 }
 
 /// Gaussian elimination with partial pivoting for a 3×3 system.
@@ -96,4 +152,57 @@ pub fn sg_gain(theta: f64, h: usize) -> f64 {
 pub fn sg_noise_gain(h: usize) -> f64 {
     let s: f64 = (1..=h).map(|j| 2.0 * (j * j) as f64).sum();
     1.0 / s.sqrt()
+}
+
+/// The gain of the symmetric local-quadratic smoothing ([`local_values`]) on `cos(ωt)` sampled
+/// at `θ = ω dt`: `Σ_j w_j cos(jθ)`, `j = −h..h`, with the Savitzky–Golay weights
+/// `w_j = (3(3h² + 3h − 1) − 15j²) / ((2h − 1)(2h + 1)(2h + 3))` (1 for `θ → 0`; for `h = 0`
+/// the identity).
+pub fn sg_value_gain(theta: f64, h: usize) -> f64 {
+    if h == 0 {
+        return 1.0;
+    }
+    let hf = h as f64;
+    let den = (2.0 * hf - 1.0) * (2.0 * hf + 1.0) * (2.0 * hf + 3.0);
+    let w = |j: f64| (3.0 * (3.0 * hf * hf + 3.0 * hf - 1.0) - 15.0 * j * j) / den;
+    let mut g = w(0.0);
+    for j in 1..=h {
+        let j = j as f64;
+        g += 2.0 * w(j) * (j * theta).cos();
+    }
+    g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The smoothing reproduces a quadratic exactly (also where the window is shifted at the
+    /// ends and the sampling is uneven), and its gain on a sampled cosine is `sg_value_gain`.
+    #[test]
+    fn local_values_keep_quadratics_and_have_their_gain() {
+        let t: Vec<f64> = (0..60)
+            .map(|i| i as f64 * 0.01 + 1e-3 * (i % 3) as f64)
+            .collect();
+        let q: Vec<f64> = t.iter().map(|&t| 2.0 - 3.0 * t + 5.0 * t * t).collect();
+        for (a, b) in local_values(&t, &q, 4).iter().zip(&q) {
+            assert!((a - b).abs() <= 1e-12, "{a} vs {b}");
+        }
+        let (theta, h) = (0.05, 6usize);
+        let te: Vec<f64> = (0..200).map(|i| i as f64).collect();
+        let c: Vec<f64> = te.iter().map(|&k| (theta * k).cos()).collect();
+        let s = local_values(&te, &c, h);
+        let g = sg_value_gain(theta, h);
+        assert!(g < 1.0 && g > 0.99, "gain {g}");
+        for i in h..200 - h {
+            assert!(
+                (s[i] - g * c[i]).abs() <= 1e-12,
+                "sample {i}: {} vs {}",
+                s[i],
+                g * c[i]
+            );
+        }
+        // The weights sum to 1 (the gain at θ = 0).
+        assert!((sg_value_gain(0.0, 7) - 1.0).abs() <= 1e-14);
+    }
 }

@@ -15,13 +15,15 @@
 use crate::error::IdentifyError;
 use oham_model::sgn;
 use regex::Regex;
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 mod derivative;
 mod glob;
 mod sign;
-pub use derivative::{local_derivatives, sg_gain, sg_noise_gain};
+pub(crate) use derivative::{half_width_rule, state_smoothing_rule};
+pub use derivative::{local_derivatives, local_values, sg_gain, sg_noise_gain, sg_value_gain};
 pub use glob::expand_glob;
 pub use sign::{SignRule, expected_sign, expected_sign_errors, noise_level};
 
@@ -164,6 +166,9 @@ pub struct DataSpec {
     pub differentiator: Differentiator,
     /// The value of `sgn v` the laws regress on.
     pub sign: SignRule,
+    /// Whether the internal states are integrated along `x` smoothed where its noise is
+    /// resolved (`[data] smooth_x`, default true; [`Measurement::state_path`]).
+    pub smooth_x: bool,
     /// Conditions from the file name.
     pub from_name: Option<NamePattern>,
     /// Conditions from the configuration, by file name (they win over the name pattern).
@@ -186,6 +191,7 @@ impl DataSpec {
             skip: Skip::Cycles(0.0),
             differentiator: Differentiator::default(),
             sign: SignRule::default(),
+            smooth_x: true,
             from_name: None,
             table: BTreeMap::new(),
         }
@@ -229,6 +235,9 @@ pub struct Measurement {
     pub velocity_noise: Option<f64>,
     /// The first scored sample.
     pub scored_from: usize,
+    /// The half-width `h` of the smoothing of `x` along which the path-dependent internal
+    /// states are integrated ([`Measurement::state_path`]); `None`: along `x` as it stands.
+    pub state_smoothing: Option<usize>,
     /// The excitation frequency (Hz) used for cycles and starts.
     pub frequency: f64,
     /// Conditions (`current`, `field`, `amplitude`, `frequency`, …) as given.
@@ -262,6 +271,7 @@ impl Measurement {
             f,
             velocity_noise: None,
             scored_from,
+            state_smoothing: None,
             frequency,
             conditions: BTreeMap::new(),
             notes: Vec::new(),
@@ -279,6 +289,27 @@ impl Measurement {
         match self.velocity_noise.filter(|s| s.is_finite() && *s > 0.0) {
             Some(sv) => self.v.iter().map(move |&v| expected_sign(v, sv)).collect(),
             None => self.v.iter().map(|&v| sgn(v)).collect(),
+        }
+    }
+
+    /// The displacement along which the path-dependent internal states — the Bingham body's,
+    /// Gamota–Filisko's, Bouc–Wen's — are integrated: `x` itself, or with
+    /// [`Measurement::state_smoothing`] `= Some(h)` its local quadratic least-squares smoothing
+    /// over `2h + 1` samples ([`local_values`]), the deviation from the mean divided by the
+    /// smoothing's gain at the excitation frequency ([`sg_value_gain`]) so that the drive's
+    /// fundamental keeps its amplitude. Those states follow every back-and-forth of their
+    /// path: noise on `x` near a reversal, where the true steps are smaller than the noise,
+    /// gives them spurious reversals, a hysteresis of the noise (docs/identify.md, errors in
+    /// variables).
+    pub fn state_path(&self) -> Cow<'_, [f64]> {
+        match self.state_smoothing {
+            Some(h) => Cow::Owned(derivative::drive_preserving_values(
+                &self.t,
+                &self.x,
+                self.frequency,
+                h,
+            )),
+            None => Cow::Borrowed(&self.x),
         }
     }
 
@@ -465,6 +496,7 @@ pub fn measurement_from_text(
         skip: spec.skip,
         differentiator: spec.differentiator,
         sign: spec.sign,
+        smooth_x: spec.smooth_x,
     };
     prepare(path, samples, conditions, &reading, need_acceleration)
 }
@@ -485,6 +517,7 @@ pub(crate) struct Reading<'a> {
     pub(crate) skip: Skip,
     pub(crate) differentiator: Differentiator,
     pub(crate) sign: SignRule,
+    pub(crate) smooth_x: bool,
 }
 
 /// The steps every record takes once its samples are checked, whether read from a file or
@@ -520,10 +553,7 @@ pub(crate) fn prepare(
     } else {
         0.0
     };
-    let h = reading
-        .differentiator
-        .half_width
-        .unwrap_or_else(|| ((per_cycle / 40.0).floor() as usize).max(2));
+    let h = half_width_rule(reading.differentiator.half_width, per_cycle);
     // The derivative of A sin ωt comes out as Aω cos ωt · gain(ω dt, h) (`sg_gain`): divided by
     // that gain at the excitation frequency, the drive's fundamental is differentiated without
     // bias (about −0.25 % at the default window, more than a quiet record's standard errors).
@@ -584,6 +614,18 @@ pub(crate) fn prepare(
     } else {
         Vec::new()
     };
+    let state_smoothing = if reading.smooth_x {
+        state_smoothing_rule(&x, theta, h).map(|sx| {
+            notes.push(format!(
+                "x smoothed for the internal states (Bingham body, Gamota–Filisko, Bouc–Wen): local quadratic least squares over {} samples, divided by its gain {:.6} at the excitation frequency; x's noise σ_x = {sx:.3e} m (from its fourth differences) would give their path spurious reversals ([data] smooth_x = false for x as measured; docs/identify.md, errors in variables)",
+                2 * h + 1,
+                sg_value_gain(theta, h)
+            ));
+            h
+        })
+    } else {
+        None
+    };
     let skip_s = match reading.skip {
         Skip::Cycles(c) => c / frequency,
         Skip::Seconds(s) => s,
@@ -635,6 +677,7 @@ pub(crate) fn prepare(
         f,
         velocity_noise: sigma_v.filter(|_| reading.sign == SignRule::Expected),
         scored_from,
+        state_smoothing,
         frequency,
         conditions,
         notes,

@@ -278,6 +278,14 @@ pub const BOUC_WEN_RTOL: f64 = 1e-9;
 /// by `BOUC_WEN_MAX_STEPS` steps per sample whatever the parameters.
 pub const BOUC_WEN_MAX_STEPS: u32 = 2048;
 
+/// Step attempts per sample interval on average over a record at most
+/// ([`bouc_wen_state`]): where the law is too stiff for explicit steps (its stiffness
+/// `n/z_s` hundreds of times the inverse sample spacing, away from the saturated intervals
+/// it takes exactly) the evaluation stops there and the rest of `z` is NaN — a model that
+/// cannot be evaluated within the bound, which the fit's search rejects like any non-finite
+/// trial. Fits along rig records take 1–3 on average.
+pub const BOUC_WEN_MEAN_STEPS: u64 = 32;
+
 /// Bouc–Wen's hysteretic state `z` (Spencer et al. 1997, `A = 1`), `z(t0) = 0`:
 /// `z' = −γ |v| z |z|^{n−1} − β v |z|^n + v`, i.e. `dz/dx = 1 − (β + γ sgn(v z)) |z|^n` along
 /// the displacement, by the Dormand–Prince 5(4) pair in `x` with error control: each sample
@@ -289,6 +297,17 @@ pub const BOUC_WEN_MAX_STEPS: u32 = 2048;
 /// 25 mm rig test's optimum (`n` ≈ 0.14); the halving resolves it where it occurs and
 /// takes whole sample intervals where `z` saturates.
 ///
+/// **Saturation within an interval.** From any state (`|z| ≤ z_s` along the record) a
+/// stroke in one direction reaches `z = 0` within `z_s · max(1, (β + γ)/(2γ))` (the slope on
+/// the unloading branch is at least `2γ/(β + γ)`) and then approaches `±z_s` at least as fast
+/// as `e^{−min(n, 1) Δx/z_s}` (`1 − w^n ≥ min(n, 1)(1 − w)` for `w = |z|/z_s ∈ [0, 1]`). An
+/// interval longer than that distance plus `40 z_s/min(n, 1)` ends at `s z_s` to within
+/// `e^{−40} z_s`, below the rounding of `z_s`: it is taken as `s z_s` exactly (with its
+/// derivatives). That is where the law is stiff (its stiffness `n/z_s` far above the sample
+/// spacing's inverse: parameters the search passes through, e.g. `z_s ≈ 10⁻³³` m) and the
+/// explicit steps would spend their whole budget in every interval; where it does not hold
+/// the steps run as above, within [`BOUC_WEN_MEAN_STEPS`] attempts per interval on average.
+///
 /// Generic over [`Real`]: on duals the stages carry `∂z/∂(γ, β, n)`, i.e. the sensitivity
 /// equations integrated by the same steps (internal differentiation); the steps are chosen
 /// by the values alone.
@@ -296,10 +315,16 @@ pub fn bouc_wen_state<T: Real>(x: &[f64], gamma: T, beta: T, n: T) -> Vec<T> {
     let mut out = vec![T::cst(0.0); x.len()];
     let zs = (beta.val() + gamma.val()).powf(-1.0 / n.val());
     let (plus, minus) = (beta + gamma, beta - gamma);
+    // The saturation level with its derivatives, and the stroke past which an interval ends
+    // there (∞ where γ = 0: the unloading branch can stall at −z_s; NaN never compares).
+    let zs_t = plus.abs_pow(T::cst(-1.0) / n);
+    let (g, b, nv) = (gamma.val(), beta.val(), n.val());
+    let saturating = zs * (1.0f64.max((b + g) / (2.0 * g)) + 40.0 / nv.min(1.0));
     let mut z = T::cst(0.0);
     // `f(z)` of the last step and the direction it was for (first same as last: a step's
     // `k7` is the next one's `k1` while the direction holds).
     let mut last: Option<(f64, T)> = None;
+    let mut left = BOUC_WEN_MEAN_STEPS * x.len().saturating_sub(1) as u64;
     for i in 1..x.len() {
         let dx = x[i] - x[i - 1];
         if dx == 0.0 {
@@ -307,6 +332,12 @@ pub fn bouc_wen_state<T: Real>(x: &[f64], gamma: T, beta: T, n: T) -> Vec<T> {
             continue;
         }
         let s = dx.signum();
+        if dx.abs() >= saturating {
+            z = zs_t * s;
+            last = None;
+            out[i] = z;
+            continue;
+        }
         let f = |z: T| {
             let c = match sgn(s * z.val()) {
                 q if q > 0.0 => plus,
@@ -325,8 +356,16 @@ pub fn bouc_wen_state<T: Real>(x: &[f64], gamma: T, beta: T, n: T) -> Vec<T> {
             Some((ls, k)) if ls == s => k,
             _ => f(z),
         };
-        let mut budget = BOUC_WEN_MAX_STEPS;
+        if left == 0 {
+            for o in &mut out[i..] {
+                *o = T::cst(f64::NAN);
+            }
+            break;
+        }
+        let mut budget = BOUC_WEN_MAX_STEPS.min(u32::try_from(left).unwrap_or(u32::MAX));
+        let start = budget;
         let (zn, kn) = controlled_step(z, k1, dx, tol, &f, &mut budget, 0);
+        left -= u64::from(start - budget);
         z = zn;
         last = Some((s, kn));
         out[i] = z;
@@ -460,5 +499,39 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Intervals longer than the saturating stroke end at `±z_s` exactly, with the derivative
+    /// of `z_s`; the controlled steps over the same stroke in small intervals reach the same
+    /// level within their tolerance (`n = 1`, `γ = 3`, `β = 1`: `z_s = 1/4`, stroke 10.25).
+    #[test]
+    fn saturated_intervals_end_at_the_saturation_level() {
+        let z = bouc_wen_state(&[0.0, 20.0, -20.0, 20.0], 3.0, 1.0, 1.0);
+        assert_eq!(z, [0.0, 0.25, -0.25, 0.25]);
+        let d = bouc_wen_state(
+            &[0.0, 20.0, -20.0],
+            Dual::<3>::cst(3.0),
+            Dual::<3>::var(1.0, 1, 1.0),
+            Dual::<3>::cst(1.0),
+        );
+        // ∂z_s/∂β = −(1/n)(β + γ)^{−1/n − 1} = −1/16.
+        assert_eq!((d[1].v, d[1].d[1]), (0.25, -1.0 / 16.0));
+        assert_eq!((d[2].v, d[2].d[1]), (-0.25, 1.0 / 16.0));
+        let fine: Vec<f64> = (0..=2000).map(|i| 20.0 * i as f64 / 2000.0).collect();
+        let zf = *bouc_wen_state(&fine, 3.0, 1.0, 1.0).last().unwrap();
+        assert!((zf - 0.25).abs() <= 2000.0 * BOUC_WEN_RTOL * 0.25, "{zf}");
+    }
+
+    /// Parameters far too stiff for explicit steps that the saturation rule does not cover
+    /// (a slow unloading branch, `β ≫ γ`: `z_s ≈ 6e-8` m against steps of 1e-5 m) are not
+    /// integrated past the budget: the rest of the record is NaN.
+    #[test]
+    fn too_stiff_a_law_is_not_evaluated() {
+        let x: Vec<f64> = (0..4000)
+            .map(|i| 0.01 * (i as f64 * 2.0 * std::f64::consts::PI / 1000.0).sin())
+            .collect();
+        let z = bouc_wen_state(&x, 11608.6, 6.33e10, 1.5);
+        assert!(z.iter().any(|v| v.is_nan()));
+        assert!(z.iter().take_while(|v| !v.is_nan()).all(|v| v.is_finite()));
     }
 }

@@ -254,6 +254,7 @@ class Measurement:
         skip: Optional[float] = None,
         half_width: Optional[int] = None,
         sign: Optional[Literal["expected", "sgn"]] = None,
+        smooth_x: bool = True,
         current: Optional[float] = None,
         field: Optional[float] = None,
         amplitude: Optional[float] = None,
