@@ -585,6 +585,9 @@ struct IdentifyArgs {
     /// --emit-config: the law's label (default: the best simulable law by BIC).
     #[arg(long)]
     emit_law: Option<String>,
+    /// No progress bar on standard error.
+    #[arg(long)]
+    quiet: bool,
 }
 
 fn identify(a: IdentifyArgs) -> ExitCode {
@@ -602,6 +605,22 @@ fn identify(a: IdentifyArgs) -> ExitCode {
             current: a.current,
             law: a.emit_law.clone(),
         });
+        // A progress bar over the (file, law) fits on a terminal; nothing otherwise or with
+        // --quiet.
+        let bar = if !a.quiet && std::io::stderr().is_terminal() {
+            let bar = indicatif::ProgressBar::new(0);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "identify [{bar:40}] {pos}/{len} fits ({elapsed})",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            bar
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        let ticker = bar.clone();
         let opts = run::IdentifyOptions {
             laws: a
                 .law
@@ -610,9 +629,16 @@ fn identify(a: IdentifyArgs) -> ExitCode {
                 .transpose()?,
             plot: a.plot.is_some(),
             emit,
+            // (Fits finish in any order on the worker threads: count them.)
+            progress: run::Progress::new(move |_, total| {
+                ticker.set_length(total as u64);
+                ticker.inc(1);
+            }),
             ..Default::default()
         };
-        let out = run::identify(&a.config, &opts)?;
+        let out = run::identify(&a.config, &opts);
+        bar.finish_and_clear();
+        let out = out?;
         let write = |p: &Path, text: &str| {
             std::fs::write(p, text).map_err(|source| IdentifyError::Io {
                 path: p.into(),

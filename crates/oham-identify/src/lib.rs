@@ -39,5 +39,5 @@ pub use decay::{DecayConfig, DecayFit, DecayParams, DecaySettings, TimeScale, fi
 pub use error::IdentifyError;
 pub use fit::{Estimate, FitSettings, LawFit, fit_law};
 pub use laws::{LawKind, LawSpec};
-pub use run::{IdentifyOptions, Outcome, identify, identify_arrays};
+pub use run::{IdentifyOptions, Outcome, Progress, identify, identify_arrays};
 pub use scores::{Scores, Search};

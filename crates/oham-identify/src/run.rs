@@ -16,6 +16,8 @@ use crate::report::{
 };
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// `--emit-config`'s request.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,6 +43,48 @@ pub struct IdentifyOptions {
     pub emit: Option<EmitRequest>,
     /// Fit settings.
     pub settings: FitSettings,
+    /// Called after each (file, law) fit (`oham identify`'s progress bar).
+    pub progress: Progress,
+}
+
+/// A callback after each fit of a run with `(fits done, fits in all)`, called from the worker
+/// threads in the order the fits finish (the results do not depend on it; a decay config has
+/// one fit and no calls). The default calls nothing. Two are equal when they are the same
+/// callback.
+#[derive(Clone, Default)]
+pub struct Progress(Option<Arc<dyn Fn(usize, usize) + Send + Sync>>);
+
+impl Progress {
+    /// A progress callback.
+    pub fn new(f: impl Fn(usize, usize) + Send + Sync + 'static) -> Self {
+        Progress(Some(Arc::new(f)))
+    }
+
+    fn tick(&self, done: usize, total: usize) {
+        if let Some(f) = &self.0 {
+            f(done, total);
+        }
+    }
+}
+
+impl std::fmt::Debug for Progress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Progress(callback)"
+        } else {
+            "Progress(none)"
+        })
+    }
+}
+
+impl PartialEq for Progress {
+    fn eq(&self, o: &Self) -> bool {
+        match (&self.0, &o.0) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        }
+    }
 }
 
 /// Everything a run produced, for the caller to write.
@@ -163,9 +207,15 @@ pub fn identify_measurements(
     let pairs: Vec<(usize, usize)> = (0..measurements.len())
         .flat_map(|i| (0..laws.len()).map(move |j| (i, j)))
         .collect();
+    let finished = AtomicUsize::new(0);
     let mut done = pairs
         .par_iter()
-        .map(|&(i, j)| fit_law(&measurements[i], &laws[j], &opts.settings))
+        .map(|&(i, j)| {
+            let fit = fit_law(&measurements[i], &laws[j], &opts.settings);
+            let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
+            opts.progress.tick(k, pairs.len());
+            fit
+        })
         .collect::<Vec<_>>()
         .into_iter();
     let mut fits = Vec::new();

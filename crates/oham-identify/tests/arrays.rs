@@ -219,11 +219,19 @@ fn too_few_samples_per_parameter_names_the_record() {
 }
 
 /// The (file, law) fits run in parallel: the outcome is the same bit for bit on one thread and
-/// on four.
+/// on four, and the progress callback hears of every fit once, with the total.
 #[test]
 fn parallel_fits_are_the_sequential_ones() {
+    use std::sync::{Arc, Mutex};
     let rig = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/rig.toml");
-    let opts = IdentifyOptions::default();
+    let calls: Arc<Mutex<Vec<(usize, usize)>>> = Arc::default();
+    let log = Arc::clone(&calls);
+    let opts = IdentifyOptions {
+        progress: oham_identify::Progress::new(move |done, total| {
+            log.lock().unwrap().push((done, total));
+        }),
+        ..IdentifyOptions::default()
+    };
     let on = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -233,6 +241,11 @@ fn parallel_fits_are_the_sequential_ones() {
             .expect("the example rig identifies")
     };
     let (one, four) = (on(1), on(4));
+    // Six files, six laws, twice.
+    let mut heard = calls.lock().unwrap().clone();
+    heard.sort_unstable();
+    let want: Vec<(usize, usize)> = (1..=36).flat_map(|k| [(k, 36), (k, 36)]).collect();
+    assert_eq!(heard, want);
     assert_eq!(one.report, four.report);
     assert_eq!(one.fits, four.fits);
     assert_eq!(one.markdown, four.markdown);
