@@ -388,19 +388,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let from: f64 = from.parse().map_err(|_| bad())?;
             let to: f64 = to.parse().map_err(|_| bad())?;
             let n: usize = n.parse().map_err(|_| bad())?;
-            let bar = if !quiet && std::io::stderr().is_terminal() {
-                let bar = indicatif::ProgressBar::new(1);
-                bar.set_style(
-                    indicatif::ProgressStyle::with_template(
-                        "response [{bar:40}] {pos} points ({elapsed})",
-                    )
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                    .progress_chars("=> "),
-                );
-                bar
-            } else {
-                indicatif::ProgressBar::hidden()
-            };
+            let bar = progress_bar(quiet, 1, "response [{bar:40}] {pos} points ({elapsed})");
             let rep = oham::response::response(&cfg, from, to, n, oham, &mut |done, max| {
                 bar.set_length(max as u64);
                 bar.set_position(done as u64);
@@ -483,17 +471,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         } => {
             let cfg = Config::load(&config)?;
             // A progress bar over [0, t_end] on a terminal; nothing otherwise or with --quiet.
-            let bar = if !quiet && std::io::stderr().is_terminal() {
-                let bar = indicatif::ProgressBar::new(1000);
-                bar.set_style(
-                    indicatif::ProgressStyle::with_template("fit [{bar:40}] {msg} ({elapsed})")
-                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                        .progress_chars("=> "),
-                );
-                bar
-            } else {
-                indicatif::ProgressBar::hidden()
-            };
+            let bar = progress_bar(quiet, 1000, "fit [{bar:40}] {msg} ({elapsed})");
             let mut progress = |p: &oham::optim::RefineProgress| {
                 let frac = ((p.t - p.t0) / (p.t1 - p.t0)).clamp(0.0, 1.0);
                 bar.set_position((1000.0 * frac) as u64);
@@ -590,6 +568,21 @@ struct IdentifyArgs {
     quiet: bool,
 }
 
+/// A progress bar of `len` steps drawn with `template` on standard error when it is a
+/// terminal and not `quiet`; a hidden one otherwise.
+fn progress_bar(quiet: bool, len: u64, template: &str) -> indicatif::ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar
+}
+
 fn identify(a: IdentifyArgs) -> ExitCode {
     use oham::identify::{IdentifyError, emit::EmitOptions, run};
     let go = || -> Result<(), IdentifyError> {
@@ -607,19 +600,11 @@ fn identify(a: IdentifyArgs) -> ExitCode {
         });
         // A progress bar over the (file, law) fits on a terminal; nothing otherwise or with
         // --quiet.
-        let bar = if !a.quiet && std::io::stderr().is_terminal() {
-            let bar = indicatif::ProgressBar::new(0);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "identify [{bar:40}] {pos}/{len} fits ({elapsed})",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                .progress_chars("=> "),
-            );
-            bar
-        } else {
-            indicatif::ProgressBar::hidden()
-        };
+        let bar = progress_bar(
+            a.quiet,
+            0,
+            "identify [{bar:40}] {pos}/{len} fits ({elapsed})",
+        );
         let ticker = bar.clone();
         let opts = run::IdentifyOptions {
             laws: a
