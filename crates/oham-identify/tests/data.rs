@@ -308,6 +308,29 @@ fn the_states_path_is_smoothed_where_x_is_noisy() {
     assert!(err(&m.state_path()) < 0.5 * err(&m.x));
     assert_eq!(read(&noisy, &off).unwrap().state_smoothing, None);
     assert_eq!(read(&clean, &on).unwrap().state_smoothing, None);
+    // A sinusoid loses only noise to the smoothing; a triangle wave loses its corners too,
+    // and the notes say so.
+    let excess = |m: &oham_identify::data::Measurement| {
+        m.notes
+            .iter()
+            .any(|n| n.starts_with("the smoothing took out more than x's noise"))
+    };
+    assert!(!excess(&m));
+    let triangle: String = noisy
+        .lines()
+        .map(|l| {
+            let mut f: Vec<f64> = l.split(' ').map(|v| v.parse().unwrap()).collect();
+            let w = 2.0 * std::f64::consts::PI;
+            f[1] += (w * f[0]).sin().asin() * 2.0 / std::f64::consts::PI - (w * f[0]).sin();
+            format!("{} {} {} {}\n", f[0], f[1], f[2], f[3])
+        })
+        .collect();
+    let tri = read(&triangle, &on).unwrap();
+    assert!(
+        tri.state_smoothing.is_some() && excess(&tri),
+        "{:?}",
+        tri.notes
+    );
 }
 
 /// A law is named in the config as the reports label it (`bingham+memory`, `paper-memory`)

@@ -62,6 +62,52 @@ pub(crate) fn state_smoothing_rule(x: &[f64], theta: f64, h: usize) -> Option<f6
     super::noise_level(x, theta)
 }
 
+/// What the state path's smoothing ([`drive_preserving_values`] over half-width `h`) took
+/// out of `x` beyond its noise: the RMS of `x − x̃` where it exceeds both twice the noise
+/// alone's `σ_x √(1 − w₀)` (`w₀` the window's central weight: for a least-squares projection
+/// the removed part of white noise has variance `σ²(1 − w₀)`) and `10⁻⁴` of the stroke (half
+/// the range of `x`; a rig's displacement transducer is good to about `10⁻³` of its range),
+/// else `None`. A drive with corners (a triangle wave) or harmonics above the window's reach
+/// loses signal there ([`super::prepare`]'s note).
+pub(crate) fn smoothing_excess(
+    t: &[f64],
+    x: &[f64],
+    frequency: f64,
+    h: usize,
+    sigma: f64,
+) -> Option<f64> {
+    let n = t.len();
+    if n == 0 || h == 0 {
+        return None;
+    }
+    let smooth = drive_preserving_values(t, x, frequency, h);
+    let removed = (x
+        .iter()
+        .zip(&smooth)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt();
+    let noise_only = sigma * (1.0 - central_weight(h)).max(0.0).sqrt();
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    (removed > 2.0 * noise_only && removed > 1e-4 * 0.5 * (hi - lo)).then_some(removed)
+}
+
+/// The central weight `w₀ = 3(3h² + 3h − 1)/((2h − 1)(2h + 1)(2h + 3))` of the symmetric
+/// local-quadratic smoothing over `2h + 1` samples (1 for `h = 0`).
+pub(crate) fn central_weight(h: usize) -> f64 {
+    if h == 0 {
+        return 1.0;
+    }
+    let hf = h as f64;
+    3.0 * (3.0 * hf * hf + 3.0 * hf - 1.0)
+        / ((2.0 * hf - 1.0) * (2.0 * hf + 1.0) * (2.0 * hf + 3.0))
+}
+
 /// `[y, y', y'']` of the local quadratic fit at each sample ([`local_derivatives`]).
 fn local_fit(t: &[f64], y: &[f64], h: usize) -> [Vec<f64>; 3] {
     let n = t.len();

@@ -621,6 +621,12 @@ pub(crate) fn prepare(
                 2 * h + 1,
                 sg_value_gain(theta, h)
             ));
+            if let Some(rms) = derivative::smoothing_excess(&t, &x, frequency, h, sx) {
+                notes.push(format!(
+                    "the smoothing took out more than x's noise: {rms:.3e} m RMS against {:.3e} m for the noise alone — the drive has corners or harmonics the window rounds (a triangle wave?), which biases the internal states too: compare with [data] smooth_x = false, or set a smaller derivative.half_width",
+                    sx * (1.0 - derivative::central_weight(h)).sqrt()
+                ));
+            }
             h
         })
     } else {
