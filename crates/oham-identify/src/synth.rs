@@ -90,7 +90,7 @@ pub fn record(
 /// `F`, `x`, `v` of every sample (drawn in that order per sample from one seeded stream); the
 /// velocity's noise is then known ([`Measurement::velocity_noise`] = `sv` where `sv > 0`), and
 /// with `sx > 0` the internal states' path is smoothed as a read record's would be where the
-/// noise is resolved ([`Measurement::state_smoothing`], the default half-width).
+/// noise is resolved ([`Measurement::state_x`], the default half-width).
 pub fn add_noise(m: &mut Measurement, seed: u64, sf: f64, sx: f64, sv: f64) {
     let mut g = Gaussian::new(seed);
     for i in 0..m.t.len() {
@@ -104,12 +104,9 @@ pub fn add_noise(m: &mut Measurement, seed: u64, sf: f64, sx: f64, sv: f64) {
     }
     // As a read record: the internal states' path smoothed where x's noise is resolved.
     if sx > 0.0 {
-        let n = m.t.len();
-        let span = m.t[n - 1] - m.t[0];
-        let per_cycle = (n - 1) as f64 / (span * m.frequency);
-        let h = crate::data::half_width_rule(None, per_cycle);
-        let theta = 2.0 * std::f64::consts::PI * m.frequency * span / (n - 1) as f64;
-        m.state_smoothing = crate::data::state_smoothing_rule(&m.x, theta, h).map(|_| h);
+        let s = crate::data::Sampling::of(&m.t, m.frequency);
+        let h = crate::data::half_width_rule(None, s.per_cycle);
+        m.state_x = crate::data::state_path_of(&m.t, &m.x, s.theta, h).map(|(path, _)| path);
     }
 }
 

@@ -292,7 +292,7 @@ fn the_states_path_is_smoothed_where_x_is_noisy() {
         ..on.clone()
     };
     let m = read(&noisy, &on).unwrap();
-    assert!(m.state_smoothing.is_some());
+    assert!(m.state_x.is_some());
     assert!(
         m.notes
             .iter()
@@ -305,9 +305,9 @@ fn the_states_path_is_smoothed_where_x_is_noisy() {
             .map(|(x, t)| (x - (2.0 * std::f64::consts::PI * t).sin()).powi(2))
             .sum::<f64>()
     };
-    assert!(err(&m.state_path()) < 0.5 * err(&m.x));
-    assert_eq!(read(&noisy, &off).unwrap().state_smoothing, None);
-    assert_eq!(read(&clean, &on).unwrap().state_smoothing, None);
+    assert!(err(m.state_path()) < 0.5 * err(&m.x));
+    assert_eq!(read(&noisy, &off).unwrap().state_x, None);
+    assert_eq!(read(&clean, &on).unwrap().state_x, None);
     // A sinusoid loses only noise to the smoothing; a triangle wave loses its corners too,
     // and the notes say so.
     let excess = |m: &oham_identify::data::Measurement| {
@@ -326,11 +326,7 @@ fn the_states_path_is_smoothed_where_x_is_noisy() {
         })
         .collect();
     let tri = read(&triangle, &on).unwrap();
-    assert!(
-        tri.state_smoothing.is_some() && excess(&tri),
-        "{:?}",
-        tri.notes
-    );
+    assert!(tri.state_x.is_some() && excess(&tri), "{:?}", tri.notes);
 }
 
 /// A law is named in the config as the reports label it (`bingham+memory`, `paper-memory`)

@@ -576,7 +576,7 @@ fn states_along_the_smoothed_path_are_not_biased_by_noise_on_x() {
     .unwrap();
     let mut m = m0.clone();
     oham_identify::synth::add_noise(&mut m, 11, 3.0, 5e-6, 1e-3);
-    assert!(m.state_smoothing.is_some(), "the noise on x is resolved");
+    assert!(m.state_x.is_some(), "the noise on x is resolved");
     let truth: Vec<f64> = theta.iter().chain(&lin).copied().collect();
     let smoothed = fit(&m, &spec);
     for (e, t) in smoothed.estimates.iter().zip(&truth) {
@@ -588,13 +588,7 @@ fn states_along_the_smoothed_path_are_not_biased_by_noise_on_x() {
             e.value
         );
     }
-    let raw = fit(
-        &Measurement {
-            state_smoothing: None,
-            ..m
-        },
-        &spec,
-    );
+    let raw = fit(&Measurement { state_x: None, ..m }, &spec);
     let n = &raw.estimates[2];
     assert_eq!(n.name, "n");
     assert!(

@@ -23,88 +23,74 @@ pub fn local_values(t: &[f64], y: &[f64], h: usize) -> Vec<f64> {
     d0
 }
 
-/// [`local_values`] over half-width `h` with the deviation from the mean divided by the
-/// smoothing's gain at the drive's frequency `frequency` (Hz; [`sg_value_gain`] at the mean
-/// sample spacing; uncorrected where that gain is not above ½), so that the drive's
-/// fundamental keeps its amplitude ([`super::Measurement::state_path`]).
-pub(crate) fn drive_preserving_values(t: &[f64], y: &[f64], frequency: f64, h: usize) -> Vec<f64> {
-    let n = t.len();
-    let theta = if n > 1 {
-        2.0 * std::f64::consts::PI * frequency * (t[n - 1] - t[0]) / (n - 1) as f64
-    } else {
-        0.0
-    };
-    let gain = sg_value_gain(theta, h);
-    let gain = if gain.is_finite() && gain > 0.5 {
-        gain
-    } else {
-        1.0
-    };
-    let s = local_values(t, y, h);
-    let mean = s.iter().sum::<f64>() / n.max(1) as f64;
-    s.iter().map(|&v| mean + (v - mean) / gain).collect()
-}
-
 /// The differentiator's (and the state path's smoothing's) half-width: the one given, else
 /// `max(2, ⌊samples per cycle / 40⌋)`.
 pub(crate) fn half_width_rule(given: Option<usize>, per_cycle: f64) -> usize {
     given.unwrap_or_else(|| ((per_cycle / 40.0).floor() as usize).max(2))
 }
 
-/// `σ_x` where the internal states' path is to be smoothed over half-width `h`
-/// ([`super::Measurement::state_path`]): where `x`'s noise is resolved ([`super::noise_level`] at the drive's
-/// phase per sample `theta`; a clean record keeps its `x`) and the window holds more than one
-/// sample each side.
-pub(crate) fn state_smoothing_rule(x: &[f64], theta: f64, h: usize) -> Option<f64> {
-    if h < 1 {
-        return None;
-    }
-    super::noise_level(x, theta)
+/// The internal states' path of a record ([`super::Measurement::state_path`]) and `x`'s noise
+/// `σ_x`, where that noise is resolved ([`super::noise_level`] at the drive's phase per sample
+/// `theta`); `None` for a clean record, which keeps its `x`. The path is [`local_values`]
+/// over half-width `h` with the deviation from the mean divided by the smoothing's gain at the
+/// drive's frequency ([`sg_value_gain`] at `theta`; uncorrected where that gain is not above
+/// ½), so that the drive's fundamental keeps its amplitude.
+pub(crate) fn state_path_of(t: &[f64], x: &[f64], theta: f64, h: usize) -> Option<(Vec<f64>, f64)> {
+    let sigma = super::noise_level(x, theta)?;
+    let gain = sg_value_gain(theta, h);
+    let gain = if gain.is_finite() && gain > 0.5 {
+        gain
+    } else {
+        1.0
+    };
+    let s = local_values(t, x, h);
+    let mean = s.iter().sum::<f64>() / s.len().max(1) as f64;
+    Some((s.iter().map(|&v| mean + (v - mean) / gain).collect(), sigma))
 }
 
-/// What the state path's smoothing ([`drive_preserving_values`] over half-width `h`) took
-/// out of `x` beyond its noise: the RMS of `x − x̃` where it exceeds both twice the noise
-/// alone's `σ_x √(1 − w₀)` (`w₀` the window's central weight: for a least-squares projection
-/// the removed part of white noise has variance `σ²(1 − w₀)`) and `10⁻⁴` of the stroke (half
-/// the range of `x`; a rig's displacement transducer is good to about `10⁻³` of its range),
-/// else `None`. A drive with corners (a triangle wave) or harmonics above the window's reach
-/// loses signal there ([`super::prepare`]'s note).
-pub(crate) fn smoothing_excess(
-    t: &[f64],
-    x: &[f64],
-    frequency: f64,
-    h: usize,
-    sigma: f64,
-) -> Option<f64> {
-    let n = t.len();
-    if n == 0 || h == 0 {
+/// What the state path's smoothing (`smooth`, [`state_path_of`] over half-width `h`) took out
+/// of `x` beyond its noise `sigma`: the RMS of `x − x̃` where it exceeds both twice the noise
+/// alone's `σ_x √(1 − w₀)` ([`noise_removed_by_smoothing`]) and `10⁻⁴` of the stroke (half the
+/// range of `x`; a rig's displacement transducer is good to about `10⁻³` of its range), else
+/// `None`. A drive with corners (a triangle wave) or harmonics above the window's reach loses
+/// signal there ([`super::prepare`]'s note).
+pub(crate) fn smoothing_excess(x: &[f64], smooth: &[f64], h: usize, sigma: f64) -> Option<f64> {
+    if x.is_empty() {
         return None;
     }
-    let smooth = drive_preserving_values(t, x, frequency, h);
     let removed = (x
         .iter()
-        .zip(&smooth)
+        .zip(smooth)
         .map(|(a, b)| (a - b).powi(2))
         .sum::<f64>()
-        / n as f64)
+        / x.len() as f64)
         .sqrt();
-    let noise_only = sigma * (1.0 - central_weight(h)).max(0.0).sqrt();
     let (lo, hi) = x
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
             (a.min(v), b.max(v))
         });
-    (removed > 2.0 * noise_only && removed > 1e-4 * 0.5 * (hi - lo)).then_some(removed)
+    (removed > 2.0 * noise_removed_by_smoothing(sigma, h) && removed > 1e-4 * 0.5 * (hi - lo))
+        .then_some(removed)
 }
 
-/// The central weight `w₀ = 3(3h² + 3h − 1)/((2h − 1)(2h + 1)(2h + 3))` of the symmetric
-/// local-quadratic smoothing over `2h + 1` samples (1 for `h = 0`).
-pub(crate) fn central_weight(h: usize) -> f64 {
+/// The RMS that the symmetric local-quadratic smoothing over `2h + 1` samples takes out of
+/// white noise of standard deviation `sigma`: `σ √(1 − w₀)` (for a least-squares projection
+/// the removed part has variance `σ²(1 − w₀)`, `w₀` the central weight of
+/// [`sg_value_weight`]).
+pub(crate) fn noise_removed_by_smoothing(sigma: f64, h: usize) -> f64 {
+    sigma * (1.0 - sg_value_weight(h, 0)).max(0.0).sqrt()
+}
+
+/// The Savitzky–Golay weight `w_j = (3(3h² + 3h − 1) − 15j²) / ((2h − 1)(2h + 1)(2h + 3))` of
+/// sample `j` (of `−h..h`) in the symmetric local-quadratic smoothing over `2h + 1` samples
+/// (for `h = 0` the identity: `w_0 = 1`).
+fn sg_value_weight(h: usize, j: usize) -> f64 {
     if h == 0 {
-        return 1.0;
+        return if j == 0 { 1.0 } else { 0.0 };
     }
-    let hf = h as f64;
-    3.0 * (3.0 * hf * hf + 3.0 * hf - 1.0)
+    let (hf, jf) = (h as f64, j as f64);
+    (3.0 * (3.0 * hf * hf + 3.0 * hf - 1.0) - 15.0 * jf * jf)
         / ((2.0 * hf - 1.0) * (2.0 * hf + 1.0) * (2.0 * hf + 3.0))
 }
 
@@ -205,16 +191,9 @@ pub fn sg_noise_gain(h: usize) -> f64 {
 /// `w_j = (3(3h² + 3h − 1) − 15j²) / ((2h − 1)(2h + 1)(2h + 3))` (1 for `θ → 0`; for `h = 0`
 /// the identity).
 pub fn sg_value_gain(theta: f64, h: usize) -> f64 {
-    if h == 0 {
-        return 1.0;
-    }
-    let hf = h as f64;
-    let den = (2.0 * hf - 1.0) * (2.0 * hf + 1.0) * (2.0 * hf + 3.0);
-    let w = |j: f64| (3.0 * (3.0 * hf * hf + 3.0 * hf - 1.0) - 15.0 * j * j) / den;
-    let mut g = w(0.0);
+    let mut g = sg_value_weight(h, 0);
     for j in 1..=h {
-        let j = j as f64;
-        g += 2.0 * w(j) * (j * theta).cos();
+        g += 2.0 * sg_value_weight(h, j) * (j as f64 * theta).cos();
     }
     g
 }

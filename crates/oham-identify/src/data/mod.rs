@@ -15,14 +15,13 @@
 use crate::error::IdentifyError;
 use oham_model::sgn;
 use regex::Regex;
-use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 mod derivative;
 mod glob;
 mod sign;
-pub(crate) use derivative::{half_width_rule, state_smoothing_rule};
+pub(crate) use derivative::{half_width_rule, state_path_of};
 pub use derivative::{local_derivatives, local_values, sg_gain, sg_noise_gain, sg_value_gain};
 pub use glob::expand_glob;
 pub use sign::{SignRule, expected_sign, expected_sign_errors, noise_level};
@@ -235,9 +234,9 @@ pub struct Measurement {
     pub velocity_noise: Option<f64>,
     /// The first scored sample.
     pub scored_from: usize,
-    /// The half-width `h` of the smoothing of `x` along which the path-dependent internal
-    /// states are integrated ([`Measurement::state_path`]); `None`: along `x` as it stands.
-    pub state_smoothing: Option<usize>,
+    /// `x` smoothed for the path-dependent internal states ([`Measurement::state_path`]),
+    /// formed once where the record is prepared; `None`: they follow `x` as it stands.
+    pub state_x: Option<Vec<f64>>,
     /// The excitation frequency (Hz) used for cycles and starts.
     pub frequency: f64,
     /// Conditions (`current`, `field`, `amplitude`, `frequency`, …) as given.
@@ -271,7 +270,7 @@ impl Measurement {
             f,
             velocity_noise: None,
             scored_from,
-            state_smoothing: None,
+            state_x: None,
             frequency,
             conditions: BTreeMap::new(),
             notes: Vec::new(),
@@ -293,24 +292,16 @@ impl Measurement {
     }
 
     /// The displacement along which the path-dependent internal states — the Bingham body's,
-    /// Gamota–Filisko's, Bouc–Wen's — are integrated: `x` itself, or with
-    /// [`Measurement::state_smoothing`] `= Some(h)` its local quadratic least-squares smoothing
-    /// over `2h + 1` samples ([`local_values`]), the deviation from the mean divided by the
-    /// smoothing's gain at the excitation frequency ([`sg_value_gain`]) so that the drive's
-    /// fundamental keeps its amplitude. Those states follow every back-and-forth of their
-    /// path: noise on `x` near a reversal, where the true steps are smaller than the noise,
-    /// gives them spurious reversals, a hysteresis of the noise (docs/identify.md, errors in
-    /// variables).
-    pub fn state_path(&self) -> Cow<'_, [f64]> {
-        match self.state_smoothing {
-            Some(h) => Cow::Owned(derivative::drive_preserving_values(
-                &self.t,
-                &self.x,
-                self.frequency,
-                h,
-            )),
-            None => Cow::Borrowed(&self.x),
-        }
+    /// Gamota–Filisko's, Bouc–Wen's — are integrated: [`Measurement::state_x`] where the
+    /// record has it — `x` smoothed by the local quadratic least-squares fit over the
+    /// derivative's `2h + 1` samples ([`local_values`]), the deviation from the mean divided by
+    /// the smoothing's gain at the excitation frequency ([`sg_value_gain`]) so that the drive's
+    /// fundamental keeps its amplitude —, else `x` itself. Those states follow every
+    /// back-and-forth of their path: noise on `x` near a reversal, where the true steps are
+    /// smaller than the noise, gives them spurious reversals, a hysteresis of the noise
+    /// (docs/identify.md, errors in variables).
+    pub fn state_path(&self) -> &[f64] {
+        self.state_x.as_deref().unwrap_or(&self.x)
     }
 
     /// Samples in the scored window.
@@ -520,6 +511,36 @@ pub(crate) struct Reading<'a> {
     pub(crate) smooth_x: bool,
 }
 
+/// A record's sampling against its drive at `frequency` (Hz): samples per cycle, the mean
+/// spacing `dt` (s) and the drive's phase per sample `θ = ω dt` — the derivative's gain, the
+/// noise estimate's bound and the state path's gain are taken at it (zeros for fewer than two
+/// samples).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Sampling {
+    pub(crate) per_cycle: f64,
+    pub(crate) dt_mean: f64,
+    pub(crate) theta: f64,
+}
+
+impl Sampling {
+    pub(crate) fn of(t: &[f64], frequency: f64) -> Self {
+        let n = t.len();
+        if n < 2 {
+            return Sampling {
+                per_cycle: 0.0,
+                dt_mean: 0.0,
+                theta: 0.0,
+            };
+        }
+        let dt_mean = (t[n - 1] - t[0]) / (n - 1) as f64;
+        Sampling {
+            per_cycle: (n - 1) as f64 / ((t[n - 1] - t[0]) * frequency),
+            dt_mean,
+            theta: 2.0 * std::f64::consts::PI * frequency * dt_mean,
+        }
+    }
+}
+
 /// The steps every record takes once its samples are checked, whether read from a file or
 /// given as arrays (one home): the excitation frequency (given as a condition, else
 /// [`estimate_frequency`]), the velocity derived where not measured and the acceleration
@@ -548,23 +569,16 @@ pub(crate) fn prepare(
     };
     notes.push(format!("excitation frequency {frequency:.6} Hz ({how})"));
     let n = t.len();
-    let per_cycle = if n > 1 {
-        (n - 1) as f64 / ((t[n - 1] - t[0]) * frequency)
-    } else {
-        0.0
-    };
+    let Sampling {
+        per_cycle,
+        dt_mean,
+        theta,
+    } = Sampling::of(&t, frequency);
     let h = half_width_rule(reading.differentiator.half_width, per_cycle);
     // The derivative of A sin ωt comes out as Aω cos ωt · gain(ω dt, h) (`sg_gain`): divided by
     // that gain at the excitation frequency, the drive's fundamental is differentiated without
     // bias (about −0.25 % at the default window, more than a quiet record's standard errors).
     // A window so wide that the gain falls below ½ is left uncorrected (and says so).
-    let dt_mean = if n > 1 {
-        (t[n - 1] - t[0]) / (n - 1) as f64
-    } else {
-        0.0
-    };
-    // The drive's phase per sample, ω dt: the derivative's gain and the noise estimate's bound.
-    let theta = 2.0 * std::f64::consts::PI * frequency * dt_mean;
     let gain = sg_gain(theta, h);
     let (scale, gain_note) = if gain.is_finite() && gain > 0.5 && gain <= 1.0 {
         (
@@ -614,20 +628,20 @@ pub(crate) fn prepare(
     } else {
         Vec::new()
     };
-    let state_smoothing = if reading.smooth_x {
-        state_smoothing_rule(&x, theta, h).map(|sx| {
+    let state_x = if reading.smooth_x {
+        state_path_of(&t, &x, theta, h).map(|(path, sx)| {
             notes.push(format!(
                 "x smoothed for the internal states (Bingham body, Gamota–Filisko, Bouc–Wen): local quadratic least squares over {} samples, divided by its gain {:.6} at the excitation frequency; x's noise σ_x = {sx:.3e} m (from its fourth differences) would give their path spurious reversals ([data] smooth_x = false for x as measured; docs/identify.md, errors in variables)",
                 2 * h + 1,
                 sg_value_gain(theta, h)
             ));
-            if let Some(rms) = derivative::smoothing_excess(&t, &x, frequency, h, sx) {
+            if let Some(rms) = derivative::smoothing_excess(&x, &path, h, sx) {
                 notes.push(format!(
                     "the smoothing took out more than x's noise: {rms:.3e} m RMS against {:.3e} m for the noise alone — the drive has corners or harmonics the window rounds (a triangle wave?), which biases the internal states too: compare with [data] smooth_x = false, or set a smaller derivative.half_width",
-                    sx * (1.0 - derivative::central_weight(h)).sqrt()
+                    derivative::noise_removed_by_smoothing(sx, h)
                 ));
             }
-            h
+            path
         })
     } else {
         None
@@ -683,7 +697,7 @@ pub(crate) fn prepare(
         f,
         velocity_noise: sigma_v.filter(|_| reading.sign == SignRule::Expected),
         scored_from,
-        state_smoothing,
+        state_x,
         frequency,
         conditions,
         notes,

@@ -358,17 +358,23 @@ impl LawSpec {
                 vec![data(&pre.sg), Col::Param(hb), data(&pre.one)]
             }
             LawKind::BinghamBody => {
-                fixed = bingham_body_force(&m.t, &pre.x, theta[0], theta[1], theta[2]);
+                fixed = bingham_body_force(&m.t, m.state_path(), theta[0], theta[1], theta[2]);
                 vec![data(&pre.one)]
             }
             LawKind::GamotaFilisko => {
                 fixed = gamota_filisko_force(
-                    &m.t, &pre.x, theta[0], theta[1], theta[2], theta[3], theta[4],
+                    &m.t,
+                    m.state_path(),
+                    theta[0],
+                    theta[1],
+                    theta[2],
+                    theta[3],
+                    theta[4],
                 );
                 vec![data(&pre.one)]
             }
             LawKind::BoucWen => {
-                let z = bouc_wen_state(&pre.x, theta[0], theta[1], theta[2]);
+                let z = bouc_wen_state(m.state_path(), theta[0], theta[1], theta[2]);
                 vec![data(&m.v), data(&m.x), Col::Param(z), data(&pre.one)]
             }
         };
@@ -558,9 +564,6 @@ pub(crate) struct Pre {
     pub(crate) one: Vec<f64>,
     pub(crate) lnv: Vec<f64>,
     pub(crate) a: Vec<f64>,
-    /// The path of the internal states ([`Measurement::state_path`]; empty for the laws
-    /// without one).
-    pub(crate) x: Vec<f64>,
 }
 
 impl Pre {
@@ -584,12 +587,6 @@ impl Pre {
                 m.a.clone()
             } else {
                 vec![0.0; n]
-            },
-            x: match spec.kind {
-                LawKind::BinghamBody | LawKind::GamotaFilisko | LawKind::BoucWen => {
-                    m.state_path().into_owned()
-                }
-                _ => Vec::new(),
             },
         }
     }

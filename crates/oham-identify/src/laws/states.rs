@@ -352,16 +352,16 @@ pub fn bouc_wen_state<T: Real>(x: &[f64], gamma: T, beta: T, n: T) -> Vec<T> {
         } else {
             BOUC_WEN_RTOL * dx.abs()
         };
-        let k1 = match last {
-            Some((ls, k)) if ls == s => k,
-            _ => f(z),
-        };
         if left == 0 {
             for o in &mut out[i..] {
                 *o = T::cst(f64::NAN);
             }
             break;
         }
+        let k1 = match last {
+            Some((ls, k)) if ls == s => k,
+            _ => f(z),
+        };
         let mut budget = BOUC_WEN_MAX_STEPS.min(u32::try_from(left).unwrap_or(u32::MAX));
         let start = budget;
         let (zn, kn) = controlled_step(z, k1, dx, tol, &f, &mut budget, 0);
