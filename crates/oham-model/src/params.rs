@@ -119,7 +119,8 @@ impl Params {
     }
     /// Whether this is the paper's law (29): no viscous term, Coulomb friction, unit mass.
     pub fn is_paper_law(&self) -> bool {
-        self.c0 == 0.0 && self.consistency == 0.0 && self.mass() == 1.0
+        // (`&`, not `&&`: three compares and no branches, on every right-hand side.)
+        (self.c0 == 0.0) & (self.consistency == 0.0) & (self.mass() == 1.0)
     }
     /// The law's name: `"paper"`, `"bingham"` (with a viscous term) or `"herschel-bulkley"`
     /// (each possibly with an added mass).
@@ -559,6 +560,8 @@ impl DamperLaw for Params {
             general::variation_acceleration(self, r, x_slope, v_slope, d)
         }
     }
+    // (`#[inline]`: the integrators' stages call it across the crate boundary.)
+    #[inline]
     fn acceleration(&self, x: f64, v: f64, y: f64, s: f64) -> f64 {
         if self.is_paper_law() {
             -self.holding_force(x, y) - self.beta * s

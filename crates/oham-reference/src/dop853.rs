@@ -230,6 +230,12 @@ fn stage_arg<const N: usize, const K: usize, const S: usize>(
     let mut acc = [0.0; N];
     for j in 0..S {
         let a = A[S][j];
+        // (A constant: the test folds away with the zero terms. Skipping `0 · k` changes no
+        // bit of a finite sum — `acc` starts at +0 and never becomes −0 — and a non-finite
+        // `k` makes the step's error non-finite either way.)
+        if a == 0.0 {
+            continue;
+        }
         for i in 0..N {
             acc[i] += a * k[j][i];
         }
@@ -264,7 +270,9 @@ pub(crate) fn dop853_dense<const N: usize>(
         for r in 0..4 {
             let mut acc = 0.0;
             for (j, kj) in k.iter().enumerate() {
-                acc += D[r][j] * kj[i];
+                if D[r][j] != 0.0 {
+                    acc += D[r][j] * kj[i];
+                }
             }
             fo[3 + r][i] = h * acc;
         }
@@ -283,11 +291,18 @@ pub(crate) fn dop853_error<const N: usize>(
 ) -> f64 {
     // The sums component-wise in the order of j (the loops over the components inside).
     let (mut err5, mut err3) = ([0.0; N], [0.0; N]);
+    // (Zero weights skipped, as in `stage_arg`.)
     for (j, kj) in k.iter().enumerate() {
         let (a, b) = (E5[j], A[12][j]);
-        for i in 0..N {
-            err5[i] += a * kj[i];
-            err3[i] += b * kj[i];
+        if a != 0.0 {
+            for i in 0..N {
+                err5[i] += a * kj[i];
+            }
+        }
+        if b != 0.0 {
+            for i in 0..N {
+                err3[i] += b * kj[i];
+            }
         }
     }
     for &(j, bhh) in &BHH {
