@@ -494,8 +494,15 @@ fn run(cli: Cli) -> Result<(), Failure> {
                             p.period, p.source
                         )
                     });
+                    let pruned: usize = rep.segments.iter().filter_map(|s| s.pruned).sum();
+                    let screened = rep.settings.screen.map_or(String::new(), |s| {
+                        format!(
+                            ", {pruned} starts pruned (below the {} best after {} steps)",
+                            s.keep, s.iterations
+                        )
+                    });
                     println!(
-                        "fit: {} pieces{periodic} on [0, {}], max |x - x_ref| = {:.3e} (estimated without the reference: {:.3e}), {} fits; wrote {}",
+                        "fit: {} pieces{periodic} on [0, {}], max |x - x_ref| = {:.3e} (estimated without the reference: {:.3e}), {} fits{screened}; wrote {}",
                         rep.segments.len(),
                         rep.t_reached,
                         rep.max_abs_error,

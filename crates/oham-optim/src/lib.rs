@@ -111,7 +111,9 @@ pub use local::{
     LocalProblem, LocalSettings, LocalState, Method, Termination, TrustRegionLm, fit_local,
     least_squares,
 };
-pub use multistart::{MultiFit, Multistart, SplitMix64, multistart, multistart_lazy};
+pub use multistart::{
+    MultiFit, Multistart, Screen, SplitMix64, multistart, multistart_lazy, multistart_screened,
+};
 pub use piecewise::{
     FitSettings, FittedSegment, MAX_PERIODS, PERIOD_REL_ERROR, Piece, PiecewiseSolution,
     REST_EXTRAPOLATION, RefineOutcome, RefineProgress, RefineSettings, SNAP_EXTRAPOLATION,

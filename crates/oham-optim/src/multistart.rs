@@ -172,6 +172,51 @@ pub(crate) fn label_square(t: crate::Termination, solved: bool) -> crate::Termin
     }
 }
 
+/// Screening for a multistart (off unless set): every start first runs `iterations` trial
+/// steps; a start that has not stopped by then goes on only if its criterion cost ranks among
+/// the `keep` lowest of all the starts' costs at that point (ties to the lower index), and is
+/// otherwise ended as [`Termination::Pruned`](crate::Termination::Pruned). A start that goes
+/// on is fitted again from where it got to, with the iteration budget that is left and the
+/// solver's state (damping, trust radius) set afresh — so its result is not bit for bit that
+/// of an unscreened run, but the whole multistart is still deterministic and independent of
+/// the thread count (the ranking is a sequential scan of the costs in start order).
+///
+/// A rule, not a guarantee: a start whose cost is high after `iterations` steps and that would
+/// have won is lost. docs/performance/perf.md §1 measures, on the paper's step 1 (eq. (40) on
+/// `[0, 3.5]`, 64 starts, seven seeds), how highly the starts that reach the lowest `J` rank
+/// after 5 and 10 steps, and times `keep = 16` and `keep = 8` there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Screen {
+    /// Trial steps every start runs before the ranking (`≥ 1`).
+    pub iterations: u64,
+    /// Starts that go on after it (`≥ 1`).
+    pub keep: usize,
+}
+
+impl Screen {
+    /// Check the settings.
+    ///
+    /// # Errors
+    /// [`OptimError::InvalidSetting`] for `iterations = 0` or `keep = 0`.
+    pub fn validate(&self) -> Result<(), OptimError> {
+        if self.iterations == 0 {
+            return Err(OptimError::InvalidSetting {
+                field: "screen.iterations",
+                value: 0.0,
+                reason: "must be >= 1",
+            });
+        }
+        if self.keep == 0 {
+            return Err(OptimError::InvalidSetting {
+                field: "screen.keep",
+                value: 0.0,
+                reason: "must be >= 1",
+            });
+        }
+        Ok(())
+    }
+}
+
 /// The outcome of a multistart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MultiFit {
@@ -192,6 +237,8 @@ pub struct MultiFit {
     /// a root (see the module docs). An unsolved square system's best start is labelled
     /// [`crate::Termination::Unsolved`] if its solver reported convergence.
     pub solved: bool,
+    /// How many starts a [`Screen`] ended as [`crate::Termination::Pruned`] (0 without one).
+    pub pruned: usize,
 }
 
 /// Fit from every start in parallel and keep the best (see the module docs for the ranking). Starts the ansatz rejects are errors (named by index) before any fitting.
@@ -205,6 +252,25 @@ pub fn multistart<L: DamperLaw>(
     settings: &LocalSettings,
 ) -> Result<MultiFit, OptimError> {
     multistart_lazy(problem, starts, 0, None, settings)
+}
+
+/// As [`multistart_lazy`], each round screened by `screen` where one is given (see
+/// [`Screen`]); with `None` it is [`multistart_lazy`] bit for bit.
+///
+/// # Errors
+/// As [`multistart`]; [`OptimError::InvalidSetting`] for an invalid `screen`.
+pub fn multistart_screened<L: DamperLaw>(
+    problem: &SegmentProblem<'_, L>,
+    starts: &[Vec<f64>],
+    n_first: usize,
+    good_enough: Option<f64>,
+    screen: Option<&Screen>,
+    settings: &LocalSettings,
+) -> Result<MultiFit, OptimError> {
+    if let Some(sc) = screen {
+        sc.validate()?;
+    }
+    lazy_rounds(problem, starts, n_first, good_enough, screen, settings)
 }
 
 /// As [`multistart`], in two rounds: the first `n_first` starts (a caller's warm starts), and
@@ -223,6 +289,17 @@ pub fn multistart_lazy<L: DamperLaw>(
     good_enough: Option<f64>,
     settings: &LocalSettings,
 ) -> Result<MultiFit, OptimError> {
+    lazy_rounds(problem, starts, n_first, good_enough, None, settings)
+}
+
+fn lazy_rounds<L: DamperLaw>(
+    problem: &SegmentProblem<'_, L>,
+    starts: &[Vec<f64>],
+    n_first: usize,
+    good_enough: Option<f64>,
+    screen: Option<&Screen>,
+    settings: &LocalSettings,
+) -> Result<MultiFit, OptimError> {
     if starts.is_empty() {
         return Err(OptimError::ZeroCount { field: "starts" });
     }
@@ -235,9 +312,13 @@ pub fn multistart_lazy<L: DamperLaw>(
         crate::local::check_bounds(problem, s, i)?;
     }
     let run = |s: &[Vec<f64>]| -> Vec<Result<LocalFit, OptimError>> {
-        s.par_iter()
-            .map(|s| fit_local(problem, s, settings))
-            .collect()
+        match screen {
+            None => s
+                .par_iter()
+                .map(|s| fit_local(problem, s, settings))
+                .collect(),
+            Some(sc) => screened(problem, s, sc, settings),
+        }
     };
     let split = n_first.min(starts.len());
     let mut fits = Vec::with_capacity(starts.len());
@@ -251,6 +332,74 @@ pub fn multistart_lazy<L: DamperLaw>(
     let done = fits.len();
     fits.extend(run(&starts[done..]));
     select(problem, &fits)
+}
+
+/// One round of starts under `screen` (see [`Screen`]).
+fn screened<L: DamperLaw>(
+    problem: &SegmentProblem<'_, L>,
+    starts: &[Vec<f64>],
+    screen: &Screen,
+    settings: &LocalSettings,
+) -> Vec<Result<LocalFit, OptimError>> {
+    let first = LocalSettings {
+        max_iters: screen.iterations.min(settings.max_iters),
+        ..*settings
+    };
+    let mut fits: Vec<Result<LocalFit, OptimError>> = starts
+        .par_iter()
+        .map(|s| fit_local(problem, s, &first))
+        .collect();
+    if first.max_iters >= settings.max_iters {
+        return fits;
+    }
+    // The `keep` lowest costs (non-finite last, ties to the lower index: a stable sort).
+    let cost = |f: &Result<LocalFit, OptimError>| match f {
+        Ok(f) if f.criterion_cost.is_finite() => f.criterion_cost,
+        _ => f64::INFINITY,
+    };
+    let mut order: Vec<usize> = (0..fits.len()).collect();
+    order.sort_by(|&a, &b| cost(&fits[a]).total_cmp(&cost(&fits[b])));
+    let mut kept = vec![false; fits.len()];
+    for &i in order.iter().take(screen.keep) {
+        kept[i] = true;
+    }
+    let rest = LocalSettings {
+        max_iters: settings.max_iters - first.max_iters,
+        ..*settings
+    };
+    let go_on: Vec<usize> = (0..fits.len())
+        .filter(
+            |&i| matches!(&fits[i], Ok(f) if f.termination == crate::Termination::MaxIterations),
+        )
+        .collect();
+    let resumed: Vec<(usize, Result<LocalFit, OptimError>)> = go_on
+        .par_iter()
+        .filter(|&&i| kept[i])
+        .map(|&i| {
+            let from = fits[i].as_ref().map(|f| f.params.clone());
+            (
+                i,
+                from.map_err(Clone::clone)
+                    .and_then(|p| crate::local::resume_local(problem, &p, &rest)),
+            )
+        })
+        .collect();
+    for &i in &go_on {
+        if let Ok(f) = &mut fits[i] {
+            f.termination = crate::Termination::Pruned;
+        }
+    }
+    for (i, r) in resumed {
+        let before = fits[i].as_ref().ok().map(|f| (f.stats, f.start_cost));
+        fits[i] = r.map(|mut f| {
+            if let Some((stats, start_cost)) = before {
+                f.stats += stats;
+                f.start_cost = start_cost;
+            }
+            f
+        });
+    }
+    fits
 }
 
 /// The winner among independent local fits, in start order (module docs, "Selection").
@@ -309,6 +458,10 @@ fn select<L: DamperLaw>(
     if square {
         best.termination = label_square(best.termination, solved);
     }
+    let pruned = done
+        .iter()
+        .filter(|f| f.termination == crate::Termination::Pruned)
+        .count();
     Ok(MultiFit {
         best,
         best_index,
@@ -316,5 +469,6 @@ fn select<L: DamperLaw>(
         ls_costs,
         stats,
         solved,
+        pruned,
     })
 }

@@ -480,6 +480,140 @@ fn multistart_is_bit_identical_on_one_and_two_threads() {
     assert_eq!(bits_of(&below), full);
 }
 
+/// A screened multistart: the same on one and two threads; the starts that had not stopped
+/// by the screen and ranked below its `keep` lowest costs are the ones labelled `Pruned`
+/// (their cost the screen's), the kept ones went on from there (cost no higher); the winner
+/// is never a pruned start; `keep` at least the count prunes nothing; zeros are refused.
+#[test]
+fn a_screened_multistart_prunes_the_starts_it_ranks_out() {
+    let case = Case::PAPER;
+    let a = Eq40::new(case.params().mu()).unwrap();
+    let st = InitialState {
+        x0: case.a(),
+        v0: case.v0(),
+    };
+    let problem = SegmentProblem::new(
+        setup(
+            *case.params(),
+            st,
+            0.0,
+            3.5,
+            SgnRule::Exact,
+            Criterion::LeastSquares,
+        ),
+        &a,
+    )
+    .unwrap();
+    let kinds: Vec<_> = (0..9).map(|i| a.param_kind(i)).collect();
+    let ms = Multistart {
+        count: 12,
+        ..Multistart::default()
+    };
+    let starts = ms.starts_bounded(
+        &kinds,
+        &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 2.0],
+        problem.upper(),
+        5.0,
+    );
+    let lm = LocalSettings {
+        max_iters: 80,
+        ..LocalSettings::default()
+    };
+    let screen = Screen {
+        iterations: 5,
+        keep: 3,
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| multistart_screened(&problem, &starts, 0, None, Some(&screen), &lm))
+            .unwrap()
+    };
+    let (r1, r2) = (run(1), run(2));
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(
+        (
+            r1.best_index,
+            bits(&r1.best.params),
+            bits(&r1.costs),
+            r1.stats,
+            r1.pruned
+        ),
+        (
+            r2.best_index,
+            bits(&r2.best.params),
+            bits(&r2.costs),
+            r2.stats,
+            r2.pruned
+        )
+    );
+    // The screen on its own: every start for 5 steps.
+    let five = LocalSettings { max_iters: 5, ..lm };
+    let early: Vec<LocalFit> = starts
+        .iter()
+        .map(|s| fit_local(&problem, s, &five).unwrap())
+        .collect();
+    let mut order: Vec<usize> = (0..starts.len()).collect();
+    order.sort_by(|&i, &j| early[i].criterion_cost.total_cmp(&early[j].criterion_cost));
+    let kept: Vec<usize> = order[..screen.keep].to_vec();
+    let running: Vec<usize> = (0..starts.len())
+        .filter(|&i| early[i].termination == Termination::MaxIterations)
+        .collect();
+    let want_pruned = running.iter().filter(|i| !kept.contains(i)).count();
+    assert!(want_pruned > 0, "the case must prune something");
+    assert_eq!(r1.pruned, want_pruned);
+    for (i, e) in early.iter().enumerate() {
+        if running.contains(&i) && !kept.contains(&i) {
+            assert_eq!(
+                r1.costs[i].to_bits(),
+                e.criterion_cost.to_bits(),
+                "start {i}"
+            );
+        } else {
+            assert!(r1.costs[i] <= e.criterion_cost, "start {i}");
+        }
+    }
+    assert!(!running.contains(&r1.best_index) || kept.contains(&r1.best_index));
+    assert_ne!(r1.best.termination, Termination::Pruned);
+    assert!(!Termination::Pruned.converged());
+    // Keeping them all prunes none.
+    let all = Screen {
+        keep: starts.len(),
+        ..screen
+    };
+    let m = multistart_screened(&problem, &starts, 0, None, Some(&all), &lm).unwrap();
+    assert_eq!(m.pruned, 0);
+    // Without a screen: `multistart` bit for bit.
+    let plain = multistart(&problem, &starts, &lm).unwrap();
+    let none = multistart_screened(&problem, &starts, 0, None, None, &lm).unwrap();
+    assert_eq!(
+        (
+            plain.best_index,
+            bits(&plain.costs),
+            plain.stats,
+            plain.pruned
+        ),
+        (none.best_index, bits(&none.costs), none.stats, 0)
+    );
+    for bad in [
+        Screen {
+            iterations: 0,
+            keep: 3,
+        },
+        Screen {
+            iterations: 5,
+            keep: 0,
+        },
+    ] {
+        assert!(matches!(
+            multistart_screened(&problem, &starts, 0, None, Some(&bad), &lm),
+            Err(OptimError::InvalidSetting { .. })
+        ));
+    }
+}
+
 fn reference() -> oham_reference::Solution {
     let prob = oham_reference::Problem::new(Case::PAPER, 0.0, 10.0).unwrap();
     oham_reference::Dop853::new(1e-12, 1e-14)

@@ -287,7 +287,7 @@ impl Fit {
 }
 
 /// fit(model, t_end=None, *, refine=None, breakpoints=None, starts=None, criterion=None,
-/// method=None, ansatz=None, warm_accept=None, max_pieces=None)
+/// method=None, ansatz=None, warm_accept=None, screen=None, max_pieces=None)
 ///
 /// The OHAM approximation of eq. (29)–(30) on ``[0, t_end]``, through stick and slip, compared
 /// with the reference. Each ansatz piece minimises ``J = ∫ R² dt`` over its
@@ -308,7 +308,9 @@ impl Fit {
 /// - ``ansatz``: ``"eq40"`` (the paper's eq. (40)), ``"law"``, a grid
 ///   ``{"degree": 2, "rates": [1.0], "harmonics": [1, 2, 3]}`` (the default: every
 ///   ``sⁿ e^{−rλs} {cos, sin}(hωs)``) or ``{"law": {"degree": d, "terms": n}}``;
-/// - ``warm_accept``: refined mode's warm-start acceptance (default 0, off).
+/// - ``warm_accept``: refined mode's warm-start acceptance (default 0, off);
+/// - ``screen``: ``{"iterations": 10, "keep": 8}`` runs every start 10 trial steps and only the
+///   8 lowest in cost on from there (the others are pruned; default off).
 ///
 /// If none is given, a model from a file uses the file's ``[fit]`` table; any given replaces it.
 /// ``max_pieces`` stops refined mode after that many accepted pieces (a work bound; the fit
@@ -322,7 +324,8 @@ impl Fit {
 /// if not one piece was accepted).
 #[pyfunction]
 #[pyo3(signature = (model, t_end = None, *, refine = None, breakpoints = None, starts = None,
-    criterion = None, method = None, ansatz = None, warm_accept = None, max_pieces = None))]
+    criterion = None, method = None, ansatz = None, warm_accept = None, screen = None,
+    max_pieces = None))]
 pub(crate) fn fit(
     py: Python<'_>,
     model: Bound<'_, Model>,
@@ -334,6 +337,7 @@ pub(crate) fn fit(
     method: Option<String>,
     ansatz: Option<Bound<'_, PyAny>>,
     warm_accept: Option<f64>,
+    screen: Option<Bound<'_, PyAny>>,
     max_pieces: Option<usize>,
 ) -> PyResult<Fit> {
     let mut table = toml::Table::new();
@@ -370,6 +374,9 @@ pub(crate) fn fit(
     }
     if let Some(w) = warm_accept {
         table.insert("warm_accept".into(), toml::Value::Float(w));
+    }
+    if let Some(sc) = &screen {
+        table.insert("screen".into(), toml_value(py, sc, "screen")?);
     }
     if max_pieces == Some(0) {
         return Err(input_error(

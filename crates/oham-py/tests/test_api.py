@@ -42,3 +42,15 @@ def test_docstrings_carry_the_math():
     assert issubclass(oham.ComputationError, RuntimeError)
     assert oham.__version__
     assert inspect.signature(oham.simulate).parameters["dt"].default == 0.25
+
+
+def test_a_screened_fit_says_what_it_pruned(paper):
+    """``screen`` is the ``[fit]`` table's: the report carries it, and each piece the starts it
+    pruned (the CLI's JSON keys)."""
+    f = oham.fit(paper, 3.5, breakpoints=[0.0, 3.5], ansatz="eq40", starts=16,
+                 screen={"iterations": 10, "keep": 4}).to_dict()
+    assert f["settings"]["screen"] == {"iterations": 10, "keep": 4}
+    (piece,) = f["segments"]
+    assert 0 < piece["pruned"] <= 12
+    plain = oham.fit(paper, 3.5, breakpoints=[0.0, 3.5], ansatz="eq40", starts=16).to_dict()
+    assert "screen" not in plain["settings"] and "pruned" not in plain["segments"][0]

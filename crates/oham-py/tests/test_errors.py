@@ -117,6 +117,8 @@ def test_simulate_rules(paper, kwargs, field):
     (dict(warm_accept=-1.0), "warm_accept"),
     (dict(breakpoints=[0.0, 1.0], warm_accept=1.0), "warm_accept"),
     (dict(max_pieces=0), "max_pieces"),
+    (dict(screen={"iterations": 0, "keep": 8}), "screen.iterations"),
+    (dict(screen={"iterations": 10, "keep": 0}), "screen.keep"),
 ])
 def test_fit_rules(paper, kwargs, field):
     with pytest.raises(oham.InputError) as e:

@@ -76,8 +76,8 @@ pub fn markdown(r: &Value) -> String {
         );
     }
     if let Some(rows) = fit64["process"].as_array() {
-        s += "**Timed as a user times it**: the whole release `oham fit FILE --quiet --out …` process (median of 3), `RAYON_NUM_THREADS` set; the method put into the file's `[fit]` table. The ratio is the SciPy peer's time on the same number of processes over ours (like for like); targets: step1_64 ≥ 100×, paper.toml (the tool's defaults) ≥ 26× with max error ≤ 2e-7.\n\n";
-        s += "| job | method | threads | time | J | max error | SciPy peer, same count | ratio | target |\n|:--|:--|--:|--:|--:|--:|--:|--:|:--|\n";
+        s += "**Timed as a user times it**: the whole release `oham fit FILE --quiet --out …` process (median of 3), `RAYON_NUM_THREADS` set; the method (and, in the rows that say so, a start screening: `screen = { iterations = 10, keep = K }`, only the `K` best of the 64 starts after 10 trial steps go on, the others are pruned — `oham_optim::Screen`) put into the file's `[fit]` table. The ratio is the SciPy peer's time on the same number of processes over ours (like for like); targets: step1_64 ≥ 100× with J ≤ 129.70, paper.toml (the tool's defaults) ≥ 26× with max error ≤ 2e-7.\n\n";
+        s += "| job | method | screen | threads | time | J | max error | SciPy peer, same count | ratio | target |\n|:--|:--|:--|--:|--:|--:|--:|--:|--:|:--|\n";
         for row in rows {
             let threads = num(&row["threads"]);
             let t = num(&row["seconds"]);
@@ -87,10 +87,14 @@ pub fn markdown(r: &Value) -> String {
             } else {
                 26.0
             };
+            // (The step-1 target also asks for the best J the peer finds, 129.70.)
+            let j_ok = !job.starts_with("step1") || num(&row["J"]) <= 129.70;
             let (peer, ratio, verdict) = match peer_at(threads) {
                 Some(p) => {
                     let ratio = p / t;
-                    let v = if ratio >= goal {
+                    let v = if !j_ok {
+                        format!("missed: J = {:.4} > 129.70", num(&row["J"]))
+                    } else if ratio >= goal {
                         "met".to_string()
                     } else {
                         format!("missed by {:.1}×", goal / ratio)
@@ -99,9 +103,19 @@ pub fn markdown(r: &Value) -> String {
                 }
                 None => ("not run".into(), "–".into(), "–".into()),
             };
+            let screen = match (
+                row["screen"]["iterations"].as_u64(),
+                row["screen"]["keep"].as_u64(),
+            ) {
+                (Some(i), Some(k)) => format!(
+                    "{i} steps, keep {k} ({} pruned)",
+                    row["pruned"].as_u64().unwrap_or(0)
+                ),
+                _ => "—".to_string(),
+            };
             let _ = writeln!(
                 s,
-                "| {job} | {} | {threads} | {t:.3} s | {:.4} | {} | {peer} | {ratio} | ≥ {goal}×: {verdict} |",
+                "| {job} | {} | {screen} | {threads} | {t:.3} s | {:.4} | {} | {peer} | {ratio} | ≥ {goal}×: {verdict} |",
                 row["method"].as_str().unwrap_or("?"),
                 num(&row["J"]),
                 e(num(&row["max_error"])),
@@ -110,6 +124,23 @@ pub fn markdown(r: &Value) -> String {
         s += "\n";
     } else if let Some(err) = fit64["process"]["error"].as_str() {
         let _ = writeln!(s, "`oham fit` as a process: not run ({err}).\n");
+    }
+    if let Some(rows) = fit64["screen_ranks"].as_array() {
+        s += "**The screening rule's evidence.** The same job from other start seeds, every start run to its end: the starts that reach the lowest J (within 1e-9 relative), and the best rank among them (0-based, by cost) after 5 and after 10 trial steps; a screen keeps a winner when its `keep` exceeds that rank.\n\n";
+        s += "| seed | lowest J | starts reaching it | best rank after 5 steps | after 10 steps |\n|--:|--:|--:|--:|--:|\n";
+        let rank = |v: &Value| v.as_u64().map_or("none".to_string(), |r| r.to_string());
+        for row in rows {
+            let _ = writeln!(
+                s,
+                "| {} | {:.4} | {} | {} | {} |",
+                row["seed"],
+                num(&row["best_J"]),
+                row["winners"],
+                rank(&row["best_rank_after_5"]),
+                rank(&row["best_rank_after_10"]),
+            );
+        }
+        s += "\n";
     }
     s += "The same 64 starts, each solver on the same residual vector and analytic Jacobian (internal coordinates `C1..C7, ln λ, ln ω`), starts in parallel:\n\n";
     s += "| solver | time | best J | starts converged (own criterion) | notes |\n|:--|--:|--:|--:|:--|\n";

@@ -213,6 +213,10 @@ pub struct SegmentOut {
     /// Whether the criterion was solved (least squares: the local fit converged; collocation,
     /// Galerkin: their equations reached a root). A stuck piece is exact: `true`.
     pub solved: bool,
+    /// Starts of this piece's fit that the `[fit]` table's screen pruned — ended after its
+    /// `iterations` because their cost ranked below its `keep` best (absent when none was).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pruned: Option<usize>,
 }
 
 /// A builder grid as written out (see [`crate::config::AnsatzChoice::Grid`]).
@@ -307,6 +311,19 @@ pub struct FitSettingsOut {
     pub forcing_shapes: Option<Vec<ShapeOut>>,
     /// The reference's `rtol = atol`.
     pub reference_tol: f64,
+    /// The start screening, where the `[fit]` table asks for one (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub screen: Option<ScreenOut>,
+}
+
+/// A start screening as written out (`oham_optim::Screen`): after `iterations` trial steps
+/// only the `keep` best starts of a segment go on, the others are pruned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ScreenOut {
+    /// Trial steps before the ranking.
+    pub iterations: u64,
+    /// Starts that go on.
+    pub keep: usize,
 }
 
 /// The dimensionless case a report is about.
@@ -415,6 +432,7 @@ pub(crate) fn refine_settings(
     rs.fit.criterion = cfg.fit.criterion;
     rs.fit.local.method = cfg.fit.method;
     rs.fit.multistart.count = cfg.fit.starts;
+    rs.fit.screen = cfg.fit.screen;
     rs.fit.forcing = forcing.clone();
     rs
 }
@@ -501,6 +519,7 @@ pub fn fit_with_solution(
         ..FitSettings::default()
     };
     fs.local.method = cfg.fit.method;
+    fs.screen = cfg.fit.screen;
     let refine_tol = match &cfg.fit.mode {
         FitMode::Refine { tol } => Some(*tol),
         FitMode::Breakpoints(_) => None,
@@ -525,6 +544,10 @@ pub fn fit_with_solution(
         shapes,
         forcing_shapes: (!forcing_shapes.is_empty()).then_some(forcing_shapes),
         reference_tol,
+        screen: cfg.fit.screen.map(|s| ScreenOut {
+            iterations: s.iterations,
+            keep: s.keep,
+        }),
     };
     let outcome: Result<PiecewiseSolution, (Option<PiecewiseSolution>, OptimError)> =
         match &cfg.fit.mode {
@@ -592,6 +615,7 @@ pub fn fit_with_solution(
                 termination: Some(format!("{:?}", s.termination())),
                 criterion_cost: Some(s.criterion_cost()),
                 solved: s.solved(),
+                pruned: (s.pruned() > 0).then_some(s.pruned()),
             },
             Piece::Stuck(s) => SegmentOut {
                 interval: (a, b),
@@ -603,6 +627,7 @@ pub fn fit_with_solution(
                 termination: None,
                 criterion_cost: None,
                 solved: true,
+                pruned: None,
             },
         });
     }

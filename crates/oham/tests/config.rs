@@ -51,6 +51,18 @@ fn defaults_and_modes() {
     assert_eq!(load(BASE).unwrap().fit.warm_accept, 0.0);
     let w = load(&format!("{BASE}[fit]\nwarm_accept = 1\n")).unwrap();
     assert_eq!(w.fit.warm_accept, 1.0);
+    assert_eq!(load(BASE).unwrap().fit.screen, None);
+    let sc = load(&format!(
+        "{BASE}[fit]\nscreen = {{ iterations = 10, keep = 8 }}\n"
+    ))
+    .unwrap();
+    assert_eq!(
+        sc.fit.screen,
+        Some(oham_optim::Screen {
+            iterations: 10,
+            keep: 8
+        })
+    );
     // Integers are accepted where a number is expected.
     assert_eq!(
         load(&BASE.replace("mu = 20.0", "mu = 20"))
@@ -117,6 +129,18 @@ fn each_rule_names_its_field() {
         (
             format!("{BASE}[fit]\nansatz = {{ law = {{ degree = 8, terms = 8 }} }}\n"),
             "the builder rejects the law's shapes",
+        ),
+        (
+            format!("{BASE}[fit]\nscreen = {{ iterations = 0, keep = 8 }}\n"),
+            "fit.screen.iterations = 0: must be >= 1",
+        ),
+        (
+            format!("{BASE}[fit]\nscreen = {{ iterations = 10, keep = -2 }}\n"),
+            "fit.screen.keep = -2: must be >= 1",
+        ),
+        (
+            format!("{BASE}[fit]\nscreen = {{ iterations = 10 }}\n"),
+            "missing field `keep`",
         ),
         (
             format!("{BASE}[fit]\nwarm_accept = -1.0\n"),

@@ -350,6 +350,20 @@ pub(crate) struct ProcessRow {
     pub(crate) seconds: f64,
     pub(crate) j: f64,
     pub(crate) max_error: f64,
+    /// The `[fit]` table's `screen = { iterations, keep }`, if one was put in.
+    pub(crate) screen: Option<(u64, usize)>,
+    /// The starts it pruned (summed over the pieces).
+    pub(crate) pruned: u64,
+}
+
+/// `config` with `screen = { iterations = …, keep = … }` in its `[fit]` table (which
+/// [`with_method`] has made).
+fn with_screen(config: &str, (iterations, keep): (u64, usize)) -> String {
+    config.replacen(
+        "[fit]\n",
+        &format!("[fit]\nscreen = {{ iterations = {iterations}, keep = {keep} }}\n"),
+        1,
+    )
 }
 
 /// `config` with `method = "<method>"` in its `[fit]` table (added if absent).
@@ -382,9 +396,28 @@ pub(crate) fn process_rows(
     ] {
         let text =
             std::fs::read_to_string(examples.join(file)).map_err(|e| format!("{file}: {e}"))?;
-        for method in [Method::LevenbergMarquardt, Method::TrustRegion] {
-            let cfg = scratch.join(format!("{}-{file}", method.name()));
-            std::fs::write(&cfg, with_method(&text, method)).map_err(|e| e.to_string())?;
+        // The step-1 job also with its starts screened (`oham_optim::Screen`: only the best
+        // `keep` after 10 trial steps go on).
+        let mut variants = vec![
+            (Method::LevenbergMarquardt, None),
+            (Method::TrustRegion, None),
+        ];
+        if job.starts_with("step1") {
+            variants.push((Method::LevenbergMarquardt, Some((10, 16))));
+            variants.push((Method::LevenbergMarquardt, Some((10, 8))));
+            variants.push((Method::TrustRegion, Some((10, 8))));
+        }
+        for (method, screen) in variants {
+            let cfg = scratch.join(format!(
+                "{}-{}-{file}",
+                method.name(),
+                screen.map_or(0, |s| s.1)
+            ));
+            let mut text = with_method(&text, method);
+            if let Some(sc) = screen {
+                text = with_screen(&text, sc);
+            }
+            std::fs::write(&cfg, text).map_err(|e| e.to_string())?;
             let report = scratch.join("report.json");
             let mut counts = vec![1];
             if threads > 1 {
@@ -418,9 +451,79 @@ pub(crate) fn process_rows(
                     seconds: median(times),
                     j: r["J"].as_f64().unwrap_or(f64::NAN),
                     max_error: r["max_abs_error"].as_f64().unwrap_or(f64::NAN),
+                    screen,
+                    pruned: r["segments"]
+                        .as_array()
+                        .map_or(0, |a| a.iter().filter_map(|s| s["pruned"].as_u64()).sum()),
                 });
             }
         }
+    }
+    Ok(rows)
+}
+
+/// The screening rule's evidence (`oham_optim::Screen`) on the 64-start step-1 job: for each
+/// start seed, which starts reach the lowest `J` when every start runs to its end (within
+/// 1e-9 relative), and the best rank among them (0-based, by cost, ties to the lower index)
+/// after 5 and after 10 trial steps. A screen with `keep` > that rank keeps a winner.
+pub(crate) fn screen_rank_rows(seeds: &[u64]) -> Result<Vec<Value>, String> {
+    let case = Case::PAPER;
+    let (ansatz, setup) = paper_step1();
+    let problem = SegmentProblem::new(setup, &ansatz).map_err(|e| e.to_string())?;
+    let kinds: Vec<_> = (0..ansatz.n_params())
+        .map(|i| ansatz.param_kind(i))
+        .collect();
+    let start = InitialState {
+        x0: case.a(),
+        v0: case.v0(),
+    };
+    let base = base_point(
+        &kinds,
+        case.params(),
+        &start,
+        FitSettings::default().rate_guess,
+    );
+    let scale = start.x0.abs().max(start.v0.abs()).max(1e-3);
+    let lm = LocalSettings::default();
+    let mut rows = Vec::new();
+    for &seed in seeds {
+        let ms = Multistart {
+            count: STARTS,
+            seed,
+            ..Multistart::default()
+        };
+        let starts = ms.starts_bounded(&kinds, &base, problem.upper(), scale);
+        let cost_after = |max_iters: u64| -> Result<Vec<f64>, String> {
+            let s = LocalSettings { max_iters, ..lm };
+            starts
+                .par_iter()
+                .map(|p| {
+                    fit_local(&problem, p, &s)
+                        .map(|f| f.criterion_cost)
+                        .map_err(|e| e.to_string())
+                })
+                .collect()
+        };
+        let full = cost_after(lm.max_iters)?;
+        let best = full.iter().copied().fold(f64::INFINITY, f64::min);
+        let winners: Vec<usize> = (0..STARTS)
+            .filter(|&i| full[i] <= best * (1.0 + 1e-9))
+            .collect();
+        let mut ranks = Vec::new();
+        for k in [5u64, 10] {
+            let c = cost_after(k)?;
+            let mut order: Vec<usize> = (0..STARTS).collect();
+            order.sort_by(|&a, &b| c[a].total_cmp(&c[b]));
+            let rank = winners
+                .iter()
+                .filter_map(|w| order.iter().position(|o| o == w))
+                .min();
+            ranks.push(rank);
+        }
+        rows.push(json!({
+            "seed": seed, "best_J": best, "winners": winners.len(),
+            "best_rank_after_5": ranks[0], "best_rank_after_10": ranks[1],
+        }));
     }
     Ok(rows)
 }

@@ -185,11 +185,18 @@ fn run(args: &Args) -> Result<(), String> {
                 .map(|r| json!({
                     "job": r.job, "method": r.method, "threads": r.threads,
                     "seconds": r.seconds, "J": r.j, "max_error": r.max_error,
+                    "screen": r.screen.map(|(i, k)| json!({"iterations": i, "keep": k})),
+                    "pruned": r.pruned,
                 }))
                 .collect::<Vec<_>>()
         ),
         Err(e) => json!({"error": e}),
     };
+    eprintln!("perf: the screening rule's ranks …");
+    let seeds: Vec<u64> = std::iter::once(Multistart::default().seed)
+        .chain(1..=6)
+        .collect();
+    let screen_ranks = screen_rank_rows(&seeds)?;
     eprintln!("perf: the reproduction …");
     let scratch = std::env::temp_dir().join(format!("oham-perf-{}", std::process::id()));
     let opts = oham_study::reproduction::ReproduceOpts {
@@ -239,6 +246,7 @@ fn run(args: &Args) -> Result<(), String> {
             "scipy": scipy_json,
             "scipy_pool": scipy_pool_json,
             "process": procs_json,
+            "screen_ranks": screen_ranks,
         },
         "reproduce": {"seconds": repro_s, "timing_s": timing},
         "reference": refs,

@@ -39,6 +39,10 @@ pub enum Termination {
     /// solver stopped there. Not a convergence to a minimum ([`Termination::converged`] is
     /// false), but the caller's acceptance test holds ([`Termination::target_reached`]).
     TargetReached,
+    /// A screened multistart ([`Screen`](crate::Screen)) stopped this start after its
+    /// screening iterations because its cost did not rank among the best it keeps: not a
+    /// minimum ([`Termination::converged`] is false), only where the start had got to.
+    Pruned,
 }
 
 impl Termination {

@@ -172,6 +172,19 @@ pub fn fit_local<L: DamperLaw>(
         .validate(p0)
         .map_err(|source| OptimError::InvalidStart { start: 0, source })?;
     check_bounds(problem, p0, 0)?;
+    resume_local(problem, p0, settings)
+}
+
+/// [`fit_local`] from parameters a fit of the same problem reached (already valid: not checked
+/// again, since a fit may end on the resolution bound a start may not lie on).
+///
+/// # Errors
+/// Settings errors as [`LocalSettings::validate`].
+pub(crate) fn resume_local<L: DamperLaw>(
+    problem: &SegmentProblem<'_, L>,
+    p0: &[f64],
+    settings: &LocalSettings,
+) -> Result<LocalFit, OptimError> {
     let u0 = problem.to_internal(p0);
     let fit = least_squares(LocalProblem::new(problem), &u0, settings)?;
     let params = if fit.termination == Termination::NonFinite {

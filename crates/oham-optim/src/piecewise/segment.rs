@@ -6,7 +6,7 @@ use super::solution::FittedSegment;
 use crate::error::OptimError;
 use crate::functional::{Criterion, SegmentProblem, SegmentSetup};
 use crate::local::FitStats;
-use crate::multistart::multistart_lazy;
+use crate::multistart::multistart_screened;
 use oham_ansatz::{Ansatz, InitialState, ParamKind};
 use oham_model::DamperLaw;
 use std::sync::Arc;
@@ -129,11 +129,12 @@ impl<L: DamperLaw + Clone> SegmentFit<'_, L> {
         } else {
             starts.extend(generated);
         }
-        let mf = multistart_lazy(
+        let mf = multistart_screened(
             &problem,
             &starts,
             n_first,
             settings.good_enough,
+            settings.screen.as_ref(),
             &settings.local,
         )
         .map_err(|e| match e {
@@ -154,6 +155,7 @@ impl<L: DamperLaw + Clone> SegmentFit<'_, L> {
             solved: mf.solved,
             termination: mf.best.termination,
             best_start: mf.best_index,
+            pruned: mf.pruned,
             stats: {
                 let mut st = mf.stats;
                 st += ls_stats;

@@ -3,7 +3,7 @@
 use crate::error::OptimError;
 use crate::functional::{Criterion, SgnRule};
 use crate::local::LocalSettings;
-use crate::multistart::Multistart;
+use crate::multistart::{Multistart, Screen};
 use crate::quadrature::Quadrature;
 use oham_model::Forcing;
 
@@ -39,6 +39,10 @@ pub struct FitSettings {
     /// ([`oham_model::system::mode_at_rest_forced`], [`oham_model::system::break_away`], the
     /// reference's). Default [`Forcing::none`]: the free vibration, bit for bit.
     pub forcing: Forcing,
+    /// Screen each round of starts: only the best `keep` after `iterations` trial steps go on
+    /// ([`Screen`], [`crate::multistart_screened`]; default `None`, every start runs to its
+    /// own end).
+    pub screen: Option<Screen>,
 }
 
 impl Default for FitSettings {
@@ -53,6 +57,7 @@ impl Default for FitSettings {
             seed_from_least_squares: false,
             good_enough: None,
             forcing: Forcing::none(),
+            screen: None,
         }
     }
 }
@@ -66,6 +71,9 @@ impl FitSettings {
     pub fn validate(&self) -> Result<(), OptimError> {
         self.local.validate()?;
         self.multistart.validate()?;
+        if let Some(sc) = &self.screen {
+            sc.validate()?;
+        }
         if !(self.rate_guess.is_finite() && self.rate_guess > 0.0) {
             return Err(OptimError::InvalidSetting {
                 field: "rate_guess",

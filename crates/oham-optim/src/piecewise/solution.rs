@@ -23,6 +23,8 @@ pub struct FittedSegment {
     pub(crate) solved: bool,
     pub(crate) termination: Termination,
     pub(crate) best_start: usize,
+    /// Starts a [`crate::Screen`] pruned (0 without one).
+    pub(crate) pruned: usize,
     pub(crate) stats: FitStats,
     pub(crate) ansatz: Arc<dyn Ansatz>,
     pub(crate) mu: f64,
@@ -95,6 +97,11 @@ impl FittedSegment {
     /// Index of the winning start (extras first).
     pub fn best_start(&self) -> usize {
         self.best_start
+    }
+    /// How many of this fit's starts a [`crate::Screen`] ended as
+    /// [`Termination::Pruned`] (0 without one).
+    pub fn pruned(&self) -> usize {
+        self.pruned
     }
     /// Work counters summed over all starts (and, in refined mode, all trial fits).
     pub fn stats(&self) -> FitStats {

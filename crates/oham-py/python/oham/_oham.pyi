@@ -215,6 +215,7 @@ def fit(
     method: Optional[Literal["levenberg-marquardt", "gauss-newton"]] = None,
     ansatz: Optional[Ansatz] = None,
     warm_accept: Optional[float] = None,
+    screen: Optional[Mapping[str, int]] = None,
     max_pieces: Optional[int] = None,
 ) -> Fit: ...
 

@@ -2,7 +2,7 @@
 
 use super::AnsatzChoice;
 use crate::error::Error;
-use oham_optim::{Criterion, Method, RefineSettings};
+use oham_optim::{Criterion, Method, RefineSettings, Screen};
 use serde::Deserialize;
 
 /// The `[fit]` table, validated, with defaults filled in.
@@ -21,6 +21,9 @@ pub struct FitConfig {
     /// Refined mode: run a trial segment's generated starts only where its warm starts miss
     /// `J ≤ warm_accept · tol · L` (`oham_optim::RefineSettings::warm_accept`; default 0, off).
     pub warm_accept: f64,
+    /// Screen each segment's starts: after `iterations` trial steps only the `keep` best go on
+    /// (`oham_optim::Screen`; default `None`, off).
+    pub screen: Option<Screen>,
 }
 
 /// How the interval is divided.
@@ -53,6 +56,15 @@ pub(super) struct RawFit {
     method: Option<String>,
     ansatz: Option<toml::Value>,
     warm_accept: Option<f64>,
+    screen: Option<RawScreen>,
+}
+
+/// `screen = { iterations = 10, keep = 8 }`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawScreen {
+    iterations: i64,
+    keep: i64,
 }
 
 /// Most generated starts a configuration may ask for.
@@ -147,6 +159,22 @@ pub(super) fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
             ));
         }
     };
+    let screen = match f.screen {
+        None => None,
+        Some(RawScreen { iterations, keep }) => {
+            let iterations = u64::try_from(iterations)
+                .ok()
+                .filter(|&n| n >= 1)
+                .ok_or_else(|| {
+                    Error::invalid("fit.screen.iterations", iterations, "must be >= 1")
+                })?;
+            let keep = usize::try_from(keep)
+                .ok()
+                .filter(|&n| n >= 1)
+                .ok_or_else(|| Error::invalid("fit.screen.keep", keep, "must be >= 1"))?;
+            Some(Screen { iterations, keep })
+        }
+    };
     Ok(FitConfig {
         mode,
         starts,
@@ -154,6 +182,7 @@ pub(super) fn fit_config(f: RawFit, t_end: f64) -> Result<FitConfig, Error> {
         method,
         ansatz,
         warm_accept,
+        screen,
     })
 }
 

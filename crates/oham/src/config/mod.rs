@@ -23,6 +23,7 @@
 //! method = "levenberg-marquardt" # the local solver; or "gauss-newton"
 //! ansatz = { degree = 2, rates = [1.0], harmonics = [1, 2, 3] }   # the default; or "eq40" (the paper's), "law"
 //! warm_accept = 1.0  # refined mode: skip generated starts where the warm start already meets tol (default 0: off)
+//! screen = { iterations = 10, keep = 8 }   # only the 8 best starts after 10 steps go on (default: off)
 //! [forcing]          # optional: an external force F(t) (see ForcingConfig)
 //! kind = "harmonic"  # or "harmonics", "force-record", "ground-acceleration"
 //! amplitude = 0.5    # F ([dimensional] configs: newtons)
