@@ -208,6 +208,18 @@ pub(crate) fn fit_rows(case: &Case) -> Result<FitRows, String> {
             "one pivoted QR per Jacobian, damped trials by Givens rotations on R",
         ),
         (
+            "oham trust-region, MINPACK's tolerances",
+            LocalSettings {
+                method: Method::TrustRegion,
+                ftol: MINPACK_TOL,
+                xtol: MINPACK_TOL,
+                gtol: 0.0,
+                max_iters: 1000,
+                ..lm
+            },
+            "as the row above, with the `levenberg-marquardt` crate's defaults: ftol = xtol = 1.49012e-8, gtol = 0, and 1000 trial steps (its patience: 100 (n + 1) evaluations)",
+        ),
+        (
             "oham Gauss-Newton",
             LocalSettings {
                 method: Method::GaussNewton,
@@ -218,7 +230,7 @@ pub(crate) fn fit_rows(case: &Case) -> Result<FitRows, String> {
     ] {
         let (sec, fits) = time_it(|i| fit_local(&problem, &starts[i], &s));
         let fits: Vec<_> = fits.into_iter().filter_map(Result::ok).collect();
-        if s.method != Method::GaussNewton && s.geodesic == lm.geodesic {
+        if s.method != Method::GaussNewton && s.geodesic == lm.geodesic && s.ftol == lm.ftol {
             let (b, iterations) = sequential_breakdown(&problem, &internal, &s)?;
             let want: u64 = fits.iter().map(|f| f.stats.iterations).sum();
             if iterations != want {
@@ -287,14 +299,21 @@ pub(crate) fn fit_rows(case: &Case) -> Result<FitRows, String> {
             u: DVector::from_vec(internal[i].clone()),
         };
         let (p, report) = RustCvLm::new().minimize(p);
-        (cost(&problem, p.u.as_slice()), report.termination)
+        (
+            cost(&problem, p.u.as_slice()),
+            report.termination,
+            report.number_of_evaluations,
+        )
     });
     rows.push(Row {
         solver: "levenberg-marquardt crate 0.15",
         seconds: sec,
         best_j: best(out.iter().map(|o| o.0)),
         converged: out.iter().filter(|o| o.1.was_successful()).count(),
-        note: "MINPACK's lmder port, default tolerances".into(),
+        note: format!(
+            "MINPACK's lmder port, default tolerances; {} residual evaluations in all",
+            out.iter().map(|o| o.2).sum::<usize>()
+        ),
     });
     Ok((rows, driver_s, driver_j, breakdowns))
 }
@@ -461,6 +480,9 @@ pub(crate) fn process_rows(
     }
     Ok(rows)
 }
+
+/// The `levenberg-marquardt` crate's default `ftol` and `xtol` (MINPACK's `sqrt(ε)`, rounded).
+const MINPACK_TOL: f64 = 1.49012e-8;
 
 /// The screening rule's evidence (`oham_optim::Screen`) on the 64-start step-1 job: for each
 /// start seed, which starts reach the lowest `J` when every start runs to its end (within
