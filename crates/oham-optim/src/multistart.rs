@@ -270,36 +270,6 @@ pub fn multistart_screened<L: DamperLaw>(
     if let Some(sc) = screen {
         sc.validate()?;
     }
-    lazy_rounds(problem, starts, n_first, good_enough, screen, settings)
-}
-
-/// As [`multistart`], in two rounds: the first `n_first` starts (a caller's warm starts), and
-/// only if their winner's `J` is above `good_enough` (or `good_enough` is `None`) the rest.
-/// Each start is an independent fit and the selection scans in start order, so when the
-/// second round runs the result is bit-identical to [`multistart`] on all starts; when it
-/// does not, it is [`multistart`] on the first `n_first` (the rest are validated all the
-/// same).
-///
-/// # Errors
-/// As [`multistart`].
-pub fn multistart_lazy<L: DamperLaw>(
-    problem: &SegmentProblem<'_, L>,
-    starts: &[Vec<f64>],
-    n_first: usize,
-    good_enough: Option<f64>,
-    settings: &LocalSettings,
-) -> Result<MultiFit, OptimError> {
-    lazy_rounds(problem, starts, n_first, good_enough, None, settings)
-}
-
-fn lazy_rounds<L: DamperLaw>(
-    problem: &SegmentProblem<'_, L>,
-    starts: &[Vec<f64>],
-    n_first: usize,
-    good_enough: Option<f64>,
-    screen: Option<&Screen>,
-    settings: &LocalSettings,
-) -> Result<MultiFit, OptimError> {
     if starts.is_empty() {
         return Err(OptimError::ZeroCount { field: "starts" });
     }
@@ -332,6 +302,25 @@ fn lazy_rounds<L: DamperLaw>(
     let done = fits.len();
     fits.extend(run(&starts[done..]));
     select(problem, &fits)
+}
+
+/// As [`multistart`], in two rounds: the first `n_first` starts (a caller's warm starts), and
+/// only if their winner's `J` is above `good_enough` (or `good_enough` is `None`) the rest.
+/// Each start is an independent fit and the selection scans in start order, so when the
+/// second round runs the result is bit-identical to [`multistart`] on all starts; when it
+/// does not, it is [`multistart`] on the first `n_first` (the rest are validated all the
+/// same).
+///
+/// # Errors
+/// As [`multistart`].
+pub fn multistart_lazy<L: DamperLaw>(
+    problem: &SegmentProblem<'_, L>,
+    starts: &[Vec<f64>],
+    n_first: usize,
+    good_enough: Option<f64>,
+    settings: &LocalSettings,
+) -> Result<MultiFit, OptimError> {
+    multistart_screened(problem, starts, n_first, good_enough, None, settings)
 }
 
 /// One round of starts under `screen` (see [`Screen`]).

@@ -405,10 +405,15 @@ fn non_finite_start_is_reported_not_hidden() {
     assert_eq!(fit.params, vec![1e300, 0.0, 0.5, 1.0]);
 }
 
-#[test]
-fn multistart_is_bit_identical_on_one_and_two_threads() {
+/// Eq. (40) on the paper's case over `[0, length]` (least squares), and `count` generated
+/// starts about `base` (coefficient spread 5).
+fn paper_starts<'a>(
+    a: &'a Eq40,
+    length: f64,
+    count: usize,
+    base: &[f64],
+) -> (SegmentProblem<'a>, Vec<Vec<f64>>) {
     let case = Case::PAPER;
-    let a = Eq40::new(case.params().mu()).unwrap();
     let st = InitialState {
         x0: case.a(),
         v0: case.v0(),
@@ -418,24 +423,27 @@ fn multistart_is_bit_identical_on_one_and_two_threads() {
             *case.params(),
             st,
             0.0,
-            1.0,
+            length,
             SgnRule::Exact,
             Criterion::LeastSquares,
         ),
-        &a,
+        a,
     )
     .unwrap();
-    let kinds: Vec<_> = (0..9).map(|i| a.param_kind(i)).collect();
+    let kinds: Vec<_> = (0..a.n_params()).map(|i| a.param_kind(i)).collect();
     let ms = Multistart {
-        count: 6,
+        count,
         ..Multistart::default()
     };
-    let starts = ms.starts_bounded(
-        &kinds,
-        &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 4.0],
-        problem.upper(),
-        5.0,
-    );
+    let starts = ms.starts_bounded(&kinds, base, problem.upper(), 5.0);
+    (problem, starts)
+}
+
+#[test]
+fn multistart_is_bit_identical_on_one_and_two_threads() {
+    let a = Eq40::new(Case::PAPER.params().mu()).unwrap();
+    let (problem, starts) =
+        paper_starts(&a, 1.0, 6, &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 4.0]);
     let lm = LocalSettings {
         max_iters: 40,
         ..LocalSettings::default()
@@ -486,35 +494,9 @@ fn multistart_is_bit_identical_on_one_and_two_threads() {
 /// is never a pruned start; `keep` at least the count prunes nothing; zeros are refused.
 #[test]
 fn a_screened_multistart_prunes_the_starts_it_ranks_out() {
-    let case = Case::PAPER;
-    let a = Eq40::new(case.params().mu()).unwrap();
-    let st = InitialState {
-        x0: case.a(),
-        v0: case.v0(),
-    };
-    let problem = SegmentProblem::new(
-        setup(
-            *case.params(),
-            st,
-            0.0,
-            3.5,
-            SgnRule::Exact,
-            Criterion::LeastSquares,
-        ),
-        &a,
-    )
-    .unwrap();
-    let kinds: Vec<_> = (0..9).map(|i| a.param_kind(i)).collect();
-    let ms = Multistart {
-        count: 12,
-        ..Multistart::default()
-    };
-    let starts = ms.starts_bounded(
-        &kinds,
-        &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 2.0],
-        problem.upper(),
-        5.0,
-    );
+    let a = Eq40::new(Case::PAPER.params().mu()).unwrap();
+    let (problem, starts) =
+        paper_starts(&a, 3.5, 12, &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 2.0]);
     let lm = LocalSettings {
         max_iters: 80,
         ..LocalSettings::default()

@@ -141,9 +141,14 @@ pub(crate) fn sequential_breakdown(
 
 pub(crate) type FitRows = (Vec<Row>, f64, f64, Vec<(&'static str, Breakdown)>);
 
-pub(crate) fn fit_rows(case: &Case) -> Result<FitRows, String> {
-    let (ansatz, setup) = paper_step1();
-    let problem = SegmentProblem::new(setup, &ansatz).map_err(|e| e.to_string())?;
+/// The step-1 job's `STARTS` generated starts from seed `seed` (the tool's own rule: base
+/// point, rate guess, scale), and the ansatz's parameter kinds.
+fn step1_starts(
+    problem: &SegmentProblem<'_>,
+    ansatz: &Eq40,
+    case: &Case,
+    seed: u64,
+) -> (Vec<oham_ansatz::ParamKind>, Vec<Vec<f64>>) {
     let kinds: Vec<_> = (0..ansatz.n_params())
         .map(|i| ansatz.param_kind(i))
         .collect();
@@ -151,14 +156,26 @@ pub(crate) fn fit_rows(case: &Case) -> Result<FitRows, String> {
         x0: case.a(),
         v0: case.v0(),
     };
-    let fs = FitSettings::default();
-    let base = base_point(&kinds, case.params(), &start, fs.rate_guess);
+    let base = base_point(
+        &kinds,
+        case.params(),
+        &start,
+        FitSettings::default().rate_guess,
+    );
     let ms = Multistart {
         count: STARTS,
+        seed,
         ..Multistart::default()
     };
     let scale = start.x0.abs().max(start.v0.abs()).max(1e-3);
     let starts = ms.starts_bounded(&kinds, &base, problem.upper(), scale);
+    (kinds, starts)
+}
+
+pub(crate) fn fit_rows(case: &Case) -> Result<FitRows, String> {
+    let (ansatz, setup) = paper_step1();
+    let problem = SegmentProblem::new(setup, &ansatz).map_err(|e| e.to_string())?;
+    let (kinds, starts) = step1_starts(&problem, &ansatz, case, Multistart::default().seed);
     let internal: Vec<Vec<f64>> = starts.iter().map(|p| to_internal(&kinds, p)).collect();
     let lm = LocalSettings::default();
     let mut rows = Vec::new();
@@ -492,29 +509,10 @@ pub(crate) fn screen_rank_rows(seeds: &[u64]) -> Result<Vec<Value>, String> {
     let case = Case::PAPER;
     let (ansatz, setup) = paper_step1();
     let problem = SegmentProblem::new(setup, &ansatz).map_err(|e| e.to_string())?;
-    let kinds: Vec<_> = (0..ansatz.n_params())
-        .map(|i| ansatz.param_kind(i))
-        .collect();
-    let start = InitialState {
-        x0: case.a(),
-        v0: case.v0(),
-    };
-    let base = base_point(
-        &kinds,
-        case.params(),
-        &start,
-        FitSettings::default().rate_guess,
-    );
-    let scale = start.x0.abs().max(start.v0.abs()).max(1e-3);
     let lm = LocalSettings::default();
     let mut rows = Vec::new();
     for &seed in seeds {
-        let ms = Multistart {
-            count: STARTS,
-            seed,
-            ..Multistart::default()
-        };
-        let starts = ms.starts_bounded(&kinds, &base, problem.upper(), scale);
+        let (_, starts) = step1_starts(&problem, &ansatz, &case, seed);
         let cost_after = |max_iters: u64| -> Result<Vec<f64>, String> {
             let s = LocalSettings { max_iters, ..lm };
             starts
