@@ -494,8 +494,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                             p.period, p.source
                         )
                     });
-                    let pruned: usize = rep.segments.iter().filter_map(|s| s.pruned).sum();
                     let screened = rep.settings.screen.map_or(String::new(), |s| {
+                        let pruned: usize = rep.segments.iter().filter_map(|p| p.pruned).sum();
                         format!(
                             ", {pruned} starts pruned (below the {} best after {} steps)",
                             s.keep, s.iterations

@@ -215,6 +215,16 @@ impl Screen {
         }
         Ok(())
     }
+
+    /// The screen's ranking of `costs` (one per start, in start order): the start indices from
+    /// the lowest cost up, non-finite costs last, ties to the lower index (a stable sort). A
+    /// start goes on when it is among the first `keep`.
+    pub fn ranking(costs: &[f64]) -> Vec<usize> {
+        let key = |c: f64| if c.is_finite() { c } else { f64::INFINITY };
+        let mut order: Vec<usize> = (0..costs.len()).collect();
+        order.sort_by(|&a, &b| key(costs[a]).total_cmp(&key(costs[b])));
+        order
+    }
 }
 
 /// The outcome of a multistart.
@@ -341,52 +351,45 @@ fn screened<L: DamperLaw>(
     if first.max_iters >= settings.max_iters {
         return fits;
     }
-    // The `keep` lowest costs (non-finite last, ties to the lower index: a stable sort).
-    let cost = |f: &Result<LocalFit, OptimError>| match f {
-        Ok(f) if f.criterion_cost.is_finite() => f.criterion_cost,
-        _ => f64::INFINITY,
-    };
-    let mut order: Vec<usize> = (0..fits.len()).collect();
-    order.sort_by(|&a, &b| cost(&fits[a]).total_cmp(&cost(&fits[b])));
+    // The `keep` lowest costs go on (a failed start counts as an infinite cost).
+    let costs: Vec<f64> = fits
+        .iter()
+        .map(|f| f.as_ref().map_or(f64::INFINITY, |f| f.criterion_cost))
+        .collect();
     let mut kept = vec![false; fits.len()];
-    for &i in order.iter().take(screen.keep) {
+    for i in Screen::ranking(&costs).into_iter().take(screen.keep) {
         kept[i] = true;
     }
     let rest = LocalSettings {
         max_iters: settings.max_iters - first.max_iters,
         ..*settings
     };
-    let go_on: Vec<usize> = (0..fits.len())
+    // The starts the screen stopped (not those that ended on their own).
+    let stopped: Vec<usize> = (0..fits.len())
         .filter(
             |&i| matches!(&fits[i], Ok(f) if f.termination == crate::Termination::MaxIterations),
         )
         .collect();
-    let resumed: Vec<(usize, Result<LocalFit, OptimError>)> = go_on
+    let resumed: Vec<(usize, Result<LocalFit, OptimError>)> = stopped
         .par_iter()
         .filter(|&&i| kept[i])
-        .map(|&i| {
-            let from = fits[i].as_ref().map(|f| f.params.clone());
-            (
-                i,
-                from.map_err(Clone::clone)
-                    .and_then(|p| crate::local::resume_local(problem, &p, &rest)),
-            )
+        .filter_map(|&i| {
+            let screened = fits[i].as_ref().ok()?;
+            let fit = crate::local::resume_local(problem, &screened.params, &rest).map(|mut f| {
+                f.stats += screened.stats;
+                f.start_cost = screened.start_cost;
+                f
+            });
+            Some((i, fit))
         })
         .collect();
-    for &i in &go_on {
+    for &i in stopped.iter().filter(|&&i| !kept[i]) {
         if let Ok(f) = &mut fits[i] {
             f.termination = crate::Termination::Pruned;
         }
     }
     for (i, r) in resumed {
-        let before = fits[i].as_ref().ok().map(|f| (f.stats, f.start_cost));
-        fits[i] = r.map(|mut f| {
-            if let Some((stats, start_cost)) = before {
-                f.stats += stats;
-                f.start_cost = start_cost;
-            }
-            f
-        });
+        fits[i] = r;
     }
     fits
 }

@@ -503,8 +503,8 @@ const MINPACK_TOL: f64 = 1.49012e-8;
 
 /// The screening rule's evidence (`oham_optim::Screen`) on the 64-start step-1 job: for each
 /// start seed, which starts reach the lowest `J` when every start runs to its end (within
-/// 1e-9 relative), and the best rank among them (0-based, by cost, ties to the lower index)
-/// after 5 and after 10 trial steps. A screen with `keep` > that rank keeps a winner.
+/// 1e-9 relative), and the best rank among them in the screen's own ranking
+/// ([`Screen::ranking`]) after 5 and after 10 trial steps. A screen with `keep` > that rank keeps a winner.
 pub(crate) fn screen_rank_rows(seeds: &[u64]) -> Result<Vec<Value>, String> {
     let case = Case::PAPER;
     let (ansatz, setup) = paper_step1();
@@ -531,9 +531,7 @@ pub(crate) fn screen_rank_rows(seeds: &[u64]) -> Result<Vec<Value>, String> {
             .collect();
         let mut ranks = Vec::new();
         for k in [5u64, 10] {
-            let c = cost_after(k)?;
-            let mut order: Vec<usize> = (0..STARTS).collect();
-            order.sort_by(|&a, &b| c[a].total_cmp(&c[b]));
+            let order = Screen::ranking(&cost_after(k)?);
             let rank = winners
                 .iter()
                 .filter_map(|w| order.iter().position(|o| o == w))

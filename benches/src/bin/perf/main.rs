@@ -47,8 +47,8 @@ use oham_benches::{ArgminBaseline, paper_step1};
 use oham_model::{Case, Params};
 use oham_optim::to_internal;
 use oham_optim::{
-    Criterion, FitSettings, LocalSettings, Method, Multistart, RefineSettings, SegmentProblem,
-    base_point, fit_local, refine_from,
+    Criterion, FitSettings, LocalSettings, Method, Multistart, RefineSettings, Screen,
+    SegmentProblem, base_point, fit_local, refine_from,
 };
 use oham_reference::{Dop853, Problem};
 use rayon::prelude::*;
